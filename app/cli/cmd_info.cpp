@@ -1,0 +1,42 @@
+// parallax-cli info: build facts, and what a source and its calibration look like.
+#include <hwy/targets.h>
+
+#include <cstdio>
+#include <iostream>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/core/version.hpp>
+
+#include "calib/rectifier.hpp"
+#include "commands.hpp"
+#include "pipeline/sources.hpp"
+
+namespace parallax::cli {
+
+Handler addInfoCommand(CLI::App& app) {
+    auto source = std::make_shared<std::string>();
+    auto calibration = std::make_shared<std::string>();
+    CLI::App* cmd = app.add_subcommand("info", "Show build information, or a source's size, rate and calibration");
+    cmd->add_option("--source", *source, "Source URI to describe");
+    cmd->add_option("--calibration", *calibration, "Calibration file (wins over the source's own)");
+    return [source, calibration] {
+        std::printf("parallax-cli %s\nOpenCV %s, %d CPU threads\nSIMD targets:", PARALLAX_VERSION, CV_VERSION, cv::getNumberOfCPUs());
+        for (auto t : hwy::SupportedAndGeneratedTargets()) std::printf(" %s", hwy::TargetName(t));
+        std::printf("\n");
+        if (source->empty()) return kExitOk;
+        auto opened = pipeline::openAnySource(*source, *calibration);
+        if (!opened) return fail(opened.error());
+        const auto& i = opened->source->info();
+        std::printf("source: %s\n  %s\n  view size %dx%d, %s, %.3g frames/s%s\n", i.uri.c_str(), i.description.c_str(), i.size.width,
+                    i.size.height, i.frameCount >= 0 ? (std::to_string(i.frameCount) + " frames").c_str() : "endless", i.fps,
+                    i.live ? ", live" : "");
+        calib::Rectifier r;
+        if (Status s = r.configure(opened->calibration, {}); !s) return fail(s.message());
+        std::printf("calibration: %s%s\n  rectified f = %.3f px, baseline = %.4f m, principal point (%.2f, %.2f)%s\n",
+                    opened->calibration.origin.c_str(), opened->calibrationIsNominal ? " (nominal)" : "", r.focalPx(), r.baselineM(),
+                    r.principalPoint().x, r.principalPoint().y, r.passThrough() ? ", input already rectified" : "");
+        if (!opened->clipDir.empty()) std::printf("clip folder: %s\n", opened->clipDir.c_str());
+        return kExitOk;
+    };
+}
+
+}  // namespace parallax::cli

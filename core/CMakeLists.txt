@@ -1,0 +1,48 @@
+# The engine: one static library per folder, each naming its own dependencies. No Qt, no VTK.
+function(parallax_core_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(parallax_${name} STATIC ${ARG_SOURCES})
+  add_library(parallax::${name} ALIAS parallax_${name})
+  target_include_directories(parallax_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(parallax_${name} PUBLIC ${ARG_PUBLIC} PRIVATE parallax_options ${ARG_PRIVATE})
+endfunction()
+
+parallax_core_library(base
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp param/value.cpp
+  PUBLIC opencv_core)
+
+parallax_core_library(config
+  SOURCES config/registry.cpp config/config_io.cpp
+  PUBLIC parallax::base
+  PRIVATE yaml-cpp)
+
+parallax_core_library(capture
+  SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp
+          capture/open_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp capture/v4l2/v4l2_source.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio)
+
+parallax_core_library(calib
+  SOURCES calib/calibration.cpp calib/rectifier.cpp calib/calibrate.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp)
+
+parallax_core_library(stereo
+  SOURCES stereo/disparity.cpp stereo/opencv_matchers.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_calib3d opencv_imgproc)
+
+parallax_core_library(sim
+  SOURCES sim/scene.cpp sim/clip.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE parallax::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
+
+parallax_core_library(pipeline
+  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp
+  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo
+  PRIVATE parallax::sim nlohmann_json::nlohmann_json)
+
+# Everything an application needs from the engine.
+add_library(parallax_core INTERFACE)
+add_library(parallax::core ALIAS parallax_core)
+target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config)

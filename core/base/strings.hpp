@@ -1,0 +1,19 @@
+#pragma once
+/// Small string helpers shared by the config loader, URI parser and CLI.
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace parallax::text {
+
+std::vector<std::string> split(std::string_view s, char sep);
+std::string trim(std::string_view s);
+bool startsWith(std::string_view s, std::string_view prefix);
+/// Levenshtein edit distance, for "did you mean" suggestions.
+std::size_t editDistance(std::string_view a, std::string_view b);
+/// "Natural" order: "frame2" < "frame10".
+bool naturalLess(const std::string& a, const std::string& b);
+/// Shortest decimal text that reads back to exactly the same double.
+std::string formatDouble(double v);
+
+}  // namespace parallax::text

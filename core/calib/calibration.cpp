@@ -1,0 +1,280 @@
+#include "calib/calibration.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
+#include <sstream>
+
+#include "base/strings.hpp"
+
+namespace parallax::calib {
+namespace {
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+/// yaml-cpp refuses OpenCV's "%YAML:1.0" directive; drop it, keep line numbers.
+std::string withoutOpenCvDirective(std::string text) {
+    if (text::startsWith(text, "%YAML:")) text.replace(0, text.find('\n'), "");
+    return text;
+}
+
+cv::Mat camera(double fx, double fy, double cx, double cy) {
+    return (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
+}
+
+Result<std::vector<double>> numbers(const YAML::Node& n, std::size_t count, const std::string& what) {
+    std::vector<double> v;
+    try {
+        if (n && n.IsSequence()) {
+            for (const auto& item : n) {
+                if (item.IsSequence())
+                    for (const auto& inner : item) v.push_back(inner.as<double>());
+                else
+                    v.push_back(item.as<double>());
+            }
+        } else if (n && n.IsMap() && n["data"]) {
+            for (const auto& item : n["data"]) v.push_back(item.as<double>());
+        }
+    } catch (const YAML::Exception& e) {
+        return Status::error(what + ": not a list of numbers (line " + std::to_string(e.mark.line + 1) + ")");
+    }
+    if (count && v.size() != count)
+        return Status::error(what + ": expected " + std::to_string(count) + " numbers, found " + std::to_string(v.size()));
+    return v;
+}
+
+Result<YAML::Node> loadYaml(const std::string& path) {
+    try {
+        return YAML::Load(withoutOpenCvDirective(readText(path)));
+    } catch (const YAML::Exception& e) {
+        return Status::error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                             ": YAML syntax error: " + e.msg);
+    }
+}
+
+Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& path) {
+    StereoCalibration c;
+    c.origin = path;
+    cv::Mat K[2], D[2];
+    for (int i = 0; i < 2; ++i) {
+        const std::string cam = "cam" + std::to_string(i);
+        const YAML::Node n = root[cam];
+        if (!n) return Status::error(path + ": Kalibr camchain lacks '" + cam + "'");
+        const std::string model = n["camera_model"] ? n["camera_model"].as<std::string>() : "pinhole";
+        const std::string dist = n["distortion_model"] ? n["distortion_model"].as<std::string>() : "radtan";
+        if (model != "pinhole") return Status::error(path + ": " + cam + ".camera_model '" + model + "' is not supported (pinhole only)");
+        if (dist != "radtan" && dist != "radial-tangential")
+            return Status::error(path + ": " + cam + ".distortion_model '" + dist + "' is not supported (radtan only)");
+        auto in = numbers(n["intrinsics"], 4, path + ": " + cam + ".intrinsics");
+        if (!in) return in.status();
+        auto dc = numbers(n["distortion_coeffs"], 4, path + ": " + cam + ".distortion_coeffs");
+        if (!dc) return dc.status();
+        auto res = numbers(n["resolution"], 2, path + ": " + cam + ".resolution");
+        if (!res) return res.status();
+        K[i] = camera((*in)[0], (*in)[1], (*in)[2], (*in)[3]);
+        D[i] = cv::Mat(*dc, true).reshape(1, 1);
+        const cv::Size size(static_cast<int>((*res)[0]), static_cast<int>((*res)[1]));
+        if (i == 0) c.imageSize = size;
+        else if (size != c.imageSize) return Status::error(path + ": cam0 and cam1 resolutions differ");
+    }
+    auto t = numbers(root["cam1"]["T_cn_cnm1"], 16, path + ": cam1.T_cn_cnm1");
+    if (!t) return t.status();
+    cv::Mat T4(4, 4, CV_64F, t->data());
+    c.K1 = K[0];
+    c.D1 = D[0];
+    c.K2 = K[1];
+    c.D2 = D[1];
+    c.R = T4(cv::Rect(0, 0, 3, 3)).clone();
+    c.T = T4(cv::Rect(3, 0, 1, 3)).clone();
+    return c;
+}
+
+Result<StereoCalibration> fromFileStorage(const std::string& path) {
+    cv::FileStorage fs;
+    try {
+        if (!fs.open(path, cv::FileStorage::READ)) return Status::error(path + ": cannot read calibration (not OpenCV YAML/XML)");
+    } catch (const cv::Exception& e) {
+        return Status::error(path + ": cannot parse calibration: " + e.what());
+    }
+    StereoCalibration c;
+    c.origin = path;
+    auto readSize = [&]() -> Status {
+        int w = 0, h = 0;
+        if (!fs["image_width"].empty()) fs["image_width"] >> w;
+        if (!fs["image_height"].empty()) fs["image_height"] >> h;
+        if ((w <= 0 || h <= 0) && !fs["image_size"].empty()) {
+            cv::Size s;
+            fs["image_size"] >> s;
+            w = s.width;
+            h = s.height;
+        }
+        if (w <= 0 || h <= 0) return Status::error(path + ": missing image_width/image_height (or image_size)");
+        c.imageSize = {w, h};
+        return Status::ok();
+    };
+    try {
+        if (!fs["focal_px"].empty()) {
+            if (Status s = readSize(); !s) return s;
+            double f = 0, b = 0, cx = 0, cy = 0;
+            fs["focal_px"] >> f;
+            fs["baseline_m"] >> b;
+            fs["cx"] >> cx;
+            fs["cy"] >> cy;
+            if (!(f > 0) || !(b > 0)) return Status::error(path + ": focal_px and baseline_m must be positive");
+            StereoCalibration r = rectifiedCalibration(c.imageSize, f, b, cx, cy);
+            r.origin = path;
+            return r;
+        }
+        auto mat = [&](const char* a, const char* b, cv::Mat& out) -> Status {
+            if (!fs[a].empty()) fs[a] >> out;
+            else if (b && !fs[b].empty()) fs[b] >> out;
+            if (out.empty()) return Status::error(path + ": missing " + std::string(a) + (b ? std::string(" (or ") + b + ")" : ""));
+            out.convertTo(out, CV_64F);
+            return Status::ok();
+        };
+        for (auto [a, b, m] : {std::tuple{"K1", "M1", &c.K1}, std::tuple{"D1", (const char*)nullptr, &c.D1},
+                               std::tuple{"K2", "M2", &c.K2}, std::tuple{"D2", (const char*)nullptr, &c.D2},
+                               std::tuple{"R", (const char*)nullptr, &c.R}, std::tuple{"T", (const char*)nullptr, &c.T}})
+            if (Status s = mat(a, b, *m); !s) return s;
+        if (Status s = readSize(); !s) return s;
+    } catch (const cv::Exception& e) {
+        return Status::error(path + ": bad calibration value: " + e.what());
+    }
+    c.T = c.T.reshape(1, 3);
+    return c;
+}
+
+}  // namespace
+
+bool StereoCalibration::isRectified() const {
+    if (K1.empty()) return false;
+    const bool noDistortion = cv::countNonZero(D1 != 0) == 0 && cv::countNonZero(D2 != 0) == 0;
+    const bool identityR = cv::norm(R, cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF) < 1e-12;
+    const bool sameK = cv::norm(K1, K2, cv::NORM_INF) < 1e-9;
+    const bool alongX = std::abs(T.at<double>(1)) < 1e-12 && std::abs(T.at<double>(2)) < 1e-12;
+    return noDistortion && identityR && sameK && alongX;
+}
+
+double StereoCalibration::baselineM() const { return T.empty() ? 0.0 : cv::norm(T); }
+
+Status StereoCalibration::check() const {
+    auto bad = [&](const char* name, const cv::Mat& m, int rows, int cols) -> Status {
+        if (m.empty() || m.rows * m.cols != rows * cols || (rows > 1 && (m.rows != rows || m.cols != cols)))
+            return Status::error(origin + ": " + name + " must be " + std::to_string(rows) + "x" + std::to_string(cols));
+        if (!cv::checkRange(m)) return Status::error(origin + ": " + name + " holds a non-finite value");
+        return Status::ok();
+    };
+    if (imageSize.width <= 0 || imageSize.height <= 0) return Status::error(origin + ": image size is empty");
+    for (auto [n, m] : {std::pair{"K1", &K1}, std::pair{"K2", &K2}, std::pair{"R", &R}})
+        if (Status s = bad(n, *m, 3, 3); !s) return s;
+    if (Status s = bad("T", T, 3, 1); !s) return s;
+    for (auto [n, m] : {std::pair{"D1", &D1}, std::pair{"D2", &D2}}) {
+        const int count = m->rows * m->cols;
+        if (count != 4 && count != 5 && count != 8 && count != 12 && count != 14)
+            return Status::error(origin + ": " + n + " must hold 4, 5, 8, 12 or 14 distortion coefficients");
+    }
+    if (!(K1.at<double>(0, 0) > 0) || !(K2.at<double>(0, 0) > 0)) return Status::error(origin + ": focal length must be positive");
+    if (!(baselineM() > 0)) return Status::error(origin + ": baseline T is zero");
+    return Status::ok();
+}
+
+StereoCalibration rectifiedCalibration(cv::Size size, double f, double b, double cx, double cy) {
+    StereoCalibration c;
+    c.imageSize = size;
+    c.K1 = camera(f, f, cx, cy);
+    c.K2 = c.K1.clone();
+    c.D1 = cv::Mat::zeros(1, 5, CV_64F);
+    c.D2 = cv::Mat::zeros(1, 5, CV_64F);
+    c.R = cv::Mat::eye(3, 3, CV_64F);
+    c.T = (cv::Mat_<double>(3, 1) << -b, 0, 0);  // right camera sits at +b on x: X_right = X_left - b
+    c.origin = "rectified input";
+    return c;
+}
+
+Result<StereoCalibration> loadEurocCalibration(const std::string& cam0, const std::string& cam1) {
+    StereoCalibration c;
+    c.origin = cam0 + "," + cam1;
+    cv::Mat K[2], D[2], TBS[2];
+    const std::string paths[2] = {cam0, cam1};
+    for (int i = 0; i < 2; ++i) {
+        if (!std::filesystem::exists(paths[i])) return Status::error(paths[i] + ": no such EuRoC sensor.yaml");
+        auto root = loadYaml(paths[i]);
+        if (!root) return root.status();
+        const YAML::Node& n = *root;
+        if (n["camera_model"] && n["camera_model"].as<std::string>() != "pinhole")
+            return Status::error(paths[i] + ": camera_model must be pinhole");
+        if (n["distortion_model"] && n["distortion_model"].as<std::string>() != "radial-tangential")
+            return Status::error(paths[i] + ": distortion_model must be radial-tangential");
+        auto in = numbers(n["intrinsics"], 4, paths[i] + ": intrinsics");
+        if (!in) return in.status();
+        auto dc = numbers(n["distortion_coefficients"], 4, paths[i] + ": distortion_coefficients");
+        if (!dc) return dc.status();
+        auto res = numbers(n["resolution"], 2, paths[i] + ": resolution");
+        if (!res) return res.status();
+        auto t = numbers(n["T_BS"], 16, paths[i] + ": T_BS");
+        if (!t) return t.status();
+        K[i] = camera((*in)[0], (*in)[1], (*in)[2], (*in)[3]);
+        D[i] = cv::Mat(*dc, true).reshape(1, 1);
+        TBS[i] = cv::Mat(4, 4, CV_64F, t->data()).clone();
+        const cv::Size size(static_cast<int>((*res)[0]), static_cast<int>((*res)[1]));
+        if (i == 0) c.imageSize = size;
+        else if (size != c.imageSize) return Status::error(c.origin + ": the two cameras' resolutions differ");
+    }
+    // T_BS maps sensor to body; cam0 -> cam1 is inv(T_BS1) * T_BS0 (docs/notes).
+    const cv::Mat T10 = TBS[1].inv() * TBS[0];
+    c.K1 = K[0];
+    c.D1 = D[0];
+    c.K2 = K[1];
+    c.D2 = D[1];
+    c.R = T10(cv::Rect(0, 0, 3, 3)).clone();
+    c.T = T10(cv::Rect(3, 0, 1, 3)).clone();
+    return c;
+}
+
+Result<StereoCalibration> loadCalibration(const std::string& path) {
+    Result<StereoCalibration> result = Status::error(path + ": no calibration");
+    const auto parts = text::split(path, ',');
+    if (parts.size() == 2) {
+        result = loadEurocCalibration(parts[0], parts[1]);
+    } else {
+        if (!std::filesystem::exists(path)) return Status::error(path + ": no such calibration file");
+        const std::string content = readText(path);
+        const bool openCvStorage = text::startsWith(content, "%YAML:") || content.find("<opencv_storage>") != std::string::npos;
+        if (openCvStorage) {
+            result = fromFileStorage(path);
+        } else {
+            auto root = loadYaml(path);
+            if (!root) return root.status();
+            if ((*root)["cam0"] && (*root)["cam1"]) result = fromKalibr(*root, path);
+            else if ((*root)["T_BS"]) return Status::error(path + ": a single EuRoC sensor.yaml; give both as CAM0.yaml,CAM1.yaml");
+            else result = fromFileStorage(path);
+        }
+    }
+    if (!result) return result;
+    if (Status s = result->check(); !s) return s;
+    return result;
+}
+
+Status saveCalibration(const StereoCalibration& c, const std::string& path) {
+    if (Status s = c.check(); !s) return s;
+    try {
+        cv::FileStorage fs(path, cv::FileStorage::WRITE);
+        if (!fs.isOpened()) return Status::error(path + ": cannot write calibration");
+        fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
+        fs << "K1" << c.K1 << "D1" << c.D1 << "K2" << c.K2 << "D2" << c.D2 << "R" << c.R << "T" << c.T;
+    } catch (const cv::Exception& e) {
+        return Status::error(path + ": cannot write calibration: " + e.what());
+    }
+    return Status::ok();
+}
+
+}  // namespace parallax::calib

@@ -1,0 +1,54 @@
+#include "calib/rectifier.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace parallax::calib {
+
+Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& params) {
+    if (Status s = c.check(); !s) return s;
+    Rectifier next;
+    next.m_size = c.imageSize;
+    try {
+        if (!params.enabled || c.isRectified()) {
+            // Already rectified: Q follows directly from the shared camera matrix and the baseline.
+            next.m_passThrough = true;
+            const double f = c.K1.at<double>(0, 0), cx = c.K1.at<double>(0, 2), cy = c.K1.at<double>(1, 2);
+            const double tx = c.T.at<double>(0);
+            next.m_Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, f, 0, 0, -1.0 / tx, 0);
+            next.m_R1 = cv::Mat::eye(3, 3, CV_64F);
+            next.m_R2 = cv::Mat::eye(3, 3, CV_64F);
+            next.m_P1 = (cv::Mat_<double>(3, 4) << f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0);
+            next.m_P2 = (cv::Mat_<double>(3, 4) << f, 0, cx, f * tx, 0, f, cy, 0, 0, 0, 1, 0);
+        } else {
+            cv::stereoRectify(c.K1, c.D1, c.K2, c.D2, c.imageSize, c.R, c.T, next.m_R1, next.m_R2, next.m_P1, next.m_P2,
+                              next.m_Q, cv::CALIB_ZERO_DISPARITY, params.alpha, c.imageSize);
+            cv::initUndistortRectifyMap(c.K1, c.D1, next.m_R1, next.m_P1, c.imageSize, CV_32FC1, next.m_map1x, next.m_map1y);
+            cv::initUndistortRectifyMap(c.K2, c.D2, next.m_R2, next.m_P2, c.imageSize, CV_32FC1, next.m_map2x, next.m_map2y);
+        }
+    } catch (const cv::Exception& e) {
+        return Status::error(c.origin + ": rectification failed: " + e.what());
+    }
+    if (!cv::checkRange(next.m_Q)) return Status::error(c.origin + ": rectification produced a non-finite Q matrix");
+    *this = std::move(next);
+    return Status::ok();
+}
+
+Status Rectifier::rectify(const cv::Mat& left, const cv::Mat& right, cv::Mat& outLeft, cv::Mat& outRight) const {
+    if (!configured()) return Status::error("rectifier has no calibration");
+    for (const cv::Mat* m : {&left, &right})
+        if (m->size() != m_size)
+            return Status::error("frame size " + std::to_string(m->cols) + "x" + std::to_string(m->rows) +
+                                 " does not match the calibration's " + std::to_string(m_size.width) + "x" +
+                                 std::to_string(m_size.height));
+    if (m_passThrough) {
+        outLeft = left;
+        outRight = right;
+        return Status::ok();
+    }
+    cv::remap(left, outLeft, m_map1x, m_map1y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::remap(right, outRight, m_map2x, m_map2y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    return Status::ok();
+}
+
+}  // namespace parallax::calib

@@ -1,0 +1,112 @@
+#include "capture/image_sources.hpp"
+
+#include <glob.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "base/strings.hpp"
+
+namespace parallax::capture {
+namespace fs = std::filesystem;
+
+namespace {
+bool isImageFile(const fs::path& p) {
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    static const std::vector<std::string> kExt = {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif", ".tiff", ".webp"};
+    return std::find(kExt.begin(), kExt.end(), ext) != kExt.end();
+}
+}  // namespace
+
+Result<std::vector<std::string>> listImages(const std::string& spec) {
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (fs::is_directory(spec, ec)) {
+        for (const auto& entry : fs::directory_iterator(spec, ec))
+            if (entry.is_regular_file() && isImageFile(entry.path())) files.push_back(entry.path().string());
+        if (ec) return Status::error(spec + ": cannot list folder: " + ec.message());
+        if (files.empty()) return Status::error(spec + ": folder holds no images (png, jpg, pgm, ppm, bmp, tif)");
+    } else if (spec.find_first_of("*?[") != std::string::npos) {
+        glob_t g{};
+        const int rc = ::glob(spec.c_str(), 0, nullptr, &g);
+        if (rc == 0)
+            for (std::size_t i = 0; i < g.gl_pathc; ++i) files.emplace_back(g.gl_pathv[i]);
+        globfree(&g);
+        if (files.empty()) return Status::error(spec + ": pattern matches no files");
+    } else {
+        return Status::error(spec + ": no such folder (give a folder or a glob pattern such as dir/*.png)");
+    }
+    std::sort(files.begin(), files.end(), text::naturalLess);
+    return files;
+}
+
+Result<cv::Mat> readImage(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return Status::error(path + ": no such file");
+    cv::Mat img;
+    try {
+        img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+        return Status::error(path + ": cannot decode image: " + e.what());
+    }
+    if (img.empty()) return Status::error(path + ": cannot decode image (unreadable, truncated or not an image)");
+    if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);  // alpha carries no stereo information
+    return img;
+}
+
+Result<std::unique_ptr<ImageSequenceSource>> ImageSequenceSource::create(std::vector<std::string> left,
+                                                                         std::vector<std::string> right, SourceInfo info) {
+    if (left.empty() || right.empty()) return Status::error(info.uri + ": no images");
+    if (left.size() != right.size())
+        return Status::error(info.uri + ": " + std::to_string(left.size()) + " left images but " +
+                             std::to_string(right.size()) + " right images");
+    auto first = readImage(left.front());
+    if (!first) return first.status();
+    std::unique_ptr<ImageSequenceSource> s(new ImageSequenceSource);
+    info.size = first->size();
+    info.frameCount = static_cast<std::int64_t>(left.size());
+    info.seekable = true;
+    s->m_left = std::move(left);
+    s->m_right = std::move(right);
+    s->m_info = std::move(info);
+    return s;
+}
+
+Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
+    if (m_next >= static_cast<std::int64_t>(m_left.size())) return std::optional<StereoFrame>{};
+    const auto i = static_cast<std::size_t>(m_next);
+    auto l = readImage(m_left[i]);
+    if (!l) return l.status();
+    auto r = readImage(m_right[i]);
+    if (!r) return r.status();
+    if (l->size() != r->size())
+        return Status::error(m_right[i] + ": size " + std::to_string(r->cols) + "x" + std::to_string(r->rows) +
+                             " differs from left image " + m_left[i] + " (" + std::to_string(l->cols) + "x" +
+                             std::to_string(l->rows) + ")");
+    if (l->size() != m_info.size)
+        return Status::error(m_left[i] + ": size " + std::to_string(l->cols) + "x" + std::to_string(l->rows) +
+                             " differs from the first frame (" + std::to_string(m_info.size.width) + "x" +
+                             std::to_string(m_info.size.height) + ")");
+    StereoFrame f;
+    f.left = std::move(*l);
+    f.right = std::move(*r);
+    f.index = m_next;
+    f.timestampS = m_info.fps > 0 ? static_cast<double>(m_next) / m_info.fps : 0.0;
+    ++m_next;
+    return std::optional<StereoFrame>(std::move(f));
+}
+
+Status ImageSequenceSource::seek(std::int64_t index) {
+    if (index < 0 || index >= static_cast<std::int64_t>(m_left.size()))
+        return Status::error(m_info.uri + ": frame " + std::to_string(index) + " is outside 0.." +
+                             std::to_string(m_left.size() - 1));
+    m_next = index;
+    return Status::ok();
+}
+
+Status StereoSource::seek(std::int64_t) { return Status::error(info().uri + ": this source cannot seek"); }
+
+}  // namespace parallax::capture

@@ -1,0 +1,33 @@
+#pragma once
+/// Sources backed by image files: one pair, or two naturally sorted sequences.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "capture/stereo_source.hpp"
+
+namespace parallax::capture {
+
+/// Lists the images of a folder, or the matches of a glob pattern, in natural order.
+Result<std::vector<std::string>> listImages(const std::string& folderOrGlob);
+
+/// Reads an image as stored (8/16-bit, grey or colour); the error names the file.
+Result<cv::Mat> readImage(const std::string& path);
+
+class ImageSequenceSource : public StereoSource {
+public:
+    /// Both lists must be non-empty and equally long.
+    static Result<std::unique_ptr<ImageSequenceSource>> create(std::vector<std::string> left, std::vector<std::string> right,
+                                                               SourceInfo info);
+    Result<std::optional<StereoFrame>> read() override;
+    Status seek(std::int64_t index) override;
+    const SourceInfo& info() const override { return m_info; }
+
+private:
+    ImageSequenceSource() = default;
+    std::vector<std::string> m_left, m_right;
+    SourceInfo m_info;
+    std::int64_t m_next = 0;
+};
+
+}  // namespace parallax::capture

@@ -1,0 +1,71 @@
+#include "capture/source_uri.hpp"
+
+#include <algorithm>
+
+#include "base/strings.hpp"
+
+namespace parallax::capture {
+
+std::vector<std::string> SourceUri::bodyParts() const { return text::split(body, ','); }
+
+std::string SourceUri::option(const std::string& key, const std::string& fallback) const {
+    const auto it = options.find(key);
+    return it == options.end() ? fallback : it->second;
+}
+
+Status SourceUri::checkOptions(const std::vector<std::string>& known) const {
+    for (const auto& [k, v] : options) {
+        if (std::find(known.begin(), known.end(), k) != known.end()) continue;
+        std::string list;
+        for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+        return Status::error(scheme + ": unknown option '" + k + "' (accepted: " + list + ")");
+    }
+    return Status::ok();
+}
+
+Result<SourceUri> parseSourceUri(const std::string& uri) {
+    const auto colon = uri.find(':');
+    if (colon == std::string::npos || colon == 0)
+        return Status::error("source '" + uri + "' has no scheme; expected e.g. pair:, seq:, video:, v4l2:, gst:, sample:\n" +
+                             sourceUriHelp());
+    SourceUri u;
+    u.scheme = uri.substr(0, colon);
+    std::string rest = uri.substr(colon + 1);
+    const auto q = rest.rfind('?');
+    if (q != std::string::npos) {
+        std::map<std::string, std::string> opts;
+        bool allPairs = true;
+        for (const auto& item : text::split(std::string_view(rest).substr(q + 1), '&')) {
+            const auto eq = item.find('=');
+            if (eq == std::string::npos || eq == 0) {
+                allPairs = false;
+                break;
+            }
+            opts[item.substr(0, eq)] = item.substr(eq + 1);
+        }
+        if (allPairs) {
+            u.options = std::move(opts);
+            rest = rest.substr(0, q);
+        }
+    }
+    u.body = rest;
+    return u;
+}
+
+std::string sourceUriHelp() {
+    return "Source URIs:\n"
+           "  pair:LEFT,RIGHT                    two image files (one frame)\n"
+           "  seq:LEFTDIR,RIGHTDIR               two folders of images, sorted naturally (?fps=N, default 10)\n"
+           "  seq:LEFTGLOB,RIGHTGLOB             two glob patterns, e.g. seq:l/*.png,r/*.png\n"
+           "  video:PATH?layout=sbs|tb           one video file with side-by-side or top-bottom views\n"
+           "  video:LEFT,RIGHT                   two video files\n"
+           "  v4l2:/dev/videoN?layout=sbs|y16    one camera: side-by-side, or Tara-style interleaved Y16\n"
+           "                                     (&width=W&height=H&fps=F&format=GREY|Y16|YUYV|MJPG&swap=1)\n"
+           "  v4l2:/dev/videoA,/dev/videoB       two cameras paired by timestamp\n"
+           "  gst:PIPELINE                       GStreamer pipeline ending in appsink (?layout=sbs|tb)\n"
+           "  sample:                            the bundled synthetic clip (generated on first use)\n"
+           "  sample:DIR                         a clip made by 'parallax-cli sample --out DIR'\n"
+           "  Every source takes ?calibration=FILE.";
+}
+
+}  // namespace parallax::capture

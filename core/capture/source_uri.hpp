@@ -1,0 +1,28 @@
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "base/status.hpp"
+
+namespace parallax::capture {
+
+/// "scheme:body?k=v&k2=v2". The body may hold commas (two paths); options are the part after the
+/// last '?' when every item there is key=value, so GStreamer pipelines keep their own syntax.
+struct SourceUri {
+    std::string scheme;
+    std::string body;
+    std::map<std::string, std::string> options;
+
+    std::vector<std::string> bodyParts() const;  ///< body split at ','
+    std::string option(const std::string& key, const std::string& fallback = {}) const;
+    /// Fails when an option is present that is not in `known`, naming it and the accepted ones.
+    Status checkOptions(const std::vector<std::string>& known) const;
+};
+
+Result<SourceUri> parseSourceUri(const std::string& uri);
+
+/// The schemes accepted by openSource and pipeline::openAnySource, with one line of help each.
+std::string sourceUriHelp();
+
+}  // namespace parallax::capture

@@ -1,0 +1,29 @@
+#pragma once
+/// PipelineConfig: every tunable of the engine, one params struct per stage. The registry
+/// (registry.hpp) is built from the sections listed in forEachSection and is the only thing that
+/// maps string keys to fields.
+#include "calib/rectify_params.hpp"
+#include "stereo/stereo_params.hpp"
+
+namespace parallax::config {
+
+struct PipelineConfig {
+    calib::RectifyParams rectify;
+    stereo::StereoParams stereo;
+    stereo::BmParams bm;
+    stereo::SgbmParams sgbm;
+
+    /// Visits each section as a member pointer; adding a stage means adding one line here.
+    template <class F>
+    static void forEachSection(F&& f) {
+        f(&PipelineConfig::rectify);
+        f(&PipelineConfig::stereo);
+        f(&PipelineConfig::bm);
+        f(&PipelineConfig::sgbm);
+    }
+};
+
+/// Version of the config file layout; files with another version are refused with a message.
+inline constexpr int kSchemaVersion = 1;
+
+}  // namespace parallax::config

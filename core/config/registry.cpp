@@ -1,0 +1,139 @@
+#include "config/registry.hpp"
+
+#include <algorithm>
+#include <type_traits>
+
+#include "base/strings.hpp"
+
+namespace parallax::config {
+namespace {
+
+template <class Section, class T>
+Entry makeEntry(Section PipelineConfig::*section, T Section::*field, const param::Spec<T>& spec) {
+    Entry e;
+    e.info = spec.info();
+    if constexpr (std::is_enum_v<T>) {
+        const std::vector<T> values = spec.choiceValues();
+        const std::vector<std::string> names = e.info.choices;
+        e.get = [=](const PipelineConfig& c) -> param::Value {
+            const T v = (c.*section).*field;
+            for (std::size_t i = 0; i < values.size(); ++i)
+                if (values[i] == v) return names[i];
+            return std::string("?");
+        };
+        e.set = [=](PipelineConfig& c, const param::Value& v) {
+            const auto& name = std::get<std::string>(v);
+            for (std::size_t i = 0; i < names.size(); ++i)
+                if (names[i] == name) (c.*section).*field = values[i];
+        };
+    } else if constexpr (std::is_same_v<T, int>) {
+        e.get = [=](const PipelineConfig& c) -> param::Value { return static_cast<long long>((c.*section).*field); };
+        e.set = [=](PipelineConfig& c, const param::Value& v) { (c.*section).*field = static_cast<int>(std::get<long long>(v)); };
+    } else if constexpr (std::is_same_v<T, double>) {
+        e.get = [=](const PipelineConfig& c) -> param::Value { return (c.*section).*field; };
+        e.set = [=](PipelineConfig& c, const param::Value& v) {
+            if (const auto* i = std::get_if<long long>(&v)) (c.*section).*field = static_cast<double>(*i);
+            else (c.*section).*field = std::get<double>(v);
+        };
+    } else {
+        static_assert(std::is_same_v<T, bool>, "unsupported parameter type");
+        e.get = [=](const PipelineConfig& c) -> param::Value { return (c.*section).*field; };
+        e.set = [=](PipelineConfig& c, const param::Value& v) { (c.*section).*field = std::get<bool>(v); };
+    }
+    e.defaultValue = e.get(PipelineConfig{});
+    return e;
+}
+
+}  // namespace
+
+Registry::Registry() {
+    PipelineConfig::forEachSection([this](auto section) {
+        using Section = typename std::remove_reference_t<decltype(PipelineConfig{}.*section)>;
+        Section::describe([&](auto field, const auto& spec) { m_entries.push_back(makeEntry(section, field, spec)); });
+    });
+}
+
+const Registry& Registry::instance() {
+    static const Registry registry;
+    return registry;
+}
+
+const Entry* Registry::find(std::string_view key) const {
+    for (const auto& e : m_entries)
+        if (e.info.key == key) return &e;
+    return nullptr;
+}
+
+std::vector<std::string> Registry::keys() const {
+    std::vector<std::string> k;
+    for (const auto& e : m_entries) k.push_back(e.info.key);
+    return k;
+}
+
+std::vector<std::string> Registry::groups() const {
+    std::vector<std::string> g;
+    for (const auto& e : m_entries)
+        if (std::find(g.begin(), g.end(), e.info.group()) == g.end()) g.push_back(e.info.group());
+    return g;
+}
+
+namespace {
+Status unknownKey(std::string_view key, const std::vector<std::string>& keys) {
+    std::string msg = "unknown parameter '" + std::string(key) + "'";
+    const std::string near = param::nearest(key, keys);
+    if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+    return Status::error(msg);
+}
+}  // namespace
+
+Status Registry::set(PipelineConfig& config, std::string_view key, const param::Value& value) const {
+    const Entry* e = find(key);
+    if (!e) return unknownKey(key, keys());
+    if (Status s = param::validate(e->info, value); !s) return s;
+    e->set(config, value);
+    return Status::ok();
+}
+
+Result<std::string> Registry::setCoerced(PipelineConfig& config, std::string_view key, const param::Value& value) const {
+    const Entry* e = find(key);
+    if (!e) return unknownKey(key, keys());
+    auto coerced = param::coerce(e->info, value);
+    if (!coerced) return coerced.status();
+    e->set(config, coerced->value);
+    return coerced->note;
+}
+
+Result<std::string> Registry::setFromText(PipelineConfig& config, std::string_view assignment) const {
+    const auto eq = assignment.find('=');
+    if (eq == std::string_view::npos)
+        return Status::error("'" + std::string(assignment) + "' is not of the form key=value");
+    const std::string key = text::trim(assignment.substr(0, eq));
+    const Entry* e = find(key);
+    if (!e) return unknownKey(key, keys());
+    auto value = param::parseText(e->info, assignment.substr(eq + 1));
+    if (!value) return value.status();
+    return setCoerced(config, key, *value);
+}
+
+std::vector<std::string> Registry::differences(const PipelineConfig& a, const PipelineConfig& b) const {
+    std::vector<std::string> d;
+    for (const auto& e : m_entries)
+        if (e.get(a) != e.get(b)) d.push_back(e.info.key);
+    return d;
+}
+
+Result<std::vector<std::string>> applyOverrides(PipelineConfig& config, const std::vector<std::string>& assignments) {
+    PipelineConfig candidate = config;
+    std::vector<std::string> notes;
+    std::string errors;
+    for (const auto& a : assignments) {
+        auto r = Registry::instance().setFromText(candidate, a);
+        if (!r) errors += (errors.empty() ? "" : "\n") + ("--set " + a + ": " + r.error());
+        else if (!r->empty()) notes.push_back(*r);
+    }
+    if (!errors.empty()) return Status::error(errors);
+    config = candidate;
+    return notes;
+}
+
+}  // namespace parallax::config

@@ -1,0 +1,52 @@
+#pragma once
+/// The parameter registry: one entry per PipelineConfig field, built from the stage params'
+/// describe() functions. YAML load/save, --set, `parallax-cli params`, the GUI panel and drone
+/// export all iterate it. Immutable after construction, so safe to share between threads.
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/pipeline_config.hpp"
+#include "param/value.hpp"
+
+namespace parallax::config {
+
+struct Entry {
+    param::Info info;
+    param::Value defaultValue;
+    std::function<param::Value(const PipelineConfig&)> get;
+    /// Stores a value that already passed validate() or coerce(); no checks here.
+    std::function<void(PipelineConfig&, const param::Value&)> set;
+};
+
+class Registry {
+public:
+    static const Registry& instance();
+
+    const std::vector<Entry>& entries() const { return m_entries; }
+    const Entry* find(std::string_view key) const;
+    std::vector<std::string> keys() const;
+    /// Groups in declaration order ("stereo", "bm", ...).
+    std::vector<std::string> groups() const;
+
+    /// Strict: validates then stores. The message names the key.
+    Status set(PipelineConfig& config, std::string_view key, const param::Value& value) const;
+    /// Interactive: coerces to the nearest valid value; returns the coercion note (may be empty).
+    Result<std::string> setCoerced(PipelineConfig& config, std::string_view key, const param::Value& value) const;
+    /// Parses "key=value" as an interactive set (CLI --set).
+    Result<std::string> setFromText(PipelineConfig& config, std::string_view assignment) const;
+
+    /// Keys whose values differ between a and b.
+    std::vector<std::string> differences(const PipelineConfig& a, const PipelineConfig& b) const;
+
+private:
+    Registry();
+    std::vector<Entry> m_entries;
+};
+
+/// Applies every "key=value" in order to a copy of `config`; all or nothing.
+/// Returns the coercion notes, or every error found.
+Result<std::vector<std::string>> applyOverrides(PipelineConfig& config, const std::vector<std::string>& assignments);
+
+}  // namespace parallax::config

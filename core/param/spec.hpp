@@ -1,0 +1,99 @@
+#pragma once
+/// Spec<T>: everything Parallax knows about one tunable besides its default (which is the member
+/// initialiser of the stage's params struct). Stage params structs list their fields in a static
+/// describe(visitor) function; the registry (config/registry.hpp) is built from those lists.
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace parallax::param {
+
+/// When a change takes effect in a running engine.
+enum class Apply {
+    Live,       ///< at the next frame, also while a slider is dragged
+    OnRelease,  ///< when the slider is released (costly to rebuild, e.g. LUTs)
+    Restart,    ///< needs the source to be reopened
+};
+
+enum class Type { Int, Double, Bool, Enum };
+
+const char* typeName(Type t);
+const char* applyName(Apply a);
+
+/// Type-independent description of a parameter, as shown by tools and the GUI panel.
+struct Info {
+    std::string key;    ///< dotted snake case, e.g. "sad.window"; the part before the last dot is its group
+    std::string label;  ///< short human name for panels
+    std::string help;   ///< one-line description (tooltip, docs)
+    std::string unit;   ///< "px", "m", "m/s", "" for none
+    Type type = Type::Int;
+    double min = std::numeric_limits<double>::lowest();
+    double max = std::numeric_limits<double>::max();
+    double step = 0;                   ///< 0: continuous; for Int at least 1
+    bool odd = false;                  ///< Int only: the value must be odd
+    std::vector<std::string> choices;  ///< Enum only: the accepted names, in order
+    Apply apply = Apply::Live;
+    std::string droneKey;  ///< key in the exported drone config; empty = same as key
+
+    std::string group() const { return key.substr(0, key.rfind('.')); }
+    std::string name() const { return key.substr(key.rfind('.') + 1); }
+    bool hasRange() const { return min != std::numeric_limits<double>::lowest() || max != std::numeric_limits<double>::max(); }
+};
+
+template <class T>
+struct TypeOf;
+template <>
+struct TypeOf<int> {
+    static constexpr Type value = Type::Int;
+};
+template <>
+struct TypeOf<double> {
+    static constexpr Type value = Type::Double;
+};
+template <>
+struct TypeOf<bool> {
+    static constexpr Type value = Type::Bool;
+};
+
+/// Builder for Info, typed by the field it describes. Enum fields give their choices as
+/// name/value pairs so that the registry can map names to enumerators.
+template <class T>
+class Spec {
+public:
+    explicit Spec(std::string key) {
+        m_info.key = std::move(key);
+        if constexpr (std::is_enum_v<T>) {
+            m_info.type = Type::Enum;
+        } else {
+            m_info.type = TypeOf<T>::value;
+            if constexpr (std::is_same_v<T, int>) m_info.step = 1;
+        }
+    }
+    Spec& label(std::string s) { m_info.label = std::move(s); return *this; }
+    Spec& help(std::string s) { m_info.help = std::move(s); return *this; }
+    Spec& unit(std::string s) { m_info.unit = std::move(s); return *this; }
+    Spec& range(double lo, double hi) { m_info.min = lo; m_info.max = hi; return *this; }
+    Spec& step(double s) { m_info.step = s; return *this; }
+    Spec& odd() { m_info.odd = true; m_info.step = 2; return *this; }
+    Spec& apply(Apply a) { m_info.apply = a; return *this; }
+    Spec& droneKey(std::string k) { m_info.droneKey = std::move(k); return *this; }
+    Spec& choices(std::vector<std::pair<std::string, T>> c) {
+        m_choiceValues.clear();
+        m_info.choices.clear();
+        for (auto& [name, value] : c) {
+            m_info.choices.push_back(name);
+            m_choiceValues.push_back(value);
+        }
+        return *this;
+    }
+
+    const Info& info() const { return m_info; }
+    const std::vector<T>& choiceValues() const { return m_choiceValues; }
+
+private:
+    Info m_info;
+    std::vector<T> m_choiceValues;
+};
+
+}  // namespace parallax::param

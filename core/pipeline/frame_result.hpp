@@ -1,0 +1,35 @@
+#pragma once
+/// FrameResult: everything the pipeline produced for one frame, as plain data. Shared read-only
+/// between the engine, the CLI writers and the GUI once published.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "stereo/disparity.hpp"
+
+namespace parallax::pipeline {
+
+struct StageTime {
+    std::string stage;
+    double ms = 0;
+};
+
+struct FrameResult {
+    std::int64_t index = 0;
+    double timestampS = 0;
+    std::uint64_t configGeneration = 0;  ///< which config snapshot produced it
+    cv::Mat rectifiedLeft, rectifiedRight;  ///< as the source delivered them, rectified
+    cv::Mat leftGray, rightGray;            ///< CV_8UC1 inputs of the matcher
+    stereo::DisparityMap disparity;
+    std::vector<StageTime> stageTimes;
+    double totalMs = 0;
+    std::string matcherName;
+};
+
+using FrameResultPtr = std::shared_ptr<const FrameResult>;
+
+}  // namespace parallax::pipeline

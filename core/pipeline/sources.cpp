@@ -1,0 +1,69 @@
+#include "pipeline/sources.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "base/log.hpp"
+#include "capture/source_uri.hpp"
+#include "sim/clip.hpp"
+
+namespace parallax::pipeline {
+namespace fs = std::filesystem;
+
+Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride,
+                                   const std::function<void(int, int)>& sampleProgress) {
+    auto parsed = capture::parseSourceUri(uri);
+    if (!parsed) return parsed.status();
+    OpenedSource out;
+    std::string resolved = uri;
+    if (parsed->scheme == "sample") {
+        if (Status s = parsed->checkOptions({"calibration"}); !s) return s;
+        std::string dir = parsed->body;
+        if (dir.empty()) {
+            auto d = sim::ensureDefaultSample(sampleProgress);
+            if (!d) return d.status();
+            dir = *d;
+        } else if (!fs::exists(fs::path(dir) / "clip.json")) {
+            return Status::error(dir + ": not a Parallax clip (no clip.json; make one with 'parallax-cli sample --out " + dir + "')");
+        }
+        out.clipDir = dir;
+        std::string calibration = parsed->option("calibration", (fs::path(dir) / "calibration.yaml").string());
+        double fps = 10;
+        try {
+            std::ifstream meta(fs::path(dir) / "clip.json");
+            fps = nlohmann::json::parse(meta).at("spec").at("fps").get<double>();
+        } catch (const nlohmann::json::exception& e) {
+            return Status::error((fs::path(dir) / "clip.json").string() + ": unreadable clip description: " + e.what());
+        }
+        resolved = "seq:" + (fs::path(dir) / "left").string() + "," + (fs::path(dir) / "right").string() +
+                   "?calibration=" + calibration + "&fps=" + std::to_string(fps);
+    }
+    auto source = capture::openSource(resolved);
+    if (!source) return source.status();
+    out.source = std::move(*source);
+    const std::string calibPath = !calibrationOverride.empty() ? calibrationOverride : out.source->info().calibrationPath;
+    if (!calibPath.empty()) {
+        auto c = calib::loadCalibration(calibPath);
+        if (!c) return c.status();
+        const cv::Size size = out.source->info().size;
+        if (!size.empty() && c->imageSize != size)
+            return Status::error(calibPath + ": calibration is for " + std::to_string(c->imageSize.width) + "x" +
+                                 std::to_string(c->imageSize.height) + " images but " + uri + " delivers " +
+                                 std::to_string(size.width) + "x" + std::to_string(size.height));
+        out.calibration = std::move(*c);
+    } else {
+        // No calibration: treat the input as rectified with a nominal camera, so disparity still works.
+        const cv::Size size = out.source->info().size;
+        if (size.empty()) return Status::error(uri + ": no calibration given and the image size is not known yet");
+        out.calibration = calib::rectifiedCalibration(size, size.width, 0.1, (size.width - 1) / 2.0, (size.height - 1) / 2.0);
+        out.calibration.origin = "nominal (no calibration given)";
+        out.calibrationIsNominal = true;
+        log::warning(uri + ": no calibration given; assuming rectified input, f = " + std::to_string(size.width) +
+                     " px, B = 0.1 m (depths are nominal)");
+    }
+    return out;
+}
+
+}  // namespace parallax::pipeline

@@ -1,0 +1,24 @@
+#pragma once
+/// Opening any source URI, `sample:` included, together with the calibration that belongs to it.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "calib/calibration.hpp"
+#include "capture/stereo_source.hpp"
+
+namespace parallax::pipeline {
+
+struct OpenedSource {
+    std::unique_ptr<capture::StereoSource> source;
+    calib::StereoCalibration calibration;
+    bool calibrationIsNominal = false;  ///< no calibration was found: rectified input with a nominal f and B assumed
+    std::string clipDir;                ///< for sample clips: the folder (ground truth, tracks)
+};
+
+/// `sample:` generates the bundled clip on first use; `sample:DIR` opens a generated clip.
+/// `calibrationOverride` (the CLI's --calibration) wins over ?calibration= and the clip's own.
+Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride = {},
+                                   const std::function<void(int, int)>& sampleProgress = {});
+
+}  // namespace parallax::pipeline

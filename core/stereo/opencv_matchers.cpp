@@ -1,0 +1,124 @@
+/// OpenCV's StereoBM and StereoSGBM behind the Matcher interface: the reference matchers.
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "stereo/matcher.hpp"
+
+namespace parallax::stereo {
+namespace {
+
+/// OpenCV searches multiples of 16; the engine's range is exact, so results beyond it are invalidated.
+int openCvRange(int numDisparities) { return (numDisparities + 15) / 16 * 16; }
+
+void normalise(const cv::Mat& raw, int minDisparity, int numDisparities, DisparityMap& out) {
+    out.minDisparity = minDisparity;
+    out.numDisparities = numDisparities;
+    out.disparity16.create(raw.size(), CV_16S);
+    out.valid.create(raw.size(), CV_8U);
+    const int lo = minDisparity * kDisparityScale;
+    const int hi = (minDisparity + numDisparities - 1) * kDisparityScale;
+    for (int y = 0; y < raw.rows; ++y) {
+        const auto* r = raw.ptr<std::int16_t>(y);
+        auto* d = out.disparity16.ptr<std::int16_t>(y);
+        auto* v = out.valid.ptr<std::uint8_t>(y);
+        for (int x = 0; x < raw.cols; ++x) {
+            const bool ok = r[x] >= lo && r[x] <= hi;
+            d[x] = ok ? r[x] : kInvalidDisparity;
+            v[x] = ok ? 255 : 0;
+        }
+    }
+}
+
+class BmMatcher : public Matcher {
+public:
+    BmMatcher(const StereoParams& s, const BmParams& p) : m_stereo(s) {
+        m_bm = cv::StereoBM::create(openCvRange(s.numDisparities), p.blockSize);
+        m_bm->setMinDisparity(s.minDisparity);
+        m_bm->setPreFilterType(p.prefilterType == BmPrefilter::XSobel ? cv::StereoBM::PREFILTER_XSOBEL
+                                                                      : cv::StereoBM::PREFILTER_NORMALIZED_RESPONSE);
+        m_bm->setPreFilterSize(p.prefilterSize);
+        m_bm->setPreFilterCap(p.prefilterCap);
+        m_bm->setTextureThreshold(p.textureThreshold);
+        m_bm->setUniquenessRatio(p.uniquenessRatio);
+        m_bm->setSpeckleWindowSize(p.speckleWindow);
+        m_bm->setSpeckleRange(p.speckleRange);
+        m_bm->setDisp12MaxDiff(p.disp12MaxDiff);
+    }
+    std::string name() const override { return "bm"; }
+    Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
+        cv::Mat raw;
+        try {
+            m_bm->compute(left, right, raw);
+        } catch (const cv::Exception& e) {
+            return Status::error(std::string("StereoBM failed: ") + e.what());
+        }
+        normalise(raw, m_stereo.minDisparity, m_stereo.numDisparities, out);
+        return Status::ok();
+    }
+
+private:
+    StereoParams m_stereo;
+    cv::Ptr<cv::StereoBM> m_bm;
+};
+
+class SgbmMatcher : public Matcher {
+public:
+    SgbmMatcher(const StereoParams& s, const SgbmParams& p) : m_stereo(s) {
+        const int area = p.blockSize * p.blockSize;
+        int mode = cv::StereoSGBM::MODE_SGBM;
+        if (p.mode == SgbmMode::Hh) mode = cv::StereoSGBM::MODE_HH;
+        if (p.mode == SgbmMode::Sgbm3Way) mode = cv::StereoSGBM::MODE_SGBM_3WAY;
+        if (p.mode == SgbmMode::Hh4) mode = cv::StereoSGBM::MODE_HH4;
+        const int p1 = p.p1 > 0 ? p.p1 : 8 * area;
+        const int p2 = p.p2 > 0 ? p.p2 : std::max(32 * area, p1 + 1);
+        m_sgbm = cv::StereoSGBM::create(s.minDisparity, openCvRange(s.numDisparities), p.blockSize, p1, p2, p.disp12MaxDiff,
+                                        p.prefilterCap, p.uniquenessRatio, p.speckleWindow, p.speckleRange, mode);
+    }
+    std::string name() const override { return "sgbm"; }
+    Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
+        cv::Mat raw;
+        try {
+            m_sgbm->compute(left, right, raw);
+        } catch (const cv::Exception& e) {
+            return Status::error(std::string("StereoSGBM failed: ") + e.what());
+        }
+        normalise(raw, m_stereo.minDisparity, m_stereo.numDisparities, out);
+        return Status::ok();
+    }
+
+private:
+    StereoParams m_stereo;
+    cv::Ptr<cv::StereoSGBM> m_sgbm;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Matcher>> createMatcher(const StereoParams& stereo, const BmParams& bm, const SgbmParams& sgbm) {
+    if (stereo.numDisparities < 1) return Status::error("stereo.num_disparities must be at least 1");
+    cv::setNumThreads(stereo.threads > 0 ? stereo.threads : cv::getNumberOfCPUs());
+    try {
+        switch (stereo.algorithm) {
+            case Algorithm::Bm: return std::unique_ptr<Matcher>(new BmMatcher(stereo, bm));
+            case Algorithm::Sgbm: return std::unique_ptr<Matcher>(new SgbmMatcher(stereo, sgbm));
+        }
+    } catch (const cv::Exception& e) {
+        return Status::error(std::string("cannot create matcher: ") + e.what());
+    }
+    return Status::error("unknown stereo.algorithm");
+}
+
+cv::Mat toGray8(const cv::Mat& image) {
+    cv::Mat grey = image;
+    if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
+    if (grey.depth() == CV_8U) return grey;
+    double maxValue = 0;
+    cv::minMaxLoc(grey, nullptr, &maxValue);
+    const int bits = maxValue < 1024 ? 10 : maxValue < 4096 ? 12 : 16;
+    cv::Mat out;
+    grey.convertTo(out, CV_8U, 255.0 / ((1 << bits) - 1));
+    return out;
+}
+
+}  // namespace parallax::stereo

@@ -1,0 +1,117 @@
+#pragma once
+/// Parameters of disparity computation. Defaults are the member initialisers; describe() holds the
+/// rest (range, unit, help) and is the only place that names their registry keys.
+#include "param/spec.hpp"
+
+namespace parallax::stereo {
+
+enum class Algorithm { Bm, Sgbm };
+
+struct StereoParams {
+    Algorithm algorithm = Algorithm::Sgbm;
+    int minDisparity = 0;
+    int numDisparities = 64;
+    int threads = 0;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&StereoParams::algorithm,
+          Spec<Algorithm>("stereo.algorithm").label("Matcher")
+              .help("Disparity algorithm: OpenCV block matching (bm) or semi-global matching (sgbm).")
+              .choices({{"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm}})
+              .droneKey("depth.matcher"));
+        v(&StereoParams::minDisparity,
+          Spec<int>("stereo.min_disparity").label("Minimum disparity").unit("px")
+              .help("Smallest disparity searched; 0 for parallel cameras, negative for verged ones.")
+              .range(-128, 128).droneKey("depth.min_disparity"));
+        v(&StereoParams::numDisparities,
+          Spec<int>("stereo.num_disparities").label("Number of disparities").unit("px")
+              .help("How many disparities are searched from the minimum: sets the nearest depth that can be seen.")
+              .range(1, 256).apply(param::Apply::OnRelease).droneKey("depth.num_disparities"));
+        v(&StereoParams::threads,
+          Spec<int>("stereo.threads").label("Threads")
+              .help("Worker threads for matching; 0 uses every core.")
+              .range(0, 64).apply(param::Apply::OnRelease).droneKey("depth.threads"));
+    }
+};
+
+enum class BmPrefilter { NormalizedResponse, XSobel };
+
+/// cv::StereoBM settings (reference matcher).
+struct BmParams {
+    int blockSize = 15;
+    BmPrefilter prefilterType = BmPrefilter::XSobel;
+    int prefilterSize = 9;
+    int prefilterCap = 31;
+    int textureThreshold = 10;
+    int uniquenessRatio = 15;
+    int speckleWindow = 100;
+    int speckleRange = 32;
+    int disp12MaxDiff = 1;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&BmParams::blockSize, Spec<int>("bm.block_size").label("BM window").unit("px")
+              .help("Side of StereoBM's square matching window.").range(5, 51).odd());
+        v(&BmParams::prefilterType, Spec<BmPrefilter>("bm.prefilter_type").label("BM prefilter")
+              .help("StereoBM image prefilter: normalized response or horizontal Sobel.")
+              .choices({{"normalized_response", BmPrefilter::NormalizedResponse}, {"xsobel", BmPrefilter::XSobel}}));
+        v(&BmParams::prefilterSize, Spec<int>("bm.prefilter_size").label("BM prefilter size").unit("px")
+              .help("Window of the normalized-response prefilter.").range(5, 255).odd());
+        v(&BmParams::prefilterCap, Spec<int>("bm.prefilter_cap").label("BM prefilter cap")
+              .help("Clamp of the prefiltered intensities.").range(1, 63));
+        v(&BmParams::textureThreshold, Spec<int>("bm.texture_threshold").label("BM texture threshold")
+              .help("Windows whose summed prefiltered texture is below this are invalid.").range(0, 10000));
+        v(&BmParams::uniquenessRatio, Spec<int>("bm.uniqueness_ratio").label("BM uniqueness").unit("%")
+              .help("Best cost must beat the second best by this margin.").range(0, 100));
+        v(&BmParams::speckleWindow, Spec<int>("bm.speckle_window").label("BM speckle window").unit("px")
+              .help("Largest disparity blob treated as speckle noise and removed; 0 disables.").range(0, 1000));
+        v(&BmParams::speckleRange, Spec<int>("bm.speckle_range").label("BM speckle range").unit("px")
+              .help("Disparity variation allowed within one connected blob.").range(0, 64));
+        v(&BmParams::disp12MaxDiff, Spec<int>("bm.disp12_max_diff").label("BM left-right check").unit("px")
+              .help("Largest left-right disparity difference; -1 disables the check.").range(-1, 64));
+    }
+};
+
+enum class SgbmMode { Sgbm, Hh, Sgbm3Way, Hh4 };
+
+/// cv::StereoSGBM settings (reference matcher).
+struct SgbmParams {
+    int blockSize = 5;
+    int p1 = 0;
+    int p2 = 0;
+    SgbmMode mode = SgbmMode::Sgbm;
+    int prefilterCap = 63;
+    int uniquenessRatio = 10;
+    int speckleWindow = 100;
+    int speckleRange = 2;
+    int disp12MaxDiff = 1;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&SgbmParams::blockSize, Spec<int>("sgbm.block_size").label("SGBM window").unit("px")
+              .help("Side of SGBM's matching block.").range(1, 11).odd());
+        v(&SgbmParams::p1, Spec<int>("sgbm.p1").label("SGBM P1")
+              .help("Penalty for a disparity change of 1 between neighbours; 0 picks 8*block^2.").range(0, 10000));
+        v(&SgbmParams::p2, Spec<int>("sgbm.p2").label("SGBM P2")
+              .help("Penalty for larger disparity jumps; 0 picks 32*block^2. Must exceed P1.").range(0, 40000));
+        v(&SgbmParams::mode, Spec<SgbmMode>("sgbm.mode").label("SGBM mode")
+              .help("Path count: 5-direction sgbm, full 8-direction hh, fast sgbm_3way, or hh4.")
+              .choices({{"sgbm", SgbmMode::Sgbm}, {"hh", SgbmMode::Hh}, {"sgbm_3way", SgbmMode::Sgbm3Way}, {"hh4", SgbmMode::Hh4}}));
+        v(&SgbmParams::prefilterCap, Spec<int>("sgbm.prefilter_cap").label("SGBM prefilter cap")
+              .help("Clamp of the x-derivative prefilter.").range(1, 255));
+        v(&SgbmParams::uniquenessRatio, Spec<int>("sgbm.uniqueness_ratio").label("SGBM uniqueness").unit("%")
+              .help("Best cost must beat the second best by this margin.").range(0, 100));
+        v(&SgbmParams::speckleWindow, Spec<int>("sgbm.speckle_window").label("SGBM speckle window").unit("px")
+              .help("Largest disparity blob treated as speckle noise and removed; 0 disables.").range(0, 1000));
+        v(&SgbmParams::speckleRange, Spec<int>("sgbm.speckle_range").label("SGBM speckle range").unit("px")
+              .help("Disparity variation allowed within one connected blob.").range(0, 64));
+        v(&SgbmParams::disp12MaxDiff, Spec<int>("sgbm.disp12_max_diff").label("SGBM left-right check").unit("px")
+              .help("Largest left-right disparity difference; -1 disables the check.").range(-1, 64));
+    }
+};
+
+}  // namespace parallax::stereo
