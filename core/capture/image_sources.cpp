@@ -77,7 +77,8 @@ Result<std::unique_ptr<ImageSequenceSource>> ImageSequenceSource::create(std::ve
 
 Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
     if (m_next >= static_cast<std::int64_t>(m_left.size())) return std::optional<StereoFrame>{};
-    const auto i = static_cast<std::size_t>(m_next);
+    // Advance first: a bad frame is reported once and the caller may go on with the next one.
+    const auto i = static_cast<std::size_t>(m_next++);
     auto l = readImage(m_left[i]);
     if (!l) return l.status();
     auto r = readImage(m_right[i]);
@@ -93,9 +94,8 @@ Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
     StereoFrame f;
     f.left = std::move(*l);
     f.right = std::move(*r);
-    f.index = m_next;
-    f.timestampS = m_info.fps > 0 ? static_cast<double>(m_next) / m_info.fps : 0.0;
-    ++m_next;
+    f.index = static_cast<std::int64_t>(i);
+    f.timestampS = m_info.fps > 0 ? static_cast<double>(i) / m_info.fps : 0.0;
     return std::optional<StereoFrame>(std::move(f));
 }
 

@@ -1,0 +1,30 @@
+include(GoogleTest)
+
+# ../shared/data beside the checkout; tests that need it skip with a message when it is absent.
+get_filename_component(PARALLAX_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+add_library(parallax_test_support STATIC support/test_support.cpp)
+target_include_directories(parallax_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(parallax_test_support PUBLIC GTest::gtest parallax::base PRIVATE parallax_options)
+target_compile_definitions(parallax_test_support PRIVATE
+  PARALLAX_SHARED_DATA="${PARALLAX_SHARED_DATA}" PARALLAX_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# One GoogleTest binary per core module; each test case is its own ctest entry.
+function(parallax_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE parallax_test_support GTest::gtest_main parallax_options ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300)
+endfunction()
+
+parallax_test(test_param SOURCES core/param/test_value.cpp core/param/test_strings.cpp LIBS parallax::base)
+parallax_test(test_config SOURCES core/config/test_config.cpp LIBS parallax::config)
+parallax_test(test_capture SOURCES core/capture/test_sources.cpp core/capture/test_v4l2.cpp
+              LIBS parallax::capture opencv_imgcodecs opencv_videoio opencv_imgproc)
+parallax_test(test_calib SOURCES core/calib/test_calibration.cpp
+              LIBS parallax::calib parallax::capture opencv_calib3d opencv_features2d opencv_imgcodecs opencv_imgproc)
+parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax::calib nlohmann_json::nlohmann_json opencv_imgcodecs)
+parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp LIBS parallax::core)
+
+add_subdirectory(cli)
+add_subdirectory(arch)

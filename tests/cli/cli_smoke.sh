@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# cli_smoke.sh CASE CLI SCRATCH SOURCE_DIR SHARED_DATA: one smoke test of parallax-cli. Exit 77 = skipped.
+set -euo pipefail
+case_name=$1 cli=$2 tmp=$3 src=$4 shared=$5
+rm -rf "$tmp" && mkdir -p "$tmp"
+cd "$tmp"
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+expect_in() { grep -qF -- "$1" "$2" || { echo "--- $2:"; cat "$2"; fail "expected '$1' in $2"; }; }
+# run_expect CODE CMD...: runs CMD, checks its exit code, keeps stdout+stderr in out.txt
+run_expect() {
+  local want=$1; shift
+  set +e; "$@" >out.txt 2>&1; local got=$?; set -e
+  [ "$got" -eq "$want" ] || { cat out.txt; fail "exit code $got, expected $want: $*"; }
+}
+
+case "$case_name" in
+  version)
+    run_expect 0 "$cli" --version
+    expect_in "parallax-cli " out.txt
+    run_expect 0 "$cli" --help
+    expect_in "sample:DIR" out.txt
+    expect_in "v4l2:/dev/videoN" out.txt
+    run_expect 2 "$cli" frobnicate ;;
+  params)
+    run_expect 0 "$cli" params
+    expect_in "stereo.num_disparities  int  default 64  [1 .. 256]  px" out.txt
+    run_expect 0 "$cli" params --yaml
+    expect_in "schema_version: 1" out.txt ;;
+  params_markdown_current)
+    # docs/parameters.md is generated; it must match what the registry says now.
+    run_expect 0 "$cli" params --markdown fresh.md
+    diff -u "$src/docs/parameters.md" fresh.md || fail "docs/parameters.md is stale: run parallax-cli params --markdown docs/parameters.md" ;;
+  sample_and_run)
+    run_expect 0 "$cli" sample --out clip --frames 3 --seed 4 --width 160 --height 120
+    expect_in "open it as sample:clip" out.txt
+    [ -f clip/ground_truth.jsonl ] || fail "no ground_truth.jsonl"
+    [ "$(wc -l < clip/ground_truth.jsonl)" -eq 3 ] || fail "ground_truth.jsonl must have one line per frame"
+    run_expect 0 "$cli" run --source sample:clip --out out --set stereo.num_disparities=32 --set bm.block_size=16
+    expect_in "processed 3 frames" out.txt
+    expect_in "bm.block_size: 16 became 17" out.txt
+    for f in 000000_left.png 000000_right.png 000002_disparity.pfm 000002_disparity.png; do
+      [ -s "out/$f" ] || fail "missing output out/$f"
+    done
+    head -c 2 out/000000_disparity.pfm | grep -q "Pf" || fail "disparity.pfm is not a PFM"
+    "$cli" params --yaml > cfg.yaml
+    run_expect 0 "$cli" run --source sample:clip --config cfg.yaml --out out2 --frames 1
+    expect_in "processed 1 frame " out.txt ;;
+  run_bad_config)
+    "$cli" sample --out clip --frames 1 --width 64 --height 48 >/dev/null
+    printf 'schema_version: 1\nstereo:\n  num_disparitis: 64\n  algorithm: sgbm\nbm:\n  block_size: 8\n' > bad.yaml
+    run_expect 1 "$cli" run --source sample:clip --config bad.yaml --out out
+    expect_in "bad.yaml:3:3: unknown parameter 'stereo.num_disparitis' (did you mean 'stereo.num_disparities'?)" out.txt
+    expect_in "bad.yaml:6:15: bm.block_size: 8 must be odd" out.txt
+    [ ! -e out ] || fail "a rejected config must not produce output" ;;
+  run_bad_set)
+    run_expect 1 "$cli" run --source sample: --out out --set stereo.algoritm=bm
+    expect_in "did you mean 'stereo.algorithm'" out.txt ;;
+  run_bad_source)
+    run_expect 1 "$cli" run --source pair:/nonexistent/l.png,/nonexistent/r.png --out out
+    expect_in "/nonexistent/l.png: no such file" out.txt
+    run_expect 1 "$cli" run --source v4l2:/dev/video_parallax_missing --out out
+    expect_in "cannot open: no such device" out.txt
+    run_expect 1 "$cli" run --source nonsense --out out
+    expect_in "has no scheme" out.txt
+    run_expect 2 "$cli" run --out out ;;
+  info)
+    "$cli" sample --out clip --frames 1 --width 64 --height 48 >/dev/null
+    run_expect 0 "$cli" info --source sample:clip
+    expect_in "view size 64x48" out.txt
+    expect_in "baseline = 0.1200 m" out.txt
+    expect_in "input already rectified" out.txt ;;
+  devices)
+    run_expect 0 "$cli" devices
+    grep -qE "no V4L2 capture devices found|/dev/video" out.txt || fail "devices printed nothing useful" ;;
+  calibrate)
+    list="$shared/opencv_samples/stereo_calib_chessboard/stereo_calib.xml"
+    [ -f "$list" ] || { echo "SKIP: $list not found (../shared/data absent)"; exit 77; }
+    run_expect 0 "$cli" calibrate --list "$list" --board 9x6 --square 0.025 --out calib.yaml
+    expect_in "pairs used: 13 of 13" out.txt
+    rms=$(sed -n 's/^RMS reprojection error: stereo \([0-9.]*\) px.*/\1/p' out.txt)
+    awk -v r="$rms" 'BEGIN { exit !(r > 0 && r < 1.0) }' || fail "RMS $rms not below 1 px"
+    [ -s calib.yaml ] || fail "calibration not written"
+    left=$(ls "$shared"/opencv_samples/stereo_calib_chessboard/left01.jpg)
+    run_expect 0 "$cli" info --source "pair:$left,${left/left01/right01}" --calibration calib.yaml
+    expect_in "rectified f = " out.txt ;;
+  calibrate_bad)
+    run_expect 1 "$cli" calibrate --left /nonexistent --right /nonexistent --out c.yaml
+    expect_in "no such folder" out.txt
+    run_expect 1 "$cli" calibrate --list /nonexistent.xml --out c.yaml
+    expect_in "cannot read image list" out.txt ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "ok: $case_name"

@@ -1,0 +1,231 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/calibrate.hpp"
+#include "calib/calibration.hpp"
+#include "calib/rectifier.hpp"
+#include "capture/image_sources.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using namespace parallax::calib;
+
+namespace {
+
+/// A plausible distorted, slightly rotated stereo rig (640x480, f ~ 500 px, B = 0.12 m).
+StereoCalibration exampleRig() {
+    StereoCalibration c;
+    c.imageSize = {640, 480};
+    c.K1 = (cv::Mat_<double>(3, 3) << 505, 0, 322, 0, 503, 238, 0, 0, 1);
+    c.K2 = (cv::Mat_<double>(3, 3) << 498, 0, 318, 0, 499, 243, 0, 0, 1);
+    c.D1 = (cv::Mat_<double>(1, 5) << -0.28, 0.09, 0.001, -0.0005, 0);
+    c.D2 = (cv::Mat_<double>(1, 5) << -0.27, 0.08, -0.0008, 0.0004, 0);
+    cv::Rodrigues(cv::Vec3d(0.01, -0.02, 0.005), c.R);
+    c.T = (cv::Mat_<double>(3, 1) << -0.12, 0.002, -0.001);
+    c.origin = "example rig";
+    return c;
+}
+
+bool sameMat(const cv::Mat& a, const cv::Mat& b, double tol = 0) {
+    return a.size() == b.size() && cv::norm(a, b, cv::NORM_INF) <= tol;
+}
+
+/// Independent model of OpenCV's radial-tangential projection (k1 k2 p1 p2 k3).
+cv::Point2d projectRadtan(const cv::Vec3d& X, const cv::Mat& K, const cv::Mat& D) {
+    const double x = X[0] / X[2], y = X[1] / X[2];
+    const double k1 = D.at<double>(0), k2 = D.at<double>(1), p1 = D.at<double>(2), p2 = D.at<double>(3), k3 = D.at<double>(4);
+    const double r2 = x * x + y * y;
+    const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+    const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    return {K.at<double>(0, 0) * xd + K.at<double>(0, 2), K.at<double>(1, 1) * yd + K.at<double>(1, 2)};
+}
+
+}  // namespace
+
+TEST(Calibration, OpenCvYamlAndXmlRoundTrip) {
+    const std::string dir = test::scratchDir();
+    const StereoCalibration c = exampleRig();
+    for (const char* ext : {".yaml", ".xml"}) {
+        ASSERT_TRUE(saveCalibration(c, dir + "/calib" + std::string(ext)).isOk());
+        auto back = loadCalibration(dir + "/calib" + std::string(ext));
+        ASSERT_TRUE(back.isOk()) << back.error();
+        EXPECT_EQ(back->imageSize, c.imageSize);
+        for (auto [a, b] : {std::pair{&back->K1, &c.K1}, {&back->D1, &c.D1}, {&back->K2, &c.K2}, {&back->D2, &c.D2}, {&back->R, &c.R},
+                            {&back->T, &c.T}})
+            EXPECT_TRUE(sameMat(*a, *b, 1e-12)) << ext;
+        EXPECT_FALSE(back->isRectified());
+    }
+}
+
+TEST(Calibration, RectifiedFormGivesPassThroughAndQ) {
+    const std::string dir = test::scratchDir();
+    std::ofstream(dir + "/r.yaml") << "%YAML:1.0\n---\nimage_width: 320\nimage_height: 240\nfocal_px: 280.5\nbaseline_m: 0.12\n"
+                                      "cx: 159.5\ncy: 119.5\n";
+    auto c = loadCalibration(dir + "/r.yaml");
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_TRUE(c->isRectified());
+    Rectifier r;
+    ASSERT_TRUE(r.configure(*c, {}).isOk());
+    EXPECT_TRUE(r.passThrough());
+    EXPECT_DOUBLE_EQ(r.focalPx(), 280.5);
+    EXPECT_NEAR(r.baselineM(), 0.12, 1e-12);
+    // Q reprojects disparity d at the principal point to Z = f B / d.
+    const cv::Mat p = r.Q() * (cv::Mat_<double>(4, 1) << 159.5, 119.5, 10.0, 1.0);
+    EXPECT_NEAR(p.at<double>(2) / p.at<double>(3), 280.5 * 0.12 / 10.0, 1e-9);
+    cv::Mat img(240, 320, CV_8U, cv::Scalar(7)), ol, orr;
+    ASSERT_TRUE(r.rectify(img, img, ol, orr).isOk());
+    EXPECT_TRUE(sameMat(ol, img));
+    cv::Mat wrong(100, 100, CV_8U);
+    const Status s = r.rectify(wrong, wrong, ol, orr);
+    ASSERT_FALSE(s.isOk());
+    EXPECT_NE(s.message().find("does not match the calibration's 320x240"), std::string::npos);
+}
+
+TEST(Calibration, KalibrCamchain) {
+    const std::string dir = test::scratchDir();
+    std::ofstream(dir + "/camchain.yaml") << R"(cam0:
+  camera_model: pinhole
+  intrinsics: [458.6, 457.3, 367.2, 248.4]
+  distortion_model: radtan
+  distortion_coeffs: [-0.28, 0.07, 0.0002, 0.00002]
+  resolution: [752, 480]
+cam1:
+  T_cn_cnm1:
+  - [0.99999, 0.0023, 0.0003, -0.1101]
+  - [-0.0023, 0.99992, 0.0140, 0.0004]
+  - [-0.0003, -0.0140, 0.99990, -0.0009]
+  - [0.0, 0.0, 0.0, 1.0]
+  camera_model: pinhole
+  intrinsics: [457.6, 456.1, 380.0, 255.2]
+  distortion_model: radtan
+  distortion_coeffs: [-0.28, 0.075, -0.0001, -0.00003]
+  resolution: [752, 480]
+)";
+    auto c = loadCalibration(dir + "/camchain.yaml");
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(752, 480));
+    EXPECT_DOUBLE_EQ(c->K2.at<double>(0, 2), 380.0);
+    EXPECT_DOUBLE_EQ(c->T.at<double>(0), -0.1101);
+    EXPECT_DOUBLE_EQ(c->R.at<double>(1, 2), 0.0140);
+    std::ofstream(dir + "/bad.yaml") << "cam0:\n  camera_model: omni\n  intrinsics: [1,1,1,1]\ncam1: {}\n";
+    auto bad = loadCalibration(dir + "/bad.yaml");
+    ASSERT_FALSE(bad.isOk());
+    EXPECT_NE(bad.error().find("cam0.camera_model 'omni' is not supported"), std::string::npos) << bad.error();
+}
+
+TEST(Calibration, BadFilesNameTheProblem) {
+    const std::string dir = test::scratchDir();
+    EXPECT_NE(loadCalibration(dir + "/none.yaml").error().find("no such calibration file"), std::string::npos);
+    std::ofstream(dir + "/partial.yaml") << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+    EXPECT_NE(loadCalibration(dir + "/partial.yaml").error().find("missing K1 (or M1)"), std::string::npos);
+    StereoCalibration c = exampleRig();
+    c.T = cv::Mat::zeros(3, 1, CV_64F);
+    EXPECT_NE(saveCalibration(c, dir + "/zero.yaml").message().find("baseline T is zero"), std::string::npos);
+}
+
+TEST(Rectifier, MapsMatchAnIndependentProjectionModel) {
+    const StereoCalibration c = exampleRig();
+    Rectifier r;
+    ASSERT_TRUE(r.configure(c, {}).isOk());
+    ASSERT_FALSE(r.passThrough());
+    for (int view = 0; view < 2; ++view) {
+        const cv::Mat& K = view == 0 ? c.K1 : c.K2;
+        const cv::Mat& D = view == 0 ? c.D1 : c.D2;
+        const cv::Mat Pinv = r.P(view)(cv::Rect(0, 0, 3, 3)).inv();
+        const cv::Mat Rt = r.Rrect(view).t();
+        double worst = 0;
+        for (int v = 10; v < 480; v += 37)
+            for (int u = 10; u < 640; u += 41) {
+                const cv::Mat ray = Rt * Pinv * (cv::Mat_<double>(3, 1) << u, v, 1.0);
+                const cv::Point2d expected = projectRadtan({ray.at<double>(0), ray.at<double>(1), ray.at<double>(2)}, K, D);
+                const cv::Point2d got(r.mapX(view).at<float>(v, u), r.mapY(view).at<float>(v, u));
+                worst = std::max(worst, cv::norm(expected - got));
+            }
+        EXPECT_LT(worst, 2e-3) << "view " << view;
+    }
+    // Rectified rows are aligned: both P share fy, cy; Q recovers the baseline.
+    EXPECT_DOUBLE_EQ(r.P(0).at<double>(1, 2), r.P(1).at<double>(1, 2));
+    EXPECT_NEAR(r.baselineM(), cv::norm(c.T), 1e-9);
+}
+
+TEST(Rectifier, BadCalibrationKeepsThePreviousState) {
+    Rectifier r;
+    ASSERT_TRUE(r.configure(exampleRig(), {}).isOk());
+    const double f = r.focalPx();
+    StereoCalibration bad = exampleRig();
+    bad.K1 = cv::Mat();
+    EXPECT_FALSE(r.configure(bad, {}).isOk());
+    EXPECT_DOUBLE_EQ(r.focalPx(), f);
+}
+
+TEST(EurocImport, RectifiedRowsAlign) {
+    PARALLAX_REQUIRE_SHARED(root, "euroc_mav/V1_01_easy_frames065-094/mav0");
+    auto c = loadCalibration(root + "/cam0/sensor.yaml," + root + "/cam1/sensor.yaml");
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(752, 480));
+    EXPECT_NEAR(c->baselineM(), 0.110, 0.002);
+    Rectifier r;
+    ASSERT_TRUE(r.configure(*c, {}).isOk());
+    auto lefts = capture::listImages(root + "/cam0/data");
+    auto rights = capture::listImages(root + "/cam1/data");
+    ASSERT_TRUE(lefts.isOk() && rights.isOk());
+    const cv::Ptr<cv::ORB> orb = cv::ORB::create(2000);
+    const cv::BFMatcher matcher(cv::NORM_HAMMING, true);
+    std::vector<double> dyRectified;
+    for (std::size_t i = 0; i < lefts->size(); i += 10) {
+        const cv::Mat l = cv::imread((*lefts)[i], cv::IMREAD_GRAYSCALE), rr = cv::imread((*rights)[i], cv::IMREAD_GRAYSCALE);
+        cv::Mat rl, rrr;
+        ASSERT_TRUE(r.rectify(l, rr, rl, rrr).isOk());
+        std::vector<cv::KeyPoint> kl, kr;
+        cv::Mat dl, dr;
+        orb->detectAndCompute(rl, cv::noArray(), kl, dl);
+        orb->detectAndCompute(rrr, cv::noArray(), kr, dr);
+        std::vector<cv::DMatch> matches;
+        matcher.match(dl, dr, matches);
+        for (const auto& m : matches) {
+            const cv::Point2f a = kl[m.queryIdx].pt, b = kr[m.trainIdx].pt;
+            const double disparity = a.x - b.x;
+            // Plausible stereo correspondences only: positive disparity within the scene's range.
+            if (m.distance < 40 && disparity > 0 && disparity < 80 && std::abs(a.y - b.y) < 8) dyRectified.push_back(std::abs(a.y - b.y));
+        }
+    }
+    ASSERT_GT(dyRectified.size(), 100u);
+    std::sort(dyRectified.begin(), dyRectified.end());
+    const double median = dyRectified[dyRectified.size() / 2];
+    double mean = 0;
+    for (double d : dyRectified) mean += d;
+    mean /= static_cast<double>(dyRectified.size());
+    EXPECT_LT(median, 1.0);
+    EXPECT_LT(mean, 1.0);
+    RecordProperty("vertical_offset_median_px", std::to_string(median));
+}
+
+TEST(Calibrate, ChessboardSetGivesSubPixelRms) {
+    PARALLAX_REQUIRE_SHARED(list, "opencv_samples/stereo_calib_chessboard/stereo_calib.xml");
+    auto pairs = readImageList(list);
+    ASSERT_TRUE(pairs.isOk()) << pairs.error();
+    EXPECT_EQ(pairs->size(), 13u);
+    auto report = calibrateStereo(*pairs, {{9, 6}, 1.0});
+    ASSERT_TRUE(report.isOk()) << report.error();
+    EXPECT_EQ(report->pairsUsed, 13);
+    EXPECT_LT(report->rmsStereo, 1.0);
+    EXPECT_GT(report->rmsStereo, 0.0);
+    EXPECT_NEAR(report->calibration.T.at<double>(0), -3.34, 0.2);  // squares, as in the data's README
+    EXPECT_NEAR(report->calibration.K1.at<double>(0, 0), 536, 15);
+}
+
+TEST(Calibrate, TooFewBoardsIsAClearError) {
+    const std::string dir = test::scratchDir();
+    cv::imwrite(dir + "/blank.png", cv::Mat(120, 160, CV_8U, cv::Scalar(128)));
+    auto report = calibrateStereo({{dir + "/blank.png", dir + "/blank.png"}}, {});
+    ASSERT_FALSE(report.isOk());
+    EXPECT_NE(report.error().find("at least 3 pairs"), std::string::npos);
+    EXPECT_NE(report.error().find("not found"), std::string::npos);
+}

@@ -1,0 +1,258 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "capture/image_sources.hpp"
+#include "capture/source_uri.hpp"
+#include "capture/stereo_source.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using namespace parallax::capture;
+namespace fs = std::filesystem;
+
+namespace {
+
+cv::Mat noise(cv::Size size, int seed, int type = CV_8UC1) {
+    cv::Mat m(size, type);
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    rng.fill(m, cv::RNG::UNIFORM, 0, type == CV_16UC1 ? 1024 : 256);
+    return m;
+}
+
+bool identical(const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+}
+
+/// Writes left/right folders of `count` noise images named img1.png, img2.png, ... img10.png.
+void writeSequence(const std::string& dir, int count, cv::Size size = {64, 48}) {
+    fs::create_directories(dir + "/L");
+    fs::create_directories(dir + "/R");
+    for (int i = 1; i <= count; ++i) {
+        cv::imwrite(dir + "/L/img" + std::to_string(i) + ".png", noise(size, i));
+        cv::imwrite(dir + "/R/img" + std::to_string(i) + ".png", noise(size, 100 + i));
+    }
+}
+
+std::unique_ptr<StereoSource> open(const std::string& uri) {
+    auto s = openSource(uri);
+    EXPECT_TRUE(s.isOk()) << uri << ": " << (s.isOk() ? "" : s.error());
+    return s.isOk() ? std::move(*s) : nullptr;
+}
+
+std::string errorOf(const std::string& uri) {
+    auto s = openSource(uri);
+    EXPECT_FALSE(s.isOk()) << uri << " opened but should not";
+    return s.isOk() ? std::string() : s.error();
+}
+
+}  // namespace
+
+TEST(SourceUri, ParsesSchemeBodyAndOptions) {
+    auto u = parseSourceUri("v4l2:/dev/video2?layout=y16&width=752");
+    ASSERT_TRUE(u.isOk());
+    EXPECT_EQ(u->scheme, "v4l2");
+    EXPECT_EQ(u->body, "/dev/video2");
+    EXPECT_EQ(u->option("layout"), "y16");
+    EXPECT_EQ(u->option("width"), "752");
+    auto g = parseSourceUri("gst:videotestsrc ! video/x-raw,width=640 ! appsink");
+    ASSERT_TRUE(g.isOk());
+    EXPECT_EQ(g->body, "videotestsrc ! video/x-raw,width=640 ! appsink");
+    EXPECT_FALSE(parseSourceUri("no-scheme-here").isOk());
+    EXPECT_NE(errorOf("bogus:thing").find("unknown source scheme 'bogus'"), std::string::npos);
+    EXPECT_NE(errorOf("pair:a.png,b.png?colour=1").find("unknown option 'colour'"), std::string::npos);
+}
+
+TEST(ImageSources, PairReadsOneFrameThenEnds) {
+    const std::string dir = test::scratchDir();
+    const cv::Mat l = noise({33, 17}, 1), r = noise({33, 17}, 2);
+    cv::imwrite(dir + "/l.png", l);
+    cv::imwrite(dir + "/r.png", r);
+    auto s = open("pair:" + dir + "/l.png," + dir + "/r.png");
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->info().frameCount, 1);
+    EXPECT_EQ(s->info().size, cv::Size(33, 17));
+    auto f = s->read();
+    ASSERT_TRUE(f.isOk() && f->has_value());
+    EXPECT_TRUE(identical((*f)->left, l));
+    EXPECT_TRUE(identical((*f)->right, r));
+    auto end = s->read();
+    ASSERT_TRUE(end.isOk());
+    EXPECT_FALSE(end->has_value());
+}
+
+TEST(ImageSources, SixteenBitImagesStaySixteenBit) {
+    const std::string dir = test::scratchDir();
+    const cv::Mat l = noise({20, 10}, 3, CV_16UC1), r = noise({20, 10}, 4, CV_16UC1);
+    cv::imwrite(dir + "/l.png", l);
+    cv::imwrite(dir + "/r.png", r);
+    auto s = open("pair:" + dir + "/l.png," + dir + "/r.png");
+    ASSERT_TRUE(s);
+    auto f = s->read();
+    ASSERT_TRUE(f.isOk() && f->has_value());
+    EXPECT_TRUE(identical((*f)->left, l));
+}
+
+TEST(ImageSources, SequenceFoldersSortNaturallyAndSeek) {
+    const std::string dir = test::scratchDir();
+    writeSequence(dir, 12);
+    auto s = open("seq:" + dir + "/L," + dir + "/R?fps=20");
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->info().frameCount, 12);
+    EXPECT_TRUE(s->info().seekable);
+    for (int i = 1; i <= 12; ++i) {
+        auto f = s->read();
+        ASSERT_TRUE(f.isOk() && f->has_value());
+        EXPECT_EQ((*f)->index, i - 1);
+        EXPECT_DOUBLE_EQ((*f)->timestampS, (i - 1) / 20.0);
+        EXPECT_TRUE(identical((*f)->left, noise({64, 48}, i))) << "frame " << i << " out of natural order";
+    }
+    EXPECT_FALSE(s->read()->has_value());
+    ASSERT_TRUE(s->seek(9).isOk());
+    auto f = s->read();
+    EXPECT_TRUE(identical((*f)->right, noise({64, 48}, 110)));
+    EXPECT_FALSE(s->seek(12).isOk());
+}
+
+TEST(ImageSources, SequenceGlobs) {
+    const std::string dir = test::scratchDir();
+    writeSequence(dir, 3);
+    cv::imwrite(dir + "/L/other.png", noise({64, 48}, 9));
+    auto s = open("seq:" + dir + "/L/img*.png," + dir + "/R/img*.png");
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->info().frameCount, 3);
+}
+
+TEST(ImageSources, ClearErrorsNameTheFile) {
+    const std::string dir = test::scratchDir();
+    writeSequence(dir, 3);
+    fs::create_directories(dir + "/empty");
+    EXPECT_NE(errorOf("seq:" + dir + "/empty," + dir + "/R").find(dir + "/empty: folder holds no images"), std::string::npos);
+    EXPECT_NE(errorOf("seq:" + dir + "/nope," + dir + "/R").find("no such folder"), std::string::npos);
+    EXPECT_NE(errorOf("pair:" + dir + "/missing.png," + dir + "/R/img1.png").find(dir + "/missing.png: no such file"), std::string::npos);
+    EXPECT_NE(errorOf("pair:" + dir + "/L/img1.png").find("expected pair:LEFT,RIGHT"), std::string::npos);
+
+    cv::imwrite(dir + "/R/img4.png", noise({64, 48}, 4));
+    EXPECT_NE(errorOf("seq:" + dir + "/L," + dir + "/R").find("3 left images but 4 right images"), std::string::npos);
+
+    // A right image of another size, and a truncated file, fail at read time with the file named.
+    fs::remove(dir + "/R/img4.png");
+    cv::imwrite(dir + "/R/img2.png", noise({50, 48}, 2));
+    {
+        std::ifstream in(dir + "/L/img3.png", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        std::ofstream(dir + "/L/img3.png", std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 3);
+    }
+    auto s = open("seq:" + dir + "/L," + dir + "/R");
+    ASSERT_TRUE(s);
+    ASSERT_TRUE(s->read().isOk());
+    auto sizeError = s->read();
+    ASSERT_FALSE(sizeError.isOk());
+    EXPECT_NE(sizeError.error().find("img2.png: size 50x48 differs from left image"), std::string::npos) << sizeError.error();
+    auto truncated = s->read();
+    ASSERT_FALSE(truncated.isOk());
+    EXPECT_NE(truncated.error().find("img3.png"), std::string::npos) << truncated.error();
+}
+
+namespace {
+bool writeVideo(const std::string& path, const std::vector<cv::Mat>& frames) {
+    cv::VideoWriter w(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 15.0, frames[0].size(), true);
+    if (!w.isOpened()) return false;
+    for (const auto& f : frames) w.write(f);
+    return true;
+}
+std::vector<cv::Mat> colourNoise(int n, cv::Size size, int seed) {
+    std::vector<cv::Mat> v;
+    for (int i = 0; i < n; ++i) v.push_back(noise(size, seed + i, CV_8UC3));
+    return v;
+}
+}  // namespace
+
+TEST(VideoSources, SideBySideAndTopBottomAreLosslessAndSeekable) {
+    const std::string dir = test::scratchDir();
+    const auto left = colourNoise(6, {40, 30}, 10), right = colourNoise(6, {40, 30}, 50);
+    std::vector<cv::Mat> sbs, tb;
+    for (int i = 0; i < 6; ++i) {
+        cv::Mat h, v;
+        cv::hconcat(left[i], right[i], h);
+        cv::vconcat(left[i], right[i], v);
+        sbs.push_back(h);
+        tb.push_back(v);
+    }
+    ASSERT_TRUE(writeVideo(dir + "/sbs.mkv", sbs));
+    ASSERT_TRUE(writeVideo(dir + "/tb.mkv", tb));
+    for (const std::string& uri : {"video:" + dir + "/sbs.mkv?layout=sbs", "video:" + dir + "/tb.mkv?layout=tb"}) {
+        auto s = open(uri);
+        ASSERT_TRUE(s);
+        EXPECT_EQ(s->info().size, cv::Size(40, 30)) << uri;
+        EXPECT_EQ(s->info().frameCount, 6) << uri;
+        EXPECT_NEAR(s->info().fps, 15.0, 1e-6);
+        for (int i = 0; i < 6; ++i) {
+            auto f = s->read();
+            ASSERT_TRUE(f.isOk() && f->has_value()) << uri << " frame " << i;
+            EXPECT_TRUE(identical((*f)->left, left[i])) << uri << " frame " << i;
+            EXPECT_TRUE(identical((*f)->right, right[i])) << uri << " frame " << i;
+        }
+        EXPECT_FALSE(s->read()->has_value());
+        ASSERT_TRUE(s->seek(2).isOk());
+        auto f = s->read();
+        ASSERT_TRUE(f.isOk() && f->has_value());
+        EXPECT_TRUE(identical((*f)->left, left[2])) << uri << " after seek";
+    }
+}
+
+TEST(VideoSources, TwoFilesInLockStep) {
+    const std::string dir = test::scratchDir();
+    const auto left = colourNoise(4, {32, 24}, 1), right = colourNoise(4, {32, 24}, 9);
+    ASSERT_TRUE(writeVideo(dir + "/l.mkv", left));
+    ASSERT_TRUE(writeVideo(dir + "/r.mkv", right));
+    auto s = open("video:" + dir + "/l.mkv," + dir + "/r.mkv");
+    ASSERT_TRUE(s);
+    for (int i = 0; i < 4; ++i) {
+        auto f = s->read();
+        ASSERT_TRUE(f.isOk() && f->has_value());
+        EXPECT_TRUE(identical((*f)->right, right[i]));
+    }
+    ASSERT_TRUE(writeVideo(dir + "/small.mkv", colourNoise(2, {16, 24}, 3)));
+    EXPECT_NE(errorOf("video:" + dir + "/l.mkv," + dir + "/small.mkv").find("differs from"), std::string::npos);
+}
+
+TEST(VideoSources, BadFilesGiveClearErrors) {
+    const std::string dir = test::scratchDir();
+    EXPECT_NE(errorOf("video:" + dir + "/none.mkv").find("no such video file"), std::string::npos);
+    std::ofstream(dir + "/junk.mkv") << "this is not a video";
+    EXPECT_NE(errorOf("video:" + dir + "/junk.mkv").find("cannot open video"), std::string::npos);
+    EXPECT_NE(errorOf("video:" + dir + "/junk.mkv?layout=diagonal").find("layout 'diagonal'"), std::string::npos);
+}
+
+TEST(GStreamerSource, VideoTestSrcDeliversSplitFrames) {
+    auto s = openSource("gst:videotestsrc num-buffers=3 ! video/x-raw,width=320,height=120,format=BGR");
+    if (!s.isOk() && s.error().find("cannot start pipeline") != std::string::npos)
+        GTEST_SKIP() << "GStreamer videotestsrc unavailable (install gstreamer1.0-plugins-base): " << s.error();
+    ASSERT_TRUE(s.isOk()) << s.error();
+    EXPECT_TRUE((*s)->info().live);
+    int frames = 0;
+    while (true) {
+        auto f = (*s)->read();
+        if (!f.isOk()) {
+            EXPECT_NE(f.error().find("stream ended"), std::string::npos) << f.error();
+            break;
+        }
+        ASSERT_TRUE(f->has_value());
+        EXPECT_EQ((*f)->left.size(), cv::Size(160, 120));
+        EXPECT_EQ((*f)->right.size(), cv::Size(160, 120));
+        ++frames;
+    }
+    EXPECT_EQ(frames, 3);
+    EXPECT_NE(errorOf("gst:nosuchelement ! appsink").find("cannot start pipeline"), std::string::npos);
+}
+
+TEST(Sources, CalibrationOptionMustExist) {
+    const std::string dir = test::scratchDir();
+    writeSequence(dir, 1);
+    EXPECT_NE(errorOf("seq:" + dir + "/L," + dir + "/R?calibration=" + dir + "/none.yaml").find("does not exist"), std::string::npos);
+}

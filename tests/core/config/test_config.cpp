@@ -1,0 +1,184 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "config/config_io.hpp"
+#include "config/registry.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using namespace parallax::config;
+
+namespace {
+
+const ConfigIssue* findIssue(const LoadResult& r, const std::string& needle) {
+    for (const auto& i : r.issues)
+        if (i.message.find(needle) != std::string::npos) return &i;
+    return nullptr;
+}
+
+}  // namespace
+
+TEST(Registry, EveryDefaultIsValidAndKeysAreUnique) {
+    const auto& reg = Registry::instance();
+    ASSERT_GT(reg.entries().size(), 10u);
+    std::set<std::string> keys;
+    for (const auto& e : reg.entries()) {
+        EXPECT_TRUE(keys.insert(e.info.key).second) << "duplicate key " << e.info.key;
+        EXPECT_TRUE(param::validate(e.info, e.defaultValue).isOk()) << e.info.key << " default is invalid";
+        EXPECT_FALSE(e.info.help.empty()) << e.info.key << " has no help text";
+        EXPECT_FALSE(e.info.label.empty()) << e.info.key << " has no label";
+        EXPECT_NE(e.info.key.find('.'), std::string::npos) << e.info.key << " has no group";
+    }
+    for (const char* k : {"stereo.algorithm", "stereo.min_disparity", "stereo.num_disparities", "stereo.threads"})
+        EXPECT_NE(reg.find(k), nullptr) << k;
+}
+
+TEST(Registry, GetAndSetReachTheStructFields) {
+    PipelineConfig c;
+    ASSERT_TRUE(Registry::instance().set(c, "stereo.num_disparities", param::Value{96LL}).isOk());
+    EXPECT_EQ(c.stereo.numDisparities, 96);
+    ASSERT_TRUE(Registry::instance().set(c, "stereo.algorithm", param::Value{std::string("bm")}).isOk());
+    EXPECT_EQ(c.stereo.algorithm, stereo::Algorithm::Bm);
+    ASSERT_TRUE(Registry::instance().set(c, "rectify.alpha", param::Value{0.5}).isOk());
+    EXPECT_EQ(c.rectify.alpha, 0.5);
+    EXPECT_FALSE(Registry::instance().set(c, "bm.block_size", param::Value{6LL}).isOk());
+    EXPECT_EQ(c.bm.blockSize, stereo::BmParams{}.blockSize);
+    EXPECT_EQ(Registry::instance().differences(PipelineConfig{}, c),
+              (std::vector<std::string>{"rectify.alpha", "stereo.algorithm", "stereo.num_disparities"}));
+}
+
+TEST(ConfigFile, SaveThenLoadRoundTripsExactly) {
+    // Random valid values for every key, including awkward doubles.
+    std::mt19937 rng(7);
+    PipelineConfig c;
+    for (const auto& e : Registry::instance().entries()) {
+        param::Value v = e.defaultValue;
+        switch (e.info.type) {
+            case param::Type::Int: v = static_cast<long long>(std::uniform_int_distribution<long long>(
+                                           static_cast<long long>(e.info.min), static_cast<long long>(e.info.max))(rng)); break;
+            case param::Type::Double: v = std::uniform_real_distribution<double>(e.info.min, e.info.max)(rng); break;
+            case param::Type::Bool: v = !std::get<bool>(e.defaultValue); break;
+            case param::Type::Enum: v = e.info.choices.back(); break;
+        }
+        auto coerced = param::coerce(e.info, v);
+        ASSERT_TRUE(coerced.isOk());
+        if (e.info.type == param::Type::Double) coerced->value = v;  // keep the unsnapped double: harder to round-trip
+        e.set(c, coerced->value);
+    }
+    c.sgbm.p2 = c.sgbm.p1 + 1000;  // keep the cross-field rule satisfied
+    const std::string path = test::scratchDir() + "/config.yaml";
+    ASSERT_TRUE(saveConfigFile(c, path).isOk());
+    const LoadResult r = loadConfigFile(path);
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_TRUE(Registry::instance().differences(c, *r.config).empty());
+    EXPECT_EQ(configToYaml(*r.config), configToYaml(c));
+}
+
+TEST(ConfigFile, UnknownKeyIsReportedWithLineColumnAndSuggestion) {
+    const LoadResult r = loadConfigText("schema_version: 1\nstereo:\n  num_disparitis: 64\n", "a.yaml");
+    ASSERT_FALSE(r.config.has_value());
+    const ConfigIssue* i = findIssue(r, "unknown parameter 'stereo.num_disparitis'");
+    ASSERT_NE(i, nullptr) << r.report();
+    EXPECT_EQ(i->line, 3);
+    EXPECT_EQ(i->column, 3);
+    EXPECT_NE(i->message.find("did you mean 'stereo.num_disparities'"), std::string::npos);
+    EXPECT_EQ(i->text().substr(0, 11), "a.yaml:3:3:");
+}
+
+TEST(ConfigFile, UnknownSectionSuggestsTheNearestOne) {
+    const LoadResult r = loadConfigText("schema_version: 1\nstereo: {}\nsgmb:\n  block_size: 5\n", "b.yaml");
+    const ConfigIssue* i = findIssue(r, "unknown section 'sgmb'");
+    ASSERT_NE(i, nullptr) << r.report();
+    EXPECT_EQ(i->line, 3);
+    EXPECT_NE(i->message.find("'sgbm'"), std::string::npos);
+}
+
+TEST(ConfigFile, WrongTypeAndOutOfRangeAreReportedAtTheValue) {
+    const LoadResult r = loadConfigText(
+        "schema_version: 1\nstereo:\n  algorithm: sgbm\n  num_disparities: lots\n  min_disparity: 999\nbm:\n  block_size: 8\n"
+        "  uniqueness_ratio: \"15\"\n",
+        "c.yaml");
+    ASSERT_FALSE(r.config.has_value());
+    const ConfigIssue* type = findIssue(r, "stereo.num_disparities: expected an integer, got 'lots'");
+    ASSERT_NE(type, nullptr) << r.report();
+    EXPECT_EQ(type->line, 4);
+    EXPECT_EQ(type->column, 20);
+    const ConfigIssue* range = findIssue(r, "stereo.min_disparity: 999 is out of range [-128, 128]");
+    ASSERT_NE(range, nullptr) << r.report();
+    EXPECT_EQ(range->line, 5);
+    const ConfigIssue* odd = findIssue(r, "bm.block_size: 8 must be odd");
+    ASSERT_NE(odd, nullptr) << r.report();
+    EXPECT_EQ(odd->line, 7);
+    EXPECT_NE(findIssue(r, "quoted string"), nullptr) << r.report();
+    EXPECT_EQ(r.issues.size(), 4u) << r.report();  // every problem in one report
+}
+
+TEST(ConfigFile, MissingRequiredPartsAreReported) {
+    const LoadResult noVersion = loadConfigText("stereo:\n  algorithm: bm\n", "d.yaml");
+    ASSERT_NE(findIssue(noVersion, "missing required key 'schema_version'"), nullptr) << noVersion.report();
+    const LoadResult noSection = loadConfigText("schema_version: 1\nbm:\n  block_size: 9\n", "e.yaml");
+    ASSERT_NE(findIssue(noSection, "missing required section 'stereo'"), nullptr) << noSection.report();
+    const LoadResult future = loadConfigText("schema_version: 7\nstereo: {}\n", "f.yaml");
+    const ConfigIssue* v = findIssue(future, "schema_version 7 is not supported");
+    ASSERT_NE(v, nullptr) << future.report();
+    EXPECT_EQ(v->line, 1);
+    EXPECT_EQ(v->column, 17);
+}
+
+TEST(ConfigFile, SyntaxErrorNamesTheLine) {
+    const LoadResult r = loadConfigText("schema_version: 1\nstereo:\n  algorithm: [bm\n", "g.yaml");
+    ASSERT_FALSE(r.config.has_value());
+    ASSERT_EQ(r.issues.size(), 1u);
+    EXPECT_NE(r.issues[0].message.find("YAML syntax error"), std::string::npos);
+    EXPECT_GE(r.issues[0].line, 3);
+}
+
+TEST(ConfigFile, DuplicateAndCrossFieldProblems) {
+    const LoadResult dup = loadConfigText("schema_version: 1\nstereo: {num_disparities: 64}\nsgbm: {p1: 100, p2: 50}\n", "h.yaml");
+    ASSERT_NE(findIssue(dup, "sgbm.p2 (50) must be greater than sgbm.p1 (100)"), nullptr) << dup.report();
+}
+
+TEST(ConfigFile, PartialFileTakesDefaultsForTheRest) {
+    const LoadResult r = loadConfigText("schema_version: 1\nstereo:\n  algorithm: bm\n", "i.yaml");
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_EQ(r.config->stereo.algorithm, stereo::Algorithm::Bm);
+    EXPECT_EQ(r.config->stereo.numDisparities, stereo::StereoParams{}.numDisparities);
+}
+
+TEST(ConfigFile, MissingFileIsAnIssueNotACrash) {
+    const LoadResult r = loadConfigFile("/nonexistent/parallax.yaml");
+    ASSERT_FALSE(r.config.has_value());
+    EXPECT_NE(r.report().find("/nonexistent/parallax.yaml: cannot open"), std::string::npos);
+}
+
+TEST(ConfigFile, AtomicSaveLeavesNoTemporaryBehind) {
+    const std::string dir = test::scratchDir();
+    ASSERT_TRUE(saveConfigFile(PipelineConfig{}, dir + "/c.yaml").isOk());
+    EXPECT_TRUE(std::filesystem::exists(dir + "/c.yaml"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/c.yaml.tmp"));
+    EXPECT_FALSE(saveConfigFile(PipelineConfig{}, dir + "/missing/dir/c.yaml").isOk());
+}
+
+TEST(Overrides, CoerceAndReport) {
+    PipelineConfig c;
+    auto notes = applyOverrides(c, {"bm.block_size=16", "stereo.algorithm=bm", "stereo.num_disparities=1000"});
+    ASSERT_TRUE(notes.isOk()) << notes.error();
+    EXPECT_EQ(c.bm.blockSize, 17);
+    EXPECT_EQ(c.stereo.algorithm, stereo::Algorithm::Bm);
+    EXPECT_EQ(c.stereo.numDisparities, 256);
+    ASSERT_EQ(notes->size(), 2u);
+    EXPECT_NE((*notes)[0].find("16 became 17"), std::string::npos) << (*notes)[0];
+}
+
+TEST(Overrides, AnyErrorAppliesNothing) {
+    PipelineConfig c;
+    auto r = applyOverrides(c, {"stereo.num_disparities=32", "stereo.algoritm=bm", "bm.block_size=x"});
+    ASSERT_FALSE(r.isOk());
+    EXPECT_NE(r.error().find("did you mean 'stereo.algorithm'"), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find("bm.block_size: expected an integer"), std::string::npos) << r.error();
+    EXPECT_EQ(c.stereo.numDisparities, stereo::StereoParams{}.numDisparities);  // the good one was not applied either
+    EXPECT_FALSE(applyOverrides(c, {"no_equals_sign"}).isOk());
+}

@@ -1,0 +1,132 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include "base/pfm.hpp"
+#include "config/registry.hpp"
+#include "pipeline/pipeline.hpp"
+#include "pipeline/sources.hpp"
+#include "sim/clip.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+
+namespace {
+
+std::string smallClip() {
+    static std::string dir;
+    if (dir.empty()) {
+        dir = test::scratchDir();
+        sim::SceneSpec spec;
+        spec.frames = 3;
+        if (!sim::writeClip(spec, dir).isOk()) dir.clear();
+    }
+    return dir;
+}
+
+struct Accuracy {
+    double density = 0, bad2 = 0;
+};
+
+/// Bad-pixel rate (> 2 px) over pixels with ground truth > 0 where the output is valid.
+Accuracy accuracy(const stereo::DisparityMap& out, const cv::Mat& gt) {
+    const cv::Mat d = out.toFloat();
+    int total = 0, valid = 0, bad = 0;
+    for (int y = 0; y < gt.rows; ++y)
+        for (int x = out.minDisparity + out.numDisparities; x < gt.cols; ++x) {
+            const float g = gt.at<float>(y, x);
+            if (!(g > 0)) continue;
+            ++total;
+            const float v = d.at<float>(y, x);
+            if (!std::isfinite(v)) continue;
+            ++valid;
+            bad += std::abs(v - g) > 2.0f;
+        }
+    return {static_cast<double>(valid) / total, static_cast<double>(bad) / std::max(valid, 1)};
+}
+
+}  // namespace
+
+TEST(Pipeline, SampleClipDisparityAgreesWithGroundTruth) {
+    const std::string dir = smallClip();
+    ASSERT_FALSE(dir.empty());
+    auto opened = pipeline::openAnySource("sample:" + dir);
+    ASSERT_TRUE(opened.isOk()) << opened.error();
+    EXPECT_FALSE(opened->calibrationIsNominal);
+    for (const char* algorithm : {"bm", "sgbm"}) {
+        config::PipelineConfig cfg;
+        ASSERT_TRUE(config::Registry::instance().setFromText(cfg, std::string("stereo.algorithm=") + algorithm).isOk());
+        pipeline::Pipeline p;
+        ASSERT_TRUE(p.configure(cfg, opened->calibration).isOk());
+        ASSERT_TRUE(opened->source->seek(2).isOk());
+        auto frame = opened->source->read();
+        ASSERT_TRUE(frame.isOk() && frame->has_value());
+        auto result = p.process(**frame);
+        ASSERT_TRUE(result.isOk()) << result.error();
+        EXPECT_EQ(result->index, 2);
+        EXPECT_EQ(result->matcherName, algorithm);
+        const auto& disp = result->disparity;
+        EXPECT_EQ(disp.disparity16.type(), CV_16S);
+        EXPECT_EQ(cv::countNonZero(disp.valid), cv::countNonZero(disp.disparity16 != stereo::kInvalidDisparity));
+        auto gt = readPfm(dir + "/disparity/000002.pfm");
+        ASSERT_TRUE(gt.isOk());
+        const Accuracy a = accuracy(disp, *gt);
+        RecordProperty(std::string(algorithm) + "_bad2", std::to_string(a.bad2));
+        EXPECT_GT(a.density, 0.5) << algorithm;
+        EXPECT_LT(a.bad2, 0.15) << algorithm;
+    }
+}
+
+TEST(Pipeline, DisparityStaysInsideTheRequestedRange) {
+    auto opened = pipeline::openAnySource("sample:" + smallClip());
+    ASSERT_TRUE(opened.isOk());
+    config::PipelineConfig cfg;
+    cfg.stereo.numDisparities = 21;  // not a multiple of 16: OpenCV searches 32, the engine cuts back to 21
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure(cfg, opened->calibration).isOk());
+    auto frame = opened->source->read();
+    auto r = p.process(**frame);
+    ASSERT_TRUE(r.isOk());
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(r->disparity.toFloat(), &lo, &hi, nullptr, nullptr, r->disparity.valid);
+    EXPECT_GE(lo, 0.0);
+    EXPECT_LE(hi, 20.0);
+}
+
+TEST(Pipeline, FailedConfigureKeepsThePreviousOne) {
+    auto opened = pipeline::openAnySource("sample:" + smallClip());
+    ASSERT_TRUE(opened.isOk());
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, opened->calibration).isOk());
+    const auto generation = p.generation();
+    calib::StereoCalibration broken = opened->calibration;
+    broken.K1 = cv::Mat();
+    config::PipelineConfig other;
+    other.stereo.numDisparities = 32;
+    EXPECT_FALSE(p.configure(other, broken).isOk());
+    EXPECT_EQ(p.generation(), generation);
+    EXPECT_EQ(p.config().stereo.numDisparities, config::PipelineConfig{}.stereo.numDisparities);
+    StereoFrame wrong;
+    wrong.left = cv::Mat(10, 10, CV_8U, cv::Scalar(0));
+    wrong.right = wrong.left;
+    auto r = p.process(wrong);
+    ASSERT_FALSE(r.isOk());
+    EXPECT_NE(r.error().find("does not match the calibration"), std::string::npos) << r.error();
+}
+
+TEST(Sources, SampleDirMustBeAClip) {
+    auto r = pipeline::openAnySource("sample:/nonexistent/clip");
+    ASSERT_FALSE(r.isOk());
+    EXPECT_NE(r.error().find("not a Parallax clip"), std::string::npos);
+}
+
+TEST(Sources, UncalibratedInputGetsANominalCalibration) {
+    const std::string dir = smallClip();
+    auto r = pipeline::openAnySource("pair:" + dir + "/left/000000.png," + dir + "/right/000000.png");
+    ASSERT_TRUE(r.isOk()) << r.error();
+    EXPECT_TRUE(r->calibrationIsNominal);
+    EXPECT_TRUE(r->calibration.isRectified());
+    auto withCalib = pipeline::openAnySource("pair:" + dir + "/left/000000.png," + dir + "/right/000000.png", dir + "/calibration.yaml");
+    ASSERT_TRUE(withCalib.isOk());
+    EXPECT_FALSE(withCalib->calibrationIsNominal);
+}

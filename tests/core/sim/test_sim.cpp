@@ -1,0 +1,167 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "base/pfm.hpp"
+#include "calib/calibration.hpp"
+#include "sim/clip.hpp"
+#include "sim/scene.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using namespace parallax::sim;
+
+TEST(SimScene, SameSeedSameSceneOtherSeedOtherScene) {
+    SceneSpec a;
+    const Scene s1 = makeScene(a), s2 = makeScene(a);
+    ASSERT_EQ(s1.obstacles.size(), s2.obstacles.size());
+    for (std::size_t i = 0; i < s1.obstacles.size(); ++i) EXPECT_EQ(s1.obstacles[i].center, s2.obstacles[i].center);
+    a.seed = 2;
+    const Scene s3 = makeScene(a);
+    EXPECT_NE(s1.obstacles[0].center, s3.obstacles[0].center);
+    EXPECT_GE(s1.obstacles.size(), 4u);
+    const RenderedPair r1 = renderFrame(s1, 3), r2 = renderFrame(s2, 3);
+    EXPECT_EQ(cv::norm(r1.left, r2.left, cv::NORM_INF), 0.0);
+}
+
+TEST(SimScene, GroundTruthDisparityIsFocalTimesBaselineOverDepth) {
+    const Scene scene = makeScene(SceneSpec{});
+    const RenderedPair r = renderFrame(scene, 0);
+    const double fb = scene.spec.focalPx * scene.spec.baselineM;
+    int obstaclePixels = 0;
+    for (int v = 0; v < r.depth.rows; ++v)
+        for (int u = 0; u < r.depth.cols; ++u) {
+            const int id = r.objectId.at<int>(v, u);
+            if (id < 0) {
+                EXPECT_EQ(r.disparity.at<float>(v, u), 0.f);
+                continue;
+            }
+            if (id > 0) ++obstaclePixels;
+            EXPECT_NEAR(r.disparity.at<float>(v, u) * r.depth.at<float>(v, u), fb, 1e-4 * fb);
+        }
+    EXPECT_GT(obstaclePixels, 100);
+}
+
+TEST(SimScene, SphereDepthMatchesAnIndependentIntersection) {
+    const Scene scene = makeScene(SceneSpec{});
+    const RenderedPair r = renderFrame(scene, 0);
+    const auto& s = scene.spec;
+    int checked = 0;
+    for (const auto& o : scene.obstacles) {
+        if (o.kind != ObstacleKind::Sphere) continue;
+        // Pixel where the sphere centre projects; the ray there hits the front of the sphere.
+        const double cx = (s.width - 1) / 2.0, cy = (s.height - 1) / 2.0;
+        const int u = static_cast<int>(std::lround(s.focalPx * o.center[0] / o.center[2] + cx));
+        const int v = static_cast<int>(std::lround(s.focalPx * o.center[1] / o.center[2] + cy));
+        if (u < 0 || v < 0 || u >= s.width || v >= s.height || r.objectId.at<int>(v, u) != o.id) continue;
+        const cv::Vec3d dir((u - cx) / s.focalPx, (v - cy) / s.focalPx, 1.0);
+        // |t*dir - c|^2 = r^2, nearest root.
+        const double a = dir.dot(dir), b = -2 * dir.dot(o.center), c = o.center.dot(o.center) - o.halfSize[0] * o.halfSize[0];
+        const double t = (-b - std::sqrt(b * b - 4 * a * c)) / (2 * a);
+        EXPECT_NEAR(r.depth.at<float>(v, u), t, 1e-4 * t);
+        ++checked;
+    }
+    if (checked == 0) GTEST_SKIP() << "no sphere visible in the default scene";
+}
+
+TEST(SimScene, RightViewWarpedByGroundTruthMatchesLeftView) {
+    const Scene scene = makeScene(SceneSpec{});
+    const RenderedPair r = renderFrame(scene, 10);
+    cv::Mat l, rr;
+    cv::cvtColor(r.left, l, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(r.right, rr, cv::COLOR_BGR2GRAY);
+    double errGt = 0, errZero = 0;
+    int n = 0;
+    for (int v = 0; v < l.rows; ++v)
+        for (int u = 40; u < l.cols; ++u) {
+            if (r.objectId.at<int>(v, u) < 0) continue;
+            const float d = r.disparity.at<float>(v, u);
+            const float xr = static_cast<float>(u) - d;
+            if (xr < 1 || xr >= static_cast<float>(l.cols - 2)) continue;
+            const int x0 = static_cast<int>(std::floor(xr));
+            const float a = xr - static_cast<float>(x0);
+            const float warped = (1 - a) * rr.at<std::uint8_t>(v, x0) + a * rr.at<std::uint8_t>(v, x0 + 1);
+            errGt += std::abs(warped - l.at<std::uint8_t>(v, u));
+            errZero += std::abs(static_cast<float>(rr.at<std::uint8_t>(v, u)) - l.at<std::uint8_t>(v, u));
+            ++n;
+        }
+    ASSERT_GT(n, 1000);
+    errGt /= n;
+    errZero /= n;
+    EXPECT_LT(errGt, 3.0) << "mean abs error of the ground-truth warp (grey levels)";
+    EXPECT_GT(errZero, 2 * errGt) << "the images must carry parallax";
+}
+
+TEST(SimClip, WritesTheDocumentedLayout) {
+    const std::string dir = test::scratchDir();
+    SceneSpec spec;
+    spec.width = 96;
+    spec.height = 64;
+    spec.focalPx = 84;
+    spec.frames = 3;
+    spec.seed = 5;
+    ASSERT_TRUE(writeClip(spec, dir).isOk());
+    EXPECT_TRUE(clipIsCurrent(spec, dir));
+    for (const char* f : {"left/000002.png", "right/000000.png", "disparity/000001.pfm", "calibration.yaml", "ground_truth.jsonl",
+                          "telemetry.csv", "range.csv", "clip.json"})
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+    auto calib = calib::loadCalibration(dir + "/calibration.yaml");
+    ASSERT_TRUE(calib.isOk()) << calib.error();
+    EXPECT_TRUE(calib->isRectified());
+    EXPECT_EQ(calib->imageSize, cv::Size(96, 64));
+    auto gtDisparity = readPfm(dir + "/disparity/000001.pfm");
+    ASSERT_TRUE(gtDisparity.isOk());
+    EXPECT_EQ(gtDisparity->size(), cv::Size(96, 64));
+
+    std::ifstream gt(dir + "/ground_truth.jsonl");
+    std::string line;
+    std::vector<nlohmann::json> frames;
+    while (std::getline(gt, line)) frames.push_back(nlohmann::json::parse(line));
+    ASSERT_EQ(frames.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(frames[static_cast<std::size_t>(i)]["frame"], i);
+        const auto& obs = frames[static_cast<std::size_t>(i)]["obstacles"];
+        ASSERT_GE(obs.size(), 4u);
+        EXPECT_TRUE(obs[0]["id"].is_number_integer());
+        EXPECT_EQ(obs[0]["center_m"].size(), 3u);
+        EXPECT_GT(obs[0]["radius_m"].get<double>(), 0.0);
+    }
+    // The camera approaches at speed/fps metres per frame.
+    const double dz = frames[0]["obstacles"][0]["center_m"][2].get<double>() - frames[1]["obstacles"][0]["center_m"][2].get<double>();
+    EXPECT_NEAR(dz, spec.speedMps / spec.fps, 1e-9);
+
+    std::ifstream tel(dir + "/telemetry.csv");
+    std::getline(tel, line);
+    EXPECT_EQ(line, "time_s,speed_mps");
+    std::ifstream rng(dir + "/range.csv");
+    std::getline(rng, line);
+    EXPECT_EQ(line, "time_s,sensor_id,distance_m");
+    int ultrasonic = 0, tof = 0;
+    while (std::getline(rng, line)) {
+        ultrasonic += line.find(",ultrasonic,") != std::string::npos;
+        tof += line.find(",tof,") != std::string::npos;
+    }
+    EXPECT_GT(ultrasonic, 0);
+    EXPECT_GT(tof, ultrasonic);  // the ToF runs at a higher rate
+}
+
+TEST(SimClip, RangeSensorSeesTheGroundWithinItsCone) {
+    SceneSpec spec;
+    Scene empty = makeScene(spec);
+    empty.obstacles.clear();
+    // A 25 deg cone reaches the ground 1.5 m below at 1.5 / tan(12.5 deg) along its edge.
+    const double expected = 1.5 / std::sin(12.5 * CV_PI / 180.0);
+    EXPECT_NEAR(coneRange(empty, {0, 0, 0}, 25.0, 20.0), expected, 0.01);
+    EXPECT_DOUBLE_EQ(coneRange(empty, {0, 0, 0}, 15.0, 7.0), 7.0);  // ground beyond 7 m in a 15 deg cone
+}
+
+TEST(SimClip, RefusesAbsurdSpecs) {
+    SceneSpec spec;
+    spec.width = 100000;
+    EXPECT_FALSE(writeClip(spec, test::scratchDir()).isOk());
+}

@@ -1,0 +1,34 @@
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace parallax::test {
+namespace fs = std::filesystem;
+
+std::string sharedData() {
+    std::error_code ec;
+    return fs::is_directory(PARALLAX_SHARED_DATA, ec) ? std::string(PARALLAX_SHARED_DATA) : std::string();
+}
+
+std::string sharedFile(const std::string& relative) {
+    const std::string root = sharedData();
+    if (root.empty()) return {};
+    const fs::path p = fs::path(root) / relative;
+    std::error_code ec;
+    return fs::exists(p, ec) ? p.string() : std::string();
+}
+
+std::string scratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "scratch";
+    for (char& c : name)
+        if (c == '/') c = '_';
+    const fs::path dir = fs::path(PARALLAX_TEST_TMP) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+}  // namespace parallax::test
