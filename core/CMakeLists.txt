@@ -28,7 +28,7 @@ parallax_core_library(calib
   PRIVATE opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp)
 
 parallax_core_library(stereo
-  SOURCES stereo/disparity.cpp stereo/opencv_matchers.cpp
+  SOURCES stereo/disparity.cpp stereo/disparity_colormap.cpp stereo/opencv_matchers.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_calib3d opencv_imgproc)
 
@@ -38,9 +38,9 @@ parallax_core_library(sim
   PRIVATE parallax::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 parallax_core_library(pipeline
-  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp
+  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp
   PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo
-  PRIVATE parallax::sim nlohmann_json::nlohmann_json)
+  PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads)
 
 # Everything an application needs from the engine.
 add_library(parallax_core INTERFACE)

@@ -28,3 +28,7 @@ parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp LIBS paralla
 
 add_subdirectory(cli)
 add_subdirectory(arch)
+
+if(PARALLAX_BUILD_GUI)
+  add_subdirectory(ui)
+endif()

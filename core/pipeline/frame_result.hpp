@@ -28,6 +28,8 @@ struct FrameResult {
     std::vector<StageTime> stageTimes;
     double totalMs = 0;
     std::string matcherName;
+    double focalPx = 0;    ///< rectified focal length, for depth = focalPx * baselineM / disparity
+    double baselineM = 0;
 };
 
 using FrameResultPtr = std::shared_ptr<const FrameResult>;

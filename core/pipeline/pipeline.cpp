@@ -52,6 +52,8 @@ Result<FrameResult> Pipeline::process(const StereoFrame& frame) {
     r.index = frame.index;
     r.timestampS = frame.timestampS;
     r.configGeneration = m_generation;
+    r.focalPx = m_rectifier.focalPx();
+    r.baselineM = m_rectifier.baselineM();
     StageTimer timer(r.stageTimes);
     if (frame.left.size() != frame.right.size())
         return Status::error("frame " + std::to_string(frame.index) + ": left and right views differ in size");

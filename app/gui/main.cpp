@@ -1,0 +1,32 @@
+// parallax: the desktop tuning and review application. Set-up only; everything lives in ui/.
+#include <QApplication>
+#include <QCommandLineParser>
+#include <iostream>
+
+#include "base/log.hpp"
+#include "main_window/main_window.hpp"
+
+int main(int argc, char** argv) {
+    QApplication app(argc, argv);
+    QApplication::setApplicationName("parallax");
+    QApplication::setApplicationVersion(PARALLAX_VERSION);
+    QCommandLineParser parser;
+    parser.setApplicationDescription("Parallax: tune and review stereo obstacle detection");
+    parser.addHelpOption();
+    parser.addVersionOption();
+    parser.addPositionalArgument("source", "Source URI to open (default: sample:, the bundled synthetic clip)");
+    QCommandLineOption configOption("config", "YAML config to load", "file");
+    parser.addOption(configOption);
+    parser.process(app);
+
+    parallax::log::setSink([](parallax::log::Level level, const std::string& m) {
+        if (level != parallax::log::Level::Debug) std::cerr << parallax::log::levelName(level) << ": " << m << "\n";
+    });
+    parallax::ui::EngineBridge engine;
+    parallax::ui::MainWindow window(engine);
+    if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
+    const QString source = parser.positionalArguments().value(0, "sample:");
+    if (!window.openSource(source)) std::cerr << "cannot open " << source.toStdString() << "\n";
+    window.show();
+    return QApplication::exec();
+}

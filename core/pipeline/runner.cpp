@@ -1,0 +1,135 @@
+#include "pipeline/runner.hpp"
+
+#include <chrono>
+
+namespace parallax::pipeline {
+
+Runner::Runner(OpenedSource source, const config::PipelineConfig& config, Listener listener)
+    : m_source(std::move(source)), m_info(m_source.source->info()), m_listener(std::move(listener)) {
+    if (Status s = m_pipeline.configure(config, m_source.calibration); !s) m_lastError = s.message();
+    m_pendingConfig = config;
+    m_thread = std::thread([this] { loop(); });
+}
+
+Runner::~Runner() {
+    m_stop = true;
+    m_wake.notify_all();
+    if (m_thread.joinable()) m_thread.join();
+}
+
+Status Runner::applyConfig(const config::PipelineConfig& config) {
+    Pipeline probe;  // validate off the worker: a bad config never reaches it
+    if (Status s = probe.configure(config, m_source.calibration); !s) return s;
+    {
+        std::lock_guard lock(m_mutex);
+        m_pendingConfig = config;
+        m_configDirty = true;
+        m_refresh = true;
+    }
+    m_wake.notify_all();
+    return Status::ok();
+}
+
+void Runner::setPlaying(bool playing) {
+    m_playing = playing;
+    m_wake.notify_all();
+}
+
+void Runner::seek(std::int64_t index) {
+    {
+        std::lock_guard lock(m_mutex);
+        m_seekTo = index;
+    }
+    m_wake.notify_all();
+}
+
+void Runner::step() {
+    {
+        std::lock_guard lock(m_mutex);
+        ++m_stepRequests;
+    }
+    m_wake.notify_all();
+}
+
+void Runner::refresh() {
+    {
+        std::lock_guard lock(m_mutex);
+        m_refresh = true;
+    }
+    m_wake.notify_all();
+}
+
+std::string Runner::lastError() const {
+    std::lock_guard lock(m_mutex);
+    return m_lastError;
+}
+
+void Runner::loop() {
+    using Clock = std::chrono::steady_clock;
+    auto nextDue = Clock::now();
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(m_info.fps > 0 && !m_info.live ? 1.0 / m_info.fps : 0.0));
+    while (!m_stop) {
+        bool readNext = false, reprocess = false;
+        {
+            std::unique_lock lock(m_mutex);
+            m_wake.wait_until(lock, m_playing ? nextDue : Clock::now() + std::chrono::milliseconds(200), [&] {
+                return m_stop || m_seekTo >= 0 || m_stepRequests > 0 || m_refresh || (m_playing && Clock::now() >= nextDue);
+            });
+            if (m_stop) break;
+            if (m_configDirty) {
+                if (Status s = m_pipeline.configure(m_pendingConfig, m_source.calibration); !s) m_lastError = s.message();
+                m_configDirty = false;
+            }
+            if (m_seekTo >= 0) {
+                if (Status s = m_source.source->seek(m_seekTo); !s) m_lastError = s.message();
+                m_seekTo = -1;
+                readNext = true;
+            } else if (m_stepRequests > 0) {
+                --m_stepRequests;
+                readNext = true;
+            } else if (m_playing && Clock::now() >= nextDue) {
+                readNext = true;
+            }
+            reprocess = m_refresh && !readNext;
+            m_refresh = false;
+        }
+        if (readNext) {
+            nextDue = Clock::now() + period;
+            auto frame = m_source.source->read();
+            if (!frame) {
+                {
+                    std::lock_guard lock(m_mutex);
+                    m_lastError = frame.error();
+                }
+                if (m_listener) m_listener();
+                continue;
+            }
+            if (!frame->has_value()) {
+                if (m_loop && m_info.seekable && m_source.source->seek(0)) continue;
+                m_playing = false;
+                continue;
+            }
+            m_current = std::move(**frame);
+        }
+        if ((readNext || reprocess) && m_current) {
+            auto result = m_pipeline.process(*m_current);
+            if (!result) {
+                {
+                    std::lock_guard lock(m_mutex);
+                    m_lastError = result.error();
+                }
+                if (m_listener) m_listener();
+                continue;
+            }
+            {
+                std::lock_guard lock(m_mutex);
+                m_lastError.clear();
+            }
+            m_results.put(std::make_shared<const FrameResult>(std::move(*result)));
+            if (m_listener) m_listener();
+        }
+    }
+}
+
+}  // namespace parallax::pipeline

@@ -1,0 +1,11 @@
+# The desktop UI: Qt5 widgets. The only layer that includes <Q...> (and, later, VTK).
+add_library(parallax_ui STATIC
+  engine/engine_bridge.cpp engine/engine_bridge.hpp
+  views2d/mat_qimage.cpp views2d/mat_qimage.hpp
+  views2d/image_view.cpp views2d/image_view.hpp
+  main_window/main_window.cpp main_window/main_window.hpp)
+add_library(parallax::ui ALIAS parallax_ui)
+set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)
+target_include_directories(parallax_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(parallax_ui PUBLIC QT_NO_KEYWORDS)
+target_link_libraries(parallax_ui PUBLIC parallax::core Qt5::Widgets PRIVATE parallax_options opencv_imgproc)

@@ -1,0 +1,57 @@
+#include "engine/engine_bridge.hpp"
+
+#include <QMetaObject>
+
+namespace parallax::ui {
+
+EngineBridge::EngineBridge(QObject* parent) : QObject(parent) {
+    qRegisterMetaType<parallax::pipeline::FrameResultPtr>();
+    m_coalesce.setSingleShot(true);
+    m_coalesce.setInterval(33);  // <= 30 Hz repaint
+    connect(&m_coalesce, &QTimer::timeout, this, &EngineBridge::deliver);
+}
+
+EngineBridge::~EngineBridge() { m_runner.reset(); }
+
+Status EngineBridge::open(const std::string& uri, const std::string& calibration) {
+    auto opened = pipeline::openAnySource(uri, calibration);
+    if (!opened) return opened.status();
+    m_runner.reset();  // joins the old worker before the new one starts
+    m_runner = std::make_unique<pipeline::Runner>(std::move(*opened), m_config, [this] {
+        // Worker thread: only flag and poke the GUI thread; never touch widgets here.
+        if (!m_pending.exchange(true))
+            QMetaObject::invokeMethod(this, [this] { if (!m_coalesce.isActive()) m_coalesce.start(); }, Qt::QueuedConnection);
+    });
+    m_uri = uri;
+    return Status::ok();
+}
+
+Status EngineBridge::applyConfig(const config::PipelineConfig& config) {
+    if (m_runner)
+        if (Status s = m_runner->applyConfig(config); !s) return s;
+    m_config = config;
+    return Status::ok();
+}
+
+void EngineBridge::setPlaying(bool playing) {
+    if (m_runner) m_runner->setPlaying(playing);
+}
+
+void EngineBridge::step() {
+    if (m_runner) m_runner->step();
+}
+
+void EngineBridge::seek(qint64 index) {
+    if (m_runner) m_runner->seek(index);
+}
+
+void EngineBridge::deliver() {
+    m_pending = false;
+    if (!m_runner) return;
+    const QString error = QString::fromStdString(m_runner->lastError());
+    if (!error.isEmpty() && error != m_lastError) Q_EMIT engineError(error);
+    m_lastError = error;
+    if (auto r = m_runner->takeLatest()) Q_EMIT resultReady(r);
+}
+
+}  // namespace parallax::ui

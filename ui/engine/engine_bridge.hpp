@@ -1,0 +1,49 @@
+#pragma once
+/// EngineBridge: the one place the UI touches the engine's threads. It owns a pipeline::Runner and
+/// turns "a result is ready" (worker thread) into a coalesced resultReady signal on the GUI thread,
+/// at most ~30 times a second; only the newest result is delivered.
+#include <QObject>
+#include <QTimer>
+#include <atomic>
+#include <memory>
+
+#include "pipeline/runner.hpp"
+
+namespace parallax::ui {
+
+class EngineBridge : public QObject {
+    Q_OBJECT
+public:
+    explicit EngineBridge(QObject* parent = nullptr);
+    ~EngineBridge() override;
+
+    /// Opens a source URI (sample:, seq:, v4l2:, ...); on failure the current source keeps running.
+    Status open(const std::string& uri, const std::string& calibration = {});
+    Status applyConfig(const config::PipelineConfig& config);
+    const config::PipelineConfig& config() const { return m_config; }
+    pipeline::Runner* runner() const { return m_runner.get(); }
+    std::string sourceUri() const { return m_uri; }
+
+public Q_SLOTS:
+    void setPlaying(bool playing);
+    void step();
+    void seek(qint64 index);
+
+Q_SIGNALS:
+    void resultReady(parallax::pipeline::FrameResultPtr result);
+    void engineError(QString message);
+
+private:
+    void deliver();
+
+    std::unique_ptr<pipeline::Runner> m_runner;
+    config::PipelineConfig m_config;
+    std::string m_uri;
+    std::atomic<bool> m_pending{false};
+    QTimer m_coalesce;
+    QString m_lastError;
+};
+
+}  // namespace parallax::ui
+
+Q_DECLARE_METATYPE(parallax::pipeline::FrameResultPtr)

@@ -1,0 +1,48 @@
+#include "views2d/image_view.hpp"
+
+#include <QMouseEvent>
+#include <QPainter>
+
+namespace parallax::ui {
+
+ImageView::ImageView(const QString& caption, QWidget* parent) : QWidget(parent), m_caption(caption) {
+    setMouseTracking(true);
+    setMinimumSize(160, 120);
+    setAttribute(Qt::WA_OpaquePaintEvent);
+}
+
+void ImageView::setImage(const QImage& image) {
+    m_image = image;
+    update();
+}
+
+QRect ImageView::imageRect() const {
+    if (m_image.isNull()) return {};
+    QSize s = m_image.size();
+    s.scale(size(), Qt::KeepAspectRatio);
+    return QRect(QPoint((width() - s.width()) / 2, (height() - s.height()) / 2), s);
+}
+
+void ImageView::paintEvent(QPaintEvent*) {
+    QPainter p(this);
+    p.fillRect(rect(), QColor(24, 24, 28));
+    if (!m_image.isNull()) p.drawImage(imageRect(), m_image);
+    p.setPen(Qt::white);
+    p.fillRect(QRect(0, 0, p.fontMetrics().horizontalAdvance(m_caption) + 12, p.fontMetrics().height() + 6), QColor(0, 0, 0, 150));
+    p.drawText(6, p.fontMetrics().ascent() + 3, m_caption);
+}
+
+void ImageView::mouseMoveEvent(QMouseEvent* e) {
+    const QRect r = imageRect();
+    if (r.isEmpty() || !r.contains(e->pos())) {
+        Q_EMIT hovered({-1, -1});
+        return;
+    }
+    const int x = (e->pos().x() - r.x()) * m_image.width() / r.width();
+    const int y = (e->pos().y() - r.y()) * m_image.height() / r.height();
+    Q_EMIT hovered({x, y});
+}
+
+void ImageView::leaveEvent(QEvent*) { Q_EMIT hovered({-1, -1}); }
+
+}  // namespace parallax::ui

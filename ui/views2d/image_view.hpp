@@ -1,0 +1,31 @@
+#pragma once
+/// ImageView: shows one pipeline image scaled to fit (aspect kept) with a caption, and reports the
+/// image pixel under the mouse so the window can show disparity and depth there.
+#include <QImage>
+#include <QWidget>
+
+namespace parallax::ui {
+
+class ImageView : public QWidget {
+    Q_OBJECT
+public:
+    explicit ImageView(const QString& caption, QWidget* parent = nullptr);
+    void setImage(const QImage& image);
+    const QImage& image() const { return m_image; }
+    QSize sizeHint() const override { return {480, 360}; }
+
+Q_SIGNALS:
+    void hovered(QPoint imagePixel);  ///< (-1, -1) when the mouse leaves the image
+
+protected:
+    void paintEvent(QPaintEvent*) override;
+    void mouseMoveEvent(QMouseEvent* e) override;
+    void leaveEvent(QEvent*) override;
+
+private:
+    QRect imageRect() const;
+    QString m_caption;
+    QImage m_image;
+};
+
+}  // namespace parallax::ui
