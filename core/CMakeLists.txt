@@ -8,8 +8,8 @@ function(parallax_core_library name)
 endfunction()
 
 parallax_core_library(base
-  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp param/value.cpp
-  PUBLIC opencv_core)
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp param/value.cpp
+  PUBLIC opencv_core Threads::Threads)
 
 parallax_core_library(config
   SOURCES config/registry.cpp config/config_io.cpp
@@ -29,8 +29,10 @@ parallax_core_library(calib
 
 parallax_core_library(stereo
   SOURCES stereo/disparity.cpp stereo/disparity_colormap.cpp stereo/opencv_matchers.cpp
+          stereo/local/local_matchers.cpp stereo/local/local_kernels_hwy.cpp
   PUBLIC parallax::base opencv_core
-  PRIVATE opencv_calib3d opencv_imgproc)
+  PRIVATE opencv_calib3d opencv_imgproc hwy::hwy)
+# Highway's foreach_target re-includes the kernel file by its path below core/.
 
 parallax_core_library(sim
   SOURCES sim/scene.cpp sim/clip.cpp

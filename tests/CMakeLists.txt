@@ -24,6 +24,8 @@ parallax_test(test_capture SOURCES core/capture/test_sources.cpp core/capture/te
 parallax_test(test_calib SOURCES core/calib/test_calibration.cpp
               LIBS parallax::calib parallax::capture opencv_calib3d opencv_features2d opencv_imgcodecs opencv_imgproc)
 parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax::calib nlohmann_json::nlohmann_json opencv_imgcodecs)
+parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/reference_matcher.cpp
+              LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
 parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp LIBS parallax::core)
 
 add_subdirectory(cli)

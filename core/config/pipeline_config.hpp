@@ -10,14 +10,24 @@ namespace parallax::config {
 struct PipelineConfig {
     calib::RectifyParams rectify;
     stereo::StereoParams stereo;
+    stereo::SadParams sad;
+    stereo::CensusParams census;
+    stereo::ShdParams shd;
+    stereo::RefineParams refine;
     stereo::BmParams bm;
     stereo::SgbmParams sgbm;
+
+    stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
 
     /// Visits each section as a member pointer; adding a stage means adding one line here.
     template <class F>
     static void forEachSection(F&& f) {
         f(&PipelineConfig::rectify);
         f(&PipelineConfig::stereo);
+        f(&PipelineConfig::sad);
+        f(&PipelineConfig::census);
+        f(&PipelineConfig::shd);
+        f(&PipelineConfig::refine);
         f(&PipelineConfig::bm);
         f(&PipelineConfig::sgbm);
     }

@@ -23,7 +23,7 @@ struct FrameResult {
     double timestampS = 0;
     std::uint64_t configGeneration = 0;  ///< which config snapshot produced it
     cv::Mat rectifiedLeft, rectifiedRight;  ///< as the source delivered them, rectified
-    cv::Mat leftGray, rightGray;            ///< CV_8UC1 inputs of the matcher
+    cv::Mat leftGray, rightGray;            ///< inputs of the matcher: grey, 8 or 16 bit
     stereo::DisparityMap disparity;
     std::vector<StageTime> stageTimes;
     double totalMs = 0;

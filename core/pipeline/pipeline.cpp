@@ -36,7 +36,7 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
                                 cfg.rectify.enabled != m_config.rectify.enabled || cfg.rectify.alpha != m_config.rectify.alpha;
     if (rectifyChanged)
         if (Status s = rectifier.configure(calibration, cfg.rectify); !s) return s;
-    auto matcher = createMatcher(cfg.stereo, cfg.bm, cfg.sgbm);
+    auto matcher = stereo::createMatcher(cfg.matcher());
     if (!matcher) return matcher.status();
     m_rectifier = std::move(rectifier);
     m_matcher = std::move(*matcher);
@@ -60,8 +60,8 @@ Result<FrameResult> Pipeline::process(const StereoFrame& frame) {
     if (Status s = m_rectifier.rectify(frame.left, frame.right, r.rectifiedLeft, r.rectifiedRight); !s)
         return Status::error("frame " + std::to_string(frame.index) + ": " + s.message());
     timer.lap("rectify");
-    r.leftGray = stereo::toGray8(r.rectifiedLeft);
-    r.rightGray = stereo::toGray8(r.rectifiedRight);
+    r.leftGray = stereo::toGray(r.rectifiedLeft);
+    r.rightGray = stereo::toGray(r.rectifiedRight);
     timer.lap("grey");
     if (Status s = m_matcher->compute(r.leftGray, r.rightGray, r.disparity); !s)
         return Status::error("frame " + std::to_string(frame.index) + ": " + s.message());

@@ -14,11 +14,22 @@ class Matcher {
 public:
     virtual ~Matcher() = default;
     virtual std::string name() const = 0;
-    /// left/right: rectified CV_8UC1 of equal size.
+    /// left/right: rectified grey images of equal size, CV_8UC1 or CV_16UC1.
     virtual Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) = 0;
 };
 
-Result<std::unique_ptr<Matcher>> createMatcher(const StereoParams& stereo, const BmParams& bm, const SgbmParams& sgbm);
+Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& settings);
+
+/// Parallax's own matchers (stereo/local): SAD, and census + SHD.
+std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine);
+std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,
+                                             const RefineParams& refine);
+/// OpenCV's reference matchers.
+std::unique_ptr<Matcher> createBmMatcher(const StereoParams& stereo, const BmParams& bm);
+std::unique_ptr<Matcher> createSgbmMatcher(const StereoParams& stereo, const SgbmParams& sgbm);
+
+/// Grey at the source's own depth (CV_8UC1 or CV_16UC1), the matchers' input.
+cv::Mat toGray(const cv::Mat& image);
 
 /// Converts any source image (8/16-bit, grey/BGR) to the 8-bit grey the matchers take. 16-bit
 /// images are scaled by their bit depth (10, 12 or 16 bits, judged from the largest value).

@@ -49,7 +49,7 @@ public:
     Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
         cv::Mat raw;
         try {
-            m_bm->compute(left, right, raw);
+            m_bm->compute(toGray8(left), toGray8(right), raw);
         } catch (const cv::Exception& e) {
             return Status::error(std::string("StereoBM failed: ") + e.what());
         }
@@ -79,7 +79,7 @@ public:
     Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
         cv::Mat raw;
         try {
-            m_sgbm->compute(left, right, raw);
+            m_sgbm->compute(toGray8(left), toGray8(right), raw);
         } catch (const cv::Exception& e) {
             return Status::error(std::string("StereoSGBM failed: ") + e.what());
         }
@@ -94,13 +94,24 @@ private:
 
 }  // namespace
 
-Result<std::unique_ptr<Matcher>> createMatcher(const StereoParams& stereo, const BmParams& bm, const SgbmParams& sgbm) {
-    if (stereo.numDisparities < 1) return Status::error("stereo.num_disparities must be at least 1");
+std::unique_ptr<Matcher> createBmMatcher(const StereoParams& stereo, const BmParams& bm) {
     cv::setNumThreads(stereo.threads > 0 ? stereo.threads : cv::getNumberOfCPUs());
+    return std::make_unique<BmMatcher>(stereo, bm);
+}
+
+std::unique_ptr<Matcher> createSgbmMatcher(const StereoParams& stereo, const SgbmParams& sgbm) {
+    cv::setNumThreads(stereo.threads > 0 ? stereo.threads : cv::getNumberOfCPUs());
+    return std::make_unique<SgbmMatcher>(stereo, sgbm);
+}
+
+Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& s) {
+    if (s.stereo.numDisparities < 1) return Status::error("stereo.num_disparities must be at least 1");
     try {
-        switch (stereo.algorithm) {
-            case Algorithm::Bm: return std::unique_ptr<Matcher>(new BmMatcher(stereo, bm));
-            case Algorithm::Sgbm: return std::unique_ptr<Matcher>(new SgbmMatcher(stereo, sgbm));
+        switch (s.stereo.algorithm) {
+            case Algorithm::Sad: return createSadMatcher(s.stereo, s.sad, s.refine);
+            case Algorithm::Census: return createCensusMatcher(s.stereo, s.census, s.shd, s.refine);
+            case Algorithm::Bm: return createBmMatcher(s.stereo, s.bm);
+            case Algorithm::Sgbm: return createSgbmMatcher(s.stereo, s.sgbm);
         }
     } catch (const cv::Exception& e) {
         return Status::error(std::string("cannot create matcher: ") + e.what());
@@ -108,10 +119,16 @@ Result<std::unique_ptr<Matcher>> createMatcher(const StereoParams& stereo, const
     return Status::error("unknown stereo.algorithm");
 }
 
-cv::Mat toGray8(const cv::Mat& image) {
+/// Grey at the input's own depth (8 or 16 bit), as the matchers take it.
+cv::Mat toGray(const cv::Mat& image) {
     cv::Mat grey = image;
     if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
     else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
+    return grey;
+}
+
+cv::Mat toGray8(const cv::Mat& image) {
+    const cv::Mat grey = toGray(image);
     if (grey.depth() == CV_8U) return grey;
     double maxValue = 0;
     cv::minMaxLoc(grey, nullptr, &maxValue);

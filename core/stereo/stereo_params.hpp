@@ -5,10 +5,10 @@
 
 namespace parallax::stereo {
 
-enum class Algorithm { Bm, Sgbm };
+enum class Algorithm { Sad, Census, Bm, Sgbm };
 
 struct StereoParams {
-    Algorithm algorithm = Algorithm::Sgbm;
+    Algorithm algorithm = Algorithm::Census;
     int minDisparity = 0;
     int numDisparities = 64;
     int threads = 0;
@@ -18,8 +18,8 @@ struct StereoParams {
         using param::Spec;
         v(&StereoParams::algorithm,
           Spec<Algorithm>("stereo.algorithm").label("Matcher")
-              .help("Disparity algorithm: OpenCV block matching (bm) or semi-global matching (sgbm).")
-              .choices({{"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm}})
+              .help("Disparity algorithm: Parallax's SAD or census/SHD block matchers, or OpenCV's block (bm) or semi-global (sgbm) matching.")
+              .choices({{"sad", Algorithm::Sad}, {"census", Algorithm::Census}, {"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm}})
               .droneKey("depth.matcher"));
         v(&StereoParams::minDisparity,
           Spec<int>("stereo.min_disparity").label("Minimum disparity").unit("px")
@@ -33,6 +33,74 @@ struct StereoParams {
           Spec<int>("stereo.threads").label("Threads")
               .help("Worker threads for matching; 0 uses every core.")
               .range(0, 64).apply(param::Apply::OnRelease).droneKey("depth.threads"));
+    }
+};
+
+/// SAD block matching (sum of absolute differences, winner takes all).
+struct SadParams {
+    int window = 7;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&SadParams::window, Spec<int>("sad.window").label("SAD window").unit("px")
+              .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it.")
+              .range(3, 31).odd().droneKey("depth.sad_window"));
+    }
+};
+
+/// Census transform, compared by Hamming distance.
+struct CensusParams {
+    int window = 7;
+    int preOpening = 1;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&CensusParams::window, Spec<int>("census.window").label("Census window").unit("px")
+              .help("Side of the census window: each pixel is described by (side^2 - 1) brighter/darker bits (11 -> 120 bits).")
+              .range(3, 11).odd().droneKey("depth.census_window"));
+        v(&CensusParams::preOpening, Spec<int>("census.pre_opening").label("Pre-opening").unit("px")
+              .help("Morphological opening of both images before the census, window side; 1 = off.")
+              .range(1, 7).odd().droneKey("depth.census_pre_opening"));
+    }
+};
+
+/// Aggregation of census Hamming distances (sum of Hamming distances).
+struct ShdParams {
+    int window = 13;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&ShdParams::window, Spec<int>("shd.window").label("SHD window").unit("px")
+              .help("Side of the window over which census Hamming distances are summed; cost does not grow with it.")
+              .range(3, 21).odd().droneKey("depth.shd_window"));
+    }
+};
+
+/// Post-processing of the SAD and census matchers' winner-takes-all disparities.
+struct RefineParams {
+    int uniqueness = 10;
+    int lrCheck = 1;
+    bool subpixel = true;
+    int textureThreshold = 0;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&RefineParams::uniqueness, Spec<int>("refine.uniqueness").label("Uniqueness").unit("%")
+              .help("Reject a pixel when a disparity beyond +-1 of the best costs less than best * 100 / (100 - this); 0 = off.")
+              .range(0, 99).droneKey("depth.uniqueness"));
+        v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").label("Left-right check").unit("px")
+              .help("Reject a pixel when left and right disparities differ by more than this; -1 = off.")
+              .range(-1, 16).droneKey("depth.lr_check"));
+        v(&RefineParams::subpixel, Spec<bool>("refine.subpixel").label("Subpixel")
+              .help("Refine disparities to 1/16 px with a parabola through the three costs around the minimum.")
+              .droneKey("depth.subpixel"));
+        v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").label("Texture threshold")
+              .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
+              .range(0, 1000000).droneKey("depth.texture_threshold"));
     }
 };
 
@@ -112,6 +180,17 @@ struct SgbmParams {
         v(&SgbmParams::disp12MaxDiff, Spec<int>("sgbm.disp12_max_diff").label("SGBM left-right check").unit("px")
               .help("Largest left-right disparity difference; -1 disables the check.").range(-1, 64));
     }
+};
+
+/// Everything a matcher is built from (sections of the pipeline config).
+struct MatcherSettings {
+    StereoParams stereo;
+    SadParams sad;
+    CensusParams census;
+    ShdParams shd;
+    RefineParams refine;
+    BmParams bm;
+    SgbmParams sgbm;
 };
 
 }  // namespace parallax::stereo

@@ -1,0 +1,176 @@
+// Parallax's own local matchers: SAD, and census transform + sum of Hamming distances (SHD).
+// This file prepares the inputs (depth, census planes, texture), splits the rows into bands for
+// the thread pool and hands each band to the SIMD kernels in local_kernels_hwy.cpp.
+#include <algorithm>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "base/thread_pool.hpp"
+#include "stereo/local/local_kernels.hpp"
+#include "stereo/matcher.hpp"
+
+namespace parallax::stereo {
+namespace {
+
+int bitDepth(const cv::Mat& a, const cv::Mat& b) {
+    if (a.depth() == CV_8U) return 8;
+    double ma = 0, mb = 0;
+    cv::minMaxLoc(a, nullptr, &ma);
+    cv::minMaxLoc(b, nullptr, &mb);
+    const double m = std::max(ma, mb);
+    int bits = 1;
+    while (bits < 16 && m >= static_cast<double>(1 << bits)) ++bits;
+    return bits;
+}
+
+/// Window sums of |I(x+1) - I(x)| (0 in the last column), for the texture threshold.
+cv::Mat textureSums(const cv::Mat& grey, int radius) {
+    cv::Mat g32;
+    grey.convertTo(g32, CV_32S);
+    // Integral image of the gradient magnitude, 64-bit so 16-bit input cannot overflow.
+    std::vector<long long> integral(static_cast<std::size_t>(grey.rows + 1) * (grey.cols + 1), 0);
+    const auto at = [&](int y, int x) -> long long& { return integral[static_cast<std::size_t>(y) * (grey.cols + 1) + x]; };
+    for (int y = 0; y < grey.rows; ++y) {
+        const int* in = g32.ptr<int>(y);
+        long long rowSum = 0;
+        for (int x = 0; x < grey.cols; ++x) {
+            rowSum += x + 1 < grey.cols ? std::abs(in[x + 1] - in[x]) : 0;
+            at(y + 1, x + 1) = at(y, x + 1) + rowSum;
+        }
+    }
+    cv::Mat sums(grey.size(), CV_32S, cv::Scalar(0));
+    for (int y = radius; y < grey.rows - radius; ++y)
+        for (int x = radius; x < grey.cols - radius; ++x) {
+            const long long s = at(y + radius + 1, x + radius + 1) - at(y - radius, x + radius + 1) - at(y + radius + 1, x - radius) +
+                                at(y - radius, x - radius);
+            sums.at<int>(y, x) = static_cast<int>(std::min<long long>(s, 0x7FFFFFFF));
+        }
+    return sums;
+}
+
+class LocalMatcher : public Matcher {
+public:
+    LocalMatcher(const StereoParams& stereo, const RefineParams& refine) : m_stereo(stereo), m_refine(refine), m_pool(stereo.threads) {}
+
+    Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
+        if (left.size() != right.size() || left.type() != right.type())
+            return Status::error(name() + ": left and right images differ in size or type");
+        if (left.type() != CV_8UC1 && left.type() != CV_16UC1) return Status::error(name() + ": needs 8-bit or 16-bit grey images");
+        local::MatchJob job;
+        job.width = left.cols;
+        job.height = left.rows;
+        job.minDisparity = m_stereo.minDisparity;
+        job.numDisparities = m_stereo.numDisparities;
+        job.uniqueness = m_refine.uniqueness;
+        job.lrMaxDiff = m_refine.lrCheck;
+        job.subpixel = m_refine.subpixel;
+        if (Status s = prepare(left, right, job); !s) return s;
+        cv::Mat texture;
+        if (m_refine.textureThreshold > 0) {
+            texture = textureSums(left, job.radius);
+            job.texture = reinterpret_cast<const std::uint32_t*>(texture.ptr<int>(0));
+            job.textureThreshold = static_cast<std::uint32_t>(m_refine.textureThreshold);
+        }
+        out.minDisparity = m_stereo.minDisparity;
+        out.numDisparities = m_stereo.numDisparities;
+        out.disparity16.create(left.size(), CV_16S);
+        job.disparity = out.disparity16.ptr<std::int16_t>(0);
+        const int bands = std::min(m_pool.size(), std::max(1, left.rows / 16));
+        m_pool.parallelFor(bands, [&](int b) {
+            local::MatchJob band = job;
+            band.rowBegin = left.rows * b / bands;
+            band.rowEnd = left.rows * (b + 1) / bands;
+            local::matchRows(band);
+        });
+        out.valid = out.disparity16 != kInvalidDisparity;
+        return Status::ok();
+    }
+
+protected:
+    /// Fills the cost inputs of the job (images or census planes, radius).
+    virtual Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) = 0;
+
+    StereoParams m_stereo;
+    RefineParams m_refine;
+    ThreadPool m_pool;
+};
+
+class SadMatcher : public LocalMatcher {
+public:
+    SadMatcher(const StereoParams& s, const SadParams& p, const RefineParams& r) : LocalMatcher(s, r), m_params(p) {}
+    std::string name() const override { return "sad"; }
+
+private:
+    Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
+        job.radius = m_params.window / 2;
+        m_left = left.isContinuous() ? left : left.clone();
+        m_right = right.isContinuous() ? right : right.clone();
+        job.imageStride = static_cast<std::size_t>(m_left.cols);
+        if (left.depth() == CV_8U) {
+            job.kind = local::CostKind::Sad8;
+            job.left8 = m_left.ptr<std::uint8_t>(0);
+            job.right8 = m_right.ptr<std::uint8_t>(0);
+        } else {
+            job.kind = local::CostKind::Sad16;
+            job.pixelBits = bitDepth(left, right);
+            job.left16 = m_left.ptr<std::uint16_t>(0);
+            job.right16 = m_right.ptr<std::uint16_t>(0);
+        }
+        return Status::ok();
+    }
+
+    SadParams m_params;
+    cv::Mat m_left, m_right;
+};
+
+class CensusMatcher : public LocalMatcher {
+public:
+    CensusMatcher(const StereoParams& s, const CensusParams& c, const ShdParams& shd, const RefineParams& r)
+        : LocalMatcher(s, r), m_census(c), m_shd(shd) {}
+    std::string name() const override { return "census"; }
+
+private:
+    Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
+        const int rc = m_census.window / 2;
+        const int bits = m_census.window * m_census.window - 1;
+        const int planes = (bits + 7) / 8;
+        job.kind = local::CostKind::Census;
+        job.radius = m_shd.window / 2;
+        job.censusRadius = rc;
+        job.censusPlanes = planes;
+        job.planeSize = left.total();
+        m_planes[0].resize(job.planeSize * planes);
+        m_planes[1].resize(job.planeSize * planes);
+        const cv::Mat* views[2] = {&left, &right};
+        for (int v = 0; v < 2; ++v) {
+            cv::Mat img = *views[v];
+            if (m_census.preOpening > 1)
+                cv::morphologyEx(img, img, cv::MORPH_OPEN,
+                                 cv::getStructuringElement(cv::MORPH_RECT, {m_census.preOpening, m_census.preOpening}));
+            img.convertTo(m_wide[v], CV_16U);
+            local::censusTransform(m_wide[v].ptr<std::uint16_t>(0), m_wide[v].step1(), img.cols, img.rows, rc, m_planes[v].data(),
+                                   job.planeSize);
+        }
+        job.censusLeft = m_planes[0].data();
+        job.censusRight = m_planes[1].data();
+        return Status::ok();
+    }
+
+    CensusParams m_census;
+    ShdParams m_shd;
+    cv::Mat m_wide[2];
+    std::vector<std::uint8_t> m_planes[2];
+};
+
+}  // namespace
+
+std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine) {
+    return std::make_unique<SadMatcher>(stereo, sad, refine);
+}
+
+std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,
+                                             const RefineParams& refine) {
+    return std::make_unique<CensusMatcher>(stereo, census, shd, refine);
+}
+
+}  // namespace parallax::stereo

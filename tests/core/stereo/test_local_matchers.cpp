@@ -1,0 +1,220 @@
+// The fast SAD and census/SHD matchers against the plain reference, bit for bit.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "reference_matcher.hpp"
+#include "stereo/local/local_kernels.hpp"
+#include "stereo/matcher.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using parallax::test::ReferenceCost;
+using parallax::test::ReferenceSettings;
+
+namespace {
+
+/// A textured pair with a known shift (plus noise), so matching is meaningful, at an odd size.
+std::pair<cv::Mat, cv::Mat> shiftedPair(cv::Size size, int shift, int seed, int type = CV_8UC1, int maxValue = 255) {
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    cv::Mat base(size.height, size.width + shift + 8, CV_32F);
+    rng.fill(base, cv::RNG::UNIFORM, 0, maxValue);
+    cv::GaussianBlur(base, base, {5, 5}, 1.2);
+    cv::Mat noiseL(size, CV_32F), noiseR(size, CV_32F);
+    rng.fill(noiseL, cv::RNG::NORMAL, 0, maxValue / 60.0);
+    rng.fill(noiseR, cv::RNG::NORMAL, 0, maxValue / 60.0);
+    // left(x) = base(x), right(x) = base(x + shift): left (x, y) matches right (x - shift, y).
+    cv::Mat l = base(cv::Rect(0, 0, size.width, size.height)) + noiseL;
+    cv::Mat r = base(cv::Rect(shift, 0, size.width, size.height)) + noiseR;
+    cv::Mat l2, r2;
+    l.convertTo(l2, type);
+    r.convertTo(r2, type);
+    return {l2, r2};
+}
+
+std::pair<cv::Mat, cv::Mat> noisePair(cv::Size size, int seed) {
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    cv::Mat l(size, CV_8UC1), r(size, CV_8UC1);
+    rng.fill(l, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(r, cv::RNG::UNIFORM, 0, 256);
+    return {l, r};
+}
+
+cv::Mat runFast(const cv::Mat& l, const cv::Mat& r, const ReferenceSettings& s, int threads = 2, int preOpening = 1) {
+    stereo::StereoParams sp;
+    sp.minDisparity = s.minDisparity;
+    sp.numDisparities = s.numDisparities;
+    sp.threads = threads;
+    std::unique_ptr<stereo::Matcher> m;
+    if (s.cost == ReferenceCost::Sad) {
+        m = stereo::createSadMatcher(sp, stereo::SadParams{s.window}, s.refine);
+    } else {
+        m = stereo::createCensusMatcher(sp, stereo::CensusParams{s.censusWindow, preOpening}, stereo::ShdParams{s.window}, s.refine);
+    }
+    stereo::DisparityMap out;
+    const Status st = m->compute(l, r, out);
+    EXPECT_TRUE(st.isOk()) << st.message();
+    EXPECT_EQ(cv::countNonZero(out.valid), cv::countNonZero(out.disparity16 != stereo::kInvalidDisparity));
+    return out.disparity16;
+}
+
+/// Number of differing pixels; prints the first one.
+int differences(const cv::Mat& fast, const cv::Mat& ref, const std::string& what) {
+    int n = 0;
+    for (int y = 0; y < ref.rows; ++y)
+        for (int x = 0; x < ref.cols; ++x)
+            if (fast.at<std::int16_t>(y, x) != ref.at<std::int16_t>(y, x)) {
+                if (n == 0)
+                    ADD_FAILURE() << what << ": first difference at (" << x << ", " << y << "): fast " << fast.at<std::int16_t>(y, x)
+                                  << ", reference " << ref.at<std::int16_t>(y, x);
+                ++n;
+            }
+    return n;
+}
+
+stereo::RefineParams refineOff() { return {0, -1, false, 0}; }
+
+}  // namespace
+
+TEST(LocalMatchers, SadMatchesReferenceForEveryWindow) {
+    const auto [l, r] = shiftedPair({83, 71}, 6, 1);
+    for (int window = 3; window <= 31; window += 2) {
+        ReferenceSettings s{ReferenceCost::Sad, window, 7, 0, 13, refineOff()};
+        EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "sad window " + std::to_string(window)), 0);
+    }
+}
+
+TEST(LocalMatchers, SadMatchesReferenceForRangesAndRefinements) {
+    const auto [l, r] = shiftedPair({77, 43}, 9, 2);
+    const stereo::RefineParams refinements[] = {refineOff(), {15, -1, false, 0}, {0, 1, false, 0}, {0, -1, true, 0},
+                                                {0, -1, false, 300}, {10, 0, true, 150}};
+    const std::pair<int, int> ranges[] = {{0, 1}, {0, 2}, {0, 16}, {0, 17}, {-5, 20}, {3, 33}, {0, 40}};
+    for (const auto& [dmin, nd] : ranges)
+        for (const auto& refine : refinements) {
+            ReferenceSettings s{ReferenceCost::Sad, 5, 7, dmin, nd, refine};
+            const std::string what = "sad range " + std::to_string(dmin) + "+" + std::to_string(nd) + " uniq " +
+                                     std::to_string(refine.uniqueness) + " lr " + std::to_string(refine.lrCheck) + " sub " +
+                                     std::to_string(refine.subpixel) + " tex " + std::to_string(refine.textureThreshold);
+            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), what), 0);
+        }
+}
+
+TEST(LocalMatchers, SadOnRandomNoiseAndLargeWindowsUsesWideSums) {
+    const auto [l, r] = noisePair({97, 67}, 3);
+    for (int window : {15, 17, 25}) {
+        ReferenceSettings s{ReferenceCost::Sad, window, 7, 0, 21, {10, 1, true, 0}};
+        EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "noise sad " + std::to_string(window)), 0);
+    }
+}
+
+TEST(LocalMatchers, SadOnTenAndSixteenBitInput) {
+    for (int maxValue : {1023, 65535}) {
+        const auto [l, r] = shiftedPair({61, 39}, 5, 4, CV_16UC1, maxValue);
+        for (int window : {3, 7, 21}) {
+            ReferenceSettings s{ReferenceCost::Sad, window, 7, 0, 12, {10, 1, true, 0}};
+            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s),
+                                  "16-bit max " + std::to_string(maxValue) + " window " + std::to_string(window)),
+                      0);
+        }
+    }
+}
+
+TEST(LocalMatchers, CensusMatchesReferenceForEveryWindowPair) {
+    const auto [l, r] = shiftedPair({71, 57}, 4, 5);
+    for (int cw = 3; cw <= 11; cw += 2)
+        for (int sw = 3; sw <= 21; sw += 2) {
+            ReferenceSettings s{ReferenceCost::Census, sw, cw, 0, 9, {5, 1, true, 0}};
+            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s),
+                                  "census " + std::to_string(cw) + " shd " + std::to_string(sw)),
+                      0);
+        }
+}
+
+TEST(LocalMatchers, CensusWithPreOpeningRangesAndSixteenBit) {
+    const auto [l, r] = shiftedPair({79, 45}, 7, 6);
+    for (int opening : {1, 3, 5, 7}) {
+        cv::Mat lo = l.clone(), ro = r.clone();
+        if (opening > 1) {
+            const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {opening, opening});
+            cv::morphologyEx(l, lo, cv::MORPH_OPEN, k);
+            cv::morphologyEx(r, ro, cv::MORPH_OPEN, k);
+        }
+        ReferenceSettings s{ReferenceCost::Census, 5, 5, -2, 19, {10, 1, true, 0}};
+        EXPECT_EQ(differences(runFast(l, r, s, 2, opening), test::referenceDisparity(lo, ro, s), "opening " + std::to_string(opening)), 0);
+    }
+    const auto [l16, r16] = shiftedPair({53, 41}, 3, 7, CV_16UC1, 1023);
+    ReferenceSettings s{ReferenceCost::Census, 7, 11, 0, 8, {10, 1, true, 0}};
+    EXPECT_EQ(differences(runFast(l16, r16, s), test::referenceDisparity(l16, r16, s), "census 16-bit"), 0);
+}
+
+TEST(LocalMatchers, ThreadCountDoesNotChangeResults) {
+    const auto [l, r] = shiftedPair({129, 97}, 8, 8);
+    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census}) {
+        ReferenceSettings s{cost, 9, 7, 0, 24, {10, 1, true, 0}};
+        const cv::Mat one = runFast(l, r, s, 1), three = runFast(l, r, s, 3), eight = runFast(l, r, s, 8);
+        EXPECT_EQ(differences(three, one, "3 threads"), 0);
+        EXPECT_EQ(differences(eight, one, "8 threads"), 0);
+    }
+}
+
+TEST(LocalMatchers, TinyImagesAreAllInvalidNotACrash) {
+    const auto [l, r] = noisePair({9, 7}, 9);
+    ReferenceSettings s{ReferenceCost::Sad, 7, 7, 0, 16, refineOff()};
+    const cv::Mat d = runFast(l, r, s);
+    EXPECT_EQ(cv::countNonZero(d != stereo::kInvalidDisparity), 0);
+}
+
+TEST(LocalMatchers, RecoverAKnownShift) {
+    const auto [l, r] = shiftedPair({160, 120}, 11, 10);
+    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census}) {
+        ReferenceSettings s{cost, 7, 7, 0, 32, {10, 1, true, 0}};
+        const cv::Mat d = runFast(l, r, s);
+        int valid = 0, right = 0;
+        for (int y = 0; y < d.rows; ++y)
+            for (int x = 0; x < d.cols; ++x)
+                if (d.at<std::int16_t>(y, x) != stereo::kInvalidDisparity) {
+                    ++valid;
+                    right += std::abs(d.at<std::int16_t>(y, x) - 11 * 16) <= 8;
+                }
+        EXPECT_GT(valid, 5000);
+        EXPECT_GT(right, valid * 95 / 100);
+    }
+}
+
+TEST(LocalMatchers, RealSceneMatchesReference) {
+    PARALLAX_REQUIRE_SHARED(lp, "middlebury2001/tsukuba/im3.png");
+    const std::string rp = test::sharedFile("middlebury2001/tsukuba/im4.png");
+    cv::Mat l = cv::imread(lp, cv::IMREAD_GRAYSCALE), r = cv::imread(rp, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(l.empty());
+    ASSERT_FALSE(r.empty());
+    const cv::Rect crop(100, 90, 121, 87);  // odd size, textured region
+    l = l(crop).clone();
+    r = r(crop).clone();
+    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census}) {
+        ReferenceSettings s{cost, 7, 5, 0, 16, {10, 1, true, 0}};
+        EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "tsukuba"), 0);
+    }
+}
+
+TEST(LocalMatchers, EverySimdTargetMatchesReference) {
+    // Dispatch picks the best target; force each compiled one in turn (scalar, SSE4, AVX2, AVX-512 here).
+    const auto targets = stereo::local::availableTargets();
+    ASSERT_FALSE(targets.empty());
+    const auto [l, r] = shiftedPair({67, 49}, 5, 11);
+    const auto [l16, r16] = shiftedPair({67, 49}, 5, 12, CV_16UC1, 4095);
+    const ReferenceSettings settings[] = {{ReferenceCost::Sad, 5, 7, 0, 19, {10, 1, true, 40}},
+                                          {ReferenceCost::Sad, 19, 7, -3, 11, {10, 1, true, 0}},
+                                          {ReferenceCost::Census, 9, 11, 0, 23, {10, 1, true, 0}}};
+    for (const auto& target : targets) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+        EXPECT_EQ(stereo::local::activeTarget(), target);
+        for (const auto& s : settings) {
+            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), target + " 8-bit"), 0);
+            EXPECT_EQ(differences(runFast(l16, r16, s), test::referenceDisparity(l16, r16, s), target + " 16-bit"), 0);
+        }
+        RecordProperty("target_" + target, "bit-exact");
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+}
