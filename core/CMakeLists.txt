@@ -39,12 +39,17 @@ parallax_core_library(sim
   PUBLIC parallax::base opencv_core
   PRIVATE parallax::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
 
+parallax_core_library(eval
+  SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
+
 parallax_core_library(pipeline
-  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp
-  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo
-  PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads)
+  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp
+  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval
+  PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 
 # Everything an application needs from the engine.
 add_library(parallax_core INTERFACE)
 add_library(parallax::core ALIAS parallax_core)
-target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config)
+target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval)

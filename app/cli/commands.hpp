@@ -14,6 +14,8 @@ Handler addCalibrateCommand(CLI::App& app);
 Handler addInfoCommand(CLI::App& app);
 Handler addParamsCommand(CLI::App& app);
 Handler addSampleCommand(CLI::App& app);
+Handler addEvalCommand(CLI::App& app);
+Handler addBenchCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

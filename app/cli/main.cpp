@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
     add(cli::addInfoCommand);
     add(cli::addParamsCommand);
     add(cli::addSampleCommand);
+    add(cli::addEvalCommand);
+    add(cli::addBenchCommand);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

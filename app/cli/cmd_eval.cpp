@@ -1,0 +1,207 @@
+// parallax-cli eval: disparity accuracy against ground truth, one pair or a dataset manifest.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "base/strings.hpp"
+#include "commands.hpp"
+#include "config/config_io.hpp"
+#include "config/registry.hpp"
+#include "pipeline/evaluation.hpp"
+
+namespace parallax::cli {
+namespace {
+
+struct EvalOptions {
+    std::string left, right, gt, mask, config, dataset, json, markdown;
+    double scale = 0;
+    std::vector<std::string> sets;
+    std::string matchers;
+    int runs = 1;
+};
+
+std::string percent(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", 100 * v);
+    return b;
+}
+std::string fixed(double v, int digits) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.*f", digits, v);
+    return b;
+}
+
+struct Table {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+
+    std::string text() const {
+        std::vector<std::size_t> width(header.size());
+        for (std::size_t c = 0; c < header.size(); ++c) width[c] = header[c].size();
+        for (const auto& r : rows)
+            for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());
+        std::ostringstream o;
+        auto line = [&](const std::vector<std::string>& r) {
+            for (std::size_t c = 0; c < r.size(); ++c) {
+                o << (c ? "  " : "");
+                if (c == 0 || c == 1) o << r[c] << std::string(width[c] - r[c].size(), ' ');
+                else o << std::string(width[c] - r[c].size(), ' ') << r[c];
+            }
+            o << "\n";
+        };
+        line(header);
+        for (const auto& r : rows) line(r);
+        return o.str();
+    }
+    std::string markdown() const {
+        std::ostringstream o;
+        auto line = [&](const std::vector<std::string>& r) {
+            o << "|";
+            for (const auto& c : r) o << " " << c << " |";
+            o << "\n";
+        };
+        line(header);
+        o << "|";
+        for (std::size_t c = 0; c < header.size(); ++c) o << (c < 2 ? "---|" : "---:|");
+        o << "\n";
+        for (const auto& r : rows) line(r);
+        return o.str();
+    }
+};
+
+std::vector<std::string> metricCells(const eval::Metrics& m) {
+    return {percent(m.bad[0]), percent(m.bad[1]), percent(m.bad[2]), percent(m.bad[3]), percent(m.invalid),
+            fixed(m.bmprePerPixel, 4), fixed(m.mae, 3), fixed(m.rmse, 3), fixed(m.absRel, 4), percent(m.delta1)};
+}
+
+const std::vector<std::string> kHeader = {"scene", "matcher", "range", "bad0.5 %", "bad1 %", "bad2 %", "bad4 %", "invalid %",
+                                          "BMPRE/px", "MAE px", "RMSE px", "AbsRel", "d<1.25 %", "ms"};
+
+Table buildTable(const std::vector<pipeline::EvalRow>& rows) {
+    Table t;
+    t.header = kHeader;
+    for (const auto& r : rows) {
+        std::vector<std::string> cells = {r.scene, r.matcher, std::to_string(r.minDisparity) + "+" + std::to_string(r.numDisparities)};
+        for (auto& c : metricCells(r.metrics)) cells.push_back(c);
+        cells.push_back(fixed(r.ms, 1));
+        t.rows.push_back(cells);
+    }
+    // Mean over the scenes of each group, per matcher.
+    std::map<std::pair<std::string, std::string>, std::vector<const pipeline::EvalRow*>> groups;
+    std::vector<std::pair<std::string, std::string>> order;
+    for (const auto& r : rows) {
+        auto key = std::make_pair(r.group, r.matcher);
+        if (!groups.count(key)) order.push_back(key);
+        groups[key].push_back(&r);
+    }
+    for (const auto& key : order) {
+        const auto& g = groups[key];
+        if (g.size() < 2) continue;
+        eval::Metrics mean;
+        double ms = 0;
+        for (const auto* r : g) {
+            for (std::size_t i = 0; i < 4; ++i) mean.bad[i] += r->metrics.bad[i] / g.size();
+            mean.invalid += r->metrics.invalid / g.size();
+            mean.bmprePerPixel += r->metrics.bmprePerPixel / g.size();
+            mean.mae += r->metrics.mae / g.size();
+            mean.rmse += r->metrics.rmse / g.size();
+            mean.absRel += r->metrics.absRel / g.size();
+            mean.delta1 += r->metrics.delta1 / g.size();
+            ms += r->ms / g.size();
+        }
+        std::vector<std::string> cells = {"mean " + key.first, key.second, std::to_string(g.size()) + " scenes"};
+        for (auto& c : metricCells(mean)) cells.push_back(c);
+        cells.push_back(fixed(ms, 1));
+        t.rows.push_back(cells);
+    }
+    return t;
+}
+
+std::string rowsJson(const std::vector<pipeline::EvalRow>& rows) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& r : rows)
+        a.push_back({{"scene", r.scene}, {"group", r.group}, {"matcher", r.matcher}, {"min_disparity", r.minDisparity},
+                     {"num_disparities", r.numDisparities}, {"ms", r.ms}, {"metrics", nlohmann::json::parse(eval::toJson(r.metrics))}});
+    return a.dump(2);
+}
+
+int evalCommand(const EvalOptions& o) {
+    config::PipelineConfig cfg;
+    if (!o.config.empty()) {
+        auto loaded = config::loadConfigFile(o.config);
+        if (!loaded.config) return fail("config not applied:\n" + loaded.report());
+        cfg = *loaded.config;
+    }
+    auto notes = config::applyOverrides(cfg, o.sets);
+    if (!notes) return fail(notes.error());
+    for (const auto& n : *notes) std::cerr << "note: " << n << "\n";
+
+    std::vector<pipeline::EvalRow> rows;
+    if (!o.dataset.empty()) {
+        auto ds = eval::loadDataset(o.dataset);
+        if (!ds) return fail(ds.error());
+        const std::string list = o.matchers.empty() ? "sad,census,bm,sgbm" : o.matchers;
+        auto r = pipeline::evaluateDataset(*ds, cfg, text::split(list, ','), o.runs);
+        if (!r) return fail(r.error());
+        rows = std::move(*r);
+    } else {
+        if (o.left.empty() || o.right.empty() || o.gt.empty()) return fail("give --left, --right and --gt, or --dataset MANIFEST");
+        const auto names = o.matchers.empty() ? std::vector<std::string>{} : text::split(o.matchers, ',');
+        auto runOne = [&](const config::PipelineConfig& c) -> int {
+            auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scale}, c, o.runs);
+            if (!r) return fail(r.error());
+            rows.push_back(std::move(*r));
+            return kExitOk;
+        };
+        if (names.empty()) {
+            if (int code = runOne(cfg); code != kExitOk) return code;
+        }
+        for (const auto& n : names) {
+            config::PipelineConfig c = cfg;
+            if (Status s = config::Registry::instance().set(c, "stereo.algorithm", param::Value{n}); !s) return fail(s.message());
+            if (int code = runOne(c); code != kExitOk) return code;
+        }
+    }
+    const Table table = buildTable(rows);
+    std::cout << table.text();
+    if (!o.json.empty()) {
+        std::ofstream(o.json) << rowsJson(rows) << "\n";
+        std::cout << "wrote " << o.json << "\n";
+    }
+    if (!o.markdown.empty()) {
+        std::ofstream md(o.markdown);
+        md << "# Disparity quality\n\nGenerated by `parallax-cli eval --dataset " << o.dataset
+           << " --markdown` with the default configuration (each scene's disparity range from the manifest); do not edit by hand.\n"
+           << "bad*N*: pixels with ground truth whose disparity is missing or wrong by more than *N* px. invalid: pixels with\n"
+           << "ground truth but no output disparity. BMPRE/px: the design's BMPRE (delta 2 px) divided by the valid pixels.\n"
+           << "AbsRel and d<1.25 on depth 1/d. ms: matching time of one pair on this machine (median of " << o.runs << ").\n\n"
+           << table.markdown();
+        std::cout << "wrote " << o.markdown << "\n";
+    }
+    return kExitOk;
+}
+
+}  // namespace
+
+Handler addEvalCommand(CLI::App& app) {
+    auto o = std::make_shared<EvalOptions>();
+    CLI::App* cmd = app.add_subcommand("eval", "Disparity accuracy against ground truth (one pair, or a dataset manifest)");
+    cmd->add_option("--left", o->left, "Left rectified image");
+    cmd->add_option("--right", o->right, "Right rectified image");
+    cmd->add_option("--gt", o->gt, "Ground-truth disparity (PFM, or PNG/PGM with --scale)");
+    cmd->add_option("--scale", o->scale, "Ground-truth encoding: disparity = value / scale (Tsukuba 16, KITTI 256; PFM ignores it)");
+    cmd->add_option("--mask", o->mask, "Non-occlusion mask (non-zero = evaluated)");
+    cmd->add_option("--dataset", o->dataset, "Dataset manifest (YAML), e.g. samples/datasets/shared.yaml");
+    cmd->add_option("--matchers", o->matchers, "Comma-separated matchers (default for --dataset: sad,census,bm,sgbm)");
+    cmd->add_option("--config", o->config, "YAML config");
+    cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
+    cmd->add_option("--runs", o->runs, "Repeat matching for a steadier time")->check(CLI::Range(1, 100));
+    cmd->add_option("--json", o->json, "Write every row as JSON to this file");
+    cmd->add_option("--markdown", o->markdown, "Write the table as markdown (docs/quality.md)");
+    return [o] { return evalCommand(*o); };
+}
+
+}  // namespace parallax::cli

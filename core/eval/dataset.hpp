@@ -1,0 +1,27 @@
+#pragma once
+/// A dataset manifest: scenes with left/right images, ground truth, encoding scale and disparity
+/// range. YAML; paths are relative to `root`, which is relative to the manifest file.
+#include <string>
+#include <vector>
+
+#include "base/status.hpp"
+
+namespace parallax::eval {
+
+struct Scene {
+    std::string name;
+    std::string group;  ///< e.g. "middlebury", "kitti": quality targets are stated per group
+    std::string left, right, groundTruth, mask;  ///< absolute paths after loading
+    double scale = 0;                            ///< ground-truth encoding, see readGroundTruth
+    int minDisparity = 0;
+    int numDisparities = 64;
+};
+
+struct Dataset {
+    std::string root;
+    std::vector<Scene> scenes;
+};
+
+Result<Dataset> loadDataset(const std::string& manifestPath);
+
+}  // namespace parallax::eval

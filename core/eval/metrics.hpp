@@ -1,0 +1,38 @@
+#pragma once
+/// Disparity accuracy against ground truth. Pixels without ground truth are ignored; output pixels
+/// without a disparity count as errors in the bad-pixel rates (and are reported as `invalid`); the
+/// error measures (MAE, RMSE, BMPRE, depth metrics) use pixels where both are known.
+#include <array>
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+namespace parallax::eval {
+
+inline constexpr std::array<double, 4> kBadThresholds = {0.5, 1.0, 2.0, 4.0};
+
+struct Metrics {
+    long long gtPixels = 0;     ///< pixels with ground truth
+    long long validPixels = 0;  ///< of those, pixels where the output has a disparity
+    double density = 0;         ///< validPixels / gtPixels
+    double invalid = 0;         ///< 1 - density
+    std::array<double, 4> bad{};         ///< fraction of gtPixels wrong by more than kBadThresholds (invalid = wrong)
+    bool hasNonOccluded = false;
+    std::array<double, 4> badNonOccluded{};  ///< the same over the non-occluded mask
+    double bmpreDelta = 2.0;
+    double bmpre = 0;          ///< sum over valid pixels with error > delta of error / true disparity (the design's BMPRE)
+    double bmprePerPixel = 0;  ///< bmpre / validPixels
+    double mae = 0, rmse = 0;  ///< px
+    // Depth metrics on z = 1 / d (units of f * B): scale-free ones are directly comparable with the literature.
+    double absRel = 0, sqRel = 0, rmseLog = 0;
+    double delta1 = 0, delta2 = 0, delta3 = 0;  ///< fraction with max(z/z*, z*/z) < 1.25, 1.25^2, 1.25^3
+};
+
+/// disparity: CV_32FC1 px, non-finite = no disparity. groundTruth: CV_32FC1, non-finite = unknown.
+/// nonOccluded: optional CV_8U mask (non-zero = evaluate).
+Metrics evaluate(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& nonOccluded = {}, double bmpreDelta = 2.0);
+
+/// One JSON object with every field (keys as in the struct, snake_case).
+std::string toJson(const Metrics& m);
+
+}  // namespace parallax::eval

@@ -1,0 +1,81 @@
+#include "pipeline/evaluation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <opencv2/imgcodecs.hpp>
+
+#include "config/registry.hpp"
+#include "eval/ground_truth.hpp"
+#include "stereo/matcher.hpp"
+
+namespace parallax::pipeline {
+namespace {
+
+Result<cv::Mat> readGrey(const std::string& path) {
+    cv::Mat m;
+    try {
+        m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception&) {
+        m.release();
+    }
+    if (m.empty()) return Status::error(path + ": cannot read image");
+    return m;
+}
+
+}  // namespace
+
+Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs) {
+    auto left = readGrey(pair.left);
+    if (!left) return left.status();
+    auto right = readGrey(pair.right);
+    if (!right) return right.status();
+    if (left->size() != right->size()) return Status::error(pair.right + ": size differs from " + pair.left);
+    auto gt = eval::readGroundTruth(pair.groundTruth, pair.scale);
+    if (!gt) return gt.status();
+    if (gt->size() != left->size()) return Status::error(pair.groundTruth + ": ground truth size differs from the images");
+    cv::Mat mask;
+    if (!pair.mask.empty()) {
+        auto m = eval::readMask(pair.mask);
+        if (!m) return m.status();
+        mask = *m;
+    }
+    auto matcher = stereo::createMatcher(config.matcher());
+    if (!matcher) return matcher.status();
+    stereo::DisparityMap out;
+    std::vector<double> times;
+    for (int i = 0; i < std::max(1, runs); ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (Status s = (*matcher)->compute(*left, *right, out); !s) return Status::error(pair.name + ": " + s.message());
+        times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(times.begin(), times.end());
+    EvalRow row;
+    row.scene = pair.name;
+    row.group = pair.group;
+    row.matcher = (*matcher)->name();
+    row.minDisparity = config.stereo.minDisparity;
+    row.numDisparities = config.stereo.numDisparities;
+    row.ms = times[times.size() / 2];
+    row.metrics = eval::evaluate(out.toFloat(), *gt, mask);
+    return row;
+}
+
+Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const config::PipelineConfig& config,
+                                             const std::vector<std::string>& matchers, int runs) {
+    std::vector<EvalRow> rows;
+    for (const auto& scene : dataset.scenes) {
+        for (const auto& name : matchers) {
+            config::PipelineConfig c = config;
+            const auto& reg = config::Registry::instance();
+            if (Status s = reg.set(c, "stereo.algorithm", param::Value{name}); !s) return s;
+            c.stereo.minDisparity = scene.minDisparity;
+            c.stereo.numDisparities = scene.numDisparities;
+            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale}, c, runs);
+            if (!row) return row.status();
+            rows.push_back(std::move(*row));
+        }
+    }
+    return rows;
+}
+
+}  // namespace parallax::pipeline
