@@ -29,6 +29,7 @@ struct BenchOptions {
     std::vector<std::string> sets;
     int runs = 5;
     int threads = 0;
+    std::string simd;
 };
 
 struct BenchRow {
@@ -93,6 +94,11 @@ int benchCommand(const BenchOptions& o) {
     const auto matcherNames = text::split(o.matchers, ',');
     for (const auto& m : matcherNames)
         if (m != "sad" && m != "census" && m != "bm" && m != "sgbm") return fail("--matchers: unknown matcher '" + m + "'");
+    if (!o.simd.empty() && !stereo::local::restrictTarget(o.simd)) {
+        std::string list;
+        for (const auto& t : stereo::local::availableTargets()) list += " " + t;
+        return fail("--simd: target '" + o.simd + "' is not available here (available:" + list + ")");
+    }
     const int threads = o.threads > 0 ? o.threads : cv::getNumberOfCPUs();
     std::fprintf(stderr, "bench: %d threads, SIMD %s, %d runs per point after one warm-up\n", threads, stereo::local::activeTarget(), o.runs);
 
@@ -182,6 +188,7 @@ Handler addBenchCommand(CLI::App& app) {
     cmd->add_option("--matchers", o->matchers, "Matchers to time")->capture_default_str();
     cmd->add_option("--runs", o->runs, "Timed runs per point (median reported) after one warm-up")->capture_default_str()->check(CLI::Range(1, 1000));
     cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 64));
+    cmd->add_option("--simd", o->simd, "Restrict Parallax's kernels to one SIMD target (e.g. AVX2, SSE4, SCALAR)");
     cmd->add_option("--csv", o->csv, "Write CSV here (default: stdout)");
     cmd->add_option("--markdown", o->markdown, "Write a markdown table here");
     cmd->add_option("--config", o->config, "YAML config for the matchers' other settings");

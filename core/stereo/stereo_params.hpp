@@ -44,14 +44,15 @@ struct SadParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&SadParams::window, Spec<int>("sad.window").label("SAD window").unit("px")
-              .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it.")
+              .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it "
+                    "(8-bit windows over 15 sum |L-R|/2, over 21 |L-R|/4, to stay in 16 bits).")
               .range(3, 31).odd().droneKey("depth.sad_window"));
     }
 };
 
 /// Census transform, compared by Hamming distance.
 struct CensusParams {
-    int window = 7;
+    int window = 9;
     int preOpening = 1;
 
     template <class V>
@@ -68,7 +69,7 @@ struct CensusParams {
 
 /// Aggregation of census Hamming distances (sum of Hamming distances).
 struct ShdParams {
-    int window = 13;
+    int window = 11;
 
     template <class V>
     static void describe(V&& v) {
@@ -81,10 +82,11 @@ struct ShdParams {
 
 /// Post-processing of the SAD and census matchers' winner-takes-all disparities.
 struct RefineParams {
-    int uniqueness = 10;
+    int uniqueness = 0;
     int lrCheck = 1;
     bool subpixel = true;
     int textureThreshold = 0;
+    bool partialLeftBorder = true;
 
     template <class V>
     static void describe(V&& v) {
@@ -101,6 +103,9 @@ struct RefineParams {
         v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").label("Texture threshold")
               .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
               .range(0, 1000000).droneKey("depth.texture_threshold"));
+        v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").label("Match left border")
+              .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid.")
+              .droneKey("depth.partial_left_border"));
     }
 };
 

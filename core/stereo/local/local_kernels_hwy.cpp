@@ -4,6 +4,10 @@
 // disparities. The right image row is stored reversed so that R(x - d) for increasing d is a plain
 // contiguous load. Cost per pixel does not depend on the window: column sums are updated by one
 // entering and one leaving row, window sums by one entering and one leaving column.
+// AVX3_DL (Ice Lake, Zen 4) adds a byte popcount instruction, which the census costs live on.
+#ifndef HWY_WANT_AVX3_DL
+#define HWY_WANT_AVX3_DL
+#endif
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "stereo/local/local_kernels_hwy.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -23,190 +27,317 @@ namespace parallax::stereo::local {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-/// Valid output region: the aggregation window and, for census, the census window must lie inside
-/// both images for every searched disparity.
+/// Output region: the aggregation window and, for census, the census window must lie inside both
+/// images for every searched disparity (from x = full on), or for at least the smallest one (from
+/// x = xs on, with partialLeftBorder).
 struct Region {
     int xs, xe, ys, ye;
+    int full;    ///< first x where every disparity is searched
+    int margin;  ///< window half-size plus census radius
 };
 
 Region validRegion(const MatchJob& j) {
     const int margin = j.radius + (j.kind == CostKind::Census ? j.censusRadius : 0);
     const int dmax = j.minDisparity + j.numDisparities - 1;
-    return {margin + std::max(0, dmax), j.width - 1 - margin + std::min(0, j.minDisparity), margin, j.height - 1 - margin};
+    const int full = margin + std::max(0, dmax);
+    const int xs = j.partialLeftBorder ? margin + std::max(0, j.minDisparity) : full;
+    return {xs, j.width - 1 - margin + std::min(0, j.minDisparity), margin, j.height - 1 - margin, full, margin};
 }
 
-template <typename RawT, typename SumT>
+constexpr int kRevPad = kReversedPad;
+
+template <typename RawT, typename SumT, bool kCensus>
 class BandMatcher {
 public:
     using DSum = hn::ScalableTag<SumT>;
     using DRaw = hn::Rebind<RawT, DSum>;
+    static constexpr SumT kMax = std::numeric_limits<SumT>::max();
 
-    explicit BandMatcher(const MatchJob& job) : m_job(job), m_region(validRegion(job)) {
+    BandMatcher(const MatchJob& job, const void* reversedRight, std::size_t reversedStride)
+        : m_job(job),
+          m_region(validRegion(job)),
+          m_rev(static_cast<const RawT*>(reversedRight)),
+          m_revWords(static_cast<const std::uint16_t*>(reversedRight)),
+          m_revStride(reversedStride) {
         const DSum ds;
         m_lanes = static_cast<int>(hn::Lanes(ds));
         m_D = job.numDisparities;
         m_Dp = (m_D + m_lanes - 1) / m_lanes * m_lanes;
         m_r = job.radius;
+        m_sadShift = job.kind == CostKind::Sad8 ? sadShift(2 * m_r + 1) : 0;
         m_empty = m_region.xs > m_region.xe || m_region.ys > m_region.ye;
         if (m_empty) return;
         m_x0 = m_region.xs - m_r;
         m_cols = m_region.xe + m_r - m_x0 + 1;
-        m_pad = m_Dp + 256 + job.width;
         const std::size_t rowLen = static_cast<std::size_t>(m_cols) * m_Dp;
-        m_ring.assign(rowLen * (2 * m_r + 1), 0);
+        if (kCensus) m_ring.assign(rowLen * (2 * m_r + 1), 0);
         m_colSums.assign(rowLen, 0);
-        m_costs.assign(static_cast<std::size_t>(m_region.xe - m_region.xs + 1) * m_Dp, 0);
-        const int planes = job.kind == CostKind::Census ? job.censusPlanes : 1;
-        m_reversed.assign(static_cast<std::size_t>(planes) * (job.width + 2 * m_pad), 0);
-        m_rightBestCost.assign(static_cast<std::size_t>(job.width + 2 * m_pad), 0);
-        m_rightBestK.assign(static_cast<std::size_t>(job.width + 2 * m_pad), 0);
+        m_cost.assign(static_cast<std::size_t>(m_Dp), 0);
+        m_rightBestCost.assign(static_cast<std::size_t>(job.width) + 2 * kRevPad + m_Dp, kMax);
+        m_rightBestK.assign(m_rightBestCost.size(), 0);
+        m_best.resize(static_cast<std::size_t>(job.width));
     }
 
     void run() {
         const MatchJob& j = m_job;
         const int y0 = std::max(j.rowBegin, m_region.ys), y1 = std::min(j.rowEnd - 1, m_region.ye);
-        for (int y = j.rowBegin; y < j.rowEnd; ++y) {
+        for (int y = j.rowBegin; y < j.rowEnd; ++y)
             if (m_empty || y < y0 || y > y1) fillInvalid(y);
-        }
         if (m_empty || y0 > y1) return;
-        for (int yy = y0 - m_r; yy <= y0 + m_r; ++yy) enterRow(yy, /*leaving=*/false);
+        initColumns(y0);
         for (int y = y0; y <= y1; ++y) {
-            if (y > y0) enterRow(y + m_r, /*leaving=*/true);
-            aggregateRow();
+            matchRow(y, /*updateColumns=*/y > y0);
             decideRow(y);
         }
     }
 
 private:
+    struct Best {
+        int k;
+        SumT cm, c0, cp;  ///< costs at k - 1, k, k + 1 (for the parabola)
+        bool unique;
+    };
+
     void fillInvalid(int y) {
         std::int16_t* out = m_job.disparity + static_cast<std::size_t>(y) * m_job.width;
         std::fill(out, out + m_job.width, kInvalidDisparity);
     }
 
-    /// Reverses image row yy of the right view (or each census plane) into m_reversed.
-    void reverseRight(int yy) {
+    /// Offset of R(x - minDisparity - k) in the reversed right row: contiguous in k.
+    std::size_t reversedBase(int x) const { return static_cast<std::size_t>(m_job.width - 1 - x + m_job.minDisparity + kRevPad); }
+
+    RawT leftPixel(int yy, int x) const {
+        const std::size_t i = static_cast<std::size_t>(yy) * m_job.imageStride + x;
+        if constexpr (sizeof(RawT) == 1) return m_job.left8[i];
+        else return m_job.left16[i];
+    }
+
+    /// Where the raw costs of one image row at one column come from; set up once per column so the
+    /// disparity loop holds no branches or scalar loads.
+    struct RawSource {
+        const RawT* reversed;              ///< SAD: reversed right row at k = 0
+        const std::uint16_t* reversedWords;  ///< census: plane 0 of the reversed right row at k = 0
+        RawT left;                         ///< SAD: the left pixel
+        const std::uint16_t* censusLeft;   ///< census: plane 0 of the left pixel (planes planeSize apart)
+    };
+
+    RawSource source(int yy, int x) const {
         const MatchJob& j = m_job;
-        const std::size_t stride = static_cast<std::size_t>(j.width + 2 * m_pad);
-        if (j.kind == CostKind::Census) {
-            for (int p = 0; p < j.censusPlanes; ++p) {
-                const std::uint8_t* src = j.censusRight + p * j.planeSize + static_cast<std::size_t>(yy) * j.width;
-                RawT* dst = m_reversed.data() + p * stride + m_pad;
-                for (int i = 0; i < j.width; ++i) dst[i] = static_cast<RawT>(src[j.width - 1 - i]);
-            }
-        } else if (j.kind == CostKind::Sad8) {
-            const std::uint8_t* src = j.right8 + static_cast<std::size_t>(yy) * j.imageStride;
-            RawT* dst = m_reversed.data() + m_pad;
-            for (int i = 0; i < j.width; ++i) dst[i] = static_cast<RawT>(src[j.width - 1 - i]);
+        RawSource src{};
+        if constexpr (kCensus) {
+            src.reversedWords = m_revWords + static_cast<std::size_t>(yy) * m_revStride + reversedBase(x);
+            src.censusLeft = j.censusLeft + static_cast<std::size_t>(yy) * j.width + x;
         } else {
-            const std::uint16_t* src = j.right16 + static_cast<std::size_t>(yy) * j.imageStride;
-            RawT* dst = m_reversed.data() + m_pad;
-            for (int i = 0; i < j.width; ++i) dst[i] = static_cast<RawT>(src[j.width - 1 - i]);
+            src.reversed = m_rev + static_cast<std::size_t>(yy) * m_revStride + reversedBase(x);
+            src.left = leftPixel(yy, x);
+        }
+        return src;
+    }
+
+    /// Raw costs for the block of disparities starting at k, in the sums' lane width.
+    HWY_INLINE hn::Vec<DSum> rawCost(const RawSource& src, int k) const {
+        const DSum ds;
+        if constexpr (kCensus) {
+            // Hamming distance of 16 census bits per word plane (SumT is u16 for census).
+            const MatchJob& j = m_job;
+            auto cost = hn::Zero(ds);
+            const std::size_t planeStride = static_cast<std::size_t>(j.height) * m_revStride;
+            for (int p = 0; p < j.censusWords; ++p) {
+                const auto l = hn::Set(ds, src.censusLeft[p * j.planeSize]);
+                const auto r = hn::LoadU(ds, src.reversedWords + p * planeStride + k);
+                cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, r)));
+            }
+            return cost;
+        } else {
+            const DRaw dr;
+            const auto l = hn::Set(dr, src.left);
+            const auto r = hn::LoadU(dr, src.reversed + k);
+            const auto ad = hn::PromoteTo(ds, hn::Or(hn::SaturatedSub(l, r), hn::SaturatedSub(r, l)));
+            if constexpr (sizeof(RawT) == 1) return hn::ShiftRightSame(ad, m_sadShift);
+            else return ad;
         }
     }
 
-    /// Raw costs of image row yy for every column and disparity, added to the column sums; when
-    /// `leaving`, the row that drops out of the window (stored in the same ring slot) is subtracted.
-    void enterRow(int yy, bool leaving) {
-        const MatchJob& j = m_job;
+    /// Census raw costs (<= 120) kept in the ring as bytes.
+    HWY_INLINE void storeRaw(const hn::Vec<DSum>& v, RawT* p) const {
+        const DRaw dr;
+        const hn::RebindToSigned<DSum> di;
+        hn::StoreU(hn::DemoteTo(dr, hn::BitCast(di, v)), dr, p);
+    }
+    HWY_INLINE hn::Vec<DSum> loadRaw(const RawT* p) const {
         const DSum ds;
         const DRaw dr;
-        reverseRight(yy);
-        const std::size_t rowLen = static_cast<std::size_t>(m_cols) * m_Dp;
-        RawT* slot = m_ring.data() + static_cast<std::size_t>(((yy % (2 * m_r + 1)) + (2 * m_r + 1)) % (2 * m_r + 1)) * rowLen;
-        const std::size_t revStride = static_cast<std::size_t>(j.width + 2 * m_pad);
-        for (int c = 0; c < m_cols; ++c) {
-            const int x = m_x0 + c;
-            const std::size_t base = static_cast<std::size_t>(m_pad + (j.width - 1 - x + j.minDisparity));
-            RawT* raw = slot + static_cast<std::size_t>(c) * m_Dp;
-            SumT* col = m_colSums.data() + static_cast<std::size_t>(c) * m_Dp;
-            for (int k = 0; k < m_Dp; k += m_lanes) {
-                hn::Vec<DRaw> cost;
-                if (j.kind == CostKind::Census) {
-                    cost = hn::Zero(dr);
-                    for (int p = 0; p < j.censusPlanes; ++p) {
-                        const auto l = hn::Set(dr, static_cast<RawT>(j.censusLeft[p * j.planeSize + static_cast<std::size_t>(yy) * j.width + x]));
-                        const auto rr = hn::LoadU(dr, m_reversed.data() + p * revStride + base + k);
-                        cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, rr)));
-                    }
-                } else {
-                    const RawT lv = j.kind == CostKind::Sad8 ? static_cast<RawT>(j.left8[static_cast<std::size_t>(yy) * j.imageStride + x])
-                                                            : static_cast<RawT>(j.left16[static_cast<std::size_t>(yy) * j.imageStride + x]);
-                    const auto l = hn::Set(dr, lv);
-                    const auto rr = hn::LoadU(dr, m_reversed.data() + base + k);
-                    cost = hn::Or(hn::SaturatedSub(l, rr), hn::SaturatedSub(rr, l));
+        return hn::PromoteTo(ds, hn::LoadU(dr, p));
+    }
+
+    RawT* ringRow(int yy) {
+        const int slots = 2 * m_r + 1;
+        return m_ring.data() + static_cast<std::size_t>(yy % slots) * m_cols * m_Dp;
+    }
+
+    /// Column sums over rows [y0 - r, y0 + r] for every column of the band's first row.
+    void initColumns(int y0) {
+        const DSum ds;
+        std::fill(m_colSums.begin(), m_colSums.end(), SumT{0});
+        for (int yy = y0 - m_r; yy <= y0 + m_r; ++yy) {
+            RawT* ring = kCensus ? ringRow(yy) : nullptr;
+            for (int c = 0; c < m_cols; ++c) {
+                SumT* col = m_colSums.data() + static_cast<std::size_t>(c) * m_Dp;
+                const RawSource src = source(yy, m_x0 + c);
+                for (int k = 0; k < m_Dp; k += m_lanes) {
+                    const auto raw = rawCost(src, k);
+                    if constexpr (kCensus) storeRaw(raw, ring + static_cast<std::size_t>(c) * m_Dp + k);
+                    hn::StoreU(hn::Add(hn::LoadU(ds, col + k), raw), ds, col + k);
                 }
-                auto sum = hn::Add(hn::LoadU(ds, col + k), hn::PromoteTo(ds, cost));
-                if (leaving) sum = hn::Sub(sum, hn::PromoteTo(ds, hn::LoadU(dr, raw + k)));
-                hn::StoreU(sum, ds, col + k);
-                hn::StoreU(cost, dr, raw + k);
             }
         }
     }
 
-    /// Window sums for every valid x: the first from 2r+1 columns, the rest by sliding.
-    void aggregateRow() {
+    /// Per-column state for moving its sum from rows [y - r - 1, y + r - 1] to [y - r, y + r].
+    struct ColumnStep {
+        SumT* col;
+        RawSource entering, leaving;  ///< leaving: SAD only (recomputed: cheaper than storing)
+        RawT* ring;                   ///< census: the ring slot shared by the leaving and entering rows
+    };
+
+    ColumnStep columnStep(int c, int y) {
+        ColumnStep s{};
+        s.col = m_colSums.data() + static_cast<std::size_t>(c) * m_Dp;
+        s.entering = source(y + m_r, m_x0 + c);
+        if constexpr (kCensus) s.ring = m_ringIn + static_cast<std::size_t>(c) * m_Dp;
+        else s.leaving = source(y - m_r - 1, m_x0 + c);
+        return s;
+    }
+
+    HWY_INLINE hn::Vec<DSum> advance(const ColumnStep& s, int k) {
         const DSum ds;
-        const int n = m_region.xe - m_region.xs + 1;
-        SumT* first = m_costs.data();
-        for (int k = 0; k < m_Dp; k += m_lanes) {
-            auto acc = hn::Zero(ds);
-            for (int c = 0; c <= 2 * m_r; ++c) acc = hn::Add(acc, hn::LoadU(ds, m_colSums.data() + static_cast<std::size_t>(c) * m_Dp + k));
-            hn::StoreU(acc, ds, first + k);
+        const auto entering = rawCost(s.entering, k);
+        hn::Vec<DSum> leaving;
+        if constexpr (kCensus) {
+            leaving = loadRaw(s.ring + k);
+            storeRaw(entering, s.ring + k);
+        } else {
+            leaving = rawCost(s.leaving, k);
         }
-        for (int i = 1; i < n; ++i) {
-            const SumT* prev = m_costs.data() + static_cast<std::size_t>(i - 1) * m_Dp;
-            SumT* cur = m_costs.data() + static_cast<std::size_t>(i) * m_Dp;
-            const SumT* enter = m_colSums.data() + static_cast<std::size_t>(i + 2 * m_r) * m_Dp;
-            const SumT* leave = m_colSums.data() + static_cast<std::size_t>(i - 1) * m_Dp;
-            for (int k = 0; k < m_Dp; k += m_lanes)
-                hn::StoreU(hn::Sub(hn::Add(hn::LoadU(ds, prev + k), hn::LoadU(ds, enter + k)), hn::LoadU(ds, leave + k)), ds, cur + k);
-        }
+        const auto sum = hn::Sub(hn::Add(hn::LoadU(ds, s.col + k), entering), leaving);
+        hn::StoreU(sum, ds, s.col + k);
+        return sum;
     }
 
-    /// Smallest cost among k in [0, D) outside [skipLo, skipHi]; its first index through `at`.
-    SumT minimum(const SumT* c, int skipLo, int skipHi, int* at) const {
+    int searchLimit(int x) const { return std::min(m_D, x - m_region.margin - m_job.minDisparity + 1); }
+
+    /// Smallest cost over the lanes and, among equal costs, the smallest disparity index.
+    static HWY_INLINE void firstMinimum(hn::Vec<DSum> vmin, hn::Vec<DSum> vidx, SumT& m, int& k) {
         const DSum ds;
-        const auto big = hn::Set(ds, std::numeric_limits<SumT>::max());
-        auto vmin = big;
-        for (int k = 0; k < m_Dp; k += m_lanes) {
-            const auto idx = hn::Iota(ds, static_cast<SumT>(k));
-            auto keep = hn::FirstN(ds, static_cast<std::size_t>(m_D - k));
-            if (skipHi >= skipLo) {
-                // idx in [lo, hi]  <=>  (idx - lo) < (hi - lo + 1) in wrapping unsigned arithmetic
-                const int lo = std::max(skipLo, 0);
-                const auto inside = hn::Lt(hn::Sub(idx, hn::Set(ds, static_cast<SumT>(lo))), hn::Set(ds, static_cast<SumT>(skipHi - lo + 1)));
-                keep = hn::AndNot(inside, keep);
-            }
-            vmin = hn::Min(vmin, hn::IfThenElse(keep, hn::LoadU(ds, c + k), big));
+#if HWY_TARGET != HWY_SCALAR
+        if constexpr (sizeof(SumT) == 2) {
+            // One reduction instead of two: (cost << 16 | index) as 32-bit lanes, minimum of those.
+            const hn::RepartitionToWide<DSum> dw;
+            const auto lo = hn::ZipLower(dw, vidx, vmin), hi = hn::ZipUpper(dw, vidx, vmin);
+            const std::uint32_t packed = hn::GetLane(hn::MinOfLanes(dw, hn::Min(lo, hi)));
+            m = static_cast<SumT>(packed >> 16);
+            k = static_cast<int>(packed & 0xFFFF);
+            return;
         }
-        const SumT m = hn::GetLane(hn::MinOfLanes(ds, vmin));
-        if (at) {
-            *at = -1;
-            for (int k = 0; k < m_Dp && *at < 0; k += m_lanes) {
-                const auto hit = hn::And(hn::Eq(hn::LoadU(ds, c + k), hn::Set(ds, m)), hn::FirstN(ds, static_cast<std::size_t>(m_D - k)));
-                const intptr_t i = hn::FindFirstTrue(ds, hit);
-                if (i >= 0) *at = k + static_cast<int>(i);
-            }
+#endif
+        {
+            m = hn::GetLane(hn::MinOfLanes(ds, vmin));
+            k = static_cast<int>(hn::GetLane(hn::MinOfLanes(ds, hn::IfThenElse(hn::Eq(vmin, hn::Set(ds, m)), vidx, hn::Set(ds, kMax)))));
         }
-        return m;
     }
 
-    /// Right-view winners: for each right pixel the first k with the smallest cost(x = xr + dmin + k, k).
-    void rightWinners() {
+    void matchRow(int y, bool updateColumns) {
+        const bool lr = m_job.lrMaxDiff >= 0;
+        if (updateColumns) {
+            if (lr) matchRowImpl<true, true>(y);
+            else matchRowImpl<true, false>(y);
+        } else {
+            if (lr) matchRowImpl<false, true>(y);
+            else matchRowImpl<false, false>(y);
+        }
+    }
+
+    /// One output row in one pass over x: column sums advanced as they enter the window, the window
+    /// sum slid along x, then the first minimum over k and the right-view winners updated.
+    template <bool kUpdate, bool kLeftRight>
+    void matchRowImpl(int y) {
         const MatchJob& j = m_job;
         const DSum ds;
-        std::fill(m_rightBestCost.begin(), m_rightBestCost.end(), std::numeric_limits<SumT>::max());
+        if constexpr (kCensus && kUpdate) m_ringIn = ringRow(y + m_r);
+        if constexpr (kLeftRight) std::fill(m_rightBestCost.begin(), m_rightBestCost.end(), kMax);
+        SumT* cost = m_cost.data();
+        const auto big = hn::Set(ds, kMax);
+        const auto step = hn::Set(ds, static_cast<SumT>(m_lanes));
+
+        // First window of the row: its 2r+1 columns, each advanced to this row.
+        std::fill(m_cost.begin(), m_cost.end(), SumT{0});
+        for (int c = 0; c <= 2 * m_r; ++c) {
+            if constexpr (kUpdate) {
+                const ColumnStep st = columnStep(c, y);
+                for (int k = 0; k < m_Dp; k += m_lanes) hn::StoreU(hn::Add(hn::LoadU(ds, cost + k), advance(st, k)), ds, cost + k);
+            } else {
+                const SumT* col = m_colSums.data() + static_cast<std::size_t>(c) * m_Dp;
+                for (int k = 0; k < m_Dp; k += m_lanes) hn::StoreU(hn::Add(hn::LoadU(ds, cost + k), hn::LoadU(ds, col + k)), ds, cost + k);
+            }
+        }
         for (int x = m_region.xs; x <= m_region.xe; ++x) {
-            const SumT* c = m_costs.data() + static_cast<std::size_t>(x - m_region.xs) * m_Dp;
-            // Reversed right index W-1-xr = W-1-x+dmin+k: contiguous in k.
-            const std::size_t base = static_cast<std::size_t>(m_pad + j.width - 1 - x + j.minDisparity);
+            const int i = x - m_region.xs;
+            const int limit = searchLimit(x);
+            const bool slide = i > 0;
+            ColumnStep st{};
+            const SumT* enterCol = m_colSums.data() + static_cast<std::size_t>(i + 2 * m_r) * m_Dp;
+            const SumT* leaveCol = slide ? m_colSums.data() + static_cast<std::size_t>(i - 1) * m_Dp : nullptr;
+            if constexpr (kUpdate) {
+                if (slide) st = columnStep(i + 2 * m_r, y);
+            }
+            const std::size_t rbOffset = static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + kRevPad);
+            SumT* rb = m_rightBestCost.data() + rbOffset;
+            SumT* rbK = m_rightBestK.data() + rbOffset;
+            auto vmin = big;
+            auto vidx = hn::Zero(ds);
+            auto idx = hn::Iota(ds, SumT{0});
             for (int k = 0; k < m_Dp; k += m_lanes) {
-                const auto cost = hn::LoadU(ds, c + k);
-                const auto best = hn::LoadU(ds, m_rightBestCost.data() + base + k);
-                const auto bestK = hn::LoadU(ds, m_rightBestK.data() + base + k);
-                const auto better = hn::And(hn::Lt(cost, best), hn::FirstN(ds, static_cast<std::size_t>(m_D - k)));
-                hn::StoreU(hn::IfThenElse(better, cost, best), ds, m_rightBestCost.data() + base + k);
-                hn::StoreU(hn::IfThenElse(better, hn::Iota(ds, static_cast<SumT>(k)), bestK), ds, m_rightBestK.data() + base + k);
+                auto v = hn::LoadU(ds, cost + k);
+                if (slide) {
+                    hn::Vec<DSum> in;
+                    if constexpr (kUpdate) in = advance(st, k);
+                    else in = hn::LoadU(ds, enterCol + k);
+                    v = hn::Sub(hn::Add(v, in), hn::LoadU(ds, leaveCol + k));
+                    hn::StoreU(v, ds, cost + k);
+                }
+                if (k >= limit) {
+                    idx = hn::Add(idx, step);
+                    continue;  // beyond the searched range (padding, or the left border): slide only
+                }
+                const auto masked = k + m_lanes <= limit ? v : hn::IfThenElse(hn::FirstN(ds, static_cast<std::size_t>(limit - k)), v, big);
+                // First minimum: on ties the earlier block keeps its index.
+                const auto lower = hn::Min(masked, vmin);
+                vidx = hn::IfThenElse(hn::Eq(lower, vmin), vidx, idx);
+                vmin = lower;
+                if constexpr (kLeftRight) {
+                    // Right pixel xr = x - dmin - k sees this cost; x grows, so ties keep the smaller k.
+                    const auto best = hn::LoadU(ds, rb + k);
+                    const auto better = hn::Min(masked, best);
+                    hn::StoreU(better, ds, rb + k);
+                    hn::StoreU(hn::IfThenElse(hn::Eq(better, best), hn::LoadU(ds, rbK + k), idx), ds, rbK + k);
+                }
+                idx = hn::Add(idx, step);
+            }
+            SumT m;
+            int k;
+            firstMinimum(vmin, vidx, m, k);
+            Best& b = m_best[static_cast<std::size_t>(x)];
+            b.k = k;
+            b.c0 = m;
+            b.cm = k > 0 ? cost[k - 1] : m;
+            b.cp = k + 1 < limit ? cost[k + 1] : m;
+            b.unique = true;
+            if (j.uniqueness > 0 && (k >= 2 || k + 2 < limit)) {
+                SumT second = kMax;
+                for (int kk = 0; kk < limit; ++kk)
+                    if ((kk < k - 1 || kk > k + 1) && cost[kk] < second) second = cost[kk];
+                b.unique = static_cast<std::uint64_t>(second) * static_cast<std::uint64_t>(100 - j.uniqueness) >=
+                           static_cast<std::uint64_t>(m) * 100u;
             }
         }
     }
@@ -216,31 +347,22 @@ private:
         std::int16_t* out = j.disparity + static_cast<std::size_t>(y) * j.width;
         std::fill(out, out + m_region.xs, kInvalidDisparity);
         std::fill(out + m_region.xe + 1, out + j.width, kInvalidDisparity);
-        if (j.lrMaxDiff >= 0) rightWinners();
         for (int x = m_region.xs; x <= m_region.xe; ++x) {
-            const SumT* c = m_costs.data() + static_cast<std::size_t>(x - m_region.xs) * m_Dp;
-            int k = 0;
-            const SumT best = minimum(c, 0, -1, &k);
-            bool valid = true;
-            if (j.uniqueness > 0 && m_D > 3) {
-                const SumT second = minimum(c, k - 1, k + 1, nullptr);
-                if (static_cast<std::uint64_t>(second) * static_cast<std::uint64_t>(100 - j.uniqueness) <
-                    static_cast<std::uint64_t>(best) * 100u)
-                    valid = false;
-            }
+            const Best& b = m_best[static_cast<std::size_t>(x)];
+            bool valid = b.unique;
             if (valid && j.texture && j.texture[static_cast<std::size_t>(y) * j.width + x] < j.textureThreshold) valid = false;
             if (valid && j.lrMaxDiff >= 0) {
-                const int xr = x - j.minDisparity - k;
-                const int kr = static_cast<int>(m_rightBestK[static_cast<std::size_t>(m_pad + j.width - 1 - xr)]);
-                if (std::abs(kr - k) > j.lrMaxDiff) valid = false;
+                const int xr = x - j.minDisparity - b.k;
+                const int kr = static_cast<int>(m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + kRevPad)]);
+                if (std::abs(kr - b.k) > j.lrMaxDiff) valid = false;
             }
             if (!valid) {
                 out[x] = kInvalidDisparity;
                 continue;
             }
-            int d16 = (j.minDisparity + k) * kDisparityScale;
-            if (j.subpixel && k > 0 && k < m_D - 1) {
-                const long long cm = c[k - 1], cp = c[k + 1], c0 = best;
+            int d16 = (j.minDisparity + b.k) * kDisparityScale;
+            if (j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1) {
+                const long long cm = b.cm, cp = b.cp, c0 = b.c0;
                 const long long denom = cm + cp - 2 * c0;
                 if (denom > 0) {
                     // Parabola through the three costs: offset = (cm - cp) / (2 denom) px, in 1/16 px, rounded half away from zero.
@@ -255,30 +377,35 @@ private:
 
     const MatchJob& m_job;
     Region m_region;
+    const RawT* m_rev;                 ///< SAD
+    const std::uint16_t* m_revWords;   ///< census
+    std::size_t m_revStride;
     bool m_empty = false;
-    int m_lanes = 0, m_D = 0, m_Dp = 0, m_r = 0, m_x0 = 0, m_cols = 0, m_pad = 0;
+    int m_sadShift = 0;
+    int m_lanes = 0, m_D = 0, m_Dp = 0, m_r = 0, m_x0 = 0, m_cols = 0;
+    RawT* m_ringIn = nullptr;
     std::vector<RawT> m_ring;
-    std::vector<SumT> m_colSums, m_costs;
-    std::vector<RawT> m_reversed;
+    std::vector<SumT> m_colSums, m_cost;
     std::vector<SumT> m_rightBestCost, m_rightBestK;
+    std::vector<Best> m_best;
 };
 
 void MatchRowsImpl(const MatchJob& job) {
-    const bool wide = needsWideSums(job);
     if (job.kind == CostKind::Sad16) {
-        BandMatcher<std::uint16_t, std::uint32_t>(job).run();
-    } else if (wide) {
-        BandMatcher<std::uint8_t, std::uint32_t>(job).run();
+        BandMatcher<std::uint16_t, std::uint32_t, false>(job, job.reversedRight, job.reversedStride).run();
+    } else if (job.kind == CostKind::Census) {
+        // Census sums always fit 16 bits: 21 x 21 windows of at most 120 differing bits.
+        BandMatcher<std::uint8_t, std::uint16_t, true>(job, job.reversedRight, job.reversedStride).run();
     } else {
-        BandMatcher<std::uint8_t, std::uint16_t>(job).run();
+        BandMatcher<std::uint8_t, std::uint16_t, false>(job, job.reversedRight, job.reversedStride).run();  // see sadShift
     }
 }
 
-void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint8_t* planes,
+void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
                          std::size_t planeSize) {
     const int side = 2 * radius + 1;
     const int bits = side * side - 1;
-    const int planeCount = (bits + 7) / 8;
+    const int words = (bits + 15) / 16;
     std::vector<int> dxs, dys;
     for (int dy = -radius; dy <= radius; ++dy)
         for (int dx = -radius; dx <= radius; ++dx)
@@ -286,32 +413,30 @@ void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int wid
                 dxs.push_back(dx);
                 dys.push_back(dy);
             }
-    std::fill(planes, planes + planeSize * planeCount, std::uint8_t{0});
+    std::fill(planes, planes + planeSize * words, std::uint16_t{0});
     const hn::ScalableTag<std::uint16_t> d16;
-    const hn::Rebind<std::uint8_t, decltype(d16)> d8;
-    const hn::RebindToSigned<decltype(d16)> di16;  // DemoteTo to u8 takes i16 lanes (values here are <= 255)
     const int lanes = static_cast<int>(hn::Lanes(d16));
     for (int y = radius; y < height - radius; ++y) {
         const std::uint16_t* row = image + static_cast<std::size_t>(y) * stride;
         int x = radius;
         for (; x + lanes <= width - radius; x += lanes) {
             const auto centre = hn::LoadU(d16, row + x);
-            for (int p = 0; p < planeCount; ++p) {
+            for (int p = 0; p < words; ++p) {
                 auto acc = hn::Zero(d16);
-                for (int b = 0; b < 8 && p * 8 + b < bits; ++b) {
-                    const int n = p * 8 + b;
+                for (int b = 0; b < 16 && p * 16 + b < bits; ++b) {
+                    const int n = p * 16 + b;
                     const auto nb = hn::LoadU(d16, image + static_cast<std::ptrdiff_t>(y + dys[n]) * static_cast<std::ptrdiff_t>(stride) + x + dxs[n]);
                     acc = hn::Or(acc, hn::IfThenElseZero(hn::Lt(nb, centre), hn::Set(d16, static_cast<std::uint16_t>(1u << b))));
                 }
-                hn::StoreU(hn::DemoteTo(d8, hn::BitCast(di16, acc)), d8, planes + p * planeSize + static_cast<std::size_t>(y) * width + x);
+                hn::StoreU(acc, d16, planes + p * planeSize + static_cast<std::size_t>(y) * width + x);
             }
         }
         for (; x < width - radius; ++x) {
-            for (int p = 0; p < planeCount; ++p) {
-                std::uint8_t v = 0;
-                for (int b = 0; b < 8 && p * 8 + b < bits; ++b) {
-                    const int n = p * 8 + b;
-                    if (image[static_cast<std::size_t>(y + dys[n]) * stride + x + dxs[n]] < row[x]) v |= static_cast<std::uint8_t>(1u << b);
+            for (int p = 0; p < words; ++p) {
+                std::uint16_t v = 0;
+                for (int b = 0; b < 16 && p * 16 + b < bits; ++b) {
+                    const int n = p * 16 + b;
+                    if (image[static_cast<std::size_t>(y + dys[n]) * stride + x + dxs[n]] < row[x]) v |= static_cast<std::uint16_t>(1u << b);
                 }
                 planes[p * planeSize + static_cast<std::size_t>(y) * width + x] = v;
             }
@@ -332,20 +457,41 @@ HWY_EXPORT(MatchRowsImpl);
 HWY_EXPORT(CensusTransformImpl);
 HWY_EXPORT(TargetImpl);
 
-bool needsWideSums(const MatchJob& job) {
-    const std::uint64_t side = 2 * static_cast<std::uint64_t>(job.radius) + 1;
-    std::uint64_t maxRaw = 255;
-    if (job.kind == CostKind::Census) {
-        const std::uint64_t c = 2 * static_cast<std::uint64_t>(job.censusRadius) + 1;
-        maxRaw = c * c - 1;
-    }
-    if (job.kind == CostKind::Sad16) return true;
-    return side * side * maxRaw > 0xFFFF;
+bool needsWideSums(const MatchJob& job) { return job.kind == CostKind::Sad16; }
+
+int sadShift(int side) {
+    int shift = 0;
+    while (side * side * (255 >> shift) > 0xFFFF) ++shift;
+    return shift;
 }
 
 void matchRows(const MatchJob& job) { HWY_DYNAMIC_DISPATCH(MatchRowsImpl)(job); }
 
-void censusTransform(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint8_t* planes,
+template <typename T>
+void reverseRowsImpl(const T* src, std::size_t srcStride, int width, int height, T* dst) {
+    const std::size_t stride = static_cast<std::size_t>(width) + 2 * kReversedPad;
+    for (int y = 0; y < height; ++y) {
+        const T* in = src + static_cast<std::size_t>(y) * srcStride;
+        T* out = dst + static_cast<std::size_t>(y) * stride;
+        std::fill(out, out + kReversedPad, T{0});
+        for (int i = 0; i < width; ++i) out[kReversedPad + i] = in[width - 1 - i];
+        std::fill(out + kReversedPad + width, out + stride, T{0});
+    }
+}
+
+void reverseRows(const std::uint8_t* src, std::size_t srcStride, int width, int height, std::uint8_t* dst) {
+    reverseRowsImpl(src, srcStride, width, height, dst);
+}
+void reverseRows(const std::uint16_t* src, std::size_t srcStride, int width, int height, std::uint16_t* dst) {
+    reverseRowsImpl(src, srcStride, width, height, dst);
+}
+
+int censusWordCount(int radius) {
+    const int side = 2 * radius + 1;
+    return (side * side - 1 + 15) / 16;
+}
+
+void censusTransform(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
                      std::size_t planeSize) {
     HWY_DYNAMIC_DISPATCH(CensusTransformImpl)(image, stride, width, height, radius, planes, planeSize);
 }

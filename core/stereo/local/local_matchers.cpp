@@ -64,6 +64,7 @@ public:
         job.uniqueness = m_refine.uniqueness;
         job.lrMaxDiff = m_refine.lrCheck;
         job.subpixel = m_refine.subpixel;
+        job.partialLeftBorder = m_refine.partialLeftBorder;
         if (Status s = prepare(left, right, job); !s) return s;
         cv::Mat texture;
         if (m_refine.textureThreshold > 0) {
@@ -106,21 +107,30 @@ private:
         m_left = left.isContinuous() ? left : left.clone();
         m_right = right.isContinuous() ? right : right.clone();
         job.imageStride = static_cast<std::size_t>(m_left.cols);
+        job.reversedStride = static_cast<std::size_t>(left.cols) + 2 * local::kReversedPad;
         if (left.depth() == CV_8U) {
             job.kind = local::CostKind::Sad8;
             job.left8 = m_left.ptr<std::uint8_t>(0);
             job.right8 = m_right.ptr<std::uint8_t>(0);
+            m_reversed8.resize(job.reversedStride * left.rows);
+            local::reverseRows(job.right8, job.imageStride, left.cols, left.rows, m_reversed8.data());
+            job.reversedRight = m_reversed8.data();
         } else {
             job.kind = local::CostKind::Sad16;
             job.pixelBits = bitDepth(left, right);
             job.left16 = m_left.ptr<std::uint16_t>(0);
             job.right16 = m_right.ptr<std::uint16_t>(0);
+            m_reversed16.resize(job.reversedStride * left.rows);
+            local::reverseRows(job.right16, job.imageStride, left.cols, left.rows, m_reversed16.data());
+            job.reversedRight = m_reversed16.data();
         }
         return Status::ok();
     }
 
     SadParams m_params;
     cv::Mat m_left, m_right;
+    std::vector<std::uint8_t> m_reversed8;
+    std::vector<std::uint16_t> m_reversed16;
 };
 
 class CensusMatcher : public LocalMatcher {
@@ -132,12 +142,11 @@ public:
 private:
     Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
         const int rc = m_census.window / 2;
-        const int bits = m_census.window * m_census.window - 1;
-        const int planes = (bits + 7) / 8;
+        const int planes = local::censusWordCount(rc);
         job.kind = local::CostKind::Census;
         job.radius = m_shd.window / 2;
         job.censusRadius = rc;
-        job.censusPlanes = planes;
+        job.censusWords = planes;
         job.planeSize = left.total();
         m_planes[0].resize(job.planeSize * planes);
         m_planes[1].resize(job.planeSize * planes);
@@ -152,14 +161,19 @@ private:
                                    job.planeSize);
         }
         job.censusLeft = m_planes[0].data();
-        job.censusRight = m_planes[1].data();
+        // Reversed right planes: plane p's rows follow each other, so row (p * height + y).
+        job.reversedStride = static_cast<std::size_t>(left.cols) + 2 * local::kReversedPad;
+        m_reversed.resize(job.reversedStride * left.rows * planes);
+        local::reverseRows(m_planes[1].data(), static_cast<std::size_t>(left.cols), left.cols, left.rows * planes, m_reversed.data());
+        job.reversedRight = m_reversed.data();
         return Status::ok();
     }
 
     CensusParams m_census;
     ShdParams m_shd;
     cv::Mat m_wide[2];
-    std::vector<std::uint8_t> m_planes[2];
+    std::vector<std::uint16_t> m_planes[2];
+    std::vector<std::uint16_t> m_reversed;
 };
 
 }  // namespace

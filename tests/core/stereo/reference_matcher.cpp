@@ -41,7 +41,10 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
     const int rc = s.cost == ReferenceCost::Census ? s.censusWindow / 2 : 0;
     const int margin = r + rc;
     const int D = s.numDisparities, dmin = s.minDisparity, dmax = dmin + D - 1;
-    const int xs = margin + std::max(0, dmax), xe = w - 1 - margin + std::min(0, dmin);
+    const int full = margin + std::max(0, dmax);
+    const int xs = s.refine.partialLeftBorder ? margin + std::max(0, dmin) : full, xe = w - 1 - margin + std::min(0, dmin);
+    // Disparities searched at x: all, or (partial left border) those whose right window stays inside.
+    auto limit = [&](int x) { return std::min(D, x - margin - dmin + 1); };
     cv::Mat out(left.size(), CV_16S, cv::Scalar(stereo::kInvalidDisparity));
     if (xs > xe || margin > h - 1 - margin) return out;
     std::vector<Census128> cl, cr;
@@ -49,8 +52,12 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
         cl = census(left, rc);
         cr = census(right, rc);
     }
+    // 8-bit SAD drops low bits of |L - R| for windows over 15 so sums fit 16 bits (stereo::local::sadShift).
+    int shift = 0;
+    if (s.cost == ReferenceCost::Sad && left.depth() == CV_8U)
+        while (s.window * s.window * (255 >> shift) > 0xFFFF) ++shift;
     auto raw = [&](int x, int y, int d) -> long long {
-        if (s.cost == ReferenceCost::Sad) return std::abs(pixel(left, x, y) - pixel(right, x - d, y));
+        if (s.cost == ReferenceCost::Sad) return std::abs(pixel(left, x, y) - pixel(right, x - d, y)) >> shift;
         const Census128& a = cl[static_cast<std::size_t>(y) * w + x];
         const Census128& b = cr[static_cast<std::size_t>(y) * w + x - d];
         return std::popcount(a.lo ^ b.lo) + std::popcount(a.hi ^ b.hi);
@@ -58,7 +65,7 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
     std::vector<long long> cost(static_cast<std::size_t>(w) * D);
     for (int y = margin; y <= h - 1 - margin; ++y) {
         for (int x = xs; x <= xe; ++x)
-            for (int k = 0; k < D; ++k) {
+            for (int k = 0; k < limit(x); ++k) {
                 long long sum = 0;
                 for (int dy = -r; dy <= r; ++dy)
                     for (int dx = -r; dx <= r; ++dx) sum += raw(x + dx, y + dy, dmin + k);
@@ -68,7 +75,7 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
         std::vector<long long> rightCost(static_cast<std::size_t>(w), std::numeric_limits<long long>::max());
         std::vector<int> rightK(static_cast<std::size_t>(w), -1);
         for (int x = xs; x <= xe; ++x)
-            for (int k = 0; k < D; ++k) {
+            for (int k = 0; k < limit(x); ++k) {
                 const int xr = x - dmin - k;
                 const long long c = cost[static_cast<std::size_t>(x) * D + k];
                 if (c < rightCost[static_cast<std::size_t>(xr)] || (c == rightCost[static_cast<std::size_t>(xr)] && k < rightK[static_cast<std::size_t>(xr)])) {
@@ -78,12 +85,13 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
             }
         for (int x = xs; x <= xe; ++x) {
             const long long* c = &cost[static_cast<std::size_t>(x) * D];
+            const int n = limit(x);
             int best = 0;
-            for (int k = 1; k < D; ++k)
+            for (int k = 1; k < n; ++k)
                 if (c[k] < c[best]) best = k;
             bool valid = true;
             if (s.refine.uniqueness > 0)
-                for (int k = 0; k < D; ++k)
+                for (int k = 0; k < n; ++k)
                     if (std::abs(k - best) > 1 && c[k] * (100 - s.refine.uniqueness) < c[best] * 100) valid = false;
             if (s.refine.textureThreshold > 0) {
                 long long texture = 0;
@@ -97,7 +105,7 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
             if (s.refine.lrCheck >= 0 && std::abs(rightK[static_cast<std::size_t>(x - dmin - best)] - best) > s.refine.lrCheck) valid = false;
             if (!valid) continue;
             double d = (dmin + best) * 16.0;
-            if (s.refine.subpixel && best > 0 && best < D - 1) {
+            if (s.refine.subpixel && best > 0 && best < n - 1) {
                 const long long cm = c[best - 1], cp = c[best + 1], denom = cm + cp - 2 * c[best];
                 if (denom > 0) {
                     // offset in 1/16 px = 8 (cm - cp) / denom, rounded half away from zero

@@ -74,7 +74,7 @@ int differences(const cv::Mat& fast, const cv::Mat& ref, const std::string& what
     return n;
 }
 
-stereo::RefineParams refineOff() { return {0, -1, false, 0}; }
+stereo::RefineParams refineOff() { return {0, -1, false, 0, false}; }
 
 }  // namespace
 
@@ -88,15 +88,17 @@ TEST(LocalMatchers, SadMatchesReferenceForEveryWindow) {
 
 TEST(LocalMatchers, SadMatchesReferenceForRangesAndRefinements) {
     const auto [l, r] = shiftedPair({77, 43}, 9, 2);
-    const stereo::RefineParams refinements[] = {refineOff(), {15, -1, false, 0}, {0, 1, false, 0}, {0, -1, true, 0},
-                                                {0, -1, false, 300}, {10, 0, true, 150}};
+    const stereo::RefineParams refinements[] = {refineOff(), {15, -1, false, 0, false}, {0, 1, false, 0, false}, {0, -1, true, 0, false},
+                                                {0, -1, false, 300, false}, {10, 0, true, 150, false}, {0, -1, false, 0, true},
+                                                {10, 1, true, 0, true}};
     const std::pair<int, int> ranges[] = {{0, 1}, {0, 2}, {0, 16}, {0, 17}, {-5, 20}, {3, 33}, {0, 40}};
     for (const auto& [dmin, nd] : ranges)
         for (const auto& refine : refinements) {
             ReferenceSettings s{ReferenceCost::Sad, 5, 7, dmin, nd, refine};
             const std::string what = "sad range " + std::to_string(dmin) + "+" + std::to_string(nd) + " uniq " +
                                      std::to_string(refine.uniqueness) + " lr " + std::to_string(refine.lrCheck) + " sub " +
-                                     std::to_string(refine.subpixel) + " tex " + std::to_string(refine.textureThreshold);
+                                     std::to_string(refine.subpixel) + " tex " + std::to_string(refine.textureThreshold) +
+                                     " border " + std::to_string(refine.partialLeftBorder);
             EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), what), 0);
         }
 }
