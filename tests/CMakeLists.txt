@@ -8,6 +8,7 @@ target_include_directories(parallax_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(parallax_test_support PUBLIC GTest::gtest parallax::base PRIVATE parallax_options)
 target_compile_definitions(parallax_test_support PRIVATE
   PARALLAX_SHARED_DATA="${PARALLAX_SHARED_DATA}" PARALLAX_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+target_compile_definitions(parallax_test_support PUBLIC PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One GoogleTest binary per core module; each test case is its own ctest entry.
 function(parallax_test name)
@@ -26,7 +27,9 @@ parallax_test(test_calib SOURCES core/calib/test_calibration.cpp
 parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax::calib nlohmann_json::nlohmann_json opencv_imgcodecs)
 parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/reference_matcher.cpp
               LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
-parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp LIBS parallax::core)
+parallax_test(test_eval SOURCES core/eval/test_eval.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)
+parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp core/pipeline/test_quality.cpp
+              LIBS parallax::core nlohmann_json::nlohmann_json)
 
 add_subdirectory(cli)
 add_subdirectory(arch)
@@ -34,3 +37,8 @@ add_subdirectory(arch)
 if(PARALLAX_BUILD_GUI)
   add_subdirectory(ui)
 endif()
+
+# Micro-benchmarks (Google Benchmark): built, never run by ctest.
+find_package(benchmark REQUIRED)
+add_executable(bench_kernels bench/bench_kernels.cpp)
+target_link_libraries(bench_kernels PRIVATE parallax::stereo benchmark::benchmark opencv_imgproc parallax_options)

@@ -89,6 +89,32 @@ case "$case_name" in
     expect_in "no such folder" out.txt
     run_expect 1 "$cli" calibrate --list /nonexistent.xml --out c.yaml
     expect_in "cannot read image list" out.txt ;;
+  eval_pair)
+    "$cli" sample --out clip --frames 1 --width 160 --height 120 >/dev/null
+    run_expect 0 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm \
+      --matchers census,bm --set stereo.num_disparities=24 --json e.json
+    expect_in "bad2 %" out.txt
+    grep -qE "^pair +census +0\+24" out.txt || { cat out.txt; fail "no census row"; }
+    grep -qE "^pair +bm +0\+24" out.txt || { cat out.txt; fail "no bm row"; }
+    grep -q '"bad_2"' e.json || fail "JSON lacks bad_2"
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/missing.pfm
+    expect_in "clip/missing.pfm: no such ground-truth file" out.txt
+    run_expect 1 "$cli" eval --left clip/left/000000.png
+    expect_in "give --left, --right and --gt" out.txt ;;
+  eval_dataset)
+    [ -d "$shared/middlebury2001" ] || { echo "SKIP: $shared/middlebury2001 not found (../shared/data absent)"; exit 77; }
+    run_expect 0 "$cli" eval --dataset "$src/samples/datasets/shared.yaml" --matchers census --markdown q.md
+    expect_in "mean middlebury" out.txt
+    expect_in "| tsukuba | census |" q.md ;;
+  bench)
+    run_expect 0 "$cli" bench --resolutions 96x64 --windows 5 --ranges 16 --matchers sad,census,bm,sgbm --runs 1 --csv b.csv --markdown b.md
+    [ "$(head -1 b.csv)" = "matcher,width,height,window,num_disparities,threads,ms_median,fps,mpd_per_s" ] || fail "CSV header changed"
+    [ "$(wc -l < b.csv)" -eq 5 ] || { cat b.csv; fail "expected 4 rows"; }
+    expect_in "| bm | 96x64 | 5 | 16 |" b.md
+    run_expect 1 "$cli" bench --resolutions 10 --csv b.csv
+    expect_in "is not WIDTHxHEIGHT" out.txt
+    run_expect 1 "$cli" bench --resolutions 96x64 --simd NOPE
+    expect_in "target 'NOPE' is not available" out.txt ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -74,8 +74,10 @@ void matchRows(const MatchJob& job);
 /// Census transform of a 16-bit image: bit n of pixel (x, y) is 1 when its n-th neighbour (row-major
 /// over the (2r+1)^2 window, centre skipped) is darker than the centre. Bit n lives in 16-bit plane
 /// n / 16, bit n % 16. Pixels nearer than r to the border get 0.
+/// Rows [rowBegin, rowEnd) only (each band of a frame can run on its own thread); planes must be zeroed
+/// beforehand where the border rows are not written.
 void censusTransform(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
-                     std::size_t planeSize);
+                     std::size_t planeSize, int rowBegin = 0, int rowEnd = -1);
 /// Number of 16-bit planes of a census window of side 2r+1.
 int censusWordCount(int radius);
 

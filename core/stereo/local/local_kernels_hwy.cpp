@@ -402,7 +402,7 @@ void MatchRowsImpl(const MatchJob& job) {
 }
 
 void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
-                         std::size_t planeSize) {
+                         std::size_t planeSize, int rowBegin, int rowEnd) {
     const int side = 2 * radius + 1;
     const int bits = side * side - 1;
     const int words = (bits + 15) / 16;
@@ -413,10 +413,9 @@ void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int wid
                 dxs.push_back(dx);
                 dys.push_back(dy);
             }
-    std::fill(planes, planes + planeSize * words, std::uint16_t{0});
     const hn::ScalableTag<std::uint16_t> d16;
     const int lanes = static_cast<int>(hn::Lanes(d16));
-    for (int y = radius; y < height - radius; ++y) {
+    for (int y = std::max(radius, rowBegin); y < std::min(height - radius, rowEnd); ++y) {
         const std::uint16_t* row = image + static_cast<std::size_t>(y) * stride;
         int x = radius;
         for (; x + lanes <= width - radius; x += lanes) {
@@ -492,8 +491,8 @@ int censusWordCount(int radius) {
 }
 
 void censusTransform(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
-                     std::size_t planeSize) {
-    HWY_DYNAMIC_DISPATCH(CensusTransformImpl)(image, stride, width, height, radius, planes, planeSize);
+                     std::size_t planeSize, int rowBegin, int rowEnd) {
+    HWY_DYNAMIC_DISPATCH(CensusTransformImpl)(image, stride, width, height, radius, planes, planeSize, rowBegin, rowEnd < 0 ? height : rowEnd);
 }
 
 const char* activeTarget() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(TargetImpl)()); }

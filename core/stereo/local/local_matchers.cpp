@@ -88,6 +88,19 @@ public:
     }
 
 protected:
+    /// Reversed copies of `rows` rows (see local::reverseRows), in bands over the pool.
+    template <typename T>
+    void reverseInBands(const T* src, int width, int rows, std::vector<T>& dst) {
+        const std::size_t stride = static_cast<std::size_t>(width) + 2 * local::kReversedPad;
+        dst.resize(stride * rows);
+        const int bands = std::max(1, std::min(m_pool.size() * 2, rows / 8));
+        m_pool.parallelFor(bands, [&](int b) {
+            const int r0 = rows * b / bands, r1 = rows * (b + 1) / bands;
+            local::reverseRows(src + static_cast<std::size_t>(r0) * width, static_cast<std::size_t>(width), width, r1 - r0,
+                               dst.data() + static_cast<std::size_t>(r0) * stride);
+        });
+    }
+
     /// Fills the cost inputs of the job (images or census planes, radius).
     virtual Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) = 0;
 
@@ -112,16 +125,14 @@ private:
             job.kind = local::CostKind::Sad8;
             job.left8 = m_left.ptr<std::uint8_t>(0);
             job.right8 = m_right.ptr<std::uint8_t>(0);
-            m_reversed8.resize(job.reversedStride * left.rows);
-            local::reverseRows(job.right8, job.imageStride, left.cols, left.rows, m_reversed8.data());
+            reverseInBands(job.right8, left.cols, left.rows, m_reversed8);
             job.reversedRight = m_reversed8.data();
         } else {
             job.kind = local::CostKind::Sad16;
             job.pixelBits = bitDepth(left, right);
             job.left16 = m_left.ptr<std::uint16_t>(0);
             job.right16 = m_right.ptr<std::uint16_t>(0);
-            m_reversed16.resize(job.reversedStride * left.rows);
-            local::reverseRows(job.right16, job.imageStride, left.cols, left.rows, m_reversed16.data());
+            reverseInBands(job.right16, left.cols, left.rows, m_reversed16);
             job.reversedRight = m_reversed16.data();
         }
         return Status::ok();
@@ -148,23 +159,26 @@ private:
         job.censusRadius = rc;
         job.censusWords = planes;
         job.planeSize = left.total();
-        m_planes[0].resize(job.planeSize * planes);
-        m_planes[1].resize(job.planeSize * planes);
         const cv::Mat* views[2] = {&left, &right};
         for (int v = 0; v < 2; ++v) {
+            m_planes[v].assign(job.planeSize * planes, 0);
             cv::Mat img = *views[v];
             if (m_census.preOpening > 1)
                 cv::morphologyEx(img, img, cv::MORPH_OPEN,
                                  cv::getStructuringElement(cv::MORPH_RECT, {m_census.preOpening, m_census.preOpening}));
             img.convertTo(m_wide[v], CV_16U);
-            local::censusTransform(m_wide[v].ptr<std::uint16_t>(0), m_wide[v].step1(), img.cols, img.rows, rc, m_planes[v].data(),
-                                   job.planeSize);
         }
+        // Both views' transforms, in row bands over the pool.
+        const int bands = std::max(1, std::min(m_pool.size() * 2, left.rows / 8));
+        m_pool.parallelFor(2 * bands, [&](int task) {
+            const int v = task % 2, b = task / 2;
+            local::censusTransform(m_wide[v].ptr<std::uint16_t>(0), m_wide[v].step1(), left.cols, left.rows, rc, m_planes[v].data(),
+                                   job.planeSize, left.rows * b / bands, left.rows * (b + 1) / bands);
+        });
         job.censusLeft = m_planes[0].data();
         // Reversed right planes: plane p's rows follow each other, so row (p * height + y).
         job.reversedStride = static_cast<std::size_t>(left.cols) + 2 * local::kReversedPad;
-        m_reversed.resize(job.reversedStride * left.rows * planes);
-        local::reverseRows(m_planes[1].data(), static_cast<std::size_t>(left.cols), left.cols, left.rows * planes, m_reversed.data());
+        reverseInBands(m_planes[1].data(), left.cols, left.rows * planes, m_reversed);
         job.reversedRight = m_reversed.data();
         return Status::ok();
     }

@@ -1,0 +1,136 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "base/pfm.hpp"
+#include "eval/dataset.hpp"
+#include "eval/ground_truth.hpp"
+#include "eval/metrics.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+}
+
+TEST(Metrics, KnownErrorsGiveExactRates) {
+    // 10 pixels with ground truth 10 px; errors 0, 0.3, 0.7, 1.5, 3, 5, invalid, invalid, 0, 0; one pixel unknown.
+    cv::Mat gt(1, 11, CV_32F, cv::Scalar(10.f)), d(1, 11, CV_32F);
+    gt.at<float>(10) = kInf;
+    const float out[11] = {10, 10.3f, 10.7f, 11.5f, 13, 5, kInf, kInf, 10, 10, 42};
+    for (int i = 0; i < 11; ++i) d.at<float>(i) = out[i];
+    const auto m = eval::evaluate(d, gt);
+    EXPECT_EQ(m.gtPixels, 10);
+    EXPECT_EQ(m.validPixels, 8);
+    EXPECT_DOUBLE_EQ(m.density, 0.8);
+    EXPECT_NEAR(m.invalid, 0.2, 1e-12);
+    EXPECT_DOUBLE_EQ(m.bad[0], 6.0 / 10);  // > 0.5: 0.7 1.5 3 5 + 2 invalid
+    EXPECT_DOUBLE_EQ(m.bad[1], 5.0 / 10);
+    EXPECT_DOUBLE_EQ(m.bad[2], 4.0 / 10);
+    EXPECT_DOUBLE_EQ(m.bad[3], 3.0 / 10);
+    EXPECT_NEAR(m.mae, (0.3 + 0.7 + 1.5 + 3 + 5) / 8, 1e-6);
+    EXPECT_NEAR(m.rmse, std::sqrt((0.09 + 0.49 + 2.25 + 9 + 25) / 8), 1e-6);
+    EXPECT_NEAR(m.bmpre, (3.0 + 5.0) / 10.0, 1e-6);  // errors above 2 px, relative to the true 10 px
+    EXPECT_NEAR(m.delta1, 6.0 / 8, 1e-12);           // 5 px instead of 10 is a factor 2 in depth; 13 is 1.3
+    const auto j = nlohmann::json::parse(eval::toJson(m));
+    EXPECT_DOUBLE_EQ(j["bad_2"].get<double>(), 0.4);
+}
+
+TEST(Metrics, NonOccludedMaskRestrictsTheSecondRates) {
+    cv::Mat gt(1, 4, CV_32F, cv::Scalar(5.f)), d(1, 4, CV_32F, cv::Scalar(5.f)), mask(1, 4, CV_8U, cv::Scalar(255));
+    d.at<float>(0) = 9;
+    mask.at<std::uint8_t>(0) = 0;  // the wrong pixel is occluded
+    const auto m = eval::evaluate(d, gt, mask);
+    EXPECT_TRUE(m.hasNonOccluded);
+    EXPECT_DOUBLE_EQ(m.bad[2], 0.25);
+    EXPECT_DOUBLE_EQ(m.badNonOccluded[2], 0.0);
+}
+
+TEST(GroundTruth, ScaledPngAndPfmEncodings) {
+    const std::string dir = test::scratchDir();
+    cv::Mat png8(2, 2, CV_8U);
+    png8.at<std::uint8_t>(0, 0) = 0;
+    png8.at<std::uint8_t>(0, 1) = 16;
+    png8.at<std::uint8_t>(1, 0) = 40;
+    png8.at<std::uint8_t>(1, 1) = 255;
+    cv::imwrite(dir + "/gt8.png", png8);
+    auto g = eval::readGroundTruth(dir + "/gt8.png", 16);
+    ASSERT_TRUE(g.isOk()) << g.error();
+    EXPECT_TRUE(std::isinf(g->at<float>(0, 0)));
+    EXPECT_FLOAT_EQ(g->at<float>(0, 1), 1.0f);
+    EXPECT_FLOAT_EQ(g->at<float>(1, 0), 2.5f);
+    cv::Mat png16(1, 2, CV_16U);
+    png16.at<std::uint16_t>(0, 0) = 256 * 37 + 128;
+    png16.at<std::uint16_t>(0, 1) = 0;
+    cv::imwrite(dir + "/kitti.png", png16);
+    auto k = eval::readGroundTruth(dir + "/kitti.png");  // 16-bit: KITTI's 256 by default
+    ASSERT_TRUE(k.isOk());
+    EXPECT_FLOAT_EQ(k->at<float>(0, 0), 37.5f);
+    EXPECT_TRUE(std::isinf(k->at<float>(0, 1)));
+    cv::Mat pfm(1, 2, CV_32F);
+    pfm.at<float>(0) = 12.25f;
+    pfm.at<float>(1) = kInf;
+    ASSERT_TRUE(writePfm(dir + "/gt.pfm", pfm).isOk());
+    auto p = eval::readGroundTruth(dir + "/gt.pfm", 99);  // PFM ignores the scale
+    ASSERT_TRUE(p.isOk());
+    EXPECT_FLOAT_EQ(p->at<float>(0), 12.25f);
+    EXPECT_TRUE(std::isinf(p->at<float>(1)));
+    EXPECT_NE(eval::readGroundTruth(dir + "/none.png").error().find("no such ground-truth file"), std::string::npos);
+    std::ofstream(dir + "/broken.pfm") << "Pf\n4 4\n-1.0\nxx";
+    EXPECT_NE(eval::readGroundTruth(dir + "/broken.pfm").error().find("truncated"), std::string::npos);
+}
+
+TEST(GroundTruth, SharedScenesDecodeToTheirDocumentedRanges) {
+    PARALLAX_REQUIRE_SHARED(tsukuba, "middlebury2001/tsukuba/disp3.pgm");
+    struct Case {
+        const char* path;
+        double scale, lo, hi;
+    };
+    const Case cases[] = {{"middlebury2001/tsukuba/disp3.pgm", 16, 0, 15},
+                          {"kitti2015/000005_10/gt_disparity.png", 256, 4.7, 101.3},
+                          {"opencv_samples/aloe/aloeGT.png", 1, 43, 211},
+                          {"middlebury_eval3/TeddyH/disp0GT.pfm", 0, 0, 128}};
+    for (const auto& c : cases) {
+        const std::string path = test::sharedFile(c.path);
+        if (path.empty()) continue;
+        auto g = eval::readGroundTruth(path, c.scale);
+        ASSERT_TRUE(g.isOk()) << g.error();
+        double lo = 1e9, hi = -1;
+        for (int y = 0; y < g->rows; ++y)
+            for (int x = 0; x < g->cols; ++x) {
+                const float v = g->at<float>(y, x);
+                if (!std::isfinite(v)) continue;
+                lo = std::min(lo, static_cast<double>(v));
+                hi = std::max(hi, static_cast<double>(v));
+            }
+        EXPECT_GE(lo, c.lo) << c.path;
+        EXPECT_LE(hi, c.hi) << c.path;
+    }
+}
+
+TEST(Dataset, ShippedManifestListsTheSharedScenes) {
+    auto ds = eval::loadDataset(std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/shared.yaml");
+    ASSERT_TRUE(ds.isOk()) << ds.error();
+    ASSERT_EQ(ds->scenes.size(), 6u);
+    EXPECT_EQ(ds->scenes[0].name, "tsukuba");
+    EXPECT_EQ(ds->scenes[0].scale, 16);
+    EXPECT_EQ(ds->scenes[0].numDisparities, 16);
+    if (!test::sharedData().empty()) {
+        for (const auto& s : ds->scenes) EXPECT_TRUE(std::filesystem::exists(s.left)) << s.left;
+    }
+}
+
+TEST(Dataset, BadManifestsNameTheProblem) {
+    const std::string dir = test::scratchDir();
+    EXPECT_NE(eval::loadDataset(dir + "/none.yaml").error().find("cannot open dataset manifest"), std::string::npos);
+    std::ofstream(dir + "/m.yaml") << "scenes:\n  - {name: a, left: l.png}\n";
+    EXPECT_NE(eval::loadDataset(dir + "/m.yaml").error().find("m.yaml:2: scene needs"), std::string::npos);
+    std::ofstream(dir + "/e.yaml") << "root: .\n";
+    EXPECT_NE(eval::loadDataset(dir + "/e.yaml").error().find("non-empty 'scenes'"), std::string::npos);
+}

@@ -1,0 +1,49 @@
+// Accuracy on the public Middlebury scenes: the stored baseline holds the default census matcher to
+// its measured quality, and census must beat OpenCV's StereoBM (issue target). Regenerate the
+// baseline only on purpose: PARALLAX_UPDATE_BASELINE=1.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "pipeline/evaluation.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+
+TEST(Quality, CensusBeatsStereoBmOnMiddleburyAndHoldsItsBaseline) {
+    PARALLAX_REQUIRE_SHARED(data, "middlebury2001/tsukuba/im3.png");
+    auto ds = eval::loadDataset(std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/shared.yaml");
+    ASSERT_TRUE(ds.isOk()) << ds.error();
+    eval::Dataset middlebury = *ds;
+    std::erase_if(middlebury.scenes, [](const eval::Scene& s) { return s.group != "middlebury"; });
+    auto rows = pipeline::evaluateDataset(middlebury, config::PipelineConfig{}, {"census", "bm"});
+    ASSERT_TRUE(rows.isOk()) << rows.error();
+    const std::string baselinePath = std::string(PARALLAX_SOURCE_DIR) + "/tests/core/pipeline/quality_baseline.json";
+    nlohmann::json measured;
+    double censusMean = 0, bmMean = 0;
+    for (std::size_t i = 0; i + 1 < rows->size(); i += 2) {
+        const auto& census = (*rows)[i];
+        const auto& bm = (*rows)[i + 1];
+        ASSERT_EQ(census.matcher, "census");
+        ASSERT_EQ(bm.matcher, "bm");
+        EXPECT_LT(census.metrics.bad[2], bm.metrics.bad[2]) << census.scene << ": census must beat StereoBM on bad 2 px";
+        censusMean += census.metrics.bad[2] / middlebury.scenes.size();
+        bmMean += bm.metrics.bad[2] / middlebury.scenes.size();
+        measured[census.scene] = census.metrics.bad[2];
+    }
+    EXPECT_LT(censusMean, bmMean);
+    if (const char* u = std::getenv("PARALLAX_UPDATE_BASELINE"); u && std::string(u) == "1") {
+        std::ofstream(baselinePath) << measured.dump(2) << "\n";
+        GTEST_SKIP() << "baseline rewritten: " << baselinePath;
+    }
+    std::ifstream in(baselinePath);
+    ASSERT_TRUE(in) << baselinePath << " missing; create it with PARALLAX_UPDATE_BASELINE=1";
+    const auto baseline = nlohmann::json::parse(in);
+    for (auto it = measured.begin(); it != measured.end(); ++it) {
+        ASSERT_TRUE(baseline.contains(it.key())) << it.key();
+        // 0.2 percentage points of slack: the matchers are deterministic, this only absorbs codec differences.
+        EXPECT_LE(it.value().get<double>(), baseline[it.key()].get<double>() + 0.002) << it.key() << " got worse than its baseline";
+    }
+}
