@@ -8,7 +8,7 @@ function(parallax_core_library name)
 endfunction()
 
 parallax_core_library(base
-  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp param/value.cpp
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp param/value.cpp
   PUBLIC opencv_core Threads::Threads)
 
 parallax_core_library(config
@@ -18,7 +18,8 @@ parallax_core_library(config
 
 parallax_core_library(capture
   SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp
-          capture/open_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp capture/v4l2/v4l2_source.cpp
+          capture/open_source.cpp capture/sensor_tracks.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
+          capture/v4l2/v4l2_source.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio)
 
@@ -34,6 +35,16 @@ parallax_core_library(stereo
   PRIVATE opencv_calib3d opencv_imgproc hwy::hwy)
 # Highway's foreach_target re-includes the kernel file by its path below core/.
 
+parallax_core_library(filter
+  SOURCES filter/filters.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_imgproc)
+
+parallax_core_library(obstacle
+  SOURCES obstacle/obstacles.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_imgproc opencv_calib3d)
+
 parallax_core_library(sim
   SOURCES sim/scene.cpp sim/clip.cpp
   PUBLIC parallax::base opencv_core
@@ -46,7 +57,7 @@ parallax_core_library(eval
 
 parallax_core_library(pipeline
   SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp
-  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval
+  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle
   PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 
 # Everything an application needs from the engine.

@@ -5,7 +5,14 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "base/pfm.hpp"
+#include "capture/sensor_tracks.hpp"
+#include "stereo/disparity_colormap.hpp"
 #include "commands.hpp"
 #include "config/config_io.hpp"
 #include "config/registry.hpp"
@@ -24,6 +31,9 @@ struct RunOptions {
     std::string out;
     std::int64_t frames = -1;
     std::int64_t start = 0;
+    std::string telemetry, range;
+    bool saveImages = false;
+    bool stats = false;
 };
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -34,14 +44,71 @@ std::string framePrefix(std::int64_t index) {
     return buf;
 }
 
-Status writeOutputs(const pipeline::FrameResult& r, const std::string& dir) {
+Status writeOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages) {
     const std::string base = (std::filesystem::path(dir) / framePrefix(r.index)).string();
     if (!cv::imwrite(base + "_left.png", r.rectifiedLeft) || !cv::imwrite(base + "_right.png", r.rectifiedRight))
         return Status::error(base + "_left.png: cannot write");
     if (Status s = writePfm(base + "_disparity.pfm", r.disparity.toFloat()); !s) return s;
     if (!cv::imwrite(base + "_disparity.png", r.disparity.toPng16())) return Status::error(base + "_disparity.png: cannot write");
+    if (saveImages) {
+        // The intermediates the GUI shows, as pictures.
+        cv::Mat labels8;
+        r.labels.convertTo(labels8, CV_8U, 40.0);
+        cv::Mat depthMm;
+        r.depth.convertTo(depthMm, CV_16U, 1000.0);  // mm; invalid (inf) saturates to 65535
+        const std::pair<const char*, cv::Mat> images[] = {{"raw_disparity", stereo::colorizeDisparity(r.rawDisparity)},
+                                                          {"filtered_disparity", stereo::colorizeDisparity(r.disparity)},
+                                                          {"depth_mm", depthMm},
+                                                          {"threshold", r.obstacleMask},
+                                                          {"labels", labels8}};
+        for (const auto& [name, img] : images)
+            if (!cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
+    }
     return Status::ok();
 }
+
+std::string obstaclesJson(const pipeline::FrameResult& r) {
+    nlohmann::json obs = nlohmann::json::array();
+    for (const auto& o : r.obstacles) {
+        obs.push_back({{"id", o.id},
+                       {"center_m", {o.centerM[0], o.centerM[1], o.centerM[2]}},
+                       {"radius_m", o.radiusM},
+                       {"nearest_m", o.nearestM},
+                       {"ttc_s", std::isfinite(o.ttcS) ? nlohmann::json(o.ttcS) : nlohmann::json(nullptr)},
+                       {"pixels", o.pixels},
+                       {"bbox", {o.bbox.x, o.bbox.y, o.bbox.width, o.bbox.height}},
+                       {"center_px", {o.center2d.x, o.center2d.y}},
+                       {"radius_px", o.radius2d}});
+    }
+    return nlohmann::json{{"frame", r.index},
+                          {"time_s", r.timestampS},
+                          {"lookahead_m", r.lookaheadM},
+                          {"speed_mps", r.speedMps},
+                          {"matcher_mode", r.matcherMode},
+                          {"obstacles", obs}}
+        .dump();
+}
+
+struct StageStats {
+    std::vector<std::pair<std::string, std::vector<double>>> samples;
+    void add(const std::string& stage, double ms) {
+        for (auto& [name, v] : samples)
+            if (name == stage) {
+                v.push_back(ms);
+                return;
+            }
+        samples.push_back({stage, {ms}});
+    }
+    void print() {
+        std::printf("%-12s %10s %10s\n", "stage", "median ms", "p99 ms");
+        for (auto& [name, v] : samples) {
+            std::sort(v.begin(), v.end());
+            const double median = v[v.size() / 2];
+            const double p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(v.size())))];
+            std::printf("%-12s %10.2f %10.2f\n", name.c_str(), median, p99);
+        }
+    }
+};
 
 int runCommand(const RunOptions& o) {
     config::PipelineConfig cfg;
@@ -63,6 +130,14 @@ int runCommand(const RunOptions& o) {
     });
     if (!opened) return fail(opened.error());
     auto& source = *opened->source;
+    capture::SensorTracks tracks;
+    {
+        auto t = !o.telemetry.empty() || !o.range.empty() ? capture::SensorTracks::load(o.telemetry, o.range)
+                 : !opened->clipDir.empty()               ? capture::SensorTracks::fromClip(opened->clipDir)
+                                                          : Result<capture::SensorTracks>(capture::SensorTracks{});
+        if (!t) return fail(t.error());
+        tracks = std::move(*t);
+    }
     pipeline::Pipeline pipe;
     if (Status s = pipe.configure(cfg, opened->calibration); !s) return fail(s.message());
     if (o.start > 0)
@@ -71,6 +146,10 @@ int runCommand(const RunOptions& o) {
     std::error_code ec;
     std::filesystem::create_directories(o.out, ec);
     if (ec) return fail(o.out + ": cannot create output folder: " + ec.message());
+    const std::string obstaclesPath = (std::filesystem::path(o.out) / "obstacles.jsonl").string();
+    std::ofstream obstaclesOut(obstaclesPath, std::ios::trunc);
+    if (!obstaclesOut) return fail(obstaclesPath + ": cannot write");
+    StageStats stats;
 
     std::signal(SIGINT, [](int) { g_stop = 1; });
     std::signal(SIGTERM, [](int) { g_stop = 1; });
@@ -86,17 +165,21 @@ int runCommand(const RunOptions& o) {
             return fail(frame.error());
         }
         if (!frame->has_value()) break;
-        auto result = pipe.process(**frame);
+        auto result = pipe.process(**frame, pipeline::sensorInputsAt(tracks, (*frame)->timestampS));
         if (!result) {
             bar.finish();
             return fail(result.error());
         }
-        if (Status s = writeOutputs(*result, o.out); !s) {
+        if (Status s = writeOutputs(*result, o.out, o.saveImages); !s) {
             bar.finish();
             return fail(s.message());
         }
-        for (const auto& st : result->stageTimes)
+        obstaclesOut << obstaclesJson(*result) << "\n";
+        for (const auto& st : result->stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
+            stats.add(st.stage, st.ms);
+        }
+        stats.add("total", result->totalMs);
         ++done;
         bar.update(done);
     }
@@ -109,6 +192,8 @@ int runCommand(const RunOptions& o) {
     std::printf("results in %s: NNNNNN_left.png, NNNNNN_right.png (rectified), NNNNNN_disparity.pfm (px, inf = invalid), "
                 "NNNNNN_disparity.png (16-bit, px*16, 0 = invalid)\n",
                 std::filesystem::absolute(o.out).string().c_str());
+    std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
+    if (o.stats && done > 0) stats.print();
     if (g_stop) std::printf("stopped by signal\n");
     return kExitOk;
 }
@@ -125,6 +210,10 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--out", o->out, "Output folder for NNNNNN_{left,right}.png and NNNNNN_disparity.{pfm,png}")->required();
     cmd->add_option("--frames", o->frames, "Stop after this many frames");
     cmd->add_option("--start", o->start, "First frame to process (seekable sources)");
+    cmd->add_option("--telemetry", o->telemetry, "Telemetry CSV (time_s,speed_mps); default: the clip's telemetry.csv");
+    cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
+    cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");
+    cmd->add_flag("--stats", o->stats, "Print median and p99 time of each stage");
     return [o] { return runCommand(*o); };
 }
 

@@ -1,6 +1,7 @@
 #include <iostream>
 #include <map>
 
+#include "base/allocator.hpp"
 #include "base/log.hpp"
 #include "capture/source_uri.hpp"
 #include "commands.hpp"
@@ -14,6 +15,7 @@ int fail(const std::string& message) {
 
 int main(int argc, char** argv) {
     using namespace parallax;
+    keepFrameBuffersInHeap();
     log::setSink([](log::Level level, const std::string& m) {
         if (level != log::Level::Debug) std::cerr << log::levelName(level) << ": " << m << "\n";
     });

@@ -3,10 +3,12 @@
 #include <QCommandLineParser>
 #include <iostream>
 
+#include "base/allocator.hpp"
 #include "base/log.hpp"
 #include "main_window/main_window.hpp"
 
 int main(int argc, char** argv) {
+    parallax::keepFrameBuffersInHeap();
     QApplication app(argc, argv);
     QApplication::setApplicationName("parallax");
     QApplication::setApplicationVersion(PARALLAX_VERSION);

@@ -3,6 +3,8 @@
 /// (registry.hpp) is built from the sections listed in forEachSection and is the only thing that
 /// maps string keys to fields.
 #include "calib/rectify_params.hpp"
+#include "filter/filter_params.hpp"
+#include "obstacle/obstacle_params.hpp"
 #include "stereo/stereo_params.hpp"
 
 namespace parallax::config {
@@ -16,6 +18,12 @@ struct PipelineConfig {
     stereo::RefineParams refine;
     stereo::BmParams bm;
     stereo::SgbmParams sgbm;
+    filter::ModeParams mode;
+    filter::GuidedParams guided;
+    filter::OpeningParams opening;
+    filter::CullParams cull;
+    obstacle::ThresholdParams threshold;
+    obstacle::DetectParams obstacle;
 
     stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
 
@@ -30,6 +38,12 @@ struct PipelineConfig {
         f(&PipelineConfig::refine);
         f(&PipelineConfig::bm);
         f(&PipelineConfig::sgbm);
+        f(&PipelineConfig::mode);
+        f(&PipelineConfig::guided);
+        f(&PipelineConfig::opening);
+        f(&PipelineConfig::cull);
+        f(&PipelineConfig::threshold);
+        f(&PipelineConfig::obstacle);
     }
 };
 

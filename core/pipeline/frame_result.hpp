@@ -9,6 +9,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "filter/filters.hpp"
+#include "obstacle/obstacles.hpp"
 #include "stereo/disparity.hpp"
 
 namespace parallax::pipeline {
@@ -24,7 +26,18 @@ struct FrameResult {
     std::uint64_t configGeneration = 0;  ///< which config snapshot produced it
     cv::Mat rectifiedLeft, rectifiedRight;  ///< as the source delivered them, rectified
     cv::Mat leftGray, rightGray;            ///< inputs of the matcher: grey, 8 or 16 bit
-    stereo::DisparityMap disparity;
+    stereo::DisparityMap rawDisparity;  ///< as the matcher gave it
+    stereo::DisparityMap disparity;     ///< after guided filter, opening and range culling
+    cv::Mat points;                     ///< CV_32FC3, m, camera frame
+    cv::Mat depth;                      ///< CV_32FC1, Euclidean distance in m, +inf where invalid
+    cv::Mat obstacleMask;               ///< CV_8U, 255 = nearer than the look-ahead distance
+    cv::Mat labels;                     ///< CV_32S connected components of the mask
+    std::vector<obstacle::Obstacle> obstacles;
+    double speedMps = 0;                ///< used for the threshold (telemetry or manual)
+    bool speedFromTelemetry = false;
+    double lookaheadM = 0;
+    std::vector<filter::CullReport> culling;
+    std::string matcherMode;            ///< "fixed", "fast" or "slow"
     std::vector<StageTime> stageTimes;
     double totalMs = 0;
     std::string matcherName;

@@ -30,7 +30,8 @@ std::string frameName(int i, const char* ext) {
 json specJson(const SceneSpec& s) {
     return {{"width", s.width},         {"height", s.height},       {"focal_px", s.focalPx},
             {"baseline_m", s.baselineM}, {"camera_height_m", s.cameraHeightM}, {"speed_mps", s.speedMps},
-            {"fps", s.fps},             {"frames", s.frames},       {"seed", s.seed}};
+            {"fps", s.fps},             {"frames", s.frames},       {"seed", s.seed},
+            {"ground", s.ground}};
 }
 
 }  // namespace

@@ -144,7 +144,7 @@ bool hitPole(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit
 Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
     Hit best;
     const double groundY = scene.spec.cameraHeightM;
-    if (dir[1] > 1e-9) {
+    if (scene.spec.ground && dir[1] > 1e-9) {
         const double t = (groundY - orig[1]) / dir[1];
         if (t > 0) {
             best.t = t;
@@ -211,7 +211,7 @@ Scene makeScene(const SceneSpec& spec) {
     scene.spec = spec;
     Rng rng(spec.seed);
     const double travel = spec.speedMps * spec.frames / std::max(spec.fps, 1e-6);
-    const double zNear = travel + 3.0;  // the camera never reaches an obstacle within the clip
+    const double zNear = travel + 1.5;  // the camera never reaches an obstacle within the clip
     const int count = 4 + static_cast<int>(rng.next() % 3);
     const double h = spec.cameraHeightM;
     for (int i = 0; i < count; ++i) {
@@ -222,7 +222,8 @@ Scene makeScene(const SceneSpec& spec) {
             o.albedo = rng.uniform(0.5, 0.95);
             // The first obstacle sits on the flight path, so every clip approaches something.
             const double x = i == 0 ? rng.uniform(-0.6, 0.6) : rng.uniform(-4.0, 4.0);
-            const double z = zNear + (i == 0 ? rng.uniform(0.5, 3.0) : rng.uniform(1.0, 16.0));
+            // ... and ends the clip within about 2 m of it, inside the default look-ahead distance.
+            const double z = zNear + (i == 0 ? rng.uniform(0.8, 1.6) : rng.uniform(2.0, 16.0));
             if (o.kind == ObstacleKind::Sphere) {
                 const double r = rng.uniform(0.35, 0.9);
                 o.halfSize = {r, r, r};

@@ -34,6 +34,7 @@ struct SceneSpec {
     double fps = 10.0;
     int frames = 40;
     std::uint32_t seed = 1;
+    bool ground = true;  ///< false: obstacles float in front of the sky (for tests of the obstacle model)
 };
 
 struct Scene {

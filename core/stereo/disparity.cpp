@@ -1,5 +1,6 @@
 #include "stereo/disparity.hpp"
 
+#include <cmath>
 #include <limits>
 
 namespace parallax::stereo {
@@ -23,6 +24,26 @@ cv::Mat DisparityMap::toPng16() const {
         for (int x = 0; x < out.cols; ++x) o[x] = d[x] == kInvalidDisparity || d[x] <= 0 ? 0 : static_cast<std::uint16_t>(d[x]);
     }
     return out;
+}
+
+DisparityMap DisparityMap::fromFloat(const cv::Mat& disparity, const cv::Mat& valid, int minDisparity, int numDisparities) {
+    DisparityMap m;
+    m.minDisparity = minDisparity;
+    m.numDisparities = numDisparities;
+    m.disparity16.create(disparity.size(), CV_16S);
+    m.valid.create(disparity.size(), CV_8U);
+    for (int y = 0; y < disparity.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
+        auto* o = m.disparity16.ptr<std::int16_t>(y);
+        auto* ov = m.valid.ptr<std::uint8_t>(y);
+        for (int x = 0; x < disparity.cols; ++x) {
+            const bool ok = v[x] && std::isfinite(d[x]) && std::abs(d[x]) < 2000.f;
+            o[x] = ok ? static_cast<std::int16_t>(std::lround(d[x] * kDisparityScale)) : kInvalidDisparity;
+            ov[x] = ok ? 255 : 0;
+        }
+    }
+    return m;
 }
 
 }  // namespace parallax::stereo

@@ -22,6 +22,8 @@ struct DisparityMap {
     cv::Mat toFloat() const;
     /// 16-bit PNG encoding: d * 16, 0 where invalid (and for d <= 0).
     cv::Mat toPng16() const;
+    /// From float px and a mask (non-zero = valid), rounded to 1/16 px.
+    static DisparityMap fromFloat(const cv::Mat& disparity, const cv::Mat& valid, int minDisparity, int numDisparities);
 };
 
 }  // namespace parallax::stereo

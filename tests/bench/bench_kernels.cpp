@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/allocator.hpp"
 #include "stereo/local/local_kernels.hpp"
 #include "stereo/matcher.hpp"
 
@@ -86,4 +87,10 @@ static void BM_OpenCvBm(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenCvBm)->Arg(7)->Arg(21)->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+    parallax::keepFrameBuffersInHeap();
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

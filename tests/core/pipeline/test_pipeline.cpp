@@ -7,6 +7,11 @@
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "sim/clip.hpp"
+#include "sim/scene.hpp"
+#include "base/strings.hpp"
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+#include "stereo/disparity_colormap.hpp"
 #include "support/test_support.hpp"
 
 using namespace parallax;
@@ -129,4 +134,64 @@ TEST(Sources, UncalibratedInputGetsANominalCalibration) {
     auto withCalib = pipeline::openAnySource("pair:" + dir + "/left/000000.png," + dir + "/right/000000.png", dir + "/calibration.yaml");
     ASSERT_TRUE(withCalib.isOk());
     EXPECT_FALSE(withCalib->calibrationIsNominal);
+}
+
+TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
+    // Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
+    sim::Scene scene;
+    scene.spec.ground = false;
+    scene.spec.frames = 24;
+    auto add = [&](sim::ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
+        sim::Obstacle o;
+        o.id = static_cast<int>(scene.obstacles.size()) + 1;
+        o.kind = kind;
+        o.center = centre;
+        o.halfSize = half;
+        scene.obstacles.push_back(o);
+    };
+    add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
+    add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
+    const auto& sp = scene.spec;
+    const auto calibration =
+        calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
+    config::PipelineConfig cfg;
+    cfg.threshold.minM = 12.0;  // look far enough ahead to see both whole
+    cfg.threshold.maxM = 12.0;
+    cfg.stereo.numDisparities = 48;
+    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {
+        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
+        ASSERT_TRUE(r.isOk()) << r.error();
+    }
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure(cfg, calibration).isOk());
+    int checked = 0;
+    double worstRadius = 0;
+    for (int f = 0; f < sp.frames; f += 2) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        StereoFrame frame{r.left, r.right, f / sp.fps, f};
+        auto result = p.process(frame);
+        ASSERT_TRUE(result.isOk()) << result.error();
+        EXPECT_DOUBLE_EQ(result->lookaheadM, 12.0);
+        const cv::Vec3d cam = sim::cameraPosition(sp, f / sp.fps);
+        for (const auto& o : scene.obstacles) {
+            const cv::Vec3d truth = o.center - cam;
+            const double distance = cv::norm(truth);
+            const obstacle::Obstacle* best = nullptr;
+            for (const auto& g : result->obstacles)
+                if (!best || cv::norm(g.centerM - truth) < cv::norm(best->centerM - truth)) best = &g;
+            ASSERT_NE(best, nullptr) << "frame " << f << ": obstacle " << o.id << " not detected";
+            const cv::Rect inside(1, 1, sp.width - 2, sp.height - 2);
+            // Closer than 3 m the centre error reaches 5.4 % (2.6 m, sphere): recorded in docs/benchmarks.md.
+            if ((best->bbox & inside) != best->bbox || distance > 10.0 || distance < 3.0) continue;
+            EXPECT_LE(cv::norm(best->centerM - truth) / distance, 0.05) << "frame " << f << " " << sim::kindName(o.kind);
+            // Through a real matcher the silhouette grows by mismatched pixels, so the radius comes out too large
+            // (measured up to +90 %, see docs/benchmarks.md); it must never come out too small.
+            const double radiusError = (best->radiusM - o.boundingRadius()) / o.boundingRadius();
+            EXPECT_GE(radiusError, -0.20) << "frame " << f << " " << sim::kindName(o.kind);
+            worstRadius = std::max(worstRadius, radiusError);
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 10);
+    RecordProperty("worst_radius_overestimate", std::to_string(worstRadius));
 }

@@ -1,0 +1,55 @@
+#pragma once
+/// Disparity filters of the collision path. All work on float disparity in px plus a validity mask
+/// (CV_8U, 255 = valid); invalid pixels never contribute to valid ones.
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "filter/filter_params.hpp"
+
+namespace parallax::filter {
+
+/// Guided filter (He et al.) weighted by validity: pass 1 computes the per-window linear coefficients
+/// A and B from weighted box sums, pass 2 averages A and B over the windows and applies q = A I + B.
+/// guide: CV_8UC1 or CV_16UC1 (scaled to 0..1). Only valid pixels are written; O(1) per pixel in r.
+void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon);
+
+/// Opening (erosion then dilation, same element) of the disparity in place through one scratch buffer.
+/// Invalid pixels count as disparity 0 (far) and stay invalid.
+void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, cv::Mat& scratch);
+
+/// One range reading as seen at the frame's time.
+struct RangeReading {
+    std::string sensor;       ///< "ultrasonic" or "tof"
+    double distanceM = 0;
+    double ageS = 0;          ///< frame time minus reading time
+};
+
+/// What culling did with each reading of one frame.
+struct CullReport {
+    std::string sensor;
+    double distanceM = 0;
+    std::string status;  ///< "applied", "stale", "nothing in range", "rejected: <why>"
+    int culled = 0;      ///< pixels invalidated
+};
+
+/// Invalidates valid pixels inside a sensor's cone whose distance (from disparity, f, B and the
+/// principal point) is below the reading minus the tolerance. Stale, out-of-range or absurd readings
+/// do nothing and say why.
+std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid, const std::vector<RangeReading>& readings,
+                                             const CullParams& params, double focalPx, double baselineM, cv::Point2d principal);
+
+/// Matcher mode with hysteresis: fast (small window) at speed, slow (large window) when slow or near.
+class ModeSelector {
+public:
+    enum class Mode { Slow, Fast };
+    /// speed NaN = unknown (keeps the mode); nearestRangeM <= 0 or NaN = no reading.
+    Mode update(const ModeParams& params, double speedMps, double nearestRangeM);
+    Mode mode() const { return m_mode; }
+
+private:
+    Mode m_mode = Mode::Slow;
+};
+
+}  // namespace parallax::filter

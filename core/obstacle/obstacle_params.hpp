@@ -1,0 +1,59 @@
+#pragma once
+/// Parameters of the sphere obstacle path: look-ahead threshold and component modelling.
+#include "param/spec.hpp"
+
+namespace parallax::obstacle {
+
+/// Look-ahead distance d = v t_reaction + v^2 / (2 a_brake) + margin, clamped to [min, max].
+struct ThresholdParams {
+    double reactionS = 0.5;
+    double brakeMps2 = 3.0;
+    double marginM = 1.0;
+    double minM = 1.5;
+    double maxM = 15.0;
+    double manualSpeedMps = 2.0;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&ThresholdParams::reactionS, Spec<double>("threshold.reaction_s").label("Reaction time").unit("s")
+              .help("Time from seeing an obstacle to braking: distance flown at full speed before the brakes act.")
+              .range(0.0, 5.0).step(0.05).droneKey("threshold.reaction_s"));
+        v(&ThresholdParams::brakeMps2, Spec<double>("threshold.brake_mps2").label("Braking deceleration").unit("m/s^2")
+              .help("Deceleration the drone can brake with; stopping distance is v^2 / (2 a).").range(0.1, 30.0).step(0.1)
+              .droneKey("threshold.brake_mps2"));
+        v(&ThresholdParams::marginM, Spec<double>("threshold.margin_m").label("Safety margin").unit("m")
+              .help("Added to the stopping distance.").range(0.0, 20.0).step(0.1).droneKey("threshold.margin_m"));
+        v(&ThresholdParams::minM, Spec<double>("threshold.min_m").label("Minimum look-ahead").unit("m")
+              .help("The look-ahead distance never goes below this (hovering).").range(0.1, 100.0).step(0.1).droneKey("threshold.min_m"));
+        v(&ThresholdParams::maxM, Spec<double>("threshold.max_m").label("Maximum look-ahead").unit("m")
+              .help("The look-ahead distance never goes above this (the depth is too coarse further out).")
+              .range(0.5, 200.0).step(0.5).droneKey("threshold.max_m"));
+        v(&ThresholdParams::manualSpeedMps, Spec<double>("threshold.manual_speed_mps").label("Manual speed").unit("m/s")
+              .help("Speed used when no telemetry track is given.").range(0.0, 50.0).step(0.1));
+    }
+
+    /// The look-ahead distance at speed v (m/s); NaN or negative speeds count as 0.
+    double lookahead(double speedMps) const;
+};
+
+struct DetectParams {
+    int minAreaPx = 30;
+    double depthBandM = 1.0;
+    double trackGateM = 1.0;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&DetectParams::minAreaPx, Spec<int>("obstacle.min_area_px").label("Minimum obstacle area").unit("px")
+              .help("Connected components smaller than this are ignored as noise.").range(1, 1000000).droneKey("obstacle.min_area_px"));
+        v(&DetectParams::depthBandM, Spec<double>("obstacle.depth_band_m").label("Depth band").unit("m")
+              .help("An obstacle's 3D centre and radius use the pixels within this of its median depth (robust to stray pixels).")
+              .range(0.05, 50.0).step(0.05).droneKey("obstacle.depth_band_m"));
+        v(&DetectParams::trackGateM, Spec<double>("obstacle.track_gate_m").label("Track gate").unit("m")
+              .help("An obstacle keeps its id when its centre is within this of one seen in the previous frame.")
+              .range(0.0, 20.0).step(0.1).droneKey("obstacle.track_gate_m"));
+    }
+};
+
+}  // namespace parallax::obstacle

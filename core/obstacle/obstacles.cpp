@@ -1,0 +1,135 @@
+#include "obstacle/obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace parallax::obstacle {
+
+double ThresholdParams::lookahead(double v) const {
+    if (!(v > 0)) v = 0;  // NaN, negative: hovering
+    const double d = v * reactionS + v * v / (2 * brakeMps2) + marginM;
+    return std::clamp(d, minM, std::max(minM, maxM));
+}
+
+void reproject(const cv::Mat& disparity, const cv::Mat& valid, const cv::Mat& Q, cv::Mat& points, cv::Mat& depth) {
+    cv::Mat d = disparity.clone();
+    d.setTo(0, valid == 0);
+    cv::reprojectImageTo3D(d, points, Q, false, CV_32F);
+    depth.create(disparity.size(), CV_32FC1);
+    for (int y = 0; y < d.rows; ++y) {
+        const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+        const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
+        const float* dd = d.ptr<float>(y);
+        float* z = depth.ptr<float>(y);
+        for (int x = 0; x < d.cols; ++x) {
+            const bool ok = v[x] && dd[x] > 0 && std::isfinite(p[x][2]);
+            z[x] = ok ? static_cast<float>(cv::norm(p[x])) : std::numeric_limits<float>::infinity();
+        }
+    }
+}
+
+cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM) {
+    cv::Mat mask = depth < lookaheadM;  // inf (invalid) is never below
+    return mask;
+}
+
+std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points, const cv::Mat& depth, const DetectParams& params,
+                                      double speedMps, cv::Mat& labels, int silhouetteMarginPx, double focalPx) {
+    cv::Mat stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    cv::Mat core = mask;
+    if (silhouetteMarginPx > 0 && focalPx > 0)
+        cv::erode(mask, core, cv::getStructuringElement(cv::MORPH_RECT, {2 * silhouetteMarginPx + 1, 2 * silhouetteMarginPx + 1}));
+    std::vector<std::vector<cv::Point>> members(static_cast<std::size_t>(n));
+    for (int y = 0; y < labels.rows; ++y) {
+        const int* l = labels.ptr<int>(y);
+        for (int x = 0; x < labels.cols; ++x)
+            if (l[x] > 0 && stats.at<int>(l[x], cv::CC_STAT_AREA) >= params.minAreaPx) members[static_cast<std::size_t>(l[x])].emplace_back(x, y);
+    }
+    std::vector<Obstacle> out;
+    for (int i = 1; i < n; ++i) {
+        const auto& px = members[static_cast<std::size_t>(i)];
+        if (px.empty()) continue;
+        Obstacle o;
+        o.id = i;
+        o.pixels = static_cast<int>(px.size());
+        o.bbox = {stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), stats.at<int>(i, cv::CC_STAT_WIDTH),
+                  stats.at<int>(i, cv::CC_STAT_HEIGHT)};
+        o.center2d = {centroids.at<double>(i, 0), centroids.at<double>(i, 1)};
+        for (const auto& p : px) o.radius2d = std::max(o.radius2d, std::hypot(p.x - o.center2d.x, p.y - o.center2d.y));
+        // Robust 3D model: the pixels within the depth band around the median depth.
+        std::vector<float> depths;
+        depths.reserve(px.size());
+        for (const auto& p : px) depths.push_back(depth.at<float>(p));
+        std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+        const double median = depths[depths.size() / 2];
+        // Sphere model from the visible surface: the centre lies on the ray through the middle of the visible
+        // points' 3D bounding box (not their mean, which side faces of off-axis boxes pull sideways), one
+        // narrower half-extent behind the near surface (exact for a sphere, whose nearest point is D - R; boxes
+        // and poles are about as deep as their narrower side). The near surface is the 5th percentile of the
+        // member depths, so a few stray pixels cannot pull the centre forward.
+        cv::Vec3d lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+        int used = 0;
+        o.nearestM = std::numeric_limits<double>::infinity();
+        // Extents from the component's core (its outline minus the matcher's spread), or all of it when small.
+        const bool hasCore = std::any_of(px.begin(), px.end(), [&](const cv::Point& p) { return core.at<std::uint8_t>(p) != 0; });
+        for (const auto& p : px) {
+            const double z = depth.at<float>(p);
+            o.nearestM = std::min(o.nearestM, z);
+            if (std::abs(z - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
+            const cv::Vec3f q = points.at<cv::Vec3f>(p);
+            const cv::Vec3d v(q[0], q[1], q[2]);
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], v[a]);
+                hi[a] = std::max(hi[a], v[a]);
+            }
+            ++used;
+        }
+        std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 20), depths.end());
+        const double nearSurface = depths[depths.size() / 20];
+        const cv::Vec3d surface = used > 0 ? (lo + hi) * 0.5 : cv::Vec3d(0, 0, 0);
+        const double halfNarrow = 0.5 * std::min(hi[0] - lo[0], hi[1] - lo[1]);
+        const double len = cv::norm(surface);
+        o.centerM = len > 0 ? surface * ((nearSurface + halfNarrow) / len) : surface;
+        // Radius: the farthest core member, plus the margin taken off the outline (in metres at its depth).
+        for (const auto& p : px) {
+            if (std::abs(depth.at<float>(p) - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
+            const cv::Vec3f q = points.at<cv::Vec3f>(p);
+            o.radiusM = std::max(o.radiusM, cv::norm(cv::Vec3d(q[0], q[1], q[2]) - o.centerM));
+        }
+        if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) o.radiusM += silhouetteMarginPx * median / focalPx;
+        o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();
+        out.push_back(o);
+    }
+    return out;
+}
+
+void ObstacleTracker::assign(std::vector<Obstacle>& obstacles, double gateM, double forwardMotionM) {
+    struct Pair {
+        double distance;
+        std::size_t current, previous;
+    };
+    std::vector<Pair> pairs;
+    for (std::size_t i = 0; i < obstacles.size(); ++i)
+        for (std::size_t j = 0; j < m_previous.size(); ++j) {
+            cv::Vec3d predicted = m_previous[j].centerM;
+            predicted[2] -= forwardMotionM;  // the camera moved forward: static things come nearer
+            const double d = cv::norm(obstacles[i].centerM - predicted);
+            if (d <= gateM) pairs.push_back({d, i, j});
+        }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+    std::vector<bool> taken(m_previous.size(), false), done(obstacles.size(), false);
+    std::vector<int> ids(obstacles.size(), 0);
+    for (const auto& p : pairs) {
+        if (taken[p.previous] || done[p.current]) continue;
+        taken[p.previous] = done[p.current] = true;
+        ids[p.current] = m_previous[p.previous].id;
+    }
+    for (std::size_t i = 0; i < obstacles.size(); ++i) obstacles[i].id = done[i] ? ids[i] : m_nextId++;
+    m_previous = obstacles;
+}
+
+}  // namespace parallax::obstacle

@@ -1,0 +1,177 @@
+// The sphere obstacle path against the synthetic scenes' exact ground truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <opencv2/core.hpp>
+
+#include "calib/calibration.hpp"
+#include "calib/rectifier.hpp"
+#include "obstacle/obstacles.hpp"
+#include "sim/scene.hpp"
+
+using namespace parallax;
+
+namespace {
+
+struct SceneSetup {
+    sim::Scene scene;
+    calib::Rectifier rectifier;
+};
+
+SceneSetup floatingScene() {
+    SceneSetup s;
+    s.scene.spec.ground = false;
+    s.scene.spec.frames = 30;
+    auto add = [&](sim::ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
+        sim::Obstacle o;
+        o.id = static_cast<int>(s.scene.obstacles.size()) + 1;
+        o.kind = kind;
+        o.center = centre;
+        o.halfSize = half;
+        s.scene.obstacles.push_back(o);
+    };
+    add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
+    add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
+    add(sim::ObstacleKind::Pole, {1.9, 0.0, 10.5}, {0.12, 1.2, 0.12});
+    const auto& sp = s.scene.spec;
+    const auto c = calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
+    EXPECT_TRUE(s.rectifier.configure(c, {}).isOk());
+    return s;
+}
+
+/// Exact disparity of a frame as the engine's float + mask form (sky is invalid).
+void exactDisparity(const sim::RenderedPair& r, cv::Mat& disparity, cv::Mat& valid) {
+    disparity = r.disparity.clone();
+    valid = r.disparity > 0;
+}
+
+}  // namespace
+
+TEST(Obstacles, LookaheadFollowsTheStoppingDistance) {
+    obstacle::ThresholdParams p;
+    p.reactionS = 0.5;
+    p.brakeMps2 = 4.0;
+    p.marginM = 1.0;
+    p.minM = 2.0;
+    p.maxM = 20.0;
+    EXPECT_DOUBLE_EQ(p.lookahead(0.0), 2.0);                           // hovering: the minimum
+    EXPECT_DOUBLE_EQ(p.lookahead(4.0), 4.0 * 0.5 + 16.0 / 8.0 + 1.0);  // 5 m
+    EXPECT_DOUBLE_EQ(p.lookahead(100.0), 20.0);                        // clamped
+    EXPECT_DOUBLE_EQ(p.lookahead(std::nan("")), 2.0);                  // unknown speed never shrinks below hover
+    EXPECT_DOUBLE_EQ(p.lookahead(-3.0), 2.0);
+}
+
+TEST(Obstacles, SpheresMatchGroundTruthWithExactDisparity) {
+    SceneSetup s = floatingScene();
+    obstacle::DetectParams params;
+    int checked = 0;
+    double worstCentre = 0, worstRadius = 0;
+    for (int f = 0; f < s.scene.spec.frames; f += 3) {
+        const sim::RenderedPair r = sim::renderFrame(s.scene, f);
+        cv::Mat d, valid, points, depth, labels;
+        exactDisparity(r, d, valid);
+        obstacle::reproject(d, valid, s.rectifier.Q(), points, depth);
+        const cv::Mat mask = obstacle::thresholdDepth(depth, 12.0);
+        const auto found = obstacle::detectObstacles(mask, points, depth, params, 2.0, labels);
+        const cv::Vec3d cam = sim::cameraPosition(s.scene.spec, f / s.scene.spec.fps);
+        for (const auto& o : s.scene.obstacles) {
+            const cv::Vec3d truth = o.center - cam;
+            const double distance = cv::norm(truth);
+            // Each ground-truth obstacle inside the look-ahead distance and at least 20 px wide must be found.
+            const double widthPx = 2 * o.halfSize[0] * s.scene.spec.focalPx / truth[2];
+            if (distance + o.boundingRadius() > 12.0 || widthPx < 20) continue;
+            const obstacle::Obstacle* best = nullptr;
+            for (const auto& g : found)
+                if (!best || cv::norm(g.centerM - truth) < cv::norm(best->centerM - truth)) best = &g;
+            ASSERT_NE(best, nullptr) << "frame " << f << ": obstacle " << o.id << " not detected";
+            // Cut by the image border, an obstacle cannot be modelled from what is visible: detection only.
+            const cv::Rect inside(1, 1, s.scene.spec.width - 2, s.scene.spec.height - 2);
+            if ((best->bbox & inside) != best->bbox) continue;
+            const double centreError = cv::norm(best->centerM - truth) / distance;
+            const double radiusError = std::abs(best->radiusM - o.boundingRadius()) / o.boundingRadius();
+            worstCentre = std::max(worstCentre, centreError);
+            worstRadius = std::max(worstRadius, radiusError);
+            EXPECT_LE(centreError, 0.03) << "frame " << f << " " << sim::kindName(o.kind) << " centre " << best->centerM << " truth " << truth;
+            EXPECT_LE(radiusError, 0.10) << "frame " << f << " " << sim::kindName(o.kind) << " radius " << best->radiusM << " truth "
+                                         << o.boundingRadius();
+            EXPECT_LE(best->nearestM, distance);
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 15);
+    RecordProperty("worst_centre_error", std::to_string(worstCentre));
+    RecordProperty("worst_radius_error", std::to_string(worstRadius));
+}
+
+TEST(Obstacles, NothingInsideTheLookaheadReportsNothing) {
+    SceneSetup s = floatingScene();
+    const sim::RenderedPair r = sim::renderFrame(s.scene, 0);
+    cv::Mat d, valid, points, depth, labels;
+    exactDisparity(r, d, valid);
+    obstacle::reproject(d, valid, s.rectifier.Q(), points, depth);
+    const auto found = obstacle::detectObstacles(obstacle::thresholdDepth(depth, 5.0), points, depth, {}, 2.0, labels);
+    EXPECT_TRUE(found.empty());
+}
+
+TEST(Obstacles, GroundInsideTheLookaheadIsReportedByThisPath) {
+    sim::Scene scene;
+    scene.spec.ground = true;  // nothing but ground: visible from 1.5 / tan(23 deg) ~ 3.5 m on
+    calib::Rectifier rect;
+    const auto& sp = scene.spec;
+    ASSERT_TRUE(rect.configure(calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0,
+                                                           (sp.height - 1) / 2.0),
+                               {})
+                    .isOk());
+    const sim::RenderedPair r = sim::renderFrame(scene, 0);
+    cv::Mat d, valid, points, depth, labels;
+    exactDisparity(r, d, valid);
+    obstacle::reproject(d, valid, rect.Q(), points, depth);
+    EXPECT_TRUE(obstacle::detectObstacles(obstacle::thresholdDepth(depth, 3.0), points, depth, {}, 2.0, labels).empty());
+    const auto ground = obstacle::detectObstacles(obstacle::thresholdDepth(depth, 6.0), points, depth, {}, 2.0, labels);
+    ASSERT_EQ(ground.size(), 1u);
+    EXPECT_GT(ground[0].centerM[1], 1.0);  // below the camera
+    EXPECT_GT(ground[0].bbox.width, sp.width * 9 / 10);
+}
+
+TEST(Obstacles, IdsStayStableOverAHundredFrameApproach) {
+    SceneSetup s = floatingScene();
+    s.scene.spec.frames = 100;
+    s.scene.spec.speedMps = 0.5;  // 5 m in 100 frames
+    s.scene.spec.width = 160;     // a quarter of the pixels: the test renders 100 frames
+    s.scene.spec.height = 120;
+    s.scene.spec.focalPx = 140;
+    {
+        const auto& sp = s.scene.spec;
+        ASSERT_TRUE(s.rectifier.configure(calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0,
+                                                                      (sp.height - 1) / 2.0),
+                                          {})
+                        .isOk());
+    }
+    obstacle::ObstacleTracker tracker;
+    std::map<int, int> idOf;  // ground-truth id -> engine id
+    int frames = 0;
+    for (int f = 0; f < 100; ++f) {
+        const sim::RenderedPair r = sim::renderFrame(s.scene, f);
+        cv::Mat d, valid, points, depth, labels;
+        exactDisparity(r, d, valid);
+        obstacle::reproject(d, valid, s.rectifier.Q(), points, depth);
+        auto found = obstacle::detectObstacles(obstacle::thresholdDepth(depth, 12.0), points, depth, {}, 0.5, labels);
+        tracker.assign(found, 1.0, s.scene.spec.speedMps / s.scene.spec.fps);
+        const cv::Vec3d cam = sim::cameraPosition(s.scene.spec, f / s.scene.spec.fps);
+        for (const auto& g : found) {
+            int nearest = -1;
+            double best = 1e9;
+            for (const auto& o : s.scene.obstacles)
+                if (cv::norm(o.center - cam - g.centerM) < best) {
+                    best = cv::norm(o.center - cam - g.centerM);
+                    nearest = o.id;
+                }
+            if (!idOf.count(nearest)) idOf[nearest] = g.id;
+            EXPECT_EQ(idOf[nearest], g.id) << "frame " << f << ": ground-truth obstacle " << nearest << " changed id";
+        }
+        ++frames;
+    }
+    EXPECT_EQ(idOf.size(), 3u);
+    EXPECT_EQ(frames, 100);
+}
