@@ -18,7 +18,7 @@ parallax_core_library(config
 
 parallax_core_library(capture
   SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp
-          capture/open_source.cpp capture/sensor_tracks.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
+          capture/open_source.cpp capture/sensor_tracks.cpp capture/memory_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
           capture/v4l2/v4l2_source.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio)
@@ -56,7 +56,7 @@ parallax_core_library(eval
   PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 
 parallax_core_library(pipeline
-  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp
+  SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp pipeline/engine.cpp
   PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle
   PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 

@@ -13,6 +13,9 @@
 #include "commands.hpp"
 #include "config/config_io.hpp"
 #include "config/registry.hpp"
+#include "calib/calibration.hpp"
+#include "capture/memory_source.hpp"
+#include "pipeline/engine.hpp"
 #include "sim/scene.hpp"
 #include "stereo/local/local_kernels.hpp"
 #include "stereo/matcher.hpp"
@@ -30,6 +33,8 @@ struct BenchOptions {
     int runs = 5;
     int threads = 0;
     std::string simd;
+    bool pipeline = false;
+    int frames = 60;
 };
 
 struct BenchRow {
@@ -66,6 +71,62 @@ std::pair<cv::Mat, cv::Mat> benchPair(int w, int h) {
     return {l, rr};
 }
 
+/// The whole path from a rectified pair to the obstacle list, pipelined and serial, on a rendered clip.
+int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, const std::vector<cv::Size>& sizes) {
+    std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | detect ms |\n"
+                "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const cv::Size size : sizes) {
+        sim::SceneSpec spec;
+        spec.focalPx = spec.focalPx * size.width / spec.width;
+        spec.width = size.width;
+        spec.height = size.height;
+        spec.frames = o.frames;
+        const sim::Scene scene = sim::makeScene(spec);
+        std::vector<StereoFrame> frames;
+        for (int i = 0; i < spec.frames; ++i) {
+            const sim::RenderedPair r = sim::renderFrame(scene, i);
+            frames.push_back({r.left, r.right, 0.0, i});
+        }
+        const auto calibration = calib::rectifiedCalibration(size, spec.focalPx, spec.baselineM, (size.width - 1) / 2.0, (size.height - 1) / 2.0);
+        double fps[2] = {0, 0};
+        std::vector<double> stage[4];
+        for (int pipelined = 1; pipelined >= 0; --pipelined) {
+            pipeline::Pipeline pipe;
+            if (Status s = pipe.configure(base, calibration); !s) return fail(s.message());
+            std::vector<double> runs;
+            for (int run = 0; run <= o.runs; ++run) {
+                capture::MemorySource source(frames, spec.fps);
+                const capture::SensorTracks noTracks;
+                pipeline::Engine engine(pipe, source, noTracks, [&](pipeline::FrameResult&& r) {
+                    if (!pipelined || run == 0) return;
+                    for (const auto& st : r.stageTimes) {
+                        const int k = st.stage == "match" ? 0 : st.stage == "filter" ? 1 : st.stage == "reproject" ? 2 : st.stage == "detect" ? 3 : -1;
+                        if (k >= 0) stage[k].push_back(st.ms);
+                    }
+                }, {-1, pipelined == 1});
+                const auto t0 = std::chrono::steady_clock::now();
+                if (Status s = engine.run(); !s) return fail(s.message());
+                const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                if (run > 0) runs.push_back(static_cast<double>(frames.size()) / sec);  // run 0 warms up
+            }
+            std::sort(runs.begin(), runs.end());
+            fps[pipelined] = runs[runs.size() / 2];
+        }
+        auto median = [](std::vector<double>& v) {
+            if (v.empty()) return 0.0;
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const std::string matcher = param::toText(config::Registry::instance().find("stereo.algorithm")->get(base));
+        const int window = base.stereo.algorithm == stereo::Algorithm::Sad ? base.sad.window : base.shd.window;
+        std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(), window,
+                    base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
+                    median(stage[3]));
+        std::fflush(stdout);
+    }
+    return kExitOk;
+}
+
 int benchCommand(const BenchOptions& o) {
     config::PipelineConfig base;
     if (!o.config.empty()) {
@@ -91,6 +152,7 @@ int benchCommand(const BenchOptions& o) {
             return fail("--resolutions: '" + s + "' is not WIDTHxHEIGHT (32..8192)");
         sizes.emplace_back(w, h);
     }
+    if (o.pipeline) return benchPipeline(o, base, sizes);
     const auto matcherNames = text::split(o.matchers, ',');
     for (const auto& m : matcherNames)
         if (m != "sad" && m != "census" && m != "bm" && m != "sgbm") return fail("--matchers: unknown matcher '" + m + "'");
@@ -191,6 +253,8 @@ Handler addBenchCommand(CLI::App& app) {
     cmd->add_option("--simd", o->simd, "Restrict Parallax's kernels to one SIMD target (e.g. AVX2, SSE4, SCALAR)");
     cmd->add_option("--csv", o->csv, "Write CSV here (default: stdout)");
     cmd->add_option("--markdown", o->markdown, "Write a markdown table here");
+    cmd->add_flag("--pipeline", o->pipeline, "Time the whole path (pair to obstacles) with the config's matcher and filters, pipelined and serial");
+    cmd->add_option("--frames", o->frames, "Frames per --pipeline run")->capture_default_str()->check(CLI::Range(2, 10000));
     cmd->add_option("--config", o->config, "YAML config for the matchers' other settings");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     return [o] { return benchCommand(*o); };

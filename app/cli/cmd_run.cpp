@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "commands.hpp"
 #include "config/config_io.hpp"
 #include "config/registry.hpp"
+#include "pipeline/engine.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "progress.hpp"
@@ -34,8 +36,10 @@ struct RunOptions {
     std::string telemetry, range;
     bool saveImages = false;
     bool stats = false;
+    bool serial = false;
 };
 
+std::atomic<pipeline::Engine*> g_engine{nullptr};  // for the signal handler
 volatile std::sig_atomic_t g_stop = 0;
 
 std::string framePrefix(std::int64_t index) {
@@ -151,37 +155,49 @@ int runCommand(const RunOptions& o) {
     if (!obstaclesOut) return fail(obstaclesPath + ": cannot write");
     StageStats stats;
 
-    std::signal(SIGINT, [](int) { g_stop = 1; });
-    std::signal(SIGTERM, [](int) { g_stop = 1; });
     std::int64_t total = source.info().frameCount > 0 ? source.info().frameCount - o.start : -1;
     if (o.frames >= 0 && (total < 0 || o.frames < total)) total = o.frames;
     ProgressBar bar("run", total);
     std::int64_t done = 0;
     double matchMs = 0;
-    while (!g_stop && (total < 0 || done < total)) {
-        auto frame = source.read();
-        if (!frame) {
-            bar.finish();
-            return fail(frame.error());
+    Status writeError = Status::ok();
+    pipeline::Engine engine(pipe, source, tracks, [&](pipeline::FrameResult&& result) {
+        // On the engine's finish thread, in frame order.
+        if (!writeError) return;
+        if (Status s = writeOutputs(result, o.out, o.saveImages); !s) {
+            writeError = s;
+            g_stop = 1;
+            if (auto* e = g_engine.load()) e->stop();
+            return;
         }
-        if (!frame->has_value()) break;
-        auto result = pipe.process(**frame, pipeline::sensorInputsAt(tracks, (*frame)->timestampS));
-        if (!result) {
-            bar.finish();
-            return fail(result.error());
-        }
-        if (Status s = writeOutputs(*result, o.out, o.saveImages); !s) {
-            bar.finish();
-            return fail(s.message());
-        }
-        obstaclesOut << obstaclesJson(*result) << "\n";
-        for (const auto& st : result->stageTimes) {
+        obstaclesOut << obstaclesJson(result) << "\n";
+        for (const auto& st : result.stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
             stats.add(st.stage, st.ms);
         }
-        stats.add("total", result->totalMs);
+        stats.add("total", result.totalMs);
+        stats.add("latency", result.latencyMs);
         ++done;
         bar.update(done);
+    }, {o.frames, !o.serial});
+    g_engine = &engine;
+    std::signal(SIGINT, [](int) {
+        g_stop = 1;
+        if (auto* e = g_engine.load()) e->stop();
+    });
+    std::signal(SIGTERM, [](int) {
+        g_stop = 1;
+        if (auto* e = g_engine.load()) e->stop();
+    });
+    const Status status = engine.run();
+    g_engine = nullptr;
+    if (!status) {
+        bar.finish();
+        return fail(status.message());
+    }
+    if (!writeError) {
+        bar.finish();
+        return fail(writeError.message());
     }
     bar.finish();
     const double elapsed = bar.elapsedS();
@@ -194,6 +210,7 @@ int runCommand(const RunOptions& o) {
                 std::filesystem::absolute(o.out).string().c_str());
     std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
     if (o.stats && done > 0) stats.print();
+    if (engine.framesDropped() > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(engine.framesDropped()));
     if (g_stop) std::printf("stopped by signal\n");
     return kExitOk;
 }
@@ -213,7 +230,8 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--telemetry", o->telemetry, "Telemetry CSV (time_s,speed_mps); default: the clip's telemetry.csv");
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
     cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");
-    cmd->add_flag("--stats", o->stats, "Print median and p99 time of each stage");
+    cmd->add_flag("--stats", o->stats, "Print median and p99 time of each stage, and the end-to-end latency");
+    cmd->add_flag("--serial", o->serial, "One frame at a time (no capture thread, no overlap): for comparison");
     return [o] { return runCommand(*o); };
 }
 

@@ -26,22 +26,35 @@ void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid
     const cv::Mat n = boxSum(w, radius);
     const cv::Mat sI = boxSum(wI, radius), sP = boxSum(p, radius);  // p is already 0 where invalid
     const cv::Mat sII = boxSum(wI.mul(I), radius), sIP = boxSum(I.mul(p), radius);
-    const cv::Mat has = n > 0.5f;  // windows that hold a valid pixel
-    cv::Mat inv;
-    cv::divide(1.0, cv::max(n, 1.0f), inv);
-    const cv::Mat mI = sI.mul(inv), mP = sP.mul(inv);
-    const cv::Mat var = sII.mul(inv) - mI.mul(mI), cov = sIP.mul(inv) - mI.mul(mP);
-    cv::Mat A = cov / (var + epsilon);
-    cv::Mat B = mP - A.mul(mI);
-    A.setTo(0, ~has);
-    B.setTo(0, ~has);
-    // Pass 2: average A and B over the windows (with valid pixels) that cover each pixel; q = A I + B.
-    cv::Mat hasF;
-    has.convertTo(hasF, CV_32F, 1.0 / 255.0);
-    cv::Mat invA;
-    cv::divide(1.0, cv::max(boxSum(hasF, radius), 1.0f), invA);
-    const cv::Mat q = boxSum(A, radius).mul(invA).mul(I) + boxSum(B, radius).mul(invA);
-    q.copyTo(disparity, valid);
+    // Per window: weighted means, variance and covariance, then A = cov / (var + eps), B = mean_p - A mean_I;
+    // windows without a valid pixel get no model (has = 0). One pass, no temporaries.
+    cv::Mat A(I.size(), CV_32F), B(I.size(), CV_32F), has(I.size(), CV_32F);
+    const float eps = static_cast<float>(epsilon);
+    for (int y = 0; y < I.rows; ++y) {
+        const float *pn = n.ptr<float>(y), *pi = sI.ptr<float>(y), *pp = sP.ptr<float>(y), *pii = sII.ptr<float>(y), *pip = sIP.ptr<float>(y);
+        float *pa = A.ptr<float>(y), *pb = B.ptr<float>(y), *ph = has.ptr<float>(y);
+        for (int x = 0; x < I.cols; ++x) {
+            if (pn[x] < 0.5f) {
+                pa[x] = pb[x] = ph[x] = 0.f;
+                continue;
+            }
+            const float inv = 1.f / pn[x];
+            const float mI = pi[x] * inv, mP = pp[x] * inv;
+            const float a = (pip[x] * inv - mI * mP) / (pii[x] * inv - mI * mI + eps);
+            pa[x] = a;
+            pb[x] = mP - a * mI;
+            ph[x] = 1.f;
+        }
+    }
+    // Pass 2: average A and B over the windows (with a model) that cover each pixel; q = A I + B at valid pixels.
+    const cv::Mat nA = boxSum(has, radius), sA = boxSum(A, radius), sB = boxSum(B, radius);
+    for (int y = 0; y < I.rows; ++y) {
+        const float *pn = nA.ptr<float>(y), *pa = sA.ptr<float>(y), *pb = sB.ptr<float>(y), *pi = I.ptr<float>(y);
+        const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
+        float* out = disparity.ptr<float>(y);
+        for (int x = 0; x < I.cols; ++x)
+            if (v[x]) out[x] = (pa[x] * pi[x] + pb[x]) / std::max(pn[x], 1.f);
+    }
 }
 
 void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, cv::Mat& scratch) {

@@ -15,18 +15,32 @@ double ThresholdParams::lookahead(double v) const {
 }
 
 void reproject(const cv::Mat& disparity, const cv::Mat& valid, const cv::Mat& Q, cv::Mat& points, cv::Mat& depth) {
-    cv::Mat d = disparity.clone();
-    d.setTo(0, valid == 0);
-    cv::reprojectImageTo3D(d, points, Q, false, CV_32F);
+    // [X Y Z W]^T = Q [x y d 1]^T, point = (X, Y, Z) / W: the arithmetic of cv::reprojectImageTo3D (a test
+    // holds them equal), fused with the depth so each pixel is touched once.
+    double q[4][4];
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) q[i][j] = Q.at<double>(i, j);
+    points.create(disparity.size(), CV_32FC3);
     depth.create(disparity.size(), CV_32FC1);
-    for (int y = 0; y < d.rows; ++y) {
-        const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (int y = 0; y < disparity.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
         const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
-        const float* dd = d.ptr<float>(y);
+        cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
         float* z = depth.ptr<float>(y);
-        for (int x = 0; x < d.cols; ++x) {
-            const bool ok = v[x] && dd[x] > 0 && std::isfinite(p[x][2]);
-            z[x] = ok ? static_cast<float>(cv::norm(p[x])) : std::numeric_limits<float>::infinity();
+        for (int x = 0; x < disparity.cols; ++x) {
+            if (!v[x] || !(d[x] > 0)) {
+                p[x] = {kInf, kInf, kInf};
+                z[x] = kInf;
+                continue;
+            }
+            const double X = q[0][0] * x + q[0][1] * y + q[0][2] * d[x] + q[0][3];
+            const double Y = q[1][0] * x + q[1][1] * y + q[1][2] * d[x] + q[1][3];
+            const double Z = q[2][0] * x + q[2][1] * y + q[2][2] * d[x] + q[2][3];
+            const double W = q[3][0] * x + q[3][1] * y + q[3][2] * d[x] + q[3][3];
+            const double iw = W != 0 ? 1.0 / W : 0.0;
+            p[x] = {static_cast<float>(X * iw), static_cast<float>(Y * iw), static_cast<float>(Z * iw)};
+            z[x] = W != 0 ? static_cast<float>(std::sqrt(X * X + Y * Y + Z * Z) * std::abs(iw)) : kInf;
         }
     }
 }

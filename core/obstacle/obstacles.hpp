@@ -10,9 +10,9 @@
 
 namespace parallax::obstacle {
 
-/// 3D points (CV_32FC3, left rectified camera frame: x right, y down, z forward, m) through
-/// cv::reprojectImageTo3D with Q, and depth = Euclidean distance from the camera centre (CV_32FC1,
-/// +inf where the disparity is invalid).
+/// 3D points (CV_32FC3, left rectified camera frame: x right, y down, z forward, m) from Q exactly as
+/// cv::reprojectImageTo3D computes them, and depth = Euclidean distance from the camera centre
+/// (CV_32FC1); both +inf where the disparity is invalid or not positive.
 void reproject(const cv::Mat& disparity, const cv::Mat& valid, const cv::Mat& Q, cv::Mat& points, cv::Mat& depth);
 
 struct Obstacle {

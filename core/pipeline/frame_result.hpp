@@ -39,7 +39,8 @@ struct FrameResult {
     std::vector<filter::CullReport> culling;
     std::string matcherMode;            ///< "fixed", "fast" or "slow"
     std::vector<StageTime> stageTimes;
-    double totalMs = 0;
+    double totalMs = 0;    ///< sum of the stage times (processing only)
+    double latencyMs = 0;  ///< capture to result, when run by an engine with a capture thread
     std::string matcherName;
     double focalPx = 0;    ///< rectified focal length, for depth = focalPx * baselineM / disparity
     double baselineM = 0;

@@ -17,11 +17,10 @@ public:
         m_times.push_back({stage, std::chrono::duration<double, std::milli>(now - m_last).count()});
         m_last = now;
     }
-    double totalMs() const { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - m_start).count(); }
 
 private:
     std::vector<StageTime>& m_times;
-    std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now(), m_last = m_start;
+    std::chrono::steady_clock::time_point m_last = std::chrono::steady_clock::now();
 };
 
 bool sameCalibration(const calib::StereoCalibration& a, const calib::StereoCalibration& b) {
@@ -44,11 +43,15 @@ int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
 }  // namespace
 
 Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::StereoCalibration& calibration) {
-    calib::Rectifier rectifier = m_rectifier;
-    const bool rectifyChanged = !m_rectifier.configured() || !sameCalibration(calibration, m_calibration) ||
-                                cfg.rectify.enabled != m_config.rectify.enabled || cfg.rectify.alpha != m_config.rectify.alpha;
-    if (rectifyChanged)
-        if (Status s = rectifier.configure(calibration, cfg.rectify); !s) return s;
+    const std::shared_ptr<const Snapshot> old = snapshot();
+    auto next = std::make_shared<Snapshot>();
+    const bool rectifyChanged = !old || !sameCalibration(calibration, old->calibration) || cfg.rectify.enabled != old->config.rectify.enabled ||
+                                cfg.rectify.alpha != old->config.rectify.alpha;
+    if (rectifyChanged) {
+        if (Status s = next->rectifier.configure(calibration, cfg.rectify); !s) return s;
+    } else {
+        next->rectifier = old->rectifier;  // maps are kept: only parameters of later stages changed
+    }
     // With mode switching, two matchers differ only in their window: slow (accurate) and fast.
     auto withWindow = [&](int window) {
         stereo::MatcherSettings s = cfg.matcher();
@@ -60,19 +63,33 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
     };
     auto matcher = stereo::createMatcher(cfg.mode.enabled ? withWindow(cfg.mode.slowWindow) : cfg.matcher());
     if (!matcher) return matcher.status();
-    std::unique_ptr<stereo::Matcher> fast;
+    next->matcher = std::move(*matcher);
     if (cfg.mode.enabled) {
         auto f = stereo::createMatcher(withWindow(cfg.mode.fastWindow));
         if (!f) return f.status();
-        fast = std::move(*f);
+        next->fastMatcher = std::move(*f);
     }
-    m_rectifier = std::move(rectifier);
-    m_matcher = std::move(*matcher);
-    m_fastMatcher = std::move(fast);
-    m_calibration = calibration;
-    m_config = cfg;
-    ++m_generation;
+    next->config = cfg;
+    next->calibration = calibration;
+    next->generation = old ? old->generation + 1 : 1;
+    std::lock_guard lock(m_mutex);
+    m_snapshot = std::move(next);
     return Status::ok();
+}
+
+std::shared_ptr<const Snapshot> Pipeline::snapshot() const {
+    std::lock_guard lock(m_mutex);
+    return m_snapshot;
+}
+
+config::PipelineConfig Pipeline::config() const {
+    const auto s = snapshot();
+    return s ? s->config : config::PipelineConfig{};
+}
+
+std::uint64_t Pipeline::generation() const {
+    const auto s = snapshot();
+    return s ? s->generation : 0;
 }
 
 SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t) {
@@ -83,17 +100,27 @@ SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t) {
 }
 
 Result<FrameResult> Pipeline::process(const StereoFrame& frame, const SensorInputs& inputs) {
-    if (!m_matcher) return Status::error("pipeline is not configured");
-    FrameResult r;
+    auto matched = match(frame, inputs);
+    if (!matched) return matched.status();
+    return finish(std::move(*matched));
+}
+
+Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInputs& inputs) {
+    MatchedFrame m;
+    m.snapshot = snapshot();
+    if (!m.snapshot) return Status::error("pipeline is not configured");
+    const Snapshot& snap = *m.snapshot;
+    const config::PipelineConfig& cfg = snap.config;
+    FrameResult& r = m.result;
     r.index = frame.index;
     r.timestampS = frame.timestampS;
-    r.configGeneration = m_generation;
-    r.focalPx = m_rectifier.focalPx();
-    r.baselineM = m_rectifier.baselineM();
+    r.configGeneration = snap.generation;
+    r.focalPx = snap.rectifier.focalPx();
+    r.baselineM = snap.rectifier.baselineM();
     StageTimer timer(r.stageTimes);
     const std::string where = "frame " + std::to_string(frame.index) + ": ";
     if (frame.left.size() != frame.right.size()) return Status::error(where + "left and right views differ in size");
-    if (Status s = m_rectifier.rectify(frame.left, frame.right, r.rectifiedLeft, r.rectifiedRight); !s)
+    if (Status s = snap.rectifier.rectify(frame.left, frame.right, r.rectifiedLeft, r.rectifiedRight); !s)
         return Status::error(where + s.message());
     timer.lap("rectify");
     r.leftGray = stereo::toGray(r.rectifiedLeft);
@@ -102,46 +129,55 @@ Result<FrameResult> Pipeline::process(const StereoFrame& frame, const SensorInpu
 
     // Speed: telemetry when it has a finite value, else the manual one. Range: the track, else the manual value.
     r.speedFromTelemetry = std::isfinite(inputs.speedMps);
-    r.speedMps = r.speedFromTelemetry ? inputs.speedMps : m_config.threshold.manualSpeedMps;
-    std::vector<filter::RangeReading> ranges = inputs.ranges;
-    if (ranges.empty() && m_config.cull.manualDistanceM > 0) ranges.push_back({"ultrasonic", m_config.cull.manualDistanceM, 0.0});
+    r.speedMps = r.speedFromTelemetry ? inputs.speedMps : cfg.threshold.manualSpeedMps;
+    m.ranges = inputs.ranges;
+    if (m.ranges.empty() && cfg.cull.manualDistanceM > 0) m.ranges.push_back({"ultrasonic", cfg.cull.manualDistanceM, 0.0});
     double nearestRange = std::numeric_limits<double>::quiet_NaN();
-    for (const auto& rr : ranges)
-        if (std::isfinite(rr.distanceM) && rr.distanceM > 0 && rr.ageS >= 0 && rr.ageS <= m_config.cull.maxAgeS)
+    for (const auto& rr : m.ranges)
+        if (std::isfinite(rr.distanceM) && rr.distanceM > 0 && rr.ageS >= 0 && rr.ageS <= cfg.cull.maxAgeS)
             nearestRange = std::isfinite(nearestRange) ? std::min(nearestRange, rr.distanceM) : rr.distanceM;
 
-    stereo::Matcher* matcher = m_matcher.get();
+    stereo::Matcher* matcher = snap.matcher.get();
     r.matcherMode = "fixed";
-    if (m_fastMatcher) {
-        const bool fast = m_mode.update(m_config.mode, r.speedMps, nearestRange) == filter::ModeSelector::Mode::Fast;
+    bool fast = false;
+    if (snap.fastMatcher) {
+        fast = m_mode.update(cfg.mode, r.speedMps, nearestRange) == filter::ModeSelector::Mode::Fast;
         r.matcherMode = fast ? "fast" : "slow";
-        if (fast) matcher = m_fastMatcher.get();
+        if (fast) matcher = snap.fastMatcher.get();
     }
+    m.spreadPx = matchingSpreadPx(cfg, fast);
     if (Status s = matcher->compute(r.leftGray, r.rightGray, r.rawDisparity); !s) return Status::error(where + s.message());
     r.matcherName = matcher->name();
     timer.lap("match");
+    return m;
+}
 
+Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
+    const Snapshot& snap = *m.snapshot;
+    const config::PipelineConfig& cfg = snap.config;
+    FrameResult r = std::move(m.result);
+    StageTimer timer(r.stageTimes);
     // Filters work on float px + mask; the result goes back to the engine's fixed-point form.
     cv::Mat disparity = r.rawDisparity.toFloat();
     cv::Mat valid = r.rawDisparity.valid.clone();
-    if (m_config.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, m_config.guided.radius, m_config.guided.epsilon);
-    if (m_config.opening.enabled) filter::openDisparity(disparity, valid, m_config.opening.size, m_config.opening.shape, m_scratch);
-    if (m_config.cull.enabled)
-        r.culling = filter::cullWithRangeSensors(disparity, valid, ranges, m_config.cull, r.focalPx, r.baselineM, m_rectifier.principalPoint());
+    if (cfg.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
+    if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, m_scratch);
+    if (cfg.cull.enabled)
+        r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, snap.rectifier.principalPoint());
     r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
     timer.lap("filter");
 
-    obstacle::reproject(disparity, valid, m_rectifier.Q(), r.points, r.depth);
+    obstacle::reproject(disparity, valid, snap.rectifier.Q(), r.points, r.depth);
     timer.lap("reproject");
-    r.lookaheadM = m_config.threshold.lookahead(r.speedMps);
+    r.lookaheadM = cfg.threshold.lookahead(r.speedMps);
     r.obstacleMask = obstacle::thresholdDepth(r.depth, r.lookaheadM);
-    r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, m_config.obstacle, r.speedMps, r.labels,
-                                            matchingSpreadPx(m_config, matcher == m_fastMatcher.get()), r.focalPx);
-    const double dt = std::isfinite(m_lastTimestamp) ? frame.timestampS - m_lastTimestamp : 0.0;
-    m_tracker.assign(r.obstacles, m_config.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
-    m_lastTimestamp = frame.timestampS;
+    r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx);
+    const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
+    m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
+    m_lastTimestamp = r.timestampS;
     timer.lap("detect");
-    r.totalMs = timer.totalMs();
+    r.totalMs = 0;
+    for (const auto& st : r.stageTimes) r.totalMs += st.ms;
     return r;
 }
 

@@ -1,14 +1,19 @@
 #pragma once
-/// Pipeline: the stages in order (rectify -> grey -> match). configure() rebuilds only what the new
-/// config changes; process() is plain and synchronous, so tests and the CLI call it directly.
+/// Pipeline: the stages in order, in two halves so that two frames can be in flight:
+///   match():  rectify -> grey -> (mode) -> match                     (the matcher's threads)
+///   finish(): guided filter -> opening -> culling -> reproject -> threshold -> spheres -> ids
+/// process() runs both back to back; tests and simple tools call it directly. configure() builds a new
+/// immutable snapshot (config, rectifier, matchers) and swaps it in; a frame keeps the snapshot it was
+/// matched with through finish(), so no frame sees half a change. match() and finish() may run on two
+/// threads at once (one caller each); configure() may be called from any thread.
+#include <limits>
 #include <memory>
+#include <mutex>
 
 #include "base/frame.hpp"
-#include "capture/sensor_tracks.hpp"
-#include <limits>
-
 #include "calib/calibration.hpp"
 #include "calib/rectifier.hpp"
+#include "capture/sensor_tracks.hpp"
 #include "config/pipeline_config.hpp"
 #include "pipeline/frame_result.hpp"
 #include "stereo/matcher.hpp"
@@ -24,27 +29,46 @@ struct SensorInputs {
 /// Sensor inputs at time t from a clip's tracks (readings carry their age).
 SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t);
 
+/// Everything one configuration needs, built once by configure() and then only read.
+struct Snapshot {
+    config::PipelineConfig config;
+    calib::StereoCalibration calibration;
+    calib::Rectifier rectifier;
+    std::unique_ptr<stereo::Matcher> matcher;      ///< fixed mode, or the slow one
+    std::unique_ptr<stereo::Matcher> fastMatcher;  ///< mode.enabled only
+    std::uint64_t generation = 0;
+};
+
+/// A frame between the two halves.
+struct MatchedFrame {
+    FrameResult result;
+    std::shared_ptr<const Snapshot> snapshot;
+    std::vector<filter::RangeReading> ranges;
+    int spreadPx = 0;  ///< the matcher's window radius (how far it spreads disparities over outlines)
+};
+
 class Pipeline {
 public:
     /// Applies config and calibration. On failure the previous configuration stays in force.
     Status configure(const config::PipelineConfig& config, const calib::StereoCalibration& calibration);
     Result<FrameResult> process(const StereoFrame& frame, const SensorInputs& inputs = {});
+    Result<MatchedFrame> match(const StereoFrame& frame, const SensorInputs& inputs);
+    Result<FrameResult> finish(MatchedFrame&& matched);
 
-    const config::PipelineConfig& config() const { return m_config; }
-    const calib::Rectifier& rectifier() const { return m_rectifier; }
-    std::uint64_t generation() const { return m_generation; }
+    /// The configuration now in force (a copy; thread-safe).
+    config::PipelineConfig config() const;
+    std::shared_ptr<const Snapshot> snapshot() const;
+    std::uint64_t generation() const;
 
 private:
-    config::PipelineConfig m_config;
-    calib::StereoCalibration m_calibration;
-    calib::Rectifier m_rectifier;
-    std::unique_ptr<stereo::Matcher> m_matcher;      ///< fixed mode, or the slow one
-    std::unique_ptr<stereo::Matcher> m_fastMatcher;  ///< mode.enabled only
+    mutable std::mutex m_mutex;  ///< guards m_snapshot
+    std::shared_ptr<const Snapshot> m_snapshot;
+    // match() side
     filter::ModeSelector m_mode;
+    // finish() side
     obstacle::ObstacleTracker m_tracker;
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
     cv::Mat m_scratch;
-    std::uint64_t m_generation = 0;
 };
 
 }  // namespace parallax::pipeline

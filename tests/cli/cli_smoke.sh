@@ -115,6 +115,22 @@ case "$case_name" in
     expect_in "is not WIDTHxHEIGHT" out.txt
     run_expect 1 "$cli" bench --resolutions 96x64 --simd NOPE
     expect_in "target 'NOPE' is not available" out.txt ;;
+  run_obstacles)
+    "$cli" sample --out clip --frames 40 >/dev/null
+    run_expect 0 "$cli" run --source sample:clip --out out --stats --save-images --frames 40
+    expect_in "latency" out.txt
+    [ "$(wc -l < out/obstacles.jsonl)" -eq 40 ] || fail "obstacles.jsonl must have one line per frame"
+    grep -q '"lookahead_m"' out/obstacles.jsonl || fail "no lookahead_m"
+    # The clip ends about 2 m before its first obstacle: the last frames must report it.
+    tail -1 out/obstacles.jsonl | grep -q '"center_m"' || { tail -1 out/obstacles.jsonl; fail "no obstacle in the last frame"; }
+    for f in 000039_threshold.png 000039_labels.png 000039_filtered_disparity.png 000039_depth_mm.png; do
+      [ -s "out/$f" ] || fail "missing out/$f"
+    done
+    run_expect 0 "$cli" run --source sample:clip --out out2 --serial --frames 5
+    expect_in "processed 5 frames" out.txt
+    printf 'time_s,speed_mps\n0,fast\n' > bad.csv
+    run_expect 1 "$cli" run --source sample:clip --out out3 --telemetry bad.csv
+    expect_in "bad.csv:2: 'fast' is not a number" out.txt ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

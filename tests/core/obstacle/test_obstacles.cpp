@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <map>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "calib/calibration.hpp"
@@ -47,6 +48,29 @@ void exactDisparity(const sim::RenderedPair& r, cv::Mat& disparity, cv::Mat& val
 }
 
 }  // namespace
+
+TEST(Obstacles, ReprojectionEqualsOpenCvsReprojectImageTo3D) {
+    calib::StereoCalibration c;
+    c.imageSize = {64, 48};
+    c.K1 = (cv::Mat_<double>(3, 3) << 300, 0, 30, 0, 300, 25, 0, 0, 1);
+    c.K2 = c.K1.clone();
+    c.D1 = cv::Mat::zeros(1, 5, CV_64F);
+    c.D2 = cv::Mat::zeros(1, 5, CV_64F);
+    cv::Rodrigues(cv::Vec3d(0.01, 0.02, 0), c.R);  // not rectified: a general Q
+    c.T = (cv::Mat_<double>(3, 1) << -0.1, 0.002, 0.001);
+    calib::Rectifier r;
+    ASSERT_TRUE(r.configure(c, {}).isOk());
+    cv::Mat d(48, 64, CV_32F), valid(48, 64, CV_8U, cv::Scalar(255)), points, depth, ref;
+    cv::randu(d, 1, 60);
+    obstacle::reproject(d, valid, r.Q(), points, depth);
+    cv::reprojectImageTo3D(d, ref, r.Q(), false, CV_32F);
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const cv::Vec3f a = points.at<cv::Vec3f>(y, x), b = ref.at<cv::Vec3f>(y, x);
+            ASSERT_LT(cv::norm(a - b), 1e-5 * cv::norm(b)) << x << "," << y;
+            ASSERT_NEAR(depth.at<float>(y, x), cv::norm(b), 1e-5 * cv::norm(b));
+        }
+}
 
 TEST(Obstacles, LookaheadFollowsTheStoppingDistance) {
     obstacle::ThresholdParams p;

@@ -8,6 +8,10 @@
 #include "pipeline/sources.hpp"
 #include "sim/clip.hpp"
 #include "sim/scene.hpp"
+#include "capture/memory_source.hpp"
+#include "pipeline/engine.hpp"
+#include <atomic>
+#include <thread>
 #include "base/strings.hpp"
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
@@ -194,4 +198,92 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     }
     EXPECT_GT(checked, 10);
     RecordProperty("worst_radius_overestimate", std::to_string(worstRadius));
+}
+
+namespace {
+std::vector<StereoFrame> renderedFrames(int n) {
+    sim::SceneSpec spec;
+    spec.frames = n;
+    const sim::Scene scene = sim::makeScene(spec);
+    std::vector<StereoFrame> frames;
+    for (int i = 0; i < n; ++i) {
+        const sim::RenderedPair r = sim::renderFrame(scene, i);
+        frames.push_back({r.left, r.right, 0.0, i});
+    }
+    return frames;
+}
+calib::StereoCalibration sampleCalibration() {
+    const sim::SceneSpec sp;
+    return calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
+}
+}  // namespace
+
+TEST(Engine, PipelinedRunGivesTheSameResultsInOrder) {
+    const auto frames = renderedFrames(12);
+    std::vector<std::string> out[2];
+    for (int pipelined = 0; pipelined < 2; ++pipelined) {
+        pipeline::Pipeline p;
+        ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+        capture::MemorySource source(frames, 10.0);
+        const capture::SensorTracks none;
+        std::int64_t expected = 0;
+        pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
+            EXPECT_EQ(r.index, expected++);  // in order
+            std::string s = std::to_string(r.index) + ":" + std::to_string(cv::countNonZero(r.disparity.valid));
+            for (const auto& o : r.obstacles) s += " " + std::to_string(o.id) + "@" + std::to_string(o.centerM[2]);
+            out[pipelined].push_back(s);
+        }, {-1, pipelined == 1});
+        ASSERT_TRUE(engine.run().isOk());
+        EXPECT_EQ(engine.framesDone(), 12u);
+        EXPECT_EQ(engine.framesDropped(), 0u);  // a file-like source never drops
+    }
+    EXPECT_EQ(out[0], out[1]);
+}
+
+TEST(Engine, ConfigChangesApplyAtFrameBoundaries) {
+    // Reconfigure from another thread while frames are in flight: every result must come from one whole
+    // configuration (its generation), with the disparity range that configuration asked for.
+    const auto frames = renderedFrames(6);
+    std::vector<StereoFrame> many;
+    for (int i = 0; i < 8; ++i) many.insert(many.end(), frames.begin(), frames.end());
+    pipeline::Pipeline p;
+    config::PipelineConfig a, b;
+    b.stereo.numDisparities = 32;
+    ASSERT_TRUE(p.configure(a, sampleCalibration()).isOk());
+    std::atomic<bool> done{false};
+    std::thread changer([&] {
+        for (int i = 0; !done; ++i) {
+            EXPECT_TRUE(p.configure(i % 2 ? a : b, sampleCalibration()).isOk());
+            std::this_thread::sleep_for(std::chrono::milliseconds(3));
+        }
+    });
+    capture::MemorySource source(many, 10.0);
+    const capture::SensorTracks none;
+    int results = 0;
+    pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
+        ++results;
+        // Generations alternate a (odd) and b (even) after the first; the range must match the generation's config.
+        const int expectedRange = r.configGeneration == 1 ? a.stereo.numDisparities
+                                                          : (r.configGeneration % 2 == 0 ? b.stereo.numDisparities : a.stereo.numDisparities);
+        EXPECT_EQ(r.disparity.numDisparities, expectedRange) << "generation " << r.configGeneration;
+        EXPECT_EQ(r.rawDisparity.numDisparities, r.disparity.numDisparities);
+    }, {});
+    ASSERT_TRUE(engine.run().isOk());
+    done = true;
+    changer.join();
+    EXPECT_EQ(results, static_cast<int>(many.size()));
+}
+
+TEST(Engine, LiveSourcesDropRatherThanQueue) {
+    const auto frames = renderedFrames(3);
+    std::vector<StereoFrame> many;
+    for (int i = 0; i < 20; ++i) many.insert(many.end(), frames.begin(), frames.end());
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource live(many, 1000.0, /*live=*/true);  // delivers far faster than processing
+    const capture::SensorTracks none;
+    pipeline::Engine engine(p, live, none, [](pipeline::FrameResult&&) {}, {});
+    ASSERT_TRUE(engine.run().isOk());
+    EXPECT_GT(engine.framesDropped(), 0u);
+    EXPECT_EQ(engine.framesDone() + engine.framesDropped(), many.size());
 }

@@ -1,0 +1,104 @@
+#include "pipeline/engine.hpp"
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "base/bounded_queue.hpp"
+
+namespace parallax::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Captured {
+    StereoFrame frame;
+    Clock::time_point at;
+};
+
+struct Matched {
+    MatchedFrame frame;
+    Clock::time_point capturedAt;
+};
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+}  // namespace
+
+Engine::Engine(Pipeline& pipeline, capture::StereoSource& source, const capture::SensorTracks& tracks, Sink sink, Options options)
+    : m_pipeline(pipeline), m_source(source), m_tracks(tracks), m_sink(std::move(sink)), m_options(options) {}
+
+Status Engine::run() {
+    const bool live = m_source.info().live;
+    std::mutex errorMutex;
+    std::string error;  ///< the first error; read after the threads joined
+    std::atomic<bool> failed{false};
+    auto fail = [&](const std::string& e) {
+        std::lock_guard lock(errorMutex);
+        if (error.empty()) error = e;
+        failed = true;
+        m_stop = true;
+    };
+    auto reachedLimit = [&](std::int64_t n) { return m_options.maxFrames >= 0 && n >= m_options.maxFrames; };
+
+    if (!m_options.pipelined) {
+        for (std::int64_t n = 0; !m_stop && !reachedLimit(n); ++n) {
+            const auto t0 = Clock::now();
+            auto f = m_source.read();
+            if (!f) return f.status();
+            if (!f->has_value()) break;
+            auto r = m_pipeline.process(**f, sensorInputsAt(m_tracks, (*f)->timestampS));
+            if (!r) return r.status();
+            r->latencyMs = msSince(t0);
+            m_sink(std::move(*r));
+            ++m_done;
+        }
+        return Status::ok();
+    }
+
+    BoundedQueue<Captured> captured(2, live ? BoundedQueue<Captured>::WhenFull::DropOldest : BoundedQueue<Captured>::WhenFull::Wait);
+    BoundedQueue<Matched> matched(1, BoundedQueue<Matched>::WhenFull::Wait);
+    std::thread capture([&] {
+        for (std::int64_t n = 0; !m_stop && !reachedLimit(n); ++n) {
+            auto f = m_source.read();
+            if (!f) {
+                fail(f.error());
+                break;
+            }
+            if (!f->has_value()) break;
+            if (!captured.push({std::move(**f), Clock::now()})) break;
+        }
+        captured.close();
+    });
+    std::thread finisher([&] {
+        while (auto m = matched.pop()) {
+            if (failed) continue;  // an error elsewhere: drain without work
+            auto r = m_pipeline.finish(std::move(m->frame));
+            if (!r) {
+                fail(r.error());
+                continue;
+            }
+            r->latencyMs = msSince(m->capturedAt);
+            m_sink(std::move(*r));
+            ++m_done;
+        }
+    });
+    // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
+    while (auto c = captured.pop()) {
+        if (failed) continue;
+        auto m = m_pipeline.match(c->frame, sensorInputsAt(m_tracks, c->frame.timestampS));
+        if (!m) {
+            fail(m.error());
+            continue;
+        }
+        matched.push({std::move(*m), c->at});
+    }
+    matched.close();
+    capture.join();
+    finisher.join();
+    m_dropped = captured.dropped();
+    if (!error.empty()) return Status::error(error);
+    return Status::ok();
+}
+
+}  // namespace parallax::pipeline

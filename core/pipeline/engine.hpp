@@ -1,0 +1,47 @@
+#pragma once
+/// Engine: runs a Pipeline over a source with a capture thread and two frames in flight: while frame N
+/// is matched (on the caller's thread, with the matcher's own band threads), frame N-1 is filtered and
+/// turned into obstacles on a second thread. Live sources drop the oldest waiting frame instead of
+/// adding latency (counted); files drop nothing. Results reach the sink in frame order, on the finish
+/// thread. Parameter changes go through Pipeline::configure() from any thread and apply at the next
+/// frame's match.
+#include <atomic>
+#include <functional>
+
+#include "capture/sensor_tracks.hpp"
+#include "capture/stereo_source.hpp"
+#include "pipeline/pipeline.hpp"
+
+namespace parallax::pipeline {
+
+class Engine {
+public:
+    using Sink = std::function<void(FrameResult&&)>;
+
+    struct Options {
+        std::int64_t maxFrames = -1;  ///< -1: until the source ends
+        bool pipelined = true;        ///< false: one frame at a time on the caller's thread (for comparison)
+    };
+
+    Engine(Pipeline& pipeline, capture::StereoSource& source, const capture::SensorTracks& tracks, Sink sink, Options options);
+
+    /// Blocks until the source ends, maxFrames were done, stop() was called, or an error (returned).
+    Status run();
+    /// Thread-safe, async-signal-safe: the engine finishes the frames in flight and returns.
+    void stop() { m_stop = true; }
+
+    std::uint64_t framesDone() const { return m_done; }
+    std::uint64_t framesDropped() const { return m_dropped; }
+
+private:
+    Pipeline& m_pipeline;
+    capture::StereoSource& m_source;
+    const capture::SensorTracks& m_tracks;
+    Sink m_sink;
+    Options m_options;
+    std::atomic<bool> m_stop{false};
+    std::atomic<std::uint64_t> m_done{0};
+    std::atomic<std::uint64_t> m_dropped{0};
+};
+
+}  // namespace parallax::pipeline
