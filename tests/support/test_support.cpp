@@ -2,10 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <opencv2/core/utility.hpp>
 
 namespace parallax::test {
 namespace fs = std::filesystem;
+
+namespace {
+/// PARALLAX_OPENCV_THREADS=1 keeps OpenCV's own loops on the calling thread: the ThreadSanitizer run uses
+/// it because OpenCV's TBB workers are not instrumented (see tests/sanitizers/tsan.supp).
+const bool kOpenCvThreadsSet = [] {
+    if (const char* n = std::getenv("PARALLAX_OPENCV_THREADS"); n && *n) cv::setNumThreads(std::atoi(n));
+    return true;
+}();
+}  // namespace
 
 std::string sharedData() {
     std::error_code ec;
