@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
     parser.addPositionalArgument("source", "Source URI to open (default: sample:, the bundled synthetic clip)");
     QCommandLineOption configOption("config", "YAML config to load", "file");
     parser.addOption(configOption);
+    QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
+    parser.addOption(frameOption);
     parser.process(app);
 
     parallax::log::setSink([](parallax::log::Level level, const std::string& m) {
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
     const QString source = parser.positionalArguments().value(0, "sample:");
     if (!window.openSource(source)) std::cerr << "cannot open " << source.toStdString() << "\n";
+    if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     window.show();
     return QApplication::exec();
 }

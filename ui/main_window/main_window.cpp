@@ -8,7 +8,9 @@
 #include <QMessageBox>
 #include <QStatusBar>
 #include <QToolBar>
+#include <QPainter>
 #include <cmath>
+#include <map>
 
 #include "config/config_io.hpp"
 #include "stereo/disparity_colormap.hpp"
@@ -16,6 +18,59 @@
 #include "views2d/mat_qimage.hpp"
 
 namespace parallax::ui {
+namespace {
+
+QColor idColour(int id) { return QColor::fromHsv((id * 67) % 360, 200, 255); }
+
+/// The connected components of the obstacle mask, one colour per obstacle id, over a dimmed left view.
+QImage labelImage(const pipeline::FrameResult& r) {
+    QImage base = toQImage(r.rectifiedLeft).convertToFormat(QImage::Format_RGB32);
+    if (r.labels.empty()) return base;
+    std::map<int, QColor> colourOfLabel;
+    for (const auto& o : r.obstacles) {
+        // The obstacle's label is the label under its member pixels: find one inside its bounding box.
+        for (int y = o.bbox.y; y < o.bbox.y + o.bbox.height && !colourOfLabel.count(o.id); ++y)
+            for (int x = o.bbox.x; x < o.bbox.x + o.bbox.width; ++x)
+                if (const int l = r.labels.at<int>(y, x); l > 0 && r.obstacleMask.at<std::uint8_t>(y, x)) {
+                    colourOfLabel[l] = idColour(o.id);
+                    break;
+                }
+    }
+    for (int y = 0; y < base.height(); ++y) {
+        auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
+        const int* l = r.labels.ptr<int>(y);
+        for (int x = 0; x < base.width(); ++x) {
+            const QColor c(line[x]);
+            if (l[x] > 0) {
+                const auto it = colourOfLabel.find(l[x]);
+                line[x] = (it != colourOfLabel.end() ? it->second : QColor(128, 128, 128)).rgb();
+            } else {
+                line[x] = qRgb(c.red() / 3, c.green() / 3, c.blue() / 3);
+            }
+        }
+    }
+    return base;
+}
+
+/// Sphere circles with id and nearest distance, as the design draws them.
+QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
+    if (r.obstacles.empty()) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    QFont f = p.font();
+    f.setPixelSize(std::max(9, image.height() / 24));
+    p.setFont(f);
+    for (const auto& o : r.obstacles) {
+        p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
+        p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
+        p.drawText(QPointF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d - 2),
+                   QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1));
+    }
+    return image;
+}
+
+}  // namespace
 
 MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(parent), m_engine(engine) {
     setWindowTitle("Parallax");
@@ -25,11 +80,12 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     grid->setSpacing(2);
     m_leftView = new ImageView("Left (rectified)", central);
     m_rightView = new ImageView("Right (rectified)", central);
-    m_disparityView = new ImageView("Disparity", central);
+    m_disparityView = new ImageView("Disparity (filtered)", central);
+    m_obstacleView = new ImageView("Obstacles (nearer than the look-ahead distance)", central);
     grid->addWidget(m_leftView, 0, 0);
     grid->addWidget(m_rightView, 0, 1);
-    grid->addWidget(m_disparityView, 1, 0, 1, 2);
-    grid->setRowStretch(1, 1);
+    grid->addWidget(m_disparityView, 1, 0);
+    grid->addWidget(m_obstacleView, 1, 1);
     setCentralWidget(central);
 
     m_frameLabel = new QLabel(this);
@@ -40,7 +96,7 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     statusBar()->addPermanentWidget(m_hoverLabel);
 
     buildActions();
-    for (ImageView* v : {m_leftView, m_rightView, m_disparityView}) connect(v, &ImageView::hovered, this, &MainWindow::showHover);
+    for (ImageView* v : {m_leftView, m_rightView, m_disparityView, m_obstacleView}) connect(v, &ImageView::hovered, this, &MainWindow::showHover);
     connect(&m_engine, &EngineBridge::resultReady, this, &MainWindow::showResult);
     connect(&m_engine, &EngineBridge::engineError, this, &MainWindow::showError);
     resize(1100, 800);
@@ -106,6 +162,11 @@ bool MainWindow::openSource(const QString& uri) {
     return true;
 }
 
+void MainWindow::showFramePaused(qint64 index) {
+    m_playAction->setChecked(false);
+    m_engine.seek(index);
+}
+
 bool MainWindow::loadConfig(const QString& path) {
     const auto loaded = config::loadConfigFile(path.toStdString());
     if (!loaded.config) {
@@ -122,9 +183,10 @@ bool MainWindow::loadConfig(const QString& path) {
 
 void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_current = r;
-    m_leftView->setImage(toQImage(r->rectifiedLeft));
+    m_leftView->setImage(withObstacles(toQImage(r->rectifiedLeft), *r));
     m_rightView->setImage(toQImage(r->rectifiedRight));
     m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r->disparity)));
+    m_obstacleView->setImage(withObstacles(labelImage(*r), *r));
     ++m_framesShown;
     const qint64 now = QDateTime::currentMSecsSinceEpoch();
     if (m_lastShownMs > 0) {
@@ -135,8 +197,13 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     const auto* runner = m_engine.runner();
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()));
-    m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown").arg(QString::fromStdString(r->matcherName)).arg(r->totalMs, 0, 'f', 1)
-                              .arg(m_fpsEstimate, 0, 'f', 1));
+    m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s)")
+                              .arg(QString::fromStdString(r->matcherName))
+                              .arg(r->totalMs, 0, 'f', 1)
+                              .arg(m_fpsEstimate, 0, 'f', 1)
+                              .arg(r->speedMps, 0, 'f', 1)
+                              .arg(r->lookaheadM, 0, 'f', 2)
+                              .arg(r->obstacles.size()));
     if (!m_frameSlider->isSliderDown()) {
         const QSignalBlocker block(m_frameSlider);
         m_frameSlider->setValue(static_cast<int>(r->index));

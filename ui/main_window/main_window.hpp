@@ -20,8 +20,11 @@ public:
     bool openSource(const QString& uri);
     /// Loads a YAML config strictly; on any problem nothing is applied and the report is shown.
     bool loadConfig(const QString& path);
+    /// Pauses playback and shows frame `index`.
+    void showFramePaused(qint64 index);
     std::int64_t framesShown() const { return m_framesShown; }
     ImageView* disparityView() const { return m_disparityView; }
+    ImageView* obstacleView() const { return m_obstacleView; }
 
 private Q_SLOTS:
     void showResult(const parallax::pipeline::FrameResultPtr& result);
@@ -36,6 +39,7 @@ private:
     ImageView* m_leftView = nullptr;
     ImageView* m_rightView = nullptr;
     ImageView* m_disparityView = nullptr;
+    ImageView* m_obstacleView = nullptr;
     QSlider* m_frameSlider = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;
