@@ -128,18 +128,14 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
 }
 
 int benchCommand(const BenchOptions& o) {
-    config::PipelineConfig base;
-    if (!o.config.empty()) {
-        auto loaded = config::loadConfigFile(o.config);
-        if (!loaded.config) return fail("config not applied:\n" + loaded.report());
-        base = *loaded.config;
-    } else {
-        base.bm.prefilterType = stereo::BmPrefilter::XSobel;  // BM's cheapest prefilter
-        base.bm.speckleWindow = 0;                            // no speckle filtering: compare matching only
-        base.sgbm.speckleWindow = 0;
-    }
-    auto notes = config::applyOverrides(base, o.sets);
-    if (!notes) return fail(notes.error());
+    config::PipelineConfig defaults;
+    defaults.bm.prefilterType = stereo::BmPrefilter::XSobel;  // BM's cheapest prefilter (unless a config says otherwise)
+    defaults.bm.speckleWindow = 0;                            // no speckle filtering: compare matching only
+    defaults.sgbm.speckleWindow = 0;
+    std::vector<std::string> notes;
+    auto resolved = config::resolveConfig(o.config, o.sets, notes, defaults);
+    if (!resolved) return fail(resolved.error());
+    config::PipelineConfig base = *resolved;
     base.stereo.threads = o.threads;
     auto windows = ints(o.windows, "windows");
     if (!windows) return fail(windows.error());

@@ -129,15 +129,11 @@ std::string rowsJson(const std::vector<pipeline::EvalRow>& rows) {
 }
 
 int evalCommand(const EvalOptions& o) {
-    config::PipelineConfig cfg;
-    if (!o.config.empty()) {
-        auto loaded = config::loadConfigFile(o.config);
-        if (!loaded.config) return fail("config not applied:\n" + loaded.report());
-        cfg = *loaded.config;
-    }
-    auto notes = config::applyOverrides(cfg, o.sets);
-    if (!notes) return fail(notes.error());
-    for (const auto& n : *notes) std::cerr << "note: " << n << "\n";
+    std::vector<std::string> notes;
+    auto resolved = config::resolveConfig(o.config, o.sets, notes);
+    if (!resolved) return fail(resolved.error());
+    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+    const config::PipelineConfig cfg = *resolved;
 
     std::vector<pipeline::EvalRow> rows;
     if (!o.dataset.empty()) {

@@ -115,16 +115,11 @@ struct StageStats {
 };
 
 int runCommand(const RunOptions& o) {
-    config::PipelineConfig cfg;
-    if (!o.config.empty()) {
-        auto loaded = config::loadConfigFile(o.config);
-        if (!loaded.config) return fail("config not applied:\n" + loaded.report());
-        cfg = *loaded.config;
-    }
-    auto notes = config::applyOverrides(cfg, o.sets);
-    if (!notes) return fail(notes.error());
-    for (const auto& n : *notes) std::cerr << "note: " << n << "\n";
-    for (const auto& problem : config::crossCheck(cfg)) return fail(problem);
+    std::vector<std::string> notes;
+    auto resolved = config::resolveConfig(o.config, o.sets, notes);
+    if (!resolved) return fail(resolved.error());
+    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+    const config::PipelineConfig cfg = *resolved;
 
     ProgressBar sampleBar("generating sample", 0);
     auto opened = pipeline::openAnySource(o.source, o.calibration, [&](int done, int total) {

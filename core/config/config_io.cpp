@@ -208,6 +208,26 @@ Status saveConfigFile(const PipelineConfig& config, const std::string& path) {
     return Status::ok();
 }
 
+Result<PipelineConfig> resolveConfig(const std::string& path, const std::vector<std::string>& overrides, std::vector<std::string>& notes,
+                                     const PipelineConfig& base) {
+    PipelineConfig cfg = base;
+    if (!path.empty()) {
+        const LoadResult loaded = loadConfigFile(path);
+        if (!loaded.config) return Status::error("config not applied:\n" + loaded.report());
+        cfg = *loaded.config;
+    }
+    auto applied = applyOverrides(cfg, overrides);
+    if (!applied) return applied.status();
+    notes = *applied;
+    const auto problems = crossCheck(cfg);
+    if (!problems.empty()) {
+        std::string all;
+        for (const auto& p : problems) all += (all.empty() ? "" : "\n") + p;
+        return Status::error(all);
+    }
+    return cfg;
+}
+
 std::vector<std::string> crossCheck(const PipelineConfig& c) {
     std::vector<std::string> problems;
     if (c.sgbm.p1 != 0 && c.sgbm.p2 != 0 && c.sgbm.p2 <= c.sgbm.p1)

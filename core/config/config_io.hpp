@@ -33,6 +33,11 @@ std::string configToYaml(const PipelineConfig& config);
 /// Writes atomically (temporary file, then rename), so a failed save never truncates a good file.
 Status saveConfigFile(const PipelineConfig& config, const std::string& path);
 
+/// The config a tool runs with: `base`, replaced by the file when a path is given (strict), then the
+/// `key=value` overrides (coerced; their notes are returned through `notes`), then the cross-checks.
+Result<PipelineConfig> resolveConfig(const std::string& path, const std::vector<std::string>& overrides, std::vector<std::string>& notes,
+                                     const PipelineConfig& base = {});
+
 /// Cross-parameter rules the single-field ranges cannot express (e.g. SGBM P2 > P1).
 std::vector<std::string> crossCheck(const PipelineConfig& config);
 

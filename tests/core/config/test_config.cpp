@@ -182,3 +182,23 @@ TEST(Overrides, AnyErrorAppliesNothing) {
     EXPECT_EQ(c.stereo.numDisparities, stereo::StereoParams{}.numDisparities);  // the good one was not applied either
     EXPECT_FALSE(applyOverrides(c, {"no_equals_sign"}).isOk());
 }
+
+TEST(ResolveConfig, FileThenOverridesThenCrossChecks) {
+    const std::string dir = test::scratchDir();
+    std::ofstream(dir + "/c.yaml") << "schema_version: 1\nstereo:\n  algorithm: sad\nsad:\n  window: 9\n";
+    std::vector<std::string> notes;
+    auto c = resolveConfig(dir + "/c.yaml", {"sad.window=12"}, notes);
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->stereo.algorithm, stereo::Algorithm::Sad);
+    EXPECT_EQ(c->sad.window, 13);  // the override wins, coerced to odd
+    ASSERT_EQ(notes.size(), 1u);
+    PipelineConfig base;
+    base.stereo.numDisparities = 32;
+    auto b = resolveConfig("", {}, notes, base);
+    ASSERT_TRUE(b.isOk());
+    EXPECT_EQ(b->stereo.numDisparities, 32);  // no file: the base stays
+    auto bad = resolveConfig("", {"sgbm.p1=100", "sgbm.p2=50"}, notes);
+    ASSERT_FALSE(bad.isOk());
+    EXPECT_NE(bad.error().find("sgbm.p2 (50) must be greater"), std::string::npos);
+    EXPECT_NE(resolveConfig(dir + "/none.yaml", {}, notes).error().find("config not applied"), std::string::npos);
+}
