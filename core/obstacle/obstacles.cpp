@@ -109,10 +109,17 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
         const double len = cv::norm(surface);
         o.centerM = len > 0 ? surface * ((nearSurface + halfNarrow) / len) : surface;
         // Radius: the farthest core member, plus the margin taken off the outline (in metres at its depth).
+        // Along the viewing ray a member cannot lie farther from the centre than the object's assumed depth
+        // (matching noise at the outline scatters depth far more than position), so that component is clamped.
+        const cv::Vec3d ray = len > 0 ? surface / len : cv::Vec3d(0, 0, 1);
         for (const auto& p : px) {
             if (std::abs(depth.at<float>(p) - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
             const cv::Vec3f q = points.at<cv::Vec3f>(p);
-            o.radiusM = std::max(o.radiusM, cv::norm(cv::Vec3d(q[0], q[1], q[2]) - o.centerM));
+            const cv::Vec3d v = cv::Vec3d(q[0], q[1], q[2]) - o.centerM;
+            const double along = v.dot(ray);
+            const double lateral2 = std::max(0.0, v.dot(v) - along * along);
+            const double clamped = std::clamp(along, -halfNarrow, halfNarrow);
+            o.radiusM = std::max(o.radiusM, std::sqrt(lateral2 + clamped * clamped));
         }
         if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) o.radiusM += silhouetteMarginPx * median / focalPx;
         o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();

@@ -189,10 +189,11 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
             if ((best->bbox & inside) != best->bbox || distance > 10.0 || distance < 3.0) continue;
             EXPECT_LE(cv::norm(best->centerM - truth) / distance, 0.05) << "frame " << f << " " << sim::kindName(o.kind);
             // Through a real matcher the silhouette grows by mismatched pixels, so the radius comes out too large
-            // (measured up to +90 %, see docs/benchmarks.md); it must never come out too small.
+            // (measured up to +61 %, see docs/benchmarks.md); it must never come out too small.
             const double radiusError = (best->radiusM - o.boundingRadius()) / o.boundingRadius();
             EXPECT_GE(radiusError, -0.20) << "frame " << f << " " << sim::kindName(o.kind);
             worstRadius = std::max(worstRadius, radiusError);
+
             ++checked;
         }
     }
