@@ -45,6 +45,11 @@ parallax_core_library(obstacle
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgproc opencv_calib3d)
 
+parallax_core_library(ground
+  SOURCES ground/ground.cpp
+  PUBLIC parallax::base opencv_core
+  PRIVATE opencv_imgproc)
+
 parallax_core_library(sim
   SOURCES sim/scene.cpp sim/clip.cpp
   PUBLIC parallax::base opencv_core
@@ -57,7 +62,7 @@ parallax_core_library(eval
 
 parallax_core_library(pipeline
   SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp pipeline/engine.cpp
-  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle
+  PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle parallax::ground
   PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 
 # Everything an application needs from the engine.

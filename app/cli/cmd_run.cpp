@@ -64,9 +64,10 @@ Status writeOutputs(const pipeline::FrameResult& r, const std::string& dir, bool
                                                           {"filtered_disparity", stereo::colorizeDisparity(r.disparity)},
                                                           {"depth_mm", depthMm},
                                                           {"threshold", r.obstacleMask},
-                                                          {"labels", labels8}};
+                                                          {"labels", labels8},
+                                                          {"classes", r.classes}};
         for (const auto& [name, img] : images)
-            if (!cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
+            if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
     }
     return Status::ok();
 }
@@ -89,6 +90,7 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                           {"lookahead_m", r.lookaheadM},
                           {"speed_mps", r.speedMps},
                           {"matcher_mode", r.matcherMode},
+                          {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}} : nlohmann::json(nullptr)},
                           {"obstacles", obs}}
         .dump();
 }

@@ -4,6 +4,7 @@
 /// maps string keys to fields.
 #include "calib/rectify_params.hpp"
 #include "filter/filter_params.hpp"
+#include "ground/ground_params.hpp"
 #include "obstacle/obstacle_params.hpp"
 #include "stereo/stereo_params.hpp"
 
@@ -24,6 +25,8 @@ struct PipelineConfig {
     filter::CullParams cull;
     obstacle::ThresholdParams threshold;
     obstacle::DetectParams obstacle;
+    ground::GroundParams ground;
+    ground::FuzzyParams fuzzy;
 
     stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
 
@@ -44,6 +47,8 @@ struct PipelineConfig {
         f(&PipelineConfig::cull);
         f(&PipelineConfig::threshold);
         f(&PipelineConfig::obstacle);
+        f(&PipelineConfig::ground);
+        f(&PipelineConfig::fuzzy);
     }
 };
 

@@ -9,7 +9,10 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <optional>
+
 #include "filter/filters.hpp"
+#include "ground/ground.hpp"
 #include "obstacle/obstacles.hpp"
 #include "stereo/disparity.hpp"
 
@@ -33,6 +36,9 @@ struct FrameResult {
     cv::Mat obstacleMask;               ///< CV_8U, 255 = nearer than the look-ahead distance
     cv::Mat labels;                     ///< CV_32S connected components of the mask
     std::vector<obstacle::Obstacle> obstacles;
+    cv::Mat vDisparity;                          ///< CV_32S, rows x (max disparity + 1); empty when the ground path is off
+    std::optional<ground::RoadProfile> roadProfile;  ///< disparity = s1 * row + s0; nullopt when none was found
+    cv::Mat classes;                             ///< CV_8U: 0 free, 1 road, 2 obstacle (ground path only)
     double speedMps = 0;                ///< used for the threshold (telemetry or manual)
     bool speedFromTelemetry = false;
     double lookaheadM = 0;

@@ -171,6 +171,16 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     timer.lap("reproject");
     r.lookaheadM = cfg.threshold.lookahead(r.speedMps);
     r.obstacleMask = obstacle::thresholdDepth(r.depth, r.lookaheadM);
+    if (cfg.ground.enabled) {
+        const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
+        r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
+        r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground);
+        m_fuzzy.build(cfg.fuzzy, maxDisparity + 1, disparity.rows);
+        const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
+        r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
+        if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
+        timer.lap("ground");
+    }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx);
     const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);

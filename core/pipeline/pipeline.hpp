@@ -67,6 +67,7 @@ private:
     filter::ModeSelector m_mode;
     // finish() side
     obstacle::ObstacleTracker m_tracker;
+    ground::FuzzyRoadTable m_fuzzy;
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
     cv::Mat m_scratch;
 };

@@ -123,7 +123,8 @@ case "$case_name" in
     grep -q '"lookahead_m"' out/obstacles.jsonl || fail "no lookahead_m"
     # The clip ends about 2 m before its first obstacle: the last frames must report it.
     tail -1 out/obstacles.jsonl | grep -q '"center_m"' || { tail -1 out/obstacles.jsonl; fail "no obstacle in the last frame"; }
-    for f in 000039_threshold.png 000039_labels.png 000039_filtered_disparity.png 000039_depth_mm.png; do
+    grep -q '"road_profile":{"s0"' out/obstacles.jsonl || fail "no road profile found on the sample's ground"
+    for f in 000039_threshold.png 000039_labels.png 000039_filtered_disparity.png 000039_depth_mm.png 000039_classes.png; do
       [ -s "out/$f" ] || fail "missing out/$f"
     done
     run_expect 0 "$cli" run --source sample:clip --out out2 --serial --frames 5

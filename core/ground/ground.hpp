@@ -1,0 +1,60 @@
+#pragma once
+/// The ground-aware path: V-disparity, road profile (Canny + leftmost edges + Hough, refined on the
+/// disparities near the line), fuzzy road-ness lookup table and the class map.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "ground/ground_params.hpp"
+
+namespace parallax::ground {
+
+/// Row histogram of integer disparities: rows = image rows, columns = disparity 0..maxDisparity (CV_32S).
+cv::Mat vDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDisparity);
+/// Column histogram (for display): rows = disparity 0..maxDisparity, columns = image columns.
+cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDisparity);
+
+/// The ground line in V-disparity: disparity = s1 * row + s0.
+struct RoadProfile {
+    double s1 = 0, s0 = 0;
+};
+
+/// Finds the road profile; nullopt when no line with slope above minSlope has enough votes.
+std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p);
+
+/// Road-ness g in [0, 1] for a1 = 0..a1Count-1 px from the profile, sampled every 1/kA1Steps px (narrow
+/// baselines have ground lines that rise by a fraction of a pixel per row), and a2 = 0..height-1 rows
+/// above the bottom, by Mamdani inference: min for AND, max aggregation, centre of gravity.
+class FuzzyRoadTable {
+public:
+    static constexpr int kA1Steps = 4;
+    /// Rebuilds only when the parameters or the size change.
+    void build(const FuzzyParams& params, int a1Count, int height);
+    /// a1 in px (any value; beyond the table it is the last column), a2 in rows.
+    double g(double a1, int a2) const {
+        const int i = std::min(m_table.cols - 1, static_cast<int>(std::lround(a1 * kA1Steps)));
+        return m_table.at<float>(a2, i);
+    }
+    const cv::Mat& table() const { return m_table; }  ///< CV_32F, rows a2, columns a1
+
+    /// Membership of value a in set k (0-based) of K sets with critical points spaced evenly on [0, max].
+    static double membership(double a, int k, int sets, double max);
+    /// The inference for one input pair (what the table holds).
+    static double infer(double a1, double a2, int sets, double a1Max, double a2Max);
+
+private:
+    cv::Mat m_table;
+    FuzzyParams m_params;
+    int m_height = -1;
+};
+
+enum Class : std::uint8_t { kFree = 0, kRoad = 1, kObstacle = 2 };
+
+/// Class per pixel: free when the disparity is below T_of = f B / z_f (or invalid), road when g > T_road, else obstacle.
+cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, const FuzzyRoadTable& table,
+                 const FuzzyParams& fuzzy, double tOf);
+
+}  // namespace parallax::ground

@@ -1,0 +1,66 @@
+#pragma once
+/// Parameters of the ground-aware path: V-disparity road profile and fuzzy road classification.
+#include "param/spec.hpp"
+
+namespace parallax::ground {
+
+struct GroundParams {
+    bool enabled = true;
+    bool removeRoadFromThreshold = true;
+    double blurSigma = 1.0;
+    int cannyLow = 20;
+    int cannyHigh = 60;
+    int houghVotes = 60;
+    double minSlope = 0.02;
+    double farthestM = 20.0;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&GroundParams::enabled, Spec<bool>("ground.enabled").label("Ground path")
+              .help("Find the ground in V-disparity and classify pixels as free, road or obstacle.").droneKey("ground.enabled"));
+        v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").label("Ignore the road")
+              .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground.")
+              .droneKey("ground.remove_road"));
+        v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").label("V-disparity blur").unit("px")
+              .help("Gaussian blur of the V-disparity image before edge detection.").range(0.0, 5.0).step(0.1));
+        v(&GroundParams::cannyLow, Spec<int>("ground.canny_low").label("Canny low")
+              .help("Lower hysteresis threshold of the Canny edges on the V-disparity image.").range(1, 255));
+        v(&GroundParams::cannyHigh, Spec<int>("ground.canny_high").label("Canny high")
+              .help("Upper hysteresis threshold of the Canny edges on the V-disparity image.").range(1, 255));
+        v(&GroundParams::houghVotes, Spec<int>("ground.hough_votes").label("Hough votes")
+              .help("Edge points a line needs in the Hough transform to be a road-profile candidate.").range(2, 10000));
+        v(&GroundParams::minSlope, Spec<double>("ground.min_slope").label("Minimum profile slope").unit("px/row")
+              .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
+              .range(0.0, 10.0).step(0.005).droneKey("ground.min_slope"));
+        v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
+              .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5)
+              .droneKey("ground.farthest_m"));
+    }
+};
+
+/// Fuzzy inference of "road-ness" g from the distance to the road profile (a1) and the height in the image (a2).
+struct FuzzyParams {
+    int sets = 5;
+    double a1Max = 8.0;
+    double a2Fraction = 2.0 / 3.0;
+    double roadThreshold = 0.4;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&FuzzyParams::sets, Spec<int>("fuzzy.sets").label("Fuzzy sets").help("K: fuzzy sets per input and for the consequent.")
+              .range(2, 9).apply(param::Apply::OnRelease).droneKey("fuzzy.sets"));
+        v(&FuzzyParams::a1Max, Spec<double>("fuzzy.a1_max").label("Profile distance range").unit("px")
+              .help("a1_K: disparity distance from the road profile at which the last fuzzy set is fully reached.")
+              .range(0.5, 64.0).step(0.5).apply(param::Apply::OnRelease).droneKey("fuzzy.a1_max"));
+        v(&FuzzyParams::a2Fraction, Spec<double>("fuzzy.a2_fraction").label("Height range")
+              .help("a2_K as a fraction of the image height: height above the bottom row at which the last set is reached.")
+              .range(0.05, 1.0).step(0.05).apply(param::Apply::OnRelease).droneKey("fuzzy.a2_fraction"));
+        v(&FuzzyParams::roadThreshold, Spec<double>("fuzzy.road_threshold").label("Road threshold")
+              .help("T_road: pixels whose inferred road-ness g exceeds this (and that are nearer than z_f) are road.")
+              .range(0.0, 1.0).step(0.01).droneKey("fuzzy.road_threshold"));
+    }
+};
+
+}  // namespace parallax::ground
