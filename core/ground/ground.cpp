@@ -63,34 +63,37 @@ std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& d
         if (std::abs(c) < 1e-6) continue;
         const double s1 = -s / c, s0 = rho / c;
         if (!(s1 > p.minSlope)) continue;
-        // Refine on the disparities themselves: per row, the mean disparity of the pixels within 2 px of the
-        // line, then a least-squares line through those (weighted by their counts). Removes the Hough
-        // quantisation and the half-line offset of the leftmost edge.
-        double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
-        for (int y = 0; y < disparity.rows; ++y) {
-            const double expected = s1 * y + s0;
-            if (expected < 1) continue;
-            const float* d = disparity.ptr<float>(y);
-            const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-            double sum = 0;
-            int n = 0;
-            for (int x = 0; x < disparity.cols; ++x)
-                if (m[x] && std::abs(d[x] - expected) <= 2.0) {
-                    sum += d[x];
-                    ++n;
-                }
-            if (n < 3) continue;
-            const double w = n, mean = sum / n;
-            sw += w;
-            sy += w * y;
-            sx += w * mean;
-            syy += w * y * y;
-            sxy += w * y * mean;
+        // Refine on the disparities themselves: per row, the median disparity of the pixels near the line
+        // (robust to an obstacle standing in the row), then a least-squares line through those weighted by
+        // their counts; twice, the second time in a narrower band. Removes the Hough quantisation and the
+        // half-line offset of the leftmost edge.
+        RoadProfile fit{s1, s0};
+        std::vector<float> near;
+        for (const double band : {2.0, 1.0}) {
+            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+            for (int y = 0; y < disparity.rows; ++y) {
+                const double expected = fit.s1 * y + fit.s0;
+                if (expected < 1) continue;
+                const float* d = disparity.ptr<float>(y);
+                const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+                near.clear();
+                for (int x = 0; x < disparity.cols; ++x)
+                    if (m[x] && std::abs(d[x] - expected) <= band) near.push_back(d[x]);
+                if (near.size() < 3) continue;
+                std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2), near.end());
+                const double w = static_cast<double>(near.size()), median = near[near.size() / 2];
+                sw += w;
+                sy += w * y;
+                sx += w * median;
+                syy += w * y * y;
+                sxy += w * y * median;
+            }
+            const double det = sw * syy - sy * sy;
+            if (sw < 10 || std::abs(det) < 1e-9) break;
+            const double r1 = (sw * sxy - sy * sx) / det;
+            fit = {r1, (sx - r1 * sy) / sw};
         }
-        const double det = sw * syy - sy * sy;
-        if (sw < 10 || std::abs(det) < 1e-9) return RoadProfile{s1, s0};
-        const double r1 = (sw * sxy - sy * sx) / det;
-        return RoadProfile{r1, (sx - r1 * sy) / sw};
+        return fit;
     }
     return std::nullopt;
 }
