@@ -73,8 +73,8 @@ std::pair<cv::Mat, cv::Mat> benchPair(int w, int h) {
 
 /// The whole path from a rectified pair to the obstacle list, pipelined and serial, on a rendered clip.
 int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, const std::vector<cv::Size>& sizes) {
-    std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | detect ms |\n"
-                "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | ground ms | detect ms |\n"
+                "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const cv::Size size : sizes) {
         sim::SceneSpec spec;
         spec.focalPx = spec.focalPx * size.width / spec.width;
@@ -89,7 +89,7 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
         }
         const auto calibration = calib::rectifiedCalibration(size, spec.focalPx, spec.baselineM, (size.width - 1) / 2.0, (size.height - 1) / 2.0);
         double fps[2] = {0, 0};
-        std::vector<double> stage[4];
+        std::vector<double> stage[5];
         for (int pipelined = 1; pipelined >= 0; --pipelined) {
             pipeline::Pipeline pipe;
             if (Status s = pipe.configure(base, calibration); !s) return fail(s.message());
@@ -100,7 +100,12 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
                 pipeline::Engine engine(pipe, source, noTracks, [&](pipeline::FrameResult&& r) {
                     if (!pipelined || run == 0) return;
                     for (const auto& st : r.stageTimes) {
-                        const int k = st.stage == "match" ? 0 : st.stage == "filter" ? 1 : st.stage == "reproject" ? 2 : st.stage == "detect" ? 3 : -1;
+                        const int k = st.stage == "match"       ? 0
+                                      : st.stage == "filter"    ? 1
+                                      : st.stage == "reproject" ? 2
+                                      : st.stage == "ground"    ? 3
+                                      : st.stage == "detect"    ? 4
+                                                                : -1;
                         if (k >= 0) stage[k].push_back(st.ms);
                     }
                 }, {-1, pipelined == 1});
@@ -119,9 +124,9 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
         };
         const std::string matcher = param::toText(config::Registry::instance().find("stereo.algorithm")->get(base));
         const int window = base.stereo.algorithm == stereo::Algorithm::Sad ? base.sad.window : base.shd.window;
-        std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(), window,
-                    base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
-                    median(stage[3]));
+        std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(),
+                    window, base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
+                    median(stage[3]), median(stage[4]));
         std::fflush(stdout);
     }
     return kExitOk;

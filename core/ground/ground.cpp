@@ -122,7 +122,7 @@ double FuzzyRoadTable::infer(double a1, double a2, int sets, double a1Max, doubl
         }
     }
     // Centre of gravity of the aggregated (max of clipped triangles) output over [0, 1].
-    constexpr int kSamples = 1001;
+    constexpr int kSamples = 401;  // centre of gravity sampled every 1/400 (the table is built once per parameter set)
     const double step = 1.0 / (sets - 1);
     double num = 0, den = 0;
     for (int i = 0; i < kSamples; ++i) {

@@ -117,7 +117,7 @@ case "$case_name" in
     expect_in "target 'NOPE' is not available" out.txt ;;
   run_obstacles)
     "$cli" sample --out clip --frames 40 >/dev/null
-    run_expect 0 "$cli" run --source sample:clip --out out --stats --save-images --frames 40
+    run_expect 0 "$cli" run --source sample:clip --out out --stats --save-images --frames 40 --set ground.enabled=true
     expect_in "latency" out.txt
     [ "$(wc -l < out/obstacles.jsonl)" -eq 40 ] || fail "obstacles.jsonl must have one line per frame"
     grep -q '"lookahead_m"' out/obstacles.jsonl || fail "no lookahead_m"

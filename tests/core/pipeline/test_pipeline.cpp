@@ -293,6 +293,7 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     const sim::Scene scene = sim::makeScene(sim::SceneSpec{});
     const auto& sp = scene.spec;
     config::PipelineConfig cfg;
+    cfg.ground.enabled = true;
     cfg.fuzzy.a1Max = 1.0;  // this camera's ground line rises 0.08 px per row (see tests/core/ground)
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
