@@ -38,13 +38,15 @@ public:
     void walk(const YAML::Node& map, const std::string& prefix) {
         const Registry& reg = Registry::instance();
         for (auto it = map.begin(); it != map.end(); ++it) {
-            const std::string name = it->first.Scalar();
+            // Copies, not references: yaml-cpp's iterator hands out a temporary pair on each dereference.
+            const YAML::Node keyNode = it->first;
+            const YAML::Node value = it->second;
+            const std::string name = keyNode.Scalar();
             const std::string key = prefix.empty() ? name : prefix + "." + name;
-            const YAML::Node& value = it->second;
             if (prefix.empty() && name == "schema_version") continue;
             if (value.IsMap()) {
                 if (!isGroupPrefix(key)) {
-                    unknown(it->first.Mark(), key, "section");
+                    unknown(keyNode.Mark(), key, "section");
                     continue;
                 }
                 walk(value, key);
@@ -53,7 +55,7 @@ public:
             const Entry* e = reg.find(key);
             if (!e) {
                 if (isGroupPrefix(key)) issue(value.Mark(), "'" + key + "' is a section and must hold a mapping of parameters");
-                else unknown(it->first.Mark(), key, "parameter");
+                else unknown(keyNode.Mark(), key, "parameter");
                 continue;
             }
             if (!value.IsScalar()) {
@@ -75,7 +77,7 @@ public:
                 continue;
             }
             if (std::find(m_seen.begin(), m_seen.end(), key) != m_seen.end()) {
-                issue(it->first.Mark(), key + ": given twice");
+                issue(keyNode.Mark(), key + ": given twice");
                 continue;
             }
             m_seen.push_back(key);
