@@ -7,7 +7,6 @@ namespace parallax::pipeline {
 Runner::Runner(OpenedSource source, const config::PipelineConfig& config, Listener listener)
     : m_source(std::move(source)), m_info(m_source.source->info()), m_listener(std::move(listener)) {
     if (Status s = m_pipeline.configure(config, m_source.calibration); !s) m_lastError = s.message();
-    m_pendingConfig = config;
     m_thread = std::thread([this] { loop(); });
 }
 
@@ -18,15 +17,9 @@ Runner::~Runner() {
 }
 
 Status Runner::applyConfig(const config::PipelineConfig& config) {
-    Pipeline probe;  // validate off the worker: a bad config never reaches it
-    if (Status s = probe.configure(config, m_source.calibration); !s) return s;
-    {
-        std::lock_guard lock(m_mutex);
-        m_pendingConfig = config;
-        m_configDirty = true;
-        m_refresh = true;
-    }
-    m_wake.notify_all();
+    // Pipeline::configure is thread-safe and all-or-nothing: the worker's next frame uses the new snapshot.
+    if (Status s = m_pipeline.configure(config, m_source.calibration); !s) return s;
+    refresh();
     return Status::ok();
 }
 
@@ -77,10 +70,6 @@ void Runner::loop() {
                 return m_stop || m_seekTo >= 0 || m_stepRequests > 0 || m_refresh || (m_playing && Clock::now() >= nextDue);
             });
             if (m_stop) break;
-            if (m_configDirty) {
-                if (Status s = m_pipeline.configure(m_pendingConfig, m_source.calibration); !s) m_lastError = s.message();
-                m_configDirty = false;
-            }
             if (m_seekTo >= 0) {
                 if (Status s = m_source.source->seek(m_seekTo); !s) m_lastError = s.message();
                 m_seekTo = -1;

@@ -24,7 +24,7 @@ public:
     Runner(const Runner&) = delete;
     Runner& operator=(const Runner&) = delete;
 
-    /// Validated by configuring a copy of the pipeline; on failure the running config stays.
+    /// Takes effect from the next frame (the current one is recomputed); on failure the running config stays.
     Status applyConfig(const config::PipelineConfig& config);
     void setPlaying(bool playing);
     bool playing() const { return m_playing; }
@@ -50,8 +50,6 @@ private:
     mutable std::mutex m_mutex;  ///< guards everything below that is not atomic
     std::condition_variable m_wake;
     Pipeline m_pipeline;
-    config::PipelineConfig m_pendingConfig;
-    bool m_configDirty = false;
     std::int64_t m_seekTo = -1;
     int m_stepRequests = 0;
     bool m_refresh = false;
