@@ -56,12 +56,18 @@ Result<std::vector<int>> ints(const std::string& list, const char* what) {
     return v;
 }
 
+/// The synthetic flight at another image size, with the same field of view.
+sim::SceneSpec sceneAt(cv::Size size) {
+    sim::SceneSpec spec;
+    spec.focalPx = spec.focalPx * size.width / spec.width;
+    spec.width = size.width;
+    spec.height = size.height;
+    return spec;
+}
+
 /// A realistic textured pair at the requested size: a frame of the synthetic flight.
 std::pair<cv::Mat, cv::Mat> benchPair(int w, int h) {
-    sim::SceneSpec spec;
-    spec.focalPx = spec.focalPx * w / spec.width;
-    spec.width = w;
-    spec.height = h;
+    sim::SceneSpec spec = sceneAt({w, h});
     spec.baselineM = 0.3;  // wide enough that near obstacles use a large part of a 256 range
     const sim::Scene scene = sim::makeScene(spec);
     const sim::RenderedPair r = sim::renderFrame(scene, spec.frames - 1);
@@ -76,10 +82,7 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
     std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | ground ms | detect ms |\n"
                 "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const cv::Size size : sizes) {
-        sim::SceneSpec spec;
-        spec.focalPx = spec.focalPx * size.width / spec.width;
-        spec.width = size.width;
-        spec.height = size.height;
+        sim::SceneSpec spec = sceneAt(size);
         spec.frames = o.frames;
         const sim::Scene scene = sim::makeScene(spec);
         std::vector<StereoFrame> frames;
