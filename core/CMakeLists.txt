@@ -46,7 +46,7 @@ parallax_core_library(obstacle
   PRIVATE opencv_imgproc opencv_calib3d)
 
 parallax_core_library(ground
-  SOURCES ground/ground.cpp
+  SOURCES ground/ground.cpp ground/regions.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgproc)
 

@@ -9,8 +9,8 @@ cmake --preset release
 cmake --build --preset release
 if [ -n "${DISPLAY:-}" ]; then
   echo "opening the Parallax GUI on the sample clip"
-  exec build/release/bin/parallax sample:
+  exec build/release/bin/parallax sample: --config samples/sample-flight.yaml
 else
   echo "no display: running the headless engine on the sample clip"
-  build/release/bin/parallax-cli run --source sample: --out out/sample
+  build/release/bin/parallax-cli run --source sample: --config samples/sample-flight.yaml --out out/sample
 fi

@@ -44,4 +44,4 @@ endif()
 # Micro-benchmarks (Google Benchmark): built, never run by ctest.
 find_package(benchmark REQUIRED)
 add_executable(bench_kernels bench/bench_kernels.cpp)
-target_link_libraries(bench_kernels PRIVATE parallax::stereo benchmark::benchmark opencv_imgproc parallax_options)
+target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::sim benchmark::benchmark opencv_imgproc parallax_options)

@@ -79,8 +79,8 @@ std::pair<cv::Mat, cv::Mat> benchPair(int w, int h) {
 
 /// The whole path from a rectified pair to the obstacle list, pipelined and serial, on a rendered clip.
 int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, const std::vector<cv::Size>& sizes) {
-    std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | ground ms | detect ms |\n"
-                "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| resolution | matcher | window | disparities | frames | pipelined frames/s | serial frames/s | match ms | filter ms | reproject ms | ground profile ms | classes+regions ms | detect ms |\n"
+                "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const cv::Size size : sizes) {
         sim::SceneSpec spec = sceneAt(size);
         spec.frames = o.frames;
@@ -92,7 +92,7 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
         }
         const auto calibration = calib::rectifiedCalibration(size, spec.focalPx, spec.baselineM, (size.width - 1) / 2.0, (size.height - 1) / 2.0);
         double fps[2] = {0, 0};
-        std::vector<double> stage[5];
+        std::vector<double> stage[6];
         for (int pipelined = 1; pipelined >= 0; --pipelined) {
             pipeline::Pipeline pipe;
             if (Status s = pipe.configure(base, calibration); !s) return fail(s.message());
@@ -102,15 +102,19 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
                 const capture::SensorTracks noTracks;
                 pipeline::Engine engine(pipe, source, noTracks, [&](pipeline::FrameResult&& r) {
                     if (!pipelined || run == 0) return;
+                    // Columns: match, filter, reproject, ground profile (V-disparity + line), classes + regions + waypoint, detect.
+                    double ms[6] = {0, 0, 0, 0, 0, 0};
                     for (const auto& st : r.stageTimes) {
-                        const int k = st.stage == "match"       ? 0
-                                      : st.stage == "filter"    ? 1
-                                      : st.stage == "reproject" ? 2
-                                      : st.stage == "ground"    ? 3
-                                      : st.stage == "detect"    ? 4
-                                                                : -1;
-                        if (k >= 0) stage[k].push_back(st.ms);
+                        const int k = st.stage == "match"                                       ? 0
+                                      : st.stage == "filter"                                    ? 1
+                                      : st.stage == "reproject"                                 ? 2
+                                      : st.stage == "vdisparity" || st.stage == "road_profile" ? 3
+                                      : st.stage == "classify" || st.stage == "regions"         ? 4
+                                      : st.stage == "detect"                                    ? 5
+                                                                                                : -1;
+                        if (k >= 0) ms[k] += st.ms;
                     }
+                    for (int k = 0; k < 6; ++k) stage[k].push_back(ms[k]);
                 }, {-1, pipelined == 1});
                 const auto t0 = std::chrono::steady_clock::now();
                 if (Status s = engine.run(); !s) return fail(s.message());
@@ -127,9 +131,9 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
         };
         const std::string matcher = param::toText(config::Registry::instance().find("stereo.algorithm")->get(base));
         const int window = base.stereo.algorithm == stereo::Algorithm::Sad ? base.sad.window : base.shd.window;
-        std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(),
+        std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(),
                     window, base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
-                    median(stage[3]), median(stage[4]));
+                    median(stage[3]), median(stage[4]), median(stage[5]));
         std::fflush(stdout);
     }
     return kExitOk;

@@ -5,6 +5,7 @@
 #include "calib/rectify_params.hpp"
 #include "filter/filter_params.hpp"
 #include "ground/ground_params.hpp"
+#include "ground/region_params.hpp"
 #include "obstacle/obstacle_params.hpp"
 #include "stereo/stereo_params.hpp"
 
@@ -27,6 +28,7 @@ struct PipelineConfig {
     obstacle::DetectParams obstacle;
     ground::GroundParams ground;
     ground::FuzzyParams fuzzy;
+    ground::RegionParams regions;
 
     stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
 
@@ -49,6 +51,7 @@ struct PipelineConfig {
         f(&PipelineConfig::obstacle);
         f(&PipelineConfig::ground);
         f(&PipelineConfig::fuzzy);
+        f(&PipelineConfig::regions);
     }
 };
 

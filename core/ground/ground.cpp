@@ -14,7 +14,7 @@ cv::Mat vDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
         int* row = v.ptr<int>(y);
         for (int x = 0; x < disparity.cols; ++x) {
             if (!m[x] || !(d[x] >= 0)) continue;
-            const int i = static_cast<int>(std::lround(d[x]));
+            const int i = static_cast<int>(d[x] + 0.5f);  // d >= 0: truncation of d + 0.5 rounds (lround costs a libm call)
             if (i <= maxDisparity) ++row[i];
         }
     }
@@ -28,7 +28,7 @@ cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         for (int x = 0; x < disparity.cols; ++x) {
             if (!m[x] || !(d[x] >= 0)) continue;
-            const int i = static_cast<int>(std::lround(d[x]));
+            const int i = static_cast<int>(d[x] + 0.5f);
             if (i <= maxDisparity) ++u.at<int>(i, x);
         }
     }
@@ -56,7 +56,8 @@ std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& d
             }
     }
     std::vector<cv::Vec3f> lines;  // rho, theta, votes
-    cv::HoughLines(leftmost, lines, 1, CV_PI / 720, p.houghVotes);
+    // Only normals of lines x = s1 y + s0 with s1 = -tan(theta) > T_s are voted for: theta in (pi/2, pi - atan(T_s)).
+    cv::HoughLines(leftmost, lines, 1, CV_PI / 720, p.houghVotes, 0, 0, CV_PI / 2 + CV_PI / 720, CV_PI - std::atan(p.minSlope));
     // The strongest line rising from top-left to bottom-right: x = s1 y + s0 with s1 > T_s.
     for (const auto& l : lines) {
         const double rho = l[0], theta = l[1], c = std::cos(theta), s = std::sin(theta);
@@ -68,20 +69,29 @@ std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& d
         // their counts; twice, the second time in a narrower band. Removes the Hough quantisation and the
         // half-line offset of the leftmost edge.
         RoadProfile fit{s1, s0};
-        std::vector<float> near;
+        // Per-row median from a histogram of 1/32 px bins over the band (cheaper than sorting the row).
+        constexpr float kBinsPerPx = 32.0f;
+        std::vector<int> histogram;
         for (const double band : {2.0, 1.0}) {
+            histogram.assign(static_cast<std::size_t>(2 * band * kBinsPerPx) + 1, 0);
             double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
-            for (int y = 0; y < disparity.rows; ++y) {
+            for (int y = 0; y < disparity.rows; y += 2) {  // every other row: plenty for two parameters, half the time
                 const double expected = fit.s1 * y + fit.s0;
                 if (expected < 1) continue;
                 const float* d = disparity.ptr<float>(y);
                 const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-                near.clear();
+                const float lo = static_cast<float>(expected - band), hi = static_cast<float>(expected + band);
+                std::fill(histogram.begin(), histogram.end(), 0);
+                int count = 0;
                 for (int x = 0; x < disparity.cols; ++x)
-                    if (m[x] && std::abs(d[x] - expected) <= band) near.push_back(d[x]);
-                if (near.size() < 3) continue;
-                std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2), near.end());
-                const double w = static_cast<double>(near.size()), median = near[near.size() / 2];
+                    if (m[x] && d[x] >= lo && d[x] <= hi) {
+                        ++histogram[static_cast<std::size_t>((d[x] - lo) * kBinsPerPx + 0.5f)];
+                        ++count;
+                    }
+                if (count < 3) continue;
+                int bin = 0;
+                for (int seen = histogram[0]; 2 * seen <= count; seen += histogram[static_cast<std::size_t>(++bin)]) {}
+                const double w = count, median = lo + bin / kBinsPerPx;
                 sw += w;
                 sy += w * y;
                 sx += w * median;
@@ -147,9 +157,17 @@ void FuzzyRoadTable::build(const FuzzyParams& p, int a1Count, int height) {
     m_height = height;
     m_table.create(height, a1Count * kA1Steps, CV_32F);
     const double a2Max = p.a2Fraction * height;
-    for (int a2 = 0; a2 < height; ++a2)
-        for (int i = 0; i < m_table.cols; ++i)
-            m_table.at<float>(a2, i) = static_cast<float>(infer(static_cast<double>(i) / kA1Steps, a2, p.sets, p.a1Max, a2Max));
+    // Beyond a1_K and a2_K only the shoulder sets fire, fully: the inference is constant there, so only the
+    // corner up to them is inferred and the rest copies its last column and row (a rebuild on a slider
+    // release stays in the milliseconds).
+    const int cols = std::min(m_table.cols, static_cast<int>(std::ceil(p.a1Max * kA1Steps)) + 1);
+    const int rows = std::min(height, static_cast<int>(std::ceil(a2Max)) + 1);
+    for (int a2 = 0; a2 < rows; ++a2) {
+        float* row = m_table.ptr<float>(a2);
+        for (int i = 0; i < cols; ++i) row[i] = static_cast<float>(infer(static_cast<double>(i) / kA1Steps, a2, p.sets, p.a1Max, a2Max));
+        std::fill(row + cols, row + m_table.cols, row[cols - 1]);
+    }
+    for (int a2 = rows; a2 < height; ++a2) m_table.row(rows - 1).copyTo(m_table.row(a2));
 }
 
 cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, const FuzzyRoadTable& table,
@@ -160,12 +178,17 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
         const float* d = disparity.ptr<float>(y);
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         std::uint8_t* c = classes.ptr<std::uint8_t>(y);
-        const double line = profile ? profile->s1 * y + profile->s0 : 0.0;
-        const int a2 = h - 1 - y;  // rows above the bottom row
+        const float line = profile ? static_cast<float>(profile->s1 * y + profile->s0) : 0.0f;
+        const float tOfF = static_cast<float>(tOf);
+        // Per row a float lookup: g(a1) for a1 in 1/kA1Steps px steps; road when it exceeds T_road.
+        const float* g = table.table().ptr<float>(h - 1 - y);  // a2 = rows above the bottom row
+        const int last = table.table().cols - 1;
+        const float road = static_cast<float>(fuzzy.roadThreshold);
         for (int x = 0; x < disparity.cols; ++x) {
-            if (!m[x] || !(d[x] >= tOf)) continue;  // invalid or beyond z_f: free
+            if (!m[x] || !(d[x] >= tOfF)) continue;  // invalid or beyond z_f: free
             if (profile) {
-                if (table.g(std::abs(d[x] - line), a2) > fuzzy.roadThreshold) {
+                const int i = std::min(last, static_cast<int>(std::abs(d[x] - line) * FuzzyRoadTable::kA1Steps + 0.5f));
+                if (g[i] > road) {
                     c[x] = kRoad;
                     continue;
                 }

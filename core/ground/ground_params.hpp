@@ -5,7 +5,7 @@
 namespace parallax::ground {
 
 struct GroundParams {
-    bool enabled = false;  // off until it meets its per-frame budget (docs/benchmarks.md)
+    bool enabled = true;
     bool removeRoadFromThreshold = true;
     double blurSigma = 1.0;
     int cannyLow = 20;

@@ -174,12 +174,17 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     if (cfg.ground.enabled) {
         const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
         r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
+        timer.lap("vdisparity");
         r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground);
+        timer.lap("road_profile");
         m_fuzzy.build(cfg.fuzzy, maxDisparity + 1, disparity.rows);
         const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
         r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
-        timer.lap("ground");
+        timer.lap("classify");
+        const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, snap.rectifier.principalPoint().x, cfg.ground.farthestM};
+        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx);
+        timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx);
     const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;

@@ -7,6 +7,9 @@
 
 #include "base/allocator.hpp"
 #include "stereo/local/local_kernels.hpp"
+#include "ground/ground.hpp"
+#include "ground/regions.hpp"
+#include "sim/scene.hpp"
 #include "stereo/matcher.hpp"
 
 using namespace parallax;
@@ -94,3 +97,81 @@ int main(int argc, char** argv) {
     benchmark::Shutdown();
     return 0;
 }
+
+// ---- Ground path at 640x480 on the census disparity of a rendered frame of the synthetic scene ----
+
+namespace {
+
+struct GroundInput {
+    cv::Mat disparity, valid, vdisp;
+    double focalPx = 0, baselineM = 0;
+};
+
+const GroundInput& groundInput() {
+    static const GroundInput in = [] {
+        sim::SceneSpec spec;
+        spec.width = 640;
+        spec.height = 480;
+        spec.focalPx *= 2;
+        const sim::Scene scene = sim::makeScene(spec);
+        const sim::RenderedPair pair = sim::renderFrame(scene, 30);
+        cv::Mat l, r;
+        cv::cvtColor(pair.left, l, cv::COLOR_BGR2GRAY);
+        cv::cvtColor(pair.right, r, cv::COLOR_BGR2GRAY);
+        stereo::StereoParams sp;
+        sp.numDisparities = 128;
+        auto m = stereo::createCensusMatcher(sp, {9}, {11}, {});
+        stereo::DisparityMap d;
+        (void)m->compute(l, r, d);
+        GroundInput g;
+        g.disparity = d.toFloat();
+        g.valid = d.valid.clone();
+        g.vdisp = ground::vDisparity(g.disparity, g.valid, 127);
+        g.focalPx = spec.focalPx;
+        g.baselineM = spec.baselineM;
+        return g;
+    }();
+    return in;
+}
+
+}  // namespace
+
+static void BM_VDisparity(benchmark::State& state) {
+    keepFrameBuffersInHeap();
+    const auto& in = groundInput();
+    for (auto _ : state) benchmark::DoNotOptimize(ground::vDisparity(in.disparity, in.valid, 127));
+}
+BENCHMARK(BM_VDisparity)->Unit(benchmark::kMillisecond);
+
+static void BM_FitRoadProfile(benchmark::State& state) {
+    const auto& in = groundInput();
+    for (auto _ : state) benchmark::DoNotOptimize(ground::fitRoadProfile(in.vdisp, in.disparity, in.valid, {}));
+}
+BENCHMARK(BM_FitRoadProfile)->Unit(benchmark::kMillisecond);
+
+static void BM_ClassifyAndRegions(benchmark::State& state) {
+    keepFrameBuffersInHeap();
+    const auto& in = groundInput();
+    const auto profile = ground::fitRoadProfile(in.vdisp, in.disparity, in.valid, {});
+    ground::FuzzyParams fuzzy;
+    fuzzy.a1Max = 1.0;
+    ground::FuzzyRoadTable table;
+    table.build(fuzzy, 128, in.disparity.rows);
+    const double tOf = in.focalPx * in.baselineM / 20.0;
+    const ground::ViewGeometry view{in.disparity.cols, in.focalPx, in.baselineM, 319.5, 20.0};
+    for (auto _ : state) {
+        const cv::Mat classes = ground::classify(in.disparity, in.valid, profile, table, fuzzy, tOf);
+        benchmark::DoNotOptimize(ground::buildRegions(classes, in.disparity, view, {}, 5));
+    }
+}
+BENCHMARK(BM_ClassifyAndRegions)->Unit(benchmark::kMillisecond);
+
+static void BM_FuzzyTableBuild(benchmark::State& state) {
+    ground::FuzzyParams fuzzy;
+    for (auto _ : state) {
+        ground::FuzzyRoadTable table;
+        table.build(fuzzy, 128, 480);
+        benchmark::DoNotOptimize(table.table().data);
+    }
+}
+BENCHMARK(BM_FuzzyTableBuild)->Unit(benchmark::kMillisecond);

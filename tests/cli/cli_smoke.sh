@@ -132,6 +132,28 @@ case "$case_name" in
     printf 'time_s,speed_mps\n0,fast\n' > bad.csv
     run_expect 1 "$cli" run --source sample:clip --out out3 --telemetry bad.csv
     expect_in "bad.csv:2: 'fast' is not a number" out.txt ;;
+  run_regions)
+    # The ground path's outputs on the sample with its tuned config: 16 regions, 72 sectors, a waypoint.
+    "$cli" sample --out clip --frames 31 >/dev/null
+    run_expect 0 "$cli" run --source sample:clip --out out --frames 31 --config "$src/samples/sample-flight.yaml"
+    python3 - out/obstacles.jsonl clip/ground_truth.jsonl <<'PY' || fail "regions/sectors/waypoint are not as documented"
+import json, sys
+frames = [json.loads(line) for line in open(sys.argv[1])]
+last = frames[-1]
+assert len(last["regions"]) == 16, len(last["regions"])
+assert all({"u1", "u2", "z_m", "trapezoid", "margin"} <= set(g) for g in last["regions"])
+assert len(last["sectors_cm"]) == 72 and all(0 <= v <= 65535 for v in last["sectors_cm"])
+assert last["sectors_cm"][36] == 65535, "behind the camera is unknown"
+# The forward sector holds the obstacle ahead: between its bounding sphere's front and its centre (ground truth).
+truth = [json.loads(line) for line in open(sys.argv[2])][-1]["obstacles"]
+ahead = min((o for o in truth if abs(o["center_m"][0]) < 0.5), key=lambda o: o["center_m"][2])
+z, r = ahead["center_m"][2], ahead["radius_m"]
+assert 100 * (z - r) <= last["sectors_cm"][0] <= 100 * z, (last["sectors_cm"][0], z, r)
+w = last["waypoint"]
+assert w == "rotate" or (w["side"] in ("left", "right", "ahead") and abs(w["z_m"] - 20) < 1e-6), w
+assert w != "rotate", "the sample has free space beside its obstacle"
+PY
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include "ground/ground.hpp"
+#include "ground/regions.hpp"
 #include "sim/scene.hpp"
 
 using namespace parallax;
@@ -74,6 +75,18 @@ TEST(Fuzzy, TableHoldsTheInferenceAndIsRebuiltOnlyOnChange) {
     EXPECT_NEAR(t.g(3, 17), ground::FuzzyRoadTable::infer(3, 17, 3, 8.0, 160.0), 1e-6);
 }
 
+TEST(Fuzzy, SaturatedPartOfTheTableEqualsTheInference) {
+    // Only the corner up to a1_K, a2_K is inferred; the copied rest must still be what infer() says.
+    ground::FuzzyRoadTable t;
+    ground::FuzzyParams p;
+    p.a1Max = 3.0;
+    p.a2Fraction = 0.5;
+    t.build(p, 40, 120);
+    for (int a2 = 0; a2 < 120; a2 += 7)
+        for (int i = 0; i < t.table().cols; i += 5)
+            ASSERT_NEAR(t.table().at<float>(a2, i), ground::FuzzyRoadTable::infer(i / 4.0, a2, 5, 3.0, 60.0), 1e-6) << a2 << " " << i;
+}
+
 TEST(RoadProfile, MatchesTheAnalyticGroundLine) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
@@ -129,4 +142,179 @@ TEST(Classify, GroundIsRoadAndObstaclesAreObstacles) {
     EXPECT_GE(static_cast<double>(obstacleObstacle) / obstacle, 0.95);
     RecordProperty("ground_as_road", std::to_string(static_cast<double>(groundRoad) / ground));
     RecordProperty("obstacle_as_obstacle", std::to_string(static_cast<double>(obstacleObstacle) / obstacle));
+}
+
+// ---- Obstacle-aware regions, waypoint, sectors ----
+
+namespace {
+
+ground::ViewGeometry testView() { return {320, 280.0, 0.12, 160.0, 20.0}; }
+
+/// A class map and disparity with obstacle blocks [u1, u2) x rows 80..160 at the given depths.
+void blocks(const std::vector<std::tuple<int, int, double>>& spans, cv::Mat& classes, cv::Mat& disparity) {
+    const auto v = testView();
+    classes = cv::Mat(240, v.width, CV_8U, cv::Scalar(ground::kFree));
+    disparity = cv::Mat(240, v.width, CV_32F, cv::Scalar(0.5f));
+    for (const auto& [u1, u2, z] : spans) {
+        classes(cv::Rect(u1, 80, u2 - u1, 80)).setTo(ground::kObstacle);
+        disparity(cv::Rect(u1, 80, u2 - u1, 80)).setTo(v.focalPx * v.baselineM / z);
+    }
+}
+
+}  // namespace
+
+TEST(Regions, GridsSplitTheWidthAndPadWhenLambdaDoesNotDivideIt) {
+    const auto even = ground::gridColumns(640, 16);
+    ASSERT_EQ(even.size(), 16u);
+    for (std::size_t g = 0; g < even.size(); ++g) EXPECT_EQ(even[g], std::make_pair(static_cast<int>(g) * 40, static_cast<int>(g + 1) * 40));
+    // 641 / 16: padded to 656, grids of 41 px, the last one cut to 641 - 15 * 41 = 26 px.
+    const auto padded = ground::gridColumns(641, 16);
+    ASSERT_EQ(padded.size(), 16u);
+    EXPECT_EQ(padded[14], std::make_pair(574, 615));
+    EXPECT_EQ(padded.back(), std::make_pair(615, 641));
+    cv::Mat classes(10, 641, CV_8U, cv::Scalar(0)), disparity(10, 641, CV_32F, cv::Scalar(1));
+    ground::RegionParams p;
+    const auto r = ground::buildRegions(classes, disparity, {641, 280, 0.12, 320, 20}, p);
+    EXPECT_EQ(r.grids.size(), 16u);
+    EXPECT_NE(r.note.find("does not divide"), std::string::npos) << r.note;
+    EXPECT_TRUE(ground::buildRegions(classes.colRange(0, 640), disparity.colRange(0, 640), {640, 280, 0.12, 320, 20}, p).note.empty());
+}
+
+TEST(Regions, TrapezoidsFollowTheLinesOfSightAndTheMarginDilatesThem) {
+    cv::Mat classes, disparity;
+    blocks({{100, 140, 5.0}}, classes, disparity);  // grids of 20 px: 5 and 6 blocked at 5 m
+    ground::RegionParams p;
+    p.marginM = 0.25;
+    const auto v = testView();
+    const auto r = ground::buildRegions(classes, disparity, v, p);
+    ASSERT_EQ(r.grids.size(), 16u);
+    for (const auto& g : r.grids) {
+        const bool expectBlocked = g.u1 == 100 || g.u1 == 120;
+        EXPECT_EQ(g.blocked, expectBlocked) << g.u1;
+        EXPECT_NEAR(g.zM, expectBlocked ? 5.0 : 20.0, 1e-4) << g.u1;
+    }
+    const auto& g = r.grids[5];  // columns 100..120
+    const double xl = (100 - 160) * 5.0 / 280, xr = (120 - 160) * 5.0 / 280;
+    EXPECT_NEAR(g.area.frontLeft.x, xl, 1e-6);
+    EXPECT_NEAR(g.area.frontRight.x, xr, 1e-6);
+    EXPECT_NEAR(g.area.rearLeft.x, xl * 20 / 5, 1e-6);  // same ray at z_f
+    EXPECT_NEAR(g.area.rearLeft.y, 20, 1e-9);
+    EXPECT_NEAR(g.margin.frontLeft.x, xl - 0.25, 1e-6);
+    EXPECT_NEAR(g.margin.frontRight.x, xr + 0.25, 1e-6);
+    EXPECT_NEAR(g.margin.frontLeft.y, 4.75, 1e-6);
+    EXPECT_NEAR(g.margin.rearLeft.x, (xl - 0.25) * 20 / 4.75, 1e-6);
+    EXPECT_NEAR(g.margin.rearRight.x, (xr + 0.25) * 20 / 4.75, 1e-6);
+}
+
+TEST(Regions, SmallComponentsAndFarObstaclesDoNotBlock) {
+    cv::Mat classes, disparity;
+    blocks({{200, 240, 25.0}}, classes, disparity);                // beyond z_f
+    classes(cv::Rect(20, 20, 3, 3)).setTo(ground::kObstacle);      // 9 px of noise
+    disparity(cv::Rect(20, 20, 3, 3)).setTo(20.0);
+    const auto r = ground::buildRegions(classes, disparity, testView(), ground::RegionParams{});
+    for (const auto& g : r.grids) EXPECT_FALSE(g.blocked) << g.u1;
+    EXPECT_EQ(r.waypoint.side, "ahead");
+}
+
+TEST(Regions, NearestComponentOfAGridWinsByItsNinetyFifthPercentile) {
+    cv::Mat classes, disparity;
+    blocks({{100, 120, 8.0}}, classes, disparity);
+    // A second, nearer component in the same grid (rows 180..200), 4 m; 3 % of its pixels are outliers at 1 m.
+    classes(cv::Rect(100, 180, 20, 20)).setTo(ground::kObstacle);
+    disparity(cv::Rect(100, 180, 20, 20)).setTo(280 * 0.12 / 4.0);
+    disparity(cv::Rect(100, 180, 12, 1)).setTo(280 * 0.12 / 1.0);
+    const auto r = ground::buildRegions(classes, disparity, testView(), ground::RegionParams{});
+    EXPECT_NEAR(r.grids[5].zM, 4.0, 1e-4);
+}
+
+TEST(Waypoint, ChoosesTheShorterBypassInMirroredScenes) {
+    const auto v = testView();
+    cv::Mat classes, disparity;
+    ground::RegionParams p;
+    blocks({{120, 180, 6.0}}, classes, disparity);  // mostly left of the axis (cx = 160): go right
+    const auto right = ground::buildRegions(classes, disparity, v, p).waypoint;
+    ASSERT_FALSE(right.rotate);
+    EXPECT_EQ(right.side, "right");
+    blocks({{140, 200, 6.0}}, classes, disparity);  // the mirror image: go left
+    const auto left = ground::buildRegions(classes, disparity, v, p).waypoint;
+    ASSERT_FALSE(left.rotate);
+    EXPECT_EQ(left.side, "left");
+    EXPECT_NEAR(left.xM, -right.xM, 1e-6);  // mirrored scenes, mirrored waypoints
+    EXPECT_NEAR(left.zM, 20.0, 1e-9);
+    // The waypoint lies on the margin's edge: just clear of the dilated region.
+    const auto regions = ground::buildRegions(classes, disparity, v, p);
+    double leftmost = 1e9;
+    for (const auto& g : regions.grids)
+        if (g.blocked) leftmost = std::min(leftmost, g.margin.rearLeft.x);
+    EXPECT_NEAR(left.xM, leftmost, 1e-9);
+    // A target a little to the left makes the left bypass win even when the obstacle leans left.
+    p.targetBearingDeg = -10;
+    blocks({{120, 180, 6.0}}, classes, disparity);
+    EXPECT_EQ(ground::buildRegions(classes, disparity, v, p).waypoint.side, "left");
+    p.targetBearingDeg = -20;  // its line of sight passes left of the margin: straight on
+    EXPECT_EQ(ground::buildRegions(classes, disparity, v, p).waypoint.side, "ahead");
+}
+
+TEST(Waypoint, RotatesWhenTheWholeViewIsBlocked) {
+    cv::Mat classes, disparity;
+    blocks({{0, 320, 3.0}}, classes, disparity);
+    const auto r = ground::buildRegions(classes, disparity, testView(), ground::RegionParams{});
+    EXPECT_TRUE(r.waypoint.rotate);
+    EXPECT_TRUE(r.waypoint.side.empty());
+}
+
+TEST(Sectors, ObstaclesAtKnownBearingsLandInTheirBins) {
+    const auto v = testView();  // f = 280, cx = 160: the view spans -29.7 .. +29.7 deg
+    auto column = [&](double deg) { return static_cast<int>(std::lround(v.cx + v.focalPx * std::tan(deg * CV_PI / 180))); };
+    cv::Mat classes, disparity;
+    // Left at -20 deg (bin 68 = 340 deg), ahead (bin 0), right at +20 deg (bin 4); 4 px wide each, 4, 6 and 8 m.
+    blocks({{column(-20) - 2, column(-20) + 2, 4.0}, {column(0) - 2, column(0) + 2, 6.0}, {column(20) - 2, column(20) + 2, 8.0}}, classes, disparity);
+    ground::RegionParams p;
+    p.grids = 80;  // 4 px grids
+    const auto r = ground::buildRegions(classes, disparity, v, p);
+    const auto& s = r.sectorsCm;
+    EXPECT_NEAR(s[68], 400 / std::cos(20 * CV_PI / 180), 5);
+    EXPECT_NEAR(s[0], 600, 1);
+    EXPECT_NEAR(s[4], 800 / std::cos(20 * CV_PI / 180), 5);
+    EXPECT_EQ(r.maxDistanceCm, 2000);
+    for (int i : {1, 2, 3, 5, 67, 69, 70, 71}) EXPECT_EQ(s[static_cast<std::size_t>(i)], 2001) << "bin " << i << " is seen and empty";
+    for (int i : {7, 12, 36, 60, 65}) EXPECT_EQ(s[static_cast<std::size_t>(i)], ground::kSectorUnknown) << "bin " << i << " is out of view";
+    EXPECT_EQ(s[6], 2001);  // 27.5..32.5 deg overlaps the view's edge at 29.7
+    // Mounting yaw: a camera turned 90 deg right sees the "ahead" obstacle in bin 18.
+    const auto yawed = ground::toSectors(r.grids, v, 90.0);
+    EXPECT_NEAR(yawed[18], 600, 1);
+    EXPECT_EQ(yawed[0], ground::kSectorUnknown);
+}
+
+TEST(Regions, FrontDistancesMatchTheTrueObstacleDistances) {
+    cv::Mat d, valid, ids;
+    sim::Scene scene;
+    exactFrame(true, d, valid, ids, scene);
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
+    ASSERT_TRUE(profile.has_value());
+    ground::FuzzyRoadTable t;
+    t.build(sceneFuzzy(), 64, d.rows);
+    const auto& s = scene.spec;
+    const double zFar = 20.0, tOf = s.focalPx * s.baselineM / zFar;
+    const cv::Mat classes = ground::classify(d, valid, profile, t, sceneFuzzy(), tOf);
+    const ground::ViewGeometry view{d.cols, s.focalPx, s.baselineM, (d.cols - 1) / 2.0, zFar};
+    const auto r = ground::buildRegions(classes, d, view, ground::RegionParams{});
+    int checked = 0;
+    for (const auto& g : r.grids) {
+        // True distance: the nearest obstacle surface in the grid (from the exact disparity of obstacle pixels).
+        float dMax = 0;
+        int pixels = 0;
+        for (int y = 0; y < d.rows; ++y)
+            for (int x = g.u1; x < g.u2; ++x)
+                if (ids.at<int>(y, x) > 0 && d.at<float>(y, x) >= tOf) {
+                    dMax = std::max(dMax, d.at<float>(y, x));
+                    ++pixels;
+                }
+        if (pixels < 200) continue;  // a sliver of an obstacle: too few pixels for a percentile
+        const double truth = s.focalPx * s.baselineM / dMax;
+        ASSERT_TRUE(g.blocked) << g.u1;
+        EXPECT_NEAR(g.zM, truth, 0.05 * truth) << "grid " << g.u1 << ".." << g.u2;
+        ++checked;
+    }
+    EXPECT_GE(checked, 2);
 }

@@ -298,7 +298,8 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
     const double s1 = sp.baselineM / sp.cameraHeightM, s0 = -s1 * (sp.height - 1) / 2.0;
-    double groundRoad = 0, ground = 0, obstacleObstacle = 0, obstacle = 0;
+    double groundRoad = 0, ground = 0, obstacleObstacle = 0, obstacle = 0, worstRegionError = 0, worstEdgeError = 0;
+    int regionsChecked = 0;
     for (int f : {10, 20, 30}) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);
         auto result = p.process({r.left, r.right, f / sp.fps, f});
@@ -320,6 +321,39 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
                     obstacleObstacle += c == ground::kObstacle;
                 }
             }
+        // Region front distances against the nearest true obstacle surface of each well-covered grid.
+        ASSERT_TRUE(result->regions.has_value());
+        // A grid next to a nearer object's outline (within twice the matching window) is skipped for the 5 %
+        // check: the window mixes the two depths there and reports the band in between (measured: up to 47 %
+        // too near, on the safe side); it is recorded as worst_edge_region_error.
+        const int guard = 2 * (cfg.shd.window / 2 + cfg.census.window / 2);
+        auto nearestTrue = [&](int u1, int u2, int& pixels) {
+            float dMax = 0;
+            pixels = 0;
+            for (int y = 0; y < r.disparity.rows; ++y)
+                for (int x = std::max(0, u1); x < std::min(r.disparity.cols, u2); ++x)
+                    if (r.objectId.at<int>(y, x) > 0 && r.disparity.at<float>(y, x) >= tOf) {
+                        dMax = std::max(dMax, r.disparity.at<float>(y, x));
+                        ++pixels;
+                    }
+            return dMax;
+        };
+        for (const auto& g : result->regions->grids) {
+            int pixels = 0, widened = 0;
+            const float dMax = nearestTrue(g.u1, g.u2, pixels);
+            const float dNear = nearestTrue(g.u1 - guard, g.u2 + guard, widened);
+            if (pixels < 200) continue;
+            const double truth = sp.focalPx * sp.baselineM / dMax;
+            const double error = std::abs(g.zM - truth) / truth;
+            EXPECT_TRUE(g.blocked) << "frame " << f << " grid " << g.u1;
+            if (dNear > 1.1f * dMax) {
+                worstEdgeError = std::max(worstEdgeError, error);
+                EXPECT_LE(g.zM, truth * 1.05) << "never farther than the truth";
+                continue;
+            }
+            worstRegionError = std::max(worstRegionError, error);
+            ++regionsChecked;
+        }
     }
     RecordProperty("ground_as_road", std::to_string(groundRoad / ground));
     RecordProperty("obstacle_as_obstacle", std::to_string(obstacleObstacle / obstacle));
@@ -327,4 +361,8 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     // obstacle; the 95 % for ground is not reached through the matcher yet (exact disparity: 97 %).
     EXPECT_GE(groundRoad / ground, 0.92);
     EXPECT_GE(obstacleObstacle / obstacle, 0.94);
+    RecordProperty("worst_region_distance_error", std::to_string(worstRegionError));
+    RecordProperty("worst_edge_region_error", std::to_string(worstEdgeError));
+    EXPECT_GE(regionsChecked, 3);
+    EXPECT_LE(worstRegionError, 0.05);
 }

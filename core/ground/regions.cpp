@@ -1,0 +1,180 @@
+#include "ground/regions.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "ground/ground.hpp"
+
+namespace parallax::ground {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / CV_PI;
+
+double bearingDeg(double u, const ViewGeometry& v) { return std::atan((u - v.cx) / v.focalPx) * kDegPerRad; }
+
+/// Corners of the region behind a front edge from xLeft to xRight at depth z, bounded by the lines of sight.
+Trapezoid alongRays(double xLeft, double xRight, double z, double zFar) {
+    const double k = zFar / z;
+    return {{xLeft, z}, {xRight, z}, {xLeft * k, zFar}, {xRight * k, zFar}};
+}
+
+/// 95th percentile of the values (reorders them).
+float percentile95(std::vector<float>& values) {
+    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.95 * static_cast<double>(values.size() - 1)));
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return values[static_cast<std::size_t>(k)];
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
+    std::vector<std::pair<int, int>> out;
+    if (width <= 0 || grids <= 0) return out;
+    const int step = (width + grids - 1) / grids;  // padded width / grids
+    for (int g = 0; g < grids; ++g) {
+        const int u1 = g * step, u2 = std::min(width, (g + 1) * step);
+        if (u1 < u2) out.push_back({u1, u2});  // with heavy padding the last grids would be empty: dropped
+    }
+    return out;
+}
+
+Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
+                     int spreadPx) {
+    Regions out;
+    out.maxDistanceCm = static_cast<std::uint16_t>(std::min(65534.0, std::round(view.farthestM * 100.0)));
+    out.fovLeftDeg = bearingDeg(0, view);
+    out.fovRightDeg = bearingDeg(view.width, view);
+    const auto columns = gridColumns(classes.cols, params.grids);
+    if (classes.cols % params.grids != 0)
+        out.note = "regions.grids = " + std::to_string(params.grids) + " does not divide the width " + std::to_string(classes.cols) +
+                   ": padded on the right, the last grid is " + std::to_string(columns.back().second - columns.back().first) + " px wide";
+
+    // Obstacle components, then their disparities bucketed per (grid, component).
+    cv::Mat labels, stats, centroids;
+    cv::Mat obstacles = classes == kObstacle;
+    if (spreadPx > 0) cv::erode(obstacles, obstacles, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
+    const int n = cv::connectedComponentsWithStats(obstacles, labels, stats, centroids, 8, CV_32S);
+    std::vector<int> compact(static_cast<std::size_t>(n), -1);
+    int kept = 0;
+    for (int l = 1; l < n; ++l)
+        if (stats.at<int>(l, cv::CC_STAT_AREA) >= params.minAreaPx) compact[static_cast<std::size_t>(l)] = kept++;
+    const int step = columns.empty() ? 1 : columns.front().second - columns.front().first;
+    std::vector<std::vector<float>> buckets(columns.size() * static_cast<std::size_t>(kept));
+    if (kept > 0)
+        for (int y = 0; y < labels.rows; ++y) {
+            const int* l = labels.ptr<int>(y);
+            const float* d = disparity.ptr<float>(y);
+            for (int x = 0; x < labels.cols; ++x) {
+                if (l[x] <= 0) continue;
+                const int c = compact[static_cast<std::size_t>(l[x])];
+                if (c < 0) continue;
+                buckets[static_cast<std::size_t>(x / step) * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)].push_back(d[x]);
+            }
+        }
+
+    const double zFar = view.farthestM, wr = params.marginM;
+    for (std::size_t g = 0; g < columns.size(); ++g) {
+        GridRegion region;
+        region.u1 = columns[g].first;
+        region.u2 = columns[g].second;
+        // The nearest obstacle of the grid: the largest d95 of its components (f B / d95 is the depth).
+        float d95 = 0;
+        for (int c = 0; c < kept; ++c) {
+            auto& values = buckets[g * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)];
+            if (!values.empty()) d95 = std::max(d95, percentile95(values));
+        }
+        const double z = d95 > 0 ? view.focalPx * view.baselineM / d95 : zFar;
+        region.blocked = z < zFar;
+        region.zM = std::min(z, zFar);
+        const double xLeft = (region.u1 - view.cx) * region.zM / view.focalPx;
+        const double xRight = (region.u2 - view.cx) * region.zM / view.focalPx;
+        region.area = alongRays(xLeft, xRight, region.zM, zFar);
+        if (region.blocked) {
+            // Dilated: the front moves out by w_r on both sides and w_r nearer (never behind the camera).
+            const double zFront = std::max(1e-3, region.zM - wr);
+            const Trapezoid front = alongRays(xLeft - wr, xRight + wr, zFront, zFar);
+            region.margin = front;
+        } else {
+            region.margin = region.area;
+        }
+        out.grids.push_back(region);
+    }
+    out.waypoint = chooseWaypoint(out.grids, view, params);
+    out.sectorsCm = toSectors(out.grids, view, params.mountYawDeg);
+    return out;
+}
+
+Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry& view, const RegionParams& params) {
+    const double zFar = view.farthestM;
+    const double fovLeft = (0 - view.cx) * zFar / view.focalPx, fovRight = (view.width - view.cx) * zFar / view.focalPx;
+    // Blocked intervals of the far edge (the dilated regions' rear edges), merged, clipped to the field of view.
+    std::vector<std::pair<double, double>> blocked;
+    for (const auto& g : grids)
+        if (g.blocked) blocked.push_back({g.margin.rearLeft.x, g.margin.rearRight.x});
+    std::sort(blocked.begin(), blocked.end());
+    std::vector<std::pair<double, double>> free;
+    double cursor = fovLeft;
+    for (const auto& [a, b] : blocked) {
+        if (a > cursor) free.push_back({cursor, std::min(a, fovRight)});
+        cursor = std::max(cursor, b);
+        if (cursor >= fovRight) break;
+    }
+    if (cursor < fovRight) free.push_back({cursor, fovRight});
+
+    // The target and where its line of sight crosses the far edge.
+    const double beta = params.targetBearingDeg / kDegPerRad;
+    const cv::Point2d target(params.targetDistanceM * std::sin(beta), params.targetDistanceM * std::cos(beta));
+    // Outside the field of view is unknown, not free: a target there is approached at the view's edge.
+    const double xTarget = std::clamp(zFar * std::tan(beta), fovLeft, fovRight);
+    Waypoint best;
+    double bestLength = std::numeric_limits<double>::infinity();
+    for (const auto& [a, b] : free) {
+        if (b - a <= 1e-9) continue;
+        // The point of this free interval nearest the target's line of sight: the bypass on that side.
+        const cv::Point2d p(std::clamp(xTarget, a, b), zFar);
+        const double length = std::hypot(p.x, p.y) + std::hypot(target.x - p.x, target.y - p.y);
+        if (length < bestLength) {
+            bestLength = length;
+            best.rotate = false;
+            best.xM = p.x;
+            best.zM = p.y;
+            best.side = p.x < xTarget ? "left" : p.x > xTarget ? "right" : "ahead";
+        }
+    }
+    return best;
+}
+
+SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& view, double mountYawDeg) {
+    SectorsCm out;
+    const std::uint16_t maxCm = static_cast<std::uint16_t>(std::min(65534.0, std::round(view.farthestM * 100.0)));
+    const double left = bearingDeg(0, view) + mountYawDeg, right = bearingDeg(view.width, view) + mountYawDeg;
+    for (int i = 0; i < kSectorCount; ++i) {
+        double centre = i * kSectorDeg;
+        if (centre > 180.0) centre -= 360.0;
+        // Bring the sector next to the field of view's bearings (both are within (-180, 180] plus the yaw).
+        while (centre - left > 180.0) centre -= 360.0;
+        while (left - centre > 180.0) centre += 360.0;
+        const double lo = centre - kSectorDeg / 2, hi = centre + kSectorDeg / 2;
+        if (hi <= left || lo >= right) {
+            out[static_cast<std::size_t>(i)] = kSectorUnknown;
+            continue;
+        }
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& g : grids) {
+            if (!g.blocked) continue;
+            const double a = std::max(lo, bearingDeg(g.u1, view) + mountYawDeg);
+            const double b = std::min(hi, bearingDeg(g.u2, view) + mountYawDeg);
+            if (a >= b) continue;
+            // Range to the grid's front plane, nearest where the bearing is closest to the camera axis.
+            const double axis = std::clamp(0.0, a - mountYawDeg, b - mountYawDeg) / kDegPerRad;
+            nearest = std::min(nearest, g.zM / std::cos(axis));
+        }
+        out[static_cast<std::size_t>(i)] =
+            std::isfinite(nearest) ? static_cast<std::uint16_t>(std::min<double>(maxCm, std::round(nearest * 100.0))) : static_cast<std::uint16_t>(maxCm + 1);
+    }
+    return out;
+}
+
+}  // namespace parallax::ground

@@ -1,0 +1,78 @@
+#pragma once
+/// Obstacle-aware regions: the obstacle class split into vertical grids, each grid's nearest obstacle
+/// (95th-percentile disparity of every obstacle component in it) turned into a trapezoid in the camera's
+/// top-down X-Z plane (front edge at the obstacle, sides on the lines of sight, rear at z_f), dilated by
+/// the safety margin; a waypoint through the free part of the far edge; and the per-bearing nearest
+/// distances as the 72 five-degree sectors of MAVLink's OBSTACLE_DISTANCE.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include "ground/region_params.hpp"
+
+namespace parallax::ground {
+
+/// Four corners in the top-down plane, metres: x right, z forward.
+struct Trapezoid {
+    cv::Point2d frontLeft, frontRight, rearLeft, rearRight;
+};
+
+struct GridRegion {
+    int u1 = 0, u2 = 0;    ///< columns [u1, u2) of the rectified image
+    double zM = 0;         ///< nearest obstacle depth in the grid, z_f when none
+    bool blocked = false;  ///< an obstacle nearer than z_f is in the grid
+    Trapezoid area;        ///< from the obstacle to z_f along the grid's lines of sight
+    Trapezoid margin;      ///< the same dilated by the safety margin
+};
+
+struct Waypoint {
+    bool rotate = true;  ///< no free zone on the far edge: turn in place
+    double xM = 0, zM = 0;
+    std::string side;    ///< "ahead", "left", "right"; empty when rotating
+};
+
+/// Camera geometry of the rectified left view.
+struct ViewGeometry {
+    int width = 0;
+    double focalPx = 0, baselineM = 0, cx = 0;
+    double farthestM = 20;  ///< z_f
+};
+
+/// MAVLink OBSTACLE_DISTANCE layout: element i is the sector centred on bearing i * 5 deg, clockwise
+/// from the vehicle's forward axis (so element 0 is straight ahead, 71 is 5 deg to the left); unknown
+/// sectors (no overlap with the field of view) are UINT16_MAX, seen but empty ones max + 1.
+inline constexpr int kSectorCount = 72;
+inline constexpr double kSectorDeg = 5.0;
+inline constexpr std::uint16_t kSectorUnknown = 0xFFFF;
+using SectorsCm = std::array<std::uint16_t, kSectorCount>;
+
+struct Regions {
+    std::vector<GridRegion> grids;
+    Waypoint waypoint;
+    SectorsCm sectorsCm{};
+    std::uint16_t maxDistanceCm = 0;  ///< z_f in cm; "nothing seen" sectors hold maxDistanceCm + 1
+    double fovLeftDeg = 0, fovRightDeg = 0;  ///< bearings of the image's left and right edges
+    std::string note;                        ///< why the grids are uneven, when they are
+};
+
+/// Grid column ranges: width / grids each; when grids does not divide width the image counts as padded on
+/// the right to the next multiple, so every grid has the same nominal width and the last is cut short.
+std::vector<std::pair<int, int>> gridColumns(int width, int grids);
+
+/// Builds the regions from the class map (kObstacle pixels) and the disparity (px, float) they came from.
+/// spreadPx: how far the matcher's window spreads a near object's disparity sideways over the background;
+/// the obstacle class is eroded by it horizontally first, so a near object does not claim its neighbour grid.
+Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
+                     int spreadPx = 0);
+
+/// The shortest bypass of the margin regions towards the target through the free part of the far edge.
+Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry& view, const RegionParams& params);
+
+/// Per-sector nearest distance of the grids' obstacles (raw depth, no margin), in cm, rotated by the mounting yaw.
+SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& view, double mountYawDeg);
+
+}  // namespace parallax::ground
