@@ -50,6 +50,16 @@ parallax_core_library(ground
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgproc)
 
+parallax_core_library(mavlink
+  SOURCES mavlink/mavlink.cpp mavlink/link.cpp
+  PUBLIC parallax::base)
+
+find_package(OpenSSL REQUIRED)
+parallax_core_library(deploy
+  SOURCES deploy/bundle.cpp
+  PUBLIC parallax::config parallax::calib
+  PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
+
 parallax_core_library(sim
   SOURCES sim/scene.cpp sim/clip.cpp
   PUBLIC parallax::base opencv_core
@@ -68,4 +78,4 @@ parallax_core_library(pipeline
 # Everything an application needs from the engine.
 add_library(parallax_core INTERFACE)
 add_library(parallax::core ALIAS parallax_core)
-target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval)
+target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink)

@@ -7,7 +7,7 @@ packages=(
   # toolchain
   cmake ninja-build g++ ccache pkg-config
   # engine
-  libopencv-dev libopencv-contrib-dev libeigen3-dev libyaml-cpp-dev libhwy-dev libcli11-dev nlohmann-json3-dev
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libyaml-cpp-dev libhwy-dev libcli11-dev nlohmann-json3-dev libssl-dev
   # point clouds (core/cloud)
   libpcl-dev
   # desktop app
@@ -16,7 +16,18 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # GUI tests under a virtual display, GStreamer test sources, screenshots
   xvfb xauth libgl1-mesa-dri gstreamer1.0-plugins-base imagemagick
+  # MAVLink round-trip tests decode with the npm package node-mavlink (tests/mavlink)
+  nodejs
 )
+
+# node-mavlink for the MAVLink round-trip test, pinned by tests/mavlink/package-lock.json (test-only folder).
+install_node_modules() {
+  local here
+  here="$(cd "$(dirname "$0")/.." && pwd)"
+  if command -v npm >/dev/null && [ ! -d "$here/tests/mavlink/node_modules/node-mavlink" ]; then
+    (cd "$here/tests/mavlink" && npm ci --no-audit --no-fund --loglevel=error) || echo "install-deps: npm ci failed; the MAVLink round-trip test will skip"
+  fi
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -27,6 +38,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
+  install_node_modules
   exit 0
 fi
 
@@ -36,3 +48,5 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
 $SUDO apt-get install -y -q -o DPkg::Lock::Timeout=600 --no-install-recommends "${missing[@]}"
+
+install_node_modules

@@ -31,10 +31,13 @@ parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::fi
 parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d)
 parallax_test(test_ground SOURCES core/ground/test_ground.cpp LIBS parallax::ground parallax::sim)
 parallax_test(test_eval SOURCES core/eval/test_eval.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)
+parallax_test(test_mavlink SOURCES core/mavlink/test_mavlink.cpp LIBS parallax::mavlink)
+parallax_test(test_deploy SOURCES core/deploy/test_bundle.cpp LIBS parallax::deploy)
 parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp core/pipeline/test_quality.cpp
               LIBS parallax::core nlohmann_json::nlohmann_json)
 
 add_subdirectory(cli)
+add_subdirectory(mavlink)
 add_subdirectory(arch)
 
 if(PARALLAX_BUILD_GUI)

@@ -21,6 +21,8 @@
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "progress.hpp"
+#include "result_json.hpp"
+#include "mavlink_out.hpp"
 
 namespace parallax::cli {
 namespace {
@@ -31,6 +33,7 @@ struct RunOptions {
     std::string calibration;
     std::vector<std::string> sets;
     std::string out;
+    std::string recordMavlink;
     std::int64_t frames = -1;
     std::int64_t start = 0;
     std::string telemetry, range;
@@ -70,45 +73,6 @@ Status writeOutputs(const pipeline::FrameResult& r, const std::string& dir, bool
             if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
     }
     return Status::ok();
-}
-
-std::string obstaclesJson(const pipeline::FrameResult& r) {
-    nlohmann::json obs = nlohmann::json::array();
-    for (const auto& o : r.obstacles) {
-        obs.push_back({{"id", o.id},
-                       {"center_m", {o.centerM[0], o.centerM[1], o.centerM[2]}},
-                       {"radius_m", o.radiusM},
-                       {"nearest_m", o.nearestM},
-                       {"ttc_s", std::isfinite(o.ttcS) ? nlohmann::json(o.ttcS) : nlohmann::json(nullptr)},
-                       {"pixels", o.pixels},
-                       {"bbox", {o.bbox.x, o.bbox.y, o.bbox.width, o.bbox.height}},
-                       {"center_px", {o.center2d.x, o.center2d.y}},
-                       {"radius_px", o.radius2d}});
-    }
-    nlohmann::json regions = nlohmann::json::array(), sectors = nullptr, waypoint = nullptr;
-    if (r.regions) {
-        auto corners = [](const ground::Trapezoid& t) {
-            return nlohmann::json::array({{t.frontLeft.x, t.frontLeft.y}, {t.frontRight.x, t.frontRight.y}, {t.rearRight.x, t.rearRight.y},
-                                          {t.rearLeft.x, t.rearLeft.y}});
-        };
-        for (const auto& g : r.regions->grids)
-            regions.push_back({{"u1", g.u1}, {"u2", g.u2}, {"z_m", g.zM}, {"blocked", g.blocked}, {"trapezoid", corners(g.area)},
-                               {"margin", corners(g.margin)}});
-        sectors = r.regions->sectorsCm;
-        const auto& w = r.regions->waypoint;
-        waypoint = w.rotate ? nlohmann::json("rotate") : nlohmann::json{{"x_m", w.xM}, {"z_m", w.zM}, {"side", w.side}};
-    }
-    return nlohmann::json{{"frame", r.index},
-                          {"time_s", r.timestampS},
-                          {"lookahead_m", r.lookaheadM},
-                          {"speed_mps", r.speedMps},
-                          {"matcher_mode", r.matcherMode},
-                          {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}} : nlohmann::json(nullptr)},
-                          {"regions", regions},
-                          {"sectors_cm", sectors},
-                          {"waypoint", waypoint},
-                          {"obstacles", obs}}
-        .dump();
 }
 
 struct StageStats {
@@ -167,6 +131,9 @@ int runCommand(const RunOptions& o) {
     std::ofstream obstaclesOut(obstaclesPath, std::ios::trunc);
     if (!obstaclesOut) return fail(obstaclesPath + ": cannot write");
     StageStats stats;
+    MavlinkOutput mavlinkRecording(cfg, true);
+    if (!o.recordMavlink.empty())
+        if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) return fail(s.message());
 
     std::int64_t total = source.info().frameCount > 0 ? source.info().frameCount - o.start : -1;
     if (o.frames >= 0 && (total < 0 || o.frames < total)) total = o.frames;
@@ -184,6 +151,7 @@ int runCommand(const RunOptions& o) {
             return;
         }
         obstaclesOut << obstaclesJson(result) << "\n";
+        if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result, result.timestampS);
         for (const auto& st : result.stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
             stats.add(st.stage, st.ms);
@@ -244,6 +212,7 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
     cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");
     cmd->add_flag("--stats", o->stats, "Print median and p99 time of each stage, and the end-to-end latency");
+    cmd->add_option("--record-mavlink", o->recordMavlink, "Write the OBSTACLE_DISTANCE + HEARTBEAT bytes `fly` would send to FILE (.tlog layout)");
     cmd->add_flag("--serial", o->serial, "One frame at a time (no capture thread, no overlap): for comparison");
     return [o] { return runCommand(*o); };
 }

@@ -16,6 +16,8 @@ Handler addParamsCommand(CLI::App& app);
 Handler addSampleCommand(CLI::App& app);
 Handler addEvalCommand(CLI::App& app);
 Handler addBenchCommand(CLI::App& app);
+Handler addExportCommand(CLI::App& app);
+Handler addFlyCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

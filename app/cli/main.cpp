@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
     add(cli::addSampleCommand);
     add(cli::addEvalCommand);
     add(cli::addBenchCommand);
+    add(cli::addExportCommand);
+    add(cli::addFlyCommand);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

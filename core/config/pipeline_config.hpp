@@ -6,6 +6,7 @@
 #include "filter/filter_params.hpp"
 #include "ground/ground_params.hpp"
 #include "ground/region_params.hpp"
+#include "mavlink/mavlink_params.hpp"
 #include "obstacle/obstacle_params.hpp"
 #include "stereo/stereo_params.hpp"
 
@@ -29,6 +30,7 @@ struct PipelineConfig {
     ground::GroundParams ground;
     ground::FuzzyParams fuzzy;
     ground::RegionParams regions;
+    mavlink::MavlinkParams mavlink;
 
     stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
 
@@ -52,6 +54,7 @@ struct PipelineConfig {
         f(&PipelineConfig::ground);
         f(&PipelineConfig::fuzzy);
         f(&PipelineConfig::regions);
+        f(&PipelineConfig::mavlink);
     }
 };
 

@@ -47,7 +47,7 @@ Status Engine::run() {
             auto f = m_source.read();
             if (!f) return f.status();
             if (!f->has_value()) break;
-            auto r = m_pipeline.process(**f, sensorInputsAt(m_tracks, (*f)->timestampS));
+            auto r = m_pipeline.process(**f, inputsAt((*f)->timestampS));
             if (!r) return r.status();
             r->latencyMs = msSince(t0);
             m_sink(std::move(*r));
@@ -86,7 +86,7 @@ Status Engine::run() {
     // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
     while (auto c = captured.pop()) {
         if (failed) continue;
-        auto m = m_pipeline.match(c->frame, sensorInputsAt(m_tracks, c->frame.timestampS));
+        auto m = m_pipeline.match(c->frame, inputsAt(c->frame.timestampS));
         if (!m) {
             fail(m.error());
             continue;

@@ -21,6 +21,8 @@ public:
     struct Options {
         std::int64_t maxFrames = -1;  ///< -1: until the source ends
         bool pipelined = true;        ///< false: one frame at a time on the caller's thread (for comparison)
+        /// Live sensor inputs (e.g. from MAVLink) at a frame's time; when set, the clip's tracks are not used.
+        std::function<SensorInputs(double timestampS)> sensors;
     };
 
     Engine(Pipeline& pipeline, capture::StereoSource& source, const capture::SensorTracks& tracks, Sink sink, Options options);
@@ -34,6 +36,8 @@ public:
     std::uint64_t framesDropped() const { return m_dropped; }
 
 private:
+    SensorInputs inputsAt(double t) const { return m_options.sensors ? m_options.sensors(t) : sensorInputsAt(m_tracks, t); }
+
     Pipeline& m_pipeline;
     capture::StereoSource& m_source;
     const capture::SensorTracks& m_tracks;

@@ -154,6 +154,32 @@ assert w == "rotate" or (w["side"] in ("left", "right", "ahead") and abs(w["z_m"
 assert w != "rotate", "the sample has free space beside its obstacle"
 PY
     ;;
+  export_and_fly)
+    "$cli" sample --out clip --frames 12 >/dev/null
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle
+    expect_in "bundle written to bundle" out.txt
+    run_expect 0 "$cli" fly --bundle bundle --source sample:clip --frames 5 --json -
+    [ "$(grep -c '"sectors_cm"' out.txt)" -eq 5 ] || fail "fly --json - must print one line per frame"
+    # Refusals name the reason: an altered file, a bundle for another image size.
+    echo "# edited" >> bundle/config.yaml
+    run_expect 1 "$cli" fly --bundle bundle --source sample:clip
+    expect_in "config.yaml does not match its checksum" out.txt
+    printf '%%YAML:1.0\n---\nfocal_px: 300\nbaseline_m: 0.1\ncx: 100\ncy: 80\nimage_width: 200\nimage_height: 160\n' > small.yaml
+    run_expect 0 "$cli" export --calibration small.yaml --out small
+    run_expect 1 "$cli" fly --bundle small --source sample:clip
+    expect_in "the source delivers 320x240" out.txt
+    # A source that fails mid-stream (frame 6 of the left view is not an image): fly reports it, reopens with
+    # back-off, keeps the process alive, and stops cleanly on SIGTERM.
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle
+    mkdir -p broken && cp -r clip/left clip/right broken/ && echo "not a png" > broken/left/000006.png
+    "$cli" fly --bundle bundle --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" > fly.out 2> fly.err &
+    pid=$!
+    sleep 3
+    kill -0 "$pid" 2>/dev/null || { cat fly.err; fail "fly died on a failing source"; }
+    kill -TERM "$pid"
+    wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
+    [ "$(grep -c 'reopening in' fly.err)" -ge 2 ] || { cat fly.err; fail "fly must report the failure and reopen, with back-off"; }
+    grep -q "stopped by signal" fly.err || fail "no clean stop message" ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

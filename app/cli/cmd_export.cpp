@@ -1,0 +1,50 @@
+// parallax-cli export: writes the drone bundle (config + calibration + manifest) that `fly` runs.
+#include <iostream>
+
+#include "commands.hpp"
+#include "config/config_io.hpp"
+#include "deploy/bundle.hpp"
+#include "pipeline/sources.hpp"
+
+namespace parallax::cli {
+namespace {
+
+struct ExportOptions {
+    std::string config, calibration, out;
+    std::vector<std::string> sets;
+};
+
+int exportCommand(const ExportOptions& o) {
+    std::vector<std::string> notes;
+    auto cfg = config::resolveConfig(o.config, o.sets, notes);
+    if (!cfg) return fail(cfg.error());
+    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+    calib::StereoCalibration calibration;
+    if (!o.calibration.empty()) {
+        auto c = calib::loadCalibration(o.calibration);
+        if (!c) return fail(c.error());
+        calibration = *c;
+    } else {
+        auto sample = pipeline::openAnySource("sample:");  // the sample clip's calibration
+        if (!sample) return fail(sample.error());
+        calibration = sample->calibration;
+    }
+    if (Status s = deploy::writeBundle(o.out, *cfg, calibration, std::string("parallax-cli ") + PARALLAX_VERSION); !s) return fail(s.message());
+    std::printf("bundle written to %s (config.yaml, calibration.yaml %dx%d, manifest.json with SHA-256 checksums)\n", o.out.c_str(),
+                calibration.imageSize.width, calibration.imageSize.height);
+    return kExitOk;
+}
+
+}  // namespace
+
+Handler addExportCommand(CLI::App& app) {
+    auto o = std::make_shared<ExportOptions>();
+    CLI::App* cmd = app.add_subcommand("export", "Write the drone bundle (validated config, calibration, checksummed manifest) for `fly`");
+    cmd->add_option("--config", o->config, "YAML config file (default: the defaults)");
+    cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
+    cmd->add_option("--calibration", o->calibration, "Calibration file (default: the sample clip's)");
+    cmd->add_option("--out", o->out, "Bundle folder to write (replaced atomically)")->required();
+    return [o] { return exportCommand(*o); };
+}
+
+}  // namespace parallax::cli

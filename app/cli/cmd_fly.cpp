@@ -1,0 +1,213 @@
+// parallax-cli fly: runs an exported bundle on a live (or recorded) source and tells the flight controller
+// where the obstacles are over MAVLink; reads range sensors and speed back from it.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+#include "deploy/bundle.hpp"
+#include "mavlink_out.hpp"
+#include "pipeline/engine.hpp"
+#include "pipeline/sources.hpp"
+#include "result_json.hpp"
+
+namespace parallax::cli {
+namespace {
+
+struct FlyOptions {
+    std::string bundle, source, mavlinkUri, json, record;
+    std::int64_t frames = -1;
+    bool loop = false;
+};
+
+std::atomic<bool> g_flyStop{false};
+std::atomic<pipeline::Engine*> g_flyEngine{nullptr};
+
+using Clock = std::chrono::steady_clock;
+
+/// The newest speed and range readings from the flight controller, with their arrival times.
+class LiveSensors {
+public:
+    explicit LiveSensors(double timeoutS) : m_timeoutS(timeoutS) {}
+    void speed(double mps) {
+        std::lock_guard lock(m_mutex);
+        if (!std::isfinite(mps) || mps < 0 || mps > 100) {
+            ++m_rejected;
+            return;
+        }
+        m_speed = mps;
+        m_speedAt = Clock::now();
+    }
+    void range(const std::string& id, double m, double minM, double maxM) {
+        std::lock_guard lock(m_mutex);
+        if (!std::isfinite(m) || m <= 0 || m < minM || m > maxM) {  // 0 and out-of-range readings never cull
+            ++m_rejected;
+            return;
+        }
+        m_ranges[id] = {m, Clock::now()};
+    }
+    pipeline::SensorInputs now() const {
+        std::lock_guard lock(m_mutex);
+        pipeline::SensorInputs in;
+        const auto t = Clock::now();
+        if (m_speedAt && std::chrono::duration<double>(t - *m_speedAt).count() <= m_timeoutS) in.speedMps = m_speed;
+        for (const auto& [id, r] : m_ranges) in.ranges.push_back({id, r.first, std::chrono::duration<double>(t - r.second).count()});
+        return in;
+    }
+    std::uint64_t rejected() const {
+        std::lock_guard lock(m_mutex);
+        return m_rejected;
+    }
+
+private:
+    mutable std::mutex m_mutex;
+    double m_timeoutS;
+    double m_speed = 0;
+    std::optional<Clock::time_point> m_speedAt;
+    std::map<std::string, std::pair<double, Clock::time_point>> m_ranges;
+    std::uint64_t m_rejected = 0;
+};
+
+/// DISTANCE_SENSOR type -> the culling filter's sensor ids (cull.ultrasonic.*, cull.tof.*).
+std::string rangeSensorId(std::uint8_t type) { return type == 1 ? "ultrasonic" : "tof"; }  // 1 = MAV_DISTANCE_SENSOR_ULTRASOUND
+
+int flyCommand(const FlyOptions& o) {
+    auto bundle = deploy::readBundle(o.bundle);
+    if (!bundle) return fail("bundle refused: " + bundle.error());
+    const config::PipelineConfig& cfg = bundle->config;
+    if (!cfg.ground.enabled) return fail("bundle refused: ground.enabled is false, and the OBSTACLE_DISTANCE sectors come from the ground path");
+
+    MavlinkOutput out(cfg, false);
+    if (!o.mavlinkUri.empty())
+        if (Status s = out.openLink(o.mavlinkUri); !s) return fail(s.message());
+    if (!o.record.empty())
+        if (Status s = out.openRecording(o.record); !s) return fail(s.message());
+    std::unique_ptr<mavlink::Link> jsonLink;
+    if (!o.json.empty() && o.json != "-") {
+        auto l = mavlink::openLink(o.json);  // a udp: target; JSON lines go out as datagrams
+        if (!l) return fail("--json: " + l.error());
+        jsonLink = std::move(*l);
+    }
+
+    LiveSensors sensors(cfg.mavlink.sensorTimeoutS);
+    std::atomic<bool> threadsStop{false};
+    const auto start = Clock::now();
+    auto elapsedS = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+    // Heartbeat at 1 Hz and the receiver, independent of the frame rate (and of capture stalls).
+    std::thread heartbeat([&] {
+        while (!threadsStop) {
+            if (Status s = out.heartbeat(elapsedS()); !s) std::cerr << "warning: " << s.message() << "\n";
+            for (int i = 0; i < 10 && !threadsStop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+    });
+    std::thread receiver([&] {
+        if (!out.link()) return;
+        mavlink::Parser parser;
+        while (!threadsStop) {
+            auto bytes = out.link()->receive(100);
+            if (!bytes || bytes->empty()) continue;
+            parser.feed(bytes->data(), bytes->size());
+            while (auto f = parser.next()) {
+                if (auto d = mavlink::decodeDistanceSensor(*f))
+                    sensors.range(rangeSensorId(d->type), d->currentDistanceCm / 100.0, d->minDistanceCm / 100.0, d->maxDistanceCm / 100.0);
+                else if (auto v = mavlink::decodeVfrHud(*f))
+                    sensors.speed(v->groundspeed);
+                else if (auto p = mavlink::decodeLocalPositionNed(*f))
+                    sensors.speed(std::hypot(p->vx, p->vy, p->vz));
+            }
+        }
+    });
+    auto stopThreads = [&] {
+        threadsStop = true;
+        heartbeat.join();
+        receiver.join();
+    };
+
+    std::signal(SIGINT, [](int) {
+        g_flyStop = true;
+        if (auto* e = g_flyEngine.load()) e->stop();
+    });
+    std::signal(SIGTERM, [](int) {
+        g_flyStop = true;
+        if (auto* e = g_flyEngine.load()) e->stop();
+    });
+
+    std::int64_t done = 0;
+    int reopenDelayMs = 250;
+    bool first = true;
+    while (!g_flyStop) {
+        auto opened = pipeline::openAnySource(o.source);
+        if (!opened) {
+            if (first) {
+                stopThreads();
+                return fail(opened.error());
+            }
+            std::fprintf(stderr, "capture: %s; reopening in %.2f s\n", opened.error().c_str(), reopenDelayMs / 1000.0);
+        } else {
+            const cv::Size size = opened->source->info().size;
+            if (!size.empty() && size != bundle->calibration.imageSize) {
+                stopThreads();
+                return fail("bundle refused: its calibration is for " + std::to_string(bundle->calibration.imageSize.width) + "x" +
+                            std::to_string(bundle->calibration.imageSize.height) + ", the source delivers " + std::to_string(size.width) + "x" +
+                            std::to_string(size.height));
+            }
+            pipeline::Pipeline pipe;
+            if (Status s = pipe.configure(cfg, bundle->calibration); !s) {
+                stopThreads();
+                return fail(s.message());
+            }
+            const capture::SensorTracks none;
+            pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }};
+            pipeline::Engine engine(pipe, *opened->source, none, [&](pipeline::FrameResult&& r) {
+                if (Status s = out.publish(r, elapsedS()); !s) std::cerr << "warning: " << s.message() << "\n";
+                if (!o.json.empty()) {
+                    const std::string line = obstaclesJson(r);
+                    if (jsonLink) (void)jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
+                    else std::printf("%s\n", line.c_str());
+                    std::fflush(stdout);
+                }
+                ++done;
+            }, options);
+            g_flyEngine = &engine;
+            if (g_flyStop) engine.stop();
+            const Status status = engine.run();
+            g_flyEngine = nullptr;
+            if (status) {
+                reopenDelayMs = 250;
+                if (g_flyStop || (o.frames >= 0 && done >= o.frames)) break;
+                if (!o.loop && !opened->source->info().live) break;  // a recording ended
+                continue;  // a live source ended (or --loop): open it again
+            }
+            std::fprintf(stderr, "capture: %s; reopening in %.2f s\n", status.message().c_str(), reopenDelayMs / 1000.0);
+        }
+        first = false;
+        for (int waited = 0; waited < reopenDelayMs && !g_flyStop; waited += 50) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        reopenDelayMs = std::min(5000, reopenDelayMs * 2);  // back-off up to 5 s
+    }
+    stopThreads();
+    std::fprintf(stderr, "fly: %lld frames, %llu sensor readings rejected%s\n", static_cast<long long>(done),
+                 static_cast<unsigned long long>(sensors.rejected()), g_flyStop ? ", stopped by signal" : "");
+    return kExitOk;
+}
+
+}  // namespace
+
+Handler addFlyCommand(CLI::App& app) {
+    auto o = std::make_shared<FlyOptions>();
+    CLI::App* cmd = app.add_subcommand("fly", "Run a bundle on a camera and send OBSTACLE_DISTANCE + HEARTBEAT over MAVLink");
+    cmd->add_option("--bundle", o->bundle, "Bundle folder written by `parallax-cli export` or the GUI")->required();
+    cmd->add_option("--source", o->source, "Source URI, e.g. v4l2:/dev/video0 (a clip or sample: flies on the bench)")->required();
+    cmd->add_option("--mavlink", o->mavlinkUri, "udp:HOST:PORT or serial:/dev/ttyX:BAUD");
+    cmd->add_option("--json", o->json, "Also write each frame's obstacles as a JSON line: - for stdout, or udp:HOST:PORT");
+    cmd->add_option("--record-mavlink", o->record, "Write the exact MAVLink bytes sent to FILE (.tlog layout)");
+    cmd->add_option("--frames", o->frames, "Stop after this many frames");
+    cmd->add_flag("--loop", o->loop, "Start a recording again when it ends (bench tests, soak)");
+    return [o] { return flyCommand(*o); };
+}
+
+}  // namespace parallax::cli

@@ -1,0 +1,148 @@
+#include "deploy/bundle.hpp"
+
+#include <fcntl.h>
+#include <openssl/evp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "config/config_io.hpp"
+
+namespace parallax::deploy {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kManifest = "manifest.json";
+constexpr const char* kConfig = "config.yaml";
+constexpr const char* kCalibration = "calibration.yaml";
+
+Status fsyncPath(const fs::path& p, bool directory) {
+    const int fd = ::open(p.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+    if (fd < 0) return Status::error(p.string() + ": cannot open to sync");
+    const int rc = ::fsync(fd);
+    ::close(fd);
+    return rc == 0 ? Status::ok() : Status::error(p.string() + ": fsync failed");
+}
+
+Status writeText(const fs::path& p, const std::string& text) {
+    std::ofstream f(p, std::ios::binary | std::ios::trunc);
+    if (!f) return Status::error(p.string() + ": cannot write");
+    f << text;
+    f.close();
+    if (!f) return Status::error(p.string() + ": write failed");
+    return fsyncPath(p, false);
+}
+
+}  // namespace
+
+Result<std::string> sha256File(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return Status::error(path + ": cannot read");
+    EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+    EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+    char buf[65536];
+    while (f) {
+        f.read(buf, sizeof buf);
+        if (f.gcount() > 0) EVP_DigestUpdate(ctx, buf, static_cast<std::size_t>(f.gcount()));
+    }
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int size = 0;
+    EVP_DigestFinal_ex(ctx, digest, &size);
+    EVP_MD_CTX_free(ctx);
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    for (unsigned int i = 0; i < size; ++i) {
+        out += hex[digest[i] >> 4];
+        out += hex[digest[i] & 15];
+    }
+    return out;
+}
+
+Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
+                   const std::string& createdBy) {
+    if (const auto problems = config::crossCheck(config); !problems.empty()) return Status::error("config: " + problems.front());
+    if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
+    const fs::path target(dir);
+    const fs::path tmp = target.string() + ".tmp";
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    fs::create_directories(tmp, ec);
+    if (ec) return Status::error(tmp.string() + ": cannot create: " + ec.message());
+    if (Status s = writeText(tmp / kConfig, config::configToYaml(config)); !s) return s;
+    if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return s;
+    if (Status s = fsyncPath(tmp / kCalibration, false); !s) return s;
+    nlohmann::json files = nlohmann::json::object();
+    for (const char* name : {kConfig, kCalibration}) {
+        auto sum = sha256File((tmp / name).string());
+        if (!sum) return sum.status();
+        files[name] = *sum;
+    }
+    const nlohmann::json manifest = {{"format", kBundleFormat},
+                                     {"bundle_version", kBundleVersion},
+                                     {"config_schema_version", config::kSchemaVersion},
+                                     {"created_by", createdBy},
+                                     {"image_size", {calibration.imageSize.width, calibration.imageSize.height}},
+                                     {"baseline_m", calibration.baselineM()},
+                                     {"files", files}};
+    if (Status s = writeText(tmp / kManifest, manifest.dump(2) + "\n"); !s) return s;
+    if (Status s = fsyncPath(tmp, true); !s) return s;
+    // Swap in: the old bundle (if any) moves aside first, so a crash leaves either the old or the new one.
+    const fs::path old = target.string() + ".old";
+    fs::remove_all(old, ec);
+    if (fs::exists(target)) {
+        fs::rename(target, old, ec);
+        if (ec) return Status::error(dir + ": cannot replace the existing bundle: " + ec.message());
+    }
+    fs::rename(tmp, target, ec);
+    if (ec) return Status::error(dir + ": cannot move the new bundle in place: " + ec.message());
+    fs::remove_all(old, ec);
+    return fsyncPath(target.parent_path().empty() ? fs::path(".") : target.parent_path(), true);
+}
+
+Result<Bundle> readBundle(const std::string& dir) {
+    const fs::path root(dir);
+    const std::string where = dir + ": ";
+    if (!fs::is_directory(root)) return Status::error(where + "not a bundle folder (parallax-cli export --out writes one)");
+    std::ifstream mf(root / kManifest);
+    if (!mf) return Status::error(where + "no " + std::string(kManifest));
+    nlohmann::json manifest;
+    try {
+        manifest = nlohmann::json::parse(mf);
+    } catch (const std::exception& e) {
+        return Status::error(where + kManifest + ": not valid JSON: " + e.what());
+    }
+    if (manifest.value("format", "") != kBundleFormat) return Status::error(where + kManifest + ": not a Parallax bundle (format field)");
+    if (manifest.value("bundle_version", 0) != kBundleVersion)
+        return Status::error(where + kManifest + ": bundle_version " + manifest.value("bundle_version", nlohmann::json(nullptr)).dump() +
+                             " is not supported (this build reads " + std::to_string(kBundleVersion) + ")");
+    if (manifest.value("config_schema_version", 0) != config::kSchemaVersion)
+        return Status::error(where + "config schema version " + manifest.value("config_schema_version", nlohmann::json(nullptr)).dump() +
+                             " differs from this build's " + std::to_string(config::kSchemaVersion));
+    if (!manifest.contains("files") || !manifest["files"].is_object()) return Status::error(where + kManifest + ": no files list");
+    for (const char* name : {kConfig, kCalibration}) {
+        if (!manifest["files"].contains(name)) return Status::error(where + kManifest + ": " + name + " is not listed");
+        if (!fs::exists(root / name)) return Status::error(where + name + " is missing");
+        auto sum = sha256File((root / name).string());
+        if (!sum) return sum.status();
+        if (*sum != manifest["files"][name].get<std::string>())
+            return Status::error(where + name + " does not match its checksum in " + kManifest + " (altered or truncated)");
+    }
+    Bundle b;
+    const auto loaded = config::loadConfigFile((root / kConfig).string());
+    if (!loaded.config) return Status::error(where + "config: " + loaded.report());
+    b.config = *loaded.config;
+    auto calibration = calib::loadCalibration((root / kCalibration).string());
+    if (!calibration) return Status::error(where + "calibration: " + calibration.error());
+    b.calibration = *calibration;
+    const auto size = manifest.value("image_size", nlohmann::json::array());
+    if (!size.is_array() || size.size() != 2 || size[0] != b.calibration.imageSize.width || size[1] != b.calibration.imageSize.height)
+        return Status::error(where + "image_size in " + kManifest + " differs from the calibration's");
+    b.createdBy = manifest.value("created_by", "");
+    return b;
+}
+
+}  // namespace parallax::deploy

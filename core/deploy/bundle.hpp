@@ -1,0 +1,33 @@
+#pragma once
+/// The drone bundle: what the desktop exports and `parallax-cli fly` runs. A folder with
+///   manifest.json     format, versions, image size, SHA-256 of every file
+///   config.yaml       every registry parameter (config_io's strict format)
+///   calibration.yaml  the stereo calibration (OpenCV FileStorage)
+/// Writing is atomic (a temporary folder, fsync, rename); reading validates everything and refuses with
+/// the reason: wrong format or version, a missing or altered file, a bad config or calibration.
+#include <string>
+
+#include "base/status.hpp"
+#include "calib/calibration.hpp"
+#include "config/pipeline_config.hpp"
+
+namespace parallax::deploy {
+
+inline constexpr int kBundleVersion = 1;
+inline constexpr const char* kBundleFormat = "parallax-bundle";
+
+struct Bundle {
+    config::PipelineConfig config;
+    calib::StereoCalibration calibration;
+    std::string createdBy;
+};
+
+/// The config is cross-checked and the calibration validated before anything is written.
+Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
+                   const std::string& createdBy);
+Result<Bundle> readBundle(const std::string& dir);
+
+/// Lower-case hex SHA-256 of a file's bytes.
+Result<std::string> sha256File(const std::string& path);
+
+}  // namespace parallax::deploy

@@ -1,0 +1,167 @@
+#include "mavlink/link.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace parallax::mavlink {
+namespace {
+
+std::string errnoText() { return std::strerror(errno); }
+
+/// Owns a file descriptor.
+class Fd {
+public:
+    explicit Fd(int fd = -1) : m_fd(fd) {}
+    Fd(const Fd&) = delete;
+    Fd& operator=(const Fd&) = delete;
+    ~Fd() {
+        if (m_fd >= 0) ::close(m_fd);
+    }
+    int get() const { return m_fd; }
+
+private:
+    int m_fd;
+};
+
+Result<std::vector<std::uint8_t>> readAvailable(int fd, int timeoutMs, bool datagram) {
+    pollfd p{fd, POLLIN, 0};
+    const int n = ::poll(&p, 1, timeoutMs);
+    if (n < 0) return errno == EINTR ? Result<std::vector<std::uint8_t>>(std::vector<std::uint8_t>{}) : Status::error("poll: " + errnoText());
+    if (n == 0) return std::vector<std::uint8_t>{};
+    std::vector<std::uint8_t> buf(datagram ? 65536 : 4096);
+    const ssize_t got = datagram ? ::recv(fd, buf.data(), buf.size(), 0) : ::read(fd, buf.data(), buf.size());
+    if (got < 0) {
+        // A UDP peer that is not listening yet shows up as ECONNREFUSED on connected sockets: not fatal.
+        if (errno == EAGAIN || errno == EINTR || errno == ECONNREFUSED) return std::vector<std::uint8_t>{};
+        return Status::error("read: " + errnoText());
+    }
+    buf.resize(static_cast<std::size_t>(got));
+    return buf;
+}
+
+class UdpLink : public Link {
+public:
+    UdpLink(int fd, std::string uri) : m_fd(fd), m_uri(std::move(uri)) {}
+    Status send(const std::vector<std::uint8_t>& bytes) override {
+        if (::send(m_fd.get(), bytes.data(), bytes.size(), 0) < 0 && errno != ECONNREFUSED)
+            return Status::error(m_uri + ": send: " + errnoText());
+        return Status::ok();
+    }
+    Result<std::vector<std::uint8_t>> receive(int timeoutMs) override { return readAvailable(m_fd.get(), timeoutMs, true); }
+    std::string describe() const override { return m_uri; }
+
+private:
+    Fd m_fd;
+    std::string m_uri;
+};
+
+class SerialLink : public Link {
+public:
+    SerialLink(int fd, std::string uri) : m_fd(fd), m_uri(std::move(uri)) {}
+    Status send(const std::vector<std::uint8_t>& bytes) override {
+        std::size_t done = 0;
+        while (done < bytes.size()) {
+            const ssize_t n = ::write(m_fd.get(), bytes.data() + done, bytes.size() - done);
+            if (n < 0) {
+                if (errno == EINTR || errno == EAGAIN) continue;
+                return Status::error(m_uri + ": write: " + errnoText());
+            }
+            done += static_cast<std::size_t>(n);
+        }
+        return Status::ok();
+    }
+    Result<std::vector<std::uint8_t>> receive(int timeoutMs) override { return readAvailable(m_fd.get(), timeoutMs, false); }
+    std::string describe() const override { return m_uri; }
+
+private:
+    Fd m_fd;
+    std::string m_uri;
+};
+
+speed_t baudConstant(int baud) {
+    switch (baud) {
+        case 9600: return B9600;
+        case 19200: return B19200;
+        case 38400: return B38400;
+        case 57600: return B57600;
+        case 115200: return B115200;
+        case 230400: return B230400;
+        case 460800: return B460800;
+        case 921600: return B921600;
+        default: return 0;
+    }
+}
+
+Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const std::string& rest) {
+    const auto colon = rest.rfind(':');
+    if (colon == std::string::npos || colon == 0) return Status::error(uri + ": expected udp:HOST:PORT");
+    const std::string host = rest.substr(0, colon), port = rest.substr(colon + 1);
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_DGRAM;
+    addrinfo* found = nullptr;
+    if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
+        return Status::error(uri + ": cannot resolve " + host + ":" + port + ": " + gai_strerror(e));
+    const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, found->ai_protocol);
+    if (fd < 0) {
+        ::freeaddrinfo(found);
+        return Status::error(uri + ": socket: " + errnoText());
+    }
+    const int rc = ::connect(fd, found->ai_addr, found->ai_addrlen);  // fixes the peer; binds an ephemeral local port
+    ::freeaddrinfo(found);
+    if (rc < 0) {
+        const std::string why = errnoText();
+        ::close(fd);
+        return Status::error(uri + ": connect: " + why);
+    }
+    return std::unique_ptr<Link>(std::make_unique<UdpLink>(fd, uri));
+}
+
+Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const std::string& rest) {
+    const auto colon = rest.rfind(':');
+    if (colon == std::string::npos) return Status::error(uri + ": expected serial:/dev/ttyX:BAUD");
+    const std::string device = rest.substr(0, colon);
+    int baud = 0;
+    try {
+        baud = std::stoi(rest.substr(colon + 1));
+    } catch (...) {
+    }
+    const speed_t speed = baudConstant(baud);
+    if (speed == 0) return Status::error(uri + ": unsupported baud rate '" + rest.substr(colon + 1) + "' (9600 .. 921600)");
+    const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) return Status::error(uri + ": cannot open " + device + ": " + errnoText());
+    termios tio{};
+    if (::tcgetattr(fd, &tio) != 0) {
+        const std::string why = errnoText();
+        ::close(fd);
+        return Status::error(uri + ": " + device + " is not a serial port: " + why);
+    }
+    ::cfmakeraw(&tio);
+    ::cfsetispeed(&tio, speed);
+    ::cfsetospeed(&tio, speed);
+    tio.c_cflag |= CLOCAL | CREAD;
+    if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
+        const std::string why = errnoText();
+        ::close(fd);
+        return Status::error(uri + ": cannot configure " + device + ": " + why);
+    }
+    return std::unique_ptr<Link>(std::make_unique<SerialLink>(fd, uri));
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Link>> openLink(const std::string& uri) {
+    if (uri.rfind("udp:", 0) == 0) return openUdp(uri, uri.substr(4));
+    if (uri.rfind("serial:", 0) == 0) return openSerial(uri, uri.substr(7));
+    return Status::error("'" + uri + "': unknown MAVLink link (udp:HOST:PORT or serial:/dev/ttyX:BAUD)");
+}
+
+}  // namespace parallax::mavlink
