@@ -3,6 +3,10 @@ add_library(parallax_ui STATIC
   engine/engine_bridge.cpp engine/engine_bridge.hpp
   views2d/mat_qimage.cpp views2d/mat_qimage.hpp
   views2d/image_view.cpp views2d/image_view.hpp
+  views2d/stage_images.cpp views2d/stage_images.hpp
+  views2d/top_down_view.cpp views2d/top_down_view.hpp
+  views2d/performance_view.cpp views2d/performance_view.hpp
+  params/parameter_panel.cpp params/parameter_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp)
 add_library(parallax::ui ALIAS parallax_ui)
 set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)

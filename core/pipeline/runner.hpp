@@ -38,6 +38,7 @@ public:
 
     FrameResultPtr takeLatest() { return m_results.take().value_or(nullptr); }
     const capture::SourceInfo& sourceInfo() const { return m_info; }
+    const calib::StereoCalibration& calibration() const { return m_source.calibration; }
     std::string lastError() const;
     std::uint64_t droppedResults() const { return m_results.dropped(); }
 

@@ -1,11 +1,17 @@
 // GUI tests under Xvfb: the window opens a clip, shows engine results, survives bad input.
 #include <QApplication>
+#include <QDockWidget>
 #include <QStatusBar>
 #include <QtTest/QtTest>
 #include <filesystem>
 #include <fstream>
 
+#include <QSlider>
+#include <QSpinBox>
+
+#include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
+#include "params/parameter_panel.hpp"
 #include "sim/clip.hpp"
 #include "views2d/image_view.hpp"
 
@@ -54,6 +60,72 @@ private Q_SLOTS:
         QCOMPARE(engine.config().stereo.numDisparities, config::PipelineConfig{}.stereo.numDisparities);
         const std::int64_t before = window.framesShown();
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);  // still running
+    }
+
+    void parameterPanelIsTheRegistry() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        ui::ParameterPanel* panel = window.parameterPanel();
+        // Every registry key has a row with an editor; none is hand-listed.
+        for (const auto& e : config::Registry::instance().entries()) {
+            ui::ParameterRow* row = panel->row(e.info.key);
+            QVERIFY2(row && row->editor(), e.info.key.c_str());
+            QVERIFY(row->toolTip().contains(QString::fromStdString(e.info.help)));
+        }
+        // Odd-only windows: every slider position is an odd value inside the range, in steps of 2.
+        ui::ParameterRow* sad = panel->row("sad.window");
+        QVERIFY(sad->slider());
+        for (int pos = 0; pos < sad->sliderPositions(); ++pos) {
+            const auto v = std::get<long long>(sad->valueAtSlider(pos));
+            QVERIFY2(v % 2 == 1 && v >= sad->entry().info.min && v <= sad->entry().info.max, qPrintable(QString::number(v)));
+            if (pos > 0) QCOMPARE(v - std::get<long long>(sad->valueAtSlider(pos - 1)), 2LL);
+        }
+        // Dragging the slider changes the engine's config; releasing makes one undo step; undo restores.
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        const int original = engine.config().sad.window;
+        sad->slider()->setSliderDown(true);
+        sad->slider()->setValue(sad->sliderPositionOf(11LL));
+        QCOMPARE(engine.config().sad.window, 11);  // live while dragging
+        sad->slider()->setValue(sad->sliderPositionOf(13LL));
+        QCOMPARE(engine.config().sad.window, 13);
+        sad->slider()->setSliderDown(false);  // release
+        QCOMPARE(window.undoStack()->count(), 1);
+        QVERIFY(window.changesSinceLoaded().join(" ").contains("sad.window: 7 -> 13"));
+        window.undoStack()->undo();
+        QCOMPARE(engine.config().sad.window, original);
+        QCOMPARE(std::get<long long>(sad->entry().get(panel->config())), static_cast<long long>(original));
+        window.undoStack()->redo();
+        QCOMPARE(engine.config().sad.window, 13);
+        // The spin box goes through the same door: a value the registry coerces lands odd.
+        auto* spin = qobject_cast<QSpinBox*>(sad->editor());
+        QVERIFY(spin);
+        spin->setValue(8);
+        QVERIFY(engine.config().sad.window % 2 == 1);
+        // Export writes a bundle that fly accepts.
+        const QString bundle = QString(PARALLAX_UI_TEST_TMP) + "/gui-bundle";
+        QVERIFY(window.exportBundle(bundle));
+        auto read = deploy::readBundle(bundle.toStdString());
+        QVERIFY2(read.isOk(), read.isOk() ? "" : read.error().c_str());
+        QCOMPARE(read->config.sad.window, engine.config().sad.window);
+    }
+
+    void everyStageViewGetsItsImage() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        const auto r = window.currentResult();
+        QVERIFY(r);
+        QVERIFY(r->regions.has_value());  // ground path on by default: the top-down view has regions to draw
+        QCOMPARE(r->regions->sectorsCm.size(), std::size_t(72));
+        for (auto* dock : window.findChildren<QDockWidget*>()) {
+            dock->raise();
+            QTest::qWait(50);
+            const QImage shot = dock->grab().toImage();
+            QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/" + dock->objectName() + ".png"));
+        }
     }
 
 private:

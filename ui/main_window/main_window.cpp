@@ -1,92 +1,48 @@
 #include "main_window/main_window.hpp"
 
 #include <QDateTime>
+#include <QDockWidget>
+#include <QDragEnterEvent>
 #include <QFileDialog>
-#include <QGridLayout>
 #include <QInputDialog>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMimeData>
 #include <QStatusBar>
 #include <QToolBar>
-#include <QPainter>
 #include <cmath>
-#include <map>
 
 #include "config/config_io.hpp"
+#include "deploy/bundle.hpp"
+#include "params/parameter_panel.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
+#include "views2d/performance_view.hpp"
+#include "views2d/stage_images.hpp"
+#include "views2d/top_down_view.hpp"
 
 namespace parallax::ui {
-namespace {
 
-QColor idColour(int id) { return QColor::fromHsv((id * 67) % 360, 200, 255); }
+/// One undoable parameter change: the whole config before and after (configs are small, and a change of
+/// one key can coerce others, so whole snapshots are the simple exact form).
+class ConfigChangeCommand : public QUndoCommand {
+public:
+    ConfigChangeCommand(MainWindow& window, config::PipelineConfig before, config::PipelineConfig after, const QString& what)
+        : QUndoCommand(what), m_window(window), m_before(std::move(before)), m_after(std::move(after)) {}
+    void redo() override { m_window.applyQuietly(m_after); }
+    void undo() override { m_window.applyQuietly(m_before); }
 
-/// The connected components of the obstacle mask, one colour per obstacle id, over a dimmed left view.
-QImage labelImage(const pipeline::FrameResult& r) {
-    QImage base = toQImage(r.rectifiedLeft).convertToFormat(QImage::Format_RGB32);
-    if (r.labels.empty()) return base;
-    std::map<int, QColor> colourOfLabel;
-    for (const auto& o : r.obstacles) {
-        // The obstacle's label is the label under its member pixels: find one inside its bounding box.
-        for (int y = o.bbox.y; y < o.bbox.y + o.bbox.height && !colourOfLabel.count(o.id); ++y)
-            for (int x = o.bbox.x; x < o.bbox.x + o.bbox.width; ++x)
-                if (const int l = r.labels.at<int>(y, x); l > 0 && r.obstacleMask.at<std::uint8_t>(y, x)) {
-                    colourOfLabel[l] = idColour(o.id);
-                    break;
-                }
-    }
-    for (int y = 0; y < base.height(); ++y) {
-        auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
-        const int* l = r.labels.ptr<int>(y);
-        for (int x = 0; x < base.width(); ++x) {
-            const QColor c(line[x]);
-            if (l[x] > 0) {
-                const auto it = colourOfLabel.find(l[x]);
-                line[x] = (it != colourOfLabel.end() ? it->second : QColor(128, 128, 128)).rgb();
-            } else {
-                line[x] = qRgb(c.red() / 3, c.green() / 3, c.blue() / 3);
-            }
-        }
-    }
-    return base;
-}
-
-/// Sphere circles with id and nearest distance, as the design draws them.
-QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
-    if (r.obstacles.empty()) return image;
-    image = image.convertToFormat(QImage::Format_RGB32);
-    QPainter p(&image);
-    p.setRenderHint(QPainter::Antialiasing);
-    QFont f = p.font();
-    f.setPixelSize(std::max(9, image.height() / 24));
-    p.setFont(f);
-    for (const auto& o : r.obstacles) {
-        p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
-        p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
-        p.drawText(QPointF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d - 2),
-                   QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1));
-    }
-    return image;
-}
-
-}  // namespace
+private:
+    MainWindow& m_window;
+    config::PipelineConfig m_before, m_after;
+};
 
 MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(parent), m_engine(engine) {
     setWindowTitle("Parallax");
-    auto* central = new QWidget(this);
-    auto* grid = new QGridLayout(central);
-    grid->setContentsMargins(2, 2, 2, 2);
-    grid->setSpacing(2);
-    m_leftView = new ImageView("Left (rectified)", central);
-    m_rightView = new ImageView("Right (rectified)", central);
-    m_disparityView = new ImageView("Disparity (filtered)", central);
-    m_obstacleView = new ImageView("Obstacles (nearer than the look-ahead distance)", central);
-    grid->addWidget(m_leftView, 0, 0);
-    grid->addWidget(m_rightView, 0, 1);
-    grid->addWidget(m_disparityView, 1, 0);
-    grid->addWidget(m_obstacleView, 1, 1);
-    setCentralWidget(central);
+    setAcceptDrops(true);
+    setDockNestingEnabled(true);
+    buildViews();
 
     m_frameLabel = new QLabel(this);
     m_statsLabel = new QLabel(this);
@@ -96,10 +52,56 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     statusBar()->addPermanentWidget(m_hoverLabel);
 
     buildActions();
-    for (ImageView* v : {m_leftView, m_rightView, m_disparityView, m_obstacleView}) connect(v, &ImageView::hovered, this, &MainWindow::showHover);
+    for (ImageView* v : {m_leftView, m_rightView, m_disparityView, m_thresholdView, m_obstacleView, m_classView})
+        connect(v, &ImageView::hovered, this, &MainWindow::showHover);
     connect(&m_engine, &EngineBridge::resultReady, this, &MainWindow::showResult);
     connect(&m_engine, &EngineBridge::engineError, this, &MainWindow::showError);
-    resize(1100, 800);
+    m_panel->setConfig(m_engine.config());
+    m_panel->setReference(m_loaded);
+    resize(1500, 900);
+}
+
+void MainWindow::buildViews() {
+    // Views are docks, tabbed in four areas; any can be torn off, re-docked or closed (View menu brings it back).
+    m_leftView = new ImageView("Left (rectified): spheres, sensor cones", this);
+    m_rightView = new ImageView("Right (rectified)", this);
+    m_disparityView = new ImageView("Disparity (filtered)", this);
+    m_thresholdView = new ImageView("Threshold: nearer than the look-ahead distance", this);
+    m_obstacleView = new ImageView("Obstacles (connected components)", this);
+    m_classView = new ImageView("Classes: road green, obstacle red", this);
+    m_vDisparityView = new ImageView("V-disparity and road profile", this);
+    m_topDown = new TopDownView(this);
+    m_performance = new PerformanceView(this);
+    auto dock = [this](QWidget* w, const QString& title, const QString& name) {
+        auto* d = new QDockWidget(title, this);
+        d->setObjectName(name);
+        d->setWidget(w);
+        return d;
+    };
+    QDockWidget* left = dock(m_leftView, "Left", "view.left");
+    QDockWidget* right = dock(m_rightView, "Right", "view.right");
+    QDockWidget* disparity = dock(m_disparityView, "Disparity", "view.disparity");
+    QDockWidget* threshold = dock(m_thresholdView, "Threshold", "view.threshold");
+    QDockWidget* obstacles = dock(m_obstacleView, "Obstacles", "view.obstacles");
+    QDockWidget* classes = dock(m_classView, "Classes", "view.classes");
+    QDockWidget* vdisp = dock(m_vDisparityView, "V-disparity", "view.vdisparity");
+    QDockWidget* topDown = dock(m_topDown, "Top-down / sectors", "view.topdown");
+    QDockWidget* perf = dock(m_performance, "Performance", "view.performance");
+    m_panel = new ParameterPanel(this);
+    QDockWidget* params = dock(m_panel, "Parameters", "panel.parameters");
+    addDockWidget(Qt::LeftDockWidgetArea, left);
+    splitDockWidget(left, right, Qt::Horizontal);
+    splitDockWidget(left, disparity, Qt::Vertical);
+    splitDockWidget(right, obstacles, Qt::Vertical);
+    tabifyDockWidget(left, classes);
+    tabifyDockWidget(right, threshold);
+    tabifyDockWidget(disparity, vdisp);
+    tabifyDockWidget(obstacles, topDown);
+    tabifyDockWidget(obstacles, perf);
+    for (QDockWidget* d : {left, right, disparity, obstacles}) d->raise();
+    addDockWidget(Qt::RightDockWidgetArea, params);
+    setCentralWidget(nullptr);
+    connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
 }
 
 void MainWindow::buildActions() {
@@ -120,8 +122,30 @@ void MainWindow::buildActions() {
         if (Status s = config::saveConfigFile(m_engine.config(), path.toStdString()); !s)
             QMessageBox::warning(this, "Save config", QString::fromStdString(s.message()));
     }, QKeySequence::Save);
+    file->addAction("&Export drone bundle...", this, [this] {
+        const QString dir = QFileDialog::getSaveFileName(this, "Export drone bundle (a folder)", "drone-bundle");
+        if (!dir.isEmpty()) exportBundle(dir);
+    });
     file->addSeparator();
     file->addAction("&Quit", this, &QWidget::close, QKeySequence::Quit);
+
+    QMenu* edit = menuBar()->addMenu("&Edit");
+    QAction* undo = m_undo.createUndoAction(this, "&Undo");
+    undo->setShortcut(QKeySequence::Undo);
+    QAction* redo = m_undo.createRedoAction(this, "&Redo");
+    redo->setShortcut(QKeySequence::Redo);
+    edit->addAction(undo);
+    edit->addAction(redo);
+    edit->addSeparator();
+    edit->addAction("&Changes since loaded config...", this, [this] {
+        const QStringList changes = changesSinceLoaded();
+        QMessageBox::information(this, "Changes since the loaded config",
+                                 changes.isEmpty() ? QString("No changes.") : changes.join("\n"));
+    });
+    edit->addAction("Reset &all to defaults", this, [this] { applyChange(config::PipelineConfig{}, "reset all to defaults"); });
+
+    QMenu* view = menuBar()->addMenu("&View");
+    for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
 
     QToolBar* bar = addToolBar("Playback");
     bar->setObjectName("playback");
@@ -138,6 +162,11 @@ void MainWindow::buildActions() {
     connect(step, &QAction::triggered, this, [this] {
         m_playAction->setChecked(false);
         m_engine.step();
+    });
+    QAction* back = bar->addAction("Back");
+    back->setShortcut(Qt::Key_Comma);
+    connect(back, &QAction::triggered, this, [this] {
+        if (m_current && m_current->index > 0) showFramePaused(m_current->index - 1);
     });
     m_frameSlider = new QSlider(Qt::Horizontal, this);
     m_frameSlider->setMinimumWidth(300);
@@ -173,20 +202,89 @@ bool MainWindow::loadConfig(const QString& path) {
         showError("Config not applied (the previous one stays in force):\n" + QString::fromStdString(loaded.report()));
         return false;
     }
-    if (Status s = m_engine.applyConfig(*loaded.config); !s) {
-        showError(QString::fromStdString(s.message()));
-        return false;
-    }
+    if (!applyChange(*loaded.config, "load " + QFileInfo(path).fileName())) return false;
+    m_loaded = *loaded.config;
+    m_panel->setReference(m_loaded);
     statusBar()->showMessage("loaded " + path, 5000);
     return true;
 }
 
+bool MainWindow::applyQuietly(const config::PipelineConfig& cfg) {
+    const Status s = m_engine.applyConfig(cfg);
+    if (!s) showError(QString::fromStdString(s.message()));
+    m_panel->setConfig(m_engine.config());  // what is in force, refused or not
+    return s.isOk();
+}
+
+bool MainWindow::applyChange(const config::PipelineConfig& next, const QString& what) {
+    const config::PipelineConfig before = m_dragging ? m_beforeDrag : m_engine.config();
+    m_dragging = false;
+    if (!applyQuietly(next)) return false;
+    if (config::Registry::instance().differences(before, next).empty()) return true;
+    // Already applied; the command's first redo() re-applies the same config (a no-op for the engine).
+    m_undo.push(new ConfigChangeCommand(*this, before, next, what));
+    return true;
+}
+
+void MainWindow::onPanelChange(const config::PipelineConfig& next, const QString& key, bool final) {
+    if (!final) {
+        // A slider drag: applied live, one undo step when it is released.
+        if (!m_dragging) m_beforeDrag = m_engine.config();
+        m_dragging = true;
+        applyQuietly(next);
+        return;
+    }
+    const auto* e = config::Registry::instance().find(key.toStdString());
+    applyChange(next, key + " = " + QString::fromStdString(e ? param::toText(e->get(next)) : std::string()));
+}
+
+QStringList MainWindow::changesSinceLoaded() const {
+    QStringList out;
+    const auto& registry = config::Registry::instance();
+    for (const std::string& key : registry.differences(m_loaded, m_engine.config())) {
+        const auto* e = registry.find(key);
+        out << QString::fromStdString(key + ": " + param::toText(e->get(m_loaded)) + " -> " + param::toText(e->get(m_engine.config())));
+    }
+    return out;
+}
+
+bool MainWindow::exportBundle(const QString& dir) {
+    const pipeline::Runner* r = m_engine.runner();
+    if (!r) {
+        showError("export: open a source first (its calibration goes into the bundle)");
+        return false;
+    }
+    if (Status s = deploy::writeBundle(dir.toStdString(), m_engine.config(), r->calibration(), "parallax (GUI)"); !s) {
+        showError("export: " + QString::fromStdString(s.message()));
+        return false;
+    }
+    statusBar()->showMessage("drone bundle written to " + dir + " (run it with parallax-cli fly --bundle)", 8000);
+    return true;
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
+    if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* e) {
+    for (const QUrl& url : e->mimeData()->urls()) {
+        const QString path = url.toLocalFile();
+        if (path.endsWith(".yaml") || path.endsWith(".yml")) loadConfig(path);
+        else if (QFileInfo(path).isDir()) openSource("sample:" + path);
+    }
+}
+
 void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_current = r;
-    m_leftView->setImage(withObstacles(toQImage(r->rectifiedLeft), *r));
+    const config::PipelineConfig& cfg = m_engine.config();
+    m_leftView->setImage(withSensorCones(withObstacles(toQImage(r->rectifiedLeft), *r), *r, cfg));
     m_rightView->setImage(toQImage(r->rectifiedRight));
     m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r->disparity)));
+    m_thresholdView->setImage(toQImage(r->obstacleMask));
     m_obstacleView->setImage(withObstacles(labelImage(*r), *r));
+    m_classView->setImage(classImage(*r));
+    m_vDisparityView->setImage(vDisparityImage(*r, cfg.ground.minSlope));
+    m_topDown->setResult(r, cfg.ground.farthestM);
     ++m_framesShown;
     const qint64 now = QDateTime::currentMSecsSinceEpoch();
     if (m_lastShownMs > 0) {
@@ -195,6 +293,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     }
     m_lastShownMs = now;
     const auto* runner = m_engine.runner();
+    m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()));
     m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s)")
@@ -223,6 +322,10 @@ void MainWindow::showHover(QPoint p) {
         const double d = d16 / static_cast<double>(stereo::kDisparityScale);
         text += QString("disparity %1 px").arg(d, 0, 'f', 2);
         if (d > 0) text += QString(", depth %1 m").arg(m_current->focalPx * m_current->baselineM / d, 0, 'f', 2);
+    }
+    if (!m_current->classes.empty()) {
+        static const char* names[] = {"free", "road", "obstacle"};
+        text += QString(", class %1").arg(names[std::min<int>(2, m_current->classes.at<std::uint8_t>(p.y(), p.x()))]);
     }
     m_hoverLabel->setText(text);
 }

@@ -1,15 +1,21 @@
 #pragma once
-/// MainWindow: the tuning and review window. Shows the rectified views and the disparity of the
-/// newest result, with playback controls and pixel read-outs. It never processes images itself.
+/// MainWindow: the tuning and review window. Every stage of the newest result in dockable, tabbed views
+/// (left with spheres and sensor cones, right, disparity, threshold, obstacle components, classes,
+/// V-disparity, top-down regions and sectors, performance), the registry-generated parameter panel with
+/// undo/redo, playback controls and pixel read-outs. It never processes images itself.
 #include <QLabel>
 #include <QMainWindow>
 #include <QSlider>
+#include <QUndoStack>
 
 #include "engine/engine_bridge.hpp"
 
 namespace parallax::ui {
 
 class ImageView;
+class ParameterPanel;
+class PerformanceView;
+class TopDownView;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -20,11 +26,24 @@ public:
     bool openSource(const QString& uri);
     /// Loads a YAML config strictly; on any problem nothing is applied and the report is shown.
     bool loadConfig(const QString& path);
+    /// Applies a parameter change (undoable); on refusal the panel springs back and the reason is shown.
+    bool applyChange(const config::PipelineConfig& next, const QString& what);
+    /// Writes the drone bundle of the config in force and the source's calibration (same code as `parallax-cli export`).
+    bool exportBundle(const QString& dir);
+    /// Keys whose values differ from the loaded file (or the defaults when none was loaded).
+    QStringList changesSinceLoaded() const;
     /// Pauses playback and shows frame `index`.
     void showFramePaused(qint64 index);
     std::int64_t framesShown() const { return m_framesShown; }
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }
+    ParameterPanel* parameterPanel() const { return m_panel; }
+    QUndoStack* undoStack() { return &m_undo; }
+    pipeline::FrameResultPtr currentResult() const { return m_current; }
+
+protected:
+    void dragEnterEvent(QDragEnterEvent* e) override;
+    void dropEvent(QDropEvent* e) override;
 
 private Q_SLOTS:
     void showResult(const parallax::pipeline::FrameResultPtr& result);
@@ -32,19 +51,33 @@ private Q_SLOTS:
     void showError(const QString& message);
 
 private:
+    void buildViews();
     void buildActions();
     void updateSourceControls();
+    void onPanelChange(const config::PipelineConfig& next, const QString& key, bool final);
+    friend class ConfigChangeCommand;
+    bool applyQuietly(const config::PipelineConfig& cfg);
 
     EngineBridge& m_engine;
     ImageView* m_leftView = nullptr;
     ImageView* m_rightView = nullptr;
     ImageView* m_disparityView = nullptr;
+    ImageView* m_thresholdView = nullptr;
     ImageView* m_obstacleView = nullptr;
+    ImageView* m_classView = nullptr;
+    ImageView* m_vDisparityView = nullptr;
+    TopDownView* m_topDown = nullptr;
+    PerformanceView* m_performance = nullptr;
+    ParameterPanel* m_panel = nullptr;
     QSlider* m_frameSlider = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;
     QLabel* m_hoverLabel = nullptr;
     QAction* m_playAction = nullptr;
+    QUndoStack m_undo;
+    config::PipelineConfig m_loaded;       ///< the last loaded file (defaults before any)
+    config::PipelineConfig m_beforeDrag;   ///< config in force when the current slider drag started
+    bool m_dragging = false;
     pipeline::FrameResultPtr m_current;
     std::int64_t m_framesShown = 0;
     double m_fpsEstimate = 0;

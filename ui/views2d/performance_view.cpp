@@ -1,0 +1,69 @@
+#include "views2d/performance_view.hpp"
+
+#include <QPainter>
+#include <algorithm>
+
+namespace parallax::ui {
+
+PerformanceView::PerformanceView(QWidget* parent) : QWidget(parent) { setMinimumSize(240, 120); }
+
+void PerformanceView::add(const pipeline::FrameResult& r, double shownFps, std::uint64_t droppedResults) {
+    std::vector<double> ms(m_stages.size(), 0.0);
+    for (const auto& st : r.stageTimes) {
+        auto it = std::find(m_stages.begin(), m_stages.end(), st.stage);
+        if (it == m_stages.end()) {
+            m_stages.push_back(st.stage);
+            for (auto& h : m_history) h.push_back(0.0);
+            ms.push_back(0.0);
+            it = m_stages.end() - 1;
+        }
+        ms[static_cast<std::size_t>(it - m_stages.begin())] += st.ms;
+    }
+    m_history.push_back(std::move(ms));
+    if (m_history.size() > kHistory) m_history.pop_front();
+    m_summary = QString("%1 ms/frame processing (%2 frames/s possible), %3 frames/s shown, latency %4 ms, %5 results dropped, matcher %6 (%7)")
+                    .arg(r.totalMs, 0, 'f', 1)
+                    .arg(r.totalMs > 0 ? 1000.0 / r.totalMs : 0.0, 0, 'f', 0)
+                    .arg(shownFps, 0, 'f', 1)
+                    .arg(r.latencyMs, 0, 'f', 1)
+                    .arg(droppedResults)
+                    .arg(QString::fromStdString(r.matcherName))
+                    .arg(QString::fromStdString(r.matcherMode));
+    update();
+}
+
+void PerformanceView::paintEvent(QPaintEvent*) {
+    QPainter p(this);
+    p.fillRect(rect(), QColor(24, 24, 28));
+    p.setPen(QColor(220, 220, 220));
+    p.drawText(6, 16, m_summary.isEmpty() ? QString("no frames yet") : m_summary);
+    if (m_history.empty()) return;
+    double peak = 1.0;
+    for (const auto& h : m_history) {
+        double sum = 0;
+        for (double v : h) sum += v;
+        peak = std::max(peak, sum);
+    }
+    const QRectF chart(6, 24, width() - 140, height() - 30);
+    const double barW = chart.width() / static_cast<double>(kHistory);
+    for (std::size_t f = 0; f < m_history.size(); ++f) {
+        double y = chart.bottom();
+        for (std::size_t s = 0; s < m_history[f].size(); ++s) {
+            const double h = m_history[f][s] / peak * chart.height();
+            p.fillRect(QRectF(chart.left() + f * barW, y - h, std::max(1.0, barW), h), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
+            y -= h;
+        }
+    }
+    p.setPen(QColor(160, 160, 160));
+    p.drawText(QPointF(chart.left() + 2, chart.top() + 12), QString("%1 ms").arg(peak, 0, 'f', 1));
+    // Legend with the newest frame's value per stage.
+    const auto& last = m_history.back();
+    for (std::size_t s = 0; s < m_stages.size(); ++s) {
+        const double y = 36 + 14.0 * static_cast<double>(s);
+        p.fillRect(QRectF(width() - 128, y - 9, 10, 10), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
+        p.setPen(QColor(220, 220, 220));
+        p.drawText(QPointF(width() - 114, y), QString("%1 %2").arg(QString::fromStdString(m_stages[s])).arg(s < last.size() ? last[s] : 0.0, 0, 'f', 2));
+    }
+}
+
+}  // namespace parallax::ui

@@ -1,0 +1,136 @@
+#include "views2d/stage_images.hpp"
+
+#include <QPainter>
+#include <cmath>
+#include <map>
+#include <opencv2/core.hpp>
+
+#include "views2d/mat_qimage.hpp"
+
+namespace parallax::ui {
+
+QColor idColour(int id) { return QColor::fromHsv((id * 67) % 360, 200, 255); }
+
+QImage labelImage(const pipeline::FrameResult& r) {
+    QImage base = toQImage(r.rectifiedLeft).convertToFormat(QImage::Format_RGB32);
+    if (r.labels.empty()) return base;
+    std::map<int, QColor> colourOfLabel;
+    for (const auto& o : r.obstacles) {
+        // The obstacle's label is the label under its member pixels: find one inside its bounding box.
+        for (int y = o.bbox.y; y < o.bbox.y + o.bbox.height && !colourOfLabel.count(o.id); ++y)
+            for (int x = o.bbox.x; x < o.bbox.x + o.bbox.width; ++x)
+                if (const int l = r.labels.at<int>(y, x); l > 0 && r.obstacleMask.at<std::uint8_t>(y, x)) {
+                    colourOfLabel[l] = idColour(o.id);
+                    break;
+                }
+    }
+    for (int y = 0; y < base.height(); ++y) {
+        auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
+        const int* l = r.labels.ptr<int>(y);
+        for (int x = 0; x < base.width(); ++x) {
+            const QColor c(line[x]);
+            if (l[x] > 0) {
+                const auto it = colourOfLabel.find(l[x]);
+                line[x] = (it != colourOfLabel.end() ? it->second : QColor(128, 128, 128)).rgb();
+            } else {
+                line[x] = qRgb(c.red() / 3, c.green() / 3, c.blue() / 3);
+            }
+        }
+    }
+    return base;
+}
+
+QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
+    if (r.obstacles.empty()) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    QFont f = p.font();
+    f.setPixelSize(std::max(9, image.height() / 24));
+    p.setFont(f);
+    for (const auto& o : r.obstacles) {
+        p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
+        p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
+        p.drawText(QPointF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d - 2), QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1));
+    }
+    return image;
+}
+
+QImage classImage(const pipeline::FrameResult& r) {
+    QImage base = toQImage(r.leftGray).convertToFormat(QImage::Format_RGB32);
+    if (r.classes.empty()) return base;
+    for (int y = 0; y < base.height(); ++y) {
+        auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
+        const std::uint8_t* c = r.classes.ptr<std::uint8_t>(y);
+        for (int x = 0; x < base.width(); ++x) {
+            const int g = qGray(line[x]);
+            if (c[x] == ground::kRoad) line[x] = qRgb(g / 2, 128 + g / 2, g / 2);
+            else if (c[x] == ground::kObstacle) line[x] = qRgb(128 + g / 2, g / 3, g / 3);
+        }
+    }
+    return base;
+}
+
+QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
+    if (r.vDisparity.empty()) return {};
+    cv::Mat logCounts;
+    r.vDisparity.convertTo(logCounts, CV_32F);
+    cv::log(logCounts + 1.0f, logCounts);
+    double maxValue = 0;
+    cv::minMaxLoc(logCounts, nullptr, &maxValue);
+    cv::Mat grey;
+    logCounts.convertTo(grey, CV_8U, maxValue > 0 ? 255.0 / maxValue : 1.0);
+    // Narrow (d_max + 1 columns for h rows): stretched sideways so the profile is visible; x scaled by k below.
+    const int k = std::max(1, grey.rows / std::max(1, grey.cols));
+    QImage image = toQImage(grey).convertToFormat(QImage::Format_RGB32).scaled(grey.cols * k, grey.rows, Qt::IgnoreAspectRatio, Qt::FastTransformation);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    QFont f = p.font();
+    f.setPixelSize(std::max(8, image.width() / 24));
+    p.setFont(f);
+    if (r.roadProfile) {
+        // disparity = s1 * row + s0: from the row where it is 0 to the bottom row.
+        p.setPen(QPen(QColor(0, 220, 0), 1));
+        const double s1 = r.roadProfile->s1, s0 = r.roadProfile->s0;
+        const double top = s1 > 0 ? std::max(0.0, -s0 / s1) : 0.0;
+        p.drawLine(QPointF(k * (s1 * top + s0), top), QPointF(k * (s1 * (image.height() - 1) + s0), image.height() - 1));
+        p.drawText(QPointF(4, image.height() - 6), QString("road: d = %1 v %2 %3  (T_s %4)")
+                                                     .arg(s1, 0, 'f', 4)
+                                                     .arg(s0 < 0 ? "-" : "+")
+                                                     .arg(std::abs(s0), 0, 'f', 2)
+                                                     .arg(minSlope));
+    } else {
+        p.setPen(QColor(255, 80, 80));
+        p.drawText(QPointF(4, image.height() - 6), QString("no road profile (no line steeper than T_s = %1)").arg(minSlope));
+    }
+    return image;
+}
+
+QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
+    if (!cfg.cull.enabled || r.focalPx <= 0) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    const double cx = (image.width() - 1) / 2.0, cy = (image.height() - 1) / 2.0;
+    struct Cone {
+        const char* id;
+        double cone, yaw, pitch;
+        QColor colour;
+    };
+    const Cone cones[] = {{"ultrasonic", cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg, cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
+                          {"tof", cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
+    for (const auto& c : cones) {
+        // Axis (yaw right, pitch up) projected, radius from the half-angle (a circle near the image centre).
+        const double u = cx + r.focalPx * std::tan(c.yaw * M_PI / 180), v = cy - r.focalPx * std::tan(c.pitch * M_PI / 180);
+        const double radius = r.focalPx * std::tan(c.cone * M_PI / 360);
+        QString reading;
+        for (const auto& report : r.culling)
+            if (report.sensor == c.id) reading = QString(" %1 m, %2").arg(report.distanceM, 0, 'f', 2).arg(QString::fromStdString(report.status));
+        p.setPen(QPen(c.colour, 1, Qt::DashLine));
+        p.drawEllipse(QPointF(u, v), radius, radius);
+        p.drawText(QPointF(u - radius, v + radius + 12), QString(c.id) + reading);
+    }
+    return image;
+}
+
+}  // namespace parallax::ui

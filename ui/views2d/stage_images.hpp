@@ -1,0 +1,22 @@
+#pragma once
+/// QImages of the pipeline's stages for the image views (drawing only; the data come from the FrameResult).
+#include <QImage>
+
+#include "config/pipeline_config.hpp"
+#include "pipeline/frame_result.hpp"
+
+namespace parallax::ui {
+
+QColor idColour(int id);
+/// Connected components of the obstacle mask, one colour per obstacle id, over a dimmed left view.
+QImage labelImage(const pipeline::FrameResult& r);
+/// Sphere circles with id and nearest distance over an image of the left view's geometry.
+QImage withObstacles(QImage image, const pipeline::FrameResult& r);
+/// Class map over the grey left view: road green, obstacle red, free as is.
+QImage classImage(const pipeline::FrameResult& r);
+/// V-disparity (log counts) with the fitted road line, or a note that none was found.
+QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope);
+/// Range-sensor cones (as circles of their half-angle) over the left view.
+QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
+
+}  // namespace parallax::ui
