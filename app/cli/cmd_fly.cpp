@@ -2,7 +2,6 @@
 // where the obstacles are over MAVLink; reads range sensors and speed back from it.
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -15,6 +14,7 @@
 #include "pipeline/engine.hpp"
 #include "pipeline/sources.hpp"
 #include "result_json.hpp"
+#include "stop_signal.hpp"
 
 namespace parallax::cli {
 namespace {
@@ -25,8 +25,6 @@ struct FlyOptions {
     bool loop = false;
 };
 
-std::atomic<bool> g_flyStop{false};
-std::atomic<pipeline::Engine*> g_flyEngine{nullptr};
 
 using Clock = std::chrono::steady_clock;
 
@@ -128,19 +126,12 @@ int flyCommand(const FlyOptions& o) {
         receiver.join();
     };
 
-    std::signal(SIGINT, [](int) {
-        g_flyStop = true;
-        if (auto* e = g_flyEngine.load()) e->stop();
-    });
-    std::signal(SIGTERM, [](int) {
-        g_flyStop = true;
-        if (auto* e = g_flyEngine.load()) e->stop();
-    });
+    installStopHandlers();
 
     std::int64_t done = 0;
     int reopenDelayMs = 250;
     bool first = true;
-    while (!g_flyStop) {
+    while (!stopRequested()) {
         auto opened = pipeline::openAnySource(o.source);
         if (!opened) {
             if (first) {
@@ -173,25 +164,24 @@ int flyCommand(const FlyOptions& o) {
                 }
                 ++done;
             }, options);
-            g_flyEngine = &engine;
-            if (g_flyStop) engine.stop();
+            setRunningEngine(&engine);
             const Status status = engine.run();
-            g_flyEngine = nullptr;
+            setRunningEngine(nullptr);
             if (status) {
                 reopenDelayMs = 250;
-                if (g_flyStop || (o.frames >= 0 && done >= o.frames)) break;
+                if (stopRequested() || (o.frames >= 0 && done >= o.frames)) break;
                 if (!o.loop && !opened->source->info().live) break;  // a recording ended
                 continue;  // a live source ended (or --loop): open it again
             }
             std::fprintf(stderr, "capture: %s; reopening in %.2f s\n", status.message().c_str(), reopenDelayMs / 1000.0);
         }
         first = false;
-        for (int waited = 0; waited < reopenDelayMs && !g_flyStop; waited += 50) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        for (int waited = 0; waited < reopenDelayMs && !stopRequested(); waited += 50) std::this_thread::sleep_for(std::chrono::milliseconds(50));
         reopenDelayMs = std::min(5000, reopenDelayMs * 2);  // back-off up to 5 s
     }
     stopThreads();
     std::fprintf(stderr, "fly: %lld frames, %llu sensor readings rejected%s\n", static_cast<long long>(done),
-                 static_cast<unsigned long long>(sensors.rejected()), g_flyStop ? ", stopped by signal" : "");
+                 static_cast<unsigned long long>(sensors.rejected()), stopRequested() ? ", stopped by signal" : "");
     return kExitOk;
 }
 

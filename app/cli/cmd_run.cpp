@@ -1,5 +1,4 @@
 // parallax-cli run: process a source and write per-frame outputs.
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -22,6 +21,7 @@
 #include "pipeline/sources.hpp"
 #include "progress.hpp"
 #include "result_json.hpp"
+#include "stop_signal.hpp"
 #include "mavlink_out.hpp"
 
 namespace parallax::cli {
@@ -42,8 +42,6 @@ struct RunOptions {
     bool serial = false;
 };
 
-std::atomic<pipeline::Engine*> g_engine{nullptr};  // for the signal handler
-volatile std::sig_atomic_t g_stop = 0;
 
 std::string framePrefix(std::int64_t index) {
     char buf[32];
@@ -146,8 +144,7 @@ int runCommand(const RunOptions& o) {
         if (!writeError) return;
         if (Status s = writeOutputs(result, o.out, o.saveImages); !s) {
             writeError = s;
-            g_stop = 1;
-            if (auto* e = g_engine.load()) e->stop();
+            requestStop();
             return;
         }
         obstaclesOut << obstaclesJson(result) << "\n";
@@ -161,17 +158,10 @@ int runCommand(const RunOptions& o) {
         ++done;
         bar.update(done);
     }, {o.frames, !o.serial});
-    g_engine = &engine;
-    std::signal(SIGINT, [](int) {
-        g_stop = 1;
-        if (auto* e = g_engine.load()) e->stop();
-    });
-    std::signal(SIGTERM, [](int) {
-        g_stop = 1;
-        if (auto* e = g_engine.load()) e->stop();
-    });
+    installStopHandlers();
+    setRunningEngine(&engine);
     const Status status = engine.run();
-    g_engine = nullptr;
+    setRunningEngine(nullptr);
     if (!status) {
         bar.finish();
         return fail(status.message());
@@ -192,7 +182,7 @@ int runCommand(const RunOptions& o) {
     std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
     if (o.stats && done > 0) stats.print();
     if (engine.framesDropped() > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(engine.framesDropped()));
-    if (g_stop) std::printf("stopped by signal\n");
+    if (stopRequested()) std::printf("stopped by signal\n");
     return kExitOk;
 }
 

@@ -29,6 +29,16 @@ ground::FuzzyParams sceneFuzzy() {
     return f;
 }
 
+/// The exact-disparity frame with ground, classified with the scene-scaled fuzzy sets and z_f = 20 m.
+cv::Mat exactClasses(cv::Mat& d, cv::Mat& valid, cv::Mat& ids, sim::Scene& scene) {
+    exactFrame(true, d, valid, ids, scene);
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
+    EXPECT_TRUE(profile.has_value());
+    ground::FuzzyRoadTable t;
+    t.build(sceneFuzzy(), 64, d.rows);
+    return ground::classify(d, valid, profile, t, sceneFuzzy(), scene.spec.focalPx * scene.spec.baselineM / 20.0);
+}
+
 }  // namespace
 
 TEST(Fuzzy, MembershipsMatchHandValues) {
@@ -117,13 +127,8 @@ TEST(RoadProfile, NoGroundGivesNoProfileAndNoRoadClass) {
 TEST(Classify, GroundIsRoadAndObstaclesAreObstacles) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
-    exactFrame(true, d, valid, ids, scene);
-    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
-    ASSERT_TRUE(profile.has_value());
-    ground::FuzzyRoadTable t;
-    t.build(sceneFuzzy(), 64, d.rows);
+    const cv::Mat classes = exactClasses(d, valid, ids, scene);
     const double tOf = scene.spec.focalPx * scene.spec.baselineM / 20.0;
-    const cv::Mat classes = ground::classify(d, valid, profile, t, sceneFuzzy(), tOf);
     int ground = 0, groundRoad = 0, obstacle = 0, obstacleObstacle = 0;
     for (int y = 0; y < d.rows; ++y)
         for (int x = 0; x < d.cols; ++x) {
@@ -289,14 +294,9 @@ TEST(Sectors, ObstaclesAtKnownBearingsLandInTheirBins) {
 TEST(Regions, FrontDistancesMatchTheTrueObstacleDistances) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
-    exactFrame(true, d, valid, ids, scene);
-    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
-    ASSERT_TRUE(profile.has_value());
-    ground::FuzzyRoadTable t;
-    t.build(sceneFuzzy(), 64, d.rows);
+    const cv::Mat classes = exactClasses(d, valid, ids, scene);
     const auto& s = scene.spec;
     const double zFar = 20.0, tOf = s.focalPx * s.baselineM / zFar;
-    const cv::Mat classes = ground::classify(d, valid, profile, t, sceneFuzzy(), tOf);
     const ground::ViewGeometry view{d.cols, s.focalPx, s.baselineM, (d.cols - 1) / 2.0, zFar};
     const auto r = ground::buildRegions(classes, d, view, ground::RegionParams{});
     int checked = 0;
