@@ -4,10 +4,10 @@ add_library(parallax_options INTERFACE)
 target_compile_features(parallax_options INTERFACE cxx_std_20)
 set(CMAKE_CXX_EXTENSIONS OFF)
 target_compile_options(parallax_options INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
+  -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
   -Wno-missing-field-initializers
-  -Wno-restrict            # GCC 12 reports std::string concatenation falsely (GCC bug 105329)
-  -Wno-dangling-pointer)   # GCC 12 false positive inside yaml-cpp 0.7 node headers
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>            # GCC 12 reports std::string concatenation falsely (GCC bug 105329)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-dangling-pointer>)   # GCC 12 false positive inside yaml-cpp 0.7 node headers
 if(PARALLAX_WERROR)
   target_compile_options(parallax_options INTERFACE -Werror)
 endif()

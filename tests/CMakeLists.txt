@@ -39,6 +39,7 @@ parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp core/pipelin
 add_subdirectory(cli)
 add_subdirectory(mavlink)
 add_subdirectory(arch)
+add_subdirectory(fuzz)
 
 if(PARALLAX_BUILD_GUI)
   add_subdirectory(ui)

@@ -40,6 +40,7 @@ struct RunOptions {
     bool saveImages = false;
     bool stats = false;
     bool serial = false;
+    bool loop = false;
 };
 
 
@@ -133,13 +134,13 @@ int runCommand(const RunOptions& o) {
     if (!o.recordMavlink.empty())
         if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) return fail(s.message());
 
-    std::int64_t total = source.info().frameCount > 0 ? source.info().frameCount - o.start : -1;
+    std::int64_t total = source.info().frameCount > 0 && !o.loop ? source.info().frameCount - o.start : -1;
     if (o.frames >= 0 && (total < 0 || o.frames < total)) total = o.frames;
     ProgressBar bar("run", total);
     std::int64_t done = 0;
     double matchMs = 0;
     Status writeError = Status::ok();
-    pipeline::Engine engine(pipe, source, tracks, [&](pipeline::FrameResult&& result) {
+    auto sink = [&](pipeline::FrameResult&& result) {
         // On the engine's finish thread, in frame order.
         if (!writeError) return;
         if (Status s = writeOutputs(result, o.out, o.saveImages); !s) {
@@ -157,11 +158,22 @@ int runCommand(const RunOptions& o) {
         stats.add("latency", result.latencyMs);
         ++done;
         bar.update(done);
-    }, {o.frames, !o.serial});
+    };
     installStopHandlers();
-    setRunningEngine(&engine);
-    const Status status = engine.run();
-    setRunningEngine(nullptr);
+    Status status = Status::ok();
+    std::uint64_t dropped = 0;
+    for (;;) {  // once, or with --loop until --frames (the clip starts again at --start)
+        pipeline::Engine engine(pipe, source, tracks, sink, {o.frames < 0 ? -1 : o.frames - done, !o.serial});
+        setRunningEngine(&engine);
+        status = engine.run();
+        setRunningEngine(nullptr);
+        dropped += engine.framesDropped();
+        if (!status || !writeError || stopRequested() || !o.loop || (o.frames >= 0 && done >= o.frames)) break;
+        if (Status s = source.seek(o.start); !s) {
+            status = Status::error("--loop: " + s.message());
+            break;
+        }
+    }
     if (!status) {
         bar.finish();
         return fail(status.message());
@@ -181,7 +193,7 @@ int runCommand(const RunOptions& o) {
                 std::filesystem::absolute(o.out).string().c_str());
     std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
     if (o.stats && done > 0) stats.print();
-    if (engine.framesDropped() > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(engine.framesDropped()));
+    if (dropped > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(dropped));
     if (stopRequested()) std::printf("stopped by signal\n");
     return kExitOk;
 }
@@ -198,6 +210,7 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--out", o->out, "Output folder for NNNNNN_{left,right}.png and NNNNNN_disparity.{pfm,png}")->required();
     cmd->add_option("--frames", o->frames, "Stop after this many frames");
     cmd->add_option("--start", o->start, "First frame to process (seekable sources)");
+    cmd->add_flag("--loop", o->loop, "Start the clip again when it ends (until --frames; soak tests)");
     cmd->add_option("--telemetry", o->telemetry, "Telemetry CSV (time_s,speed_mps); default: the clip's telemetry.csv");
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
     cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");

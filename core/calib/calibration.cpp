@@ -135,8 +135,16 @@ Result<StereoCalibration> fromFileStorage(const std::string& path) {
             return r;
         }
         auto mat = [&](const char* a, const char* b, cv::Mat& out) -> Status {
-            if (!fs[a].empty()) fs[a] >> out;
-            else if (b && !fs[b].empty()) fs[b] >> out;
+            const cv::FileNode n = !fs[a].empty() ? fs[a] : b ? fs[b] : cv::FileNode();
+            // OpenCV allocates rows x cols before it reads the data: a calibration matrix is at most 3x3
+            // (distortion: up to 1x14), so larger declared sizes are refused before they are attempted.
+            if (!n.empty() && n.isMap()) {
+                const int rows = static_cast<int>(n["rows"]), cols = static_cast<int>(n["cols"]);
+                if (rows < 0 || cols < 0 || static_cast<long long>(rows) * cols > 64)
+                    return Status::error(path + ": " + n.name() + " declares " + std::to_string(rows) + "x" + std::to_string(cols) +
+                                         ", not a calibration matrix");
+            }
+            if (!n.empty()) n >> out;
             if (out.empty()) return Status::error(path + ": missing " + std::string(a) + (b ? std::string(" (or ") + b + ")" : ""));
             out.convertTo(out, CV_64F);
             return Status::ok();
@@ -200,7 +208,22 @@ StereoCalibration rectifiedCalibration(cv::Size size, double f, double b, double
     return c;
 }
 
-Result<StereoCalibration> loadEurocCalibration(const std::string& cam0, const std::string& cam1) {
+namespace {
+
+/// yaml-cpp throws on structure it did not expect (a subscript on a scalar, a sequence where a string was
+/// asked for): every reader runs behind this, so malformed files become errors that name the file.
+template <class F>
+Result<StereoCalibration> guarded(const std::string& what, F&& read) {
+    try {
+        return read();
+    } catch (const YAML::Exception& e) {
+        return Status::error(what + ": malformed calibration: " + e.what());
+    } catch (const cv::Exception& e) {
+        return Status::error(what + ": malformed calibration: " + e.what());
+    }
+}
+
+Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& cam1) {
     StereoCalibration c;
     c.origin = cam0 + "," + cam1;
     cv::Mat K[2], D[2], TBS[2];
@@ -240,7 +263,7 @@ Result<StereoCalibration> loadEurocCalibration(const std::string& cam0, const st
     return c;
 }
 
-Result<StereoCalibration> loadCalibration(const std::string& path) {
+Result<StereoCalibration> readCalibration(const std::string& path) {
     Result<StereoCalibration> result = Status::error(path + ": no calibration");
     const auto parts = text::split(path, ',');
     if (parts.size() == 2) {
@@ -254,6 +277,7 @@ Result<StereoCalibration> loadCalibration(const std::string& path) {
         } else {
             auto root = loadYaml(path);
             if (!root) return root.status();
+            if (!root->IsMap()) return Status::error(path + ": not a calibration (expected a YAML mapping at the top level)");
             if ((*root)["cam0"] && (*root)["cam1"]) result = fromKalibr(*root, path);
             else if ((*root)["T_BS"]) return Status::error(path + ": a single EuRoC sensor.yaml; give both as CAM0.yaml,CAM1.yaml");
             else result = fromFileStorage(path);
@@ -262,6 +286,16 @@ Result<StereoCalibration> loadCalibration(const std::string& path) {
     if (!result) return result;
     if (Status s = result->check(); !s) return s;
     return result;
+}
+
+}  // namespace
+
+Result<StereoCalibration> loadEurocCalibration(const std::string& cam0, const std::string& cam1) {
+    return guarded(cam0 + "," + cam1, [&] { return readEuroc(cam0, cam1); });
+}
+
+Result<StereoCalibration> loadCalibration(const std::string& path) {
+    return guarded(path, [&] { return readCalibration(path); });
 }
 
 Status saveCalibration(const StereoCalibration& c, const std::string& path) {

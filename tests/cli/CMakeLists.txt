@@ -7,3 +7,7 @@ foreach(case version params params_markdown_current sample_and_run run_bad_confi
                    ${PROJECT_SOURCE_DIR} ${PARALLAX_SHARED_DATA})
   set_tests_properties(cli.${case} PROPERTIES TIMEOUT 300 LABELS cli SKIP_RETURN_CODE 77)
 endforeach()
+
+# Soak: 2000 frames on a looped clip; memory, threads and file descriptors stay flat (tests/cli/soak.sh).
+add_test(NAME soak.run_2000 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh $<TARGET_FILE:parallax-cli> ${CMAKE_CURRENT_BINARY_DIR}/tmp/soak 2000)
+set_tests_properties(soak.run_2000 PROPERTIES TIMEOUT 600 LABELS soak)

@@ -1,0 +1,11 @@
+# Tuned for the bundled synthetic flight (sample:): a camera 1.5 m above flat ground with a 0.12 m baseline,
+# whose ground line rises only 0.08 px of disparity per row and whose horizon is mid-image. The design's fuzzy
+# defaults (a1_K = 8 px, a2_K = 2h/3) assume a steeper ground line and call the far ground an obstacle here.
+#   parallax sample: --config samples/sample-flight.yaml
+#   parallax-cli run --source sample: --config samples/sample-flight.yaml --out out/sample
+schema_version: 1
+stereo:
+  algorithm: census
+fuzzy:
+  a1_max: 1.0
+  a2_fraction: 1.0
