@@ -8,7 +8,7 @@ function(parallax_core_library name)
 endfunction()
 
 parallax_core_library(base
-  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp param/value.cpp
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp base/atomic_file.cpp param/value.cpp
   PUBLIC opencv_core Threads::Threads)
 
 parallax_core_library(config

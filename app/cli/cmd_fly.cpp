@@ -53,7 +53,10 @@ public:
         std::lock_guard lock(m_mutex);
         pipeline::SensorInputs in;
         const auto t = Clock::now();
-        if (m_speedAt && std::chrono::duration<double>(t - *m_speedAt).count() <= m_timeoutS) in.speedMps = m_speed;
+        if (m_speedAt && std::chrono::duration<double>(t - *m_speedAt).count() <= m_timeoutS) {
+            in.hasSpeed = true;
+            in.speedMps = m_speed;
+        }
         for (const auto& [id, r] : m_ranges) in.ranges.push_back({id, r.first, std::chrono::duration<double>(t - r.second).count()});
         return in;
     }

@@ -39,6 +39,7 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                           {"speed_mps", r.speedMps},
                           {"matcher_mode", r.matcherMode},
                           {"culling", culling},
+                          {"input_rejections", r.inputRejections},
                           {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}} : nlohmann::json(nullptr)},
                           {"regions", regions},
                           {"sectors_cm", sectors},

@@ -182,6 +182,10 @@ Status StereoCalibration::check() const {
         return Status::ok();
     };
     if (imageSize.width <= 0 || imageSize.height <= 0) return Status::error(origin + ": image size is empty");
+    // Rectification maps are allocated from this size: refuse what no stereo camera delivers instead of trying.
+    if (imageSize.width > kMaxImageSide || imageSize.height > kMaxImageSide)
+        return Status::error(origin + ": image size " + std::to_string(imageSize.width) + "x" + std::to_string(imageSize.height) +
+                             " is not plausible (at most " + std::to_string(kMaxImageSide) + " px per side)");
     for (auto [n, m] : {std::pair{"K1", &K1}, std::pair{"K2", &K2}, std::pair{"R", &R}})
         if (Status s = bad(n, *m, 3, 3); !s) return s;
     if (Status s = bad("T", T, 3, 1); !s) return s;

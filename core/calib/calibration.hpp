@@ -9,6 +9,9 @@
 
 namespace parallax::calib {
 
+/// Largest image side accepted anywhere (calibrations, sources): 16384 px, beyond any stereo camera.
+inline constexpr int kMaxImageSide = 16384;
+
 struct StereoCalibration {
     cv::Size imageSize;
     cv::Mat K1, D1, K2, D2;  ///< 3x3 camera matrices and distortion (CV_64F)

@@ -1,5 +1,7 @@
 #include "config/config_io.hpp"
 
+#include "base/atomic_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -196,17 +198,7 @@ std::string configToYaml(const PipelineConfig& config) {
 }
 
 Status saveConfigFile(const PipelineConfig& config, const std::string& path) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) return Status::error(path + ": cannot write config (cannot create " + tmp + ")");
-        f << configToYaml(config);
-        f.flush();
-        if (!f) return Status::error(path + ": write failed");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) return Status::error(path + ": cannot replace file: " + ec.message());
+    if (Status s = writeFileAtomically(path, configToYaml(config)); !s) return Status::error("cannot save config: " + s.message());
     return Status::ok();
 }
 

@@ -1,15 +1,20 @@
 #include "deploy/bundle.hpp"
 
 #include <fcntl.h>
+#include <fcntl.h>
 #include <openssl/evp.h>
+#include <stdio.h>  // renameat2
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "base/atomic_file.hpp"
 #include "config/config_io.hpp"
 
 namespace parallax::deploy {
@@ -20,22 +25,7 @@ constexpr const char* kManifest = "manifest.json";
 constexpr const char* kConfig = "config.yaml";
 constexpr const char* kCalibration = "calibration.yaml";
 
-Status fsyncPath(const fs::path& p, bool directory) {
-    const int fd = ::open(p.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
-    if (fd < 0) return Status::error(p.string() + ": cannot open to sync");
-    const int rc = ::fsync(fd);
-    ::close(fd);
-    return rc == 0 ? Status::ok() : Status::error(p.string() + ": fsync failed");
-}
-
-Status writeText(const fs::path& p, const std::string& text) {
-    std::ofstream f(p, std::ios::binary | std::ios::trunc);
-    if (!f) return Status::error(p.string() + ": cannot write");
-    f << text;
-    f.close();
-    if (!f) return Status::error(p.string() + ": write failed");
-    return fsyncPath(p, false);
-}
+Status writeText(const fs::path& p, const std::string& text) { return writeFileAtomically(p.string(), text); }
 
 }  // namespace
 
@@ -74,7 +64,7 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
     if (ec) return Status::error(tmp.string() + ": cannot create: " + ec.message());
     if (Status s = writeText(tmp / kConfig, config::configToYaml(config)); !s) return s;
     if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return s;
-    if (Status s = fsyncPath(tmp / kCalibration, false); !s) return s;
+    if (Status s = syncPath((tmp / kCalibration).string(), false); !s) return s;
     nlohmann::json files = nlohmann::json::object();
     for (const char* name : {kConfig, kCalibration}) {
         auto sum = sha256File((tmp / name).string());
@@ -89,18 +79,18 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
                                      {"baseline_m", calibration.baselineM()},
                                      {"files", files}};
     if (Status s = writeText(tmp / kManifest, manifest.dump(2) + "\n"); !s) return s;
-    if (Status s = fsyncPath(tmp, true); !s) return s;
-    // Swap in: the old bundle (if any) moves aside first, so a crash leaves either the old or the new one.
-    const fs::path old = target.string() + ".old";
-    fs::remove_all(old, ec);
+    if (Status s = syncPath(tmp.string(), true); !s) return s;
+    // Swap in atomically: with an existing bundle the two folders are exchanged in one step (renameat2
+    // RENAME_EXCHANGE), so a reader or a crash sees the old bundle or the new one, never none.
     if (fs::exists(target)) {
-        fs::rename(target, old, ec);
-        if (ec) return Status::error(dir + ": cannot replace the existing bundle: " + ec.message());
+        if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0)
+            return Status::error(dir + ": cannot replace the existing bundle: " + std::strerror(errno));
+        fs::remove_all(tmp, ec);  // now the old bundle
+    } else {
+        fs::rename(tmp, target, ec);
+        if (ec) return Status::error(dir + ": cannot move the new bundle in place: " + ec.message());
     }
-    fs::rename(tmp, target, ec);
-    if (ec) return Status::error(dir + ": cannot move the new bundle in place: " + ec.message());
-    fs::remove_all(old, ec);
-    return fsyncPath(target.parent_path().empty() ? fs::path(".") : target.parent_path(), true);
+    return syncPath(target.parent_path().empty() ? std::string(".") : target.parent_path().string(), true);
 }
 
 Result<Bundle> readBundle(const std::string& dir) {

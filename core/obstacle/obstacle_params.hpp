@@ -12,6 +12,7 @@ struct ThresholdParams {
     double minM = 1.5;
     double maxM = 15.0;
     double manualSpeedMps = 2.0;
+    double maxSpeedMps = 60.0;
 
     template <class V>
     static void describe(V&& v) {
@@ -30,7 +31,11 @@ struct ThresholdParams {
               .help("The look-ahead distance never goes above this (the depth is too coarse further out).")
               .range(0.5, 200.0).step(0.5).droneKey("threshold.max_m"));
         v(&ThresholdParams::manualSpeedMps, Spec<double>("threshold.manual_speed_mps").label("Manual speed").unit("m/s")
-              .help("Speed used when no telemetry track is given.").range(0.0, 50.0).step(0.1));
+              .help("Speed used when no telemetry is given, or when it is stale or implausible (set it to the top speed for a safe look-ahead).")
+              .range(0.0, 50.0).step(0.1));
+        v(&ThresholdParams::maxSpeedMps, Spec<double>("threshold.max_speed_mps").label("Plausible speed limit").unit("m/s")
+              .help("Telemetry speeds above this, negative or not finite are rejected (counted) and the manual speed is used.")
+              .range(1.0, 200.0).step(1.0).droneKey("threshold.max_speed_mps"));
     }
 
     /// The look-ahead distance at speed v (m/s); NaN or negative speeds count as 0.

@@ -45,6 +45,7 @@ struct FrameResult {
     bool speedFromTelemetry = false;
     double lookaheadM = 0;
     std::vector<filter::CullReport> culling;
+    std::vector<std::string> inputRejections;  ///< sensor inputs refused this frame, with the reason
     std::string matcherMode;            ///< "fixed", "fast" or "slow"
     std::vector<StageTime> stageTimes;
     double totalMs = 0;    ///< sum of the stage times (processing only)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "base/strings.hpp"
 #include "config/registry.hpp"
 
 namespace parallax::pipeline {
@@ -87,6 +88,17 @@ config::PipelineConfig Pipeline::config() const {
     return s ? s->config : config::PipelineConfig{};
 }
 
+void Pipeline::reject(FrameResult& r, const std::string& reason, const std::string& detail) {
+    r.inputRejections.push_back(detail + ": rejected, " + reason);
+    std::lock_guard lock(m_rejectMutex);
+    ++m_rejections[reason];
+}
+
+std::map<std::string, std::uint64_t> Pipeline::rejectionCounts() const {
+    std::lock_guard lock(m_rejectMutex);
+    return m_rejections;
+}
+
 std::uint64_t Pipeline::generation() const {
     const auto s = snapshot();
     return s ? s->generation : 0;
@@ -94,7 +106,10 @@ std::uint64_t Pipeline::generation() const {
 
 SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t) {
     SensorInputs in;
-    if (auto s = tracks.speedAt(t)) in.speedMps = s->value;
+    if (auto s = tracks.speedAt(t)) {
+        in.hasSpeed = true;
+        in.speedMps = s->value;
+    }
     for (const auto& [id, sample] : tracks.rangeAt(t)) in.ranges.push_back({id, sample.value, t - sample.timeS});
     return in;
 }
@@ -127,8 +142,16 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     r.rightGray = stereo::toGray(r.rectifiedRight);
     timer.lap("grey");
 
-    // Speed: telemetry when it has a finite value, else the manual one. Range: the track, else the manual value.
-    r.speedFromTelemetry = std::isfinite(inputs.speedMps);
+    // Speed: telemetry when it is plausible, else the manual one (never a NaN or absurd look-ahead).
+    // Range: the track, else the manual value.
+    r.speedFromTelemetry = false;
+    if (inputs.hasSpeed) {
+        const double v = inputs.speedMps;
+        if (!std::isfinite(v)) reject(r, "speed is not a finite number", "speed " + text::formatDouble(v));
+        else if (v < 0 || v > cfg.threshold.maxSpeedMps)
+            reject(r, "speed outside 0.." + text::formatDouble(cfg.threshold.maxSpeedMps) + " m/s", "speed " + text::formatDouble(v) + " m/s");
+        else r.speedFromTelemetry = true;
+    }
     r.speedMps = r.speedFromTelemetry ? inputs.speedMps : cfg.threshold.manualSpeedMps;
     m.ranges = inputs.ranges;
     if (m.ranges.empty() && cfg.cull.manualDistanceM > 0) m.ranges.push_back({"ultrasonic", cfg.cull.manualDistanceM, 0.0});
@@ -162,8 +185,11 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     cv::Mat valid = r.rawDisparity.valid.clone();
     if (cfg.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
     if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, m_scratch);
-    if (cfg.cull.enabled)
+    if (cfg.cull.enabled) {
         r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, snap.rectifier.principalPoint());
+        for (const auto& c : r.culling)
+            if (c.status.rfind("rejected", 0) == 0) reject(r, c.sensor + " " + c.status, c.sensor + " " + text::formatDouble(c.distanceM) + " m");
+    }
     r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
     timer.lap("filter");
 

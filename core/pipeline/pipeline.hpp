@@ -7,6 +7,7 @@
 /// matched with through finish(), so no frame sees half a change. match() and finish() may run on two
 /// threads at once (one caller each); configure() may be called from any thread.
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -22,7 +23,8 @@ namespace parallax::pipeline {
 
 /// What the drone's other sensors say at the frame's time.
 struct SensorInputs {
-    double speedMps = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no telemetry (threshold.manual_speed_mps is used)
+    bool hasSpeed = false;  ///< a speed sample exists (false: threshold.manual_speed_mps is used)
+    double speedMps = std::numeric_limits<double>::quiet_NaN();  ///< as measured: implausible values are rejected (counted)
     std::vector<filter::RangeReading> ranges;                    ///< empty: no track (cull.manual_distance_m is used)
 };
 
@@ -59,12 +61,17 @@ public:
     config::PipelineConfig config() const;
     std::shared_ptr<const Snapshot> snapshot() const;
     std::uint64_t generation() const;
+    /// Sensor inputs rejected so far, per reason (thread-safe).
+    std::map<std::string, std::uint64_t> rejectionCounts() const;
 
 private:
     mutable std::mutex m_mutex;  ///< guards m_snapshot
     std::shared_ptr<const Snapshot> m_snapshot;
     // match() side
     filter::ModeSelector m_mode;
+    mutable std::mutex m_rejectMutex;
+    std::map<std::string, std::uint64_t> m_rejections;
+    void reject(FrameResult& r, const std::string& reason, const std::string& detail);
     // finish() side
     obstacle::ObstacleTracker m_tracker;
     ground::FuzzyRoadTable m_fuzzy;

@@ -180,6 +180,14 @@ PY
     wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
     [ "$(grep -c 'reopening in' fly.err)" -ge 2 ] || { cat fly.err; fail "fly must report the failure and reopen, with back-off"; }
     grep -q "stopped by signal" fly.err || fail "no clean stop message" ;;
+  run_broken_source)
+    # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
+    # processed before it is written.
+    "$cli" sample --out clip --frames 10 >/dev/null
+    mkdir -p broken && cp -r clip/left clip/right broken/ && head -c 100 clip/left/000005.png > broken/left/000005.png
+    run_expect 1 "$cli" run --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" --out out
+    expect_in "000005.png" out.txt
+    [ -s out/obstacles.jsonl ] || fail "frames before the failure must be written" ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -128,6 +128,24 @@ private Q_SLOTS:
         }
     }
 
+    void sourceFailingMidStreamIsShownAndTheAppStaysUsable() {
+        // Frame 2 of the left view is cut short: the error appears, the window keeps working, another source opens.
+        const std::string broken = std::string(PARALLAX_UI_TEST_TMP) + "/broken";
+        std::filesystem::remove_all(broken);
+        std::filesystem::create_directories(broken);
+        std::filesystem::copy(m_dir + "/left", broken + "/left", std::filesystem::copy_options::recursive);
+        std::filesystem::copy(m_dir + "/right", broken + "/right", std::filesystem::copy_options::recursive);
+        std::filesystem::resize_file(broken + "/left/000002.png", 64);
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        window.show();
+        QVERIFY(window.openSource(QString::fromStdString("seq:" + broken + "/left," + broken + "/right?calibration=" + m_dir + "/calibration.yaml")));
+        QTRY_VERIFY_WITH_TIMEOUT(window.statusBar()->currentMessage().contains("000002.png"), 10000);
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        const std::int64_t before = window.framesShown();
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before + 1, 10000);
+    }
+
 private:
     std::string m_dir;
 };

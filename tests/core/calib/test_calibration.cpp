@@ -128,6 +128,16 @@ TEST(Calibration, BadFilesNameTheProblem) {
     StereoCalibration c = exampleRig();
     c.T = cv::Mat::zeros(3, 1, CV_64F);
     EXPECT_NE(saveCalibration(c, dir + "/zero.yaml").message().find("baseline T is zero"), std::string::npos);
+    // Out-of-memory-sized requests are refused at validation, not attempted.
+    std::ofstream(dir + "/huge.yaml") << "%YAML:1.0\n---\nfocal_px: 500\nbaseline_m: 0.1\ncx: 50000\ncy: 50000\n"
+                                         "image_width: 100000\nimage_height: 100000\n";
+    EXPECT_NE(loadCalibration(dir + "/huge.yaml").error().find("image size 100000x100000 is not plausible"), std::string::npos);
+    std::ofstream(dir + "/bigmatrix.yaml") << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                                              "K1: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n   dt: d\n   data: [ 1. ]\n";
+    EXPECT_NE(loadCalibration(dir + "/bigmatrix.yaml").error().find("K1 declares 100000x100000, not a calibration matrix"), std::string::npos);
+    // Structures yaml-cpp did not expect come back as errors naming the file, not exceptions.
+    std::ofstream(dir + "/list.yaml") << "- a\n- b\n";
+    EXPECT_NE(loadCalibration(dir + "/list.yaml").error().find("list.yaml"), std::string::npos);
 }
 
 TEST(Rectifier, MapsMatchAnIndependentProjectionModel) {

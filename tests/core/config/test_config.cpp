@@ -113,6 +113,10 @@ TEST(ConfigFile, WrongTypeAndOutOfRangeAreReportedAtTheValue) {
     ASSERT_NE(odd, nullptr) << r.report();
     EXPECT_EQ(odd->line, 7);
     EXPECT_NE(findIssue(r, "quoted string"), nullptr) << r.report();
+    // A million disparities (an out-of-memory-sized request) is refused by the range, before any matcher exists.
+    const LoadResult huge = loadConfigText("schema_version: 1\nstereo:\n  num_disparities: 1000000\n", "huge.yaml");
+    ASSERT_FALSE(huge.config.has_value());
+    EXPECT_NE(findIssue(huge, "stereo.num_disparities: 1000000 is out of range [1, 256]"), nullptr) << huge.report();
     EXPECT_EQ(r.issues.size(), 4u) << r.report();  // every problem in one report
 }
 

@@ -366,3 +366,45 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     EXPECT_GE(regionsChecked, 3);
     EXPECT_LE(worstRegionError, 0.05);
 }
+
+TEST(Pipeline, AbsurdSensorInputsAreRejectedCountedAndNeverUsed) {
+    const sim::Scene scene = sim::makeScene(sim::SceneSpec{});
+    config::PipelineConfig cfg;
+    cfg.threshold.manualSpeedMps = 4.0;
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    const sim::RenderedPair r = sim::renderFrame(scene, 20);
+    auto run = [&](pipeline::SensorInputs in) {
+        auto result = p.process({r.left, r.right, 2.0, 20}, in);
+        EXPECT_TRUE(result.isOk());
+        return *result;
+    };
+    const double manualLookahead = cfg.threshold.lookahead(4.0);
+    for (double absurd : {std::numeric_limits<double>::quiet_NaN(), -3.0, 1e6, std::numeric_limits<double>::infinity()}) {
+        pipeline::SensorInputs in;
+        in.hasSpeed = true;
+        in.speedMps = absurd;
+        const auto result = run(in);
+        EXPECT_FALSE(result.speedFromTelemetry) << absurd;
+        EXPECT_DOUBLE_EQ(result.speedMps, 4.0) << "the manual speed, not " << absurd;
+        EXPECT_DOUBLE_EQ(result.lookaheadM, manualLookahead);
+        ASSERT_EQ(result.inputRejections.size(), 1u) << absurd;
+    }
+    // Range readings of 0 m are rejected; 1e6 m is beyond the sensor's range: neither culls a pixel.
+    pipeline::SensorInputs ranges;
+    ranges.ranges = {{"ultrasonic", 0.0, 0.0}, {"tof", 1e6, 0.0}, {"ultrasonic", -1.0, 0.0}};
+    const auto culled = run(ranges);
+    for (const auto& c : culled.culling) EXPECT_EQ(c.culled, 0) << c.sensor << " " << c.status;
+    EXPECT_EQ(culled.inputRejections.size(), 2u);
+    const auto counts = p.rejectionCounts();
+    EXPECT_EQ(counts.at("speed is not a finite number"), 2u);  // NaN and inf
+    EXPECT_EQ(counts.at("speed outside 0..60.0 m/s"), 2u);
+    EXPECT_EQ(counts.at("ultrasonic rejected: distance is not a positive number"), 2u);
+    // A plausible speed is used.
+    pipeline::SensorInputs good;
+    good.hasSpeed = true;
+    good.speedMps = 6.0;
+    const auto used = run(good);
+    EXPECT_TRUE(used.speedFromTelemetry);
+    EXPECT_TRUE(used.inputRejections.empty());
+}
