@@ -16,6 +16,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # GUI tests under a virtual display, GStreamer test sources, screenshots
   xvfb xauth libgl1-mesa-dri gstreamer1.0-plugins-base imagemagick
+  # packages: dpkg-shlibdeps and the desktop entry check
+  dpkg-dev desktop-file-utils
   # MAVLink round-trip tests decode with the npm package node-mavlink (tests/mavlink)
   nodejs
 )

@@ -49,3 +49,10 @@ endif()
 find_package(benchmark REQUIRED)
 add_executable(bench_kernels bench/bench_kernels.cpp)
 target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::sim benchmark::benchmark opencv_imgproc parallax_options)
+
+# Debian packages: built with CPack, unpacked into a clean prefix, run from there.
+if(PARALLAX_BUILD_GUI)
+  add_test(NAME packaging.debs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_packages.sh ${CMAKE_BINARY_DIR}
+                                       ${CMAKE_CURRENT_BINARY_DIR}/tmp/packaging)
+  set_tests_properties(packaging.debs PROPERTIES TIMEOUT 600 LABELS packaging RUN_SERIAL TRUE)
+endif()

@@ -4,4 +4,3 @@ add_executable(parallax-cli main.cpp progress.cpp cmd_run.cpp cmd_devices.cpp cm
                             result_json.cpp mavlink_out.cpp stop_signal.cpp)
 target_link_libraries(parallax-cli PRIVATE parallax::core CLI11::CLI11 hwy::hwy opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json parallax_options)
 target_compile_definitions(parallax-cli PRIVATE PARALLAX_VERSION="${PROJECT_VERSION}")
-install(TARGETS parallax-cli RUNTIME DESTINATION bin)

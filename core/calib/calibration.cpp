@@ -52,6 +52,14 @@ Result<std::vector<double>> numbers(const YAML::Node& n, std::size_t count, cons
     return v;
 }
 
+/// [width, height] read as numbers: whole, positive and at most kMaxImageSide (checked before any cast).
+Result<cv::Size> imageSizeFrom(const std::vector<double>& wh, const std::string& what) {
+    for (const double v : wh)
+        if (!(v >= 1 && v <= kMaxImageSide) || v != std::floor(v))
+            return Status::error(what + ": " + text::formatDouble(v) + " is not an image side in pixels (1.." + std::to_string(kMaxImageSide) + ")");
+    return cv::Size(static_cast<int>(wh[0]), static_cast<int>(wh[1]));
+}
+
 Result<YAML::Node> loadYaml(const std::string& path) {
     try {
         return YAML::Load(withoutOpenCvDirective(readText(path)));
@@ -82,9 +90,10 @@ Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& 
         if (!res) return res.status();
         K[i] = camera((*in)[0], (*in)[1], (*in)[2], (*in)[3]);
         D[i] = cv::Mat(*dc, true).reshape(1, 1);
-        const cv::Size size(static_cast<int>((*res)[0]), static_cast<int>((*res)[1]));
-        if (i == 0) c.imageSize = size;
-        else if (size != c.imageSize) return Status::error(path + ": cam0 and cam1 resolutions differ");
+        auto size = imageSizeFrom(*res, path + ": " + cam + ".resolution");
+        if (!size) return size.status();
+        if (i == 0) c.imageSize = *size;
+        else if (*size != c.imageSize) return Status::error(path + ": cam0 and cam1 resolutions differ");
     }
     auto t = numbers(root["cam1"]["T_cn_cnm1"], 16, path + ": cam1.T_cn_cnm1");
     if (!t) return t.status();
@@ -222,7 +231,7 @@ Result<StereoCalibration> guarded(const std::string& what, F&& read) {
         return read();
     } catch (const YAML::Exception& e) {
         return Status::error(what + ": malformed calibration: " + e.what());
-    } catch (const cv::Exception& e) {
+    } catch (const std::exception& e) {  // cv::Exception, and std::length_error and the like from inside OpenCV
         return Status::error(what + ": malformed calibration: " + e.what());
     }
 }
@@ -252,9 +261,10 @@ Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& 
         K[i] = camera((*in)[0], (*in)[1], (*in)[2], (*in)[3]);
         D[i] = cv::Mat(*dc, true).reshape(1, 1);
         TBS[i] = cv::Mat(4, 4, CV_64F, t->data()).clone();
-        const cv::Size size(static_cast<int>((*res)[0]), static_cast<int>((*res)[1]));
-        if (i == 0) c.imageSize = size;
-        else if (size != c.imageSize) return Status::error(c.origin + ": the two cameras' resolutions differ");
+        auto size = imageSizeFrom(*res, paths[i] + ": resolution");
+        if (!size) return size.status();
+        if (i == 0) c.imageSize = *size;
+        else if (*size != c.imageSize) return Status::error(c.origin + ": the two cameras' resolutions differ");
     }
     // T_BS maps sensor to body; cam0 -> cam1 is inv(T_BS1) * T_BS0 (docs/notes).
     const cv::Mat T10 = TBS[1].inv() * TBS[0];

@@ -127,9 +127,19 @@ std::string defaultSampleDir() {
     return (fs::temp_directory_path() / "parallax-sample").string();
 }
 
+std::string installedSampleDir() {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) return {};
+    return (exe.parent_path().parent_path() / "share" / "parallax" / "sample").string();  // PREFIX/bin/.. /share/...
+}
+
 Result<std::string> ensureDefaultSample(const Progress& progress) {
-    const std::string dir = defaultSampleDir();
     const SceneSpec spec;
+    // An installed package carries the clip (read-only): used as it is unless PARALLAX_SAMPLE_DIR says otherwise.
+    if (const char* d = std::getenv("PARALLAX_SAMPLE_DIR"); !(d && *d))
+        if (const std::string installed = installedSampleDir(); !installed.empty() && clipIsCurrent(spec, installed)) return installed;
+    const std::string dir = defaultSampleDir();
     if (clipIsCurrent(spec, dir)) return dir;
     // Several processes (parallel tests, GUI and CLI) may ask at once: one generates, the others wait.
     std::error_code ec;

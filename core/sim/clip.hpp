@@ -37,7 +37,10 @@ bool clipIsCurrent(const SceneSpec& spec, const std::string& dir);
 
 /// The default clip: $PARALLAX_SAMPLE_DIR, else $XDG_CACHE_HOME/parallax/sample, else ~/.cache/parallax/sample.
 std::string defaultSampleDir();
-/// Generates the default clip into defaultSampleDir() unless it is already current; returns the folder.
+/// PREFIX/share/parallax/sample beside the running executable (PREFIX/bin): where the packages install the clip.
+std::string installedSampleDir();
+/// The installed clip when present and current; else generates the default clip into defaultSampleDir()
+/// unless it is already current. Returns the folder.
 Result<std::string> ensureDefaultSample(const Progress& progress = {});
 
 }  // namespace parallax::sim
