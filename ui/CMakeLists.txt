@@ -6,6 +6,7 @@ add_library(parallax_ui STATIC
   views2d/stage_images.cpp views2d/stage_images.hpp
   views2d/top_down_view.cpp views2d/top_down_view.hpp
   views2d/performance_view.cpp views2d/performance_view.hpp
+  views2d/timeline.cpp views2d/timeline.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp)
 add_library(parallax::ui ALIAS parallax_ui)

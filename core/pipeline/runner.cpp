@@ -7,6 +7,11 @@ namespace parallax::pipeline {
 Runner::Runner(OpenedSource source, const config::PipelineConfig& config, Listener listener)
     : m_source(std::move(source)), m_info(m_source.source->info()), m_listener(std::move(listener)) {
     if (Status s = m_pipeline.configure(config, m_source.calibration); !s) m_lastError = s.message();
+    if (!m_source.clipDir.empty()) {  // a clip's speed and range tracks drive the threshold and the culling, as in `run`
+        auto tracks = capture::SensorTracks::fromClip(m_source.clipDir);
+        if (tracks) m_tracks = std::move(*tracks);
+        else m_lastError = tracks.error();
+    }
     m_thread = std::thread([this] { loop(); });
 }
 
@@ -60,8 +65,11 @@ std::string Runner::lastError() const {
 void Runner::loop() {
     using Clock = std::chrono::steady_clock;
     auto nextDue = Clock::now();
-    const auto period = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(m_info.fps > 0 && !m_info.live ? 1.0 / m_info.fps : 0.0));
+    const double basePeriodS = m_info.fps > 0 && !m_info.live ? 1.0 / m_info.fps : 0.0;
+    auto period = [&] {
+        const double speed = m_speed;
+        return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(speed > 0 ? basePeriodS / speed : 0.0));
+    };
     while (!m_stop) {
         bool readNext = false, reprocess = false;
         {
@@ -84,7 +92,7 @@ void Runner::loop() {
             m_refresh = false;
         }
         if (readNext) {
-            nextDue = Clock::now() + period;
+            nextDue = Clock::now() + period();
             auto frame = m_source.source->read();
             if (!frame) {
                 {
@@ -102,7 +110,7 @@ void Runner::loop() {
             m_current = std::move(**frame);
         }
         if ((readNext || reprocess) && m_current) {
-            auto result = m_pipeline.process(*m_current);
+            auto result = m_pipeline.process(*m_current, sensorInputsAt(m_tracks, m_current->timestampS));
             if (!result) {
                 {
                     std::lock_guard lock(m_mutex);

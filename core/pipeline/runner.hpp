@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "base/latest_slot.hpp"
+#include "capture/sensor_tracks.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 
@@ -29,6 +30,8 @@ public:
     void setPlaying(bool playing);
     bool playing() const { return m_playing; }
     void setLoop(bool loop) { m_loop = loop; }
+    /// Playback rate relative to the source's own frame rate (0: as fast as processing allows).
+    void setSpeed(double factor) { m_speed = factor; }
     /// Shows frame `index` next (also while paused).
     void seek(std::int64_t index);
     /// Processes the next frame while paused.
@@ -58,6 +61,8 @@ private:
     std::string m_lastError;
     std::atomic<bool> m_playing{true};
     std::atomic<bool> m_loop{true};
+    std::atomic<double> m_speed{1.0};
+    capture::SensorTracks m_tracks;  ///< the clip's telemetry and range tracks, when it has them
     std::atomic<bool> m_stop{false};
     LatestSlot<FrameResultPtr> m_results;
     std::thread m_thread;

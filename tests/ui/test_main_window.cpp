@@ -14,6 +14,7 @@
 #include "params/parameter_panel.hpp"
 #include "sim/clip.hpp"
 #include "views2d/image_view.hpp"
+#include "views2d/timeline.hpp"
 
 using namespace parallax;
 
@@ -144,6 +145,36 @@ private Q_SLOTS:
         QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
         const std::int64_t before = window.framesShown();
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before + 1, 10000);
+    }
+
+    void timelineMarksEventsAndJumpsBetweenMarks() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        window.show();
+        ui::Timeline* t = window.timeline();
+        QVERIFY(t->isEnabled());
+        // Visit every frame of the 4-frame clip; the last ones carry the obstacle ahead within the look-ahead
+        // only when the clip comes that close, so the marks must equal exactly the frames that reported obstacles.
+        std::set<qint64> withObstacles;
+        for (qint64 f = 0; f < 4; ++f) {
+            window.showFramePaused(f);
+            QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == f, 10000);
+            if (!window.currentResult()->obstacles.empty()) withObstacles.insert(f);
+        }
+        QCOMPARE(t->events(), withObstacles);
+        t->toggleBookmark(1);
+        t->toggleBookmark(3);
+        window.showFramePaused(0);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->index == 0, 10000);
+        t->setCurrent(0);
+        const qint64 next = t->nextMark(+1);
+        QVERIFY(next == 1 || (withObstacles.count(next) && next < 1));
+        t->setCurrent(3);
+        QCOMPARE(t->nextMark(+1), qint64(-1));
+        QVERIFY(t->nextMark(-1) >= 1);
+        t->toggleBookmark(3);
+        QCOMPARE(t->bookmarks(), std::set<qint64>({1}));
     }
 
 private:

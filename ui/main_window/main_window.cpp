@@ -4,6 +4,7 @@
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QFileDialog>
+#include <QComboBox>
 #include <QInputDialog>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -20,6 +21,7 @@
 #include "views2d/mat_qimage.hpp"
 #include "views2d/performance_view.hpp"
 #include "views2d/stage_images.hpp"
+#include "views2d/timeline.hpp"
 #include "views2d/top_down_view.hpp"
 
 namespace parallax::ui {
@@ -168,10 +170,43 @@ void MainWindow::buildActions() {
     connect(back, &QAction::triggered, this, [this] {
         if (m_current && m_current->index > 0) showFramePaused(m_current->index - 1);
     });
+    QAction* loop = bar->addAction("Loop");
+    loop->setCheckable(true);
+    loop->setChecked(true);
+    loop->setToolTip("Start the clip again when it ends");
+    connect(loop, &QAction::toggled, this, [this](bool on) {
+        if (m_engine.runner()) m_engine.runner()->setLoop(on);
+    });
+    auto* speed = new QComboBox(this);
+    for (const char* s : {"0.25x", "0.5x", "1x", "2x", "4x", "max"}) speed->addItem(s);
+    speed->setCurrentText("1x");
+    speed->setToolTip("Playback speed relative to the clip's frame rate (max: as fast as processing allows)");
+    bar->addWidget(speed);
+    connect(speed, &QComboBox::currentTextChanged, this, [this](const QString& t) {
+        if (m_engine.runner()) m_engine.runner()->setSpeed(t == "max" ? 0.0 : t.chopped(1).toDouble());
+    });
     m_frameSlider = new QSlider(Qt::Horizontal, this);
     m_frameSlider->setMinimumWidth(300);
     bar->addWidget(m_frameSlider);
     connect(m_frameSlider, &QSlider::sliderMoved, this, [this](int v) { m_engine.seek(v); });
+
+    // Clip review: the timeline of events and bookmarks, and jumps between them.
+    addToolBarBreak();
+    QToolBar* review = addToolBar("Timeline");
+    review->setObjectName("timeline");
+    m_timeline = new Timeline(this);
+    review->addWidget(m_timeline);
+    connect(m_timeline, &Timeline::seekRequested, this, [this](qint64 f) { showFramePaused(f); });
+    QMenu* nav = menuBar()->addMenu("&Review");
+    nav->addAction("Toggle &bookmark", this, [this] {
+        if (m_current) m_timeline->toggleBookmark(m_current->index);
+    }, QKeySequence("Ctrl+B"));
+    nav->addAction("&Next event or bookmark", this, [this] {
+        if (const qint64 f = m_timeline->nextMark(+1); f >= 0) showFramePaused(f);
+    }, QKeySequence("Ctrl+Right"));
+    nav->addAction("&Previous event or bookmark", this, [this] {
+        if (const qint64 f = m_timeline->nextMark(-1); f >= 0) showFramePaused(f);
+    }, QKeySequence("Ctrl+Left"));
 }
 
 void MainWindow::updateSourceControls() {
@@ -179,6 +214,7 @@ void MainWindow::updateSourceControls() {
     const bool seekable = r && r->sourceInfo().seekable && r->sourceInfo().frameCount > 0;
     m_frameSlider->setEnabled(seekable);
     if (seekable) m_frameSlider->setRange(0, static_cast<int>(r->sourceInfo().frameCount - 1));
+    m_timeline->setFrameCount(seekable ? r->sourceInfo().frameCount : 0);
 }
 
 bool MainWindow::openSource(const QString& uri) {
@@ -295,7 +331,9 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     const auto* runner = m_engine.runner();
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
-    m_frameLabel->setText(QString("frame %1%2").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()));
+    m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));
+    m_timeline->markEvent(r->index, !r->obstacles.empty());
+    m_timeline->setCurrent(r->index);
     m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s)")
                               .arg(QString::fromStdString(r->matcherName))
                               .arg(r->totalMs, 0, 'f', 1)

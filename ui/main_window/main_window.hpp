@@ -16,6 +16,7 @@ class ImageView;
 class ParameterPanel;
 class PerformanceView;
 class TopDownView;
+class Timeline;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -39,6 +40,7 @@ public:
     ImageView* obstacleView() const { return m_obstacleView; }
     ParameterPanel* parameterPanel() const { return m_panel; }
     QUndoStack* undoStack() { return &m_undo; }
+    Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
 
 protected:
@@ -70,6 +72,7 @@ private:
     PerformanceView* m_performance = nullptr;
     ParameterPanel* m_panel = nullptr;
     QSlider* m_frameSlider = nullptr;
+    Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;
     QLabel* m_hoverLabel = nullptr;
