@@ -174,7 +174,10 @@ PY
     mkdir -p broken && cp -r clip/left clip/right broken/ && echo "not a png" > broken/left/000006.png
     "$cli" fly --bundle bundle --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" > fly.out 2> fly.err &
     pid=$!
-    sleep 3
+    for _ in $(seq 200); do  # up to 20 s (sanitizer builds are slow): two reports of the failure and the reopening
+      [ "$(grep -c 'reopening in' fly.err)" -ge 2 ] && break
+      sleep 0.1
+    done
     kill -0 "$pid" 2>/dev/null || { cat fly.err; fail "fly died on a failing source"; }
     kill -TERM "$pid"
     wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
@@ -188,6 +191,35 @@ PY
     run_expect 1 "$cli" run --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" --out out
     expect_in "000005.png" out.txt
     [ -s out/obstacles.jsonl ] || fail "frames before the failure must be written" ;;
+  run_ground_truth)
+    # The sample's obstacle positions against its ground truth, end to end through the CLI (census, filters,
+    # spheres): a look-ahead long enough to hold the whole box ahead (threshold.margin_m = 4: 5.7 m).
+    "$cli" sample --out clip --frames 40 >/dev/null
+    run_expect 0 "$cli" run --source sample:clip --out out --set threshold.margin_m=4
+    python3 - out/obstacles.jsonl clip/ground_truth.jsonl <<'PY' || fail "obstacle centres are off the ground truth"
+import json, math, sys
+found = [json.loads(l) for l in open(sys.argv[1])]
+truth = [json.loads(l) for l in open(sys.argv[2])]
+checked, worst, spurious = 0, 0.0, 0
+for frame in found:
+    if not frame["obstacles"]:
+        continue
+    # The box ahead is the largest component; smaller ones are counted (the matcher's window spreads the box's
+    # disparity over the thin pole standing behind its top edge: a 50-90 px blob at the box's depth).
+    o = max(frame["obstacles"], key=lambda ob: ob["pixels"])
+    spurious += len(frame["obstacles"]) - 1
+    gt = min(truth[frame["frame"]]["obstacles"], key=lambda g: math.dist(g["center_m"], o["center_m"]))
+    distance = math.hypot(*gt["center_m"])
+    error = math.dist(gt["center_m"], o["center_m"]) / distance
+    worst = max(worst, error)
+    checked += 1
+    assert error <= 0.10, f"frame {frame['frame']}: centre {o['center_m']} vs {gt['center_m']} ({100 * error:.1f} %)"
+    assert o["radius_m"] <= 1.3 * gt["radius_m"], f"frame {frame['frame']}: radius {o['radius_m']} vs {gt['radius_m']}"
+assert checked >= 10, f"only {checked} frames with the obstacle"
+assert spurious <= 3, f"{spurious} spurious components"
+print(f"{checked} frames, worst centre error {100 * worst:.1f} % of the distance, {spurious} spurious components")
+PY
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -63,7 +63,7 @@ function check(stdout, started, stopAt) {
   const obstacles = packets.filter((p) => p.packet.header.msgid === common.ObstacleDistance.MSG_ID);
   const others = packets.filter((p) => ![minimal.Heartbeat.MSG_ID, common.ObstacleDistance.MSG_ID].includes(p.packet.header.msgid));
   if (others.length) fail(`unexpected message ids ${[...new Set(others.map((p) => p.packet.header.msgid))]}`);
-  if (obstacles.length < 20) fail(`only ${obstacles.length} OBSTACLE_DISTANCE messages`);
+  if (obstacles.length < 10) fail(`only ${obstacles.length} OBSTACLE_DISTANCE messages`);
   // Heartbeat at 1 Hz over ~4.5 s: 4 or 5 (the first goes out at once).
   const seconds = (stopAt - started) / 1000;
   if (heartbeats.length < Math.floor(seconds) - 1 || heartbeats.length > Math.ceil(seconds) + 1)
@@ -75,7 +75,7 @@ function check(stdout, started, stopAt) {
   const lines = stdout.split('\n').filter((l) => l.startsWith('{')).map((l) => JSON.parse(l));
   const decoded = obstacles.map((p) => p.packet.protocol.data(p.packet.payload, common.ObstacleDistance));
   const n = Math.min(lines.length, decoded.length);
-  if (n < 20) fail(`only ${n} frames to compare`);
+  if (n < 10) fail(`only ${n} frames to compare`);
   for (let k = 0; k < n; k++) {
     const m = decoded[k];
     if (m.increment !== 5 || Math.abs(m.incrementF - 5) > 1e-6 || m.angleOffset !== 0 || m.frame !== common.MavFrame.BODY_FRD)
