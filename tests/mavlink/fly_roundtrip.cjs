@@ -12,6 +12,9 @@ const { PassThrough } = require('stream');
 const { MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common } = require('node-mavlink');
 
 const [cli, bundle, source, clipDir] = process.argv.slice(2);
+// Sanitizer builds run several times slower: their presets set PARALLAX_TIME_SCALE; the release run holds 1 s.
+const scale = Number(process.env.PARALLAX_TIME_SCALE || 1);
+const stopLimitMs = 1000 * scale;
 const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
 const fail = (msg) => { console.error('FAIL: ' + msg); process.exitCode = 1; };
 
@@ -45,12 +48,12 @@ socket.bind(0, '127.0.0.1', () => {
   setTimeout(() => {
     const stopAt = Date.now();
     fly.kill('SIGTERM');
-    const killTimer = setTimeout(() => fail('fly did not stop within 1 s of SIGTERM'), 1000);
+    const killTimer = setTimeout(() => fail(`fly did not stop within ${stopLimitMs} ms of SIGTERM`), stopLimitMs);
     fly.on('exit', (code) => {
       clearTimeout(killTimer);
       clearInterval(talk);
       socket.close();
-      if (Date.now() - stopAt > 1000) fail(`fly took ${Date.now() - stopAt} ms to stop`);
+      if (Date.now() - stopAt > stopLimitMs) fail(`fly took ${Date.now() - stopAt} ms to stop`);
       if (code !== 0) fail(`fly exited with ${code}: ${stderr}`);
       check(stdout, started, stopAt);
     });
