@@ -31,10 +31,8 @@ private Q_SLOTS:
     void showsResultsOfTheEngine() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);
-        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
-        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
         const QImage disparity = window.disparityView()->image();
         QVERIFY(!disparity.isNull());
         QCOMPARE(disparity.size(), QSize(320, 240));
@@ -113,10 +111,8 @@ private Q_SLOTS:
     void everyStageViewGetsItsImage() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);
-        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
-        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
         const auto r = window.currentResult();
         QVERIFY(r);
         QVERIFY(r->regions.has_value());  // ground path on by default: the top-down view has regions to draw
@@ -178,6 +174,15 @@ private Q_SLOTS:
     }
 
 private:
+    /// Opens the test clip, shows the window and waits for two results (QVERIFY inside: callers check
+    /// QTest::currentTestFailed()).
+    void openAndShow(ui::MainWindow& window) {
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+    }
+
     std::string m_dir;
 };
 
