@@ -66,6 +66,13 @@ void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelSha
     disparity.setTo(std::numeric_limits<float>::infinity(), valid == 0);
 }
 
+std::string readingProblem(const RangeReading& r, double maxAgeS) {
+    if (!std::isfinite(r.distanceM) || r.distanceM <= 0) return "rejected: distance is not a positive number";
+    if (!(r.ageS >= 0)) return "rejected: reading is from the future";
+    if (r.ageS > maxAgeS) return "stale";
+    return {};
+}
+
 std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid, const std::vector<RangeReading>& readings,
                                              const CullParams& params, double focalPx, double baselineM, cv::Point2d principal) {
     std::vector<CullReport> reports;
@@ -78,10 +85,8 @@ std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid,
             continue;
         }
         const RangeSensorGeometry g = isUltrasonic ? params.ultrasonic() : params.tof();
-        if (!std::isfinite(r.distanceM) || r.distanceM <= 0) rep.status = "rejected: distance is not a positive number";
-        else if (!(r.ageS >= 0)) rep.status = "rejected: reading is from the future";
-        else if (r.ageS > params.maxAgeS) rep.status = "stale";
-        else if (r.distanceM >= g.maxRangeM) rep.status = "nothing in range";
+        rep.status = readingProblem(r, params.maxAgeS);
+        if (rep.status.empty() && r.distanceM >= g.maxRangeM) rep.status = "nothing in range";
         if (!rep.status.empty()) {
             reports.push_back(rep);
             continue;

@@ -34,6 +34,10 @@ struct CullReport {
     int culled = 0;      ///< pixels invalidated
 };
 
+/// Why a reading cannot be used at all (empty when it can): its distance is not a positive number, it is from
+/// the future, or it is older than maxAgeS. Culling reports the reason; the matcher mode ignores such readings.
+std::string readingProblem(const RangeReading& reading, double maxAgeS);
+
 /// Invalidates valid pixels inside a sensor's cone whose distance (from disparity, f, B and the
 /// principal point) is below the reading minus the tolerance. Stale, out-of-range or absurd readings
 /// do nothing and say why.

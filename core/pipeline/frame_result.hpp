@@ -53,6 +53,7 @@ struct FrameResult {
     std::string matcherName;
     double focalPx = 0;    ///< rectified focal length, for depth = focalPx * baselineM / disparity
     double baselineM = 0;
+    cv::Point2d principalPx;  ///< rectified principal point (c_x, c_y)
 };
 
 using FrameResultPtr = std::shared_ptr<const FrameResult>;

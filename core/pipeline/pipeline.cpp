@@ -132,6 +132,7 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     r.configGeneration = snap.generation;
     r.focalPx = snap.rectifier.focalPx();
     r.baselineM = snap.rectifier.baselineM();
+    r.principalPx = snap.rectifier.principalPoint();
     StageTimer timer(r.stageTimes);
     const std::string where = "frame " + std::to_string(frame.index) + ": ";
     if (frame.left.size() != frame.right.size()) return Status::error(where + "left and right views differ in size");
@@ -157,7 +158,7 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     if (m.ranges.empty() && cfg.cull.manualDistanceM > 0) m.ranges.push_back({"ultrasonic", cfg.cull.manualDistanceM, 0.0});
     double nearestRange = std::numeric_limits<double>::quiet_NaN();
     for (const auto& rr : m.ranges)
-        if (std::isfinite(rr.distanceM) && rr.distanceM > 0 && rr.ageS >= 0 && rr.ageS <= cfg.cull.maxAgeS)
+        if (filter::readingProblem(rr, cfg.cull.maxAgeS).empty())
             nearestRange = std::isfinite(nearestRange) ? std::min(nearestRange, rr.distanceM) : rr.distanceM;
 
     stereo::Matcher* matcher = snap.matcher.get();
@@ -186,7 +187,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     if (cfg.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
     if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, m_scratch);
     if (cfg.cull.enabled) {
-        r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, snap.rectifier.principalPoint());
+        r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
         for (const auto& c : r.culling)
             if (c.status.rfind("rejected", 0) == 0) reject(r, c.sensor + " " + c.status, c.sensor + " " + text::formatDouble(c.distanceM) + " m");
     }
@@ -208,7 +209,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
         timer.lap("classify");
-        const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, snap.rectifier.principalPoint().x, cfg.ground.farthestM};
+        const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx);
         timer.lap("regions");
     }

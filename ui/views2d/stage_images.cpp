@@ -111,7 +111,7 @@ QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const confi
     image = image.convertToFormat(QImage::Format_RGB32);
     QPainter p(&image);
     p.setRenderHint(QPainter::Antialiasing);
-    const double cx = (image.width() - 1) / 2.0, cy = (image.height() - 1) / 2.0;
+    const double cx = r.principalPx.x, cy = r.principalPx.y;  // where the culling filter puts the cones
     struct Cone {
         const char* id;
         double cone, yaw, pitch;
