@@ -8,7 +8,7 @@ mavlink::ObstacleDistance obstacleDistanceMessage(const pipeline::FrameResult& r
     mavlink::ObstacleDistance m;
     m.timeUsec = timeUsec;
     m.minDistanceCm = static_cast<std::uint16_t>(cfg.mavlink.minDistanceCm);
-    m.maxDistanceCm = static_cast<std::uint16_t>(std::min(65534.0, std::round(cfg.ground.farthestM * 100.0)));
+    m.maxDistanceCm = ground::sectorMaxDistanceCm(cfg.ground.farthestM);
     m.increment = static_cast<std::uint8_t>(ground::kSectorDeg);
     m.incrementF = static_cast<float>(ground::kSectorDeg);
     m.angleOffsetDeg = 0.0f;

@@ -43,7 +43,7 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
                      int spreadPx) {
     Regions out;
-    out.maxDistanceCm = static_cast<std::uint16_t>(std::min(65534.0, std::round(view.farthestM * 100.0)));
+    out.maxDistanceCm = sectorMaxDistanceCm(view.farthestM);
     out.fovLeftDeg = bearingDeg(0, view);
     out.fovRightDeg = bearingDeg(view.width, view);
     const auto columns = gridColumns(classes.cols, params.grids);
@@ -91,14 +91,8 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         const double xLeft = (region.u1 - view.cx) * region.zM / view.focalPx;
         const double xRight = (region.u2 - view.cx) * region.zM / view.focalPx;
         region.area = alongRays(xLeft, xRight, region.zM, zFar);
-        if (region.blocked) {
-            // Dilated: the front moves out by w_r on both sides and w_r nearer (never behind the camera).
-            const double zFront = std::max(1e-3, region.zM - wr);
-            const Trapezoid front = alongRays(xLeft - wr, xRight + wr, zFront, zFar);
-            region.margin = front;
-        } else {
-            region.margin = region.area;
-        }
+        // Dilated: the front moves out by w_r on both sides and w_r nearer (never behind the camera).
+        region.margin = region.blocked ? alongRays(xLeft - wr, xRight + wr, std::max(1e-3, region.zM - wr), zFar) : region.area;
         out.grids.push_back(region);
     }
     out.waypoint = chooseWaypoint(out.grids, view, params);
@@ -148,7 +142,7 @@ Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry
 
 SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& view, double mountYawDeg) {
     SectorsCm out;
-    const std::uint16_t maxCm = static_cast<std::uint16_t>(std::min(65534.0, std::round(view.farthestM * 100.0)));
+    const std::uint16_t maxCm = sectorMaxDistanceCm(view.farthestM);
     const double left = bearingDeg(0, view) + mountYawDeg, right = bearingDeg(view.width, view) + mountYawDeg;
     for (int i = 0; i < kSectorCount; ++i) {
         double centre = i * kSectorDeg;

@@ -4,7 +4,9 @@
 /// top-down X-Z plane (front edge at the obstacle, sides on the lines of sight, rear at z_f), dilated by
 /// the safety margin; a waypoint through the free part of the far edge; and the per-bearing nearest
 /// distances as the 72 five-degree sectors of MAVLink's OBSTACLE_DISTANCE.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -49,6 +51,10 @@ inline constexpr int kSectorCount = 72;
 inline constexpr double kSectorDeg = 5.0;
 inline constexpr std::uint16_t kSectorUnknown = 0xFFFF;
 using SectorsCm = std::array<std::uint16_t, kSectorCount>;
+/// OBSTACLE_DISTANCE max_distance for a farthest perception distance z_f: z_f in cm (UINT16_MAX stays "unknown").
+inline std::uint16_t sectorMaxDistanceCm(double farthestM) {
+    return static_cast<std::uint16_t>(std::min(65534.0, std::round(farthestM * 100.0)));
+}
 
 struct Regions {
     std::vector<GridRegion> grids;
