@@ -83,6 +83,10 @@ int flyCommand(const FlyOptions& o) {
     const config::PipelineConfig& cfg = bundle->config;
     if (!cfg.ground.enabled) return fail("bundle refused: ground.enabled is false, and the OBSTACLE_DISTANCE sectors come from the ground path");
 
+    // The bundle's config and calibration are fixed for the whole flight: configured once, kept across reopens.
+    pipeline::Pipeline pipe;
+    if (Status s = pipe.configure(cfg, bundle->calibration); !s) return fail(s.message());
+
     MavlinkOutput out(cfg, false);
     if (!o.mavlinkUri.empty())
         if (Status s = out.openLink(o.mavlinkUri); !s) return fail(s.message());
@@ -149,11 +153,6 @@ int flyCommand(const FlyOptions& o) {
                 return fail("bundle refused: its calibration is for " + std::to_string(bundle->calibration.imageSize.width) + "x" +
                             std::to_string(bundle->calibration.imageSize.height) + ", the source delivers " + std::to_string(size.width) + "x" +
                             std::to_string(size.height));
-            }
-            pipeline::Pipeline pipe;
-            if (Status s = pipe.configure(cfg, bundle->calibration); !s) {
-                stopThreads();
-                return fail(s.message());
             }
             const capture::SensorTracks none;
             pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }};

@@ -1,18 +1,14 @@
 #include "deploy/bundle.hpp"
 
-#include <fcntl.h>
-#include <fcntl.h>
+#include <fcntl.h>  // AT_FDCWD
 #include <openssl/evp.h>
 #include <stdio.h>  // renameat2
-#include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "base/atomic_file.hpp"
 #include "config/config_io.hpp"
@@ -24,8 +20,6 @@ namespace {
 constexpr const char* kManifest = "manifest.json";
 constexpr const char* kConfig = "config.yaml";
 constexpr const char* kCalibration = "calibration.yaml";
-
-Status writeText(const fs::path& p, const std::string& text) { return writeFileAtomically(p.string(), text); }
 
 }  // namespace
 
@@ -62,7 +56,7 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
     fs::remove_all(tmp, ec);
     fs::create_directories(tmp, ec);
     if (ec) return Status::error(tmp.string() + ": cannot create: " + ec.message());
-    if (Status s = writeText(tmp / kConfig, config::configToYaml(config)); !s) return s;
+    if (Status s = config::saveConfigFile(config, (tmp / kConfig).string()); !s) return s;
     if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return s;
     if (Status s = syncPath((tmp / kCalibration).string(), false); !s) return s;
     nlohmann::json files = nlohmann::json::object();
@@ -78,7 +72,7 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
                                      {"image_size", {calibration.imageSize.width, calibration.imageSize.height}},
                                      {"baseline_m", calibration.baselineM()},
                                      {"files", files}};
-    if (Status s = writeText(tmp / kManifest, manifest.dump(2) + "\n"); !s) return s;
+    if (Status s = writeFileAtomically((tmp / kManifest).string(), manifest.dump(2) + "\n"); !s) return s;
     if (Status s = syncPath(tmp.string(), true); !s) return s;
     // Swap in atomically: with an existing bundle the two folders are exchanged in one step (renameat2
     // RENAME_EXCHANGE), so a reader or a crash sees the old bundle or the new one, never none.

@@ -32,12 +32,21 @@ class ConfigChangeCommand : public QUndoCommand {
 public:
     ConfigChangeCommand(MainWindow& window, config::PipelineConfig before, config::PipelineConfig after, const QString& what)
         : QUndoCommand(what), m_window(window), m_before(std::move(before)), m_after(std::move(after)) {}
-    void redo() override { m_window.applyQuietly(m_after); }
+    void redo() override {
+        // QUndoStack::push() calls redo() at once, but the change is already in force (it was applied to see
+        // whether the engine accepts it): skip that first call instead of building the matchers again.
+        if (m_alreadyApplied) {
+            m_alreadyApplied = false;
+            return;
+        }
+        m_window.applyQuietly(m_after);
+    }
     void undo() override { m_window.applyQuietly(m_before); }
 
 private:
     MainWindow& m_window;
     config::PipelineConfig m_before, m_after;
+    bool m_alreadyApplied = true;
 };
 
 MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(parent), m_engine(engine) {
@@ -257,7 +266,6 @@ bool MainWindow::applyChange(const config::PipelineConfig& next, const QString& 
     m_dragging = false;
     if (!applyQuietly(next)) return false;
     if (config::Registry::instance().differences(before, next).empty()) return true;
-    // Already applied; the command's first redo() re-applies the same config (a no-op for the engine).
     m_undo.push(new ConfigChangeCommand(*this, before, next, what));
     return true;
 }
