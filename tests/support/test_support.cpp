@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/core/utility.hpp>
@@ -40,6 +41,17 @@ std::string scratchDir() {
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir.string();
+}
+
+NearestSurface nearestObstacle(const cv::Mat& disparity, const cv::Mat& objectId, int u1, int u2, double minDisparity) {
+    NearestSurface out;
+    for (int y = 0; y < disparity.rows; ++y)
+        for (int x = std::max(0, u1); x < std::min(disparity.cols, u2); ++x)
+            if (objectId.at<int>(y, x) > 0 && disparity.at<float>(y, x) >= minDisparity) {
+                out.disparity = std::max(out.disparity, disparity.at<float>(y, x));
+                ++out.pixels;
+            }
+    return out;
 }
 
 }  // namespace parallax::test

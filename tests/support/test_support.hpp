@@ -2,6 +2,8 @@
 /// Helpers shared by the tests: where ../shared/data is, scratch folders.
 #include <string>
 
+#include <opencv2/core/mat.hpp>
+
 namespace parallax::test {
 
 /// ../shared/data; empty when absent (tests then GTEST_SKIP with a message).
@@ -10,6 +12,14 @@ std::string sharedData();
 std::string sharedFile(const std::string& relative);
 /// A fresh, empty scratch folder unique to the calling test.
 std::string scratchDir();
+
+/// The nearest obstacle surface in columns [u1, u2) of a rendered frame (clipped to the image): the largest
+/// exact disparity (CV_32F) of obstacle pixels (objectId > 0) at or above minDisparity, and how many there are.
+struct NearestSurface {
+    float disparity = 0;
+    int pixels = 0;
+};
+NearestSurface nearestObstacle(const cv::Mat& disparity, const cv::Mat& objectId, int u1, int u2, double minDisparity);
 
 }  // namespace parallax::test
 

@@ -6,6 +6,7 @@
 #include "ground/ground.hpp"
 #include "ground/regions.hpp"
 #include "sim/scene.hpp"
+#include "support/test_support.hpp"
 
 using namespace parallax;
 
@@ -302,16 +303,9 @@ TEST(Regions, FrontDistancesMatchTheTrueObstacleDistances) {
     int checked = 0;
     for (const auto& g : r.grids) {
         // True distance: the nearest obstacle surface in the grid (from the exact disparity of obstacle pixels).
-        float dMax = 0;
-        int pixels = 0;
-        for (int y = 0; y < d.rows; ++y)
-            for (int x = g.u1; x < g.u2; ++x)
-                if (ids.at<int>(y, x) > 0 && d.at<float>(y, x) >= tOf) {
-                    dMax = std::max(dMax, d.at<float>(y, x));
-                    ++pixels;
-                }
-        if (pixels < 200) continue;  // a sliver of an obstacle: too few pixels for a percentile
-        const double truth = s.focalPx * s.baselineM / dMax;
+        const auto nearest = test::nearestObstacle(d, ids, g.u1, g.u2, tOf);
+        if (nearest.pixels < 200) continue;  // a sliver of an obstacle: too few pixels for a percentile
+        const double truth = s.focalPx * s.baselineM / nearest.disparity;
         ASSERT_TRUE(g.blocked) << g.u1;
         EXPECT_NEAR(g.zM, truth, 0.05 * truth) << "grid " << g.u1 << ".." << g.u2;
         ++checked;

@@ -327,22 +327,11 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
         // check: the window mixes the two depths there and reports the band in between (measured: up to 47 %
         // too near, on the safe side); it is recorded as worst_edge_region_error.
         const int guard = 2 * (cfg.shd.window / 2 + cfg.census.window / 2);
-        auto nearestTrue = [&](int u1, int u2, int& pixels) {
-            float dMax = 0;
-            pixels = 0;
-            for (int y = 0; y < r.disparity.rows; ++y)
-                for (int x = std::max(0, u1); x < std::min(r.disparity.cols, u2); ++x)
-                    if (r.objectId.at<int>(y, x) > 0 && r.disparity.at<float>(y, x) >= tOf) {
-                        dMax = std::max(dMax, r.disparity.at<float>(y, x));
-                        ++pixels;
-                    }
-            return dMax;
-        };
         for (const auto& g : result->regions->grids) {
-            int pixels = 0, widened = 0;
-            const float dMax = nearestTrue(g.u1, g.u2, pixels);
-            const float dNear = nearestTrue(g.u1 - guard, g.u2 + guard, widened);
-            if (pixels < 200) continue;
+            const auto inGrid = test::nearestObstacle(r.disparity, r.objectId, g.u1, g.u2, tOf);
+            const float dMax = inGrid.disparity;
+            const float dNear = test::nearestObstacle(r.disparity, r.objectId, g.u1 - guard, g.u2 + guard, tOf).disparity;
+            if (inGrid.pixels < 200) continue;
             const double truth = sp.focalPx * sp.baselineM / dMax;
             const double error = std::abs(g.zM - truth) / truth;
             EXPECT_TRUE(g.blocked) << "frame " << f << " grid " << g.u1;
