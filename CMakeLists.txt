@@ -31,7 +31,11 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
 if(PARALLAX_BUILD_GUI)
-  find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Test)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent Test)
+  # VTK for the 3D view; found here, at the top, so vtk_module_autoinit sees its targets (stack.md pitfall 3).
+  find_package(VTK 9.1 REQUIRED COMPONENTS
+    CommonCore CommonDataModel FiltersSources RenderingCore RenderingOpenGL2 InteractionStyle
+    RenderingFreeType RenderingAnnotation GUISupportQt)
 endif()
 
 enable_testing()

@@ -79,3 +79,8 @@ parallax_core_library(pipeline
 add_library(parallax_core INTERFACE)
 add_library(parallax::core ALIAS parallax_core)
 target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink)
+
+# Point clouds through PCL, for the desktop app's 3D view (its own directory: PCL is found only there).
+if(PARALLAX_BUILD_GUI AND NOT PARALLAX_FUZZ)
+  add_subdirectory(cloud)
+endif()

@@ -42,6 +42,7 @@ add_subdirectory(arch)
 add_subdirectory(fuzz)
 
 if(PARALLAX_BUILD_GUI)
+  parallax_test(test_cloud SOURCES core/cloud/test_cloud.cpp LIBS parallax::cloud)
   add_subdirectory(ui)
 endif()
 

@@ -7,10 +7,16 @@ add_library(parallax_ui STATIC
   views2d/top_down_view.cpp views2d/top_down_view.hpp
   views2d/performance_view.cpp views2d/performance_view.hpp
   views2d/timeline.cpp views2d/timeline.hpp
+  views3d/scene_view.cpp views3d/scene_view.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp)
 add_library(parallax::ui ALIAS parallax_ui)
 set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)
 target_include_directories(parallax_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(parallax_ui PUBLIC QT_NO_KEYWORDS)
-target_link_libraries(parallax_ui PUBLIC parallax::core Qt5::Widgets PRIVATE parallax_options opencv_imgproc)
+target_link_libraries(parallax_ui PUBLIC parallax::core Qt5::Widgets
+  PRIVATE parallax_options opencv_imgproc parallax::cloud Qt5::Concurrent
+          VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::RenderingFreeType VTK::RenderingAnnotation
+          VTK::FiltersSources VTK::CommonDataModel VTK::RenderingCore)
+# VTK's object factories (OpenGL render window, interactor styles, fonts) for every target that renders.
+vtk_module_autoinit(TARGETS parallax_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::RenderingFreeType)

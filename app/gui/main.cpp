@@ -6,9 +6,11 @@
 #include "base/allocator.hpp"
 #include "base/log.hpp"
 #include "main_window/main_window.hpp"
+#include "views3d/scene_view.hpp"
 
 int main(int argc, char** argv) {
     parallax::keepFrameBuffersInHeap();
+    parallax::ui::prepareOpenGL();  // before the QApplication: the 3D view's GL context
     QApplication app(argc, argv);
     QApplication::setApplicationName("parallax");
     QApplication::setApplicationVersion(PARALLAX_VERSION);

@@ -15,6 +15,7 @@
 #include "sim/clip.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/timeline.hpp"
+#include "views3d/scene_view.hpp"
 
 using namespace parallax;
 
@@ -125,6 +126,38 @@ private Q_SLOTS:
         }
     }
 
+    void threeDViewShowsCloudSpheresAndRegions() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        auto* dock = window.findChild<QDockWidget*>("view.3d");
+        QVERIFY(dock);
+        dock->raise();
+        ui::SceneView* scene = window.sceneView();
+        window.showFramePaused(3);  // the last frame: nearest to the boxes
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 3, 10000);
+        QTRY_COMPARE_WITH_TIMEOUT(scene->cloudFrame(), std::int64_t(3), 10000);
+        const auto r = window.currentResult();
+        QVERIFY2(scene->cloudPointCount() > 500, qPrintable(QString("%1 points").arg(scene->cloudPointCount())));
+        QCOMPARE(scene->sphereCount(), static_cast<int>(r->obstacles.size()));
+        QVERIFY(r->regions.has_value());
+        const int blocked = static_cast<int>(std::count_if(r->regions->grids.begin(), r->regions->grids.end(), [](const auto& g) { return g.blocked; }));
+        QCOMPARE(scene->regionCount(), blocked);
+        const QImage oblique = scene->snapshot();
+        QVERIFY(!oblique.isNull());
+        QVERIFY(oblique.save(QString(PARALLAX_UI_TEST_TMP) + "/view_3d.png"));
+        QVERIFY2(drawnFraction(oblique) > 0.05, qPrintable(QString("only %1 of the 3D view drawn").arg(drawnFraction(oblique))));
+        scene->applyPreset(ui::SceneView::Preset::TopDown);
+        const QImage top = scene->snapshot();
+        QVERIFY(top.save(QString(PARALLAX_UI_TEST_TMP) + "/view_3d_top_down.png"));
+        QVERIFY(top != oblique);  // the preset moved the camera
+        QVERIFY(drawnFraction(top) > 0.02);
+        const QString pcd = QString(PARALLAX_UI_TEST_TMP) + "/frame3.pcd";
+        QVERIFY(scene->saveCloud(pcd).isOk());
+        QVERIFY(QFileInfo(pcd).size() > static_cast<qint64>(scene->cloudPointCount()) * 16);
+    }
+
     void sourceFailingMidStreamIsShownAndTheAppStaysUsable() {
         // Frame 2 of the left view is cut short: the error appears, the window keeps working, another source opens.
         const std::string broken = std::string(PARALLAX_UI_TEST_TMP) + "/broken";
@@ -174,6 +207,17 @@ private Q_SLOTS:
     }
 
 private:
+    /// Share of pixels that differ clearly from the 3D view's background (0.09, 0.09, 0.11).
+    static double drawnFraction(const QImage& image) {
+        std::int64_t drawn = 0;
+        for (int y = 0; y < image.height(); ++y)
+            for (int x = 0; x < image.width(); ++x) {
+                const QColor c = image.pixelColor(x, y);
+                if (std::abs(c.red() - 23) + std::abs(c.green() - 23) + std::abs(c.blue() - 28) > 24) ++drawn;
+            }
+        return static_cast<double>(drawn) / std::max<std::int64_t>(1, std::int64_t(image.width()) * image.height());
+    }
+
     /// Opens the test clip, shows the window and waits for two results (QVERIFY inside: callers check
     /// QTest::currentTestFailed()).
     void openAndShow(ui::MainWindow& window) {
@@ -187,6 +231,7 @@ private:
 };
 
 int main(int argc, char** argv) {
+    ui::prepareOpenGL();
     QApplication app(argc, argv);
     MainWindowTest t;
     return QTest::qExec(&t, argc, argv);

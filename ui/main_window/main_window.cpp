@@ -23,6 +23,7 @@
 #include "views2d/stage_images.hpp"
 #include "views2d/timeline.hpp"
 #include "views2d/top_down_view.hpp"
+#include "views3d/scene_view.hpp"
 
 namespace parallax::ui {
 
@@ -83,6 +84,7 @@ void MainWindow::buildViews() {
     m_vDisparityView = new ImageView("V-disparity and road profile", this);
     m_topDown = new TopDownView(this);
     m_performance = new PerformanceView(this);
+    m_scene = new SceneView(this);
     auto dock = [this](QWidget* w, const QString& title, const QString& name) {
         auto* d = new QDockWidget(title, this);
         d->setObjectName(name);
@@ -98,6 +100,7 @@ void MainWindow::buildViews() {
     QDockWidget* vdisp = dock(m_vDisparityView, "V-disparity", "view.vdisparity");
     QDockWidget* topDown = dock(m_topDown, "Top-down / sectors", "view.topdown");
     QDockWidget* perf = dock(m_performance, "Performance", "view.performance");
+    QDockWidget* scene = dock(m_scene, "3D", "view.3d");
     m_panel = new ParameterPanel(this);
     QDockWidget* params = dock(m_panel, "Parameters", "panel.parameters");
     addDockWidget(Qt::LeftDockWidgetArea, left);
@@ -109,6 +112,7 @@ void MainWindow::buildViews() {
     tabifyDockWidget(disparity, vdisp);
     tabifyDockWidget(obstacles, topDown);
     tabifyDockWidget(obstacles, perf);
+    tabifyDockWidget(obstacles, scene);
     for (QDockWidget* d : {left, right, disparity, obstacles}) d->raise();
     addDockWidget(Qt::RightDockWidgetArea, params);
     setCentralWidget(nullptr);
@@ -329,6 +333,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_classView->setImage(classImage(*r));
     m_vDisparityView->setImage(vDisparityImage(*r, cfg.ground.minSlope));
     m_topDown->setResult(r, cfg.ground.farthestM);
+    m_scene->setResult(r, cfg.ground.farthestM);
     ++m_framesShown;
     const qint64 now = QDateTime::currentMSecsSinceEpoch();
     if (m_lastShownMs > 0) {

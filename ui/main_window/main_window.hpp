@@ -15,6 +15,7 @@ namespace parallax::ui {
 class ImageView;
 class ParameterPanel;
 class PerformanceView;
+class SceneView;
 class TopDownView;
 class Timeline;
 
@@ -39,6 +40,7 @@ public:
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }
     ParameterPanel* parameterPanel() const { return m_panel; }
+    SceneView* sceneView() const { return m_scene; }
     QUndoStack* undoStack() { return &m_undo; }
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
@@ -70,6 +72,7 @@ private:
     ImageView* m_vDisparityView = nullptr;
     TopDownView* m_topDown = nullptr;
     PerformanceView* m_performance = nullptr;
+    SceneView* m_scene = nullptr;
     ParameterPanel* m_panel = nullptr;
     QSlider* m_frameSlider = nullptr;
     Timeline* m_timeline = nullptr;
