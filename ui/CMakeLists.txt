@@ -8,6 +8,7 @@ add_library(parallax_ui STATIC
   views2d/performance_view.cpp views2d/performance_view.hpp
   views2d/timeline.cpp views2d/timeline.hpp
   views3d/scene_view.cpp views3d/scene_view.hpp
+  sources/open_source_dialog.cpp sources/open_source_dialog.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp)
 add_library(parallax::ui ALIAS parallax_ui)

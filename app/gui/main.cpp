@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     parallax::keepFrameBuffersInHeap();
     parallax::ui::prepareOpenGL();  // before the QApplication: the 3D view's GL context
     QApplication app(argc, argv);
+    QApplication::setOrganizationName("parallax");  // settings (recent sources) under ~/.config/parallax
     QApplication::setApplicationName("parallax");
     QApplication::setApplicationVersion(PARALLAX_VERSION);
     QCommandLineParser parser;

@@ -16,6 +16,12 @@
 #include "views2d/image_view.hpp"
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
+#include "sources/open_source_dialog.hpp"
+#include "capture/source_uri.hpp"
+#include "capture/v4l2/device.hpp"
+#include <QComboBox>
+#include <QLineEdit>
+#include <QTabWidget>
 
 using namespace parallax;
 
@@ -158,6 +164,45 @@ private Q_SLOTS:
         QVERIFY(QFileInfo(pcd).size() > static_cast<qint64>(scene->cloudPointCount()) * 16);
     }
 
+    void openDialogComposesTheUriOfEachKindOfSource() {
+        ui::OpenSourceDialog d("sample:");
+        std::size_t cameras = 0;
+        for (const auto& dev : capture::v4l2::listDevices()) cameras += dev.canCapture ? 1 : 0;
+        QCOMPARE(d.devices().size(), cameras);  // the camera page lists exactly the capture devices present
+        d.pages()->setCurrentIndex(2);
+        QTest::keyClicks(d.field("seq.left"), "/data/l");
+        QTest::keyClicks(d.field("seq.right"), "/data/r");
+        QCOMPARE(d.uri(), QString("seq:/data/l,/data/r"));
+        d.pages()->setCurrentIndex(3);
+        QTest::keyClicks(d.field("video.file"), "/v/flight.mkv");
+        QCOMPARE(d.uri(), QString("video:/v/flight.mkv?layout=sbs"));
+        auto* layout = d.pages()->widget(3)->findChild<QComboBox*>();
+        QVERIFY(layout);
+        layout->setCurrentIndex(1);
+        QCOMPARE(d.uri(), QString("video:/v/flight.mkv?layout=tb"));
+        QTest::keyClicks(d.field("calibration"), "/c.yaml");
+        QCOMPARE(d.uri(), QString("video:/v/flight.mkv?layout=tb&calibration=/c.yaml"));
+        d.pages()->setCurrentIndex(0);
+        QCOMPARE(d.uri(), QString("sample:?calibration=/c.yaml"));
+        // Every composed URI parses as the engine reads it.
+        QVERIFY(capture::parseSourceUri(d.uri().toStdString()).isOk());
+    }
+
+    void openedSourcesBecomeRecentAndAMissingCameraIsAnError() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        const QString clip = QString::fromStdString("sample:" + m_dir);
+        QVERIFY(window.openSource(clip));
+        QCOMPARE(ui::RecentSources::list().value(0), clip);
+        QVERIFY(!window.openSource("v4l2:/dev/video99"));
+        QVERIFY2(window.statusBar()->currentMessage().contains("/dev/video99"), qPrintable(window.statusBar()->currentMessage()));
+        QCOMPARE(ui::RecentSources::list().value(0), clip);  // a failed open is not remembered
+        QCOMPARE(QString::fromStdString(engine.sourceUri()), clip);
+        const std::int64_t before = window.framesShown();
+        window.show();
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);  // the clip keeps playing
+    }
+
     void sourceFailingMidStreamIsShownAndTheAppStaysUsable() {
         // Frame 2 of the left view is cut short: the error appears, the window keeps working, another source opens.
         const std::string broken = std::string(PARALLAX_UI_TEST_TMP) + "/broken";
@@ -232,7 +277,9 @@ private:
 
 int main(int argc, char** argv) {
     ui::prepareOpenGL();
+    QStandardPaths::setTestModeEnabled(true);  // recent sources go to a test settings file
     QApplication app(argc, argv);
+    QApplication::setOrganizationName("parallax-tests");
     MainWindowTest t;
     return QTest::qExec(&t, argc, argv);
 }

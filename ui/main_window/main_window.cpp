@@ -16,6 +16,7 @@
 #include "config/config_io.hpp"
 #include "deploy/bundle.hpp"
 #include "params/parameter_panel.hpp"
+#include "sources/open_source_dialog.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
@@ -122,11 +123,15 @@ void MainWindow::buildViews() {
 void MainWindow::buildActions() {
     QMenu* file = menuBar()->addMenu("&File");
     file->addAction("Open &source...", this, [this] {
-        bool ok = false;
-        const QString uri = QInputDialog::getText(this, "Open source", "Source URI (sample:, seq:L,R, video:PATH, v4l2:/dev/video0, gst:...)",
-                                                  QLineEdit::Normal, QString::fromStdString(m_engine.sourceUri()), &ok);
-        if (ok && !uri.isEmpty()) openSource(uri);
+        OpenSourceDialog dialog(QString::fromStdString(m_engine.sourceUri()), this);
+        if (dialog.exec() == QDialog::Accepted && !dialog.uri().isEmpty()) openSource(dialog.uri());
     }, QKeySequence::Open);
+    m_recentMenu = file->addMenu("Open &recent");
+    connect(m_recentMenu, &QMenu::aboutToShow, this, [this] {
+        m_recentMenu->clear();
+        for (const QString& uri : RecentSources::list()) m_recentMenu->addAction(uri, this, [this, uri] { openSource(uri); });
+        if (m_recentMenu->isEmpty()) m_recentMenu->addAction("(none yet)")->setEnabled(false);
+    });
     file->addAction("Load &config...", this, [this] {
         const QString path = QFileDialog::getOpenFileName(this, "Load config", {}, "YAML config (*.yaml *.yml)");
         if (!path.isEmpty()) loadConfig(path);
@@ -236,6 +241,7 @@ bool MainWindow::openSource(const QString& uri) {
         return false;
     }
     setWindowTitle("Parallax - " + uri);
+    RecentSources::add(uri);
     updateSourceControls();
     return true;
 }

@@ -5,6 +5,7 @@
 /// undo/redo, playback controls and pixel read-outs. It never processes images itself.
 #include <QLabel>
 #include <QMainWindow>
+#include <QMenu>
 #include <QSlider>
 #include <QUndoStack>
 
@@ -80,6 +81,7 @@ private:
     QLabel* m_statsLabel = nullptr;
     QLabel* m_hoverLabel = nullptr;
     QAction* m_playAction = nullptr;
+    QMenu* m_recentMenu = nullptr;
     QUndoStack m_undo;
     config::PipelineConfig m_loaded;       ///< the last loaded file (defaults before any)
     config::PipelineConfig m_beforeDrag;   ///< config in force when the current slider drag started
