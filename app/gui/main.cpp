@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
     parser.addOption(configOption);
     QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
     parser.addOption(frameOption);
+    QCommandLineOption viewOption("view", "Bring these views to the front (comma-separated dock names: 3d, topdown, classes, vdisparity, "
+                                          "threshold, performance, ...)", "names");
+    parser.addOption(viewOption);
     parser.process(app);
 
     parallax::log::setSink([](parallax::log::Level level, const std::string& m) {
@@ -35,6 +38,8 @@ int main(int argc, char** argv) {
     const QString source = parser.positionalArguments().value(0, "sample:");
     if (!window.openSource(source)) std::cerr << "cannot open " << source.toStdString() << "\n";
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
+    if (parser.isSet(viewOption))
+        for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());
     window.show();
     return QApplication::exec();
 }

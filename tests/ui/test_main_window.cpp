@@ -13,6 +13,7 @@
 #include "main_window/main_window.hpp"
 #include "params/parameter_panel.hpp"
 #include "sim/clip.hpp"
+#include "stereo/disparity_colormap.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
@@ -162,6 +163,39 @@ private Q_SLOTS:
         const QString pcd = QString(PARALLAX_UI_TEST_TMP) + "/frame3.pcd";
         QVERIFY(scene->saveCloud(pcd).isOk());
         QVERIFY(QFileInfo(pcd).size() > static_cast<qint64>(scene->cloudPointCount()) * 16);
+    }
+
+    void disparityLegendAndEpipolarLines() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        window.showFramePaused(1);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 1, 10000);
+        QTRY_VERIFY_WITH_TIMEOUT(!window.disparityView()->legend().isNull(), 5000);
+        const QImage legend = window.disparityView()->legend();
+        // The bar's ends are the view's colours of the nearest and farthest disparity of the matcher's range.
+        const auto& d = window.currentResult()->disparity;
+        stereo::DisparityMap ends;
+        ends.minDisparity = d.minDisparity;
+        ends.numDisparities = d.numDisparities;
+        ends.disparity16 = (cv::Mat_<std::int16_t>(1, 2) << d.minDisparity * stereo::kDisparityScale,
+                            (d.minDisparity + d.numDisparities - 1) * stereo::kDisparityScale);
+        ends.valid = cv::Mat(1, 2, CV_8U, cv::Scalar(255));
+        const cv::Mat bgr = stereo::colorizeDisparity(ends);
+        auto same = [](QRgb a, cv::Vec3b b) { return std::abs(qRed(a) - b[2]) + std::abs(qGreen(a) - b[1]) + std::abs(qBlue(a) - b[0]) <= 6; };
+        QVERIFY(same(legend.pixel(10, 6), bgr.at<cv::Vec3b>(0, 0)));
+        QVERIFY(same(legend.pixel(legend.width() - 11, 6), bgr.at<cv::Vec3b>(0, 1)));
+        // Epipolar lines: toggling them changes the left view and leaves the source pixels elsewhere alone.
+        const QImage plain = window.leftView()->image();
+        window.epipolarAction()->setChecked(true);
+        const QImage lined = window.leftView()->image();
+        QVERIFY(lined != plain);
+        int changedRows = 0;
+        for (int y = 0; y < lined.height(); ++y)
+            if (lined.pixel(lined.width() / 2, y) != plain.convertToFormat(QImage::Format_RGB32).pixel(plain.width() / 2, y)) ++changedRows;
+        QVERIFY2(changedRows >= 8 && changedRows <= 24, qPrintable(QString("%1 rows changed").arg(changedRows)));
+        window.epipolarAction()->setChecked(false);
     }
 
     void openDialogComposesTheUriOfEachKindOfSource() {

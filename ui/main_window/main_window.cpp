@@ -166,6 +166,14 @@ void MainWindow::buildActions() {
 
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    view->addSeparator();
+    m_epipolarAction = view->addAction("&Epipolar lines on left and right");
+    m_epipolarAction->setCheckable(true);
+    m_epipolarAction->setShortcut(QKeySequence("Ctrl+E"));
+    m_epipolarAction->setToolTip("Rows in both rectified views: a point must lie on the same row in each");
+    connect(m_epipolarAction, &QAction::toggled, this, [this] {
+        if (m_current) showResult(m_current);
+    });
 
     QToolBar* bar = addToolBar("Playback");
     bar->setObjectName("playback");
@@ -244,6 +252,17 @@ bool MainWindow::openSource(const QString& uri) {
     RecentSources::add(uri);
     updateSourceControls();
     return true;
+}
+
+bool MainWindow::raiseView(const QString& name) {
+    for (QDockWidget* d : findChildren<QDockWidget*>())
+        if (d->objectName() == name || d->objectName() == "view." + name) {
+            d->show();
+            d->raise();
+            return true;
+        }
+    showError("no view named " + name);
+    return false;
 }
 
 void MainWindow::showFramePaused(qint64 index) {
@@ -331,9 +350,11 @@ void MainWindow::dropEvent(QDropEvent* e) {
 void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_current = r;
     const config::PipelineConfig& cfg = m_engine.config();
-    m_leftView->setImage(withSensorCones(withObstacles(toQImage(r->rectifiedLeft), *r), *r, cfg));
-    m_rightView->setImage(toQImage(r->rectifiedRight));
+    const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r->rectifiedLeft.rows / 16) : 0;
+    m_leftView->setImage(withEpipolarLines(withSensorCones(withObstacles(toQImage(r->rectifiedLeft), *r), *r, cfg), epipolar));
+    m_rightView->setImage(withEpipolarLines(toQImage(r->rectifiedRight), epipolar));
     m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r->disparity)));
+    m_disparityView->setLegend(disparityLegend(*r, std::clamp(m_disparityView->width(), 160, 640)));
     m_thresholdView->setImage(toQImage(r->obstacleMask));
     m_obstacleView->setImage(withObstacles(labelImage(*r), *r));
     m_classView->setImage(classImage(*r));

@@ -35,11 +35,15 @@ public:
     bool exportBundle(const QString& dir);
     /// Keys whose values differ from the loaded file (or the defaults when none was loaded).
     QStringList changesSinceLoaded() const;
+    /// Brings the view dock named `name` ("3d" or "view.3d") to the front; false when there is none.
+    bool raiseView(const QString& name);
     /// Pauses playback and shows frame `index`.
     void showFramePaused(qint64 index);
     std::int64_t framesShown() const { return m_framesShown; }
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }
+    ImageView* leftView() const { return m_leftView; }
+    QAction* epipolarAction() const { return m_epipolarAction; }
     ParameterPanel* parameterPanel() const { return m_panel; }
     SceneView* sceneView() const { return m_scene; }
     QUndoStack* undoStack() { return &m_undo; }
@@ -82,6 +86,7 @@ private:
     QLabel* m_hoverLabel = nullptr;
     QAction* m_playAction = nullptr;
     QMenu* m_recentMenu = nullptr;
+    QAction* m_epipolarAction = nullptr;
     QUndoStack m_undo;
     config::PipelineConfig m_loaded;       ///< the last loaded file (defaults before any)
     config::PipelineConfig m_beforeDrag;   ///< config in force when the current slider drag started

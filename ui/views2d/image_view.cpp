@@ -16,17 +16,26 @@ void ImageView::setImage(const QImage& image) {
     update();
 }
 
+void ImageView::setLegend(const QImage& legend) {
+    m_legend = legend;
+    update();
+}
+
 QRect ImageView::imageRect() const {
     if (m_image.isNull()) return {};
     QSize s = m_image.size();
-    s.scale(size(), Qt::KeepAspectRatio);
-    return QRect(QPoint((width() - s.width()) / 2, (height() - s.height()) / 2), s);
+    s.scale(QSize(width(), std::max(1, height() - m_legend.height())), Qt::KeepAspectRatio);
+    return QRect(QPoint((width() - s.width()) / 2, (height() - m_legend.height() - s.height()) / 2), s);
 }
 
 void ImageView::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.fillRect(rect(), QColor(24, 24, 28));
     if (!m_image.isNull()) p.drawImage(imageRect(), m_image);
+    if (!m_legend.isNull()) {
+        const int w = std::min(width(), m_legend.width());
+        p.drawImage(QRect((width() - w) / 2, height() - m_legend.height(), w, m_legend.height()), m_legend);
+    }
     p.setPen(Qt::white);
     p.fillRect(QRect(0, 0, p.fontMetrics().horizontalAdvance(m_caption) + 12, p.fontMetrics().height() + 6), QColor(0, 0, 0, 150));
     p.drawText(6, p.fontMetrics().ascent() + 3, m_caption);

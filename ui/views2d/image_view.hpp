@@ -12,6 +12,9 @@ public:
     explicit ImageView(const QString& caption, QWidget* parent = nullptr);
     void setImage(const QImage& image);
     const QImage& image() const { return m_image; }
+    /// A strip drawn under the image at its width (a colour legend); null removes it.
+    void setLegend(const QImage& legend);
+    const QImage& legend() const { return m_legend; }
     QSize sizeHint() const override { return {480, 360}; }
 
 Q_SIGNALS:
@@ -26,6 +29,7 @@ private:
     QRect imageRect() const;
     QString m_caption;
     QImage m_image;
+    QImage m_legend;
 };
 
 }  // namespace parallax::ui

@@ -5,6 +5,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 
+#include "stereo/disparity_colormap.hpp"
 #include "views2d/mat_qimage.hpp"
 
 namespace parallax::ui {
@@ -129,6 +130,58 @@ QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const confi
         p.setPen(QPen(c.colour, 1, Qt::DashLine));
         p.drawEllipse(QPointF(u, v), radius, radius);
         p.drawText(QPointF(u - radius, v + radius + 12), QString(c.id) + reading);
+    }
+    return image;
+}
+
+QImage disparityLegend(const pipeline::FrameResult& r, int width) {
+    const stereo::DisparityMap& d = r.disparity;
+    if (d.numDisparities <= 0 || width < 80) return {};
+    // The ramp goes through colorizeDisparity itself, so legend and view can never disagree.
+    const int barW = width - 20;
+    stereo::DisparityMap ramp;
+    ramp.minDisparity = d.minDisparity;
+    ramp.numDisparities = d.numDisparities;
+    ramp.disparity16.create(1, barW, CV_16S);
+    ramp.valid = cv::Mat(1, barW, CV_8U, cv::Scalar(255));
+    const double span = std::max(1, d.numDisparities - 1);
+    for (int x = 0; x < barW; ++x)
+        ramp.disparity16.at<std::int16_t>(0, x) =
+            static_cast<std::int16_t>(std::lround((d.minDisparity + span * x / (barW - 1)) * stereo::kDisparityScale));
+    const QImage bar = toQImage(stereo::colorizeDisparity(ramp));
+    QImage out(width, 38, QImage::Format_RGB32);
+    out.fill(QColor(24, 24, 28));
+    QPainter p(&out);
+    p.drawImage(QRect(10, 2, barW, 10), bar);
+    QFont f = p.font();
+    f.setPixelSize(10);
+    p.setFont(f);
+    p.setPen(QColor(220, 220, 220));
+    const double fb = r.focalPx * r.baselineM;
+    for (int i = 0; i <= 4; ++i) {
+        const double disp = d.minDisparity + span * i / 4.0;
+        const int x = 10 + (barW - 1) * i / 4;
+        p.drawLine(x, 12, x, 15);
+        const QString px = QString("%1 px").arg(disp, 0, 'f', 0);
+        const QString m = disp > 0 && fb > 0 ? QString("%1 m").arg(fb / disp, 0, 'f', disp > 0 && fb / disp < 10 ? 1 : 0) : QString("inf");
+        const int align = i == 0 ? 0 : i == 4 ? -1 : -2;  // keep the end labels inside
+        auto place = [&](const QString& t, int y) {
+            const int tw = p.fontMetrics().horizontalAdvance(t);
+            p.drawText(align == 0 ? x : align == -1 ? x - tw : x - tw / 2, y, t);
+        };
+        place(px, 25);
+        place(m, 36);
+    }
+    return out;
+}
+
+QImage withEpipolarLines(QImage image, int spacing) {
+    if (image.isNull() || spacing <= 0) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    for (int y = spacing / 2, i = 0; y < image.height(); y += spacing, ++i) {
+        p.setPen(QPen(i % 2 ? QColor(0, 255, 255, 150) : QColor(255, 0, 255, 150), 1));
+        p.drawLine(0, y, image.width(), y);
     }
     return image;
 }

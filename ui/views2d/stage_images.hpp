@@ -16,6 +16,11 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r);
 QImage classImage(const pipeline::FrameResult& r);
 /// V-disparity (log counts) with the fitted road line, or a note that none was found.
 QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope);
+/// Colour legend of the disparity view: the same colormap over the matcher's range, ticks in px and the
+/// depth in m each stands for (depth = focal * baseline / disparity).
+QImage disparityLegend(const pipeline::FrameResult& r, int width);
+/// Horizontal lines every `spacing` rows: after rectification a point lies on the same row in both views.
+QImage withEpipolarLines(QImage image, int spacing);
 /// Range-sensor cones (as circles of their half-angle) over the left view.
 QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
 

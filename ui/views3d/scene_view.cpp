@@ -218,6 +218,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         sc.cloud->SetVerts(verts);
         sc.cloud->GetPointData()->SetScalars(colours);
         m_building = false;
+        updateInfo();
         sc.window->Render();
         Q_EMIT cloudShown(sc.cloudFrame);
         if (m_cloudWanted) requestCloud();
@@ -325,13 +326,19 @@ void SceneView::drawOverlays(const pipeline::FrameResult& r) {
         s.labels[i]->GetTextProperty()->SetColor(c.redF(), c.greenF(), c.blueF());
     }
     s.visibleSpheres = static_cast<int>(r.obstacles.size());
-    m_info->setText(QString("frame %1: %2 cloud points (frame %3), %4 obstacle sphere(s), %5 blocked region(s)%6")
-                        .arg(r.index)
+    updateInfo();
+}
+
+void SceneView::updateInfo() {
+    if (!m_result) return;
+    const Scene& s = *m_scene;
+    m_info->setText(QString("frame %1: %2 cloud points (of frame %3), %4 obstacle sphere(s), %5 blocked region(s)%6")
+                        .arg(m_result->index)
                         .arg(s.points.size())
                         .arg(s.cloudFrame)
                         .arg(s.visibleSpheres)
                         .arg(s.regions)
-                        .arg(r.regions ? QString(", ground %1 m below").arg(gy, 0, 'f', 2) : QString(", ground path off")));
+                        .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off")));
 }
 
 void SceneView::applyPreset(Preset preset) {

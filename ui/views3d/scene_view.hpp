@@ -53,6 +53,7 @@ private:
     void refresh();
     void requestCloud();
     void drawOverlays(const pipeline::FrameResult& r);
+    void updateInfo();
 
     std::unique_ptr<Scene> m_scene;
     pipeline::FrameResultPtr m_result;
