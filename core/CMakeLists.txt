@@ -72,6 +72,7 @@ parallax_core_library(eval
 
 parallax_core_library(pipeline
   SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp pipeline/engine.cpp
+          pipeline/clip_recorder.cpp pipeline/result_io.cpp
   PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle parallax::ground
   PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 

@@ -9,18 +9,19 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "pipeline/clip_recorder.hpp"
 #include "deploy/bundle.hpp"
 #include "mavlink_out.hpp"
 #include "pipeline/engine.hpp"
 #include "pipeline/sources.hpp"
-#include "result_json.hpp"
+#include "pipeline/result_io.hpp"
 #include "stop_signal.hpp"
 
 namespace parallax::cli {
 namespace {
 
 struct FlyOptions {
-    std::string bundle, source, mavlinkUri, json, record;
+    std::string bundle, source, mavlinkUri, json, record, recordClip;
     std::int64_t frames = -1;
     bool loop = false;
 };
@@ -133,6 +134,15 @@ int flyCommand(const FlyOptions& o) {
         receiver.join();
     };
 
+    std::unique_ptr<pipeline::ClipRecorder> recorder;
+    if (!o.recordClip.empty()) {
+        auto r = pipeline::ClipRecorder::start(o.recordClip, {o.source, cfg, bundle->calibration});
+        if (!r) {
+            stopThreads();
+            return fail("--record: " + r.error());
+        }
+        recorder = std::move(*r);
+    }
     installStopHandlers();
 
     std::int64_t done = 0;
@@ -155,11 +165,11 @@ int flyCommand(const FlyOptions& o) {
                             std::to_string(size.height));
             }
             const capture::SensorTracks none;
-            pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }};
+            pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }, recorder.get()};
             pipeline::Engine engine(pipe, *opened->source, none, [&](pipeline::FrameResult&& r) {
                 if (Status s = out.publish(r, elapsedS()); !s) std::cerr << "warning: " << s.message() << "\n";
                 if (!o.json.empty()) {
-                    const std::string line = obstaclesJson(r);
+                    const std::string line = pipeline::obstaclesJson(r);
                     if (jsonLink) (void)jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
                     else std::printf("%s\n", line.c_str());
                     std::fflush(stdout);
@@ -182,6 +192,11 @@ int flyCommand(const FlyOptions& o) {
         reopenDelayMs = std::min(5000, reopenDelayMs * 2);  // back-off up to 5 s
     }
     stopThreads();
+    if (recorder) {
+        const Status s = recorder->finish();
+        std::fprintf(stderr, "fly: recorded %lld frames into %s%s\n", static_cast<long long>(recorder->framesWritten()), o.recordClip.c_str(),
+                     s ? "" : (" (" + s.message() + ")").c_str());
+    }
     std::fprintf(stderr, "fly: %lld frames, %llu sensor readings rejected%s\n", static_cast<long long>(done),
                  static_cast<unsigned long long>(sensors.rejected()), stopRequested() ? ", stopped by signal" : "");
     return kExitOk;
@@ -197,6 +212,8 @@ Handler addFlyCommand(CLI::App& app) {
     cmd->add_option("--mavlink", o->mavlinkUri, "udp:HOST:PORT or serial:/dev/ttyX:BAUD");
     cmd->add_option("--json", o->json, "Also write each frame's obstacles as a JSON line: - for stdout, or udp:HOST:PORT");
     cmd->add_option("--record-mavlink", o->record, "Write the exact MAVLink bytes sent to FILE (.tlog layout)");
+    cmd->add_option("--record", o->recordClip, "Record the raw camera stream (lossless, with frame times and the MAVLink speed and "
+                                               "range inputs) into the new clip folder DIR; review it with --source sample:DIR");
     cmd->add_option("--frames", o->frames, "Stop after this many frames");
     cmd->add_flag("--loop", o->loop, "Start a recording again when it ends (bench tests, soak)");
     return [o] { return flyCommand(*o); };

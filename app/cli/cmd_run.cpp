@@ -14,13 +14,14 @@
 #include "capture/sensor_tracks.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "commands.hpp"
+#include "pipeline/clip_recorder.hpp"
 #include "config/config_io.hpp"
 #include "config/registry.hpp"
 #include "pipeline/engine.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "progress.hpp"
-#include "result_json.hpp"
+#include "pipeline/result_io.hpp"
 #include "stop_signal.hpp"
 #include "mavlink_out.hpp"
 
@@ -34,6 +35,7 @@ struct RunOptions {
     std::vector<std::string> sets;
     std::string out;
     std::string recordMavlink;
+    std::string recordClip;
     std::int64_t frames = -1;
     std::int64_t start = 0;
     std::string telemetry, range;
@@ -43,36 +45,6 @@ struct RunOptions {
     bool loop = false;
 };
 
-
-std::string framePrefix(std::int64_t index) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%06lld", static_cast<long long>(index));
-    return buf;
-}
-
-Status writeOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages) {
-    const std::string base = (std::filesystem::path(dir) / framePrefix(r.index)).string();
-    if (!cv::imwrite(base + "_left.png", r.rectifiedLeft) || !cv::imwrite(base + "_right.png", r.rectifiedRight))
-        return Status::error(base + "_left.png: cannot write");
-    if (Status s = writePfm(base + "_disparity.pfm", r.disparity.toFloat()); !s) return s;
-    if (!cv::imwrite(base + "_disparity.png", r.disparity.toPng16())) return Status::error(base + "_disparity.png: cannot write");
-    if (saveImages) {
-        // The intermediates the GUI shows, as pictures.
-        cv::Mat labels8;
-        r.labels.convertTo(labels8, CV_8U, 40.0);
-        cv::Mat depthMm;
-        r.depth.convertTo(depthMm, CV_16U, 1000.0);  // mm; invalid (inf) saturates to 65535
-        const std::pair<const char*, cv::Mat> images[] = {{"raw_disparity", stereo::colorizeDisparity(r.rawDisparity)},
-                                                          {"filtered_disparity", stereo::colorizeDisparity(r.disparity)},
-                                                          {"depth_mm", depthMm},
-                                                          {"threshold", r.obstacleMask},
-                                                          {"labels", labels8},
-                                                          {"classes", r.classes}};
-        for (const auto& [name, img] : images)
-            if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
-    }
-    return Status::ok();
-}
 
 struct StageStats {
     std::vector<std::pair<std::string, std::vector<double>>> samples;
@@ -134,6 +106,13 @@ int runCommand(const RunOptions& o) {
     if (!o.recordMavlink.empty())
         if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) return fail(s.message());
 
+    std::unique_ptr<pipeline::ClipRecorder> recorder;
+    if (!o.recordClip.empty()) {
+        auto r = pipeline::ClipRecorder::start(o.recordClip, {o.source, cfg, opened->calibration});
+        if (!r) return fail("--record: " + r.error());
+        recorder = std::move(*r);
+    }
+
     std::int64_t total = source.info().frameCount > 0 && !o.loop ? source.info().frameCount - o.start : -1;
     if (o.frames >= 0 && (total < 0 || o.frames < total)) total = o.frames;
     ProgressBar bar("run", total);
@@ -143,12 +122,12 @@ int runCommand(const RunOptions& o) {
     auto sink = [&](pipeline::FrameResult&& result) {
         // On the engine's finish thread, in frame order.
         if (!writeError) return;
-        if (Status s = writeOutputs(result, o.out, o.saveImages); !s) {
+        if (Status s = pipeline::writeFrameOutputs(result, o.out, o.saveImages); !s) {
             writeError = s;
             requestStop();
             return;
         }
-        obstaclesOut << obstaclesJson(result) << "\n";
+        obstaclesOut << pipeline::obstaclesJson(result) << "\n";
         if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result, result.timestampS);
         for (const auto& st : result.stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
@@ -163,7 +142,7 @@ int runCommand(const RunOptions& o) {
     Status status = Status::ok();
     std::uint64_t dropped = 0;
     for (;;) {  // once, or with --loop until --frames (the clip starts again at --start)
-        pipeline::Engine engine(pipe, source, tracks, sink, {o.frames < 0 ? -1 : o.frames - done, !o.serial});
+        pipeline::Engine engine(pipe, source, tracks, sink, {o.frames < 0 ? -1 : o.frames - done, !o.serial, {}, recorder.get()});
         setRunningEngine(&engine);
         status = engine.run();
         setRunningEngine(nullptr);
@@ -174,9 +153,14 @@ int runCommand(const RunOptions& o) {
             break;
         }
     }
+    const Status recorded = recorder ? recorder->finish() : Status::ok();
     if (!status) {
         bar.finish();
         return fail(status.message());
+    }
+    if (!recorded) {
+        bar.finish();
+        return fail("--record: " + recorded.message());
     }
     if (!writeError) {
         bar.finish();
@@ -192,6 +176,9 @@ int runCommand(const RunOptions& o) {
                 "NNNNNN_disparity.png (16-bit, px*16, 0 = invalid)\n",
                 std::filesystem::absolute(o.out).string().c_str());
     std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
+    if (recorder)
+        std::printf("recorded %lld raw frames into %s (open it with --source sample:%s)\n", static_cast<long long>(recorder->framesWritten()),
+                    o.recordClip.c_str(), o.recordClip.c_str());
     if (o.stats && done > 0) stats.print();
     if (dropped > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(dropped));
     for (const auto& [reason, count] : pipe.rejectionCounts())
@@ -217,6 +204,8 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
     cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");
     cmd->add_flag("--stats", o->stats, "Print median and p99 time of each stage, and the end-to-end latency");
+    cmd->add_option("--record", o->recordClip, "Record the raw input stream (lossless, with frame times, the sensor inputs and the "
+                                               "config) into the new clip folder DIR; it opens again as sample:DIR");
     cmd->add_option("--record-mavlink", o->recordMavlink, "Write the OBSTACLE_DISTANCE + HEARTBEAT bytes `fly` would send to FILE (.tlog layout)");
     cmd->add_flag("--serial", o->serial, "One frame at a time (no capture thread, no overlap): for comparison");
     return [o] { return runCommand(*o); };

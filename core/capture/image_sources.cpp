@@ -2,6 +2,10 @@
 
 #include <glob.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -95,8 +99,33 @@ Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
     f.left = std::move(*l);
     f.right = std::move(*r);
     f.index = static_cast<std::int64_t>(i);
-    f.timestampS = m_info.fps > 0 ? static_cast<double>(i) / m_info.fps : 0.0;
+    f.timestampS = !m_times.empty() ? m_times[i] : m_info.fps > 0 ? static_cast<double>(i) / m_info.fps : 0.0;
     return std::optional<StereoFrame>(std::move(f));
+}
+
+Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
+    std::ifstream in(csvPath);
+    if (!in) return Status::error(csvPath + ": cannot open the frame timestamps");
+    std::vector<double> times;
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (lineNo == 1 && line.rfind("frame", 0) == 0) continue;  // header
+        if (line.empty()) continue;
+        const auto fields = text::split(line, ',');
+        char* end = nullptr;
+        const double t = fields.size() >= 2 ? std::strtod(fields[1].c_str(), &end) : 0.0;
+        if (fields.size() < 2 || end == fields[1].c_str() || !std::isfinite(t) ||
+            std::atoll(fields[0].c_str()) != static_cast<long long>(times.size()) || (!times.empty() && t < times.back()))
+            return Status::error(csvPath + ":" + std::to_string(lineNo) + ": expected 'frame,time_s' with frame " +
+                                 std::to_string(times.size()) + " and a time not before the previous one, got '" + line + "'");
+        times.push_back(t);
+    }
+    if (times.size() != m_left.size())
+        return Status::error(csvPath + ": " + std::to_string(times.size()) + " timestamps for " + std::to_string(m_left.size()) + " image pairs");
+    m_times = std::move(times);
+    return Status::ok();
 }
 
 Status ImageSequenceSource::seek(std::int64_t index) {

@@ -22,10 +22,14 @@ public:
     Result<std::optional<StereoFrame>> read() override;
     Status seek(std::int64_t index) override;
     const SourceInfo& info() const override { return m_info; }
+    /// Frame times from a CSV `frame,time_s` (a recorded clip's frames.csv), one row per pair, instead of
+    /// index / fps; errors name the file and line.
+    Status loadTimestamps(const std::string& csvPath);
 
 private:
     ImageSequenceSource() = default;
     std::vector<std::string> m_left, m_right;
+    std::vector<double> m_times;  ///< empty: index / fps
     SourceInfo m_info;
     std::int64_t m_next = 0;
 };

@@ -38,7 +38,7 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "seq") {
-        if (Status s = u.checkOptions({"calibration", "fps"}); !s) return s;
+        if (Status s = u.checkOptions({"calibration", "fps", "timestamps"}); !s) return s;
         auto parts = twoParts(u, "seq:LEFTDIR,RIGHTDIR or seq:LEFTGLOB,RIGHTGLOB");
         if (!parts) return parts.status();
         auto left = listImages((*parts)[0]);
@@ -50,6 +50,8 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         info.description = "image sequence, " + std::to_string(left->size()) + " pairs";
         auto s = ImageSequenceSource::create(std::move(*left), std::move(*right), info);
         if (!s) return s.status();
+        if (const std::string ts = u.option("timestamps"); !ts.empty())
+            if (Status t = (*s)->loadTimestamps(ts); !t) return t;
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "video") {

@@ -55,7 +55,8 @@ Result<SourceUri> parseSourceUri(const std::string& uri) {
 std::string sourceUriHelp() {
     return "Source URIs:\n"
            "  pair:LEFT,RIGHT                    two image files (one frame)\n"
-           "  seq:LEFTDIR,RIGHTDIR               two folders of images, sorted naturally (?fps=N, default 10)\n"
+           "  seq:LEFTDIR,RIGHTDIR               two folders of images, sorted naturally (?fps=N, default 10;\n"
+           "                                     &timestamps=FILE: frame times from a frame,time_s CSV)\n"
            "  seq:LEFTGLOB,RIGHTGLOB             two glob patterns, e.g. seq:l/*.png,r/*.png\n"
            "  video:PATH?layout=sbs|tb           one video file with side-by-side or top-bottom views\n"
            "  video:LEFT,RIGHT                   two video files\n"

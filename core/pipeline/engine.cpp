@@ -1,5 +1,7 @@
 #include "pipeline/engine.hpp"
 
+#include "pipeline/clip_recorder.hpp"
+
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -47,7 +49,9 @@ Status Engine::run() {
             auto f = m_source.read();
             if (!f) return f.status();
             if (!f->has_value()) break;
-            auto r = m_pipeline.process(**f, inputsAt((*f)->timestampS));
+            const SensorInputs inputs = inputsAt((*f)->timestampS);
+            if (m_options.recorder) m_options.recorder->add(**f, inputs);
+            auto r = m_pipeline.process(**f, inputs);
             if (!r) return r.status();
             r->latencyMs = msSince(t0);
             m_sink(std::move(*r));
@@ -66,6 +70,7 @@ Status Engine::run() {
                 break;
             }
             if (!f->has_value()) break;
+            if (m_options.recorder) m_options.recorder->add(**f, inputsAt((*f)->timestampS));
             if (!captured.push({std::move(**f), Clock::now()})) break;
         }
         captured.close();

@@ -14,6 +14,8 @@
 
 namespace parallax::pipeline {
 
+class ClipRecorder;
+
 class Engine {
 public:
     using Sink = std::function<void(FrameResult&&)>;
@@ -23,6 +25,8 @@ public:
         bool pipelined = true;        ///< false: one frame at a time on the caller's thread (for comparison)
         /// Live sensor inputs (e.g. from MAVLink) at a frame's time; when set, the clip's tracks are not used.
         std::function<SensorInputs(double timestampS)> sensors;
+        /// When set, every captured frame (also those a live queue drops before processing) is recorded.
+        ClipRecorder* recorder = nullptr;
     };
 
     Engine(Pipeline& pipeline, capture::StereoSource& source, const capture::SensorTracks& tracks, Sink sink, Options options);

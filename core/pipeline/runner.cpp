@@ -57,6 +57,35 @@ void Runner::refresh() {
     m_wake.notify_all();
 }
 
+Status Runner::startRecording(const std::string& dir, const std::string& sourceUri) {
+    std::lock_guard lock(m_mutex);
+    if (m_recorder) return Status::error("already recording into " + m_recorder->dir());
+    auto r = ClipRecorder::start(dir, {sourceUri, m_pipeline.config(), m_source.calibration});
+    if (!r) return r.status();
+    m_recorder = std::move(*r);
+    return Status::ok();
+}
+
+Status Runner::stopRecording() {
+    std::shared_ptr<ClipRecorder> r;
+    {
+        std::lock_guard lock(m_mutex);
+        r = std::move(m_recorder);
+    }
+    // The worker may still hold a copy for the frame it is adding; finish() waits for the queue either way.
+    return r ? r->finish() : Status::ok();
+}
+
+bool Runner::recording() const {
+    std::lock_guard lock(m_mutex);
+    return m_recorder != nullptr;
+}
+
+std::int64_t Runner::framesRecorded() const {
+    std::lock_guard lock(m_mutex);
+    return m_recorder ? m_recorder->framesQueued() : 0;
+}
+
 std::string Runner::lastError() const {
     std::lock_guard lock(m_mutex);
     return m_lastError;
@@ -108,6 +137,13 @@ void Runner::loop() {
                 continue;
             }
             m_current = std::move(**frame);
+            std::shared_ptr<ClipRecorder> recorder;
+            {
+                std::lock_guard lock(m_mutex);
+                recorder = m_recorder;
+            }
+            // Outside the lock: add() may wait for the writer, and the GUI thread must never wait on it.
+            if (recorder) recorder->add(*m_current, sensorInputsAt(m_tracks, m_current->timestampS));
         }
         if ((readNext || reprocess) && m_current) {
             auto result = m_pipeline.process(*m_current, sensorInputsAt(m_tracks, m_current->timestampS));

@@ -11,6 +11,7 @@
 
 #include "base/latest_slot.hpp"
 #include "capture/sensor_tracks.hpp"
+#include "pipeline/clip_recorder.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 
@@ -39,6 +40,13 @@ public:
     /// Recomputes the current frame with the current config (after a parameter change while paused).
     void refresh();
 
+    /// Records every frame read from now on into a new clip folder (see ClipRecorder); fails when one is running.
+    Status startRecording(const std::string& dir, const std::string& sourceUri);
+    /// Stops and finishes the recording; returns its first write error. No-op when none runs.
+    Status stopRecording();
+    bool recording() const;
+    std::int64_t framesRecorded() const;
+
     FrameResultPtr takeLatest() { return m_results.take().value_or(nullptr); }
     const capture::SourceInfo& sourceInfo() const { return m_info; }
     const calib::StereoCalibration& calibration() const { return m_source.calibration; }
@@ -65,6 +73,7 @@ private:
     capture::SensorTracks m_tracks;  ///< the clip's telemetry and range tracks, when it has them
     std::atomic<bool> m_stop{false};
     LatestSlot<FrameResultPtr> m_results;
+    std::shared_ptr<ClipRecorder> m_recorder;  ///< guarded by m_mutex (the worker adds through its own copy)
     std::thread m_thread;
 };
 

@@ -39,6 +39,8 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
         }
         resolved = "seq:" + (fs::path(dir) / "left").string() + "," + (fs::path(dir) / "right").string() +
                    "?calibration=" + calibration + "&fps=" + std::to_string(fps);
+        // Recorded clips carry their frames' real times (live cameras are not evenly paced).
+        if (fs::exists(fs::path(dir) / "frames.csv")) resolved += "&timestamps=" + (fs::path(dir) / "frames.csv").string();
     }
     auto source = capture::openSource(resolved);
     if (!source) return source.status();

@@ -220,6 +220,26 @@ assert spurious <= 3, f"{spurious} spurious components"
 print(f"{checked} frames, worst centre error {100 * worst:.1f} % of the distance, {spurious} spurious components")
 PY
     ;;
+  record_and_replay)
+    # A recording replays exactly: the same raw frames, frame times and sensor inputs give the same obstacles.
+    "$cli" sample --out clip --frames 12 >/dev/null
+    run_expect 0 "$cli" run --source sample:clip --out live --record rec
+    expect_in "recorded 12 raw frames into rec" out.txt
+    for f in clip.json frames.csv calibration.yaml config.yaml telemetry.csv range.csv left/000011.png right/000011.png; do
+      [ -f "rec/$f" ] || fail "recording lacks $f"
+    done
+    [ "$(wc -l < rec/frames.csv)" -eq 13 ] || fail "frames.csv should have a header and 12 rows"
+    # Lossless: every pixel of the recorded views equals the source's (ImageMagick counts the differing pixels).
+    for v in left right; do
+      diff_px=$(compare -metric AE "clip/$v/000005.png" "rec/$v/000005.png" null: 2>&1 || true)
+      [ "$diff_px" = "0" ] || fail "recorded $v view differs from the source in $diff_px pixels"
+    done
+    run_expect 0 "$cli" run --source sample:rec --out replay
+    cmp live/obstacles.jsonl replay/obstacles.jsonl || fail "the replay's obstacles differ from the live run's"
+    # Recording into an existing clip is refused, naming the folder.
+    run_expect 1 "$cli" run --source sample:clip --out again --record rec
+    expect_in "rec: already holds a clip" out.txt
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

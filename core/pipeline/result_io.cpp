@@ -1,9 +1,15 @@
-#include "result_json.hpp"
+#include "pipeline/result_io.hpp"
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "base/pfm.hpp"
+#include "stereo/disparity_colormap.hpp"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-namespace parallax::cli {
+namespace parallax::pipeline {
 
 std::string obstaclesJson(const pipeline::FrameResult& r) {
     nlohmann::json obs = nlohmann::json::array();
@@ -48,4 +54,34 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
         .dump();
 }
 
-}  // namespace parallax::cli
+static std::string framePrefix(std::int64_t index) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%06lld", static_cast<long long>(index));
+    return buf;
+}
+
+Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages) {
+    const std::string base = (std::filesystem::path(dir) / framePrefix(r.index)).string();
+    if (!cv::imwrite(base + "_left.png", r.rectifiedLeft) || !cv::imwrite(base + "_right.png", r.rectifiedRight))
+        return Status::error(base + "_left.png: cannot write");
+    if (Status s = writePfm(base + "_disparity.pfm", r.disparity.toFloat()); !s) return s;
+    if (!cv::imwrite(base + "_disparity.png", r.disparity.toPng16())) return Status::error(base + "_disparity.png: cannot write");
+    if (saveImages) {
+        // The intermediates the GUI shows, as pictures.
+        cv::Mat labels8;
+        r.labels.convertTo(labels8, CV_8U, 40.0);
+        cv::Mat depthMm;
+        r.depth.convertTo(depthMm, CV_16U, 1000.0);  // mm; invalid (inf) saturates to 65535
+        const std::pair<const char*, cv::Mat> images[] = {{"raw_disparity", stereo::colorizeDisparity(r.rawDisparity)},
+                                                          {"filtered_disparity", stereo::colorizeDisparity(r.disparity)},
+                                                          {"depth_mm", depthMm},
+                                                          {"threshold", r.obstacleMask},
+                                                          {"labels", labels8},
+                                                          {"classes", r.classes}};
+        for (const auto& [name, img] : images)
+            if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
+    }
+    return Status::ok();
+}
+
+}  // namespace parallax::pipeline
