@@ -1,4 +1,7 @@
 #include "deploy/bundle.hpp"
+#include "config/registry.hpp"
+#include <iomanip>
+#include <sstream>
 
 #include <fcntl.h>  // AT_FDCWD
 #include <openssl/evp.h>
@@ -20,6 +23,7 @@ namespace {
 constexpr const char* kManifest = "manifest.json";
 constexpr const char* kConfig = "config.yaml";
 constexpr const char* kCalibration = "calibration.yaml";
+constexpr const char* kSummary = "summary.txt";
 
 }  // namespace
 
@@ -46,6 +50,31 @@ Result<std::string> sha256File(const std::string& path) {
     return out;
 }
 
+std::string bundleSummary(const config::PipelineConfig& config, const calib::StereoCalibration& calibration, const std::string& createdBy) {
+    const auto& registry = config::Registry::instance();
+    std::ostringstream out;
+    out << "Parallax drone bundle (run it with: parallax-cli fly --bundle DIR --source v4l2:/dev/videoN --mavlink udp:HOST:PORT)\n"
+        << "created by " << createdBy << "\n\n"
+        << "camera: " << calibration.imageSize.width << "x" << calibration.imageSize.height << ", baseline "
+        << std::fixed << std::setprecision(3) << calibration.baselineM() << " m, calibration: " << calibration.origin << "\n";
+    auto value = [&](const char* key) {
+        const auto* e = registry.find(key);
+        return e ? param::toText(e->get(config)) : std::string("?");
+    };
+    out << "matcher: " << value("stereo.algorithm") << ", " << value("stereo.num_disparities") << " disparities from "
+        << value("stereo.min_disparity") << "\n"
+        << "ground path: " << value("ground.enabled") << ", sectors to " << value("ground.farthest_m") << " m, mount yaw "
+        << value("sectors.mount_yaw_deg") << " deg\n"
+        << "MAVLink: system " << value("mavlink.system_id") << ", component " << value("mavlink.component_id") << "\n\n";
+    const auto changed = registry.differences(config::PipelineConfig{}, config);
+    out << changed.size() << " parameter(s) differ from the defaults" << (changed.empty() ? "." : ":") << "\n";
+    for (const std::string& key : changed) {
+        const auto* e = registry.find(key);
+        out << "  " << key << " = " << param::toText(e->get(config)) << "   (default " << param::toText(e->get(config::PipelineConfig{})) << ")\n";
+    }
+    return out.str();
+}
+
 Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy) {
     if (const auto problems = config::crossCheck(config); !problems.empty()) return Status::error("config: " + problems.front());
@@ -59,8 +88,9 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
     if (Status s = config::saveConfigFile(config, (tmp / kConfig).string()); !s) return s;
     if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return s;
     if (Status s = syncPath((tmp / kCalibration).string(), false); !s) return s;
+    if (Status s = writeFileAtomically((tmp / kSummary).string(), bundleSummary(config, calibration, createdBy)); !s) return s;
     nlohmann::json files = nlohmann::json::object();
-    for (const char* name : {kConfig, kCalibration}) {
+    for (const char* name : {kConfig, kCalibration, kSummary}) {
         auto sum = sha256File((tmp / name).string());
         if (!sum) return sum.status();
         files[name] = *sum;
@@ -107,7 +137,8 @@ Result<Bundle> readBundle(const std::string& dir) {
         return Status::error(where + "config schema version " + manifest.value("config_schema_version", nlohmann::json(nullptr)).dump() +
                              " differs from this build's " + std::to_string(config::kSchemaVersion));
     if (!manifest.contains("files") || !manifest["files"].is_object()) return Status::error(where + kManifest + ": no files list");
-    for (const char* name : {kConfig, kCalibration}) {
+    for (const char* name : {kConfig, kCalibration, kSummary}) {
+        if (std::string(name) == kSummary && !manifest["files"].contains(name)) continue;  // informational; older bundles lack it
         if (!manifest["files"].contains(name)) return Status::error(where + kManifest + ": " + name + " is not listed");
         if (!fs::exists(root / name)) return Status::error(where + name + " is missing");
         auto sum = sha256File((root / name).string());

@@ -3,6 +3,7 @@
 ///   manifest.json     format, versions, image size, SHA-256 of every file
 ///   config.yaml       every registry parameter (config_io's strict format)
 ///   calibration.yaml  the stereo calibration (OpenCV FileStorage)
+///   summary.txt       for people: camera, matcher, ground path, MAVLink ids, every parameter changed from its default
 /// Writing is atomic (a temporary folder, fsync, rename); reading validates everything and refuses with
 /// the reason: wrong format or version, a missing or altered file, a bad config or calibration.
 #include <string>
@@ -26,6 +27,9 @@ struct Bundle {
 Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy);
 Result<Bundle> readBundle(const std::string& dir);
+
+/// The text of summary.txt.
+std::string bundleSummary(const config::PipelineConfig& config, const calib::StereoCalibration& calibration, const std::string& createdBy);
 
 /// Lower-case hex SHA-256 of a file's bytes.
 Result<std::string> sha256File(const std::string& path);

@@ -1,9 +1,12 @@
 #include "pipeline/result_io.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/pfm.hpp"
+#include "pipeline/engine.hpp"
+#include "pipeline/sources.hpp"
 #include "stereo/disparity_colormap.hpp"
 
 #include <cmath>
@@ -82,6 +85,44 @@ Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir,
             if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
     }
     return Status::ok();
+}
+
+Status exportFrameRange(const FrameRangeExport& req, const std::function<bool(std::int64_t, std::int64_t)>& progress) {
+    if (req.last < req.first || req.first < 0)
+        return Status::error("export: frame range " + std::to_string(req.first) + ".." + std::to_string(req.last) + " is empty");
+    auto opened = openAnySource(req.sourceUri);
+    if (!opened) return opened.status();
+    if (!opened->source->info().seekable) return Status::error(req.sourceUri + ": a live source has no frame range to export (record it first)");
+    auto tracks = opened->clipDir.empty() ? Result<capture::SensorTracks>(capture::SensorTracks{}) : capture::SensorTracks::fromClip(opened->clipDir);
+    if (!tracks) return tracks.status();
+    Pipeline pipe;
+    if (Status s = pipe.configure(req.config, opened->calibration); !s) return s;
+    if (Status s = opened->source->seek(req.first); !s) return s;
+    std::error_code ec;
+    std::filesystem::create_directories(req.dir, ec);
+    if (ec) return Status::error(req.dir + ": cannot create: " + ec.message());
+    const std::string jsonPath = (std::filesystem::path(req.dir) / "obstacles.jsonl").string();
+    std::ofstream json(jsonPath, std::ios::trunc);
+    if (!json) return Status::error(jsonPath + ": cannot write");
+    const std::int64_t total = req.last - req.first + 1;
+    std::int64_t done = 0;
+    Status writeError = Status::ok();
+    Engine* running = nullptr;
+    Engine engine(pipe, *opened->source, *tracks, [&](FrameResult&& r) {
+        if (!writeError) return;
+        if (Status s = writeFrameOutputs(r, req.dir, req.saveImages); !s) {
+            writeError = s;
+            running->stop();
+            return;
+        }
+        json << obstaclesJson(r) << "\n";
+        ++done;
+        if (progress && !progress(done, total)) running->stop();
+    }, {total, true});
+    running = &engine;
+    if (Status s = engine.run(); !s) return s;
+    if (!json.flush()) return Status::error(jsonPath + ": write failed");
+    return writeError;
 }
 
 }  // namespace parallax::pipeline

@@ -1,9 +1,11 @@
 #pragma once
 /// A frame's results on disk: the JSON line of obstacles.jsonl (run, fly --json, the GUI's frame export)
 /// and the per-frame files NNNNNN_<stage>.png / .pfm.
+#include <functional>
 #include <string>
 
 #include "base/status.hpp"
+#include "config/pipeline_config.hpp"
 #include "pipeline/frame_result.hpp"
 
 namespace parallax::pipeline {
@@ -14,5 +16,17 @@ std::string obstaclesJson(const FrameResult& r);
 /// with saveImages also the intermediates the GUI shows (raw/filtered disparity, depth in mm, threshold,
 /// labels, classes).
 Status writeFrameOutputs(const FrameResult& r, const std::string& dir, bool saveImages);
+
+/// Processes frames [first, last] of a source with `config` and writes what `parallax-cli run --save-images`
+/// writes for them (obstacles.jsonl and the per-frame files) into `dir`. The GUI's "Export processed frames".
+struct FrameRangeExport {
+    std::string sourceUri;
+    config::PipelineConfig config;
+    std::int64_t first = 0, last = 0;
+    std::string dir;
+    bool saveImages = true;
+};
+/// progress(done, total) is called after each frame; returning false cancels (what was written stays).
+Status exportFrameRange(const FrameRangeExport& request, const std::function<bool(std::int64_t, std::int64_t)>& progress = {});
 
 }  // namespace parallax::pipeline

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <QSignalSpy>
 #include <QSlider>
 #include <QSpinBox>
 
@@ -235,6 +236,67 @@ private Q_SLOTS:
         const std::int64_t before = window.framesShown();
         window.show();
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);  // the clip keeps playing
+    }
+
+    void recordTheStreamThenReviewTheRecording() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        const QString dir = QString(PARALLAX_UI_TEST_TMP) + "/recording";
+        std::filesystem::remove_all(dir.toStdString());
+        QVERIFY(window.startRecording(dir));
+        QVERIFY(!window.startRecording(dir + "2"));  // one recording at a time
+        QTRY_VERIFY_WITH_TIMEOUT(engine.runner()->framesRecorded() >= 3, 10000);
+        QVERIFY(window.stopRecording());
+        QVERIFY(QFileInfo::exists(dir + "/clip.json"));
+        QVERIFY(QFileInfo::exists(dir + "/left/000002.png"));
+        // The recording opens as a source and plays.
+        QVERIFY(window.openSource("sample:" + dir));
+        const std::int64_t before = window.framesShown();
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);
+        QVERIFY(engine.runner()->sourceInfo().frameCount >= 3);
+    }
+
+    void exportFramesSnapshotsAndBundleComparison() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        const QString out = QString(PARALLAX_UI_TEST_TMP) + "/frames";
+        std::filesystem::remove_all(out.toStdString());
+        QSignalSpy finished(&window, &ui::MainWindow::frameExportFinished);
+        QVERIFY(window.startFrameExport(out, 1, 2, true));
+        QVERIFY(finished.wait(20000));
+        QVERIFY2(finished.at(0).at(0).toBool(), qPrintable(finished.at(0).at(1).toString()));
+        std::ifstream jsonl((out + "/obstacles.jsonl").toStdString());
+        int lines = 0;
+        for (std::string l; std::getline(jsonl, l);) ++lines;
+        QCOMPARE(lines, 2);
+        QVERIFY(QFileInfo::exists(out + "/000002_threshold.png"));
+        QVERIFY(!QFileInfo::exists(out + "/000003_left.png"));
+        // Snapshots of a 2D view and of the OpenGL 3D view.
+        QVERIFY(window.saveSnapshot("view.disparity", out + "/disparity.png"));
+        QVERIFY(!QImage(out + "/disparity.png").isNull());
+        QVERIFY(window.raiseView("3d"));
+        QVERIFY(window.saveSnapshot("view.3d", out + "/3d.png"));
+        QVERIFY(!window.saveSnapshot("view.nonexistent", out + "/x.png"));
+        // A bundle re-imported: equal at first, then the one changed key, and applying it restores the value.
+        const QString bundle = QString(PARALLAX_UI_TEST_TMP) + "/compare-bundle";
+        QVERIFY(window.exportBundle(bundle));
+        auto same = window.compareWithBundle(bundle);
+        QVERIFY(same.isOk());
+        QVERIFY2(same->isEmpty(), qPrintable(same->join("; ")));
+        config::PipelineConfig changed = engine.config();
+        changed.sad.window = 11;
+        QVERIFY(window.applyChange(changed, "test"));
+        auto diff = window.compareWithBundle(bundle);
+        QVERIFY(diff.isOk());
+        QCOMPARE(diff->size(), 1);
+        QVERIFY(diff->front().startsWith("sad.window: 11 here"));
+        QVERIFY(window.applyBundle(bundle));
+        QCOMPARE(engine.config().sad.window, config::PipelineConfig{}.sad.window);
+        QVERIFY(!window.compareWithBundle(QString(PARALLAX_UI_TEST_TMP) + "/no-bundle").isOk());
     }
 
     void sourceFailingMidStreamIsShownAndTheAppStaysUsable() {

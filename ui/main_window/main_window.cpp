@@ -60,6 +60,9 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     m_frameLabel = new QLabel(this);
     m_statsLabel = new QLabel(this);
     m_hoverLabel = new QLabel(this);
+    m_recLabel = new QLabel(this);
+    m_recLabel->setStyleSheet("color: #e33; font-weight: bold");
+    statusBar()->addWidget(m_recLabel);
     statusBar()->addWidget(m_frameLabel);
     statusBar()->addWidget(m_statsLabel);
     statusBar()->addPermanentWidget(m_hoverLabel);
@@ -72,6 +75,11 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     m_panel->setConfig(m_engine.config());
     m_panel->setReference(m_loaded);
     resize(1500, 900);
+}
+
+MainWindow::~MainWindow() {
+    m_closing = true;
+    m_export.waitForFinished();
 }
 
 void MainWindow::buildViews() {
@@ -145,6 +153,27 @@ void MainWindow::buildActions() {
     file->addAction("&Export drone bundle...", this, [this] {
         const QString dir = QFileDialog::getSaveFileName(this, "Export drone bundle (a folder)", "drone-bundle");
         if (!dir.isEmpty()) exportBundle(dir);
+    });
+    file->addAction("&Import drone bundle (compare)...", this, &MainWindow::chooseBundleImport);
+    file->addSeparator();
+    m_recordAction = file->addAction("&Record raw stream...");
+    m_recordAction->setCheckable(true);
+    m_recordAction->setShortcut(QKeySequence("Ctrl+R"));
+    m_recordAction->setToolTip("Record the source's raw frames, times, sensor inputs and config into a clip folder");
+    connect(m_recordAction, &QAction::toggled, this, &MainWindow::chooseRecording);
+    file->addAction("Export &processed frames...", this, &MainWindow::chooseFrameExport);
+    QMenu* snapshots = file->addMenu("Save s&napshot of");
+    connect(snapshots, &QMenu::aboutToShow, this, [this, snapshots] {
+        snapshots->clear();
+        for (QDockWidget* d : findChildren<QDockWidget*>())
+            snapshots->addAction(d->windowTitle(), this, [this, name = d->objectName(), title = d->windowTitle()] {
+                const QString path = QFileDialog::getSaveFileName(this, "Save snapshot", title.toLower().replace(' ', '-') + ".png", "PNG (*.png)");
+                if (!path.isEmpty()) saveSnapshot(name, path);
+            });
+    });
+    file->addAction("Save point &cloud...", this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, "Save point cloud", "frame.pcd", "Point clouds (*.pcd *.ply)");
+        if (!path.isEmpty()) saveCloud(path);
     });
     file->addSeparator();
     file->addAction("&Quit", this, &QWidget::close, QKeySequence::Quit);
@@ -244,6 +273,11 @@ void MainWindow::updateSourceControls() {
 }
 
 bool MainWindow::openSource(const QString& uri) {
+    if (m_recordAction->isChecked()) {
+        stopRecording();  // a recording belongs to one source
+        const QSignalBlocker block(m_recordAction);
+        m_recordAction->setChecked(false);
+    }
     if (Status s = m_engine.open(uri.toStdString()); !s) {
         showError(QString::fromStdString(s.message()));
         return false;
@@ -335,6 +369,12 @@ bool MainWindow::exportBundle(const QString& dir) {
     return true;
 }
 
+void MainWindow::closeEvent(QCloseEvent* e) {
+    m_closing = true;  // a running frame export stops at its next frame
+    stopRecording();   // a recording is finished (clip.json written), never left half
+    QMainWindow::closeEvent(e);
+}
+
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
     if (e->mimeData()->hasUrls()) e->acceptProposedAction();
 }
@@ -372,6 +412,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));
+    if (runner && runner->recording()) m_recLabel->setText(QString("REC %1 frames").arg(runner->framesRecorded()));
     m_timeline->markEvent(r->index, !r->obstacles.empty());
     m_timeline->setCurrent(r->index);
     m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s)")

@@ -8,6 +8,8 @@
 #include <QMenu>
 #include <QSlider>
 #include <QUndoStack>
+#include <QFuture>
+#include <atomic>
 
 #include "engine/engine_bridge.hpp"
 
@@ -24,6 +26,7 @@ class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
     explicit MainWindow(EngineBridge& engine, QWidget* parent = nullptr);
+    ~MainWindow() override;  ///< waits for a running frame export (told to stop first)
 
     /// Opens a source; errors are shown and the current source keeps running. Returns success.
     bool openSource(const QString& uri);
@@ -33,6 +36,20 @@ public:
     bool applyChange(const config::PipelineConfig& next, const QString& what);
     /// Writes the drone bundle of the config in force and the source's calibration (same code as `parallax-cli export`).
     bool exportBundle(const QString& dir);
+    /// Records every frame from now on into a new clip folder (lossless; opens again as a clip).
+    bool startRecording(const QString& dir);
+    bool stopRecording();
+    /// Processes frames [first, last] of the source on a separate pipeline (the view keeps running) and
+    /// writes obstacles.jsonl and the stage images into dir; frameExportFinished tells the outcome.
+    bool startFrameExport(const QString& dir, qint64 first, qint64 last, bool saveImages);
+    /// Saves the picture of the view dock named viewName ("view.3d", "view.disparity", ...) as PNG.
+    bool saveSnapshot(const QString& viewName, const QString& path);
+    /// Saves the 3D view's point cloud (PCD or PLY).
+    bool saveCloud(const QString& path);
+    /// What differs between the config in force (and the source's calibration) and a bundle's.
+    Result<QStringList> compareWithBundle(const QString& dir) const;
+    /// Applies a bundle's config (undoable); refusals are shown.
+    bool applyBundle(const QString& dir);
     /// Keys whose values differ from the loaded file (or the defaults when none was loaded).
     QStringList changesSinceLoaded() const;
     /// Brings the view dock named `name` ("3d" or "view.3d") to the front; false when there is none.
@@ -50,7 +67,11 @@ public:
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
 
+Q_SIGNALS:
+    void frameExportFinished(bool ok, QString message);
+
 protected:
+    void closeEvent(QCloseEvent* e) override;
     void dragEnterEvent(QDragEnterEvent* e) override;
     void dropEvent(QDropEvent* e) override;
 
@@ -63,6 +84,9 @@ private:
     void buildViews();
     void buildActions();
     void updateSourceControls();
+    void chooseRecording(bool start);
+    void chooseFrameExport();
+    void chooseBundleImport();
     void onPanelChange(const config::PipelineConfig& next, const QString& key, bool final);
     friend class ConfigChangeCommand;
     bool applyQuietly(const config::PipelineConfig& cfg);
@@ -87,6 +111,12 @@ private:
     QAction* m_playAction = nullptr;
     QMenu* m_recentMenu = nullptr;
     QAction* m_epipolarAction = nullptr;
+    QAction* m_recordAction = nullptr;
+    QLabel* m_recLabel = nullptr;
+    QString m_recordingDir;
+    bool m_exportRunning = false;
+    std::atomic<bool> m_closing{false};  ///< tells a running frame export to stop
+    QFuture<void> m_export;
     QUndoStack m_undo;
     config::PipelineConfig m_loaded;       ///< the last loaded file (defaults before any)
     config::PipelineConfig m_beforeDrag;   ///< config in force when the current slider drag started

@@ -30,6 +30,22 @@ TEST(Bundle, WritesAndReadsBackExactly) {
     EXPECT_TRUE(deploy::readBundle(dir).isOk());
 }
 
+TEST(Bundle, SummaryTellsPeopleWhatChangedAndIsChecksummed) {
+    const std::string dir = test::scratchDir() + "/bundle_summary";
+    config::PipelineConfig cfg;
+    cfg.sad.window = 9;
+    ASSERT_TRUE(deploy::writeBundle(dir, cfg, nominal(), "test").isOk());
+    std::ifstream in(dir + "/summary.txt");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("camera: 320x240, baseline 0.120 m"), std::string::npos) << text;
+    EXPECT_NE(text.find("1 parameter(s) differ from the defaults"), std::string::npos) << text;
+    EXPECT_NE(text.find("sad.window = 9"), std::string::npos) << text;
+    std::ofstream(dir + "/summary.txt", std::ios::app) << "edited\n";
+    auto altered = deploy::readBundle(dir);
+    ASSERT_FALSE(altered.isOk());
+    EXPECT_NE(altered.error().find("summary.txt does not match its checksum"), std::string::npos) << altered.error();
+}
+
 TEST(Bundle, RefusesAlteredMissingOrForeignContent) {
     const std::string dir = test::scratchDir() + "/bundle_refuse";
     ASSERT_TRUE(deploy::writeBundle(dir, {}, nominal(), "test").isOk());
