@@ -49,7 +49,13 @@ endif()
 # Micro-benchmarks (Google Benchmark): built, never run by ctest.
 find_package(benchmark REQUIRED)
 add_executable(bench_kernels bench/bench_kernels.cpp)
-target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::sim benchmark::benchmark opencv_imgproc parallax_options)
+target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::filter parallax::sim benchmark::benchmark opencv_imgproc parallax_options)
+
+if(PARALLAX_BUILD_GUI)
+  # GUI latency (slider change on a paused frame to redrawn views): run by hand under xvfb-run.
+  add_executable(bench_ui_latency bench/bench_ui_latency.cpp)
+  target_link_libraries(bench_ui_latency PRIVATE parallax::ui parallax_options)
+endif()
 
 # Debian packages: built with CPack, unpacked into a clean prefix, run from there.
 if(PARALLAX_BUILD_GUI)

@@ -16,44 +16,57 @@ cv::Mat boxSum(const cv::Mat& m, int radius) {
 }  // namespace
 
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon) {
-    cv::Mat I, w, p;
-    guide.convertTo(I, CV_32F, guide.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0);
-    valid.convertTo(w, CV_32F, 1.0 / 255.0);
-    disparity.copyTo(p);
-    p.setTo(0, valid == 0);  // invalid values (inf) must not enter the sums
+    // The window sums go through few multi-channel box filters (one pass over memory for several sums)
+    // instead of one filter and one temporary image per sum.
+    const float scale = guide.depth() == CV_16U ? 1.f / 65535.f : 1.f / 255.f;
+    cv::Mat I(guide.size(), CV_32F), stats(guide.size(), CV_32FC4), ip(guide.size(), CV_32F);
+    for (int y = 0; y < guide.rows; ++y) {
+        const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
+        const float* d = disparity.ptr<float>(y);
+        float* pi = I.ptr<float>(y);
+        auto* st = stats.ptr<cv::Vec4f>(y);
+        float* pip = ip.ptr<float>(y);
+        for (int x = 0; x < guide.cols; ++x) {
+            const float i = (guide.depth() == CV_16U ? guide.ptr<std::uint16_t>(y)[x] : guide.ptr<std::uint8_t>(y)[x]) * scale;
+            const float w = v[x] ? 1.f : 0.f;
+            const float p = v[x] ? d[x] : 0.f;  // invalid values (inf) must not enter the sums
+            const float wi = w * i;
+            pi[x] = i;
+            st[x] = {w, wi, p, wi * i};
+            pip[x] = i * p;
+        }
+    }
     // Pass 1: statistics of each window over its valid pixels only, then the coefficients A and B.
-    const cv::Mat wI = w.mul(I);
-    const cv::Mat n = boxSum(w, radius);
-    const cv::Mat sI = boxSum(wI, radius), sP = boxSum(p, radius);  // p is already 0 where invalid
-    const cv::Mat sII = boxSum(wI.mul(I), radius), sIP = boxSum(I.mul(p), radius);
+    const cv::Mat sums = boxSum(stats, radius), sIP = boxSum(ip, radius);
     // Per window: weighted means, variance and covariance, then A = cov / (var + eps), B = mean_p - A mean_I;
-    // windows without a valid pixel get no model (has = 0). One pass, no temporaries.
-    cv::Mat A(I.size(), CV_32F), B(I.size(), CV_32F), has(I.size(), CV_32F);
+    // windows without a valid pixel get no model (has = 0).
+    cv::Mat model(I.size(), CV_32FC3);  // (has, A, B)
     const float eps = static_cast<float>(epsilon);
     for (int y = 0; y < I.rows; ++y) {
-        const float *pn = n.ptr<float>(y), *pi = sI.ptr<float>(y), *pp = sP.ptr<float>(y), *pii = sII.ptr<float>(y), *pip = sIP.ptr<float>(y);
-        float *pa = A.ptr<float>(y), *pb = B.ptr<float>(y), *ph = has.ptr<float>(y);
+        const auto* sm = sums.ptr<cv::Vec4f>(y);
+        const float* pip = sIP.ptr<float>(y);
+        auto* pm = model.ptr<cv::Vec3f>(y);
         for (int x = 0; x < I.cols; ++x) {
-            if (pn[x] < 0.5f) {
-                pa[x] = pb[x] = ph[x] = 0.f;
+            const float n = sm[x][0];
+            if (n < 0.5f) {
+                pm[x] = {0.f, 0.f, 0.f};
                 continue;
             }
-            const float inv = 1.f / pn[x];
-            const float mI = pi[x] * inv, mP = pp[x] * inv;
-            const float a = (pip[x] * inv - mI * mP) / (pii[x] * inv - mI * mI + eps);
-            pa[x] = a;
-            pb[x] = mP - a * mI;
-            ph[x] = 1.f;
+            const float inv = 1.f / n;
+            const float mI = sm[x][1] * inv, mP = sm[x][2] * inv;
+            const float a = (pip[x] * inv - mI * mP) / (sm[x][3] * inv - mI * mI + eps);
+            pm[x] = {1.f, a, mP - a * mI};
         }
     }
     // Pass 2: average A and B over the windows (with a model) that cover each pixel; q = A I + B at valid pixels.
-    const cv::Mat nA = boxSum(has, radius), sA = boxSum(A, radius), sB = boxSum(B, radius);
+    const cv::Mat covered = boxSum(model, radius);
     for (int y = 0; y < I.rows; ++y) {
-        const float *pn = nA.ptr<float>(y), *pa = sA.ptr<float>(y), *pb = sB.ptr<float>(y), *pi = I.ptr<float>(y);
+        const auto* c = covered.ptr<cv::Vec3f>(y);
+        const float* pi = I.ptr<float>(y);
         const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
         float* out = disparity.ptr<float>(y);
         for (int x = 0; x < I.cols; ++x)
-            if (v[x]) out[x] = (pa[x] * pi[x] + pb[x]) / std::max(pn[x], 1.f);
+            if (v[x]) out[x] = (c[x][1] * pi[x] + c[x][2]) / std::max(c[x][0], 1.f);
     }
 }
 

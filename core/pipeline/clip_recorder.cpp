@@ -80,9 +80,14 @@ Status ClipRecorder::writeItem(const Item& item) {
         if (i == 0) {
             m_firstTimeS = item.frame.timestampS;
             m_size = item.frame.left.size();
+        } else if (item.frame.timestampS + m_offsetS < m_lastTimeS) {
+            // The source went back in time (a clip looped or was sought): keep the recording's clock
+            // running, one mean frame interval after the previous frame.
+            const double interval = i > 1 ? (m_lastTimeS - m_firstTimeS) / static_cast<double>(i - 1) : 0.1;
+            m_offsetS = m_lastTimeS + interval - item.frame.timestampS;
         }
-        m_lastTimeS = item.frame.timestampS;
-        t = item.frame.timestampS - m_firstTimeS;
+        m_lastTimeS = item.frame.timestampS + m_offsetS;
+        t = m_lastTimeS - m_firstTimeS;
     }
     const std::vector<int> fastPng = {cv::IMWRITE_PNG_COMPRESSION, 1};  // lossless at any level; 1 keeps up with a camera
     for (const auto& [view, image] : {std::pair{"left", &item.frame.left}, std::pair{"right", &item.frame.right}}) {

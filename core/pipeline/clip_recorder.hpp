@@ -65,6 +65,7 @@ private:
     Status m_error;
     bool m_finished = false;
     double m_firstTimeS = 0, m_lastTimeS = 0;
+    double m_offsetS = 0;  ///< added to source times after the source jumped back
     cv::Size m_size;
     std::atomic<std::int64_t> m_queued{0}, m_written{0};
     std::ofstream m_frames, m_telemetry, m_range;

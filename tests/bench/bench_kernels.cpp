@@ -7,6 +7,7 @@
 
 #include "base/allocator.hpp"
 #include "stereo/local/local_kernels.hpp"
+#include "filter/filters.hpp"
 #include "ground/ground.hpp"
 #include "ground/regions.hpp"
 #include "sim/scene.hpp"
@@ -175,3 +176,35 @@ static void BM_FuzzyTableBuild(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_FuzzyTableBuild)->Unit(benchmark::kMillisecond);
+
+/// The filter stage at 640x480: guided filter (r = 4) on a float disparity with the grey guide.
+static void BM_GuidedFilter(benchmark::State& state) {
+    keepFrameBuffersInHeap();
+    const auto [guide, unused] = texturedPair(640, 480);
+    cv::Mat disparity(480, 640, CV_32F);
+    cv::RNG rng(3);
+    rng.fill(disparity, cv::RNG::UNIFORM, 1.0f, 60.0f);
+    cv::Mat valid = cv::Mat(480, 640, CV_8U, cv::Scalar(255));
+    valid(cv::Rect(0, 0, 40, 480)).setTo(0);
+    for (auto _ : state) {
+        cv::Mat d = disparity.clone();
+        filter::guidedFilter(guide, d, valid, static_cast<int>(state.range(0)), 4.0);
+        benchmark::DoNotOptimize(d.data);
+    }
+}
+BENCHMARK(BM_GuidedFilter)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
+static void BM_Opening(benchmark::State& state) {
+    keepFrameBuffersInHeap();
+    cv::Mat disparity(480, 640, CV_32F), scratch;
+    cv::RNG rng(3);
+    rng.fill(disparity, cv::RNG::UNIFORM, 1.0f, 60.0f);
+    const cv::Mat valid(480, 640, CV_8U, cv::Scalar(255));
+    for (auto _ : state) {
+        cv::Mat d = disparity.clone();
+        filter::openDisparity(d, valid, static_cast<int>(state.range(0)), filter::KernelShape::Square, scratch);
+        benchmark::DoNotOptimize(d.data);
+    }
+}
+BENCHMARK(BM_Opening)->Arg(5)->Unit(benchmark::kMillisecond);
+

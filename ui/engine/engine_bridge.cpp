@@ -7,8 +7,8 @@ namespace parallax::ui {
 EngineBridge::EngineBridge(QObject* parent) : QObject(parent) {
     qRegisterMetaType<parallax::pipeline::FrameResultPtr>();
     m_coalesce.setSingleShot(true);
-    m_coalesce.setInterval(33);  // <= 30 Hz repaint
     connect(&m_coalesce, &QTimer::timeout, this, &EngineBridge::deliver);
+    m_sinceDelivery.start();
 }
 
 EngineBridge::~EngineBridge() { m_runner.reset(); }
@@ -20,7 +20,7 @@ Status EngineBridge::open(const std::string& uri, const std::string& calibration
     m_runner = std::make_unique<pipeline::Runner>(std::move(*opened), m_config, [this] {
         // Worker thread: only flag and poke the GUI thread; never touch widgets here.
         if (!m_pending.exchange(true))
-            QMetaObject::invokeMethod(this, [this] { if (!m_coalesce.isActive()) m_coalesce.start(); }, Qt::QueuedConnection);
+            QMetaObject::invokeMethod(this, [this] { scheduleDelivery(); }, Qt::QueuedConnection);
     });
     m_uri = uri;
     return Status::ok();
@@ -45,8 +45,18 @@ void EngineBridge::seek(qint64 index) {
     if (m_runner) m_runner->seek(index);
 }
 
+void EngineBridge::scheduleDelivery() {
+    // At most ~30 repaints a second, but a result after a pause (a slider moved on a paused frame) is
+    // drawn at once instead of waiting out a fixed interval.
+    if (m_coalesce.isActive()) return;
+    const qint64 wait = kMinDeliveryIntervalMs - m_sinceDelivery.elapsed();
+    if (wait <= 0) deliver();
+    else m_coalesce.start(static_cast<int>(wait));
+}
+
 void EngineBridge::deliver() {
     m_pending = false;
+    m_sinceDelivery.restart();
     if (!m_runner) return;
     const QString error = QString::fromStdString(m_runner->lastError());
     if (!error.isEmpty() && error != m_lastError) Q_EMIT engineError(error);

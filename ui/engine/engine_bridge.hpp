@@ -1,8 +1,9 @@
 #pragma once
 /// EngineBridge: the one place the UI touches the engine's threads. It owns a pipeline::Runner and
 /// turns "a result is ready" (worker thread) into a coalesced resultReady signal on the GUI thread,
-/// at most ~30 times a second; only the newest result is delivered.
+/// at most ~30 times a second (at once after a pause); only the newest result is delivered.
 #include <QObject>
+#include <QElapsedTimer>
 #include <QTimer>
 #include <atomic>
 #include <memory>
@@ -34,13 +35,16 @@ Q_SIGNALS:
     void engineError(QString message);
 
 private:
+    void scheduleDelivery();
     void deliver();
+    static constexpr qint64 kMinDeliveryIntervalMs = 33;
 
     std::unique_ptr<pipeline::Runner> m_runner;
     config::PipelineConfig m_config;
     std::string m_uri;
     std::atomic<bool> m_pending{false};
     QTimer m_coalesce;
+    QElapsedTimer m_sinceDelivery;
     QString m_lastError;
 };
 

@@ -10,6 +10,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <cmath>
 
@@ -126,6 +127,10 @@ void MainWindow::buildViews() {
     addDockWidget(Qt::RightDockWidgetArea, params);
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
+    for (QDockWidget* d : findChildren<QDockWidget*>())
+        connect(d, &QDockWidget::visibilityChanged, this, [this](bool visible) {
+            if (visible) QTimer::singleShot(0, this, [this] { drawViews(); });  // after the tab switch took effect
+        });
 }
 
 void MainWindow::buildActions() {
@@ -200,9 +205,7 @@ void MainWindow::buildActions() {
     m_epipolarAction->setCheckable(true);
     m_epipolarAction->setShortcut(QKeySequence("Ctrl+E"));
     m_epipolarAction->setToolTip("Rows in both rectified views: a point must lie on the same row in each");
-    connect(m_epipolarAction, &QAction::toggled, this, [this] {
-        if (m_current) showResult(m_current);
-    });
+    connect(m_epipolarAction, &QAction::toggled, this, [this] { drawViews(); });
 
     QToolBar* bar = addToolBar("Playback");
     bar->setObjectName("playback");
@@ -387,20 +390,31 @@ void MainWindow::dropEvent(QDropEvent* e) {
     }
 }
 
+void MainWindow::drawViews() {
+    if (!m_current) return;
+    // Only the views a person can see are drawn (a background tab catches up when it is raised): the
+    // picture conversions cost milliseconds each, and a slider change should redraw at once.
+    const pipeline::FrameResult& r = *m_current;
+    const config::PipelineConfig& cfg = m_engine.config();
+    const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r.rectifiedLeft.rows / 16) : 0;
+    if (m_leftView->isVisible())
+        m_leftView->setImage(withEpipolarLines(withSensorCones(withObstacles(toQImage(r.rectifiedLeft), r), r, cfg), epipolar));
+    if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(toQImage(r.rectifiedRight), epipolar));
+    if (m_disparityView->isVisible()) {
+        m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));
+        m_disparityView->setLegend(disparityLegend(r, std::clamp(m_disparityView->width(), 160, 640)));
+    }
+    if (m_thresholdView->isVisible()) m_thresholdView->setImage(toQImage(r.obstacleMask));
+    if (m_obstacleView->isVisible()) m_obstacleView->setImage(withObstacles(labelImage(r), r));
+    if (m_classView->isVisible()) m_classView->setImage(classImage(r));
+    if (m_vDisparityView->isVisible()) m_vDisparityView->setImage(vDisparityImage(r, cfg.ground.minSlope));
+    m_topDown->setResult(m_current, cfg.ground.farthestM);  // cheap: draws in its paint event
+    m_scene->setResult(m_current, cfg.ground.farthestM);   // draws only while shown
+}
+
 void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_current = r;
-    const config::PipelineConfig& cfg = m_engine.config();
-    const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r->rectifiedLeft.rows / 16) : 0;
-    m_leftView->setImage(withEpipolarLines(withSensorCones(withObstacles(toQImage(r->rectifiedLeft), *r), *r, cfg), epipolar));
-    m_rightView->setImage(withEpipolarLines(toQImage(r->rectifiedRight), epipolar));
-    m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r->disparity)));
-    m_disparityView->setLegend(disparityLegend(*r, std::clamp(m_disparityView->width(), 160, 640)));
-    m_thresholdView->setImage(toQImage(r->obstacleMask));
-    m_obstacleView->setImage(withObstacles(labelImage(*r), *r));
-    m_classView->setImage(classImage(*r));
-    m_vDisparityView->setImage(vDisparityImage(*r, cfg.ground.minSlope));
-    m_topDown->setResult(r, cfg.ground.farthestM);
-    m_scene->setResult(r, cfg.ground.farthestM);
+    drawViews();
     ++m_framesShown;
     const qint64 now = QDateTime::currentMSecsSinceEpoch();
     if (m_lastShownMs > 0) {

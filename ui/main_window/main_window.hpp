@@ -84,6 +84,7 @@ private:
     void buildViews();
     void buildActions();
     void updateSourceControls();
+    void drawViews();
     void chooseRecording(bool start);
     void chooseFrameExport();
     void chooseBundleImport();

@@ -15,13 +15,13 @@ QColor idColour(int id) { return QColor::fromHsv((id * 67) % 360, 200, 255); }
 QImage labelImage(const pipeline::FrameResult& r) {
     QImage base = toQImage(r.rectifiedLeft).convertToFormat(QImage::Format_RGB32);
     if (r.labels.empty()) return base;
-    std::map<int, QColor> colourOfLabel;
+    std::map<int, QRgb> colourOfLabel;
     for (const auto& o : r.obstacles) {
         // The obstacle's label is the label under its member pixels: find one inside its bounding box.
         for (int y = o.bbox.y; y < o.bbox.y + o.bbox.height && !colourOfLabel.count(o.id); ++y)
             for (int x = o.bbox.x; x < o.bbox.x + o.bbox.width; ++x)
                 if (const int l = r.labels.at<int>(y, x); l > 0 && r.obstacleMask.at<std::uint8_t>(y, x)) {
-                    colourOfLabel[l] = idColour(o.id);
+                    colourOfLabel[l] = idColour(o.id).rgb();
                     break;
                 }
     }
@@ -29,12 +29,11 @@ QImage labelImage(const pipeline::FrameResult& r) {
         auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
         const int* l = r.labels.ptr<int>(y);
         for (int x = 0; x < base.width(); ++x) {
-            const QColor c(line[x]);
             if (l[x] > 0) {
                 const auto it = colourOfLabel.find(l[x]);
-                line[x] = (it != colourOfLabel.end() ? it->second : QColor(128, 128, 128)).rgb();
+                line[x] = it != colourOfLabel.end() ? it->second : qRgb(128, 128, 128);
             } else {
-                line[x] = qRgb(c.red() / 3, c.green() / 3, c.blue() / 3);
+                line[x] = qRgb(qRed(line[x]) / 3, qGreen(line[x]) / 3, qBlue(line[x]) / 3);
             }
         }
     }

@@ -219,7 +219,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         sc.cloud->GetPointData()->SetScalars(colours);
         m_building = false;
         updateInfo();
-        sc.window->Render();
+        sc.widget->update();
         Q_EMIT cloudShown(sc.cloudFrame);
         if (m_cloudWanted) requestCloud();
     });
@@ -246,7 +246,8 @@ void SceneView::refresh() {
         m_presetApplied = true;
     }
     if (m_result->index != m_scene->cloudFrame) requestCloud();
-    m_scene->window->Render();
+    // A paint request, not a render: several changes in one event-loop pass cost one render.
+    m_scene->widget->update();
 }
 
 void SceneView::requestCloud() {
@@ -363,7 +364,7 @@ void SceneView::applyPreset(Preset preset) {
     }
     cam->SetViewAngle(50);
     m_scene->renderer->ResetCameraClippingRange();
-    m_scene->window->Render();
+    m_scene->widget->update();
 }
 
 QImage SceneView::snapshot() {

@@ -1,0 +1,96 @@
+// GUI latency benchmark (not a test): on a paused 640x480 frame, move the SAD window slider and time until
+// the recomputed result is drawn in every view. Run under a virtual display:
+//   xvfb-run -a build/release/bin/bench_ui_latency [repetitions] [matcher] [3d|2d]
+// Prints median, p95 and max in ms; docs/benchmarks.md records the numbers.
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QSlider>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "base/allocator.hpp"
+#include "main_window/main_window.hpp"
+#include "params/parameter_panel.hpp"
+#include "sim/clip.hpp"
+#include "views3d/scene_view.hpp"
+
+using namespace parallax;
+
+int main(int argc, char** argv) {
+    keepFrameBuffersInHeap();
+    ui::prepareOpenGL();
+    QApplication app(argc, argv);
+    const int repetitions = argc > 1 ? std::atoi(argv[1]) : 40;
+    const std::string matcher = argc > 2 ? argv[2] : "sad";
+    const bool front3d = !(argc > 3 && std::string(argv[3]) == "2d");  // "2d": the 3D view stays behind its tab
+
+    const std::string dir = (std::filesystem::temp_directory_path() / "parallax-bench-ui-640").string();
+    sim::SceneSpec spec;
+    spec.width = 640;
+    spec.height = 480;
+    spec.focalPx = 560;
+    spec.frames = 8;
+    if (!sim::clipIsCurrent(spec, dir))
+        if (Status s = sim::writeClip(spec, dir); !s) {
+            std::fprintf(stderr, "%s\n", s.message().c_str());
+            return 1;
+        }
+    ui::EngineBridge engine;
+    ui::MainWindow window(engine);
+    config::PipelineConfig cfg;
+    if (auto set = config::Registry::instance().setFromText(cfg, "stereo.algorithm=" + matcher); !set) {
+        std::fprintf(stderr, "%s\n", set.error().c_str());
+        return 2;
+    }
+    cfg.stereo.numDisparities = 128;
+    if (!window.applyChange(cfg, "bench") || !window.openSource(QString::fromStdString("sample:" + dir))) return 1;
+    window.show();
+    if (front3d) window.raiseView("3d");  // the costliest view to redraw in front (software OpenGL here)
+    window.showFramePaused(4);
+    auto waitFor = [&](auto&& done) {
+        QElapsedTimer t;
+        t.start();
+        while (!done() && t.elapsed() < 10000) QApplication::processEvents(QEventLoop::AllEvents, 1);
+        return done();
+    };
+    if (!waitFor([&] { return window.currentResult() && window.currentResult()->index == 4; })) return 1;
+
+    ui::ParameterRow* row = window.parameterPanel()->row("sad.window");
+    ui::ParameterRow* census = window.parameterPanel()->row("census.window");
+    ui::ParameterRow* target = matcher == "census" ? census : row;
+    std::vector<double> ms, applyMs, processMs, paintMs;
+    for (int i = 0; i < repetitions; ++i) {
+        const long long now = std::get<long long>(target->entry().get(engine.config()));
+        const long long next = now == 7 ? 9 : 7;
+        const auto before = window.currentResult()->configGeneration;
+        QElapsedTimer t;
+        t.start();
+        target->slider()->setValue(target->sliderPositionOf(next));
+        applyMs.push_back(t.nsecsElapsed() / 1e6);  // the config reached the engine (matchers built)
+        if (!waitFor([&] { return window.currentResult()->configGeneration != before; })) {
+            std::fprintf(stderr, "no recomputed result after 10 s\n");
+            return 1;
+        }
+        const double shownAt = t.nsecsElapsed() / 1e6;  // showResult has converted the visible views' pictures
+        // The views asked for repaints (update()); the next event-loop pass paints them, as in the app.
+        QApplication::sendPostedEvents();
+        QApplication::processEvents();
+        ms.push_back(t.nsecsElapsed() / 1e6);
+        paintMs.push_back(ms.back() - shownAt);
+        processMs.push_back(window.currentResult()->totalMs);
+    }
+    auto report = [](const char* what, std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        std::printf("  %-34s median %6.1f ms, p95 %6.1f ms, max %6.1f ms\n", what, v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 95 / 100)],
+                    v.back());
+    };
+    std::printf("paused 640x480 frame, %s, 128 disparities, %s, %d slider changes:\n", matcher.c_str(),
+                front3d ? "3D view in front" : "2D views only (3D behind a tab)", repetitions);
+    report("slider change -> redrawn views", ms);
+    report("  of which: config applied", applyMs);
+    report("  of which: frame processing", processMs);
+    report("  of which: painting the window", paintMs);
+    return 0;
+}
