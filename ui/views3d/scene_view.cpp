@@ -347,8 +347,8 @@ void SceneView::applyPreset(Preset preset) {
     const double zf = m_farthestM, gy = m_scene->groundY;
     switch (preset) {
         case Preset::Reset:  // behind, above and to the right, the whole field of perception in view
-            cam->SetFocalPoint(0, gy * 0.5, zf * 0.4);
-            cam->SetPosition(zf * 0.35, gy - zf * 0.45, -zf * 0.35);
+            cam->SetFocalPoint(0, gy * 0.5, zf * 0.3);
+            cam->SetPosition(zf * 0.18, gy - zf * 0.28, -zf * 0.12);
             cam->SetViewUp(0, -1, 0);
             break;
         case Preset::TopDown:  // looking down (+y), forward (+z) up on the screen, right is +x
