@@ -45,6 +45,7 @@ struct ThresholdParams {
 struct DetectParams {
     int minAreaPx = 30;
     double depthBandM = 1.0;
+    double radiusQuantile = 0.98;
     double trackGateM = 1.0;
 
     template <class V>
@@ -55,6 +56,11 @@ struct DetectParams {
         v(&DetectParams::depthBandM, Spec<double>("obstacle.depth_band_m").label("Depth band").unit("m")
               .help("An obstacle's 3D centre and radius use the pixels within this of its median depth (robust to stray pixels).")
               .range(0.05, 50.0).step(0.05).droneKey("obstacle.depth_band_m"));
+        v(&DetectParams::radiusQuantile, Spec<double>("obstacle.radius_quantile").label("Sphere radius quantile")
+              .help("With a window matcher the sphere encloses this share of the obstacle's reliable pixels (1: all). Below 1 "
+                    "the few stray pixels such a matcher leaves at an outline do not inflate the radius; box corners are trimmed "
+                    "as much.")
+              .range(0.5, 1.0).step(0.01).droneKey("obstacle.radius_quantile"));
         v(&DetectParams::trackGateM, Spec<double>("obstacle.track_gate_m").label("Track gate").unit("m")
               .help("An obstacle keeps its id when its centre is within this of one seen in the previous frame.")
               .range(0.0, 20.0).step(0.1).droneKey("obstacle.track_gate_m"));

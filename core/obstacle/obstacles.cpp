@@ -108,10 +108,13 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
         const double halfNarrow = 0.5 * std::min(hi[0] - lo[0], hi[1] - lo[1]);
         const double len = cv::norm(surface);
         o.centerM = len > 0 ? surface * ((nearSurface + halfNarrow) / len) : surface;
-        // Radius: the farthest core member, plus the margin taken off the outline (in metres at its depth).
+        // Radius: the core member at the radius quantile of their distances from the centre (1 = the farthest),
+        // plus the margin taken off the outline (in metres at its depth).
         // Along the viewing ray a member cannot lie farther from the centre than the object's assumed depth
         // (matching noise at the outline scatters depth far more than position), so that component is clamped.
         const cv::Vec3d ray = len > 0 ? surface / len : cv::Vec3d(0, 0, 1);
+        std::vector<double> reach;
+        reach.reserve(static_cast<std::size_t>(used));
         for (const auto& p : px) {
             if (std::abs(depth.at<float>(p) - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
             const cv::Vec3f q = points.at<cv::Vec3f>(p);
@@ -119,7 +122,14 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
             const double along = v.dot(ray);
             const double lateral2 = std::max(0.0, v.dot(v) - along * along);
             const double clamped = std::clamp(along, -halfNarrow, halfNarrow);
-            o.radiusM = std::max(o.radiusM, std::sqrt(lateral2 + clamped * clamped));
+            reach.push_back(std::sqrt(lateral2 + clamped * clamped));
+        }
+        if (!reach.empty()) {
+            // Only window matchers leave stray outline pixels (silhouetteMarginPx > 0); exact disparity keeps every corner.
+            const double quantile = silhouetteMarginPx > 0 ? std::clamp(params.radiusQuantile, 0.0, 1.0) : 1.0;
+            const auto k = static_cast<std::ptrdiff_t>(std::lround(quantile * static_cast<double>(reach.size() - 1)));
+            std::nth_element(reach.begin(), reach.begin() + k, reach.end());
+            o.radiusM = reach[static_cast<std::size_t>(k)];
         }
         if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) o.radiusM += silhouetteMarginPx * median / focalPx;
         o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();

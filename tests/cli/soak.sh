@@ -12,7 +12,7 @@ while kill -0 "$pid" 2>/dev/null; do
   if [ -r "/proc/$pid/status" ]; then
     rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
     threads=$(awk '/^Threads:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
-    fds=$(ls "/proc/$pid/fd" 2>/dev/null | wc -l)
+    fds=$(ls "/proc/$pid/fd" 2>/dev/null | wc -l || true)  # the process may end between the check and here
     lines=0
     [ -f out/obstacles.jsonl ] && lines=$(wc -l < out/obstacles.jsonl)
     [ -n "$rss" ] && echo "$lines $rss $threads $fds" >> samples.txt
