@@ -166,6 +166,38 @@ private Q_SLOTS:
         QVERIFY(QFileInfo(pcd).size() > static_cast<qint64>(scene->cloudPointCount()) * 16);
     }
 
+    void thresholdSliderReachesTheEngineAndChangesTheViews() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        window.showFramePaused(3);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 3, 10000);
+        auto* threshold = window.findChild<QDockWidget*>("view.threshold");
+        QVERIFY(threshold);
+        threshold->raise();
+        QTRY_VERIFY_WITH_TIMEOUT(!window.thresholdView()->image().isNull(), 5000);
+        const QImage before = window.thresholdView()->image();
+        const auto generation = window.currentResult()->configGeneration;
+        // A longer look-ahead (threshold.margin_m, with a slider) takes in more of the scene on the paused frame.
+        ui::ParameterRow* margin = window.parameterPanel()->row("threshold.margin_m");
+        QVERIFY(margin && margin->slider());
+        const double old = engine.config().threshold.marginM;
+        margin->slider()->setValue(margin->sliderPositionOf(old + 4.0));
+        QVERIFY(engine.config().threshold.marginM > old + 3.0);  // the engine has the new value at once
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->configGeneration != generation, 10000);  // recomputed while paused
+        QVERIFY(window.currentResult()->lookaheadM > old + 3.0);
+        QTRY_VERIFY_WITH_TIMEOUT(window.thresholdView()->image() != before, 5000);
+        const QImage after = window.thresholdView()->image();
+        auto white = [](const QImage& im) {
+            int n = 0;
+            for (int y = 0; y < im.height(); ++y)
+                for (int x = 0; x < im.width(); ++x) n += qGray(im.pixel(x, y)) > 128;
+            return n;
+        };
+        QVERIFY2(white(after) > white(before), qPrintable(QString("%1 -> %2 pixels").arg(white(before)).arg(white(after))));
+    }
+
     void disparityLegendAndEpipolarLines() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);

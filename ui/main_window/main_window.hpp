@@ -60,6 +60,7 @@ public:
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }
     ImageView* leftView() const { return m_leftView; }
+    ImageView* thresholdView() const { return m_thresholdView; }
     QAction* epipolarAction() const { return m_epipolarAction; }
     ParameterPanel* parameterPanel() const { return m_panel; }
     SceneView* sceneView() const { return m_scene; }
