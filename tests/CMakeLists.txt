@@ -46,10 +46,13 @@ if(PARALLAX_BUILD_GUI)
   add_subdirectory(ui)
 endif()
 
-# Micro-benchmarks (Google Benchmark): built, never run by ctest.
-find_package(benchmark REQUIRED)
-add_executable(bench_kernels bench/bench_kernels.cpp)
-target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::filter parallax::sim benchmark::benchmark opencv_imgproc parallax_options)
+# Micro-benchmarks (Google Benchmark): built, never run by ctest (skipped where Google Benchmark is absent,
+# e.g. the arm64 cross build's sysroot).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_kernels bench/bench_kernels.cpp)
+  target_link_libraries(bench_kernels PRIVATE parallax::stereo parallax::ground parallax::filter parallax::sim benchmark::benchmark opencv_imgproc parallax_options)
+endif()
 
 if(PARALLAX_BUILD_GUI)
   # GUI latency (slider change on a paused frame to redrawn views): run by hand under xvfb-run.

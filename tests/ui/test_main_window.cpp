@@ -1,5 +1,6 @@
 // GUI tests under Xvfb: the window opens a clip, shows engine results, survives bad input.
 #include <QApplication>
+#include <dlfcn.h>
 #include <QDockWidget>
 #include <QStatusBar>
 #include <QtTest/QtTest>
@@ -404,6 +405,12 @@ private:
 };
 
 int main(int argc, char** argv) {
+#if defined(__SANITIZE_ADDRESS__)
+    // Mesa's software GL driver is unloaded when the last window closes; LeakSanitizer then finds the ICU
+    // caches its LLVM held unreachable (the driver's globals are gone) and cannot even name the library.
+    // Kept loaded, they stay reachable: what LSan reports is ours.
+    (void)dlopen(PARALLAX_DRI_DIR "/swrast_dri.so", RTLD_NOW | RTLD_NODELETE);
+#endif
     ui::prepareOpenGL();
     QStandardPaths::setTestModeEnabled(true);  // recent sources go to a test settings file
     QApplication app(argc, argv);
