@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds with warnings as errors, and runs the whole test suite through ctest; then the
-# whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (Debug), and the engine's threading
-# tests under ThreadSanitizer. This is the command README calls the test command; .ci/run calls exactly this.
+# whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (Debug), the engine's threading
+# tests under ThreadSanitizer, and the engine cross-compiled for arm64 with its unit tests under qemu-user
+# (PARALLAX_SKIP_ARM64=1 skips that last stage). This is the command README calls the test command; .ci/run calls exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash packaging/install-deps.sh
@@ -22,3 +23,8 @@ cmake --preset tsan
 cmake --build --preset tsan
 ctest --preset tsan
 step "ThreadSanitizer tests passed"
+# The drone's engine: core + parallax-cli cross-compiled for arm64, unit tests under qemu (Cortex-A72, NEON).
+if [ "${PARALLAX_SKIP_ARM64:-0}" != 1 ]; then
+  bash packaging/arm64/cross-check.sh build/arm64
+  step "arm64 cross build and its tests under qemu passed"
+fi

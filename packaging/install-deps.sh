@@ -20,6 +20,8 @@ packages=(
   dpkg-dev desktop-file-utils
   # MAVLink round-trip tests decode with the npm package node-mavlink (tests/mavlink)
   nodejs
+  # the arm64 cross build and its tests under emulation (packaging/arm64/cross-check.sh)
+  g++-aarch64-linux-gnu qemu-user debootstrap file
 )
 
 # node-mavlink for the MAVLink round-trip test, pinned by tests/mavlink/package-lock.json (test-only folder).
