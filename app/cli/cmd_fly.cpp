@@ -29,16 +29,14 @@ struct FlyOptions {
 
 using Clock = std::chrono::steady_clock;
 
-/// The newest speed and range readings from the flight controller, with their arrival times.
+/// The newest speed and range readings from the flight controller, with their arrival times. Speeds are
+/// passed on as received: the pipeline judges them (threshold.max_speed_mps), counts and reports what it
+/// refuses, and falls back to the manual speed, the one rule for clips and flights alike.
 class LiveSensors {
 public:
     explicit LiveSensors(double timeoutS) : m_timeoutS(timeoutS) {}
     void speed(double mps) {
         std::lock_guard lock(m_mutex);
-        if (!std::isfinite(mps) || mps < 0 || mps > 100) {
-            ++m_rejected;
-            return;
-        }
         m_speed = mps;
         m_speedAt = Clock::now();
     }
@@ -197,8 +195,10 @@ int flyCommand(const FlyOptions& o) {
         std::fprintf(stderr, "fly: recorded %lld frames into %s%s\n", static_cast<long long>(recorder->framesWritten()), o.recordClip.c_str(),
                      s ? "" : (" (" + s.message() + ")").c_str());
     }
-    std::fprintf(stderr, "fly: %lld frames, %llu sensor readings rejected%s\n", static_cast<long long>(done),
+    std::fprintf(stderr, "fly: %lld frames, %llu range readings rejected%s\n", static_cast<long long>(done),
                  static_cast<unsigned long long>(sensors.rejected()), stopRequested() ? ", stopped by signal" : "");
+    for (const auto& [reason, count] : pipe.rejectionCounts())
+        std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), reason.c_str());
     return kExitOk;
 }
 
