@@ -28,7 +28,7 @@ parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax
 parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/reference_matcher.cpp
               LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
 parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::filter parallax::capture)
-parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d)
+parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d opencv_imgproc)
 parallax_test(test_ground SOURCES core/ground/test_ground.cpp LIBS parallax::ground parallax::sim)
 parallax_test(test_eval SOURCES core/eval/test_eval.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)
 parallax_test(test_mavlink SOURCES core/mavlink/test_mavlink.cpp LIBS parallax::mavlink)

@@ -1,6 +1,7 @@
 #include "obstacle/obstacles.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -50,8 +51,54 @@ cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM) {
     return mask;
 }
 
+double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bbox, const cv::Mat& guide, int searchPx) {
+    if (guide.empty() || guide.channels() != 1 || members.empty() || searchPx <= 0) return 0;
+    if (!cv::Rect({0, 0}, guide.size()).contains(bbox.tl()) || !cv::Rect({0, 0}, guide.size()).contains(bbox.br() - cv::Point(1, 1))) return 0;
+    const cv::Mat& grey = guide;
+    auto value = [&](cv::Point p) {
+        return guide.depth() == CV_16U ? guide.at<std::uint16_t>(p) / 256.0 : static_cast<double>(guide.at<std::uint8_t>(p));
+    };
+    std::vector<int> left(static_cast<std::size_t>(bbox.height), INT_MAX), right(static_cast<std::size_t>(bbox.height), INT_MIN);
+    std::vector<int> top(static_cast<std::size_t>(bbox.width), INT_MAX), bottom(static_cast<std::size_t>(bbox.width), INT_MIN);
+    for (const auto& p : members) {
+        const auto r = static_cast<std::size_t>(p.y - bbox.y), c = static_cast<std::size_t>(p.x - bbox.x);
+        left[r] = std::min(left[r], p.x);
+        right[r] = std::max(right[r], p.x);
+        top[c] = std::min(top[c], p.y);
+        bottom[c] = std::max(bottom[c], p.y);
+    }
+    std::vector<double> offsets;
+    auto strongestStep = [&](cv::Point from, cv::Point inward) {
+        double best = -1;
+        int at = 0;
+        for (int k = 0; k <= searchPx; ++k) {
+            const cv::Point a = from + inward * k, b = a - inward;  // b: one step outside a
+            if (a.x < 0 || a.y < 0 || b.x < 0 || b.y < 0 || a.x >= grey.cols || b.x >= grey.cols || a.y >= grey.rows || b.y >= grey.rows) break;
+            const double step = std::abs(value(a) - value(b));
+            if (step > best) {
+                best = step;
+                at = k;
+            }
+        }
+        if (best > 0) offsets.push_back(at);
+    };
+    for (int r = 0; r < bbox.height; ++r) {
+        if (left[static_cast<std::size_t>(r)] == INT_MAX) continue;
+        strongestStep({left[static_cast<std::size_t>(r)], bbox.y + r}, {1, 0});
+        strongestStep({right[static_cast<std::size_t>(r)], bbox.y + r}, {-1, 0});
+    }
+    for (int c = 0; c < bbox.width; ++c) {
+        if (top[static_cast<std::size_t>(c)] == INT_MAX) continue;
+        strongestStep({bbox.x + c, top[static_cast<std::size_t>(c)]}, {0, 1});
+        strongestStep({bbox.x + c, bottom[static_cast<std::size_t>(c)]}, {0, -1});
+    }
+    if (offsets.empty()) return 0;
+    std::nth_element(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(offsets.size() / 2), offsets.end());
+    return offsets[offsets.size() / 2];
+}
+
 std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points, const cv::Mat& depth, const DetectParams& params,
-                                      double speedMps, cv::Mat& labels, int silhouetteMarginPx, double focalPx) {
+                                      double speedMps, cv::Mat& labels, int silhouetteMarginPx, double focalPx, const cv::Mat& guide) {
     cv::Mat stats, centroids;
     const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
     cv::Mat core = mask;
@@ -131,7 +178,13 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
             std::nth_element(reach.begin(), reach.begin() + k, reach.end());
             o.radiusM = reach[static_cast<std::size_t>(k)];
         }
-        if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) o.radiusM += silhouetteMarginPx * median / focalPx;
+        if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) {
+            // The core lost silhouetteMarginPx of the outline; of that, what lies outside the object's image
+            // edges was the matcher's spread, not the object (low-texture rims spread most: 4-5 px on the
+            // sample's sphere, 1-2 px on a textured box).
+            const double spread = outlineSpreadPx(px, o.bbox, guide, 2 * silhouetteMarginPx);
+            o.radiusM = std::max(0.0, o.radiusM + (silhouetteMarginPx - spread) * median / focalPx);
+        }
         o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();
         out.push_back(o);
     }

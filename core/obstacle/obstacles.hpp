@@ -34,9 +34,16 @@ cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM);
 /// least minAreaPx pixels as a sphere. Ids are the component labels; ObstacleTracker renumbers them.
 /// silhouetteMarginPx: how far window-based matching spreads an object's disparity beyond its outline
 /// (the matcher's window radius); the sphere's extent is measured that far inside the component and the
-/// margin (converted with focalPx at the object's depth) added back to the radius.
+/// margin (converted with focalPx at the object's depth) added back to the radius, less the spread measured
+/// against the grey image's edges (outlineSpreadPx) when `guide` is given.
 std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points, const cv::Mat& depth, const DetectParams& params,
-                                      double speedMps, cv::Mat& labels, int silhouetteMarginPx = 0, double focalPx = 0);
+                                      double speedMps, cv::Mat& labels, int silhouetteMarginPx = 0, double focalPx = 0,
+                                      const cv::Mat& guide = cv::Mat());
+
+/// How far (px) a component's outline lies outside the image edges of the object: per row and column of the
+/// component, the distance from its outermost member inwards to the strongest grey-level step within
+/// searchPx, median over all of them. The spread a window matcher adds at a low-texture outline.
+double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bbox, const cv::Mat& guide, int searchPx);
 
 /// Keeps ids stable: each obstacle takes the id of the nearest one of the previous frame (predicted
 /// forward by the camera's motion) within the gate, nearest pairs first; the others get new ids.

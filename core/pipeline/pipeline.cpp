@@ -213,7 +213,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx);
         timer.lap("regions");
     }
-    r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx);
+    r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);
     const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
     m_lastTimestamp = r.timestampS;

@@ -1,6 +1,8 @@
 // The sphere obstacle path against the synthetic scenes' exact ground truth.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -198,4 +200,26 @@ TEST(Obstacles, IdsStayStableOverAHundredFrameApproach) {
     }
     EXPECT_EQ(idOf.size(), 3u);
     EXPECT_EQ(frames, 100);
+}
+
+TEST(Obstacles, OutlineSpreadIsMeasuredAgainstTheImageEdges) {
+    // A textured disk on a flat background; the "matched" component is the disk grown by 4 px (a window
+    // matcher's spread over a textureless background): the spread found is those 4 px.
+    cv::Mat grey(120, 160, CV_8U, cv::Scalar(40));
+    cv::Mat texture(120, 160, CV_8U);
+    cv::randu(texture, 100, 220);
+    cv::Mat disk(grey.size(), CV_8U, cv::Scalar(0));
+    cv::circle(disk, {80, 60}, 30, cv::Scalar(255), cv::FILLED);
+    texture.copyTo(grey, disk);
+    cv::Mat grown;
+    cv::dilate(disk, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
+    std::vector<cv::Point> members;
+    cv::findNonZero(grown, members);
+    const cv::Rect box = cv::boundingRect(members);
+    EXPECT_NEAR(obstacle::outlineSpreadPx(members, box, grey, 10), 4.0, 1.0);
+    // Exactly on the edges: no spread; no guide image: none measured.
+    std::vector<cv::Point> exact;
+    cv::findNonZero(disk, exact);
+    EXPECT_NEAR(obstacle::outlineSpreadPx(exact, cv::boundingRect(exact), grey, 10), 0.0, 1.0);
+    EXPECT_EQ(obstacle::outlineSpreadPx(members, box, cv::Mat(), 10), 0.0);
 }

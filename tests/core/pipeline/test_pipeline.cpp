@@ -188,13 +188,12 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
             // Closer than 3 m the centre error reaches 5.4 % (2.6 m, sphere): recorded in docs/benchmarks.md.
             if ((best->bbox & inside) != best->bbox || distance > 10.0 || distance < 3.0) continue;
             EXPECT_LE(cv::norm(best->centerM - truth) / distance, 0.05) << "frame " << f << " " << sim::kindName(o.kind);
-            // Through a real matcher the silhouette grows by mismatched pixels, so the radius comes out too large:
-            // with obstacle.radius_quantile 0.98 the sphere is measured +19..+37 %, the box -10..+14 % (target
-            // 20 %, not met for the sphere; docs/benchmarks.md). It must never come out much too small, and the
-            // measured worst case is held.
+            // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it
+            // measures against the image edges and ignores stray outline pixels (obstacle.radius_quantile):
+            // measured sphere +5..+19 %, box -18..+1 % (docs/benchmarks.md). Target: within 20 %.
             const double radiusError = (best->radiusM - o.boundingRadius()) / o.boundingRadius();
             EXPECT_GE(radiusError, -0.20) << "frame " << f << " " << sim::kindName(o.kind);
-            EXPECT_LE(radiusError, 0.40) << "frame " << f << " " << sim::kindName(o.kind);
+            EXPECT_LE(radiusError, 0.20) << "frame " << f << " " << sim::kindName(o.kind);
             worstRadius = std::max(worstRadius, radiusError);
 
             ++checked;
