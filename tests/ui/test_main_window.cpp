@@ -1,6 +1,7 @@
 // GUI tests under Xvfb: the window opens a clip, shows engine results, survives bad input.
 #include <QApplication>
 #include <dlfcn.h>
+#include <opencv2/core.hpp>
 #include <QDockWidget>
 #include <QStatusBar>
 #include <QtTest/QtTest>
@@ -177,26 +178,29 @@ private Q_SLOTS:
         auto* threshold = window.findChild<QDockWidget*>("view.threshold");
         QVERIFY(threshold);
         threshold->raise();
-        QTRY_VERIFY_WITH_TIMEOUT(!window.thresholdView()->image().isNull(), 5000);
-        const QImage before = window.thresholdView()->image();
-        const auto generation = window.currentResult()->configGeneration;
-        // A longer look-ahead (threshold.margin_m, with a slider) takes in more of the scene on the paused frame.
-        ui::ParameterRow* margin = window.parameterPanel()->row("threshold.margin_m");
-        QVERIFY(margin && margin->slider());
-        const double old = engine.config().threshold.marginM;
-        margin->slider()->setValue(margin->sliderPositionOf(old + 4.0));
-        QVERIFY(engine.config().threshold.marginM > old + 3.0);  // the engine has the new value at once
-        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->configGeneration != generation, 10000);  // recomputed while paused
-        QVERIFY(window.currentResult()->lookaheadM > old + 3.0);
-        QTRY_VERIFY_WITH_TIMEOUT(window.thresholdView()->image() != before, 5000);
-        const QImage after = window.thresholdView()->image();
         auto white = [](const QImage& im) {
             int n = 0;
             for (int y = 0; y < im.height(); ++y)
                 for (int x = 0; x < im.width(); ++x) n += qGray(im.pixel(x, y)) > 128;
             return n;
         };
-        QVERIFY2(white(after) > white(before), qPrintable(QString("%1 -> %2 pixels").arg(white(before)).arg(white(after))));
+        const auto before = window.currentResult();
+        const int maskBefore = cv::countNonZero(before->obstacleMask);
+        // The view shows this result's mask (pixels nearer than the look-ahead distance).
+        QTRY_COMPARE_WITH_TIMEOUT(white(window.thresholdView()->image()), maskBefore, 5000);
+        // A longer look-ahead (threshold.margin_m, with a slider) takes in more of the scene on the paused frame.
+        ui::ParameterRow* margin = window.parameterPanel()->row("threshold.margin_m");
+        QVERIFY(margin && margin->slider());
+        const double old = engine.config().threshold.marginM;
+        margin->slider()->setValue(margin->sliderPositionOf(old + 4.0));
+        QVERIFY(engine.config().threshold.marginM > old + 3.0);  // the engine has the new value at once
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->configGeneration != before->configGeneration, 10000);  // recomputed while paused
+        const auto after = window.currentResult();
+        QCOMPARE(after->index, before->index);
+        QVERIFY(after->lookaheadM > before->lookaheadM + 3.0);
+        const int maskAfter = cv::countNonZero(after->obstacleMask);
+        QVERIFY2(maskAfter > maskBefore, qPrintable(QString("%1 -> %2 pixels").arg(maskBefore).arg(maskAfter)));
+        QTRY_COMPARE_WITH_TIMEOUT(white(window.thresholdView()->image()), maskAfter, 5000);  // and the view shows it
     }
 
     void disparityLegendAndEpipolarLines() {
