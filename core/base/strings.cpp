@@ -1,5 +1,7 @@
 #include "base/strings.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -74,6 +76,12 @@ std::string formatDouble(double v) {
     // Keep a decimal point so YAML and readers see a floating-point value.
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
+}
+
+std::string frameStem(std::int64_t index) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%06lld", static_cast<long long>(index));
+    return buf;
 }
 
 }  // namespace parallax::text

@@ -1,5 +1,6 @@
 #pragma once
 /// Small string helpers shared by the config loader, URI parser and CLI.
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,5 +16,7 @@ std::size_t editDistance(std::string_view a, std::string_view b);
 bool naturalLess(const std::string& a, const std::string& b);
 /// Shortest decimal text that reads back to exactly the same double.
 std::string formatDouble(double v);
+/// A frame's index as the six-digit stem of its files ("000042"): clips, recordings and per-frame outputs.
+std::string frameStem(std::int64_t index);
 
 }  // namespace parallax::text

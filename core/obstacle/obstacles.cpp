@@ -53,8 +53,8 @@ cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM) {
 
 double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bbox, const cv::Mat& guide, int searchPx) {
     if (guide.empty() || guide.channels() != 1 || members.empty() || searchPx <= 0) return 0;
-    if (!cv::Rect({0, 0}, guide.size()).contains(bbox.tl()) || !cv::Rect({0, 0}, guide.size()).contains(bbox.br() - cv::Point(1, 1))) return 0;
-    const cv::Mat& grey = guide;
+    const cv::Rect image({0, 0}, guide.size());
+    if (!image.contains(bbox.tl()) || !image.contains(bbox.br() - cv::Point(1, 1))) return 0;
     auto value = [&](cv::Point p) {
         return guide.depth() == CV_16U ? guide.at<std::uint16_t>(p) / 256.0 : static_cast<double>(guide.at<std::uint8_t>(p));
     };
@@ -73,7 +73,7 @@ double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bb
         int at = 0;
         for (int k = 0; k <= searchPx; ++k) {
             const cv::Point a = from + inward * k, b = a - inward;  // b: one step outside a
-            if (a.x < 0 || a.y < 0 || b.x < 0 || b.y < 0 || a.x >= grey.cols || b.x >= grey.cols || a.y >= grey.rows || b.y >= grey.rows) break;
+            if (!image.contains(a) || !image.contains(b)) break;
             const double step = std::abs(value(a) - value(b));
             if (step > best) {
                 best = step;
@@ -137,10 +137,14 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
         o.nearestM = std::numeric_limits<double>::infinity();
         // Extents from the component's core (its outline minus the matcher's spread), or all of it when small.
         const bool hasCore = std::any_of(px.begin(), px.end(), [&](const cv::Point& p) { return core.at<std::uint8_t>(p) != 0; });
+        // The members the 3D model trusts: near the median depth, and in the core when there is one.
+        auto reliable = [&](const cv::Point& p) {
+            return !(std::abs(depth.at<float>(p) - median) > params.depthBandM) && (!hasCore || core.at<std::uint8_t>(p));
+        };
         for (const auto& p : px) {
             const double z = depth.at<float>(p);
             o.nearestM = std::min(o.nearestM, z);
-            if (std::abs(z - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
+            if (!reliable(p)) continue;
             const cv::Vec3f q = points.at<cv::Vec3f>(p);
             const cv::Vec3d v(q[0], q[1], q[2]);
             for (int a = 0; a < 3; ++a) {
@@ -156,14 +160,14 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
         const double len = cv::norm(surface);
         o.centerM = len > 0 ? surface * ((nearSurface + halfNarrow) / len) : surface;
         // Radius: the core member at the radius quantile of their distances from the centre (1 = the farthest),
-        // plus the margin taken off the outline (in metres at its depth).
+        // plus the part of the margin taken off the outline that was object (in metres at its depth, below).
         // Along the viewing ray a member cannot lie farther from the centre than the object's assumed depth
         // (matching noise at the outline scatters depth far more than position), so that component is clamped.
         const cv::Vec3d ray = len > 0 ? surface / len : cv::Vec3d(0, 0, 1);
         std::vector<double> reach;
         reach.reserve(static_cast<std::size_t>(used));
         for (const auto& p : px) {
-            if (std::abs(depth.at<float>(p) - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
+            if (!reliable(p)) continue;
             const cv::Vec3f q = points.at<cv::Vec3f>(p);
             const cv::Vec3d v = cv::Vec3d(q[0], q[1], q[2]) - o.centerM;
             const double along = v.dot(ray);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "base/strings.hpp"
 #include "config/config_io.hpp"
 
 namespace parallax::pipeline {
@@ -17,12 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kQueueFrames = 32;  // about a second of a live camera
-
-std::string frameName(std::int64_t i) {
-    std::ostringstream s;
-    s << std::setw(6) << std::setfill('0') << i << ".png";
-    return s.str();
-}
 
 std::string utcNow() {
     const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -91,7 +86,7 @@ Status ClipRecorder::writeItem(const Item& item) {
     }
     const std::vector<int> fastPng = {cv::IMWRITE_PNG_COMPRESSION, 1};  // lossless at any level; 1 keeps up with a camera
     for (const auto& [view, image] : {std::pair{"left", &item.frame.left}, std::pair{"right", &item.frame.right}}) {
-        const std::string path = (fs::path(m_dir) / view / frameName(i)).string();
+        const std::string path = (fs::path(m_dir) / view / (text::frameStem(i) + ".png")).string();
         bool ok = false;
         try {
             ok = cv::imwrite(path, *image, fastPng);

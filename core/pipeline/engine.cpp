@@ -15,6 +15,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Captured {
     StereoFrame frame;
+    SensorInputs inputs;  ///< taken once, at capture: what the pipeline uses is what a recording keeps
     Clock::time_point at;
 };
 
@@ -70,8 +71,9 @@ Status Engine::run() {
                 break;
             }
             if (!f->has_value()) break;
-            if (m_options.recorder) m_options.recorder->add(**f, inputsAt((*f)->timestampS));
-            if (!captured.push({std::move(**f), Clock::now()})) break;
+            SensorInputs inputs = inputsAt((*f)->timestampS);
+            if (m_options.recorder) m_options.recorder->add(**f, inputs);
+            if (!captured.push({std::move(**f), std::move(inputs), Clock::now()})) break;
         }
         captured.close();
     });
@@ -91,7 +93,7 @@ Status Engine::run() {
     // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
     while (auto c = captured.pop()) {
         if (failed) continue;
-        auto m = m_pipeline.match(c->frame, inputsAt(c->frame.timestampS));
+        auto m = m_pipeline.match(c->frame, c->inputs);
         if (!m) {
             fail(m.error());
             continue;

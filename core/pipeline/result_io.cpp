@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/pfm.hpp"
+#include "base/strings.hpp"
 #include "pipeline/engine.hpp"
 #include "pipeline/sources.hpp"
 #include "stereo/disparity_colormap.hpp"
@@ -57,14 +58,8 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
         .dump();
 }
 
-static std::string framePrefix(std::int64_t index) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%06lld", static_cast<long long>(index));
-    return buf;
-}
-
 Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages) {
-    const std::string base = (std::filesystem::path(dir) / framePrefix(r.index)).string();
+    const std::string base = (std::filesystem::path(dir) / text::frameStem(r.index)).string();
     if (!cv::imwrite(base + "_left.png", r.rectifiedLeft) || !cv::imwrite(base + "_right.png", r.rectifiedRight))
         return Status::error(base + "_left.png: cannot write");
     if (Status s = writePfm(base + "_disparity.pfm", r.disparity.toFloat()); !s) return s;

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/pfm.hpp"
+#include "base/strings.hpp"
 #include "calib/calibration.hpp"
 
 namespace parallax::sim {
@@ -21,11 +22,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string frameName(int i, const char* ext) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%06d.%s", i, ext);
-    return buf;
-}
+std::string frameName(int i, const char* ext) { return text::frameStem(i) + "." + ext; }
 
 json specJson(const SceneSpec& s) {
     return {{"width", s.width},         {"height", s.height},       {"focal_px", s.focalPx},

@@ -171,10 +171,8 @@ private Q_SLOTS:
     void thresholdSliderReachesTheEngineAndChangesTheViews() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);
-        openAndShow(window);
+        openAndShow(window, 3);
         if (QTest::currentTestFailed()) return;
-        window.showFramePaused(3);
-        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 3, 10000);
         auto* threshold = window.findChild<QDockWidget*>("view.threshold");
         QVERIFY(threshold);
         threshold->raise();
@@ -206,10 +204,8 @@ private Q_SLOTS:
     void disparityLegendAndEpipolarLines() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);
-        openAndShow(window);
+        openAndShow(window, 1);
         if (QTest::currentTestFailed()) return;
-        window.showFramePaused(1);
-        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 1, 10000);
         QTRY_VERIFY_WITH_TIMEOUT(!window.disparityView()->legend().isNull(), 5000);
         const QImage legend = window.disparityView()->legend();
         // The bar's ends are the view's colours of the nearest and farthest disparity of the matcher's range.
@@ -396,13 +392,16 @@ private:
         return static_cast<double>(drawn) / std::max<std::int64_t>(1, std::int64_t(image.width()) * image.height());
     }
 
-    /// Opens the test clip, shows the window and waits for two results (QVERIFY inside: callers check
-    /// QTest::currentTestFailed()).
-    void openAndShow(ui::MainWindow& window) {
+    /// Opens the test clip, shows the window and waits for two results; with pausedAt >= 0 then pauses on
+    /// that frame and waits until it is shown (QVERIFY inside: callers check QTest::currentTestFailed()).
+    void openAndShow(ui::MainWindow& window, qint64 pausedAt = -1) {
         QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
         window.show();
         QVERIFY(QTest::qWaitForWindowExposed(&window));
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        if (pausedAt < 0) return;
+        window.showFramePaused(pausedAt);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == pausedAt, 10000);
     }
 
     std::string m_dir;

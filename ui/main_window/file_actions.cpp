@@ -64,12 +64,11 @@ void MainWindow::chooseRecording(bool start) {
 }
 
 bool MainWindow::startFrameExport(const QString& dir, qint64 first, qint64 last, bool saveImages) {
-    if (m_exportRunning) {
+    if (m_export.isRunning()) {
         showError("export: one export is already running");
         return false;
     }
     pipeline::FrameRangeExport request{m_engine.sourceUri(), m_engine.config(), first, last, dir.toStdString(), saveImages};
-    m_exportRunning = true;
     statusBar()->showMessage(QString("exporting frames %1..%2 into %3 ...").arg(first).arg(last).arg(dir));
     // A separate pipeline on its own copy of the source: the live view keeps running meanwhile.
     m_export = QtConcurrent::run([this, request] {
@@ -81,7 +80,6 @@ bool MainWindow::startFrameExport(const QString& dir, qint64 first, qint64 last,
                                         .arg(request.first).arg(request.last).arg(QString::fromStdString(request.dir))
                                   : "export: " + QString::fromStdString(s.message());
         QMetaObject::invokeMethod(this, [this, message, ok = s.isOk()] {
-            m_exportRunning = false;
             if (ok) statusBar()->showMessage(message, 10000);
             else showError(message);
             Q_EMIT frameExportFinished(ok, message);

@@ -116,7 +116,6 @@ private:
     QAction* m_recordAction = nullptr;
     QLabel* m_recLabel = nullptr;
     QString m_recordingDir;
-    bool m_exportRunning = false;
     std::atomic<bool> m_closing{false};  ///< tells a running frame export to stop
     QFuture<void> m_export;
     QUndoStack m_undo;
