@@ -30,14 +30,21 @@ assert len(warm) >= 8, f"only {len(warm)} samples after warm-up"
 base = sorted(r[1] for r in warm[:4])[1]            # a median-ish RSS right after warm-up
 last = sorted(r[1] for r in warm[-4:])[1]
 growth = (last - base) / base
-# Threads and descriptors come and go (the engine's threads per pass of the loop, an image file being read):
-# what must not happen is growth, so the peaks of the last quarter are compared with those of the first.
+# Threads and descriptors come and go (the engine's threads per pass of the loop, an image file being read at
+# the moment of a sample), so a single sample says little and the levels flicker by one or two. A leak raises the
+# floor: every later sample carries it, and over the 100 passes of the loop a leak per pass or per frame lifts the
+# floor by tens. So the floor (minimum) of the last quarter must stay within the first quarter's range, and its peak
+# may stand above the first quarter's by at most the one or two transient opens of a frame read.
 quarter = max(2, len(warm) // 4)
 first, final = warm[:quarter], warm[-quarter:]
 peak = lambda rows, i: max(r[i] for r in rows)
+floor = lambda rows, i: min(r[i] for r in rows)
 print(f"soak: {frames} frames, RSS {base} kB -> {last} kB ({100 * growth:+.1f} %), "
-      f"threads {peak(first, 2)} -> {peak(final, 2)}, fds {peak(first, 3)} -> {peak(final, 3)} (peaks)")
+      f"threads {floor(first, 2)}..{peak(first, 2)} -> {floor(final, 2)}..{peak(final, 2)}, "
+      f"fds {floor(first, 3)}..{peak(first, 3)} -> {floor(final, 3)}..{peak(final, 3)} (floor..peak)")
 assert growth <= 0.05, f"resident memory grew {100 * growth:.1f} % after warm-up"
-assert peak(final, 2) <= peak(first, 2), "thread count grew"
-assert peak(final, 3) <= peak(first, 3), "open file descriptors grew"
+assert floor(final, 2) <= peak(first, 2), "thread count grew (floor)"
+assert floor(final, 3) <= peak(first, 3), "open file descriptors grew (floor)"
+assert peak(final, 2) <= peak(first, 2) + 1, "thread count peaks grew"
+assert peak(final, 3) <= peak(first, 3) + 2, "open file descriptor peaks grew"
 PY
