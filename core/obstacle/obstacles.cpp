@@ -97,6 +97,94 @@ double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bb
     return offsets[offsets.size() / 2];
 }
 
+namespace {
+
+template <typename T>
+T quantileOf(std::vector<T>& values, double q) {  // reorders values; q in [0, 1]
+    const auto k = static_cast<std::ptrdiff_t>(std::lround(std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1)));
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return values[static_cast<std::size_t>(k)];
+}
+
+struct Sphere {
+    cv::Vec3d center;
+    double radius = 0;
+};
+
+// The sphere model of one component from its visible surface.
+//  Members it trusts: within the depth band around the median depth and, when the eroded core keeps any of
+//  them, in the core (the outline minus the matcher's spread).
+//  Centre: on the ray that bisects the angles the trusted members span (exact for a sphere, whose silhouette
+//  is a cone about the centre's ray; for boxes within a few percent), one narrower half-extent behind the
+//  near surface (exact for a sphere, whose nearest point is D - R; boxes and poles are about as deep as their
+//  narrower side). The angles are each point's x/z and y/z, its pixel's ray whatever its depth: the rim's
+//  depth noise, multiplied by the rim's distance from the optical axis, moved a 3D bounding box's middle
+//  sideways (0.13 m at 2.6 m). The near surface is the 5th percentile of the trusted depths, so neither
+//  stray pixels nor the window-mixed outline (ground in front of a box's foot) pull the centre forward.
+//  Radius: the trusted member at the radius quantile of their distances from the centre (1 = the farthest).
+//  Along the viewing ray a member cannot lie farther from the centre than the assumed depth (matching noise
+//  scatters depth far more than position), so that component is clamped.
+//  Both the half-extent and the radius get back the part of the eroded margin that was object.
+Sphere fitSphere(const std::vector<cv::Point>& px, const cv::Rect& bbox, const cv::Mat& points, const cv::Mat& depth,
+                 const cv::Mat& core, const DetectParams& params, int silhouetteMarginPx, double focalPx, const cv::Mat& guide) {
+    std::vector<float> depths;
+    depths.reserve(px.size());
+    for (const auto& p : px) depths.push_back(depth.at<float>(p));
+    const double median = quantileOf(depths, 0.5);
+    const bool hasCore = std::any_of(px.begin(), px.end(), [&](const cv::Point& p) { return core.at<std::uint8_t>(p) != 0; });
+    std::vector<cv::Vec3d> trusted;
+    std::vector<float> trustedDepths;
+    for (const auto& p : px) {
+        const float z = depth.at<float>(p);
+        if (std::abs(z - median) > params.depthBandM || (hasCore && !core.at<std::uint8_t>(p))) continue;
+        const cv::Vec3f q = points.at<cv::Vec3f>(p);
+        trusted.emplace_back(q[0], q[1], q[2]);
+        trustedDepths.push_back(z);
+    }
+    if (trusted.empty()) return {};
+
+    cv::Vec3d lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+    cv::Vec2d slopeLo(HUGE_VAL, HUGE_VAL), slopeHi(-HUGE_VAL, -HUGE_VAL);
+    for (const auto& v : trusted) {
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], v[a]);
+            hi[a] = std::max(hi[a], v[a]);
+        }
+        for (int a = 0; a < 2; ++a) {
+            slopeLo[a] = std::min(slopeLo[a], v[a] / v[2]);
+            slopeHi[a] = std::max(slopeHi[a], v[a] / v[2]);
+        }
+    }
+    // The core lost silhouetteMarginPx of the outline; of that, what lies outside the object's image edges was
+    // the matcher's spread, not the object (low-texture rims spread most: 4-5 px on the sample's sphere, 1-2 px
+    // on a textured box). The rest comes back, in metres at the object's depth.
+    double marginBackM = 0;
+    if (silhouetteMarginPx > 0 && hasCore && focalPx > 0)
+        marginBackM = (silhouetteMarginPx - outlineSpreadPx(px, bbox, guide, 2 * silhouetteMarginPx)) * median / focalPx;
+    const double halfNarrow = std::max(0.0, 0.5 * std::min(hi[0] - lo[0], hi[1] - lo[1]) + marginBackM);
+    const double nearSurface = quantileOf(trustedDepths, 0.05);
+    auto bisector = [&](int a) { return std::tan(0.5 * (std::atan(slopeLo[a]) + std::atan(slopeHi[a]))); };
+    const cv::Vec3d ray = cv::normalize(cv::Vec3d(bisector(0), bisector(1), 1.0));
+
+    Sphere s;
+    s.center = ray * (nearSurface + halfNarrow);
+    std::vector<double> reach;
+    reach.reserve(trusted.size());
+    for (const auto& point : trusted) {
+        const cv::Vec3d v = point - s.center;
+        const double along = v.dot(ray);
+        const double lateral2 = std::max(0.0, v.dot(v) - along * along);
+        const double clamped = std::clamp(along, -halfNarrow, halfNarrow);
+        reach.push_back(std::sqrt(lateral2 + clamped * clamped));
+    }
+    // Only window matchers leave stray outline pixels (silhouetteMarginPx > 0); exact disparity keeps every corner.
+    s.radius = quantileOf(reach, silhouetteMarginPx > 0 ? params.radiusQuantile : 1.0);
+    s.radius = std::max(0.0, s.radius + marginBackM);
+    return s;
+}
+
+}  // namespace
+
 std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points, const cv::Mat& depth, const DetectParams& params,
                                       double speedMps, cv::Mat& labels, int silhouetteMarginPx, double focalPx, const cv::Mat& guide) {
     cv::Mat stats, centroids;
@@ -121,74 +209,11 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
                   stats.at<int>(i, cv::CC_STAT_HEIGHT)};
         o.center2d = {centroids.at<double>(i, 0), centroids.at<double>(i, 1)};
         for (const auto& p : px) o.radius2d = std::max(o.radius2d, std::hypot(p.x - o.center2d.x, p.y - o.center2d.y));
-        // Robust 3D model: the pixels within the depth band around the median depth.
-        std::vector<float> depths;
-        depths.reserve(px.size());
-        for (const auto& p : px) depths.push_back(depth.at<float>(p));
-        std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
-        const double median = depths[depths.size() / 2];
-        // Sphere model from the visible surface: the centre lies on the ray through the middle of the visible
-        // points' 3D bounding box (not their mean, which side faces of off-axis boxes pull sideways), one
-        // narrower half-extent behind the near surface (exact for a sphere, whose nearest point is D - R; boxes
-        // and poles are about as deep as their narrower side). The near surface is the 5th percentile of the
-        // member depths, so a few stray pixels cannot pull the centre forward.
-        cv::Vec3d lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
-        int used = 0;
         o.nearestM = std::numeric_limits<double>::infinity();
-        // Extents from the component's core (its outline minus the matcher's spread), or all of it when small.
-        const bool hasCore = std::any_of(px.begin(), px.end(), [&](const cv::Point& p) { return core.at<std::uint8_t>(p) != 0; });
-        // The members the 3D model trusts: near the median depth, and in the core when there is one.
-        auto reliable = [&](const cv::Point& p) {
-            return !(std::abs(depth.at<float>(p) - median) > params.depthBandM) && (!hasCore || core.at<std::uint8_t>(p));
-        };
-        for (const auto& p : px) {
-            const double z = depth.at<float>(p);
-            o.nearestM = std::min(o.nearestM, z);
-            if (!reliable(p)) continue;
-            const cv::Vec3f q = points.at<cv::Vec3f>(p);
-            const cv::Vec3d v(q[0], q[1], q[2]);
-            for (int a = 0; a < 3; ++a) {
-                lo[a] = std::min(lo[a], v[a]);
-                hi[a] = std::max(hi[a], v[a]);
-            }
-            ++used;
-        }
-        std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 20), depths.end());
-        const double nearSurface = depths[depths.size() / 20];
-        const cv::Vec3d surface = used > 0 ? (lo + hi) * 0.5 : cv::Vec3d(0, 0, 0);
-        const double halfNarrow = 0.5 * std::min(hi[0] - lo[0], hi[1] - lo[1]);
-        const double len = cv::norm(surface);
-        o.centerM = len > 0 ? surface * ((nearSurface + halfNarrow) / len) : surface;
-        // Radius: the core member at the radius quantile of their distances from the centre (1 = the farthest),
-        // plus the part of the margin taken off the outline that was object (in metres at its depth, below).
-        // Along the viewing ray a member cannot lie farther from the centre than the object's assumed depth
-        // (matching noise at the outline scatters depth far more than position), so that component is clamped.
-        const cv::Vec3d ray = len > 0 ? surface / len : cv::Vec3d(0, 0, 1);
-        std::vector<double> reach;
-        reach.reserve(static_cast<std::size_t>(used));
-        for (const auto& p : px) {
-            if (!reliable(p)) continue;
-            const cv::Vec3f q = points.at<cv::Vec3f>(p);
-            const cv::Vec3d v = cv::Vec3d(q[0], q[1], q[2]) - o.centerM;
-            const double along = v.dot(ray);
-            const double lateral2 = std::max(0.0, v.dot(v) - along * along);
-            const double clamped = std::clamp(along, -halfNarrow, halfNarrow);
-            reach.push_back(std::sqrt(lateral2 + clamped * clamped));
-        }
-        if (!reach.empty()) {
-            // Only window matchers leave stray outline pixels (silhouetteMarginPx > 0); exact disparity keeps every corner.
-            const double quantile = silhouetteMarginPx > 0 ? std::clamp(params.radiusQuantile, 0.0, 1.0) : 1.0;
-            const auto k = static_cast<std::ptrdiff_t>(std::lround(quantile * static_cast<double>(reach.size() - 1)));
-            std::nth_element(reach.begin(), reach.begin() + k, reach.end());
-            o.radiusM = reach[static_cast<std::size_t>(k)];
-        }
-        if (silhouetteMarginPx > 0 && hasCore && focalPx > 0) {
-            // The core lost silhouetteMarginPx of the outline; of that, what lies outside the object's image
-            // edges was the matcher's spread, not the object (low-texture rims spread most: 4-5 px on the
-            // sample's sphere, 1-2 px on a textured box).
-            const double spread = outlineSpreadPx(px, o.bbox, guide, 2 * silhouetteMarginPx);
-            o.radiusM = std::max(0.0, o.radiusM + (silhouetteMarginPx - spread) * median / focalPx);
-        }
+        for (const auto& p : px) o.nearestM = std::min(o.nearestM, static_cast<double>(depth.at<float>(p)));
+        const Sphere sphere = fitSphere(px, o.bbox, points, depth, core, params, silhouetteMarginPx, focalPx, guide);
+        o.centerM = sphere.center;
+        o.radiusM = sphere.radius;
         o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();
         out.push_back(o);
     }

@@ -67,7 +67,16 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         json obstacles = json::array();
         for (const auto& o : scene.obstacles) {
             const cv::Vec3d c = o.center - cam;  // left rectified camera frame
-            obstacles.push_back({{"id", o.id}, {"kind", kindName(o.kind)}, {"center_m", {c[0], c[1], c[2]}}, {"radius_m", o.boundingRadius()}});
+            json entry{{"id", o.id}, {"kind", kindName(o.kind)}, {"center_m", {c[0], c[1], c[2]}}, {"radius_m", o.boundingRadius()}};
+            const Silhouette seen = silhouetteOf(r, o.id, spec);
+            entry["pixels"] = seen.pixels;
+            if (seen.pixels > 0) {
+                entry["bbox"] = {seen.bbox.x, seen.bbox.y, seen.bbox.width, seen.bbox.height};
+                entry["truncated"] = seen.truncated;
+                entry["nearest_m"] = seen.nearestM;
+                entry["farthest_m"] = seen.farthestM;
+            }
+            obstacles.push_back(std::move(entry));
         }
         gt << json{{"frame", i}, {"time_s", i / spec.fps}, {"obstacles", obstacles}}.dump() << "\n";
         if (progress) progress(i + 1, spec.frames);

@@ -16,7 +16,7 @@
 namespace parallax::sim {
 
 /// Bumped whenever the renderer's output changes, so cached clips are regenerated.
-inline constexpr int kGeneratorVersion = 2;
+inline constexpr int kGeneratorVersion = 3;
 
 struct RangeSensorSpec {
     std::string id;

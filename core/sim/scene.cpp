@@ -1,6 +1,7 @@
 #include "sim/scene.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -309,6 +310,30 @@ double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, do
         }
     }
     return best;
+}
+
+Silhouette silhouetteOf(const RenderedPair& frame, int obstacleId, const SceneSpec& spec) {
+    Silhouette s;
+    const double cx = (spec.width - 1) / 2.0, cy = (spec.height - 1) / 2.0;
+    int x0 = INT_MAX, y0 = INT_MAX, x1 = INT_MIN, y1 = INT_MIN;
+    s.nearestM = HUGE_VAL;
+    for (int y = 0; y < frame.objectId.rows; ++y) {
+        const int* id = frame.objectId.ptr<int>(y);
+        for (int x = 0; x < frame.objectId.cols; ++x) {
+            if (id[x] != obstacleId) continue;
+            ++s.pixels;
+            x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+            const double z = frame.depth.at<float>(y, x);
+            const double d = z * std::hypot((x - cx) / spec.focalPx, (y - cy) / spec.focalPx, 1.0);
+            s.nearestM = std::min(s.nearestM, d);
+            s.farthestM = std::max(s.farthestM, d);
+            s.maxDisparityPx = std::max(s.maxDisparityPx, static_cast<double>(frame.disparity.at<float>(y, x)));
+        }
+    }
+    if (s.pixels == 0) return Silhouette{};
+    s.bbox = {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+    s.truncated = x0 == 0 || y0 == 0 || x1 == frame.objectId.cols - 1 || y1 == frame.objectId.rows - 1;
+    return s;
 }
 
 }  // namespace parallax::sim

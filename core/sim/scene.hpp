@@ -56,6 +56,18 @@ struct RenderedPair {
 };
 RenderedPair renderFrame(const Scene& scene, int frameIndex);
 
+/// What the left view of a rendered frame shows of one obstacle: the ground truth an evaluation needs to
+/// judge only the obstacles a matcher could see whole (nearer obstacles occluding part of it are not flagged).
+struct Silhouette {
+    int pixels = 0;          ///< visible pixels; 0: out of view or hidden
+    cv::Rect bbox;           ///< of the visible pixels
+    bool truncated = false;  ///< touches the image border: part of it lies outside the view
+    double nearestM = 0;     ///< Euclidean distance from the left camera centre of its nearest visible point
+    double farthestM = 0;    ///< ... and of its farthest
+    double maxDisparityPx = 0;
+};
+Silhouette silhouetteOf(const RenderedPair& frame, int obstacleId, const SceneSpec& spec);
+
 /// Distance (m) along rays inside a cone around the forward axis to the nearest surface, as a range
 /// sensor at the left camera centre would report; maxRange when nothing is nearer.
 double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, double maxRange);

@@ -192,32 +192,39 @@ PY
     expect_in "000005.png" out.txt
     [ -s out/obstacles.jsonl ] || fail "frames before the failure must be written" ;;
   run_ground_truth)
-    # The sample's obstacle positions against its ground truth, end to end through the CLI (census, filters,
-    # spheres): a look-ahead long enough to hold the whole box ahead (threshold.margin_m = 4: 5.7 m).
+    # The sample's obstacle positions against its ground truth, end to end through the CLI (census, filters, ground
+    # classes, spheres) with the quick start's config and a look-ahead long enough to hold the whole box ahead
+    # (threshold.margin_m = 4: 5.7 m). Judged (issue target: centre within 5 % of the distance, radius within 20 %)
+    # where the box is seen whole: not cut by the image border, all of it inside the look-ahead, 20 px wide.
     "$cli" sample --out clip --frames 40 >/dev/null
-    run_expect 0 "$cli" run --source sample:clip --out out --set threshold.margin_m=4
+    run_expect 0 "$cli" run --source sample:clip --out out --config "$src/samples/sample-flight.yaml" --set threshold.margin_m=4
     python3 - out/obstacles.jsonl clip/ground_truth.jsonl <<'PY' || fail "obstacle centres are off the ground truth"
 import json, math, sys
 found = [json.loads(l) for l in open(sys.argv[1])]
 truth = [json.loads(l) for l in open(sys.argv[2])]
-checked, worst, spurious = 0, 0.0, 0
+checked, worst_centre, worst_radius, spurious = 0, 0.0, 0.0, 0
 for frame in found:
-    if not frame["obstacles"]:
-        continue
-    # The box ahead is the largest component; smaller ones are counted (the matcher's window spreads the box's
-    # disparity over the thin pole standing behind its top edge: a 50-90 px blob at the box's depth).
-    o = max(frame["obstacles"], key=lambda ob: ob["pixels"])
-    spurious += len(frame["obstacles"]) - 1
-    gt = min(truth[frame["frame"]]["obstacles"], key=lambda g: math.dist(g["center_m"], o["center_m"]))
-    distance = math.hypot(*gt["center_m"])
-    error = math.dist(gt["center_m"], o["center_m"]) / distance
-    worst = max(worst, error)
-    checked += 1
-    assert error <= 0.10, f"frame {frame['frame']}: centre {o['center_m']} vs {gt['center_m']} ({100 * error:.1f} %)"
-    assert o["radius_m"] <= 1.3 * gt["radius_m"], f"frame {frame['frame']}: radius {o['radius_m']} vs {gt['radius_m']}"
-assert checked >= 10, f"only {checked} frames with the obstacle"
-assert spurious <= 3, f"{spurious} spurious components"
-print(f"{checked} frames, worst centre error {100 * worst:.1f} % of the distance, {spurious} spurious components")
+    for gt in truth[frame["frame"]]["obstacles"]:
+        whole = gt["pixels"] > 0 and not gt["truncated"] and gt["bbox"][2] >= 20
+        if not whole or gt["farthest_m"] >= frame["lookahead_m"]:
+            continue
+        assert frame["obstacles"], f"frame {frame['frame']}: obstacle {gt['id']} inside the look-ahead not detected"
+        o = min(frame["obstacles"], key=lambda ob: math.dist(gt["center_m"], ob["center_m"]))
+        # Smaller components are counted: the matcher's window spreads the box's disparity over the thin pole
+        # standing behind its top edge (a blob at the box's depth).
+        spurious += len(frame["obstacles"]) - 1
+        distance = math.hypot(*gt["center_m"])
+        centre = math.dist(gt["center_m"], o["center_m"]) / distance
+        # The box's bounding sphere holds its corners; the visible faces span less of it (radius within 20 %).
+        radius = (o["radius_m"] - gt["radius_m"]) / gt["radius_m"]
+        worst_centre, worst_radius = max(worst_centre, centre), max(worst_radius, abs(radius))
+        checked += 1
+        assert centre <= 0.05, f"frame {frame['frame']}: centre {o['center_m']} vs {gt['center_m']} ({100 * centre:.1f} %)"
+        assert abs(radius) <= 0.20, f"frame {frame['frame']}: radius {o['radius_m']:.3f} vs {gt['radius_m']:.3f} ({100 * radius:+.0f} %)"
+assert checked >= 8, f"only {checked} frames with the box seen whole"
+assert spurious <= 2, f"{spurious} spurious components"
+print(f"{checked} frames, worst centre error {100 * worst_centre:.1f} % of the distance, worst radius error "
+      f"{100 * worst_radius:.0f} %, {spurious} spurious components")
 PY
     ;;
   record_and_replay)

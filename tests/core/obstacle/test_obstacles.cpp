@@ -105,15 +105,14 @@ TEST(Obstacles, SpheresMatchGroundTruthWithExactDisparity) {
             const cv::Vec3d truth = o.center - cam;
             const double distance = cv::norm(truth);
             // Each ground-truth obstacle inside the look-ahead distance and at least 20 px wide must be found.
-            const double widthPx = 2 * o.halfSize[0] * s.scene.spec.focalPx / truth[2];
-            if (distance + o.boundingRadius() > 12.0 || widthPx < 20) continue;
+            const sim::Silhouette seen = sim::silhouetteOf(r, o.id, s.scene.spec);
+            if (seen.pixels == 0 || seen.farthestM >= 12.0 || seen.bbox.width < 20) continue;
             const obstacle::Obstacle* best = nullptr;
             for (const auto& g : found)
                 if (!best || cv::norm(g.centerM - truth) < cv::norm(best->centerM - truth)) best = &g;
             ASSERT_NE(best, nullptr) << "frame " << f << ": obstacle " << o.id << " not detected";
             // Cut by the image border, an obstacle cannot be modelled from what is visible: detection only.
-            const cv::Rect inside(1, 1, s.scene.spec.width - 2, s.scene.spec.height - 2);
-            if ((best->bbox & inside) != best->bbox) continue;
+            if (seen.truncated) continue;
             const double centreError = cv::norm(best->centerM - truth) / distance;
             const double radiusError = std::abs(best->radiusM - o.boundingRadius()) / o.boundingRadius();
             worstCentre = std::max(worstCentre, centreError);

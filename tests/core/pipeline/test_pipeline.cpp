@@ -144,7 +144,7 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     // Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
     sim::Scene scene;
     scene.spec.ground = false;
-    scene.spec.frames = 24;
+    scene.spec.frames = 30;
     auto add = [&](sim::ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
         sim::Obstacle o;
         o.id = static_cast<int>(scene.obstacles.size()) + 1;
@@ -184,13 +184,19 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
             for (const auto& g : result->obstacles)
                 if (!best || cv::norm(g.centerM - truth) < cv::norm(best->centerM - truth)) best = &g;
             ASSERT_NE(best, nullptr) << "frame " << f << ": obstacle " << o.id << " not detected";
-            const cv::Rect inside(1, 1, sp.width - 2, sp.height - 2);
-            // Closer than 3 m the centre error reaches 5.4 % (2.6 m, sphere): recorded in docs/benchmarks.md.
-            if ((best->bbox & inside) != best->bbox || distance > 10.0 || distance < 3.0) continue;
+            // Judged only where the matcher sees the whole object: its true silhouette clear of the rows and
+            // columns the windows cannot cover, and on the left no nearer the edge than its own disparity (a
+            // left-reference matcher has no right-image column to compare there).
+            const sim::Silhouette seen = sim::silhouetteOf(r, o.id, sp);
+            const int guard = std::max(cfg.census.window, cfg.shd.window) / 2 + 1;
+            const bool whole = seen.pixels > 0 && seen.bbox.x >= seen.maxDisparityPx + guard && seen.bbox.y >= guard &&
+                               seen.bbox.br().x <= sp.width - guard && seen.bbox.br().y <= sp.height - guard;
+            if (!whole || distance > 10.0) continue;
             EXPECT_LE(cv::norm(best->centerM - truth) / distance, 0.05) << "frame " << f << " " << sim::kindName(o.kind);
             // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it
             // measures against the image edges and ignores stray outline pixels (obstacle.radius_quantile):
-            // measured sphere +5..+19 %, box -18..+1 % (docs/benchmarks.md). Target: within 20 %.
+            // measured 2.2-10 m, sphere +3..+19 %, box -16..-1 %, centres within 2.7 % (docs/benchmarks.md).
+            // Target: centre within 5 %, radius within 20 %.
             const double radiusError = (best->radiusM - o.boundingRadius()) / o.boundingRadius();
             EXPECT_GE(radiusError, -0.20) << "frame " << f << " " << sim::kindName(o.kind);
             EXPECT_LE(radiusError, 0.20) << "frame " << f << " " << sim::kindName(o.kind);

@@ -69,6 +69,43 @@ TEST(SimScene, SphereDepthMatchesAnIndependentIntersection) {
     if (checked == 0) GTEST_SKIP() << "no sphere visible in the default scene";
 }
 
+TEST(SimScene, SilhouetteOfASphereMatchesItsGeometry) {
+    Scene scene;
+    scene.spec.ground = false;
+    Obstacle ahead;  // 0.5 m sphere, 4 m ahead on the axis: seen whole
+    ahead.id = 1;
+    ahead.center = {0, 0, 4};
+    ahead.halfSize = {0.5, 0.5, 0.5};
+    Obstacle edge = ahead;  // half out of the view on the right
+    edge.id = 2;
+    edge.center = {2.4, 0, 4};
+    Obstacle behind = ahead;  // behind the camera: not in view
+    behind.id = 3;
+    behind.center = {0, 0, -4};
+    scene.obstacles = {ahead, edge, behind};
+    const auto& sp = scene.spec;
+    const RenderedPair r = renderFrame(scene, 0);
+
+    const Silhouette s = silhouetteOf(r, 1, sp);
+    EXPECT_FALSE(s.truncated);
+    // Nearest point D - R straight ahead; farthest visible: the rim, at sqrt(D^2 - R^2) (the rim pixels' centres
+    // lie up to a pixel inside the tangent, where the distance falls steeply: 3.4 cm short here).
+    EXPECT_NEAR(s.nearestM, 3.5, 1e-3);
+    EXPECT_NEAR(s.farthestM, std::sqrt(16.0 - 0.25), 0.05);
+    // Silhouette half-width f * tan(asin(R / D)) about the image centre.
+    const double halfPx = sp.focalPx * std::tan(std::asin(0.5 / 4.0));
+    EXPECT_NEAR(s.bbox.width, 2 * halfPx, 2.0);
+    EXPECT_NEAR(s.bbox.x + s.bbox.width / 2.0, sp.width / 2.0, 1.0);
+    EXPECT_NEAR(s.pixels, CV_PI * halfPx * halfPx, 0.05 * CV_PI * halfPx * halfPx);
+    EXPECT_NEAR(s.maxDisparityPx, sp.focalPx * sp.baselineM / 3.5, 0.01);
+
+    const Silhouette cut = silhouetteOf(r, 2, sp);
+    EXPECT_GT(cut.pixels, 0);
+    EXPECT_TRUE(cut.truncated);
+    EXPECT_EQ(cut.bbox.br().x, sp.width);
+    EXPECT_EQ(silhouetteOf(r, 3, sp).pixels, 0);
+}
+
 TEST(SimScene, RightViewWarpedByGroundTruthMatchesLeftView) {
     const Scene scene = makeScene(SceneSpec{});
     const RenderedPair r = renderFrame(scene, 10);
@@ -130,6 +167,16 @@ TEST(SimClip, WritesTheDocumentedLayout) {
         EXPECT_TRUE(obs[0]["id"].is_number_integer());
         EXPECT_EQ(obs[0]["center_m"].size(), 3u);
         EXPECT_GT(obs[0]["radius_m"].get<double>(), 0.0);
+        for (const auto& o : obs) {
+            ASSERT_TRUE(o["pixels"].is_number_integer());
+            if (o["pixels"].get<int>() == 0) {
+                EXPECT_FALSE(o.contains("bbox"));
+                continue;
+            }
+            EXPECT_EQ(o["bbox"].size(), 4u);
+            EXPECT_TRUE(o["truncated"].is_boolean());
+            EXPECT_LE(o["nearest_m"].get<double>(), o["farthest_m"].get<double>());
+        }
     }
     // The camera approaches at speed/fps metres per frame.
     const double dz = frames[0]["obstacles"][0]["center_m"][2].get<double>() - frames[1]["obstacles"][0]["center_m"][2].get<double>();
