@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include "base/allocator.hpp"
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
     ui::ParameterRow* census = window.parameterPanel()->row("census.window");
     ui::ParameterRow* target = matcher == "census" ? census : row;
     std::vector<double> ms, applyMs, processMs, paintMs;
+    std::map<std::string, std::vector<double>> stageMs;
     for (int i = 0; i < repetitions; ++i) {
         const long long now = std::get<long long>(target->entry().get(engine.config()));
         const long long next = now == 7 ? 9 : 7;
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
         ms.push_back(t.nsecsElapsed() / 1e6);
         paintMs.push_back(ms.back() - shownAt);
         processMs.push_back(window.currentResult()->totalMs);
+        for (const auto& stage : window.currentResult()->stageTimes) stageMs[stage.stage].push_back(stage.ms);
     }
     auto report = [](const char* what, std::vector<double> v) {
         std::sort(v.begin(), v.end());
@@ -91,6 +94,7 @@ int main(int argc, char** argv) {
     report("slider change -> redrawn views", ms);
     report("  of which: config applied", applyMs);
     report("  of which: frame processing", processMs);
+    for (auto& [name, times] : stageMs) report(("      " + name).c_str(), times);
     report("  of which: painting the window", paintMs);
     return 0;
 }

@@ -4,6 +4,7 @@
 #include <QDoubleSpinBox>
 #include <QFutureWatcher>
 #include <QHBoxLayout>
+#include <QTimer>
 #include <QLabel>
 #include <QSurfaceFormat>
 #include <QToolButton>
@@ -175,14 +176,8 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     connect(m_voxel, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { requestCloud(); });
 
     Scene& s = *m_scene;
-    s.widget = new QVTKOpenGLNativeWidget(this);
-    s.widget->setMinimumSize(320, 240);
-    s.widget->setRenderWindow(s.window);
     s.window->AddRenderer(s.renderer);
     s.renderer->SetBackground(0.09, 0.09, 0.11);
-    vtkNew<vtkInteractorStyleTrackballCamera> style;
-    s.widget->interactor()->SetInteractorStyle(style);
-    layout->addWidget(s.widget, 1);
     m_info = new QLabel("no frame yet", this);
     layout->addWidget(m_info);
 
@@ -219,7 +214,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         sc.cloud->GetPointData()->SetScalars(colours);
         m_building = false;
         updateInfo();
-        sc.widget->update();
+        requestRender();
         Q_EMIT cloudShown(sc.cloudFrame);
         if (m_cloudWanted) requestCloud();
     });
@@ -238,6 +233,37 @@ void SceneView::showEvent(QShowEvent* e) {
     refresh();  // it may have missed results while hidden
 }
 
+void SceneView::paintEvent(QPaintEvent* e) {
+    QWidget::paintEvent(e);
+    // The render widget is made on the first paint, not the first show: when the main window first shows,
+    // every tabbed dock is shown for a moment before the tab bars hide all but the front one, and only the
+    // front one is painted.
+    if (!m_scene->widget)
+        QTimer::singleShot(0, this, [this] {
+            if (!isVisible() || m_scene->widget) return;
+            ensureRenderWidget();
+            refresh();
+        });
+}
+
+void SceneView::ensureRenderWidget() {
+    Scene& s = *m_scene;
+    if (s.widget) return;
+    // Made when first shown: an OpenGL widget switches its whole top-level window to OpenGL composition,
+    // which with software OpenGL cost every other view's repaint ~10 ms while the 3D view was never opened.
+    s.widget = new QVTKOpenGLNativeWidget(this);
+    s.widget->setMinimumSize(320, 240);
+    s.widget->setRenderWindow(s.window);
+    vtkNew<vtkInteractorStyleTrackballCamera> style;
+    s.widget->interactor()->SetInteractorStyle(style);
+    static_cast<QVBoxLayout*>(layout())->insertWidget(1, s.widget, 1);  // between the tool bar and the info line
+}
+
+void SceneView::requestRender() {
+    // A paint request, not a render: several changes in one event-loop pass cost one render.
+    if (m_scene->widget) m_scene->widget->update();
+}
+
 void SceneView::refresh() {
     if (!m_result) return;
     drawOverlays(*m_result);
@@ -246,8 +272,7 @@ void SceneView::refresh() {
         m_presetApplied = true;
     }
     if (m_result->index != m_scene->cloudFrame) requestCloud();
-    // A paint request, not a render: several changes in one event-loop pass cost one render.
-    m_scene->widget->update();
+    requestRender();
 }
 
 void SceneView::requestCloud() {
@@ -364,10 +389,13 @@ void SceneView::applyPreset(Preset preset) {
     }
     cam->SetViewAngle(50);
     m_scene->renderer->ResetCameraClippingRange();
-    m_scene->widget->update();
+    requestRender();
 }
 
 QImage SceneView::snapshot() {
+    ensureRenderWidget();
+    // A render widget made a moment ago has no OpenGL context yet; a framebuffer grab initialises it.
+    if (!m_scene->widget->isValid()) m_scene->widget->grabFramebuffer();
     m_scene->window->Render();
     vtkNew<vtkWindowToImageFilter> grab;
     grab->SetInput(m_scene->window);

@@ -47,10 +47,13 @@ Q_SIGNALS:
 
 protected:
     void showEvent(QShowEvent* e) override;
+    void paintEvent(QPaintEvent* e) override;
 
 private:
     struct Scene;
     void refresh();
+    void ensureRenderWidget();
+    void requestRender();
     void requestCloud();
     void drawOverlays(const pipeline::FrameResult& r);
     void updateInfo();

@@ -406,38 +406,48 @@ void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int wid
     const int side = 2 * radius + 1;
     const int bits = side * side - 1;
     const int words = (bits + 15) / 16;
-    std::vector<int> dxs, dys;
+    // Neighbour n (row-major, centre skipped) is bit n % 16 of word n / 16; offsets from the centre pixel.
+    std::vector<std::ptrdiff_t> offsets;
     for (int dy = -radius; dy <= radius; ++dy)
         for (int dx = -radius; dx <= radius; ++dx)
-            if (dx != 0 || dy != 0) {
-                dxs.push_back(dx);
-                dys.push_back(dy);
-            }
+            if (dx != 0 || dy != 0) offsets.push_back(static_cast<std::ptrdiff_t>(dy) * static_cast<std::ptrdiff_t>(stride) + dx);
     const hn::ScalableTag<std::uint16_t> d16;
     const int lanes = static_cast<int>(hn::Lanes(d16));
     for (int y = std::max(radius, rowBegin); y < std::min(height - radius, rowEnd); ++y) {
         const std::uint16_t* row = image + static_cast<std::size_t>(y) * stride;
-        int x = radius;
-        for (; x + lanes <= width - radius; x += lanes) {
-            const auto centre = hn::LoadU(d16, row + x);
+        std::uint16_t* out = planes + static_cast<std::size_t>(y) * width;
+        auto vectorAt = [&](int x) {
+            const std::uint16_t* c = row + x;
+            const auto centre = hn::LoadU(d16, c);
             for (int p = 0; p < words; ++p) {
+                // Highest bit first, each step acc = 2 acc + (neighbour < centre): a true mask is all ones (-1).
+                const std::ptrdiff_t* off = offsets.data() + p * 16;
+                const int count = std::min(16, bits - p * 16);
                 auto acc = hn::Zero(d16);
-                for (int b = 0; b < 16 && p * 16 + b < bits; ++b) {
-                    const int n = p * 16 + b;
-                    const auto nb = hn::LoadU(d16, image + static_cast<std::ptrdiff_t>(y + dys[n]) * static_cast<std::ptrdiff_t>(stride) + x + dxs[n]);
-                    acc = hn::Or(acc, hn::IfThenElseZero(hn::Lt(nb, centre), hn::Set(d16, static_cast<std::uint16_t>(1u << b))));
+                auto step = [&](int b) { acc = hn::Sub(hn::Add(acc, acc), hn::VecFromMask(d16, hn::Lt(hn::LoadU(d16, c + off[b]), centre))); };
+                if (count == 16) {
+                    HWY_UNROLL(16)
+                    for (int b = 15; b >= 0; --b) step(b);
+                } else {
+                    for (int b = count - 1; b >= 0; --b) step(b);
                 }
-                hn::StoreU(acc, d16, planes + p * planeSize + static_cast<std::size_t>(y) * width + x);
+                hn::StoreU(acc, d16, out + p * planeSize + x);
             }
+        };
+        int x = radius;
+        for (; x + lanes <= width - radius; x += lanes) vectorAt(x);
+        // The last columns: one vector ending at the last one, overlapping pixels already done (same values),
+        // instead of a scalar tail 30 times slower per pixel (it took most of the time at 640 px).
+        if (x < width - radius && width - radius - lanes >= radius) {
+            vectorAt(width - radius - lanes);
+            x = width - radius;
         }
         for (; x < width - radius; ++x) {
             for (int p = 0; p < words; ++p) {
                 std::uint16_t v = 0;
-                for (int b = 0; b < 16 && p * 16 + b < bits; ++b) {
-                    const int n = p * 16 + b;
-                    if (image[static_cast<std::size_t>(y + dys[n]) * stride + x + dxs[n]] < row[x]) v |= static_cast<std::uint16_t>(1u << b);
-                }
-                planes[p * planeSize + static_cast<std::size_t>(y) * width + x] = v;
+                for (int b = 0; b < 16 && p * 16 + b < bits; ++b)
+                    if (row[x + offsets[static_cast<std::size_t>(p * 16 + b)]] < row[x]) v |= static_cast<std::uint16_t>(1u << b);
+                out[p * planeSize + x] = v;
             }
         }
     }

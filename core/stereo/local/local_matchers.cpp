@@ -160,8 +160,12 @@ private:
         job.censusWords = planes;
         job.planeSize = left.total();
         const cv::Mat* views[2] = {&left, &right};
+        // The transform writes every pixel but a border of rc; the border stays zero from the last
+        // allocation of the same shape, so the 3-6 MB are cleared only when it changes.
+        const bool reshape = m_planes[0].size() != job.planeSize * planes || m_planesRadius != rc;
+        m_planesRadius = rc;
         for (int v = 0; v < 2; ++v) {
-            m_planes[v].assign(job.planeSize * planes, 0);
+            if (reshape) m_planes[v].assign(job.planeSize * planes, 0);
             cv::Mat img = *views[v];
             if (m_census.preOpening > 1)
                 cv::morphologyEx(img, img, cv::MORPH_OPEN,
@@ -187,6 +191,7 @@ private:
     ShdParams m_shd;
     cv::Mat m_wide[2];
     std::vector<std::uint16_t> m_planes[2];
+    int m_planesRadius = -1;
     std::vector<std::uint16_t> m_reversed;
 };
 
