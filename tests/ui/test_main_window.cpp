@@ -131,9 +131,17 @@ private Q_SLOTS:
         for (auto* dock : window.findChildren<QDockWidget*>()) {
             dock->raise();
             QTest::qWait(50);
+            // An image view raised gets its picture (background tabs are drawn when they come to the front).
+            if (auto* view = qobject_cast<ui::ImageView*>(dock->widget()))
+                QTRY_VERIFY2_WITH_TIMEOUT(!view->image().isNull(), qPrintable(dock->objectName()), 5000);
             const QImage shot = dock->grab().toImage();
             QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/" + dock->objectName() + ".png"));
         }
+        // U-disparity: one column per image column, stretched rows of the matcher's disparities.
+        auto* udisp = qobject_cast<ui::ImageView*>(window.findChild<QDockWidget*>("view.udisparity")->widget());
+        QVERIFY(udisp);
+        QCOMPARE(udisp->image().width(), r->disparity.disparity16.cols);
+        QVERIFY(udisp->image().height() >= r->disparity.numDisparities);
     }
 
     void threeDViewShowsCloudSpheresAndRegions() {

@@ -92,6 +92,7 @@ void MainWindow::buildViews() {
     m_obstacleView = new ImageView("Obstacles (connected components)", this);
     m_classView = new ImageView("Classes: road green, obstacle red", this);
     m_vDisparityView = new ImageView("V-disparity and road profile", this);
+    m_uDisparityView = new ImageView("U-disparity: columns x disparity, look-ahead line", this);
     m_topDown = new TopDownView(this);
     m_performance = new PerformanceView(this);
     m_scene = new SceneView(this);
@@ -108,6 +109,7 @@ void MainWindow::buildViews() {
     QDockWidget* obstacles = dock(m_obstacleView, "Obstacles", "view.obstacles");
     QDockWidget* classes = dock(m_classView, "Classes", "view.classes");
     QDockWidget* vdisp = dock(m_vDisparityView, "V-disparity", "view.vdisparity");
+    QDockWidget* udisp = dock(m_uDisparityView, "U-disparity", "view.udisparity");
     QDockWidget* topDown = dock(m_topDown, "Top-down / sectors", "view.topdown");
     QDockWidget* perf = dock(m_performance, "Performance", "view.performance");
     QDockWidget* scene = dock(m_scene, "3D", "view.3d");
@@ -120,6 +122,7 @@ void MainWindow::buildViews() {
     tabifyDockWidget(left, classes);
     tabifyDockWidget(right, threshold);
     tabifyDockWidget(disparity, vdisp);
+    tabifyDockWidget(disparity, udisp);
     tabifyDockWidget(obstacles, topDown);
     tabifyDockWidget(obstacles, perf);
     tabifyDockWidget(obstacles, scene);
@@ -408,6 +411,7 @@ void MainWindow::drawViews() {
     if (m_obstacleView->isVisible()) m_obstacleView->setImage(withObstacles(labelImage(r), r));
     if (m_classView->isVisible()) m_classView->setImage(classImage(r));
     if (m_vDisparityView->isVisible()) m_vDisparityView->setImage(vDisparityImage(r, cfg.ground.minSlope));
+    if (m_uDisparityView->isVisible()) m_uDisparityView->setImage(uDisparityImage(r));
     m_topDown->setResult(m_current, cfg.ground.farthestM);  // cheap: draws in its paint event
     m_scene->setResult(m_current, cfg.ground.farthestM);   // draws only while shown
 }

@@ -101,6 +101,7 @@ private:
     ImageView* m_obstacleView = nullptr;
     ImageView* m_classView = nullptr;
     ImageView* m_vDisparityView = nullptr;
+    ImageView* m_uDisparityView = nullptr;
     TopDownView* m_topDown = nullptr;
     PerformanceView* m_performance = nullptr;
     SceneView* m_scene = nullptr;

@@ -5,6 +5,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 
+#include "ground/ground.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/mat_qimage.hpp"
 
@@ -71,15 +72,23 @@ QImage classImage(const pipeline::FrameResult& r) {
     return base;
 }
 
-QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
-    if (r.vDisparity.empty()) return {};
+namespace {
+// A histogram image (V- or U-disparity counts) as 8-bit grey, log-scaled so sparse bins still show.
+cv::Mat logCountImage(const cv::Mat& counts) {
     cv::Mat logCounts;
-    r.vDisparity.convertTo(logCounts, CV_32F);
+    counts.convertTo(logCounts, CV_32F);
     cv::log(logCounts + 1.0f, logCounts);
     double maxValue = 0;
     cv::minMaxLoc(logCounts, nullptr, &maxValue);
     cv::Mat grey;
     logCounts.convertTo(grey, CV_8U, maxValue > 0 ? 255.0 / maxValue : 1.0);
+    return grey;
+}
+}  // namespace
+
+QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
+    if (r.vDisparity.empty()) return {};
+    const cv::Mat grey = logCountImage(r.vDisparity);
     // Narrow (d_max + 1 columns for h rows): stretched sideways so the profile is visible; x scaled by k below.
     const int k = std::max(1, grey.rows / std::max(1, grey.cols));
     QImage image = toQImage(grey).convertToFormat(QImage::Format_RGB32).scaled(grey.cols * k, grey.rows, Qt::IgnoreAspectRatio, Qt::FastTransformation);
@@ -102,6 +111,31 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
     } else {
         p.setPen(QColor(255, 80, 80));
         p.drawText(QPointF(4, image.height() - 6), QString("no road profile (no line steeper than T_s = %1)").arg(minSlope));
+    }
+    return image;
+}
+
+QImage uDisparityImage(const pipeline::FrameResult& r) {
+    if (r.disparity.disparity16.empty()) return {};
+    const int maxDisparity = r.disparity.minDisparity + r.disparity.numDisparities - 1;
+    const cv::Mat grey = logCountImage(ground::uDisparity(r.disparity.toFloat(), r.disparity.valid, std::max(0, maxDisparity)));
+    // Short (d_max + 1 rows for w columns): stretched downwards; row d is drawn at k d.
+    const int k = std::max(1, grey.cols / std::max(1, 2 * grey.rows));
+    QImage image = toQImage(grey).convertToFormat(QImage::Format_RGB32).scaled(grey.cols, grey.rows * k, Qt::IgnoreAspectRatio, Qt::FastTransformation);
+    QPainter p(&image);
+    QFont f = p.font();
+    f.setPixelSize(std::max(8, image.height() / 16));
+    p.setFont(f);
+    // Nearer than the look-ahead distance = larger disparity than f B / look-ahead: below this line.
+    if (r.lookaheadM > 0 && r.focalPx > 0 && r.baselineM > 0) {
+        const double d = r.focalPx * r.baselineM / r.lookaheadM;
+        p.setPen(QPen(QColor(255, 80, 80), 1));
+        p.drawLine(QPointF(0, k * d), QPointF(image.width(), k * d));
+        const QString label = QString("look-ahead %1 m = %2 px: nearer below").arg(r.lookaheadM, 0, 'f', 1).arg(d, 0, 'f', 1);
+        QRect box = p.fontMetrics().boundingRect(label).adjusted(-3, -1, 3, 1);
+        box.moveTopLeft({2, std::min(image.height() - box.height(), static_cast<int>(k * d) + 2)});
+        p.fillRect(box, QColor(0, 0, 0, 170));  // legible over bright bins
+        p.drawText(box, Qt::AlignCenter, label);
     }
     return image;
 }

@@ -16,6 +16,9 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r);
 QImage classImage(const pipeline::FrameResult& r);
 /// V-disparity (log counts) with the fitted road line, or a note that none was found.
 QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope);
+/// U-disparity (log counts per image column and disparity, near at the bottom) with the look-ahead
+/// distance's disparity as a line: obstacles are the bright horizontal segments below it.
+QImage uDisparityImage(const pipeline::FrameResult& r);
 /// Colour legend of the disparity view: the same colormap over the matcher's range, ticks in px and the
 /// depth in m each stands for (depth = focal * baseline / disparity).
 QImage disparityLegend(const pipeline::FrameResult& r, int width);

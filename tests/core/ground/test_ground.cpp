@@ -112,6 +112,22 @@ TEST(RoadProfile, MatchesTheAnalyticGroundLine) {
     EXPECT_NEAR(profile->s0, s0, 0.02 * std::abs(s0));
 }
 
+TEST(UDisparity, CountsEachColumnsValidPixelsAndShowsAnObstacleAsARowSegment) {
+    // U-disparity is the column-wise histogram: each column's counts sum to its valid pixels, and an obstacle
+    // facing the camera is a horizontal segment at its disparity over the columns it covers.
+    cv::Mat d(60, 80, CV_32F, cv::Scalar(2.0f)), valid(60, 80, CV_8U, cv::Scalar(255));
+    d(cv::Rect(20, 10, 30, 25)).setTo(17.4f);  // a wall at 17.4 px (rounds to 17)
+    valid(cv::Rect(0, 50, 80, 5)).setTo(0);     // five invalid rows
+    d.at<float>(0, 0) = 99.f;                   // beyond the range: not counted
+    const cv::Mat u = ground::uDisparity(d, valid, 31);
+    ASSERT_EQ(u.size(), cv::Size(80, 32));
+    for (int x = 0; x < 80; ++x) EXPECT_EQ(cv::sum(u.col(x))[0], x == 0 ? 54 : 55) << "column " << x;
+    for (int x = 20; x < 50; ++x) EXPECT_EQ(u.at<int>(17, x), 25);
+    EXPECT_EQ(u.at<int>(17, 19), 0);
+    EXPECT_EQ(u.at<int>(17, 50), 0);
+    EXPECT_EQ(u.at<int>(2, 20), 30);  // the rest of the column is the background
+}
+
 TEST(RoadProfile, NoGroundGivesNoProfileAndNoRoadClass) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
