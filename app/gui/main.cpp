@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
     parser.addOption(frameOption);
     QCommandLineOption viewOption("view", "Bring these views to the front (comma-separated dock names: 3d, topdown, classes, vdisparity, "
-                                          "threshold, performance, ...)", "names");
+                                          "udisparity, threshold, performance, ...)", "names");
     parser.addOption(viewOption);
     parser.process(app);
 
