@@ -34,8 +34,9 @@ cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM);
 /// least minAreaPx pixels as a sphere. Ids are the component labels; ObstacleTracker renumbers them.
 /// silhouetteMarginPx: how far window-based matching spreads an object's disparity beyond its outline
 /// (the matcher's window radius); the sphere's extent is measured that far inside the component and the
-/// margin (converted with focalPx at the object's depth) added back to the radius, less the spread measured
-/// against the grey image's edges (outlineSpreadPx) when `guide` is given.
+/// margin (converted with focalPx at the object's depth) added back to the radius and to the half-extent that
+/// places the centre behind the near surface, less the spread measured against the grey image's edges
+/// (outlineSpreadPx) when `guide` is given.
 std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points, const cv::Mat& depth, const DetectParams& params,
                                       double speedMps, cv::Mat& labels, int silhouetteMarginPx = 0, double focalPx = 0,
                                       const cv::Mat& guide = cv::Mat());
