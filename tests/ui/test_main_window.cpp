@@ -162,6 +162,16 @@ private Q_SLOTS:
         QVERIFY(r->regions.has_value());
         const int blocked = static_cast<int>(std::count_if(r->regions->grids.begin(), r->regions->grids.end(), [](const auto& g) { return g.blocked; }));
         QCOMPARE(scene->regionCount(), blocked);
+        // What the 3D area shows follows the frame without anything else asking for a render (VTK's widget
+        // paints its last render only: a stale view once went unnoticed here because snapshots render).
+        const QImage shownAt3 = scene->shownImage();
+        window.showFramePaused(1);
+        QTRY_COMPARE_WITH_TIMEOUT(scene->cloudFrame(), std::int64_t(1), 10000);
+        QTest::qWait(100);
+        QVERIFY2(scene->shownImage() != shownAt3, "the 3D view still shows frame 3 after frame 1 was drawn");
+        window.showFramePaused(3);
+        QTRY_COMPARE_WITH_TIMEOUT(scene->cloudFrame(), std::int64_t(3), 10000);
+        QTest::qWait(100);
         const QImage oblique = scene->snapshot();
         QVERIFY(!oblique.isNull());
         QVERIFY(oblique.save(QString(PARALLAX_UI_TEST_TMP) + "/view_3d.png"));

@@ -178,6 +178,10 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     Scene& s = *m_scene;
     s.window->AddRenderer(s.renderer);
     s.renderer->SetBackground(0.09, 0.09, 0.11);
+    // FXAA instead of VTK's default 8x multisampling: with software OpenGL a render took 21 ms multisampled
+    // and 10-12 ms with FXAA (the slider-to-redrawn latency with the 3D view in front 87 -> 66-73 ms).
+    s.window->SetMultiSamples(0);
+    s.renderer->SetUseFXAA(true);
     m_info = new QLabel("no frame yet", this);
     layout->addWidget(m_info);
 
@@ -260,9 +264,17 @@ void SceneView::ensureRenderWidget() {
 }
 
 void SceneView::requestRender() {
-    // A paint request, not a render: several changes in one event-loop pass cost one render.
-    if (m_scene->widget) m_scene->widget->update();
+    // The widget's paint only shows the last vtkRenderWindow::Render (VTK renders on request, not on paint), so
+    // a change of the scene must render. One render per event-loop pass however many changes it brought.
+    if (!m_scene->widget || m_renderPending) return;
+    m_renderPending = true;
+    QTimer::singleShot(0, this, [this] {
+        m_renderPending = false;
+        if (m_scene->widget && isVisible()) m_scene->window->Render();
+    });
 }
+
+QImage SceneView::shownImage() { return m_scene->widget ? m_scene->widget->grabFramebuffer() : QImage(); }
 
 void SceneView::refresh() {
     if (!m_result) return;

@@ -34,6 +34,8 @@ public:
     void applyPreset(Preset preset);
     /// The rendered picture of the VTK window (what the user sees in the 3D area).
     QImage snapshot();
+    /// What the 3D area shows now, without rendering again (null before the view is first painted).
+    QImage shownImage();
     /// Writes the current cloud (PCD or PLY by extension).
     Status saveCloud(const QString& path) const;
 
@@ -67,6 +69,7 @@ private:
     bool m_building = false;      ///< a cloud is being built on the worker
     bool m_cloudWanted = false;   ///< a newer result arrived while building
     bool m_presetApplied = false;
+    bool m_renderPending = false;  ///< a render is queued for the next event-loop pass
 };
 
 }  // namespace parallax::ui
