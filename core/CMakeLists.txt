@@ -62,8 +62,8 @@ parallax_core_library(deploy
 
 parallax_core_library(sim
   SOURCES sim/scene.cpp sim/clip.cpp
-  PUBLIC parallax::base opencv_core
-  PRIVATE parallax::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PUBLIC parallax::base parallax::calib opencv_core
+  PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 parallax_core_library(eval
   SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp

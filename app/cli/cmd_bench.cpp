@@ -90,7 +90,7 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
             const sim::RenderedPair r = sim::renderFrame(scene, i);
             frames.push_back({r.left, r.right, 0.0, i});
         }
-        const auto calibration = calib::rectifiedCalibration(size, spec.focalPx, spec.baselineM, (size.width - 1) / 2.0, (size.height - 1) / 2.0);
+        const auto calibration = sim::calibrationOf(spec);
         double fps[2] = {0, 0};
         std::vector<double> stage[6];
         for (int pipelined = 1; pipelined >= 0; --pipelined) {

@@ -143,18 +143,15 @@ Sphere fitSphere(const std::vector<cv::Point>& px, const cv::Rect& bbox, const c
     }
     if (trusted.empty()) return {};
 
-    cv::Vec3d lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
-    cv::Vec2d slopeLo(HUGE_VAL, HUGE_VAL), slopeHi(-HUGE_VAL, -HUGE_VAL);
-    for (const auto& v : trusted) {
-        for (int a = 0; a < 3; ++a) {
+    // Sideways extents (x, y) and the angles spanned (as slopes x/z, y/z).
+    cv::Vec2d lo(HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL), slopeLo = lo, slopeHi = hi;
+    for (const auto& v : trusted)
+        for (int a = 0; a < 2; ++a) {
             lo[a] = std::min(lo[a], v[a]);
             hi[a] = std::max(hi[a], v[a]);
-        }
-        for (int a = 0; a < 2; ++a) {
             slopeLo[a] = std::min(slopeLo[a], v[a] / v[2]);
             slopeHi[a] = std::max(slopeHi[a], v[a] / v[2]);
         }
-    }
     // The core lost silhouetteMarginPx of the outline; of that, what lies outside the object's image edges was
     // the matcher's spread, not the object (low-texture rims spread most: 4-5 px on the sample's sphere, 1-2 px
     // on a textured box). The rest comes back, in metres at the object's depth.

@@ -51,8 +51,7 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
     fs::remove(fs::path(dir) / "clip.json", ec);  // marks the clip incomplete until the end
 
     const Scene scene = makeScene(spec);
-    const auto calib = calib::rectifiedCalibration({spec.width, spec.height}, spec.focalPx, spec.baselineM, (spec.width - 1) / 2.0,
-                                                   (spec.height - 1) / 2.0);
+    const auto calib = calibrationOf(spec);
     if (Status s = calib::saveCalibration(calib, (fs::path(dir) / "calibration.yaml").string()); !s) return s;
 
     std::ofstream gt(fs::path(dir) / "ground_truth.jsonl");

@@ -3,7 +3,8 @@
 ///   left/NNNNNN.png right/NNNNNN.png      rectified views (8-bit BGR)
 ///   disparity/NNNNNN.pfm                   exact left-view disparity (px; 0 for sky)
 ///   calibration.yaml                       OpenCV-style calibration (already rectified)
-///   ground_truth.jsonl                     {"frame": i, "obstacles": [{"id", "center_m", "radius_m", "kind"}]}
+///   ground_truth.jsonl                     {"frame": i, "obstacles": [{"id", "center_m", "radius_m", "kind", "pixels",
+///                                          and when seen: "bbox", "truncated", "nearest_m", "farthest_m"}]}
 ///   telemetry.csv                          time_s,speed_mps
 ///   range.csv                              time_s,sensor_id,distance_m (ultrasonic 15 deg, tof 25 deg)
 ///   clip.json                              spec, sensors, generator version

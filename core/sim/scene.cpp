@@ -257,7 +257,7 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
     const double t = frameIndex / s.fps;
     const cv::Vec3d camLeft = cameraPosition(s, t);
     const cv::Vec3d camRight = camLeft + cv::Vec3d(s.baselineM, 0, 0);
-    const double cx = (s.width - 1) / 2.0, cy = (s.height - 1) / 2.0;
+    const auto [cx, cy] = principalPoint(s);
     RenderedPair out;
     out.left.create(s.height, s.width, CV_8UC3);
     out.right.create(s.height, s.width, CV_8UC3);
@@ -312,9 +312,16 @@ double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, do
     return best;
 }
 
+cv::Point2d principalPoint(const SceneSpec& spec) { return {(spec.width - 1) / 2.0, (spec.height - 1) / 2.0}; }
+
+calib::StereoCalibration calibrationOf(const SceneSpec& spec) {
+    const cv::Point2d c = principalPoint(spec);
+    return calib::rectifiedCalibration({spec.width, spec.height}, spec.focalPx, spec.baselineM, c.x, c.y);
+}
+
 Silhouette silhouetteOf(const RenderedPair& frame, int obstacleId, const SceneSpec& spec) {
     Silhouette s;
-    const double cx = (spec.width - 1) / 2.0, cy = (spec.height - 1) / 2.0;
+    const auto [cx, cy] = principalPoint(spec);
     int x0 = INT_MAX, y0 = INT_MAX, x1 = INT_MIN, y1 = INT_MIN;
     s.nearestM = HUGE_VAL;
     for (int y = 0; y < frame.objectId.rows; ++y) {

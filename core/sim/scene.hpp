@@ -9,6 +9,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "calib/calibration.hpp"
+
 namespace parallax::sim {
 
 enum class ObstacleKind { Sphere, Box, Pole };
@@ -47,6 +49,11 @@ Scene makeScene(const SceneSpec& spec);
 
 /// Camera centre of the left view at time t (world frame).
 cv::Vec3d cameraPosition(const SceneSpec& spec, double t);
+
+/// Where the optical axis meets the image: its centre, ((w - 1) / 2, (h - 1) / 2).
+cv::Point2d principalPoint(const SceneSpec& spec);
+/// The rendered pair's calibration: already rectified, focalPx, baselineM, principalPoint.
+calib::StereoCalibration calibrationOf(const SceneSpec& spec);
 
 struct RenderedPair {
     cv::Mat left, right;  ///< CV_8UC3 BGR

@@ -37,9 +37,7 @@ SceneSetup floatingScene() {
     add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
     add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
     add(sim::ObstacleKind::Pole, {1.9, 0.0, 10.5}, {0.12, 1.2, 0.12});
-    const auto& sp = s.scene.spec;
-    const auto c = calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
-    EXPECT_TRUE(s.rectifier.configure(c, {}).isOk());
+    EXPECT_TRUE(s.rectifier.configure(sim::calibrationOf(s.scene.spec), {}).isOk());
     return s;
 }
 
@@ -144,10 +142,7 @@ TEST(Obstacles, GroundInsideTheLookaheadIsReportedByThisPath) {
     scene.spec.ground = true;  // nothing but ground: visible from 1.5 / tan(23 deg) ~ 3.5 m on
     calib::Rectifier rect;
     const auto& sp = scene.spec;
-    ASSERT_TRUE(rect.configure(calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0,
-                                                           (sp.height - 1) / 2.0),
-                               {})
-                    .isOk());
+    ASSERT_TRUE(rect.configure(sim::calibrationOf(sp), {}).isOk());
     const sim::RenderedPair r = sim::renderFrame(scene, 0);
     cv::Mat d, valid, points, depth, labels;
     exactDisparity(r, d, valid);
@@ -166,13 +161,7 @@ TEST(Obstacles, IdsStayStableOverAHundredFrameApproach) {
     s.scene.spec.width = 160;     // a quarter of the pixels: the test renders 100 frames
     s.scene.spec.height = 120;
     s.scene.spec.focalPx = 140;
-    {
-        const auto& sp = s.scene.spec;
-        ASSERT_TRUE(s.rectifier.configure(calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0,
-                                                                      (sp.height - 1) / 2.0),
-                                          {})
-                        .isOk());
-    }
+    ASSERT_TRUE(s.rectifier.configure(sim::calibrationOf(s.scene.spec), {}).isOk());
     obstacle::ObstacleTracker tracker;
     std::map<int, int> idOf;  // ground-truth id -> engine id
     int frames = 0;

@@ -156,8 +156,7 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
     add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
     const auto& sp = scene.spec;
-    const auto calibration =
-        calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
+    const auto calibration = sim::calibrationOf(sp);
     config::PipelineConfig cfg;
     cfg.threshold.minM = 12.0;  // look far enough ahead to see both whole
     cfg.threshold.maxM = 12.0;
@@ -221,10 +220,7 @@ std::vector<StereoFrame> renderedFrames(int n) {
     }
     return frames;
 }
-calib::StereoCalibration sampleCalibration() {
-    const sim::SceneSpec sp;
-    return calib::rectifiedCalibration({sp.width, sp.height}, sp.focalPx, sp.baselineM, (sp.width - 1) / 2.0, (sp.height - 1) / 2.0);
-}
+calib::StereoCalibration sampleCalibration() { return sim::calibrationOf(sim::SceneSpec{}); }
 }  // namespace
 
 TEST(Engine, PipelinedRunGivesTheSameResultsInOrder) {
