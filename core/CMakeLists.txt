@@ -8,8 +8,9 @@ function(parallax_core_library name)
 endfunction()
 
 parallax_core_library(base
-  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp base/atomic_file.cpp param/value.cpp
-  PUBLIC opencv_core Threads::Threads)
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp base/atomic_file.cpp base/image_header.cpp param/value.cpp
+  PUBLIC opencv_core Threads::Threads
+  PRIVATE opencv_imgcodecs)
 
 parallax_core_library(config
   SOURCES config/registry.cpp config/config_io.cpp
@@ -17,11 +18,11 @@ parallax_core_library(config
   PRIVATE yaml-cpp)
 
 parallax_core_library(capture
-  SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp
+  SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp capture/gst_capture.cpp
           capture/open_source.cpp capture/sensor_tracks.cpp capture/memory_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
           capture/v4l2/v4l2_source.cpp
   PUBLIC parallax::base opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio)
+  PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio ${CMAKE_DL_LIBS})
 
 parallax_core_library(calib
   SOURCES calib/calibration.cpp calib/rectifier.cpp calib/calibrate.cpp

@@ -144,30 +144,51 @@ int benchCommand(const BenchOptions& o) {
     defaults.bm.prefilterType = stereo::BmPrefilter::XSobel;  // BM's cheapest prefilter (unless a config says otherwise)
     defaults.bm.speckleWindow = 0;                            // no speckle filtering: compare matching only
     defaults.sgbm.speckleWindow = 0;
-    std::vector<std::string> notes;
-    auto resolved = config::resolveConfig(o.config, o.sets, notes, defaults);
-    if (!resolved) return fail(resolved.error());
-    config::PipelineConfig base = *resolved;
+    config::PipelineConfig base;
+    if (int rc = loadSettings(o.config, o.sets, base, defaults); rc != kExitOk) return rc;
     base.stereo.threads = o.threads;
     auto windows = ints(o.windows, "windows");
-    if (!windows) return fail(windows.error());
+    if (!windows) return failUsage(windows.error());
     auto ranges = ints(o.ranges, "ranges");
-    if (!ranges) return fail(ranges.error());
+    if (!ranges) return failUsage(ranges.error());
     std::vector<cv::Size> sizes;
     for (const auto& s : text::split(o.resolutions, ',')) {
         int w = 0, h = 0;
-        if (std::sscanf(s.c_str(), "%dx%d", &w, &h) != 2 || w < 32 || h < 32 || w > 8192 || h > 8192)
-            return fail("--resolutions: '" + s + "' is not WIDTHxHEIGHT (32..8192)");
+        if (!text::parseSize(s, w, h) || w < 32 || h < 32 || w > 8192 || h > 8192)
+            return failUsage("--resolutions: '" + s + "' is not WIDTHxHEIGHT (32..8192)");
         sizes.emplace_back(w, h);
     }
     if (o.pipeline) return benchPipeline(o, base, sizes);
     const auto matcherNames = text::split(o.matchers, ',');
     for (const auto& m : matcherNames)
-        if (m != "sad" && m != "census" && m != "bm" && m != "sgbm") return fail("--matchers: unknown matcher '" + m + "'");
+        if (m != "sad" && m != "census" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "'");
     if (!o.simd.empty() && !stereo::local::restrictTarget(o.simd)) {
         std::string list;
         for (const auto& t : stereo::local::availableTargets()) list += " " + t;
-        return fail("--simd: target '" + o.simd + "' is not available here (available:" + list + ")");
+        return failUsage("--simd: target '" + o.simd + "' is not available here (available:" + list + ")");
+    }
+    // Every value of the grid goes through the registry's validation before anything is timed: a window or a
+    // range the matcher does not take is an error naming the key, not a timed and labelled point.
+    const auto& registry = config::Registry::instance();
+    auto windowKey = [](const std::string& matcher) {
+        return matcher == "sad" ? "sad.window" : matcher == "census" ? "shd.window" : matcher == "bm" ? "bm.block_size" : "sgbm.block_size";
+    };
+    for (const int range : *ranges) {
+        config::PipelineConfig c = base;
+        if (Status s = registry.set(c, "stereo.num_disparities", param::Value{range}); !s) return failUsage("--ranges: " + s.message());
+    }
+    std::vector<std::string> skipped;  ///< grid points a matcher cannot run, said on stderr and in the markdown
+    for (const int window : *windows) {
+        int takenBy = 0;
+        for (const auto& name : matcherNames) {
+            config::PipelineConfig c = base;
+            if (registry.set(c, windowKey(name), param::Value{window})) ++takenBy;
+            else skipped.push_back(name + " window " + std::to_string(window) + " (outside " + windowKey(name) + "'s range)");
+        }
+        if (takenBy == 0) {
+            config::PipelineConfig c = base;
+            return failUsage("--windows: " + registry.set(c, windowKey(matcherNames.front()), param::Value{window}).message());
+        }
     }
     const int threads = o.threads > 0 ? o.threads : cv::getNumberOfCPUs();
     std::fprintf(stderr, "bench: %d threads, SIMD %s, %d runs per point after one warm-up\n", threads, stereo::local::activeTarget(), o.runs);
@@ -179,24 +200,19 @@ int benchCommand(const BenchOptions& o) {
             for (int window : *windows) {
                 for (const auto& name : matcherNames) {
                     config::PipelineConfig c = base;
-                    if (Status s = config::Registry::instance().set(c, "stereo.algorithm", param::Value{name}); !s) return fail(s.message());
-                    c.stereo.numDisparities = std::min(range, 256);
+                    if (Status s = registry.set(c, "stereo.algorithm", param::Value{name}); !s) return fail(s.message());
+                    if (!registry.set(c, windowKey(name), param::Value{window})) continue;  // listed in `skipped`
+                    (void)registry.set(c, "stereo.num_disparities", param::Value{range});  // validated above
                     BenchRow row{name, size.width, size.height, window, range, threads, range, 0, ""};
-                    if (name == "sad") c.sad.window = window;
-                    if (name == "census") c.shd.window = window;
-                    if (name == "bm") {
-                        if (window < 5) continue;  // StereoBM's smallest window is 5
-                        c.bm.blockSize = window;
-                        row.searched = (range + 15) / 16 * 16;
-                    }
-                    if (name == "sgbm") {
-                        if (window > 11) continue;
-                        c.sgbm.blockSize = window;
-                        row.searched = (range + 15) / 16 * 16;
-                    }
+                    if (name == "bm" || name == "sgbm") row.searched = (range + 15) / 16 * 16;
                     if (row.searched != range) row.note = "searched " + std::to_string(row.searched);
                     if (name == "census") row.note = "census " + std::to_string(c.census.window) + "x" + std::to_string(c.census.window);
-                    if (range >= size.width / 2) continue;
+                    if (range >= size.width / 2) {
+                        if (window == windows->front())
+                            skipped.push_back(name + " range " + std::to_string(range) + " at " + std::to_string(size.width) + "x" +
+                                              std::to_string(size.height) + " (not below half the width)");
+                        continue;
+                    }
                     auto matcher = stereo::createMatcher(c.matcher());
                     if (!matcher) return fail(matcher.error());
                     stereo::DisparityMap out;
@@ -216,6 +232,8 @@ int benchCommand(const BenchOptions& o) {
             }
         }
     }
+    for (const auto& s : skipped) std::fprintf(stderr, "bench: skipped %s\n", s.c_str());
+    if (rows.empty()) return failUsage("bench: no point of the grid can run (" + std::to_string(skipped.size()) + " skipped, listed above)");
     auto fps = [](const BenchRow& r) { return 1000.0 / r.msMedian; };
     auto mpd = [](const BenchRow& r) { return static_cast<double>(r.width) * r.height * r.numDisparities / (r.msMedian * 1e3); };
     std::ostringstream csv;
@@ -227,13 +245,12 @@ int benchCommand(const BenchOptions& o) {
         csv << line;
     }
     if (!o.csv.empty()) {
-        std::ofstream(o.csv) << csv.str();
-        std::fprintf(stderr, "wrote %s\n", o.csv.c_str());
+        if (int rc = writeReport(o.csv, csv.str()); rc != kExitOk) return rc;
     } else {
         std::cout << csv.str();
     }
     if (!o.markdown.empty()) {
-        std::ofstream md(o.markdown);
+        std::ostringstream md;
         md << "| matcher | resolution | window | disparities | threads | ms (median) | frames/s | Mpd/s | note |\n"
            << "|---|---|---:|---:|---:|---:|---:|---:|---|\n";
         for (const auto& r : rows) {
@@ -242,7 +259,12 @@ int benchCommand(const BenchOptions& o) {
                           r.height, r.window, r.numDisparities, r.threads, r.msMedian, fps(r), mpd(r), r.note.c_str());
             md << line;
         }
-        std::fprintf(stderr, "wrote %s\n", o.markdown.c_str());
+        if (!skipped.empty()) {
+            md << "\nNot timed (the matcher does not take them): ";
+            for (std::size_t i = 0; i < skipped.size(); ++i) md << (i ? "; " : "") << skipped[i];
+            md << ".\n";
+        }
+        if (int rc = writeReport(o.markdown, md.str()); rc != kExitOk) return rc;
     }
     return kExitOk;
 }

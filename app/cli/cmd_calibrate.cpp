@@ -1,9 +1,11 @@
 // parallax-cli calibrate: stereo calibration from chessboard pairs.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "calib/calibrate.hpp"
 #include "capture/image_sources.hpp"
+#include "base/strings.hpp"
 #include "commands.hpp"
 
 namespace parallax::cli {
@@ -15,6 +17,12 @@ struct CalibrateOptions {
 };
 
 int calibrateCommand(const CalibrateOptions& o) {
+    calib::ChessboardSpec board;
+    if (!text::parseSize(o.board, board.innerCorners.width, board.innerCorners.height) || board.innerCorners.width < 2 ||
+        board.innerCorners.height < 2 || board.innerCorners.width > 100 || board.innerCorners.height > 100)
+        return failUsage("--board '" + o.board + "' is not COLSxROWS of inner corners (2..100 each), e.g. 9x6");
+    if (!(std::isfinite(o.square) && o.square > 0)) return failUsage("--square " + text::formatDouble(o.square) + ": must be a positive length");
+    board.squareSizeM = o.square;
     std::vector<std::pair<std::string, std::string>> pairs;
     if (!o.list.empty()) {
         auto p = calib::readImageList(o.list);
@@ -29,14 +37,8 @@ int calibrateCommand(const CalibrateOptions& o) {
             return fail(std::to_string(l->size()) + " left images but " + std::to_string(r->size()) + " right images");
         for (std::size_t i = 0; i < l->size(); ++i) pairs.emplace_back((*l)[i], (*r)[i]);
     } else {
-        return fail("give --list FILE (OpenCV image list) or both --left and --right (folders or globs)");
+        return failUsage("give --list FILE (OpenCV image list) or both --left and --right (folders or globs)");
     }
-    calib::ChessboardSpec board;
-    if (std::sscanf(o.board.c_str(), "%dx%d", &board.innerCorners.width, &board.innerCorners.height) != 2 ||
-        board.innerCorners.width < 2 || board.innerCorners.height < 2)
-        return fail("--board '" + o.board + "' is not COLSxROWS of inner corners, e.g. 9x6");
-    if (!(o.square > 0)) return fail("--square must be positive");
-    board.squareSizeM = o.square;
     auto report = calib::calibrateStereo(pairs, board);
     if (!report) return fail(report.error());
     for (const auto& s : report->skipped) std::cerr << "skipped: " << s << "\n";

@@ -15,10 +15,8 @@ struct ExportOptions {
 };
 
 int exportCommand(const ExportOptions& o) {
-    std::vector<std::string> notes;
-    auto cfg = config::resolveConfig(o.config, o.sets, notes);
-    if (!cfg) return fail(cfg.error());
-    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+    config::PipelineConfig cfg;
+    if (int rc = loadSettings(o.config, o.sets, cfg); rc != kExitOk) return rc;
     calib::StereoCalibration calibration;
     if (!o.calibration.empty()) {
         auto c = calib::loadCalibration(o.calibration);
@@ -29,7 +27,7 @@ int exportCommand(const ExportOptions& o) {
         if (!sample) return fail(sample.error());
         calibration = sample->calibration;
     }
-    if (Status s = deploy::writeBundle(o.out, *cfg, calibration, std::string("parallax-cli ") + PARALLAX_VERSION); !s) return fail(s.message());
+    if (Status s = deploy::writeBundle(o.out, cfg, calibration, std::string("parallax-cli ") + PARALLAX_VERSION); !s) return fail(s.message());
     std::printf("bundle written to %s (config.yaml, calibration.yaml %dx%d, manifest.json with SHA-256 checksums)\n", o.out.c_str(),
                 calibration.imageSize.width, calibration.imageSize.height);
     return kExitOk;
@@ -43,7 +41,7 @@ Handler addExportCommand(CLI::App& app) {
     cmd->add_option("--config", o->config, "YAML config file (default: the defaults)");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     cmd->add_option("--calibration", o->calibration, "Calibration file (default: the sample clip's)");
-    cmd->add_option("--out", o->out, "Bundle folder to write (replaced atomically)")->required();
+    cmd->add_option("--out", o->out, "Bundle folder to write: a new folder, or an earlier bundle (replaced atomically); anything else is refused")->required();
     return [o] { return exportCommand(*o); };
 }
 

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "pipeline/clip_recorder.hpp"
 #include "deploy/bundle.hpp"
+#include "mavlink/link.hpp"
 #include "mavlink_out.hpp"
 #include "pipeline/engine.hpp"
 #include "pipeline/sources.hpp"
@@ -77,6 +78,11 @@ private:
 std::string rangeSensorId(std::uint8_t type) { return type == 1 ? "ultrasonic" : "tof"; }  // 1 = MAV_DISTANCE_SENSOR_ULTRASOUND
 
 int flyCommand(const FlyOptions& o) {
+    // The link URIs are arguments: a malformed one is a usage error (exit 2) before anything is opened.
+    if (!o.mavlinkUri.empty())
+        if (auto a = mavlink::parseLinkUri(o.mavlinkUri); !a) return failUsage("--mavlink: " + a.error());
+    if (!o.json.empty() && o.json != "-")
+        if (auto a = mavlink::parseLinkUri(o.json); !a) return failUsage("--json: " + a.error() + " (or - for stdout)");
     auto bundle = deploy::readBundle(o.bundle);
     if (!bundle) return fail("bundle refused: " + bundle.error());
     const config::PipelineConfig& cfg = bundle->config;
@@ -149,6 +155,7 @@ int flyCommand(const FlyOptions& o) {
     while (!stopRequested()) {
         auto opened = pipeline::openAnySource(o.source);
         if (!opened) {
+            if (stopRequested()) break;  // the signal ended the open: a normal stop
             if (first) {
                 stopThreads();
                 return fail(opened.error());

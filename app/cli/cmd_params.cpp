@@ -60,13 +60,7 @@ Handler addParamsCommand(CLI::App& app) {
             std::cout << config::configToYaml(config::PipelineConfig{});
             return kExitOk;
         }
-        if (!markdownPath->empty()) {
-            std::ofstream out(*markdownPath);
-            if (!out) return fail(*markdownPath + ": cannot write");
-            out << markdown();
-            std::cout << "wrote " << *markdownPath << "\n";
-            return kExitOk;
-        }
+        if (!markdownPath->empty()) return writeReport(*markdownPath, markdown());
         for (const auto& e : config::Registry::instance().entries()) {
             std::cout << e.info.key << "  " << param::typeName(e.info.type) << "  default " << param::toText(e.defaultValue);
             const std::string r = rangeOf(e.info);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "base/pfm.hpp"
 #include "capture/sensor_tracks.hpp"
@@ -67,12 +68,66 @@ struct StageStats {
     }
 };
 
+/// run --out: a new folder, or one that holds only outputs of earlier runs (NNNNNN_*.png|pfm, obstacles.jsonl);
+/// a folder with anything else in it, or a file, is refused untouched. When the run has written frames, the
+/// earlier run's outputs it did not rewrite are removed, so no stale frame of a longer earlier run passes for
+/// this run's; when it wrote none, an earlier run's outputs stay as they were and a folder this run created
+/// is removed again.
+class OutputFolder {
+public:
+    static Result<OutputFolder> prepare(const std::string& dir) {
+        namespace fs = std::filesystem;
+        OutputFolder out;
+        out.m_dir = dir;
+        out.m_start = fs::file_time_type::clock::now();
+        std::error_code ec;
+        const auto state = fs::status(dir, ec);
+        if (state.type() == fs::file_type::not_found) {
+            fs::create_directories(dir, ec);
+            if (ec) return Status::error("--out " + dir + ": cannot create the folder: " + ec.message());
+            out.m_created = true;
+            return out;
+        }
+        if (state.type() != fs::file_type::directory) return Status::error("--out " + dir + ": exists and is not a folder");
+        static const std::regex kRunOutput(R"(\d{6}_[a-z0-9_]+\.(png|pfm)|obstacles\.jsonl)");
+        for (const auto& entry : fs::directory_iterator(dir, ec)) {
+            const std::string name = entry.path().filename().string();
+            if (!entry.is_regular_file() || !std::regex_match(name, kRunOutput))
+                return Status::error("--out " + dir + ": holds '" + name +
+                                     "', which parallax-cli run does not write; give a new folder or one with only an earlier run's outputs "
+                                     "(nothing was changed)");
+            out.m_earlier.push_back(entry.path());
+        }
+        if (ec) return Status::error("--out " + dir + ": cannot list: " + ec.message());
+        return out;
+    }
+
+    /// Returns what was tidied, for a note on stderr (empty when nothing was).
+    std::string finish(bool wroteFrames) {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (!wroteFrames) {
+            if (m_created) fs::remove(m_dir, ec);  // empty: nothing was written into it
+            return {};
+        }
+        std::size_t removed = 0;
+        for (const auto& path : m_earlier) {
+            const auto written = fs::last_write_time(path, ec);
+            if (!ec && written < m_start && fs::remove(path, ec)) ++removed;
+        }
+        return removed ? "note: removed " + std::to_string(removed) + " output file(s) of an earlier run in " + m_dir + " that this run did not rewrite" : "";
+    }
+
+private:
+    std::string m_dir;
+    bool m_created = false;
+    std::vector<std::filesystem::path> m_earlier;
+    std::filesystem::file_time_type m_start;
+};
+
 int runCommand(const RunOptions& o) {
-    std::vector<std::string> notes;
-    auto resolved = config::resolveConfig(o.config, o.sets, notes);
-    if (!resolved) return fail(resolved.error());
-    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
-    const config::PipelineConfig cfg = *resolved;
+    config::PipelineConfig cfg;
+    if (int rc = loadSettings(o.config, o.sets, cfg); rc != kExitOk) return rc;
 
     ProgressBar sampleBar("generating sample", 0);
     auto opened = pipeline::openAnySource(o.source, o.calibration, [&](int done, int total) {
@@ -92,24 +147,29 @@ int runCommand(const RunOptions& o) {
     }
     pipeline::Pipeline pipe;
     if (Status s = pipe.configure(cfg, opened->calibration); !s) return fail(s.message());
+    for (const auto& w : opened->calibration.warnings()) std::cerr << "warning: " << w << " (export and fly refuse this calibration)\n";
     if (o.start > 0)
         if (Status s = source.seek(o.start); !s) return fail(s.message());
 
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (ec) return fail(o.out + ": cannot create output folder: " + ec.message());
+    auto output = OutputFolder::prepare(o.out);
+    if (!output) return failUsage(output.error());
     const std::string obstaclesPath = (std::filesystem::path(o.out) / "obstacles.jsonl").string();
-    std::ofstream obstaclesOut(obstaclesPath, std::ios::trunc);
-    if (!obstaclesOut) return fail(obstaclesPath + ": cannot write");
+    std::ofstream obstaclesOut;  // opened at the first frame: a run that fails before it leaves an earlier one's intact
     StageStats stats;
     MavlinkOutput mavlinkRecording(cfg, true);
     if (!o.recordMavlink.empty())
-        if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) return fail(s.message());
+        if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) {
+            output->finish(false);
+            return fail(s.message());
+        }
 
     std::unique_ptr<pipeline::ClipRecorder> recorder;
     if (!o.recordClip.empty()) {
         auto r = pipeline::ClipRecorder::start(o.recordClip, {o.source, cfg, opened->calibration});
-        if (!r) return fail("--record: " + r.error());
+        if (!r) {
+            output->finish(false);
+            return fail("--record: " + r.error());
+        }
         recorder = std::move(*r);
     }
 
@@ -127,7 +187,20 @@ int runCommand(const RunOptions& o) {
             requestStop();
             return;
         }
+        if (!obstaclesOut.is_open()) {
+            obstaclesOut.open(obstaclesPath, std::ios::trunc);
+            if (!obstaclesOut) {
+                writeError = Status::error(obstaclesPath + ": cannot write");
+                requestStop();
+                return;
+            }
+        }
         obstaclesOut << pipeline::obstaclesJson(result) << "\n";
+        if (!obstaclesOut) {
+            writeError = Status::error(obstaclesPath + ": write failed (disk full?)");
+            requestStop();
+            return;
+        }
         if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result, result.timestampS);
         for (const auto& st : result.stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
@@ -153,6 +226,9 @@ int runCommand(const RunOptions& o) {
             break;
         }
     }
+    obstaclesOut.close();
+    const std::string tidied = output->finish(done > 0);
+    if (!tidied.empty()) std::fprintf(stderr, "%s\n", tidied.c_str());
     const Status recorded = recorder ? recorder->finish() : Status::ok();
     if (!status) {
         bar.finish();

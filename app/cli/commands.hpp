@@ -2,6 +2,10 @@
 /// parallax-cli subcommands: each file registers one subcommand and its handler.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
+
+#include "config/pipeline_config.hpp"
 
 namespace parallax::cli {
 
@@ -26,5 +30,17 @@ inline constexpr int kExitUsage = 2;    ///< bad arguments
 
 /// "error: <message>" on stderr; returns kExitFailure.
 int fail(const std::string& message);
+/// "error: <message>" on stderr; returns kExitUsage (a bad argument or value on the command line).
+int failUsage(const std::string& message);
+
+/// The settings of one command: the --config file (a bad file: exit 1) with the --set overrides on top (a
+/// malformed or invalid value: exit 2), cross-checked (a contradiction between values: exit 2); the overrides'
+/// coercion notes go to stderr. Returns kExitOk with `out` set, or the exit code after printing the error.
+int loadSettings(const std::string& configPath, const std::vector<std::string>& sets, config::PipelineConfig& out,
+                 const config::PipelineConfig& base = {});
+
+/// Writes a report (--json, --csv, --markdown) atomically and says so on stderr; a failed write is an error
+/// (exit 1) that names the file, never a "wrote" with nothing written.
+int writeReport(const std::string& path, const std::string& text);
 
 }  // namespace parallax::cli

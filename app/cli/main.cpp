@@ -1,7 +1,12 @@
+#include <cstdlib>
 #include <iostream>
+#include <new>
+#include <opencv2/core/utils/logger.hpp>
 #include <map>
 
 #include "base/allocator.hpp"
+#include "base/atomic_file.hpp"
+#include "config/config_io.hpp"
 #include "base/log.hpp"
 #include "capture/source_uri.hpp"
 #include "commands.hpp"
@@ -11,11 +16,41 @@ int fail(const std::string& message) {
     std::cerr << "error: " << message << "\n";
     return kExitFailure;
 }
+
+int failUsage(const std::string& message) {
+    std::cerr << "error: " << message << "\n";
+    return kExitUsage;
+}
+
+int loadSettings(const std::string& configPath, const std::vector<std::string>& sets, config::PipelineConfig& out,
+                 const config::PipelineConfig& base) {
+    config::PipelineConfig cfg = base;
+    if (!configPath.empty()) {
+        const config::LoadResult loaded = config::loadConfigFile(configPath);
+        if (!loaded.config) return fail("config not applied:\n" + loaded.report());
+        cfg = *loaded.config;
+    }
+    std::vector<std::string> notes;
+    auto resolved = config::resolveConfig("", sets, notes, cfg);
+    if (!resolved) return failUsage(resolved.error());
+    for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+    out = *resolved;
+    return kExitOk;
+}
+
+int writeReport(const std::string& path, const std::string& text) {
+    if (Status s = writeFileAtomically(path, text); !s) return fail(s.message());
+    std::cerr << "wrote " << path << "\n";
+    return kExitOk;
+}
 }  // namespace parallax::cli
 
 int main(int argc, char** argv) {
     using namespace parallax;
     keepFrameBuffersInHeap();
+    // Our errors name the file and the place; OpenCV's own warnings ("[ WARN:0@0.08] global ...") would only stand
+    // before them as noise. OPENCV_LOG_LEVEL still brings them back for debugging.
+    if (!std::getenv("OPENCV_LOG_LEVEL")) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
     log::setSink([](log::Level level, const std::string& m) {
         if (level != log::Level::Debug) std::cerr << log::levelName(level) << ": " << m << "\n";
     });
@@ -45,7 +80,14 @@ int main(int argc, char** argv) {
         const int code = app.exit(e);
         return code == 0 ? 0 : cli::kExitUsage;
     }
-    for (auto* sub : app.get_subcommands())
-        if (handlers.count(sub)) return handlers[sub]();
+    for (auto* sub : app.get_subcommands()) {
+        if (!handlers.count(sub)) continue;
+        try {
+            return handlers[sub]();
+        } catch (const std::bad_alloc&) {
+            // An image or calibration that asks for more memory than there is: an error, never an abort.
+            return cli::fail(sub->get_name() + ": out of memory (an input far larger than a camera's?)");
+        }
+    }
     return cli::kExitUsage;
 }

@@ -18,6 +18,7 @@ mavlink::ObstacleDistance obstacleDistanceMessage(const pipeline::FrameResult& r
         m.distancesCm = r.regions->sectorsCm;
         m.maxDistanceCm = r.regions->maxDistanceCm;
     }
+    mavlink::saturateDistances(m);
     return m;
 }
 

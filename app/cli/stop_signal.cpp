@@ -3,6 +3,8 @@
 #include <atomic>
 #include <csignal>
 
+#include "base/cancel.hpp"
+
 namespace parallax::cli {
 namespace {
 
@@ -14,6 +16,7 @@ static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<pipeline::En
 
 void requestStop() {
     g_stop = true;
+    cancel::request();  // ends the core's blocking waits (a GStreamer open or read) too
     if (auto* e = g_engine.load()) e->stop();
 }
 

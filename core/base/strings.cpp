@@ -84,4 +84,17 @@ std::string frameStem(std::int64_t index) {
     return buf;
 }
 
+bool parseInt(std::string_view s, int& out) {
+    int v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size()) return false;
+    out = v;
+    return true;
+}
+
+bool parseSize(std::string_view s, int& width, int& height) {
+    const auto x = s.find('x');
+    return x != std::string_view::npos && parseInt(s.substr(0, x), width) && parseInt(s.substr(x + 1), height);
+}
+
 }  // namespace parallax::text

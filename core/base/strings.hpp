@@ -16,6 +16,10 @@ std::size_t editDistance(std::string_view a, std::string_view b);
 bool naturalLess(const std::string& a, const std::string& b);
 /// Shortest decimal text that reads back to exactly the same double.
 std::string formatDouble(double v);
+/// A whole decimal number and nothing else ("12"; not "12abc", " 12", "" or one beyond int).
+bool parseInt(std::string_view s, int& out);
+/// "WIDTHxHEIGHT" of two whole numbers and nothing else ("640x480"; not "640x480x3" or "640x").
+bool parseSize(std::string_view s, int& width, int& height);
 /// A frame's index as the six-digit stem of its files ("000042"): clips, recordings and per-frame outputs.
 std::string frameStem(std::int64_t index);
 

@@ -1,5 +1,7 @@
 #include "calib/calibrate.hpp"
 
+#include "base/image_header.hpp"
+
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
@@ -34,11 +36,12 @@ Result<CalibrationReport> calibrateStereo(const std::vector<std::pair<std::strin
     std::vector<std::vector<cv::Point2f>> cornersL, cornersR;
     cv::Size size;
     auto find = [&](const std::string& path, std::vector<cv::Point2f>& corners, std::string& why) -> bool {
-        const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-        if (img.empty()) {
-            why = path + ": cannot read image";
+        auto decoded = decodeImageFile(path, cv::IMREAD_GRAYSCALE);
+        if (!decoded) {
+            why = decoded.error();
             return false;
         }
+        const cv::Mat img = std::move(*decoded);
         if (size.empty()) size = img.size();
         if (img.size() != size) {
             why = path + ": size differs from the first image";

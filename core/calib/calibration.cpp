@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,7 +10,9 @@
 #include <opencv2/core/persistence.hpp>
 #include <sstream>
 
+#include "base/atomic_file.hpp"
 #include "base/strings.hpp"
+#include "config/yaml_strict.hpp"
 
 namespace parallax::calib {
 namespace {
@@ -60,14 +63,7 @@ Result<cv::Size> imageSizeFrom(const std::vector<double>& wh, const std::string&
     return cv::Size(static_cast<int>(wh[0]), static_cast<int>(wh[1]));
 }
 
-Result<YAML::Node> loadYaml(const std::string& path) {
-    try {
-        return YAML::Load(withoutOpenCvDirective(readText(path)));
-    } catch (const YAML::Exception& e) {
-        return Status::error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                             ": YAML syntax error: " + e.msg);
-    }
-}
+Result<YAML::Node> loadYaml(const std::string& path) { return yaml::loadSingleDocument(withoutOpenCvDirective(readText(path)), path); }
 
 Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& path) {
     StereoCalibration c;
@@ -203,9 +199,80 @@ Status StereoCalibration::check() const {
         if (count != 4 && count != 5 && count != 8 && count != 12 && count != 14)
             return Status::error(origin + ": " + n + " must hold 4, 5, 8, 12 or 14 distortion coefficients");
     }
+    for (auto [n, m] : {std::pair{"D1", &D1}, std::pair{"D2", &D2}})
+        if (!cv::checkRange(*m)) return Status::error(origin + ": " + n + " holds a non-finite value");
     if (!(K1.at<double>(0, 0) > 0) || !(K2.at<double>(0, 0) > 0)) return Status::error(origin + ": focal length must be positive");
     if (!(baselineM() > 0)) return Status::error(origin + ": baseline T is zero");
+    for (const auto& f : plausibility(*this))
+        if (f.severity == Plausibility::Error) return Status::error(origin + ": " + f.message);
     return Status::ok();
+}
+
+std::vector<std::string> StereoCalibration::warnings() const {
+    std::vector<std::string> out;
+    if (!check()) return out;
+    for (const auto& f : plausibility(*this))
+        if (f.severity == Plausibility::Warning) out.push_back(origin + ": " + f.message);
+    return out;
+}
+
+namespace {
+/// Six significant digits: "3", "0.1", "1e+30" (messages, not storage).
+std::string num(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+}
+}  // namespace
+
+std::vector<CalibrationFinding> plausibility(const StereoCalibration& c) {
+    std::vector<CalibrationFinding> out;
+    auto error = [&](std::string m) { out.push_back({Plausibility::Error, std::move(m)}); };
+    auto warning = [&](std::string m) { out.push_back({Plausibility::Warning, std::move(m)}); };
+    const double w = c.imageSize.width, h = c.imageSize.height;
+    // Baseline: X_right = R X_left + T with the right camera at +x of the left, so T_x = -baseline < 0. A positive
+    // T_x makes every disparity a negative depth (which wrapped to ~650 m in the uint16 sectors).
+    const double b = c.baselineM(), tx = c.T.at<double>(0);
+    if (!(b >= 1e-3 && b <= 100))
+        error("baseline |T| = " + num(b) + " m is not a stereo camera's (1 mm .. 100 m)");
+    else if (!(tx < 0))
+        error("T_x = " + num(tx) + " m: the right camera must sit at +x of the left (T_x = -baseline < 0, OpenCV's X_right = R X_left + T); "
+              "are the views swapped?");
+    else if (-tx < 0.5 * b)
+        error("T = (" + num(tx) + ", " + num(c.T.at<double>(1)) + ", " + num(c.T.at<double>(2)) +
+              ") m is not a horizontal stereo pair (the baseline must lie mostly along x)");
+    else if (b < 0.01 || b > 2)
+        warning("baseline " + num(b) + " m is unusual for a drone's stereo camera (0.01 .. 2 m)");
+    // Intrinsics: focal length within a field of view from ~0.6 to ~170 degrees, square-ish pixels, a camera
+    // matrix of the pinhole form, the principal point on or near the image.
+    for (auto [name, K] : {std::pair{"K1", &c.K1}, std::pair{"K2", &c.K2}}) {
+        const double fx = K->at<double>(0, 0), fy = K->at<double>(1, 1), cx = K->at<double>(0, 2), cy = K->at<double>(1, 2);
+        const std::string n = name;
+        if (!(fx >= 0.05 * w && fx <= 100 * w))
+            error(n + ": focal length fx = " + num(fx) + " px is not a camera's for an image " + num(w) + " px wide (" + num(0.05 * w) + " .. " +
+                  num(100 * w) + ")");
+        else if (!(fy > 0 && fy / fx >= 0.5 && fy / fx <= 2))
+            error(n + ": fy = " + num(fy) + " px is not within a factor 2 of fx = " + num(fx) + " px");
+        else if (std::abs(fy / fx - 1) > 0.1)
+            warning(n + ": fy/fx = " + num(fy / fx) + " (pixels far from square)");
+        if (K->at<double>(1, 0) != 0 || K->at<double>(2, 0) != 0 || K->at<double>(2, 1) != 0 || K->at<double>(2, 2) != 1)
+            error(n + " is not a camera matrix (expected [fx s cx; 0 fy cy; 0 0 1])");
+        if (!(cx >= -w && cx <= 2 * w && cy >= -h && cy <= 2 * h))
+            error(n + ": principal point (" + num(cx) + ", " + num(cy) + ") px is far outside the " + num(w) + "x" + num(h) + " image");
+        else if (!(cx >= 0 && cx <= w && cy >= 0 && cy <= h))
+            warning(n + ": principal point (" + num(cx) + ", " + num(cy) + ") px lies outside the " + num(w) + "x" + num(h) + " image");
+    }
+    // R must be a rotation: orthonormal with determinant +1 (a reflection or a scaled matrix is not a camera pose).
+    const cv::Mat RtR = c.R.t() * c.R;
+    const double orthonormality = cv::norm(RtR, cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF);
+    if (!(orthonormality < 1e-3) || !(cv::determinant(c.R) > 0)) {
+        error("R is not a rotation (|R^T R - I| = " + num(orthonormality) + ", det " + num(cv::determinant(c.R)) + ")");
+    } else {
+        const double cosAngle = std::clamp((cv::trace(c.R)[0] - 1) / 2, -1.0, 1.0);
+        const double deg = std::acos(cosAngle) * 180 / CV_PI;
+        if (deg > 15) warning("the cameras are rotated " + num(deg) + " deg against each other (rectification will crop much)");
+    }
+    return out;
 }
 
 StereoCalibration rectifiedCalibration(cv::Size size, double f, double b, double cx, double cy) {
@@ -314,15 +381,20 @@ Result<StereoCalibration> loadCalibration(const std::string& path) {
 
 Status saveCalibration(const StereoCalibration& c, const std::string& path) {
     if (Status s = c.check(); !s) return s;
+    std::string text;
     try {
-        cv::FileStorage fs(path, cv::FileStorage::WRITE);
+        // Into memory first (YAML or XML by the path's extension), then one atomic write: never half a file.
+        const std::string ext = std::filesystem::path(path).extension().string();
+        const int format = ext == ".xml" || ext == ".XML" ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML;
+        cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
         if (!fs.isOpened()) return Status::error(path + ": cannot write calibration");
         fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
         fs << "K1" << c.K1 << "D1" << c.D1 << "K2" << c.K2 << "D2" << c.D2 << "R" << c.R << "T" << c.T;
+        text = fs.releaseAndGetString();
     } catch (const cv::Exception& e) {
         return Status::error(path + ": cannot write calibration: " + e.what());
     }
-    return Status::ok();
+    return writeFileAtomically(path, text);
 }
 
 }  // namespace parallax::calib

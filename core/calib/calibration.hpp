@@ -2,15 +2,17 @@
 /// Stereo calibration: intrinsics, distortion and the pose of the right camera relative to the
 /// left (X_right = R * X_left + T, metres), as OpenCV's stereoCalibrate defines them.
 #include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
+#include "base/image_header.hpp"
 #include "base/status.hpp"
 
 namespace parallax::calib {
 
-/// Largest image side accepted anywhere (calibrations, sources): 16384 px, beyond any stereo camera.
-inline constexpr int kMaxImageSide = 16384;
+/// Largest image side accepted anywhere (base/image_header.hpp).
+inline constexpr int kMaxImageSide = parallax::kMaxImageSide;
 
 struct StereoCalibration {
     cv::Size imageSize;
@@ -21,8 +23,22 @@ struct StereoCalibration {
     /// True when both views are already rectified: no distortion, R = I, equal camera matrices, T along x.
     bool isRectified() const;
     double baselineM() const;  ///< |T|
-    Status check() const;      ///< sizes and finiteness; names the bad field
+    /// Sizes, finiteness and physical sense (every Plausibility::Error of plausibility()); names the bad field.
+    Status check() const;
+    /// Numbers a camera can have but rarely does (a 3 m baseline, a principal point off the image): `run`
+    /// prints them as warnings, `export` and `fly` refuse them. Empty when check() fails.
+    std::vector<std::string> warnings() const;
 };
+
+/// Physical sense of a calibration that has the right shapes and finite numbers. Errors are what no horizontal
+/// stereo camera has (the right camera on the left, a baseline of 1e30 m, a focal length of 1e-300 px, a
+/// principal point far outside the image, a rotation that is not one); warnings what few have.
+enum class Plausibility { Error, Warning };
+struct CalibrationFinding {
+    Plausibility severity;
+    std::string message;  ///< names the field and the value, without the file
+};
+std::vector<CalibrationFinding> plausibility(const StereoCalibration& c);
 
 /// Reads a calibration, detecting the format:
 ///  - OpenCV FileStorage YAML/XML with K1 D1 K2 D2 R T (or M1/M2) and image_width/image_height (or image_size);

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/image_header.hpp"
 #include "base/strings.hpp"
 
 namespace parallax::capture {
@@ -48,15 +49,9 @@ Result<std::vector<std::string>> listImages(const std::string& spec) {
 }
 
 Result<cv::Mat> readImage(const std::string& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) return Status::error(path + ": no such file");
-    cv::Mat img;
-    try {
-        img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception& e) {
-        return Status::error(path + ": cannot decode image: " + e.what());
-    }
-    if (img.empty()) return Status::error(path + ": cannot decode image (unreadable, truncated or not an image)");
+    auto decoded = decodeImageFile(path, cv::IMREAD_UNCHANGED);
+    if (!decoded) return decoded.status();
+    cv::Mat img = std::move(*decoded);
     if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);  // alpha carries no stereo information
     return img;
 }

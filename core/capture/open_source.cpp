@@ -1,5 +1,7 @@
 #include <filesystem>
 
+#include <cstdlib>
+
 #include "capture/image_sources.hpp"
 #include "capture/source_uri.hpp"
 #include "capture/stereo_source.hpp"
@@ -69,9 +71,17 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "gst") {
+        if (Status s = u.checkOptions({"calibration", "layout", "timeout_s"}); !s) return s;
         auto layout = parseLayout(u.option("layout", "sbs"), "gst");
         if (!layout) return layout.status();
-        auto s = VideoSource::openGStreamer(u.body, *layout, info);
+        double timeoutS = 5;
+        if (const std::string t = u.option("timeout_s"); !t.empty()) {
+            char* end = nullptr;
+            timeoutS = std::strtod(t.c_str(), &end);
+            if (*end != '\0' || !(timeoutS >= 0.1 && timeoutS <= 3600))
+                return Status::error("gst: timeout_s '" + t + "' is not a number of seconds (0.1 .. 3600)");
+        }
+        auto s = VideoSource::openGStreamer(u.body, *layout, info, timeoutS);
         if (!s) return s.status();
         return std::unique_ptr<StereoSource>(std::move(*s));
     }

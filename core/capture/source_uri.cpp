@@ -35,14 +35,19 @@ Result<SourceUri> parseSourceUri(const std::string& uri) {
     if (q != std::string::npos) {
         std::map<std::string, std::string> opts;
         bool allPairs = true;
+        std::string problem;
         for (const auto& item : text::split(std::string_view(rest).substr(q + 1), '&')) {
             const auto eq = item.find('=');
             if (eq == std::string::npos || eq == 0) {
                 allPairs = false;
                 break;
             }
-            opts[item.substr(0, eq)] = item.substr(eq + 1);
+            const std::string key = item.substr(0, eq);
+            if (problem.empty() && opts.count(key)) problem = "option '" + key + "' is given twice";
+            if (problem.empty() && eq + 1 == item.size()) problem = "option '" + key + "' has no value";
+            opts[key] = item.substr(eq + 1);
         }
+        if (allPairs && !problem.empty()) return Status::error("source '" + uri + "': " + problem);
         if (allPairs) {
             u.options = std::move(opts);
             rest = rest.substr(0, q);

@@ -1,6 +1,8 @@
 #include "capture/video_sources.hpp"
 
 #include <filesystem>
+
+#include "capture/gst_capture.hpp"
 #include <opencv2/core/utility.hpp>
 
 namespace parallax::capture {
@@ -58,24 +60,22 @@ Result<std::unique_ptr<VideoSource>> VideoSource::openPair(const std::string& le
     return s;
 }
 
-Result<std::unique_ptr<VideoSource>> VideoSource::openGStreamer(const std::string& pipelineIn, Layout layout, SourceInfo info) {
+VideoSource::VideoSource() = default;
+VideoSource::~VideoSource() = default;
+
+Result<std::unique_ptr<VideoSource>> VideoSource::openGStreamer(const std::string& pipelineIn, Layout layout, SourceInfo info, double timeoutS) {
     std::string pipeline = pipelineIn;
     if (pipeline.find("appsink") == std::string::npos) pipeline += " ! videoconvert ! appsink";
     std::unique_ptr<VideoSource> s(new VideoSource);
-    bool opened = false;
-    try {
-        opened = s->m_first.open(pipeline, cv::CAP_GSTREAMER);
-    } catch (const cv::Exception& e) {
-        return Status::error("gst: cannot start pipeline '" + pipeline + "': " + e.what());
-    }
-    if (!opened)
-        return Status::error("gst: cannot start pipeline '" + pipeline +
-                             "' (unknown element, bad caps, or unreachable stream; try it with gst-launch-1.0)");
+    auto gst = GstCapture::open(pipeline, timeoutS);
+    if (!gst) return gst.status();
+    s->m_gst = std::move(*gst);
+    s->m_timeoutS = timeoutS;
     s->m_layout = layout;
-    info.fps = s->m_first.get(cv::CAP_PROP_FPS);
-    const int w = static_cast<int>(s->m_first.get(cv::CAP_PROP_FRAME_WIDTH));
-    const int h = static_cast<int>(s->m_first.get(cv::CAP_PROP_FRAME_HEIGHT));
-    if (w > 0 && h > 0) info.size = layout == Layout::SideBySide ? cv::Size(w / 2, h) : cv::Size(w, h / 2);
+    info.fps = s->m_gst->fps();
+    const cv::Size size = s->m_gst->frameSize();
+    if (size.width > 0 && size.height > 0)
+        info.size = layout == Layout::SideBySide ? cv::Size(size.width / 2, size.height) : cv::Size(size.width, size.height / 2);
     info.live = true;
     info.description = "GStreamer pipeline";
     s->m_info = std::move(info);
@@ -85,8 +85,14 @@ Result<std::unique_ptr<VideoSource>> VideoSource::openGStreamer(const std::strin
 
 Result<std::optional<StereoFrame>> VideoSource::read() {
     cv::Mat a, b;
+    if (m_gst) {
+        auto frame = m_gst->read(m_timeoutS);
+        if (!frame) return frame.status();
+        if (frame->empty()) return Status::error(m_info.uri + ": stream ended or failed");
+        a = std::move(*frame);
+    }
     try {
-        if (!m_first.read(a) || a.empty()) {
+        if (!m_gst && (!m_first.read(a) || a.empty())) {
             if (m_info.live) return Status::error(m_info.uri + ": stream ended or failed");
             return std::optional<StereoFrame>{};
         }

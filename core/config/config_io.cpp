@@ -4,6 +4,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "config/yaml_strict.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -139,9 +141,18 @@ LoadResult loadConfigText(const std::string& yamlText, const std::string& name) 
     Loader loader(name);
     YAML::Node root;
     try {
-        root = YAML::Load(yamlText);
+        std::vector<YAML::Node> documents = YAML::LoadAll(yamlText);
+        if (documents.size() > 1) {
+            loader.issue(documents[1].Mark(), "a second YAML document; a config file holds exactly one");
+            return loader.finish();
+        }
+        if (!documents.empty()) root = documents.front();
     } catch (const YAML::Exception& e) {
         loader.issue(e.mark, "YAML syntax error: " + e.msg);
+        return loader.finish();
+    }
+    if (const auto duplicate = yaml::findDuplicateKey(root)) {
+        loader.issue(duplicate->at, duplicate->message);
         return loader.finish();
     }
     if (!root.IsMap()) {
@@ -227,6 +238,9 @@ std::vector<std::string> crossCheck(const PipelineConfig& c) {
     if (c.sgbm.p1 != 0 && c.sgbm.p2 != 0 && c.sgbm.p2 <= c.sgbm.p1)
         problems.push_back("sgbm.p2 (" + std::to_string(c.sgbm.p2) + ") must be greater than sgbm.p1 (" +
                            std::to_string(c.sgbm.p1) + ")");
+    if (c.mavlink.minDistanceCm >= c.ground.farthestM * 100)
+        problems.push_back("mavlink.min_distance_cm (" + std::to_string(c.mavlink.minDistanceCm) + ") must be below ground.farthest_m (" +
+                           text::formatDouble(c.ground.farthestM) + " m): every sector would read as touching");
     if (c.stereo.minDisparity + c.stereo.numDisparities > 384)
         problems.push_back("stereo.min_disparity + stereo.num_disparities must not exceed 384");
     return problems;

@@ -75,24 +75,74 @@ std::string bundleSummary(const config::PipelineConfig& config, const calib::Ste
     return out.str();
 }
 
-Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
+Status checkForFlight(const calib::StereoCalibration& calibration) {
+    if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
+    const auto warnings = calibration.warnings();
+    if (!warnings.empty())
+        return Status::error("calibration: " + warnings.front() +
+                             " (a drone bundle takes only a calibration that passes without warnings; `run` accepts it for a look)");
+    return Status::ok();
+}
+
+namespace {
+
+/// What may be replaced at `target`: nothing (a new bundle), or a Parallax bundle (its manifest says so) holding
+/// only a bundle's files. Anything else is the user's and is refused, untouched.
+Status checkReplaceable(const fs::path& target) {
+    std::error_code ec;
+    const auto state = fs::symlink_status(target, ec);
+    if (ec || state.type() == fs::file_type::not_found) return Status::ok();
+    const std::string where = target.string() + ": ";
+    const std::string untouched = "; nothing was changed (choose a new folder, or remove it yourself)";
+    if (state.type() != fs::file_type::directory) return Status::error(where + "exists and is not a bundle folder" + untouched);
+    std::ifstream mf(target / kManifest);
+    nlohmann::json manifest;
+    try {
+        if (mf) manifest = nlohmann::json::parse(mf);
+    } catch (const std::exception&) {
+        manifest = nullptr;
+    }
+    if (!manifest.is_object() || manifest.value("format", "") != kBundleFormat)
+        return Status::error(where + "exists and is not a Parallax bundle (no " + std::string(kManifest) + " with format " + kBundleFormat + ")" +
+                             untouched);
+    for (const auto& entry : fs::directory_iterator(target, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name != kManifest && name != kConfig && name != kCalibration && name != kSummary)
+            return Status::error(where + "is a bundle but also holds '" + name + "', which a bundle does not" + untouched);
+    }
+    if (ec) return Status::error(where + "cannot list: " + ec.message() + untouched);
+    return Status::ok();
+}
+
+}  // namespace
+
+Status writeBundle(const std::string& dirIn, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy) {
     if (const auto problems = config::crossCheck(config); !problems.empty()) return Status::error("config: " + problems.front());
-    if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
+    if (Status s = checkForFlight(calibration); !s) return s;
+    const std::string dir = withoutTrailingSlashes(dirIn);
+    if (dir.empty()) return Status::error("bundle folder: empty path");
     const fs::path target(dir);
-    const fs::path tmp = target.string() + ".tmp";
+    if (Status s = checkReplaceable(target); !s) return s;
+    if (const fs::path parent = target.parent_path(); !parent.empty() && !fs::is_directory(parent))
+        return Status::error(dir + ": the folder it goes into, " + parent.string() + ", does not exist");
+    auto made = makeTemporaryFolderBeside(dir);
+    if (!made) return made.status();
+    const fs::path tmp(*made);
     std::error_code ec;
-    fs::remove_all(tmp, ec);
-    fs::create_directories(tmp, ec);
-    if (ec) return Status::error(tmp.string() + ": cannot create: " + ec.message());
-    if (Status s = config::saveConfigFile(config, (tmp / kConfig).string()); !s) return s;
-    if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return s;
-    if (Status s = syncPath((tmp / kCalibration).string(), false); !s) return s;
-    if (Status s = writeFileAtomically((tmp / kSummary).string(), bundleSummary(config, calibration, createdBy)); !s) return s;
+    // Until the swap the temporary folder holds only what this call wrote: on any failure it goes, whole.
+    auto abandon = [&](const Status& why) {
+        fs::remove_all(tmp, ec);
+        return Status::error(why.message() + " (the bundle was not written)");
+    };
+    if (Status s = config::saveConfigFile(config, (tmp / kConfig).string()); !s) return abandon(s);
+    if (Status s = calib::saveCalibration(calibration, (tmp / kCalibration).string()); !s) return abandon(s);
+    if (Status s = syncPath((tmp / kCalibration).string(), false); !s) return abandon(s);
+    if (Status s = writeFileAtomically((tmp / kSummary).string(), bundleSummary(config, calibration, createdBy)); !s) return abandon(s);
     nlohmann::json files = nlohmann::json::object();
     for (const char* name : {kConfig, kCalibration, kSummary}) {
         auto sum = sha256File((tmp / name).string());
-        if (!sum) return sum.status();
+        if (!sum) return abandon(sum.status());
         files[name] = *sum;
     }
     const nlohmann::json manifest = {{"format", kBundleFormat},
@@ -102,17 +152,19 @@ Status writeBundle(const std::string& dir, const config::PipelineConfig& config,
                                      {"image_size", {calibration.imageSize.width, calibration.imageSize.height}},
                                      {"baseline_m", calibration.baselineM()},
                                      {"files", files}};
-    if (Status s = writeFileAtomically((tmp / kManifest).string(), manifest.dump(2) + "\n"); !s) return s;
-    if (Status s = syncPath(tmp.string(), true); !s) return s;
+    if (Status s = writeFileAtomically((tmp / kManifest).string(), manifest.dump(2) + "\n"); !s) return abandon(s);
+    if (Status s = syncPath(tmp.string(), true); !s) return abandon(s);
     // Swap in atomically: with an existing bundle the two folders are exchanged in one step (renameat2
-    // RENAME_EXCHANGE), so a reader or a crash sees the old bundle or the new one, never none.
+    // RENAME_EXCHANGE), so a reader or a crash sees the old bundle or the new one, never none. Only a folder
+    // checkReplaceable accepted gets here, so what is removed afterwards is an old bundle's four files.
     if (fs::exists(target)) {
         if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0)
-            return Status::error(dir + ": cannot replace the existing bundle: " + std::strerror(errno));
+            return abandon(Status::error(dir + ": cannot replace the existing bundle: " + std::strerror(errno)));
         fs::remove_all(tmp, ec);  // now the old bundle
     } else {
-        fs::rename(tmp, target, ec);
-        if (ec) return Status::error(dir + ": cannot move the new bundle in place: " + ec.message());
+        // RENAME_NOREPLACE: something that appeared at the target meanwhile is never overwritten.
+        if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) != 0)
+            return abandon(Status::error(dir + ": cannot move the new bundle in place: " + std::strerror(errno)));
     }
     return syncPath(target.parent_path().empty() ? std::string(".") : target.parent_path().string(), true);
 }
@@ -153,6 +205,7 @@ Result<Bundle> readBundle(const std::string& dir) {
     auto calibration = calib::loadCalibration((root / kCalibration).string());
     if (!calibration) return Status::error(where + "calibration: " + calibration.error());
     b.calibration = *calibration;
+    if (Status s = checkForFlight(b.calibration); !s) return Status::error(where + s.message());
     const auto size = manifest.value("image_size", nlohmann::json::array());
     if (!size.is_array() || size.size() != 2 || size[0] != b.calibration.imageSize.width || size[1] != b.calibration.imageSize.height)
         return Status::error(where + "image_size in " + kManifest + " differs from the calibration's");

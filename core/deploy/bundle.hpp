@@ -4,8 +4,10 @@
 ///   config.yaml       every registry parameter (config_io's strict format)
 ///   calibration.yaml  the stereo calibration (OpenCV FileStorage)
 ///   summary.txt       for people: camera, matcher, ground path, MAVLink ids, every parameter changed from its default
-/// Writing is atomic (a temporary folder, fsync, rename); reading validates everything and refuses with
-/// the reason: wrong format or version, a missing or altered file, a bad config or calibration.
+/// Writing is atomic (a temporary folder with a unique hidden name, fsync, rename) and replaces only a
+/// Parallax bundle (recognised by its manifest, holding nothing but a bundle's files): a user's folder or file
+/// at the path is refused and left as it was. Reading validates everything and refuses with the reason:
+/// wrong format or version, a missing or altered file, a bad config, a calibration with errors or warnings.
 #include <string>
 
 #include "base/status.hpp"
@@ -27,6 +29,8 @@ struct Bundle {
 Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy);
 Result<Bundle> readBundle(const std::string& dir);
+/// What a drone flies on: a calibration that passes check() and has no warnings() (named in the error).
+Status checkForFlight(const calib::StereoCalibration& calibration);
 
 /// The text of summary.txt.
 std::string bundleSummary(const config::PipelineConfig& config, const calib::StereoCalibration& calibration, const std::string& createdBy);

@@ -3,19 +3,23 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/yaml_strict.hpp"
 
 namespace parallax::eval {
 namespace fs = std::filesystem;
 
 Result<Dataset> loadDataset(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::BadFile&) {
-        return Status::error(path + ": cannot open dataset manifest");
-    } catch (const YAML::Exception& e) {
-        return Status::error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " + e.msg);
-    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in || fs::is_directory(path)) return Status::error(path + ": cannot open dataset manifest");
+    std::stringstream text;
+    text << in.rdbuf();
+    auto loaded = yaml::loadSingleDocument(text.str(), path);
+    if (!loaded) return loaded.status();
+    const YAML::Node root = *loaded;
+    if (!root.IsMap()) return Status::error(path + ": a dataset manifest is a YAML mapping with 'scenes'");
     Dataset ds;
     const fs::path base = fs::path(path).parent_path();
     ds.root = fs::weakly_canonical(base / (root["root"] ? root["root"].as<std::string>() : std::string("."))).string();

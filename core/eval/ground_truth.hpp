@@ -10,8 +10,9 @@
 namespace parallax::eval {
 
 /// PFM: values as stored, inf (or non-finite) = unknown. PNG/PGM: disparity = value / scale, 0 = unknown
-/// (Middlebury 2001/2003: Tsukuba 16, Venus 8, quarter-size 2003 scenes 4; KITTI 16-bit: 256). scale <= 0 picks
-/// 256 for 16-bit images and 1 for 8-bit ones.
+/// (Middlebury 2001/2003: Tsukuba 16, Venus 8, quarter-size 2003 scenes 4; KITTI 16-bit: 256). scale 0 means
+/// "not given": PFM needs none, a PNG/PGM is refused without one (a guessed scale gives plausible wrong numbers);
+/// a NaN, infinite or negative scale is refused.
 Result<cv::Mat> readGroundTruth(const std::string& path, double scale = 0);
 
 /// Occlusion mask: non-zero = evaluate (non-occluded). Must match the ground truth's size.

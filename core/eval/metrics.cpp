@@ -1,11 +1,15 @@
 #include "eval/metrics.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 namespace parallax::eval {
 
 Metrics evaluate(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask, double delta) {
+    // Rows are read through raw pointers: a map of another size would be read past its end.
+    if (disparity.size() != gt.size() || (!mask.empty() && (mask.size() != gt.size() || mask.type() != CV_8UC1)))
+        throw std::invalid_argument("eval::evaluate: disparity, ground truth and mask must have one size (mask 8-bit)");
     Metrics m;
     m.bmpreDelta = delta;
     m.hasNonOccluded = !mask.empty();

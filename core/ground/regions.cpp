@@ -85,7 +85,10 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             auto& values = buckets[g * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)];
             if (!values.empty()) d95 = std::max(d95, percentile95(values));
         }
-        const double z = d95 > 0 ? view.focalPx * view.baselineM / d95 : zFar;
+        // An obstacle whose depth comes out NaN or negative (a broken calibration) is taken as touching the
+        // camera, never as far or free.
+        double z = d95 > 0 ? view.focalPx * view.baselineM / d95 : zFar;
+        if (!(z >= 0)) z = 0;
         region.blocked = z < zFar;
         region.zM = std::min(z, zFar);
         const double xLeft = (region.u1 - view.cx) * region.zM / view.focalPx;
@@ -163,12 +166,21 @@ SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& vi
             if (a >= b) continue;
             // Range to the grid's front plane, nearest where the bearing is closest to the camera axis.
             const double axis = std::clamp(0.0, a - mountYawDeg, b - mountYawDeg) / kDegPerRad;
-            nearest = std::min(nearest, g.zM / std::cos(axis));
+            const double range = g.zM / std::cos(axis);
+            nearest = range >= 0 ? std::min(nearest, range) : 0.0;  // NaN or negative: touching (never skipped as free)
         }
-        out[static_cast<std::size_t>(i)] =
-            std::isfinite(nearest) ? static_cast<std::uint16_t>(std::min<double>(maxCm, std::round(nearest * 100.0))) : static_cast<std::uint16_t>(maxCm + 1);
+        out[static_cast<std::size_t>(i)] = nearest == std::numeric_limits<double>::infinity() ? static_cast<std::uint16_t>(maxCm + 1)
+                                                                                              : sectorDistanceCm(nearest, maxCm);
     }
     return out;
+}
+
+std::uint16_t sectorDistanceCm(double metres, std::uint16_t maxCm) {
+    // Saturating: NaN and negative ranges are an obstacle at 0, anything beyond max_distance is at max_distance
+    // (never max + 1, "free", and never a value that wraps in the uint16).
+    if (!(metres > 0)) return 0;
+    const double cm = std::round(metres * 100.0);
+    return cm >= maxCm ? maxCm : static_cast<std::uint16_t>(cm);
 }
 
 }  // namespace parallax::ground

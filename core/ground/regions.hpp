@@ -56,6 +56,9 @@ inline std::uint16_t sectorMaxDistanceCm(double farthestM) {
     return static_cast<std::uint16_t>(std::min(65534.0, std::round(farthestM * 100.0)));
 }
 
+/// One blocked sector's distance in cm, saturated to [0, maxCm]: a NaN or negative range is 0 (touching).
+std::uint16_t sectorDistanceCm(double metres, std::uint16_t maxCm);
+
 struct Regions {
     std::vector<GridRegion> grids;
     Waypoint waypoint;

@@ -100,10 +100,8 @@ speed_t baudConstant(int baud) {
     }
 }
 
-Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const std::string& rest) {
-    const auto colon = rest.rfind(':');
-    if (colon == std::string::npos || colon == 0) return Status::error(uri + ": expected udp:HOST:PORT");
-    const std::string host = rest.substr(0, colon), port = rest.substr(colon + 1);
+Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const LinkAddress& a) {
+    const std::string host = a.host, port = std::to_string(a.port);
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_DGRAM;
@@ -125,18 +123,11 @@ Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const std::string&
     return std::unique_ptr<Link>(std::make_unique<UdpLink>(fd, uri));
 }
 
-Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const std::string& rest) {
-    const auto colon = rest.rfind(':');
-    if (colon == std::string::npos) return Status::error(uri + ": expected serial:/dev/ttyX:BAUD");
-    const std::string device = rest.substr(0, colon);
-    int baud = 0;
-    try {
-        baud = std::stoi(rest.substr(colon + 1));
-    } catch (...) {
-    }
-    const speed_t speed = baudConstant(baud);
-    if (speed == 0) return Status::error(uri + ": unsupported baud rate '" + rest.substr(colon + 1) + "' (9600 .. 921600)");
-    const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const LinkAddress& a) {
+    const std::string device = a.device;
+    const speed_t speed = baudConstant(a.baud);
+    // O_NONBLOCK: a tty without carrier (CLOCAL not yet set) would block open() forever; cleared once configured.
+    const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) return Status::error(uri + ": cannot open " + device + ": " + errnoText());
     termios tio{};
     if (::tcgetattr(fd, &tio) != 0) {
@@ -153,15 +144,50 @@ Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const std::stri
         ::close(fd);
         return Status::error(uri + ": cannot configure " + device + ": " + why);
     }
+    if (const int flags = ::fcntl(fd, F_GETFL); flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+        const std::string why = errnoText();
+        ::close(fd);
+        return Status::error(uri + ": cannot configure " + device + ": " + why);
+    }
     return std::unique_ptr<Link>(std::make_unique<SerialLink>(fd, uri));
 }
 
 }  // namespace
 
-Result<std::unique_ptr<Link>> openLink(const std::string& uri) {
-    if (uri.rfind("udp:", 0) == 0) return openUdp(uri, uri.substr(4));
-    if (uri.rfind("serial:", 0) == 0) return openSerial(uri, uri.substr(7));
+Result<LinkAddress> parseLinkUri(const std::string& uri) {
+    auto digits = [](const std::string& t, std::size_t most) {
+        return !t.empty() && t.size() <= most && t.find_first_not_of("0123456789") == std::string::npos;
+    };
+    LinkAddress a;
+    if (uri.rfind("udp:", 0) == 0) {
+        const std::string rest = uri.substr(4);
+        const auto colon = rest.rfind(':');
+        if (colon == std::string::npos || colon == 0) return Status::error(uri + ": expected udp:HOST:PORT");
+        const std::string port = rest.substr(colon + 1);
+        a.kind = LinkAddress::Kind::Udp;
+        a.host = rest.substr(0, colon);
+        a.port = digits(port, 5) ? std::stoi(port) : 0;
+        if (a.port < 1 || a.port > 65535) return Status::error(uri + ": port '" + port + "' is not a UDP port (1..65535)");
+        return a;
+    }
+    if (uri.rfind("serial:", 0) == 0) {
+        const std::string rest = uri.substr(7);
+        const auto colon = rest.rfind(':');
+        if (colon == std::string::npos || colon == 0) return Status::error(uri + ": expected serial:/dev/ttyX:BAUD");
+        const std::string baud = rest.substr(colon + 1);
+        a.kind = LinkAddress::Kind::Serial;
+        a.device = rest.substr(0, colon);
+        a.baud = digits(baud, 7) ? std::stoi(baud) : 0;
+        if (baudConstant(a.baud) == 0) return Status::error(uri + ": unsupported baud rate '" + baud + "' (9600 .. 921600)");
+        return a;
+    }
     return Status::error("'" + uri + "': unknown MAVLink link (udp:HOST:PORT or serial:/dev/ttyX:BAUD)");
+}
+
+Result<std::unique_ptr<Link>> openLink(const std::string& uri) {
+    auto address = parseLinkUri(uri);
+    if (!address) return address.status();
+    return address->kind == LinkAddress::Kind::Udp ? openUdp(uri, *address) : openSerial(uri, *address);
 }
 
 }  // namespace parallax::mavlink

@@ -19,6 +19,18 @@ public:
     virtual std::string describe() const = 0;
 };
 
+/// A link URI taken apart and checked, without opening anything: a UDP port in 1..65535 (getaddrinfo would
+/// wrap 70000 to 4464), a supported baud rate.
+struct LinkAddress {
+    enum class Kind { Udp, Serial };
+    Kind kind = Kind::Udp;
+    std::string host;    ///< udp
+    int port = 0;        ///< udp
+    std::string device;  ///< serial
+    int baud = 0;        ///< serial
+};
+Result<LinkAddress> parseLinkUri(const std::string& uri);
+
 Result<std::unique_ptr<Link>> openLink(const std::string& uri);
 
 }  // namespace parallax::mavlink

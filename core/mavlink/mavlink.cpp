@@ -243,4 +243,13 @@ std::optional<Heartbeat> decodeHeartbeat(const Frame& f) {
     return m;
 }
 
+void saturateDistances(ObstacleDistance& m) {
+    if (m.maxDistanceCm < m.minDistanceCm) m.maxDistanceCm = m.minDistanceCm;
+    const auto free = static_cast<std::uint32_t>(m.maxDistanceCm) + 1;
+    for (auto& d : m.distancesCm) {
+        if (d == 0xFFFF || d == free) continue;
+        d = std::clamp(d, m.minDistanceCm, m.maxDistanceCm);
+    }
+}
+
 }  // namespace parallax::mavlink

@@ -40,6 +40,11 @@ struct ObstacleDistance {
     std::uint8_t frame = kMavFrameBodyFrd;
 };
 
+/// Readings below min_distance are raised to it and readings above max_distance (but not the "free" max + 1
+/// nor "unknown" UINT16_MAX) lowered to it: a flight controller ignores a reading outside [min, max], so an
+/// obstacle nearer than min_distance would otherwise read as no obstacle at all.
+void saturateDistances(ObstacleDistance& m);
+
 struct Heartbeat {
     std::uint8_t type = kMavTypeOnboardController, autopilot = kMavAutopilotInvalid, baseMode = 0, systemStatus = kMavStateActive;
     std::uint32_t customMode = 0;

@@ -36,11 +36,13 @@ Status Engine::run() {
     std::mutex errorMutex;
     std::string error;  ///< the first error; read after the threads joined
     std::atomic<bool> failed{false};
-    auto fail = [&](const std::string& e) {
+    auto recordError = [&](const std::string& e) {
         std::lock_guard lock(errorMutex);
         if (error.empty()) error = e;
+    };
+    auto fail = [&](const std::string& e) {  // a stage failed: nothing new is captured
+        recordError(e);
         failed = true;
-        m_stop = true;
     };
     auto reachedLimit = [&](std::int64_t n) { return m_options.maxFrames >= 0 && n >= m_options.maxFrames; };
 
@@ -61,13 +63,17 @@ Status Engine::run() {
         return Status::ok();
     }
 
+    // Frames reach the stages in order, so a failure at frame N leaves every frame before it to be finished, as the
+    // serial loop does: a bad read ends capture only; a failed match skips the frames behind it; a failed finish
+    // skips the frames behind it in both later stages.
+    std::atomic<bool> matchFailed{false}, finishFailed{false};
     BoundedQueue<Captured> captured(2, live ? BoundedQueue<Captured>::WhenFull::DropOldest : BoundedQueue<Captured>::WhenFull::Wait);
     BoundedQueue<Matched> matched(1, BoundedQueue<Matched>::WhenFull::Wait);
     std::thread capture([&] {
-        for (std::int64_t n = 0; !m_stop && !reachedLimit(n); ++n) {
+        for (std::int64_t n = 0; !m_stop && !failed && !reachedLimit(n); ++n) {
             auto f = m_source.read();
             if (!f) {
-                fail(f.error());
+                recordError(f.error());
                 break;
             }
             if (!f->has_value()) break;
@@ -79,9 +85,10 @@ Status Engine::run() {
     });
     std::thread finisher([&] {
         while (auto m = matched.pop()) {
-            if (failed) continue;  // an error elsewhere: drain without work
+            if (finishFailed) continue;  // behind a frame that failed here: drain without work
             auto r = m_pipeline.finish(std::move(m->frame));
             if (!r) {
+                finishFailed = true;
                 fail(r.error());
                 continue;
             }
@@ -92,9 +99,10 @@ Status Engine::run() {
     });
     // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
     while (auto c = captured.pop()) {
-        if (failed) continue;
+        if (matchFailed || finishFailed) continue;
         auto m = m_pipeline.match(c->frame, c->inputs);
         if (!m) {
+            matchFailed = true;
             fail(m.error());
             continue;
         }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 
+#include "base/image_header.hpp"
 #include "config/registry.hpp"
 #include "eval/ground_truth.hpp"
 #include "stereo/matcher.hpp"
@@ -11,16 +12,7 @@
 namespace parallax::pipeline {
 namespace {
 
-Result<cv::Mat> readGrey(const std::string& path) {
-    cv::Mat m;
-    try {
-        m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception&) {
-        m.release();
-    }
-    if (m.empty()) return Status::error(path + ": cannot read image");
-    return m;
-}
+Result<cv::Mat> readGrey(const std::string& path) { return decodeImageFile(path, cv::IMREAD_GRAYSCALE); }
 
 }  // namespace
 
@@ -37,6 +29,9 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     if (!pair.mask.empty()) {
         auto m = eval::readMask(pair.mask);
         if (!m) return m.status();
+        if (m->size() != gt->size())
+            return Status::error(pair.mask + ": mask is " + std::to_string(m->cols) + "x" + std::to_string(m->rows) + ", the ground truth " +
+                                 std::to_string(gt->cols) + "x" + std::to_string(gt->rows) + " (they must match)");
         mask = *m;
     }
     auto matcher = stereo::createMatcher(config.matcher());

@@ -54,7 +54,7 @@ case "$case_name" in
     expect_in "bad.yaml:6:15: bm.block_size: 8 must be odd" out.txt
     [ ! -e out ] || fail "a rejected config must not produce output" ;;
   run_bad_set)
-    run_expect 1 "$cli" run --source sample: --out out --set stereo.algoritm=bm
+    run_expect 2 "$cli" run --source sample: --out out --set stereo.algoritm=bm
     expect_in "did you mean 'stereo.algorithm'" out.txt ;;
   run_bad_source)
     run_expect 1 "$cli" run --source pair:/nonexistent/l.png,/nonexistent/r.png --out out
@@ -99,8 +99,25 @@ case "$case_name" in
     grep -q '"bad_2"' e.json || fail "JSON lacks bad_2"
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/missing.pfm
     expect_in "clip/missing.pfm: no such ground-truth file" out.txt
-    run_expect 1 "$cli" eval --left clip/left/000000.png
-    expect_in "give --left, --right and --gt" out.txt ;;
+    run_expect 2 "$cli" eval --left clip/left/000000.png
+    expect_in "give --left, --right and --gt" out.txt
+    # Issue 15, item 4: a mask of another size was read past its end (wrong numbers or a crash).
+    convert -size 20x20 xc:white mask.png
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --mask mask.png
+    expect_in "mask.png: mask is 20x20, the ground truth 160x120 (they must match)" out.txt
+    # Item 8: NaN, 0 and negative scales are bad values; a PNG without a scale is not guessed.
+    for scale in nan 0 -4 inf; do
+      run_expect 2 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --scale $scale
+      expect_in "must be a positive number" out.txt
+    done
+    convert clip/left/000000.png -colorspace gray gt.png
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt gt.png
+    expect_in "gt.png: a PNG/PGM ground truth needs its scale" out.txt
+    # Item 6: reports are checked: an unwritable --json is an error naming it.
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --json /nonexistent/e.json
+    expect_in "/nonexistent/e.json" out.txt
+    grep -q "^wrote" out.txt && fail "claimed to write an unwritable report"
+    true ;;
   eval_dataset)
     [ -d "$shared/middlebury2001" ] || { echo "SKIP: $shared/middlebury2001 not found (../shared/data absent)"; exit 77; }
     run_expect 0 "$cli" eval --dataset "$src/samples/datasets/shared.yaml" --matchers census --markdown q.md
@@ -111,10 +128,28 @@ case "$case_name" in
     [ "$(head -1 b.csv)" = "matcher,width,height,window,num_disparities,threads,ms_median,fps,mpd_per_s" ] || fail "CSV header changed"
     [ "$(wc -l < b.csv)" -eq 5 ] || { cat b.csv; fail "expected 4 rows"; }
     expect_in "| bm | 96x64 | 5 | 16 |" b.md
-    run_expect 1 "$cli" bench --resolutions 10 --csv b.csv
+    run_expect 2 "$cli" bench --resolutions 10 --csv b.csv
     expect_in "is not WIDTHxHEIGHT" out.txt
-    run_expect 1 "$cli" bench --resolutions 96x64 --simd NOPE
-    expect_in "target 'NOPE' is not available" out.txt ;;
+    run_expect 2 "$cli" bench --resolutions 96x64 --simd NOPE
+    expect_in "target 'NOPE' is not available" out.txt
+    # Issue 15, item 10: windows and ranges go through the registry; what cannot run is said, never dropped silently.
+    for w in 2 4 1001; do
+      run_expect 2 "$cli" bench --resolutions 96x64 --windows $w --ranges 16 --runs 1
+      expect_in "--windows: sad.window: $w" out.txt
+    done
+    run_expect 2 "$cli" bench --resolutions 96x64 --windows 5 --ranges 300 --runs 1
+    expect_in "--ranges: stereo.num_disparities" out.txt
+    run_expect 2 "$cli" bench --resolutions 96x64 --windows 5 --ranges 64 --runs 1
+    expect_in "skipped sad range 64 at 96x64 (not below half the width)" out.txt
+    expect_in "no point of the grid can run" out.txt
+    run_expect 0 "$cli" bench --resolutions 96x64 --windows 3,5 --ranges 16 --matchers sad,bm --runs 1 --markdown b2.md
+    expect_in "skipped bm window 3 (outside bm.block_size's range)" out.txt
+    expect_in "Not timed (the matcher does not take them): bm window 3" b2.md
+    # Item 6: a report that cannot be written is an error, never "wrote" with nothing written.
+    run_expect 1 "$cli" bench --resolutions 96x64 --windows 5 --ranges 16 --matchers sad --runs 1 --csv /nonexistent/dir/b.csv
+    expect_in "/nonexistent/dir/b.csv" out.txt
+    grep -q "^wrote" out.txt && fail "claimed to write an unwritable report"
+    true ;;
   run_obstacles)
     "$cli" sample --out clip --frames 40 >/dev/null
     run_expect 0 "$cli" run --source sample:clip --out out --stats --save-images --frames 40 --set ground.enabled=true
@@ -247,6 +282,110 @@ PY
     run_expect 1 "$cli" run --source sample:clip --out again --record rec
     expect_in "rec: already holds a clip" out.txt
     ;;
+  exit_codes)
+    # Issue 15, item 12: 0 success, 1 runtime error, 2 bad arguments or values, in every subcommand.
+    "$cli" sample --out clip --frames 2 --width 160 --height 120 >/dev/null
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle
+    for set in "stereo.num_disparities=abc" "stereo.num_disparities" "nosuch.key=1" "mavlink.min_distance_cm=5000"; do
+      run_expect 2 "$cli" run --source sample:clip --out o --set "$set"
+      run_expect 2 "$cli" export --out b2 --set "$set"
+      run_expect 2 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --set "$set"
+      run_expect 2 "$cli" bench --resolutions 96x64 --runs 1 --set "$set"
+    done
+    [ ! -e o ] && [ ! -e b2 ] || fail "a refused command must create nothing"
+    run_expect 2 "$cli" bench --ranges 16,x
+    run_expect 2 "$cli" bench --windows 5,
+    run_expect 2 "$cli" calibrate --list x.xml --board 9 --out c.yaml
+    run_expect 2 "$cli" calibrate --list x.xml --board 9x6x2 --out c.yaml
+    run_expect 2 "$cli" calibrate --list x.xml --square -1 --out c.yaml
+    run_expect 2 "$cli" calibrate --list x.xml --square nan --out c.yaml
+    run_expect 2 "$cli" calibrate --out c.yaml
+    for link in udp:127.0.0.1:70000 udp:127.0.0.1:0 udp:nohost serial:/dev/ttyS0:12345 tcp:1.2.3.4:5; do
+      run_expect 2 "$cli" fly --bundle bundle --source sample:clip --mavlink "$link"
+    done
+    expect_in "unknown MAVLink link" out.txt
+    run_expect 2 "$cli" fly --bundle bundle --source sample:clip --json udp:127.0.0.1:99999
+    run_expect 2 "$cli" run --source sample:clip --out o --frames abc
+    run_expect 2 "$cli" sample --out c2 --frames -5
+    run_expect 2 "$cli" params --nosuchflag
+    run_expect 2 "$cli" devices --nosuchflag
+    # Runtime errors stay 1: a missing file, an unreadable bundle.
+    run_expect 1 "$cli" fly --bundle nosuchbundle --source sample:clip
+    run_expect 1 "$cli" run --source sample:clip --out o --config nosuch.yaml
+    [ ! -e o ] || fail "a failed run must not leave a new output folder" ;;
+  export_safety)
+    # Issue 15, item 1: export --out deleted what was at the path (a folder of the user's, a file, PATH.tmp).
+    mkdir -p thesis out.tmp && echo "my work" > thesis/chapter1.tex && echo "mine" > out.tmp/keep.txt && echo "a file" > notes.txt
+    run_expect 1 "$cli" export --out thesis
+    expect_in "thesis: exists and is not a Parallax bundle" out.txt
+    [ "$(cat thesis/chapter1.tex)" = "my work" ] || fail "export touched the user's folder"
+    run_expect 1 "$cli" export --out notes.txt
+    [ "$(cat notes.txt)" = "a file" ] || fail "export touched the user's file"
+    run_expect 0 "$cli" export --out out/
+    run_expect 0 "$cli" export --out out
+    [ "$(cat out.tmp/keep.txt)" = "mine" ] || fail "export deleted the sibling out.tmp"
+    [ -f out/manifest.json ] || fail "no bundle written through the trailing slash"
+    [ "$(ls -A | grep -c parallax-)" -eq 0 ] || { ls -A; fail "a temporary folder was left behind"; }
+    # Item 2: a calibration with the views swapped (positive T_x) is refused everywhere; one with a warning
+    # (a 3 m baseline) runs with the warning but is not exported for flight.
+    "$cli" sample --out clip --frames 2 --width 160 --height 120 >/dev/null
+    sed 's/data: \[ -\([0-9.]*\)/data: [ \1/' clip/calibration.yaml > swapped.yaml
+    grep -q "^T:" swapped.yaml || fail "test setup: no T in the clip's calibration"
+    run_expect 1 "$cli" export --calibration swapped.yaml --out b_swapped
+    expect_in "the right camera must sit at +x of the left" out.txt
+    run_expect 1 "$cli" run --source sample:clip --calibration swapped.yaml --out o_swapped
+    [ ! -e b_swapped ] && [ ! -e o_swapped ] || fail "refused commands must create nothing"
+    printf '%%YAML:1.0\n---\nfocal_px: 150\nbaseline_m: 3\ncx: 80\ncy: 60\nimage_width: 160\nimage_height: 120\n' > wide.yaml
+    run_expect 0 "$cli" run --source sample:clip --calibration wide.yaml --out o_wide
+    expect_in "warning: wide.yaml: baseline 3 m is unusual" out.txt
+    run_expect 1 "$cli" export --calibration wide.yaml --out b_wide
+    expect_in "a drone bundle takes only a calibration that passes without warnings" out.txt ;;
+  fly_broken_gst)
+    # Issue 15, item 3: fly on a gst: pipeline that never starts printed nothing, ignored SIGTERM and hung. An
+    # unknown element is refused at once; a pipeline that parses but never delivers stops on SIGTERM within 1 s.
+    "$cli" sample --out clip --frames 2 >/dev/null
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle
+    run_expect 1 timeout 10 "$cli" fly --bundle bundle --source gst:nosuchelement
+    expect_in 'no element "nosuchelement"' out.txt
+    run_expect 1 timeout 10 "$cli" info --source gst:nosuchelement
+    "$cli" fly --bundle bundle --source "gst:tcpserversrc host=127.0.0.1 port=0 ! rawvideoparse width=640 height=240 format=gray8 ! appsink?timeout_s=60" \
+      > fly.out 2> fly.err &
+    pid=$!
+    sleep 1.5
+    kill -0 "$pid" 2>/dev/null || { cat fly.err; fail "fly ended before the signal"; }
+    start=$(date +%s%N)
+    kill -TERM "$pid"
+    wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
+    took_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+    scale=${PARALLAX_TIME_SCALE:-1}
+    [ "$took_ms" -le $(( 1000 * scale )) ] || fail "fly took $took_ms ms to stop after SIGTERM"
+    grep -q "stopped by signal" fly.err || { cat fly.err; fail "no clean stop message"; } ;;
+  run_output_folder)
+    # A reused --out is cleaned of the earlier run's outputs it did not rewrite; a folder holding anything else
+    # is refused untouched; a run that fails before its first frame leaves no new folder behind.
+    "$cli" sample --out clip --frames 6 --width 160 --height 120 >/dev/null
+    run_expect 0 "$cli" run --source sample:clip --out out
+    [ -f out/000005_left.png ] || fail "setup: no frame 5"
+    run_expect 0 "$cli" run --source sample:clip --out out --frames 3
+    expect_in "removed 12 output file(s) of an earlier run" out.txt
+    [ ! -e out/000005_left.png ] && [ -f out/000002_left.png ] || { ls out; fail "stale frames of the earlier run remain"; }
+    [ "$(wc -l < out/obstacles.jsonl)" -eq 3 ] || fail "obstacles.jsonl must hold this run's 3 frames"
+    echo "keep" > out/notes.txt
+    run_expect 2 "$cli" run --source sample:clip --out out --frames 1
+    expect_in "holds 'notes.txt', which parallax-cli run does not write" out.txt
+    [ -f out/000002_left.png ] && [ "$(cat out/notes.txt)" = keep ] || fail "a refused run changed the folder"
+    mkdir -p broken && cp -r clip/left clip/right broken/ && echo "not a png" > broken/right/000000.png
+    run_expect 1 "$cli" run --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" --out fresh
+    expect_in "broken/right/000000.png: cannot decode image" out.txt
+    [ ! -e fresh ] || fail "a run that failed at its first frame left its new folder"
+    rm out/notes.txt
+    run_expect 1 "$cli" run --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" --out out
+    [ "$(wc -l < out/obstacles.jsonl)" -eq 3 ] || fail "a run that failed at its first frame must leave the earlier run's outputs"
+    # Item 9: an image smaller than the matching window is refused, not "every sector free".
+    convert -size 3x3 xc:gray tiny.png
+    run_expect 1 "$cli" run --source pair:tiny.png,tiny.png --out tiny
+    expect_in "too small for the matcher" out.txt
+    [ ! -e tiny ] || fail "no folder for a refused run" ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -9,7 +9,7 @@ here="$(cd "$(dirname "$0")/../.." && pwd)"
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(config bundle ground_truth calibration v4l2_decode mavlink)
+[ ${#targets[@]} -gt 0 ] || targets=(config bundle ground_truth calibration v4l2_decode mavlink uri plausibility)
 cd "$here"
 cmake --preset fuzz >/dev/null && cmake --build --preset fuzz >/dev/null
 shared="$here/../shared/data"

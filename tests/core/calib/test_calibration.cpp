@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -238,4 +240,68 @@ TEST(Calibrate, TooFewBoardsIsAClearError) {
     ASSERT_FALSE(report.isOk());
     EXPECT_NE(report.error().find("at least 3 pairs"), std::string::npos);
     EXPECT_NE(report.error().find("not found"), std::string::npos);
+}
+
+// Issue 15, item 2: a calibration with the wrong baseline sign (the views swapped) was accepted, its depths came
+// out negative and OBSTACLE_DISTANCE said ~651 m for an obstacle 4.2 m ahead; absurd numbers were accepted too.
+TEST(CalibrationPlausibility, RefusesWhatNoStereoCameraHas) {
+    struct Case {
+        const char* what;
+        std::function<void(StereoCalibration&)> spoil;
+        const char* message;
+    };
+    const std::vector<Case> cases = {
+        {"positive T_x", [](StereoCalibration& c) { c.T.at<double>(0) = 0.12; }, "the right camera must sit at +x of the left"},
+        {"baseline 1e30", [](StereoCalibration& c) { c.T.at<double>(0) = -1e30; }, "is not a stereo camera's"},
+        {"baseline 0.1 mm", [](StereoCalibration& c) { c.T = (cv::Mat_<double>(3, 1) << -1e-4, 0, 0); }, "is not a stereo camera's"},
+        {"vertical rig", [](StereoCalibration& c) { c.T = (cv::Mat_<double>(3, 1) << -0.01, -0.12, 0); }, "not a horizontal stereo pair"},
+        {"focal 1e-300", [](StereoCalibration& c) { c.K1.at<double>(0, 0) = 1e-300; }, "K1: focal length fx"},
+        {"focal 1e9", [](StereoCalibration& c) { c.K2.at<double>(0, 0) = c.K2.at<double>(1, 1) = 1e9; }, "K2: focal length fx"},
+        {"fy far from fx", [](StereoCalibration& c) { c.K1.at<double>(1, 1) *= 5; }, "is not within a factor 2 of fx"},
+        {"principal point far out", [](StereoCalibration& c) { c.K1.at<double>(0, 2) = 1e6; }, "far outside the"},
+        {"not a camera matrix", [](StereoCalibration& c) { c.K1.at<double>(2, 0) = 0.5; }, "is not a camera matrix"},
+        {"scaled rotation", [](StereoCalibration& c) { c.R *= 2; }, "R is not a rotation"},
+        {"reflection", [](StereoCalibration& c) { c.R.at<double>(2, 2) = -c.R.at<double>(2, 2); }, "R is not a rotation"},
+        {"NaN distortion", [](StereoCalibration& c) { c.D1.at<double>(0) = std::nan(""); }, "D1 holds a non-finite value"},
+    };
+    for (const auto& k : cases) {
+        StereoCalibration c = exampleRig();
+        ASSERT_TRUE(c.check().isOk()) << c.check().message();
+        k.spoil(c);
+        const Status s = c.check();
+        ASSERT_FALSE(s.isOk()) << k.what;
+        EXPECT_NE(s.message().find(k.message), std::string::npos) << k.what << ": " << s.message();
+        EXPECT_FALSE(Rectifier().configure(c, {}).isOk()) << k.what << ": the rectifier must refuse it too";
+    }
+    // Through a file: a negative baseline_m and a positive T_x are refused where they are read.
+    const std::string dir = test::scratchDir();
+    std::ofstream(dir + "/neg.yaml") << "%YAML:1.0\n---\nfocal_px: 500\nbaseline_m: -0.1\ncx: 320\ncy: 240\nimage_width: 640\nimage_height: 480\n";
+    EXPECT_FALSE(loadCalibration(dir + "/neg.yaml").isOk());
+    StereoCalibration swapped = rectifiedCalibration({640, 480}, 500, 0.1, 320, 240);
+    swapped.T.at<double>(0) = 0.1;
+    const std::string file = dir + "/swapped.yaml";
+    EXPECT_FALSE(saveCalibration(swapped, file).isOk());
+    std::ofstream(file) << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                           "K1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+                           "K2: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+                           "D1: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n"
+                           "D2: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n"
+                           "R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"
+                           "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ 0.1, 0., 0. ]\n";
+    const auto loaded = loadCalibration(file);
+    ASSERT_FALSE(loaded.isOk());
+    EXPECT_NE(loaded.error().find("swapped.yaml: T_x = 0.1 m"), std::string::npos) << loaded.error();
+}
+
+TEST(CalibrationPlausibility, UnusualButPossibleNumbersAreWarnings) {
+    StereoCalibration wide = rectifiedCalibration({640, 480}, 500, 3.0, 320, 240);  // a 3 m baseline
+    ASSERT_TRUE(wide.check().isOk());
+    ASSERT_EQ(wide.warnings().size(), 1u);
+    EXPECT_NE(wide.warnings()[0].find("baseline 3 m is unusual"), std::string::npos) << wide.warnings()[0];
+    StereoCalibration offImage = rectifiedCalibration({640, 480}, 500, 0.1, 700, 240);
+    ASSERT_TRUE(offImage.check().isOk());
+    ASSERT_EQ(offImage.warnings().size(), 2u);  // K1 and K2
+    EXPECT_NE(offImage.warnings()[0].find("principal point (700, 240) px lies outside"), std::string::npos);
+    EXPECT_TRUE(rectifiedCalibration({640, 480}, 500, 0.1, 320, 240).warnings().empty());
+    EXPECT_TRUE(exampleRig().warnings().empty());
 }

@@ -1,11 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <sys/stat.h>
+
+#include "base/image_header.hpp"
 #include "capture/image_sources.hpp"
 #include "capture/source_uri.hpp"
 #include "capture/stereo_source.hpp"
@@ -51,6 +55,16 @@ std::string errorOf(const std::string& uri) {
 }
 
 }  // namespace
+
+TEST(SourceUri, RepeatedOrEmptyOptionsAreErrors) {
+    const auto twice = parseSourceUri("seq:a,b?fps=5&fps=10");
+    ASSERT_FALSE(twice.isOk());
+    EXPECT_NE(twice.error().find("option 'fps' is given twice"), std::string::npos) << twice.error();
+    const auto empty = parseSourceUri("seq:a,b?fps=");
+    ASSERT_FALSE(empty.isOk());
+    EXPECT_NE(empty.error().find("option 'fps' has no value"), std::string::npos) << empty.error();
+    EXPECT_TRUE(parseSourceUri("seq:a,b?fps=5&calibration=c.yaml").isOk());
+}
 
 TEST(SourceUri, ParsesSchemeBodyAndOptions) {
     auto u = parseSourceUri("v4l2:/dev/video2?layout=y16&width=752");
@@ -231,7 +245,7 @@ TEST(VideoSources, BadFilesGiveClearErrors) {
 
 TEST(GStreamerSource, VideoTestSrcDeliversSplitFrames) {
     auto s = openSource("gst:videotestsrc num-buffers=3 ! video/x-raw,width=320,height=120,format=BGR");
-    if (!s.isOk() && s.error().find("cannot start pipeline") != std::string::npos)
+    if (!s.isOk() && s.error().find("no element \"videotestsrc\"") != std::string::npos)
         GTEST_SKIP() << "GStreamer videotestsrc unavailable (install gstreamer1.0-plugins-base): " << s.error();
     ASSERT_TRUE(s.isOk()) << s.error();
     EXPECT_TRUE((*s)->info().live);
@@ -248,11 +262,67 @@ TEST(GStreamerSource, VideoTestSrcDeliversSplitFrames) {
         ++frames;
     }
     EXPECT_EQ(frames, 3);
-    EXPECT_NE(errorOf("gst:nosuchelement ! appsink").find("cannot start pipeline"), std::string::npos);
+    EXPECT_NE(errorOf("gst:nosuchelement ! appsink").find("no element \"nosuchelement\""), std::string::npos);
+}
+
+// Issue 15, item 3: `gst:` with an unknown first element hung inside the capture's open forever (OpenCV kept the
+// partial "videoconvert ! appsink"); GStreamer's parser now refuses it at once.
+TEST(GStreamerSource, UnknownElementsAreRefusedAtOnce) {
+    for (const char* uri : {"gst:nosuchelement", "gst:udpsrc port=5999 ! nosuch", "gst:videotestsrc ! nosuch ! appsink"}) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::string e = errorOf(uri);
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0) << uri;
+        EXPECT_NE(e.find("no element"), std::string::npos) << uri << ": " << e;
+    }
+}
+
+// A pipeline that parses but never delivers a frame (a TCP server nobody connects to, on loopback) gives up at
+// its deadline, and at once when the process is cancelled (SIGINT/SIGTERM).
+TEST(GStreamerSource, APipelineThatNeverStartsGivesUpAtItsDeadline) {
+    const std::string uri = "gst:tcpserversrc host=127.0.0.1 port=0 ! rawvideoparse width=64 height=32 format=gray8 ! appsink?timeout_s=0.5";
+    if (errorOf("gst:tcpserversrc host=127.0.0.1 port=0 ! fakesink").find("no element") != std::string::npos)
+        GTEST_SKIP() << "GStreamer's tcp or rawparse plugin is not installed";
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string e = errorOf(uri);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_NE(e.find("did not start: no answer within 0.5 s"), std::string::npos) << e;
+    EXPECT_LT(took, 2.0);
+    EXPECT_NE(errorOf("gst:videotestsrc?timeout_s=abc").find("timeout_s 'abc'"), std::string::npos);
 }
 
 TEST(Sources, CalibrationOptionMustExist) {
     const std::string dir = test::scratchDir();
     writeSequence(dir, 1);
     EXPECT_NE(errorOf("seq:" + dir + "/L," + dir + "/R?calibration=" + dir + "/none.yaml").find("does not exist"), std::string::npos);
+}
+
+// Issue 15, item 11: an image far beyond the size cap was decoded fully before it was refused (or the allocation
+// aborted the process). The header is read first; a pipe, which would block the read, is refused too.
+TEST(ImageSources, HugeImagesAreRefusedFromTheirHeaderAndPipesAreNotRead) {
+    const std::string dir = test::scratchDir();
+    cv::imwrite(dir + "/small.png", noise({8, 8}, 1));
+    std::string png;
+    {
+        std::ifstream in(dir + "/small.png", std::ios::binary);
+        png.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    ASSERT_GT(png.size(), 24u);
+    for (int i = 0; i < 4; ++i) png[16 + i] = png[20 + i] = static_cast<char>(i == 1 ? 0x01 : i == 2 ? 0x86 : i == 3 ? 0xA0 : 0);  // 100000
+    std::ofstream(dir + "/huge.png", std::ios::binary) << png;
+    const auto header = imageHeaderSize(dir + "/huge.png");
+    ASSERT_TRUE(header.has_value());
+    EXPECT_EQ(*header, cv::Size(100000, 100000));
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string e = errorOf("pair:" + dir + "/huge.png," + dir + "/huge.png");
+    EXPECT_NE(e.find("image 100000x100000 is beyond any stereo camera"), std::string::npos) << e;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+    // Headers of the other formats read without decoding.
+    cv::imwrite(dir + "/a.jpg", noise({40, 30}, 2));
+    cv::imwrite(dir + "/a.pgm", noise({41, 31}, 3));
+    cv::imwrite(dir + "/a.bmp", noise({42, 32}, 4));
+    EXPECT_EQ(imageHeaderSize(dir + "/a.jpg"), std::optional<cv::Size>(cv::Size(40, 30)));
+    EXPECT_EQ(imageHeaderSize(dir + "/a.pgm"), std::optional<cv::Size>(cv::Size(41, 31)));
+    EXPECT_EQ(imageHeaderSize(dir + "/a.bmp"), std::optional<cv::Size>(cv::Size(42, 32)));
+    ASSERT_EQ(::mkfifo((dir + "/pipe.png").c_str(), 0600), 0);
+    EXPECT_NE(errorOf("pair:" + dir + "/pipe.png," + dir + "/pipe.png").find("not a regular file"), std::string::npos);
 }

@@ -206,3 +206,16 @@ TEST(ResolveConfig, FileThenOverridesThenCrossChecks) {
     EXPECT_NE(bad.error().find("sgbm.p2 (50) must be greater"), std::string::npos);
     EXPECT_NE(resolveConfig(dir + "/none.yaml", {}, notes).error().find("config not applied"), std::string::npos);
 }
+
+// Issue 15: a second YAML document or a key given twice was accepted silently (yaml-cpp keeps one of them).
+TEST(ConfigFile, DuplicateKeysAndSecondDocumentsAreRefused) {
+    const std::string base = configToYaml(PipelineConfig{});
+    const LoadResult twoDocs = loadConfigText(base + "---\nschema_version: 1\n", "two.yaml");
+    ASSERT_FALSE(twoDocs.config.has_value());
+    EXPECT_NE(twoDocs.report().find("a second YAML document"), std::string::npos) << twoDocs.report();
+    const LoadResult duplicate = loadConfigText("schema_version: 1\nstereo:\n  num_disparities: 64\n  num_disparities: 128\n", "dup.yaml");
+    ASSERT_FALSE(duplicate.config.has_value());
+    EXPECT_NE(duplicate.report().find("dup.yaml:4:3: key 'num_disparities' appears twice (first at 3:3)"), std::string::npos)
+        << duplicate.report();
+    EXPECT_TRUE(loadConfigText(base, "one.yaml").config.has_value());
+}

@@ -13,7 +13,7 @@ calib::StereoCalibration nominal() { return calib::rectifiedCalibration({320, 24
 }  // namespace
 
 TEST(Bundle, WritesAndReadsBackExactly) {
-    const std::string dir = test::scratchDir() + "/bundle_roundtrip";
+    const std::string scratch = test::scratchDir(), dir = scratch + "/bundle_roundtrip";
     config::PipelineConfig cfg;
     cfg.sad.window = 9;
     cfg.regions.marginM = 0.45;
@@ -24,10 +24,61 @@ TEST(Bundle, WritesAndReadsBackExactly) {
     EXPECT_DOUBLE_EQ(b->config.regions.marginM, 0.45);
     EXPECT_EQ(b->calibration.imageSize, cv::Size(320, 240));
     EXPECT_NEAR(b->calibration.baselineM(), 0.12, 1e-12);
-    // Writing again replaces it whole (no .tmp or .old left behind).
+    // Writing again replaces it whole (no temporary folder left behind).
     ASSERT_TRUE(deploy::writeBundle(dir, cfg, nominal(), "test").isOk());
-    EXPECT_FALSE(std::filesystem::exists(dir + ".tmp"));
-    EXPECT_TRUE(deploy::readBundle(dir).isOk());
+    for (const auto& e : std::filesystem::directory_iterator(scratch))
+        EXPECT_EQ(e.path().filename().string().find(".bundle_roundtrip."), std::string::npos) << e.path();
+    const auto again = deploy::readBundle(dir);
+    EXPECT_TRUE(again.isOk()) << again.error();
+}
+
+namespace {
+std::string slurp(const std::string& path) {
+    std::ifstream in(path);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+// Issue 15, item 1: export --out deleted whatever was at the path, and a sibling PATH.tmp.
+TEST(Bundle, NeverReplacesWhatIsNotABundle) {
+    namespace fs = std::filesystem;
+    const std::string root = test::scratchDir() + "/bundle_user_files";
+    fs::create_directories(root + "/thesis");
+    std::ofstream(root + "/thesis/chapter1.tex") << "my work\n";
+    std::ofstream(root + "/notes.txt") << "a file\n";
+    fs::create_directories(root + "/out.tmp");
+    std::ofstream(root + "/out.tmp/keep.txt") << "mine\n";
+
+    const auto folder = deploy::writeBundle(root + "/thesis", {}, nominal(), "test");
+    ASSERT_FALSE(folder.isOk());
+    EXPECT_NE(folder.message().find("not a Parallax bundle"), std::string::npos) << folder.message();
+    EXPECT_EQ(slurp(root + "/thesis/chapter1.tex"), "my work\n");
+    const auto file = deploy::writeBundle(root + "/notes.txt", {}, nominal(), "test");
+    ASSERT_FALSE(file.isOk());
+    EXPECT_NE(file.message().find("not a bundle folder"), std::string::npos) << file.message();
+    EXPECT_EQ(slurp(root + "/notes.txt"), "a file\n");
+
+    // A new bundle beside the user's out.tmp leaves it alone; a trailing slash is the same folder.
+    ASSERT_TRUE(deploy::writeBundle(root + "/out/", {}, nominal(), "test").isOk());
+    EXPECT_TRUE(deploy::readBundle(root + "/out").isOk());
+    EXPECT_EQ(slurp(root + "/out.tmp/keep.txt"), "mine\n");
+    ASSERT_TRUE(deploy::writeBundle(root + "/out/", {}, nominal(), "test").isOk());
+    EXPECT_EQ(slurp(root + "/out.tmp/keep.txt"), "mine\n");
+
+    // A bundle the user put a file into is not replaced either: that file would go with it.
+    std::ofstream(root + "/out/flight-notes.md") << "field day\n";
+    const auto extra = deploy::writeBundle(root + "/out", {}, nominal(), "test");
+    ASSERT_FALSE(extra.isOk());
+    EXPECT_NE(extra.message().find("flight-notes.md"), std::string::npos) << extra.message();
+    EXPECT_EQ(slurp(root + "/out/flight-notes.md"), "field day\n");
+
+    // Nothing half-written: a failed write leaves no new entry in the parent folder.
+    std::size_t entries = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(root)) ++entries;
+    EXPECT_EQ(entries, 4u);  // thesis, notes.txt, out.tmp, out
+    const auto missingParent = deploy::writeBundle(root + "/no/such/parent", {}, nominal(), "test");
+    ASSERT_FALSE(missingParent.isOk());
+    EXPECT_FALSE(fs::exists(root + "/no"));
 }
 
 TEST(Bundle, SummaryTellsPeopleWhatChangedAndIsChecksummed) {

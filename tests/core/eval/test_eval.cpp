@@ -69,7 +69,17 @@ TEST(GroundTruth, ScaledPngAndPfmEncodings) {
     png16.at<std::uint16_t>(0, 0) = 256 * 37 + 128;
     png16.at<std::uint16_t>(0, 1) = 0;
     cv::imwrite(dir + "/kitti.png", png16);
-    auto k = eval::readGroundTruth(dir + "/kitti.png");  // 16-bit: KITTI's 256 by default
+    // Issue 15, item 8: without a scale a PNG was silently scale 1 (8-bit) or 256 (16-bit); NaN looked perfect.
+    const auto unscaled = eval::readGroundTruth(dir + "/kitti.png");
+    ASSERT_FALSE(unscaled.isOk());
+    EXPECT_NE(unscaled.error().find("needs its scale"), std::string::npos) << unscaled.error();
+    EXPECT_FALSE(eval::readGroundTruth(dir + "/gt8.png").isOk());
+    for (double bad : {std::nan(""), -1.0, -static_cast<double>(kInf), static_cast<double>(kInf)}) {
+        const auto r = eval::readGroundTruth(dir + "/gt8.png", bad);
+        ASSERT_FALSE(r.isOk()) << bad;
+        EXPECT_NE(r.error().find("is not a positive number"), std::string::npos) << r.error();
+    }
+    auto k = eval::readGroundTruth(dir + "/kitti.png", 256);
     ASSERT_TRUE(k.isOk());
     EXPECT_FLOAT_EQ(k->at<float>(0, 0), 37.5f);
     EXPECT_TRUE(std::isinf(k->at<float>(0, 1)));
@@ -81,7 +91,7 @@ TEST(GroundTruth, ScaledPngAndPfmEncodings) {
     ASSERT_TRUE(p.isOk());
     EXPECT_FLOAT_EQ(p->at<float>(0), 12.25f);
     EXPECT_TRUE(std::isinf(p->at<float>(1)));
-    EXPECT_NE(eval::readGroundTruth(dir + "/none.png").error().find("no such ground-truth file"), std::string::npos);
+    EXPECT_NE(eval::readGroundTruth(dir + "/none.png", 1).error().find("no such ground-truth file"), std::string::npos);
     std::ofstream(dir + "/broken.pfm") << "Pf\n4 4\n-1.0\nxx";
     EXPECT_NE(eval::readGroundTruth(dir + "/broken.pfm").error().find("truncated"), std::string::npos);
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/core.hpp>
 
 #include "ground/ground.hpp"
@@ -327,4 +328,69 @@ TEST(Regions, FrontDistancesMatchTheTrueObstacleDistances) {
         ++checked;
     }
     EXPECT_GE(checked, 2);
+}
+
+// Issue 15: no arithmetic path may turn a near obstacle into a far or free sector. Over random calibrations
+// (some broken: negative or NaN baseline, NaN focal length), mount yaws, far distances and obstacle fields, every
+// obstacle pixel's sector reports at most that pixel's range (+1 cm of rounding), never "free" or "unknown".
+TEST(Sectors, NeverFartherThanTheNearestObstaclePointInThem) {
+    cv::RNG rng(20261215);
+    int checkedPixels = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        const int width = rng.uniform(64, 400), height = 48;
+        ground::ViewGeometry v;
+        v.width = width;
+        v.focalPx = rng.uniform(0.2, 3.0) * width;
+        v.baselineM = rng.uniform(0.02, 1.0);
+        v.cx = rng.uniform(0.2, 0.8) * width;
+        v.farthestM = rng.uniform(2.0, 60.0);
+        const int broken = trial % 10;
+        if (broken == 1) v.baselineM = -v.baselineM;
+        if (broken == 2) v.baselineM = std::nan("");
+        if (broken == 3) v.baselineM *= 1e6;  // depths far beyond z_f: free, never wrapped
+        ground::RegionParams p;
+        p.grids = rng.uniform(1, 33);
+        p.minAreaPx = 1;
+        p.mountYawDeg = rng.uniform(-180.0, 180.0);
+        cv::Mat classes(height, width, CV_8U, cv::Scalar(ground::kFree));
+        cv::Mat disparity(height, width, CV_32F, cv::Scalar(0));
+        // Boxes in separate column slots with a gap: each is one component of one disparity, so its 95th
+        // percentile is its nearest point (components that merge are judged by the percentile, by design).
+        const int obstacles = rng.uniform(0, 5);
+        for (int k = 0; k < obstacles; ++k) {
+            const int slot = width / 5, x0 = k * slot;
+            const int w = rng.uniform(1, slot - 1), x = x0 + rng.uniform(0, slot - w);
+            const cv::Rect box(x, rng.uniform(0, height / 2), w, height / 2);
+            classes(box).setTo(ground::kObstacle);
+            disparity(box).setTo(static_cast<float>(rng.uniform(0.5, 120.0)));  // one value per box: its d95
+        }
+        const auto r = ground::buildRegions(classes, disparity, v, p);
+        const std::uint16_t maxCm = ground::sectorMaxDistanceCm(v.farthestM);
+        for (int u = 0; u < width; ++u) {
+            float d = 0;
+            for (int y = 0; y < height; ++y)
+                if (classes.at<std::uint8_t>(y, u) == ground::kObstacle) d = std::max(d, disparity.at<float>(y, u));
+            if (d <= 0) continue;
+            const double z = v.focalPx * v.baselineM / d;
+            if (z >= v.farthestM) continue;  // beyond the perception distance: free is correct
+            const double bearing = std::atan((u + 0.5 - v.cx) / v.focalPx) * 180 / CV_PI;
+            const double range = std::isfinite(z) && z > 0 ? z / std::cos(bearing * CV_PI / 180) : 0.0;
+            double heading = std::fmod(bearing + p.mountYawDeg + 360.0 + ground::kSectorDeg / 2, 360.0);
+            const int sector = static_cast<int>(heading / ground::kSectorDeg) % ground::kSectorCount;
+            const std::uint16_t reported = r.sectorsCm[static_cast<std::size_t>(sector)];
+            ASSERT_NE(reported, ground::kSectorUnknown) << "trial " << trial << " column " << u;
+            ASSERT_LE(reported, maxCm) << "trial " << trial << " column " << u << ": reported free";
+            ASSERT_LE(reported, std::round(range * 100) + 1) << "trial " << trial << " column " << u << " (broken " << broken << ")";
+            ++checkedPixels;
+        }
+    }
+    EXPECT_GT(checkedPixels, 2000);
+}
+
+TEST(Sectors, DistanceEncodingSaturates) {
+    EXPECT_EQ(ground::sectorDistanceCm(std::nan(""), 2000), 0);
+    EXPECT_EQ(ground::sectorDistanceCm(-4.2, 2000), 0);  // was ~65115 (651 m) through the uint16 cast
+    EXPECT_EQ(ground::sectorDistanceCm(4.2, 2000), 420);
+    EXPECT_EQ(ground::sectorDistanceCm(1e30, 2000), 2000);
+    EXPECT_EQ(ground::sectorDistanceCm(std::numeric_limits<double>::infinity(), 2000), 2000);
 }

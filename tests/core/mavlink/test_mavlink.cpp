@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include "mavlink/link.hpp"
 #include "mavlink/mavlink.hpp"
 
 using namespace parallax::mavlink;
+namespace mavlink = parallax::mavlink;
 
 TEST(Mavlink, CrcIsMcrf4xx) {
     // The CRC-16/MCRF4XX check value of "123456789" is 0x6F91 (catalogue of parametrised CRC algorithms).
@@ -82,4 +84,36 @@ TEST(Mavlink, VfrHudRoundTrip) {
     ASSERT_TRUE(v.has_value());
     EXPECT_FLOAT_EQ(v->groundspeed, 3.5f);
     EXPECT_EQ(v->heading, -12);
+}
+
+// Issue 15, item 7: udp:127.0.0.1:70000 sent to port 4464 (getaddrinfo wraps it), port 0 was accepted.
+TEST(MavlinkLink, PortsAndBaudRatesAreChecked) {
+    for (const char* uri : {"udp:127.0.0.1:70000", "udp:127.0.0.1:0", "udp:127.0.0.1:-1", "udp:127.0.0.1:14550x", "udp:127.0.0.1:"}) {
+        const auto link = mavlink::openLink(uri);
+        ASSERT_FALSE(link.isOk()) << uri;
+        EXPECT_NE(link.error().find("is not a UDP port (1..65535)"), std::string::npos) << uri << ": " << link.error();
+    }
+    EXPECT_TRUE(mavlink::openLink("udp:127.0.0.1:65535").isOk());
+    EXPECT_NE(mavlink::openLink("serial:/dev/null:57600x").error().find("unsupported baud rate"), std::string::npos);
+}
+
+// A reading nearer than min_distance is ignored by the flight controller: it is raised to min_distance, never
+// dropped; free (max + 1) and unknown (UINT16_MAX) stay as they are.
+TEST(Mavlink, DistancesSaturateIntoTheReportedRange) {
+    mavlink::ObstacleDistance m;
+    m.minDistanceCm = 30;
+    m.maxDistanceCm = 2000;
+    m.distancesCm.fill(0xFFFF);
+    m.distancesCm[0] = 0;
+    m.distancesCm[1] = 12;
+    m.distancesCm[2] = 420;
+    m.distancesCm[3] = 2001;
+    m.distancesCm[4] = 2500;
+    mavlink::saturateDistances(m);
+    EXPECT_EQ(m.distancesCm[0], 30);
+    EXPECT_EQ(m.distancesCm[1], 30);
+    EXPECT_EQ(m.distancesCm[2], 420);
+    EXPECT_EQ(m.distancesCm[3], 2001);  // free
+    EXPECT_EQ(m.distancesCm[4], 2000);
+    EXPECT_EQ(m.distancesCm[5], 0xFFFF);
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <opencv2/core.hpp>
 
 #include "base/pfm.hpp"
@@ -243,6 +245,68 @@ TEST(Engine, PipelinedRunGivesTheSameResultsInOrder) {
         EXPECT_EQ(engine.framesDropped(), 0u);  // a file-like source never drops
     }
     EXPECT_EQ(out[0], out[1]);
+}
+
+namespace {
+/// Frames from memory until frame `badAt`, whose read fails (a corrupt file in a sequence); a frame of another
+/// size at `wrongSizeAt` instead fails later, in the pipeline's rectification.
+class FailingSource : public capture::StereoSource {
+public:
+    FailingSource(std::vector<StereoFrame> frames, std::int64_t badAt, std::int64_t wrongSizeAt)
+        : m_frames(std::move(frames)), m_badAt(badAt), m_wrongSizeAt(wrongSizeAt) {
+        m_info.uri = "failing";
+        m_info.size = m_frames.front().left.size();
+        m_info.frameCount = static_cast<std::int64_t>(m_frames.size());
+    }
+    Result<std::optional<StereoFrame>> read() override {
+        if (m_next >= static_cast<std::int64_t>(m_frames.size())) return std::optional<StereoFrame>{};
+        const std::int64_t i = m_next++;
+        if (i == m_badAt) return Status::error("frame " + std::to_string(i) + " is corrupt");
+        StereoFrame f = m_frames[static_cast<std::size_t>(i)];
+        if (i == m_wrongSizeAt) cv::resize(f.left, f.left, {64, 48}), cv::resize(f.right, f.right, {64, 48});
+        return std::optional<StereoFrame>(std::move(f));
+    }
+    const capture::SourceInfo& info() const override { return m_info; }
+
+private:
+    std::vector<StereoFrame> m_frames;
+    std::int64_t m_badAt, m_wrongSizeAt, m_next = 0;
+    capture::SourceInfo m_info;
+};
+}  // namespace
+
+// Issue 15, item 5: the pipelined engine dropped the good frames in flight when a later frame failed (frame 40 of
+// 60 corrupt: 36 written, the serial loop 40). Now both deliver every frame before the failing one.
+TEST(Engine, AFailingFrameLosesNoneOfTheFramesBeforeIt) {
+    const auto frames = renderedFrames(14);
+    for (const auto& [badAt, wrongSizeAt] : {std::pair<std::int64_t, std::int64_t>{10, -1}, {-1, 9}}) {
+        for (int pipelined = 0; pipelined < 2; ++pipelined) {
+            pipeline::Pipeline p;
+            ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+            FailingSource source(frames, badAt, wrongSizeAt);
+            const capture::SensorTracks none;
+            std::vector<std::int64_t> delivered;
+            pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) { delivered.push_back(r.index); }, {-1, pipelined == 1});
+            const Status s = engine.run();
+            ASSERT_FALSE(s.isOk());
+            const std::int64_t failing = badAt >= 0 ? badAt : wrongSizeAt;
+            EXPECT_NE(s.message().find(std::to_string(failing)), std::string::npos) << s.message();
+            ASSERT_EQ(delivered.size(), static_cast<std::size_t>(failing)) << (pipelined ? "pipelined" : "serial");
+            for (std::size_t i = 0; i < delivered.size(); ++i) EXPECT_EQ(delivered[i], static_cast<std::int64_t>(i));
+        }
+    }
+}
+
+// Issue 15, item 9: images smaller than the matching window "succeeded" with every sector seen and free.
+TEST(Pipeline, RefusesImagesTooSmallForTheMatcher) {
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(3, 3), cv::Size(60, 8)}) {
+        pipeline::Pipeline p;
+        const Status s = p.configure({}, calib::rectifiedCalibration(size, std::max(1, size.width), 0.1, size.width / 2.0, size.height / 2.0));
+        ASSERT_FALSE(s.isOk()) << size;
+        EXPECT_NE(s.message().find("too small for the matcher"), std::string::npos) << s.message();
+    }
+    pipeline::Pipeline p;
+    EXPECT_TRUE(p.configure({}, calib::rectifiedCalibration({160, 120}, 150, 0.1, 80, 60)).isOk());
 }
 
 TEST(Engine, ConfigChangesApplyAtFrameBoundaries) {
