@@ -8,7 +8,7 @@ function(parallax_core_library name)
 endfunction()
 
 parallax_core_library(base
-  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp base/atomic_file.cpp base/image_header.cpp param/value.cpp
+  SOURCES base/log.cpp base/strings.cpp base/pfm.cpp base/thread_pool.cpp base/allocator.cpp base/atomic_file.cpp base/image_header.cpp base/text_file.cpp param/value.cpp
   PUBLIC opencv_core Threads::Threads
   PRIVATE opencv_imgcodecs)
 
@@ -31,7 +31,7 @@ parallax_core_library(calib
 
 parallax_core_library(stereo
   SOURCES stereo/disparity.cpp stereo/disparity_colormap.cpp stereo/opencv_matchers.cpp
-          stereo/local/local_matchers.cpp stereo/local/local_kernels_hwy.cpp
+          stereo/local/local_matchers.cpp stereo/local/local_kernels_hwy.cpp stereo/sgm/sgm_kernels_hwy.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_calib3d opencv_imgproc hwy::hwy)
 # Highway's foreach_target re-includes the kernel file by its path below core/.
@@ -58,7 +58,7 @@ parallax_core_library(mavlink
 find_package(OpenSSL REQUIRED)
 parallax_core_library(deploy
   SOURCES deploy/bundle.cpp
-  PUBLIC parallax::config parallax::calib
+  PUBLIC parallax::config parallax::calib parallax::stereo
   PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
 
 parallax_core_library(sim

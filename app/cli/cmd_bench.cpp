@@ -27,7 +27,7 @@ struct BenchOptions {
     std::string resolutions = "320x240,640x480,1024x768";
     std::string windows = "3,5,7,9,11,13";
     std::string ranges = "20,40,60,80,100,120,128,256";
-    std::string matchers = "sad,census,bm,sgbm";
+    std::string matchers = "sad,census,sgm,bm,sgbm";
     std::string csv, markdown, config;
     std::vector<std::string> sets;
     int runs = 5;
@@ -130,7 +130,9 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
             return v[v.size() / 2];
         };
         const std::string matcher = param::toText(config::Registry::instance().find("stereo.algorithm")->get(base));
-        const int window = base.stereo.algorithm == stereo::Algorithm::Sad ? base.sad.window : base.shd.window;
+        const int window = base.stereo.algorithm == stereo::Algorithm::Sad   ? base.sad.window
+                           : base.stereo.algorithm == stereo::Algorithm::Sgm ? base.census.window
+                                                                             : base.shd.window;
         std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(),
                     window, base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
                     median(stage[3]), median(stage[4]), median(stage[5]));
@@ -161,7 +163,7 @@ int benchCommand(const BenchOptions& o) {
     if (o.pipeline) return benchPipeline(o, base, sizes);
     const auto matcherNames = text::split(o.matchers, ',');
     for (const auto& m : matcherNames)
-        if (m != "sad" && m != "census" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "'");
+        if (m != "sad" && m != "census" && m != "sgm" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "'");
     if (!o.simd.empty() && !stereo::local::restrictTarget(o.simd)) {
         std::string list;
         for (const auto& t : stereo::local::availableTargets()) list += " " + t;
@@ -171,7 +173,11 @@ int benchCommand(const BenchOptions& o) {
     // range the matcher does not take is an error naming the key, not a timed and labelled point.
     const auto& registry = config::Registry::instance();
     auto windowKey = [](const std::string& matcher) {
-        return matcher == "sad" ? "sad.window" : matcher == "census" ? "shd.window" : matcher == "bm" ? "bm.block_size" : "sgbm.block_size";
+        return matcher == "sad"      ? "sad.window"
+               : matcher == "census" ? "shd.window"
+               : matcher == "sgm"    ? "census.window"  // SGM has no aggregation window: its window is the census descriptor's
+               : matcher == "bm"     ? "bm.block_size"
+                                     : "sgbm.block_size";
     };
     for (const int range : *ranges) {
         config::PipelineConfig c = base;
@@ -207,6 +213,9 @@ int benchCommand(const BenchOptions& o) {
                     if (name == "bm" || name == "sgbm") row.searched = (range + 15) / 16 * 16;
                     if (row.searched != range) row.note = "searched " + std::to_string(row.searched);
                     if (name == "census") row.note = "census " + std::to_string(c.census.window) + "x" + std::to_string(c.census.window);
+                    if (name == "sgm")
+                        row.note = param::toText(registry.find("sgm.paths")->get(c)) + " paths, census " + std::to_string(c.census.window) + "x" +
+                                   std::to_string(c.census.window);
                     if (range >= size.width / 2) {
                         if (window == windows->front())
                             skipped.push_back(name + " range " + std::to_string(range) + " at " + std::to_string(size.width) + "x" +
@@ -275,7 +284,7 @@ Handler addBenchCommand(CLI::App& app) {
     auto o = std::make_shared<BenchOptions>();
     CLI::App* cmd = app.add_subcommand("bench", "Matcher speed over resolutions x windows x disparity ranges (CSV, markdown)");
     cmd->add_option("--resolutions", o->resolutions, "Comma-separated WIDTHxHEIGHT")->capture_default_str();
-    cmd->add_option("--windows", o->windows, "Window sides (sad.window, shd.window, bm/sgbm block size)")->capture_default_str();
+    cmd->add_option("--windows", o->windows, "Window sides (sad.window, shd.window, census.window for sgm, bm/sgbm block size)")->capture_default_str();
     cmd->add_option("--ranges", o->ranges, "Numbers of disparities")->capture_default_str();
     cmd->add_option("--matchers", o->matchers, "Matchers to time")->capture_default_str();
     cmd->add_option("--runs", o->runs, "Timed runs per point (median reported) after one warm-up")->capture_default_str()->check(CLI::Range(1, 1000));

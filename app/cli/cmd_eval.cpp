@@ -133,14 +133,14 @@ std::string rowsJson(const std::vector<pipeline::EvalRow>& rows) {
 int evalCommand(const EvalOptions& o) {
     config::PipelineConfig cfg;
     if (int rc = loadSettings(o.config, o.sets, cfg); rc != kExitOk) return rc;
-    if (o.scaleGiven && !(std::isfinite(o.scale) && o.scale > 0))
+    if (o.scaleGiven && !(std::isfinite(o.scale) && o.scale >= 1e-6 && o.scale <= 1e6))
         return failUsage("--scale " + text::formatDouble(o.scale) + ": must be a positive number (disparity = value / scale)");
 
     std::vector<pipeline::EvalRow> rows;
     if (!o.dataset.empty()) {
         auto ds = eval::loadDataset(o.dataset);
         if (!ds) return fail(ds.error());
-        const std::string list = o.matchers.empty() ? "sad,census,bm,sgbm" : o.matchers;
+        const std::string list = o.matchers.empty() ? "sad,census,sgm,bm,sgbm" : o.matchers;
         auto r = pipeline::evaluateDataset(*ds, cfg, text::split(list, ','), o.runs);
         if (!r) return fail(r.error());
         rows = std::move(*r);
@@ -191,7 +191,7 @@ Handler addEvalCommand(CLI::App& app) {
         ->each([o](const std::string&) { o->scaleGiven = true; });
     cmd->add_option("--mask", o->mask, "Non-occlusion mask (non-zero = evaluated)");
     cmd->add_option("--dataset", o->dataset, "Dataset manifest (YAML), e.g. samples/datasets/shared.yaml");
-    cmd->add_option("--matchers", o->matchers, "Comma-separated matchers (default for --dataset: sad,census,bm,sgbm)");
+    cmd->add_option("--matchers", o->matchers, "Comma-separated matchers (default for --dataset: sad,census,sgm,bm,sgbm)");
     cmd->add_option("--config", o->config, "YAML config");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     cmd->add_option("--runs", o->runs, "Repeat matching for a steadier time")->check(CLI::Range(1, 100));

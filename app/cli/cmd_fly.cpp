@@ -221,7 +221,7 @@ Handler addFlyCommand(CLI::App& app) {
     cmd->add_option("--record-mavlink", o->record, "Write the exact MAVLink bytes sent to FILE (.tlog layout)");
     cmd->add_option("--record", o->recordClip, "Record the raw camera stream (lossless, with frame times and the MAVLink speed and "
                                                "range inputs) into the new clip folder DIR; review it with --source sample:DIR");
-    cmd->add_option("--frames", o->frames, "Stop after this many frames");
+    cmd->add_option("--frames", o->frames, "Stop after this many frames")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_flag("--loop", o->loop, "Start a recording again when it ends (bench tests, soak)");
     return [o] { return flyCommand(*o); };
 }

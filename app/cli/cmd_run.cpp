@@ -273,8 +273,8 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable; coerced to the nearest valid value)");
     cmd->add_option("--calibration", o->calibration, "Calibration file (wins over the source's own)");
     cmd->add_option("--out", o->out, "Output folder for NNNNNN_{left,right}.png and NNNNNN_disparity.{pfm,png}")->required();
-    cmd->add_option("--frames", o->frames, "Stop after this many frames");
-    cmd->add_option("--start", o->start, "First frame to process (seekable sources)");
+    cmd->add_option("--frames", o->frames, "Stop after this many frames")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
+    cmd->add_option("--start", o->start, "First frame to process (seekable sources)")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_flag("--loop", o->loop, "Start the clip again when it ends (until --frames; soak tests)");
     cmd->add_option("--telemetry", o->telemetry, "Telemetry CSV (time_s,speed_mps); default: the clip's telemetry.csv");
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");

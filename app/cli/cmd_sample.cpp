@@ -1,4 +1,5 @@
 // parallax-cli sample: generate a synthetic stereo clip with exact ground truth.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -20,6 +21,7 @@ Handler addSampleCommand(CLI::App& app) {
     cmd->add_option("--width", spec->width, "Image width")->capture_default_str()->check(CLI::Range(16, 4096));
     cmd->add_option("--height", spec->height, "Image height")->capture_default_str()->check(CLI::Range(16, 4096));
     return [spec, out] {
+        if (!std::isfinite(spec->speedMps) || !std::isfinite(spec->fps)) return failUsage("sample: --speed and --fps must be numbers");
         ProgressBar bar("sample", spec->frames);
         Status s = sim::writeClip(*spec, *out, [&](int done, int) { bar.update(done); });
         bar.finish();

@@ -74,6 +74,12 @@ int main(int argc, char** argv) {
     add(cli::addBenchCommand);
     add(cli::addExportCommand);
     add(cli::addFlyCommand);
+    // An empty value ("--mavlink ''") never means "off" or "the default": every option that takes a value refuses it.
+    for (CLI::App* sub : app.get_subcommands({}))
+        for (CLI::Option* opt : sub->get_options())
+            if (opt->get_items_expected_min() > 0)
+                opt->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty value is not accepted") : std::string(); },
+                                          "", "NONEMPTY"));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 #include "calib/calibrate.hpp"
 
 #include "base/image_header.hpp"
+#include "base/text_file.hpp"
 
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
@@ -13,6 +14,7 @@ namespace parallax::calib {
 Result<std::vector<std::pair<std::string, std::string>>> readImageList(const std::string& path) {
     std::vector<std::string> names;
     try {
+        if (Status s = checkReadableFile(path, "image list"); !s) return s;
         cv::FileStorage fs(path, cv::FileStorage::READ);
         if (!fs.isOpened()) return Status::error(path + ": cannot read image list");
         const cv::FileNode n = fs.getFirstTopLevelNode();

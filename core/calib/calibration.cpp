@@ -12,16 +12,15 @@
 
 #include "base/atomic_file.hpp"
 #include "base/strings.hpp"
+#include "base/text_file.hpp"
 #include "config/yaml_strict.hpp"
 
 namespace parallax::calib {
 namespace {
 
 std::string readText(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    auto text = readTextFile(path, "calibration");
+    return text ? *text : std::string();  // callers checked the file with checkReadableFile first
 }
 
 /// yaml-cpp refuses OpenCV's "%YAML:1.0" directive; drop it, keep line numbers.
@@ -270,7 +269,10 @@ std::vector<CalibrationFinding> plausibility(const StereoCalibration& c) {
     } else {
         const double cosAngle = std::clamp((cv::trace(c.R)[0] - 1) / 2, -1.0, 1.0);
         const double deg = std::acos(cosAngle) * 180 / CV_PI;
-        if (deg > 15) warning("the cameras are rotated " + num(deg) + " deg against each other (rectification will crop much)");
+        // Rectification turns both views to a common direction: beyond ~45 deg apart they share little of the
+        // scene, and past 90 deg the rectified focal length comes out negative (found by the plausibility fuzzer).
+        if (deg > 45) error("the cameras are rotated " + num(deg) + " deg against each other: not a stereo pair (at most 45 deg)");
+        else if (deg > 15) warning("the cameras are rotated " + num(deg) + " deg against each other (rectification will crop much)");
     }
     return out;
 }
@@ -351,6 +353,7 @@ Result<StereoCalibration> readCalibration(const std::string& path) {
         result = loadEurocCalibration(parts[0], parts[1]);
     } else {
         if (!std::filesystem::exists(path)) return Status::error(path + ": no such calibration file");
+        if (Status s = checkReadableFile(path, "calibration"); !s) return s;
         const std::string content = readText(path);
         const bool openCvStorage = text::startsWith(content, "%YAML:") || content.find("<opencv_storage>") != std::string::npos;
         if (openCvStorage) {

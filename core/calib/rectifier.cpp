@@ -30,6 +30,10 @@ Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& par
         return Status::error(c.origin + ": rectification failed: " + e.what());
     }
     if (!cv::checkRange(next.m_Q)) return Status::error(c.origin + ": rectification produced a non-finite Q matrix");
+    // Depth is f B / d: a rectified focal length or baseline that is not positive would turn every depth around.
+    if (!(next.focalPx() > 0) || !(next.baselineM() > 0))
+        return Status::error(c.origin + ": rectification gives focal length " + std::to_string(next.focalPx()) + " px and baseline " +
+                             std::to_string(next.baselineM()) + " m; both must be positive");
     *this = std::move(next);
     return Status::ok();
 }

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/image_header.hpp"
+#include "base/text_file.hpp"
 #include "base/strings.hpp"
 
 namespace parallax::capture {
@@ -99,6 +100,7 @@ Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
 }
 
 Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
+    if (Status s = checkReadableFile(csvPath, "frame timestamps file"); !s) return s;
     std::ifstream in(csvPath);
     if (!in) return Status::error(csvPath + ": cannot open the frame timestamps");
     std::vector<double> times;

@@ -1,5 +1,7 @@
 #include "capture/sensor_tracks.hpp"
 
+#include "base/text_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -30,6 +32,7 @@ Result<double> number(const std::string& text, const std::string& where) {
 /// Reads a CSV with the given header; calls row(fields, "file:line") for each data row.
 template <class F>
 Status readCsv(const std::string& path, const std::string& header, F&& row) {
+    if (Status s = checkReadableFile(path, "CSV track"); !s) return s;
     std::ifstream in(path);
     if (!in) return Status::error(path + ": cannot open");
     std::string line;

@@ -1,6 +1,7 @@
 #include "config/config_io.hpp"
 
 #include "base/atomic_file.hpp"
+#include "base/text_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -176,15 +177,15 @@ LoadResult loadConfigText(const std::string& yamlText, const std::string& name) 
 }
 
 LoadResult loadConfigFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    auto text = readTextFile(path, "config file");
+    if (!text) {
         LoadResult r;
-        r.issues.push_back({path, 0, 0, "cannot open config file"});
+        const std::string prefix = path + ": ";
+        const std::string why = text.error().rfind(prefix, 0) == 0 ? text.error().substr(prefix.size()) : text.error();
+        r.issues.push_back({path, 0, 0, why.find("no such") == 0 ? "cannot open config file (no such file)" : why});
         return r;
     }
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return loadConfigText(ss.str(), path);
+    return loadConfigText(*text, path);
 }
 
 std::string configToYaml(const PipelineConfig& config) {
@@ -238,6 +239,8 @@ std::vector<std::string> crossCheck(const PipelineConfig& c) {
     if (c.sgbm.p1 != 0 && c.sgbm.p2 != 0 && c.sgbm.p2 <= c.sgbm.p1)
         problems.push_back("sgbm.p2 (" + std::to_string(c.sgbm.p2) + ") must be greater than sgbm.p1 (" +
                            std::to_string(c.sgbm.p1) + ")");
+    if (c.sgm.p2 <= c.sgm.p1)
+        problems.push_back("sgm.p2 (" + std::to_string(c.sgm.p2) + ") must be greater than sgm.p1 (" + std::to_string(c.sgm.p1) + ")");
     if (c.mavlink.minDistanceCm >= c.ground.farthestM * 100)
         problems.push_back("mavlink.min_distance_cm (" + std::to_string(c.mavlink.minDistanceCm) + ") must be below ground.farthest_m (" +
                            text::formatDouble(c.ground.farthestM) + " m): every sector would read as touching");

@@ -21,6 +21,7 @@ struct PipelineConfig {
     stereo::RefineParams refine;
     stereo::BmParams bm;
     stereo::SgbmParams sgbm;
+    stereo::SgmParams sgm;
     filter::ModeParams mode;
     filter::GuidedParams guided;
     filter::OpeningParams opening;
@@ -32,7 +33,7 @@ struct PipelineConfig {
     ground::RegionParams regions;
     mavlink::MavlinkParams mavlink;
 
-    stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm}; }
+    stereo::MatcherSettings matcher() const { return {stereo, sad, census, shd, refine, bm, sgbm, sgm}; }
 
     /// Visits each section as a member pointer; adding a stage means adding one line here.
     template <class F>
@@ -45,6 +46,7 @@ struct PipelineConfig {
         f(&PipelineConfig::refine);
         f(&PipelineConfig::bm);
         f(&PipelineConfig::sgbm);
+        f(&PipelineConfig::sgm);
         f(&PipelineConfig::mode);
         f(&PipelineConfig::guided);
         f(&PipelineConfig::opening);

@@ -17,12 +17,18 @@ namespace parallax::yaml {
 /// "LINE:COLUMN" (1-based) of a node, for messages.
 inline std::string where(const YAML::Mark& m) { return std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1); }
 
-/// The first duplicate key in any mapping under `node`: where its second occurrence is, and what to say.
+/// The first duplicate key in any mapping under `node` (or an expansion beyond kMaxYamlNodes): where, and what to say.
 struct DuplicateKey {
     YAML::Mark at;
     std::string message;  ///< "key 'k' appears twice (first at L:C)"
 };
-inline std::optional<DuplicateKey> findDuplicateKey(const YAML::Node& node) {
+/// Nodes a document may expand to: aliases make a 500-byte file expand exponentially ("billion laughs"), which
+/// every later walk would follow; no Parallax file comes near this.
+inline constexpr std::size_t kMaxYamlNodes = 100000;
+
+inline std::optional<DuplicateKey> findDuplicateKey(const YAML::Node& node, std::size_t& visited) {
+    if (++visited > kMaxYamlNodes)
+        return DuplicateKey{node.Mark(), "the document expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (aliases nested too deep?)"};
     if (node.IsMap()) {
         std::map<std::string, YAML::Mark> seen;
         for (const auto& kv : node) {
@@ -30,13 +36,19 @@ inline std::optional<DuplicateKey> findDuplicateKey(const YAML::Node& node) {
                 const auto [it, inserted] = seen.emplace(kv.first.Scalar(), kv.first.Mark());
                 if (!inserted) return DuplicateKey{kv.first.Mark(), "key '" + kv.first.Scalar() + "' appears twice (first at " + where(it->second) + ")"};
             }
-            if (auto d = findDuplicateKey(kv.second)) return d;
+            if (auto d = findDuplicateKey(kv.second, visited)) return d;
         }
     } else if (node.IsSequence()) {
         for (const auto& item : node)
-            if (auto d = findDuplicateKey(item)) return d;
+            if (auto d = findDuplicateKey(item, visited)) return d;
     }
     return std::nullopt;
+}
+
+/// Also refuses documents that expand beyond kMaxYamlNodes.
+inline std::optional<DuplicateKey> findDuplicateKey(const YAML::Node& node) {
+    std::size_t visited = 0;
+    return findDuplicateKey(node, visited);
 }
 
 /// Parses exactly one document without duplicate keys; errors name `name` and the place.

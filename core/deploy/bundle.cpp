@@ -8,12 +8,16 @@
 #include <stdio.h>  // renameat2
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "base/atomic_file.hpp"
+#include "base/strings.hpp"
+#include "stereo/matcher.hpp"
+#include "base/text_file.hpp"
 #include "config/config_io.hpp"
 
 namespace parallax::deploy {
@@ -75,6 +79,22 @@ std::string bundleSummary(const config::PipelineConfig& config, const calib::Ste
     return out.str();
 }
 
+Status checkFlightSettings(const config::PipelineConfig& config, const calib::StereoCalibration& calibration) {
+    if (!config.ground.enabled)
+        return Status::error("config: ground.enabled is false, and the OBSTACLE_DISTANCE sectors `fly` sends come from the ground path");
+    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, config.matcher(), "calibration " + calibration.origin); !s) return s;
+    const int dmax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
+    if (dmax < 1)
+        return Status::error("config: stereo.min_disparity + stereo.num_disparities - 1 = " + std::to_string(dmax) +
+                             ": the matcher would search no disparity in front of the camera");
+    const double nearestM = calibration.K1.at<double>(0, 0) * calibration.baselineM() / dmax;
+    if (nearestM >= config.ground.farthestM)
+        return Status::error("config: the disparity range sees nothing nearer than " + text::formatDouble(std::round(nearestM * 100) / 100) +
+                             " m (f B / " + std::to_string(dmax) + "), beyond ground.farthest_m " + text::formatDouble(config.ground.farthestM) +
+                             " m: raise stereo.num_disparities");
+    return Status::ok();
+}
+
 Status checkForFlight(const calib::StereoCalibration& calibration) {
     if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
     const auto warnings = calibration.warnings();
@@ -120,6 +140,7 @@ Status writeBundle(const std::string& dirIn, const config::PipelineConfig& confi
                    const std::string& createdBy) {
     if (const auto problems = config::crossCheck(config); !problems.empty()) return Status::error("config: " + problems.front());
     if (Status s = checkForFlight(calibration); !s) return s;
+    if (Status s = checkFlightSettings(config, calibration); !s) return s;
     const std::string dir = withoutTrailingSlashes(dirIn);
     if (dir.empty()) return Status::error("bundle folder: empty path");
     const fs::path target(dir);
@@ -173,11 +194,15 @@ Result<Bundle> readBundle(const std::string& dir) {
     const fs::path root(dir);
     const std::string where = dir + ": ";
     if (!fs::is_directory(root)) return Status::error(where + "not a bundle folder (parallax-cli export --out writes one)");
-    std::ifstream mf(root / kManifest);
-    if (!mf) return Status::error(where + "no " + std::string(kManifest));
+    if (!fs::exists(root / kManifest)) return Status::error(where + "no " + std::string(kManifest));
+    auto manifestText = readTextFile((root / kManifest).string(), "bundle manifest", 1 << 20);
+    if (!manifestText) return manifestText.status();
+    for (const char* name : {kConfig, kCalibration, kSummary})
+        if (fs::exists(root / name))
+            if (Status s = checkReadableFile((root / name).string(), "bundle file"); !s) return s;
     nlohmann::json manifest;
     try {
-        manifest = nlohmann::json::parse(mf);
+        manifest = nlohmann::json::parse(*manifestText);
     } catch (const std::exception& e) {
         return Status::error(where + kManifest + ": not valid JSON: " + e.what());
     }
@@ -206,6 +231,7 @@ Result<Bundle> readBundle(const std::string& dir) {
     if (!calibration) return Status::error(where + "calibration: " + calibration.error());
     b.calibration = *calibration;
     if (Status s = checkForFlight(b.calibration); !s) return Status::error(where + s.message());
+    if (Status s = checkFlightSettings(b.config, b.calibration); !s) return Status::error(where + s.message());
     const auto size = manifest.value("image_size", nlohmann::json::array());
     if (!size.is_array() || size.size() != 2 || size[0] != b.calibration.imageSize.width || size[1] != b.calibration.imageSize.height)
         return Status::error(where + "image_size in " + kManifest + " differs from the calibration's");

@@ -7,16 +7,15 @@
 #include <sstream>
 
 #include "config/yaml_strict.hpp"
+#include "base/text_file.hpp"
 
 namespace parallax::eval {
 namespace fs = std::filesystem;
 
 Result<Dataset> loadDataset(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in || fs::is_directory(path)) return Status::error(path + ": cannot open dataset manifest");
-    std::stringstream text;
-    text << in.rdbuf();
-    auto loaded = yaml::loadSingleDocument(text.str(), path);
+    auto text = readTextFile(path, "dataset manifest");
+    if (!text) return Status::error(text.error() + " (cannot open dataset manifest)");
+    auto loaded = yaml::loadSingleDocument(*text, path);
     if (!loaded) return loaded.status();
     const YAML::Node root = *loaded;
     if (!root.IsMap()) return Status::error(path + ": a dataset manifest is a YAML mapping with 'scenes'");

@@ -41,7 +41,7 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
 }
 
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
-                     int spreadPx) {
+                     int spreadPx, const cv::Mat& valid) {
     Regions out;
     out.maxDistanceCm = sectorMaxDistanceCm(view.farthestM);
     out.fovLeftDeg = bearingDeg(0, view);
@@ -91,6 +91,10 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         if (!(z >= 0)) z = 0;
         region.blocked = z < zFar;
         region.zM = std::min(z, zFar);
+        if (!valid.empty()) {
+            const cv::Mat strip = valid.colRange(region.u1, region.u2);
+            region.seen = static_cast<double>(cv::countNonZero(strip)) >= kMinSeenFraction * static_cast<double>(strip.total());
+        }
         const double xLeft = (region.u1 - view.cx) * region.zM / view.focalPx;
         const double xRight = (region.u2 - view.cx) * region.zM / view.focalPx;
         region.area = alongRays(xLeft, xRight, region.zM, zFar);
@@ -109,7 +113,7 @@ Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry
     // Blocked intervals of the far edge (the dilated regions' rear edges), merged, clipped to the field of view.
     std::vector<std::pair<double, double>> blocked;
     for (const auto& g : grids)
-        if (g.blocked) blocked.push_back({g.margin.rearLeft.x, g.margin.rearRight.x});
+        if (g.blocked || !g.seen) blocked.push_back({g.margin.rearLeft.x, g.margin.rearRight.x});  // unseen is not free
     std::sort(blocked.begin(), blocked.end());
     std::vector<std::pair<double, double>> free;
     double cursor = fovLeft;
@@ -159,18 +163,21 @@ SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& vi
             continue;
         }
         double nearest = std::numeric_limits<double>::infinity();
+        bool seen = false;
         for (const auto& g : grids) {
-            if (!g.blocked) continue;
             const double a = std::max(lo, bearingDeg(g.u1, view) + mountYawDeg);
             const double b = std::min(hi, bearingDeg(g.u2, view) + mountYawDeg);
             if (a >= b) continue;
+            seen |= g.seen || g.blocked;
+            if (!g.blocked) continue;
             // Range to the grid's front plane, nearest where the bearing is closest to the camera axis.
             const double axis = std::clamp(0.0, a - mountYawDeg, b - mountYawDeg) / kDegPerRad;
             const double range = g.zM / std::cos(axis);
             nearest = range >= 0 ? std::min(nearest, range) : 0.0;  // NaN or negative: touching (never skipped as free)
         }
-        out[static_cast<std::size_t>(i)] = nearest == std::numeric_limits<double>::infinity() ? static_cast<std::uint16_t>(maxCm + 1)
-                                                                                              : sectorDistanceCm(nearest, maxCm);
+        out[static_cast<std::size_t>(i)] = nearest != std::numeric_limits<double>::infinity() ? sectorDistanceCm(nearest, maxCm)
+                                           : seen                                           ? static_cast<std::uint16_t>(maxCm + 1)
+                                                                                            : kSectorUnknown;
     }
     return out;
 }

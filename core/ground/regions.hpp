@@ -27,6 +27,9 @@ struct GridRegion {
     int u1 = 0, u2 = 0;    ///< columns [u1, u2) of the rectified image
     double zM = 0;         ///< nearest obstacle depth in the grid, z_f when none
     bool blocked = false;  ///< an obstacle nearer than z_f is in the grid
+    /// Enough of the grid has a disparity to call it free when nothing blocks it (kMinSeenFraction); an unseen
+    /// grid (the matcher's unmatched border, a blind spot) is unknown, never free.
+    bool seen = true;
     Trapezoid area;        ///< from the obstacle to z_f along the grid's lines of sight
     Trapezoid margin;      ///< the same dilated by the safety margin
 };
@@ -46,7 +49,7 @@ struct ViewGeometry {
 
 /// MAVLink OBSTACLE_DISTANCE layout: element i is the sector centred on bearing i * 5 deg, clockwise
 /// from the vehicle's forward axis (so element 0 is straight ahead, 71 is 5 deg to the left); unknown
-/// sectors (no overlap with the field of view) are UINT16_MAX, seen but empty ones max + 1.
+/// sectors (no overlap with the field of view, or only with unseen grids) are UINT16_MAX, seen but empty ones max + 1.
 inline constexpr int kSectorCount = 72;
 inline constexpr double kSectorDeg = 5.0;
 inline constexpr std::uint16_t kSectorUnknown = 0xFFFF;
@@ -75,8 +78,12 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids);
 /// Builds the regions from the class map (kObstacle pixels) and the disparity (px, float) they came from.
 /// spreadPx: how far the matcher's window spreads a near object's disparity sideways over the background;
 /// the obstacle class is eroded by it horizontally first, so a near object does not claim its neighbour grid.
+/// valid (CV_8U, non-zero = the disparity is valid), when given, decides which grids are seen.
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
-                     int spreadPx = 0);
+                     int spreadPx = 0, const cv::Mat& valid = {});
+
+/// Share of a grid's pixels with a valid disparity below which it counts as unseen.
+inline constexpr double kMinSeenFraction = 0.02;
 
 /// The shortest bypass of the margin regions towards the target through the free part of the far edge.
 Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry& view, const RegionParams& params);

@@ -37,36 +37,16 @@ int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
         case stereo::Algorithm::Census: return c.shd.window / 2;
         case stereo::Algorithm::Bm: return c.bm.blockSize / 2;
         case stereo::Algorithm::Sgbm: return c.sgbm.blockSize / 2;
+        case stereo::Algorithm::Sgm: return c.census.window / 2;  // its only window is the census descriptor's
     }
     return 0;
 }
 
 }  // namespace
 
-namespace {
-
-/// The smallest image the matcher can work on: one window high, and wide enough for the window plus the
-/// whole disparity search (a 3x3 image would otherwise "succeed" with every sector seen and free).
-Status checkImageFitsMatcher(cv::Size size, const stereo::MatcherSettings& m, const std::string& origin) {
-    int window = 0;
-    switch (m.stereo.algorithm) {
-        case stereo::Algorithm::Sad: window = m.sad.window; break;
-        case stereo::Algorithm::Census: window = m.shd.window + m.census.window - 1; break;  // SHD sums census windows
-        case stereo::Algorithm::Bm: window = m.bm.blockSize; break;
-        case stereo::Algorithm::Sgbm: window = m.sgbm.blockSize; break;
-    }
-    const int minWidth = m.stereo.minDisparity + m.stereo.numDisparities + window, minHeight = window;
-    if (size.width < minWidth || size.height < minHeight)
-        return Status::error(origin + ": image " + std::to_string(size.width) + "x" + std::to_string(size.height) +
-                             " is too small for the matcher: stereo.min_disparity + stereo.num_disparities + its window need at least " +
-                             std::to_string(minWidth) + "x" + std::to_string(minHeight));
-    return Status::ok();
-}
-
-}  // namespace
 
 Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::StereoCalibration& calibration) {
-    if (Status s = checkImageFitsMatcher(calibration.imageSize, cfg.matcher(), calibration.origin); !s) return s;
+    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, cfg.matcher(), calibration.origin); !s) return s;
     const std::shared_ptr<const Snapshot> old = snapshot();
     auto next = std::make_shared<Snapshot>();
     const bool rectifyChanged = !old || !sameCalibration(calibration, old->calibration) || cfg.rectify.enabled != old->config.rectify.enabled ||
@@ -233,7 +213,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
         timer.lap("classify");
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
-        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx);
+        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid);
         timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);

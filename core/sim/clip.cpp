@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -43,7 +44,22 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         return Status::error("sample: image size must be between 16x16 and 4096x4096");
     if (spec.frames < 1 || spec.frames > 100000) return Status::error("sample: frames must be 1..100000");
     if (!(spec.fps > 0) || !(spec.speedMps >= 0) || !(spec.speedMps <= 50)) return Status::error("sample: fps must be > 0 and speed 0..50 m/s");
+    if (dir.empty()) return Status::error("sample: --out is empty (give the folder to write the clip into)");
     std::error_code ec;
+    // A folder that holds anything but an earlier sample clip is the user's: refused, untouched.
+    if (fs::exists(dir, ec)) {
+        if (!fs::is_directory(dir, ec)) return Status::error(dir + ": exists and is not a folder; nothing was written");
+        static const std::set<std::string> kClipEntries = {"left", "right", "disparity", "calibration.yaml", "clip.json",
+                                                           "ground_truth.jsonl", "telemetry.csv", "range.csv"};
+        bool any = false, isClip = fs::exists(fs::path(dir) / "clip.json") || fs::is_directory(fs::path(dir) / "disparity");
+        for (const auto& e : fs::directory_iterator(dir, ec)) {
+            any = true;
+            const std::string name = e.path().filename().string();
+            if (!kClipEntries.count(name))
+                return Status::error(dir + ": holds '" + name + "', which a sample clip does not; choose a new folder (nothing was written)");
+        }
+        if (any && !isClip) return Status::error(dir + ": not empty and not a sample clip; choose a new folder (nothing was written)");
+    }
     for (const char* sub : {"left", "right", "disparity"}) {
         fs::create_directories(fs::path(dir) / sub, ec);
         if (ec) return Status::error(dir + ": cannot create folder: " + ec.message());

@@ -257,7 +257,8 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
     const double t = frameIndex / s.fps;
     const cv::Vec3d camLeft = cameraPosition(s, t);
     const cv::Vec3d camRight = camLeft + cv::Vec3d(s.baselineM, 0, 0);
-    const auto [cx, cy] = principalPoint(s);
+    const auto principal = principalPoint(s);  // not a structured binding: clang 14 cannot capture those in lambdas
+    const double cx = principal.x, cy = principal.y;
     RenderedPair out;
     out.left.create(s.height, s.width, CV_8UC3);
     out.right.create(s.height, s.width, CV_8UC3);

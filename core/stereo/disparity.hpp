@@ -12,6 +12,24 @@ inline constexpr int kDisparityScale = 16;
 /// The one invalid value in disparity16 (also marked 0 in the validity mask).
 inline constexpr std::int16_t kInvalidDisparity = std::numeric_limits<std::int16_t>::min();
 
+/// The winner's refinements shared by Parallax's matchers (local and semi-global) and their references.
+/// Uniqueness: the best cost must beat the second best (outside k-1..k+1) by `percent`: second * (100 - percent) >= best * 100.
+inline bool passesUniqueness(std::uint64_t second, std::uint64_t best, int percent) {
+    return second * static_cast<std::uint64_t>(100 - percent) >= best * 100u;
+}
+/// Subpixel disparity in 1/16 px: the parabola through the costs at k - 1, k, k + 1 around the integer disparity d,
+/// offset (cm - cp) / (2 (cm + cp - 2 c0)) px, rounded half away from zero; d itself when the costs are flat.
+inline int subpixelDisparity16(int d, long long cm, long long c0, long long cp) {
+    int d16 = d * kDisparityScale;
+    const long long denom = cm + cp - 2 * c0;
+    if (denom > 0) {
+        const long long num = (cm - cp) * (kDisparityScale / 2);
+        const long long q = ((num < 0 ? -num : num) * 2 + denom) / (2 * denom);
+        d16 += static_cast<int>(num < 0 ? -q : q);
+    }
+    return d16;
+}
+
 struct DisparityMap {
     cv::Mat disparity16;  ///< CV_16S, 1/16 px; kInvalidDisparity where invalid
     cv::Mat valid;        ///< CV_8U, 255 where disparity16 is valid

@@ -20,10 +20,17 @@ public:
 
 Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& settings);
 
+/// The smallest image the matcher can work on: one window high, and wide enough for the window plus the whole
+/// disparity search (a 3x3 image would otherwise "succeed" with every sector seen and free). origin names the
+/// calibration or source in the message.
+Status checkImageFitsMatcher(cv::Size size, const MatcherSettings& settings, const std::string& origin);
+
 /// Parallax's own matchers (stereo/local): SAD, and census + SHD.
 std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine);
 std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,
                                              const RefineParams& refine);
+/// Parallax's semi-global matcher (stereo/sgm) over census costs.
+std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine);
 /// OpenCV's reference matchers.
 std::unique_ptr<Matcher> createBmMatcher(const StereoParams& stereo, const BmParams& bm);
 std::unique_ptr<Matcher> createSgbmMatcher(const StereoParams& stereo, const SgbmParams& sgbm);

@@ -112,11 +112,29 @@ Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& s) {
             case Algorithm::Census: return createCensusMatcher(s.stereo, s.census, s.shd, s.refine);
             case Algorithm::Bm: return createBmMatcher(s.stereo, s.bm);
             case Algorithm::Sgbm: return createSgbmMatcher(s.stereo, s.sgbm);
+            case Algorithm::Sgm: return createSgmMatcher(s.stereo, s.census, s.sgm, s.refine);
         }
     } catch (const cv::Exception& e) {
         return Status::error(std::string("cannot create matcher: ") + e.what());
     }
     return Status::error("unknown stereo.algorithm");
+}
+
+Status checkImageFitsMatcher(cv::Size size, const MatcherSettings& m, const std::string& origin) {
+    int window = 0;
+    switch (m.stereo.algorithm) {
+        case Algorithm::Sad: window = m.sad.window; break;
+        case Algorithm::Census: window = m.shd.window + m.census.window - 1; break;  // SHD sums census windows
+        case Algorithm::Bm: window = m.bm.blockSize; break;
+        case Algorithm::Sgbm: window = m.sgbm.blockSize; break;
+        case Algorithm::Sgm: window = m.census.window; break;
+    }
+    const int minWidth = m.stereo.minDisparity + m.stereo.numDisparities + window, minHeight = window;
+    if (size.width < minWidth || size.height < minHeight)
+        return Status::error(origin + ": image " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                             " is too small for the matcher: stereo.min_disparity + stereo.num_disparities + its window need at least " +
+                             std::to_string(minWidth) + "x" + std::to_string(minHeight));
+    return Status::ok();
 }
 
 /// Grey at the input's own depth (8 or 16 bit), as the matchers take it.

@@ -5,7 +5,7 @@
 
 namespace parallax::stereo {
 
-enum class Algorithm { Sad, Census, Bm, Sgbm };
+enum class Algorithm { Sad, Census, Bm, Sgbm, Sgm };
 
 struct StereoParams {
     Algorithm algorithm = Algorithm::Census;
@@ -18,8 +18,10 @@ struct StereoParams {
         using param::Spec;
         v(&StereoParams::algorithm,
           Spec<Algorithm>("stereo.algorithm").label("Matcher")
-              .help("Disparity algorithm: Parallax's SAD or census/SHD block matchers, or OpenCV's block (bm) or semi-global (sgbm) matching.")
-              .choices({{"sad", Algorithm::Sad}, {"census", Algorithm::Census}, {"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm}})
+              .help("Disparity algorithm: Parallax's SAD or census/SHD block matchers, Parallax's semi-global matcher over census "
+                    "costs (sgm), or OpenCV's block (bm) or semi-global (sgbm) matching as references.")
+              .choices({{"sad", Algorithm::Sad}, {"census", Algorithm::Census}, {"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm},
+                        {"sgm", Algorithm::Sgm}})
               .droneKey("depth.matcher"));
         v(&StereoParams::minDisparity,
           Spec<int>("stereo.min_disparity").label("Minimum disparity").unit("px")
@@ -187,6 +189,36 @@ struct SgbmParams {
     }
 };
 
+enum class SgmPaths { Four, Five, Eight };
+
+/// Parallax's semi-global matcher (stereo/sgm): Hirschmüller's path recurrence over census costs
+/// (census.window) with the refinements of `refine`.
+struct SgmParams {
+    SgmPaths paths = SgmPaths::Five;
+    int p1 = 10;
+    int p2 = 120;
+    bool p2Adaptive = true;
+
+    template <class V>
+    static void describe(V&& v) {
+        using param::Spec;
+        v(&SgmParams::paths, Spec<SgmPaths>("sgm.paths").label("SGM paths")
+              .help("Aggregation directions: 5 in one top-down pass (left, right, and the three from above; no cost volume), "
+                    "4 (left, right, up, down) or 8 (all, in a top-down and a bottom-up pass over a stored sum).")
+              .choices({{"4", SgmPaths::Four}, {"5", SgmPaths::Five}, {"8", SgmPaths::Eight}})
+              .apply(param::Apply::OnRelease));
+        v(&SgmParams::p1, Spec<int>("sgm.p1").label("SGM P1").unit("bits")
+              .help("Penalty for a disparity change of 1 px between neighbours on a path, in census bits: smooths slanted surfaces.")
+              .range(1, 255));
+        v(&SgmParams::p2, Spec<int>("sgm.p2").label("SGM P2").unit("bits")
+              .help("Penalty for a larger disparity jump on a path, in census bits: must exceed sgm.p1. Higher fills more, "
+                    "blurs depth edges more.")
+              .range(2, 4000));
+        v(&SgmParams::p2Adaptive, Spec<bool>("sgm.p2_adaptive").label("Adaptive P2")
+              .help("Lower P2 across intensity edges (P2 * 16 / (16 + |dI|), never below P1), so depth jumps follow the image's edges."));
+    }
+};
+
 /// Everything a matcher is built from (sections of the pipeline config).
 struct MatcherSettings {
     StereoParams stereo;
@@ -196,6 +228,7 @@ struct MatcherSettings {
     RefineParams refine;
     BmParams bm;
     SgbmParams sgbm;
+    SgmParams sgm;
 };
 
 }  // namespace parallax::stereo

@@ -88,7 +88,7 @@ case "$case_name" in
     run_expect 1 "$cli" calibrate --left /nonexistent --right /nonexistent --out c.yaml
     expect_in "no such folder" out.txt
     run_expect 1 "$cli" calibrate --list /nonexistent.xml --out c.yaml
-    expect_in "cannot read image list" out.txt ;;
+    expect_in "/nonexistent.xml: no such image list" out.txt ;;
   eval_pair)
     "$cli" sample --out clip --frames 1 --width 160 --height 120 >/dev/null
     run_expect 0 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm \
@@ -386,6 +386,60 @@ PY
     run_expect 1 "$cli" run --source pair:tiny.png,tiny.png --out tiny
     expect_in "too small for the matcher" out.txt
     [ ! -e tiny ] || fail "no folder for a refused run" ;;
+  hostile_inputs)
+    # Found by trying the CLI as an attacker would (issue 15's "find them by the class"): each must fail at once
+    # with a clear error, touch nothing of the user's, and never hang.
+    "$cli" sample --out clip --frames 2 --width 160 --height 120 >/dev/null
+    mkdir -p user && echo "mine" > user/notes.txt && echo "my calibration" > user/calibration.yaml
+    run_expect 1 "$cli" sample --out user --frames 1 --width 32 --height 32
+    expect_in "holds 'notes.txt', which a sample clip does not" out.txt
+    [ "$(cat user/calibration.yaml)" = "my calibration" ] || fail "sample overwrote the user's calibration.yaml"
+    run_expect 0 "$cli" sample --out clip --frames 1 --width 160 --height 120   # an earlier sample clip is replaced
+    # Empty values never mean "off": a fly without its MAVLink link, an export with the sample's calibration.
+    run_expect 2 "$cli" export --calibration "" --out e1
+    expect_in "an empty value is not accepted" out.txt
+    run_expect 2 "$cli" fly --bundle b --source sample:clip --mavlink ""
+    run_expect 2 "$cli" sample --out ""
+    # Devices, pipes and alias bombs where a small file is expected: refused at once, not read for ever.
+    mkfifo fifo.yaml
+    for f in /dev/zero fifo.yaml; do
+      run_expect 1 timeout 10 "$cli" export --calibration "$f" --out e2
+      expect_in "not a regular file" out.txt
+      run_expect 1 timeout 10 "$cli" run --source sample:clip --out o --config "$f"
+      run_expect 1 timeout 10 "$cli" run --source sample:clip --out o --telemetry "$f"
+    done
+    [ ! -e e1 ] && [ ! -e e2 ] && [ ! -e o ] || fail "refused commands must create nothing"
+    python3 - > bomb.yaml <<'PY'
+print("schema_version: 1")
+print("a0: &a0 [x, x, x, x, x, x, x, x, x]")
+for i in range(1, 10):
+    print(f"a{i}: &a{i} [" + ", ".join([f"*a{i-1}"] * 9) + "]")
+print("stereo: {algorithm: census}")
+PY
+    run_expect 1 timeout 10 "$cli" export --config bomb.yaml --out e3
+    expect_in "expands to more than 100000 nodes" out.txt
+    # Bundles fly refuses are not exported: no ground path, an image too small for the matcher, a disparity range
+    # that sees nothing in front of the camera.
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set ground.enabled=false
+    expect_in "ground.enabled is false" out.txt
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.min_disparity=128
+    expect_in "too small for the matcher" out.txt
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.min_disparity=-128
+    expect_in "would search no disparity in front of the camera" out.txt
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.num_disparities=1
+    [ ! -e e4 ] || fail "refused exports must create nothing"
+    # Unmatched columns are unknown, not free: with the left border unmatched (bm) the leftmost sectors read 65535.
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out b_bm --set stereo.algorithm=bm
+    run_expect 0 "$cli" fly --bundle b_bm --source sample:clip --frames 1 --json -
+    python3 - out.txt <<'PY' || fail "unseen sectors must be unknown"
+import json, sys
+line = next(l for l in open(sys.argv[1]) if l.startswith("{"))
+frame = json.loads(line)
+unseen = [g for g in frame["regions"] if not g["seen"]]
+assert unseen and unseen[0]["u1"] == 0, frame["regions"][:3]
+assert frame["sectors_cm"][69] == 65535 or frame["sectors_cm"][70] == 65535, frame["sectors_cm"][60:]
+PY
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "ok: $case_name"

@@ -34,7 +34,11 @@ struct Reader {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     using namespace parallax;
     Reader in{data, size};
-    const double w = std::clamp(std::round(in.near(320)), 1.0, 4096.0), h = std::clamp(std::round(in.near(240)), 1.0, 4096.0);
+    auto side = [&](double typical) {
+        const double v = std::round(in.near(typical));
+        return std::isfinite(v) ? std::clamp(v, 1.0, 4096.0) : typical;
+    };
+    const double w = side(320), h = side(240);
     calib::StereoCalibration c;
     c.origin = "fuzz";
     c.imageSize = {static_cast<int>(w), static_cast<int>(h)};

@@ -336,8 +336,7 @@ private:
                 SumT second = kMax;
                 for (int kk = 0; kk < limit; ++kk)
                     if ((kk < k - 1 || kk > k + 1) && cost[kk] < second) second = cost[kk];
-                b.unique = static_cast<std::uint64_t>(second) * static_cast<std::uint64_t>(100 - j.uniqueness) >=
-                           static_cast<std::uint64_t>(m) * 100u;
+                b.unique = passesUniqueness(second, m, j.uniqueness);
             }
         }
     }
@@ -360,18 +359,9 @@ private:
                 out[x] = kInvalidDisparity;
                 continue;
             }
-            int d16 = (j.minDisparity + b.k) * kDisparityScale;
-            if (j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1) {
-                const long long cm = b.cm, cp = b.cp, c0 = b.c0;
-                const long long denom = cm + cp - 2 * c0;
-                if (denom > 0) {
-                    // Parabola through the three costs: offset = (cm - cp) / (2 denom) px, in 1/16 px, rounded half away from zero.
-                    const long long num = (cm - cp) * (kDisparityScale / 2);
-                    const long long q = (std::llabs(num) * 2 + denom) / (2 * denom);
-                    d16 += static_cast<int>(num < 0 ? -q : q);
-                }
-            }
-            out[x] = static_cast<std::int16_t>(d16);
+            const int d = j.minDisparity + b.k;
+            const bool refine = j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1;
+            out[x] = static_cast<std::int16_t>(refine ? subpixelDisparity16(d, b.cm, b.c0, b.cp) : d * kDisparityScale);
         }
     }
 

@@ -7,6 +7,7 @@
 
 #include "base/thread_pool.hpp"
 #include "stereo/local/local_kernels.hpp"
+#include "stereo/sgm/sgm_kernels.hpp"
 #include "stereo/matcher.hpp"
 
 namespace parallax::stereo {
@@ -76,6 +77,14 @@ public:
         out.numDisparities = m_stereo.numDisparities;
         out.disparity16.create(left.size(), CV_16S);
         job.disparity = out.disparity16.ptr<std::int16_t>(0);
+        matchAll(job, left);
+        out.valid = out.disparity16 != kInvalidDisparity;
+        return Status::ok();
+    }
+
+protected:
+    /// Computes job.disparity for every row: the local kernels in one band per thread.
+    virtual void matchAll(const local::MatchJob& job, const cv::Mat& left) {
         const int bands = std::min(m_pool.size(), std::max(1, left.rows / 16));
         m_pool.parallelFor(bands, [&](int b) {
             local::MatchJob band = job;
@@ -83,11 +92,8 @@ public:
             band.rowEnd = left.rows * (b + 1) / bands;
             local::matchRows(band);
         });
-        out.valid = out.disparity16 != kInvalidDisparity;
-        return Status::ok();
     }
 
-protected:
     /// Reversed copies of `rows` rows (see local::reverseRows), in bands over the pool.
     template <typename T>
     void reverseInBands(const T* src, int width, int rows, std::vector<T>& dst) {
@@ -150,7 +156,7 @@ public:
         : LocalMatcher(s, r), m_census(c), m_shd(shd) {}
     std::string name() const override { return "census"; }
 
-private:
+protected:
     Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
         const int rc = m_census.window / 2;
         const int planes = local::censusWordCount(rc);
@@ -195,10 +201,68 @@ private:
     std::vector<std::uint16_t> m_reversed;
 };
 
+/// Semi-global matching over the census matcher's costs: the same census planes and refinements, the
+/// aggregation of stereo/sgm instead of the SHD window, in bands fixed by the image height (sgm::bandCount).
+class SgmMatcher : public CensusMatcher {
+public:
+    SgmMatcher(const StereoParams& s, const CensusParams& c, const SgmParams& sgm, const RefineParams& r)
+        : CensusMatcher(s, c, ShdParams{}, r), m_sgm(sgm), m_censusWindow(c.window) {}
+    std::string name() const override { return "sgm"; }
+
+private:
+    Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
+        if (Status s = CensusMatcher::prepare(left, right, job); !s) return s;
+        job.radius = job.censusRadius;  // no aggregation window: the texture threshold sums over the census window
+        m_guide = left.depth() == CV_8U ? left : toGray8(left);
+        return Status::ok();
+    }
+
+    void matchAll(const local::MatchJob& job, const cv::Mat&) override {
+        sgm::SgmJob s;
+        s.width = job.width;
+        s.height = job.height;
+        s.censusLeft = job.censusLeft;
+        s.censusWords = job.censusWords;
+        s.censusRadius = job.censusRadius;
+        s.censusBits = m_censusWindow * m_censusWindow - 1;
+        s.planeSize = job.planeSize;
+        s.reversedRight = static_cast<const std::uint16_t*>(job.reversedRight);
+        s.reversedStride = job.reversedStride;
+        s.guide = m_guide.ptr<std::uint8_t>(0);
+        s.guideStride = m_guide.step1();
+        s.minDisparity = job.minDisparity;
+        s.numDisparities = job.numDisparities;
+        s.paths = m_sgm.paths == SgmPaths::Four ? 4 : m_sgm.paths == SgmPaths::Eight ? 8 : 5;
+        s.p1 = m_sgm.p1;
+        s.p2 = std::max(m_sgm.p2, m_sgm.p1 + 1);
+        s.p2Adaptive = m_sgm.p2Adaptive;
+        s.partialLeftBorder = job.partialLeftBorder;
+        s.uniqueness = job.uniqueness;
+        s.lrMaxDiff = job.lrMaxDiff;
+        s.subpixel = job.subpixel;
+        s.texture = job.texture;
+        s.textureThreshold = job.textureThreshold;
+        s.disparity = job.disparity;
+        m_pool.parallelFor(sgm::bandCount(job.height), [&](int band) {
+            sgm::SgmJob b = s;
+            b.band = band;
+            sgm::matchBand(b);
+        });
+    }
+
+    SgmParams m_sgm;
+    int m_censusWindow;
+    cv::Mat m_guide;
+};
+
 }  // namespace
 
 std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine) {
     return std::make_unique<SadMatcher>(stereo, sad, refine);
+}
+
+std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine) {
+    return std::make_unique<SgmMatcher>(stereo, census, sgm, refine);
 }
 
 std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,

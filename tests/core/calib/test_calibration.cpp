@@ -305,3 +305,16 @@ TEST(CalibrationPlausibility, UnusualButPossibleNumbersAreWarnings) {
     EXPECT_TRUE(rectifiedCalibration({640, 480}, 500, 0.1, 320, 240).warnings().empty());
     EXPECT_TRUE(exampleRig().warnings().empty());
 }
+
+// Found by the plausibility fuzzer: a right camera turned 155 deg about x passed (only a warning beyond 15 deg),
+// and its rectification came out with a negative focal length, i.e. every depth behind the camera.
+TEST(CalibrationPlausibility, CamerasFacingApartAreNotAStereoPair) {
+    StereoCalibration c = rectifiedCalibration({320, 240}, 300, 0.1, 160, 120);
+    cv::Rodrigues(cv::Vec3d(2.7, 0, 0), c.R);
+    const Status s = c.check();
+    ASSERT_FALSE(s.isOk());
+    EXPECT_NE(s.message().find("not a stereo pair (at most 45 deg)"), std::string::npos) << s.message();
+    cv::Rodrigues(cv::Vec3d(0.5, 0, 0), c.R);  // 28.6 deg: possible, with a warning
+    EXPECT_TRUE(c.check().isOk());
+    EXPECT_EQ(c.warnings().size(), 1u);
+}

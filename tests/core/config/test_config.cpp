@@ -89,8 +89,8 @@ TEST(ConfigFile, UnknownKeyIsReportedWithLineColumnAndSuggestion) {
 }
 
 TEST(ConfigFile, UnknownSectionSuggestsTheNearestOne) {
-    const LoadResult r = loadConfigText("schema_version: 1\nstereo: {}\nsgmb:\n  block_size: 5\n", "b.yaml");
-    const ConfigIssue* i = findIssue(r, "unknown section 'sgmb'");
+    const LoadResult r = loadConfigText("schema_version: 1\nstereo: {}\nsgbn:\n  block_size: 5\n", "b.yaml");
+    const ConfigIssue* i = findIssue(r, "unknown section 'sgbn'");
     ASSERT_NE(i, nullptr) << r.report();
     EXPECT_EQ(i->line, 3);
     EXPECT_NE(i->message.find("'sgbm'"), std::string::npos);

@@ -394,3 +394,29 @@ TEST(Sectors, DistanceEncodingSaturates) {
     EXPECT_EQ(ground::sectorDistanceCm(1e30, 2000), 2000);
     EXPECT_EQ(ground::sectorDistanceCm(std::numeric_limits<double>::infinity(), 2000), 2000);
 }
+
+// Columns the matcher could not match (its unmatched left border, a blind spot) are unknown, never free: a grid
+// with under kMinSeenFraction valid pixels reports no free sector and is no way through for the waypoint.
+TEST(Sectors, UnseenGridsAreUnknownNotFree) {
+    const ground::ViewGeometry v = testView();
+    cv::Mat classes(120, v.width, CV_8U, cv::Scalar(ground::kFree));
+    cv::Mat disparity(120, v.width, CV_32F, cv::Scalar(0));
+    cv::Mat valid(120, v.width, CV_8U, cv::Scalar(255));
+    valid.colRange(0, 80).setTo(0);  // the left quarter unmatched
+    ground::RegionParams p;
+    const auto seenAll = ground::buildRegions(classes, disparity, v, p);
+    const auto r = ground::buildRegions(classes, disparity, v, p, 0, valid);
+    ASSERT_FALSE(r.grids.front().seen);
+    EXPECT_TRUE(r.grids.back().seen);
+    const std::uint16_t freeCm = ground::sectorMaxDistanceCm(v.farthestM) + 1;
+    int unknown = 0;
+    for (int i = 0; i < ground::kSectorCount; ++i) {
+        if (seenAll.sectorsCm[static_cast<std::size_t>(i)] == ground::kSectorUnknown) continue;  // out of view anyway
+        const std::uint16_t s = r.sectorsCm[static_cast<std::size_t>(i)];
+        EXPECT_TRUE(s == freeCm || s == ground::kSectorUnknown) << i;
+        unknown += s == ground::kSectorUnknown;
+    }
+    EXPECT_GE(unknown, 2);  // the leftmost in-view sectors
+    EXPECT_EQ(r.sectorsCm[0], freeCm);  // straight ahead is seen
+    EXPECT_NE(r.waypoint.side, "left");  // never through the unseen part
+}

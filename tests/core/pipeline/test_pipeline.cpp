@@ -64,7 +64,7 @@ TEST(Pipeline, SampleClipDisparityAgreesWithGroundTruth) {
     auto opened = pipeline::openAnySource("sample:" + dir);
     ASSERT_TRUE(opened.isOk()) << opened.error();
     EXPECT_FALSE(opened->calibrationIsNominal);
-    for (const char* algorithm : {"sad", "census", "bm", "sgbm"}) {
+    for (const char* algorithm : {"sad", "census", "sgm", "bm", "sgbm"}) {
         config::PipelineConfig cfg;
         ASSERT_TRUE(config::Registry::instance().setFromText(cfg, std::string("stereo.algorithm=") + algorithm).isOk());
         pipeline::Pipeline p;

@@ -3,10 +3,12 @@
 #include <bit>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <vector>
 
 #include "stereo/disparity.hpp"
+#include "stereo/matcher.hpp"
 
 namespace parallax::test {
 namespace {
@@ -32,6 +34,65 @@ std::vector<Census128> census(const cv::Mat& img, int r) {
             out[static_cast<std::size_t>(y) * img.cols + x] = c;
         }
     return out;
+}
+
+/// Where and over which disparities a row's winners are chosen.
+struct RowGeometry {
+    int width, D, dmin, xs, xe;
+    int textureRadius;
+    std::function<int(int)> limit;  ///< disparities searched at x
+};
+
+/// The winners of row y from cost[x * D + k] and the refinements (uniqueness, texture, left-right, subpixel): the
+/// definition shared by the local matchers' and the semi-global matcher's references.
+void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, const cv::Mat& left, const stereo::RefineParams& refine,
+               cv::Mat& out) {
+    const int w = g.width, D = g.D, dmin = g.dmin, r = g.textureRadius;
+    // Right-view winner of each right pixel: first smallest cost over the left pixels that see it.
+    std::vector<long long> rightCost(static_cast<std::size_t>(w), std::numeric_limits<long long>::max());
+    std::vector<int> rightK(static_cast<std::size_t>(w), -1);
+    for (int x = g.xs; x <= g.xe; ++x)
+        for (int k = 0; k < g.limit(x); ++k) {
+            const int xr = x - dmin - k;
+            const long long c = cost[static_cast<std::size_t>(x) * D + k];
+            if (c < rightCost[static_cast<std::size_t>(xr)] || (c == rightCost[static_cast<std::size_t>(xr)] && k < rightK[static_cast<std::size_t>(xr)])) {
+                rightCost[static_cast<std::size_t>(xr)] = c;
+                rightK[static_cast<std::size_t>(xr)] = k;
+            }
+        }
+    for (int x = g.xs; x <= g.xe; ++x) {
+        const long long* c = &cost[static_cast<std::size_t>(x) * D];
+        const int n = g.limit(x);
+        int best = 0;
+        for (int k = 1; k < n; ++k)
+            if (c[k] < c[best]) best = k;
+        bool valid = true;
+        if (refine.uniqueness > 0)
+            for (int k = 0; k < n; ++k)
+                if (std::abs(k - best) > 1 && c[k] * (100 - refine.uniqueness) < c[best] * 100) valid = false;
+        if (refine.textureThreshold > 0) {
+            long long texture = 0;
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx) {
+                    const int xx = x + dx, yy = y + dy;
+                    if (xx + 1 < w) texture += std::abs(pixel(left, xx + 1, yy) - pixel(left, xx, yy));
+                }
+            if (texture < refine.textureThreshold) valid = false;
+        }
+        if (refine.lrCheck >= 0 && std::abs(rightK[static_cast<std::size_t>(x - dmin - best)] - best) > refine.lrCheck) valid = false;
+        if (!valid) continue;
+        double d = (dmin + best) * 16.0;
+        if (refine.subpixel && best > 0 && best < n - 1) {
+            const long long cm = c[best - 1], cp = c[best + 1], denom = cm + cp - 2 * c[best];
+            if (denom > 0) {
+                // offset in 1/16 px = 8 (cm - cp) / denom, rounded half away from zero
+                const long long num = 8 * (cm - cp);
+                const long long q = (std::llabs(num) * 2 + denom) / (2 * denom);
+                d += static_cast<double>(num < 0 ? -q : q);
+            }
+        }
+        out.at<std::int16_t>(y, x) = static_cast<std::int16_t>(d);
+    }
 }
 
 }  // namespace
@@ -71,50 +132,87 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
                     for (int dx = -r; dx <= r; ++dx) sum += raw(x + dx, y + dy, dmin + k);
                 cost[static_cast<std::size_t>(x) * D + k] = sum;
             }
-        // Right-view winner of each right pixel: first smallest cost over the left pixels that see it.
-        std::vector<long long> rightCost(static_cast<std::size_t>(w), std::numeric_limits<long long>::max());
-        std::vector<int> rightK(static_cast<std::size_t>(w), -1);
-        for (int x = xs; x <= xe; ++x)
-            for (int k = 0; k < limit(x); ++k) {
-                const int xr = x - dmin - k;
-                const long long c = cost[static_cast<std::size_t>(x) * D + k];
-                if (c < rightCost[static_cast<std::size_t>(xr)] || (c == rightCost[static_cast<std::size_t>(xr)] && k < rightK[static_cast<std::size_t>(xr)])) {
-                    rightCost[static_cast<std::size_t>(xr)] = c;
-                    rightK[static_cast<std::size_t>(xr)] = k;
-                }
-            }
-        for (int x = xs; x <= xe; ++x) {
-            const long long* c = &cost[static_cast<std::size_t>(x) * D];
-            const int n = limit(x);
-            int best = 0;
-            for (int k = 1; k < n; ++k)
-                if (c[k] < c[best]) best = k;
-            bool valid = true;
-            if (s.refine.uniqueness > 0)
-                for (int k = 0; k < n; ++k)
-                    if (std::abs(k - best) > 1 && c[k] * (100 - s.refine.uniqueness) < c[best] * 100) valid = false;
-            if (s.refine.textureThreshold > 0) {
-                long long texture = 0;
-                for (int dy = -r; dy <= r; ++dy)
-                    for (int dx = -r; dx <= r; ++dx) {
-                        const int xx = x + dx, yy = y + dy;
-                        if (xx + 1 < w) texture += std::abs(pixel(left, xx + 1, yy) - pixel(left, xx, yy));
+        decideRow(cost, y, {w, D, dmin, xs, xe, r, limit}, left, s.refine, out);
+    }
+    return out;
+}
+
+cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferenceSettings& s) {
+    const int w = left.cols, h = left.rows, rc = s.censusWindow / 2, bits = s.censusWindow * s.censusWindow - 1;
+    const int D = s.numDisparities, dmin = s.minDisparity, dmax = dmin + D - 1;
+    const int xs = s.refine.partialLeftBorder ? rc + std::max(0, dmin) : rc + std::max(0, dmax), xe = w - 1 - rc + std::min(0, dmin);
+    auto limit = [&](int x) { return std::min(D, x - rc - dmin + 1); };
+    cv::Mat out(left.size(), CV_16S, cv::Scalar(stereo::kInvalidDisparity));
+    const std::vector<Census128> cl = census(left, rc), cr = census(right, rc);
+    const cv::Mat guide8 = left.depth() == CV_8U ? left : stereo::toGray8(left);
+    // C(x, y, k): Hamming distance where both census strings exist, else the bit count.
+    auto cost = [&](int x, int y, int k) -> int {
+        const int xr = x - dmin - k;
+        if (y < rc || y >= h - rc || x < rc || x >= w - rc || xr < rc || xr > w - 1 - rc) return bits;
+        const Census128& a = cl[static_cast<std::size_t>(y) * w + x];
+        const Census128& b = cr[static_cast<std::size_t>(y) * w + xr];
+        return std::popcount(a.lo ^ b.lo) + std::popcount(a.hi ^ b.hi);
+    };
+    auto p2 = [&](int xq, int yq, int x, int y) {
+        if (!s.p2Adaptive) return s.p2;
+        const int step = std::abs(guide8.at<std::uint8_t>(yq, xq) - guide8.at<std::uint8_t>(y, x));
+        return std::max(s.p1, s.p2 * 16 / (16 + step));
+    };
+    struct Dir {
+        int dx, dy;  ///< the predecessor is (x - dx, y - dy)
+    };
+    std::vector<Dir> topDown = {{1, 0}, {-1, 0}}, bottomUp;
+    if (s.paths == 4) {
+        topDown.push_back({0, 1});
+        bottomUp = {{0, -1}};
+    } else {
+        topDown.insert(topDown.end(), {{1, 1}, {0, 1}, {-1, 1}});
+        if (s.paths == 8) bottomUp = {{1, -1}, {0, -1}, {-1, -1}};
+    }
+    const int bands = std::max(1, (h + 119) / 120);  // sgm::bandCount: kBandRows 120, kOverlapRows 24
+    for (int band = 0; band < bands; ++band) {
+        const int r0 = h * band / bands, r1 = h * (band + 1) / bands;
+        const int top = std::max(0, r0 - 24), bottom = bottomUp.empty() ? r1 - 1 : std::min(h - 1, r1 - 1 + 24);
+        std::vector<long long> S(static_cast<std::size_t>(r1 - r0) * w * D, 0);
+        // One path direction over rows [first, last] (in its order), the textbook recurrence, into S.
+        auto aggregate = [&](const Dir& r) {
+            const bool down = r.dy >= 0;
+            std::vector<long long> L(static_cast<std::size_t>(bottom - top + 1) * w * D, 0);
+            auto at = [&](int x, int y, int k) -> long long& { return L[(static_cast<std::size_t>(y - top) * w + x) * D + k]; };
+            const int yBegin = down ? top : bottom, yEnd = down ? r1 : r0 - 1, yStep = down ? 1 : -1;
+            for (int y = yBegin; y != yEnd; y += yStep) {
+                const int xBegin = r.dx >= 0 ? 0 : w - 1, xEnd = r.dx >= 0 ? w : -1, xStep = r.dx >= 0 ? 1 : -1;
+                for (int x = xBegin; x != xEnd; x += xStep) {
+                    const int xq = x - r.dx, yq = y - r.dy;
+                    // Linked when the predecessor was visited before in this pass: the row loop follows dx, the
+                    // row order dy; the path starts again at the image border and at the pass's first row.
+                    const bool hasPredecessor = xq >= 0 && xq < w && (r.dy == 0 || (down ? yq >= top : yq <= bottom));
+                    long long minPrev = 0;
+                    if (hasPredecessor) {
+                        minPrev = at(xq, yq, 0);
+                        for (int k = 1; k < D; ++k) minPrev = std::min(minPrev, at(xq, yq, k));
                     }
-                if (texture < s.refine.textureThreshold) valid = false;
-            }
-            if (s.refine.lrCheck >= 0 && std::abs(rightK[static_cast<std::size_t>(x - dmin - best)] - best) > s.refine.lrCheck) valid = false;
-            if (!valid) continue;
-            double d = (dmin + best) * 16.0;
-            if (s.refine.subpixel && best > 0 && best < n - 1) {
-                const long long cm = c[best - 1], cp = c[best + 1], denom = cm + cp - 2 * c[best];
-                if (denom > 0) {
-                    // offset in 1/16 px = 8 (cm - cp) / denom, rounded half away from zero
-                    const long long num = 8 * (cm - cp);
-                    const long long q = (std::llabs(num) * 2 + denom) / (2 * denom);
-                    d += static_cast<double>(num < 0 ? -q : q);
+                    for (int k = 0; k < D; ++k) {
+                        long long v = cost(x, y, k);
+                        if (hasPredecessor) {
+                            long long m = std::min<long long>(at(xq, yq, k), minPrev + p2(xq, yq, x, y));
+                            if (k > 0) m = std::min(m, at(xq, yq, k - 1) + s.p1);
+                            if (k + 1 < D) m = std::min(m, at(xq, yq, k + 1) + s.p1);
+                            v += m - minPrev;
+                        }
+                        at(x, y, k) = v;
+                        if (y >= r0 && y < r1) S[(static_cast<std::size_t>(y - r0) * w + x) * D + k] += v;
+                    }
                 }
             }
-            out.at<std::int16_t>(y, x) = static_cast<std::int16_t>(d);
+        };
+        for (const Dir& r : topDown) aggregate(r);
+        for (const Dir& r : bottomUp) aggregate(r);
+        for (int y = std::max(r0, rc); y < std::min(r1, h - rc); ++y) {
+            if (xs > xe) break;
+            std::vector<long long> row(S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0) * w * D),
+                                       S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0 + 1) * w * D));
+            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out);
         }
     }
     return out;

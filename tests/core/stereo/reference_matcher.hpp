@@ -22,4 +22,17 @@ struct ReferenceSettings {
 /// stereo::kInvalidDisparity where invalid.
 cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const ReferenceSettings& s);
 
+/// The semi-global matcher's definition (stereo/sgm/sgm_kernels.hpp), by the textbook recurrence: every path
+/// direction on its own over the whole band, costs recomputed, no padding, no 16-bit storage.
+struct SgmReferenceSettings {
+    int censusWindow = 7;
+    int minDisparity = 0;
+    int numDisparities = 16;
+    int paths = 5;
+    int p1 = 10, p2 = 120;
+    bool p2Adaptive = true;
+    stereo::RefineParams refine;
+};
+cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferenceSettings& s);
+
 }  // namespace parallax::test

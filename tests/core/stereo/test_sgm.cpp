@@ -1,0 +1,163 @@
+// The semi-global matcher against its plain reference (tests/core/stereo/reference_matcher.cpp), bit for bit,
+// on every compiled SIMD target; and what SGM is for: filling where the local matchers leave holes.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "reference_matcher.hpp"
+#include "stereo/local/local_kernels.hpp"
+#include "stereo/matcher.hpp"
+#include "stereo/sgm/sgm_kernels.hpp"
+#include "support/test_support.hpp"
+
+using namespace parallax;
+using parallax::test::SgmReferenceSettings;
+
+namespace {
+
+std::pair<cv::Mat, cv::Mat> shiftedPair(cv::Size size, int shift, int seed, int type = CV_8UC1, int maxValue = 255) {
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    cv::Mat base(size.height, size.width + shift + 8, CV_32F);
+    rng.fill(base, cv::RNG::UNIFORM, 0, maxValue);
+    cv::GaussianBlur(base, base, {5, 5}, 1.2);
+    cv::Mat noiseL(size, CV_32F), noiseR(size, CV_32F);
+    rng.fill(noiseL, cv::RNG::NORMAL, 0, maxValue / 60.0);
+    rng.fill(noiseR, cv::RNG::NORMAL, 0, maxValue / 60.0);
+    cv::Mat l = base(cv::Rect(0, 0, size.width, size.height)) + noiseL;
+    cv::Mat r = base(cv::Rect(shift, 0, size.width, size.height)) + noiseR;
+    cv::Mat l2, r2;
+    l.convertTo(l2, type);
+    r.convertTo(r2, type);
+    return {l2, r2};
+}
+
+cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s, int threads = 2) {
+    stereo::StereoParams sp;
+    sp.algorithm = stereo::Algorithm::Sgm;
+    sp.minDisparity = s.minDisparity;
+    sp.numDisparities = s.numDisparities;
+    sp.threads = threads;
+    stereo::SgmParams p;
+    p.paths = s.paths == 4 ? stereo::SgmPaths::Four : s.paths == 8 ? stereo::SgmPaths::Eight : stereo::SgmPaths::Five;
+    p.p1 = s.p1;
+    p.p2 = s.p2;
+    p.p2Adaptive = s.p2Adaptive;
+    const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, s.refine);
+    stereo::DisparityMap out;
+    const Status st = m->compute(l, r, out);
+    EXPECT_TRUE(st.isOk()) << st.message();
+    EXPECT_EQ(cv::countNonZero(out.valid), cv::countNonZero(out.disparity16 != stereo::kInvalidDisparity));
+    return out.disparity16;
+}
+
+int differences(const cv::Mat& fast, const cv::Mat& ref, const std::string& what) {
+    int n = 0;
+    for (int y = 0; y < ref.rows; ++y)
+        for (int x = 0; x < ref.cols; ++x)
+            if (fast.at<std::int16_t>(y, x) != ref.at<std::int16_t>(y, x)) {
+                if (n == 0)
+                    ADD_FAILURE() << what << ": first difference at (" << x << ", " << y << "): fast " << fast.at<std::int16_t>(y, x)
+                                  << ", reference " << ref.at<std::int16_t>(y, x);
+                ++n;
+            }
+    return n;
+}
+
+const stereo::RefineParams kAll{10, 1, true, 0, false};
+const stereo::RefineParams kNone{0, -1, false, 0, false};
+
+}  // namespace
+
+TEST(Sgm, MatchesReferenceForEveryPathCountAndPenalty) {
+    const auto [l, r] = shiftedPair({71, 53}, 6, 1);
+    for (int paths : {4, 5, 8})
+        for (bool adaptive : {false, true})
+            for (const auto& [p1, p2] : {std::pair{10, 120}, std::pair{3, 40}, std::pair{40, 400}}) {
+                const SgmReferenceSettings s{7, 0, 21, paths, p1, p2, adaptive, kAll};
+                const std::string what = std::to_string(paths) + " paths, P1 " + std::to_string(p1) + ", P2 " + std::to_string(p2) +
+                                         (adaptive ? " adaptive" : "");
+                EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), what), 0);
+            }
+}
+
+TEST(Sgm, MatchesReferenceForWindowsRangesBordersAndRefinements) {
+    const auto [l, r] = shiftedPair({83, 37}, 4, 2);
+    const SgmReferenceSettings cases[] = {
+        {3, 0, 16, 5, 10, 120, true, kNone},
+        {5, -3, 13, 8, 10, 120, true, kAll},                      // negative minimum, count not a multiple of 16
+        {9, 2, 33, 4, 8, 90, false, {15, 0, true, 0, true}},      // partial left border, strict left-right check
+        {11, 0, 7, 5, 10, 120, true, {0, 2, false, 60, false}},   // texture threshold
+        {7, -8, 40, 8, 20, 200, false, {5, 1, true, 0, true}},
+    };
+    for (const auto& s : cases)
+        EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census " + std::to_string(s.censusWindow) + ", range " +
+                                                                                  std::to_string(s.minDisparity) + "+" +
+                                                                                  std::to_string(s.numDisparities)),
+                  0);
+}
+
+TEST(Sgm, BandsAcrossTallImagesSixteenBitAndThreadCounts) {
+    // 263 rows: three bands with overlaps; 16-bit input (the guide is scaled to 8 bits).
+    const auto [l, r] = shiftedPair({45, 263}, 5, 3);
+    const auto [l16, r16] = shiftedPair({45, 263}, 5, 4, CV_16UC1, 4095);
+    for (int paths : {5, 8}) {
+        const SgmReferenceSettings s{7, 0, 12, paths, 10, 120, true, kAll};
+        const cv::Mat one = runSgm(l, r, s, 1);
+        EXPECT_EQ(differences(one, test::referenceSgm(l, r, s), "tall 8-bit"), 0);
+        EXPECT_EQ(differences(runSgm(l, r, s, 3), one, "3 threads"), 0);
+        EXPECT_EQ(differences(runSgm(l, r, s, 8), one, "8 threads"), 0);
+        EXPECT_EQ(differences(runSgm(l16, r16, s), test::referenceSgm(l16, r16, s), "tall 16-bit"), 0);
+    }
+    EXPECT_EQ(stereo::sgm::bandCount(263), 3);
+}
+
+TEST(Sgm, EverySimdTargetMatchesReference) {
+    const auto targets = stereo::local::availableTargets();
+    ASSERT_FALSE(targets.empty());
+    const auto [l, r] = shiftedPair({67, 49}, 5, 11);
+    const SgmReferenceSettings settings[] = {{7, 0, 19, 5, 10, 120, true, kAll}, {9, -3, 35, 8, 7, 150, false, kAll},
+                                             {5, 0, 64, 4, 10, 120, true, kNone}};
+    for (const auto& target : targets) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+        for (const auto& s : settings)
+            EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), target + " " + std::to_string(s.paths) + " paths"), 0);
+        RecordProperty("sgm_target_" + target, "bit-exact");
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+}
+
+TEST(Sgm, RealSceneMatchesReference) {
+    PARALLAX_REQUIRE_SHARED(lp, "middlebury2001/tsukuba/im3.png");
+    cv::Mat l = cv::imread(lp, cv::IMREAD_GRAYSCALE), r = cv::imread(test::sharedFile("middlebury2001/tsukuba/im4.png"), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(l.empty());
+    const cv::Rect crop(90, 80, 131, 97);
+    l = l(crop).clone();
+    r = r(crop).clone();
+    for (int paths : {5, 8}) {
+        const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, kAll};
+        EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "tsukuba"), 0);
+    }
+}
+
+// What the aggregation is for: a textureless stripe that the census/SHD window cannot match is filled by
+// SGM from its textured surroundings, at the right disparity.
+TEST(Sgm, FillsATexturelessStripeAtItsSurroundingsDisparity) {
+    auto [l, r] = shiftedPair({160, 90}, 9, 5);
+    // A flat band of rows 40..49 in both views (no texture at all).
+    l.rowRange(40, 50).setTo(128);
+    r.rowRange(40, 50).setTo(128);
+    const SgmReferenceSettings s{7, 0, 24, 8, 10, 120, true, {0, 1, false, 0, false}};
+    const cv::Mat d = runSgm(l, r, s);
+    int inStripe = 0, right = 0;
+    for (int y = 42; y < 48; ++y)
+        for (int x = 40; x < 150; ++x) {
+            const int v = d.at<std::int16_t>(y, x);
+            if (v == stereo::kInvalidDisparity) continue;
+            ++inStripe;
+            right += std::abs(v - 9 * 16) <= 16;
+        }
+    EXPECT_GT(inStripe, 6 * 110 * 8 / 10);
+    EXPECT_GT(right, inStripe * 9 / 10);
+}
