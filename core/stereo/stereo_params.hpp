@@ -194,9 +194,9 @@ enum class SgmPaths { Four, Five, Eight };
 /// Parallax's semi-global matcher (stereo/sgm): Hirschmüller's path recurrence over census costs
 /// (census.window) with the refinements of `refine`.
 struct SgmParams {
-    SgmPaths paths = SgmPaths::Five;
-    int p1 = 10;
-    int p2 = 120;
+    SgmPaths paths = SgmPaths::Eight;
+    int p1 = 20;   ///< measured on tsukuba, venus and KITTI 000005 (docs/quality.md): 10/120 left 5-30 % more bad pixels
+    int p2 = 300;
     bool p2Adaptive = true;
 
     template <class V>
