@@ -92,6 +92,21 @@ int flyCommand(const FlyOptions& o) {
     pipeline::Pipeline pipe;
     if (Status s = pipe.configure(cfg, bundle->calibration); !s) return fail(s.message());
 
+    // The source is opened before anything is written or started: a flight that cannot start leaves no
+    // recording, no half-written .tlog and no thread behind (later failures reopen with back-off).
+    installStopHandlers();
+    auto firstOpen = pipeline::openAnySource(o.source);
+    if (!firstOpen) {
+        if (!stopRequested()) return fail(firstOpen.error());
+        std::fprintf(stderr, "fly: 0 frames, stopped by signal while opening the source\n");
+        return kExitOk;
+    }
+    if (const cv::Size size = firstOpen->source->info().size; !size.empty() && size != bundle->calibration.imageSize)
+        return fail("bundle refused: its calibration is for " + std::to_string(bundle->calibration.imageSize.width) + "x" +
+                    std::to_string(bundle->calibration.imageSize.height) + ", the source delivers " + std::to_string(size.width) + "x" +
+                    std::to_string(size.height));
+    bool firstUsed = false;
+
     MavlinkOutput out(cfg, false);
     if (!o.mavlinkUri.empty())
         if (Status s = out.openLink(o.mavlinkUri); !s) return fail(s.message());
@@ -147,13 +162,13 @@ int flyCommand(const FlyOptions& o) {
         }
         recorder = std::move(*r);
     }
-    installStopHandlers();
 
     std::int64_t done = 0;
     int reopenDelayMs = 250;
     bool first = true;
     while (!stopRequested()) {
-        auto opened = pipeline::openAnySource(o.source);
+        auto opened = !firstUsed ? std::move(firstOpen) : pipeline::openAnySource(o.source);
+        firstUsed = true;
         if (!opened) {
             if (stopRequested()) break;  // the signal ended the open: a normal stop
             if (first) {

@@ -428,6 +428,10 @@ PY
     expect_in "would search no disparity in front of the camera" out.txt
     run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.num_disparities=1
     [ ! -e e4 ] || fail "refused exports must create nothing"
+    # A flight that cannot start leaves no recording and no half-written .tlog behind.
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out b_ok
+    run_expect 1 "$cli" fly --bundle b_ok --source sample:nope --record-mavlink new.tlog --record newrec
+    [ ! -e new.tlog ] && [ ! -e newrec ] || fail "a failed fly left output behind"
     # Unmatched columns are unknown, not free: with the left border unmatched (bm) the leftmost sectors read 65535.
     run_expect 0 "$cli" export --calibration clip/calibration.yaml --out b_bm --set stereo.algorithm=bm
     run_expect 0 "$cli" fly --bundle b_bm --source sample:clip --frames 1 --json -

@@ -6,6 +6,10 @@
 // the paths from above keep two rows each, the horizontal paths one pixel; only the two-pass path sets (4, 8)
 // store the top-down sum of their output rows for the bottom-up pass. Values stay far below 2^16: a path
 // value is at most C + P2 <= 120 + 4000, eight of them at most 32960.
+// AVX3_DL (Ice Lake, Zen 4) adds the 16-bit popcount the census costs live on.
+#ifndef HWY_WANT_AVX3_DL
+#define HWY_WANT_AVX3_DL
+#endif
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "stereo/sgm/sgm_kernels_hwy.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -28,13 +32,16 @@ class BandAggregator {
 public:
     using D16 = hn::ScalableTag<std::uint16_t>;
     static constexpr std::uint16_t kMax = std::numeric_limits<std::uint16_t>::max();
+    static constexpr int kEntryPad = 8;  ///< elements before and after each pixel's path values (at least 1)
 
     explicit BandAggregator(const SgmJob& job) : m_job(job), m_set(pathSet(job.paths)) {
         const D16 d;
         m_lanes = static_cast<int>(hn::Lanes(d));
         m_D = job.numDisparities;
         m_Dp = (m_D + m_lanes - 1) / m_lanes * m_lanes;
-        m_entry = m_Dp + 2 * m_lanes;  // [lanes of kMax][Dp path values][lanes of kMax]: k - 1 and k + 1 always load
+        // [kEntryPad of kMax][Dp path values][kEntryPad of kMax]: the loads at k - 1 and k + 1 stay in the entry. The
+        // pads are kept short: these rows are most of the matcher's memory traffic.
+        m_entry = m_Dp + 2 * kEntryPad;
         const auto [r0, r1] = bandRows(job.height, job.band);
         m_r0 = r0;
         m_r1 = r1;
@@ -106,31 +113,47 @@ private:
         }
     }
 
-    /// One path step at one pixel: writes L (lanes past D hold kMax) and adds it to the sum (or sets the sum
-    /// for the pixel's first path). prev: the predecessor's entry (its k = 0), or null where the path starts.
-    /// Returns min_k L.
-    HWY_INLINE std::uint16_t step(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minPrev, int p2, std::uint16_t* out,
-                                  std::uint16_t* sum, bool firstPath) const {
+    /// One path's step into a pixel: its predecessor's entry (k = 0; null where the path starts) and minimum, the
+    /// P2 of that step, and where the new entry and its minimum go.
+    struct Link {
+        const std::uint16_t* prev;
+        std::uint16_t minPrev;
+        int p2;
+        std::uint16_t* out;
+        std::uint16_t* minOut;
+    };
+    static constexpr int kMaxLinks = 4;  ///< the three from above (or below) and the one from the left
+
+    /// The steps of up to kMaxLinks paths into one pixel in one pass over k: the cost is loaded once and the sum
+    /// stored once (set, or added to when `addToSum`). Lanes past D hold kMax in every entry.
+    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
         const D16 d;
-        const auto vMinPrev = hn::Set(d, minPrev);
         const auto vP1 = hn::Set(d, static_cast<std::uint16_t>(m_job.p1));
-        const auto jump = hn::Set(d, static_cast<std::uint16_t>(minPrev + p2));
-        auto vmin = hn::Set(d, kMax);
+        const auto big = hn::Set(d, kMax);
+        hn::Vec<D16> vmin[kMaxLinks] = {big, big, big, big};
         for (int k = 0; k < m_Dp; k += m_lanes) {
-            auto L = hn::LoadU(d, cost + k);
-            if (prev) {
-                const auto same = hn::LoadU(d, prev + k);
-                const auto below = hn::SaturatedAdd(hn::LoadU(d, prev + k - 1), vP1);
-                const auto above = hn::SaturatedAdd(hn::LoadU(d, prev + k + 1), vP1);
-                const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
-                L = hn::Add(L, hn::Sub(m, vMinPrev));
+            const auto c = hn::LoadU(d, cost + k);
+            auto total = addToSum ? hn::LoadU(d, sum + k) : hn::Zero(d);
+            const bool tail = k + m_lanes > m_D;
+            for (int i = 0; i < n; ++i) {
+                const Link& l = links[i];
+                auto L = c;
+                if (l.prev) {
+                    const auto same = hn::LoadU(d, l.prev + k);
+                    const auto below = hn::SaturatedAdd(hn::LoadU(d, l.prev + k - 1), vP1);
+                    const auto above = hn::SaturatedAdd(hn::LoadU(d, l.prev + k + 1), vP1);
+                    const auto jump = hn::Set(d, static_cast<std::uint16_t>(l.minPrev + l.p2));
+                    const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
+                    L = hn::Add(L, hn::Sub(m, hn::Set(d, l.minPrev)));
+                }
+                if (tail) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, big);
+                hn::StoreU(L, d, l.out + k);
+                vmin[i] = hn::Min(vmin[i], L);
+                total = hn::Add(total, L);
             }
-            if (k + m_lanes > m_D) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, hn::Set(d, kMax));
-            hn::StoreU(L, d, out + k);
-            vmin = hn::Min(vmin, L);
-            hn::StoreU(firstPath ? L : hn::Add(hn::LoadU(d, sum + k), L), d, sum + k);
+            hn::StoreU(total, d, sum + k);
         }
-        return hn::GetLane(hn::MinOfLanes(d, vmin));
+        for (int i = 0; i < n; ++i) *links[i].minOut = hn::GetLane(hn::MinOfLanes(d, vmin[i]));
     }
 
     int guide(int x, int y) const { return m_job.guide[static_cast<std::size_t>(y) * m_job.guideStride + x]; }
@@ -139,49 +162,43 @@ private:
     }
 
     /// Aggregates row y along the directions in `dirs`, the vertical ones from row y - dy (dy = +1 top-down,
-    /// -1 bottom-up) when `hasPrevRow`, into m_sum.
+    /// -1 bottom-up) when `hasPrevRow`, into m_sum: the vertical paths and the one from the left in one pass over
+    /// x (left to right), the one from the right in a second pass.
     void aggregateRow(int y, int dy, unsigned dirs, bool hasPrevRow) {
         const SgmJob& j = m_job;
         const int W = j.width;
-        bool first = true;
-        // The vertical directions: dx of the predecessor for slots 0, 1, 2.
         const unsigned vertical[3] = {dy > 0 ? kFromTopLeft : kFromBottomLeft, dy > 0 ? kFromTop : kFromBottom,
                                       dy > 0 ? kFromTopRight : kFromBottomRight};
         const int dxOf[3] = {-1, 0, 1};
-        for (int v = 0; v < 3; ++v) {
-            if (!(dirs & vertical[v])) continue;
-            const std::uint16_t* prevRow = m_vertical[v][m_flip ^ 1].data();
-            const std::uint16_t* prevMin = m_verticalMin[v][m_flip ^ 1].data();
-            std::uint16_t* curRow = m_vertical[v][m_flip].data();
-            std::uint16_t* curMin = m_verticalMin[v][m_flip].data();
-            for (int x = 0; x < W; ++x) {
+        const int prevSlot = m_flip ^ 1;
+        std::uint16_t leftMin = 0;
+        Link links[kMaxLinks];
+        const bool fromLeft = (dirs & kFromLeft) != 0;
+        for (int x = 0; x < W; ++x) {
+            int n = 0;
+            for (int v = 0; v < 3; ++v) {
+                if (!(dirs & vertical[v])) continue;
                 const int xq = x + dxOf[v];
                 const bool linked = hasPrevRow && xq >= 0 && xq < W;
-                const std::size_t e = static_cast<std::size_t>(x) * m_entry + m_lanes;
-                curMin[x] = step(m_cost.data() + static_cast<std::size_t>(x) * m_Dp,
-                                 linked ? prevRow + static_cast<std::size_t>(xq) * m_entry + m_lanes : nullptr, linked ? prevMin[xq] : 0,
-                                 linked ? p2Between(xq, y - dy, x, y) : 0, curRow + e, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, first);
+                links[n++] = {linked ? m_vertical[v][prevSlot].data() + static_cast<std::size_t>(xq) * m_entry + kEntryPad : nullptr,
+                              linked ? m_verticalMin[v][prevSlot][static_cast<std::size_t>(xq)] : std::uint16_t{0},
+                              linked ? p2Between(xq, y - dy, x, y) : 0,
+                              m_vertical[v][m_flip].data() + static_cast<std::size_t>(x) * m_entry + kEntryPad,
+                              &m_verticalMin[v][m_flip][static_cast<std::size_t>(x)]};
             }
-            first = false;
-        }
-        if (dirs & kFromLeft) {
-            std::uint16_t minPrev = 0;
-            for (int x = 0; x < W; ++x) {
-                std::uint16_t* cur = m_horizontal[0].data() + static_cast<std::size_t>(x & 1) * m_entry + m_lanes;
-                const std::uint16_t* prev = x > 0 ? m_horizontal[0].data() + static_cast<std::size_t>((x - 1) & 1) * m_entry + m_lanes : nullptr;
-                minPrev = step(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, prev, minPrev, x > 0 ? p2Between(x - 1, y, x, y) : 0, cur,
-                               m_sum.data() + static_cast<std::size_t>(x) * m_Dp, first);
-            }
-            first = false;
+            if (fromLeft)
+                links[n++] = {x > 0 ? m_horizontal[0].data() + static_cast<std::size_t>((x - 1) & 1) * m_entry + kEntryPad : nullptr, leftMin,
+                              x > 0 ? p2Between(x - 1, y, x, y) : 0,
+                              m_horizontal[0].data() + static_cast<std::size_t>(x & 1) * m_entry + kEntryPad, &leftMin};
+            steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, links, n, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, false);
         }
         if (dirs & kFromRight) {
-            std::uint16_t minPrev = 0;
+            std::uint16_t rightMin = 0;
             for (int x = W - 1; x >= 0; --x) {
-                std::uint16_t* cur = m_horizontal[1].data() + static_cast<std::size_t>(x & 1) * m_entry + m_lanes;
-                const std::uint16_t* prev =
-                    x < W - 1 ? m_horizontal[1].data() + static_cast<std::size_t>((x + 1) & 1) * m_entry + m_lanes : nullptr;
-                minPrev = step(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, prev, minPrev, x < W - 1 ? p2Between(x + 1, y, x, y) : 0,
-                               cur, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, first);
+                const Link l{x < W - 1 ? m_horizontal[1].data() + static_cast<std::size_t>((x + 1) & 1) * m_entry + kEntryPad : nullptr, rightMin,
+                             x < W - 1 ? p2Between(x + 1, y, x, y) : 0,
+                             m_horizontal[1].data() + static_cast<std::size_t>(x & 1) * m_entry + kEntryPad, &rightMin};
+                steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, &l, 1, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, true);
             }
         }
         m_flip ^= 1;
@@ -337,7 +354,7 @@ std::size_t bandMemoryBytes(const SgmJob& job) {
     const std::size_t W = static_cast<std::size_t>(job.width), Dp = (static_cast<std::size_t>(job.numDisparities) + lanes - 1) / lanes * lanes;
     const auto [r0, r1] = bandRows(job.height, job.band);
     std::size_t bytes = 2 * W * Dp * 2                  // costs and sums of one row
-                        + 6 * W * (Dp + 2 * lanes) * 2  // two rows of each path from above (or below)
+                        + 6 * W * (Dp + 16) * 2         // two rows of each path from above (or below), 8-element pads
                         + 2 * (W + 2 * local::kReversedPad + Dp) * 2;
     if (pathSet(job.paths).bottomUp) bytes += static_cast<std::size_t>(r1 - r0) * W * Dp * 2;
     return bytes;

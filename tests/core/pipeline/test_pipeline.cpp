@@ -363,6 +363,10 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     config::PipelineConfig cfg;
     cfg.ground.enabled = true;
     cfg.fuzzy.a1Max = 1.0;  // this camera's ground line rises 0.08 px per row (see tests/core/ground)
+    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {  // e.g. "stereo.algorithm=sgm": another matcher, same checks
+        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
+        ASSERT_TRUE(r.isOk()) << r.error();
+    }
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
     const double s1 = sp.baselineM / sp.cameraHeightM, s0 = -s1 * (sp.height - 1) / 2.0;

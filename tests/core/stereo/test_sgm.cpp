@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "reference_matcher.hpp"
+#include "stereo_test_support.hpp"
 #include "stereo/local/local_kernels.hpp"
 #include "stereo/matcher.hpp"
 #include "stereo/sgm/sgm_kernels.hpp"
@@ -14,24 +15,10 @@
 
 using namespace parallax;
 using parallax::test::SgmReferenceSettings;
+using parallax::test::differences;
+using parallax::test::shiftedPair;
 
 namespace {
-
-std::pair<cv::Mat, cv::Mat> shiftedPair(cv::Size size, int shift, int seed, int type = CV_8UC1, int maxValue = 255) {
-    cv::RNG rng(static_cast<std::uint64_t>(seed));
-    cv::Mat base(size.height, size.width + shift + 8, CV_32F);
-    rng.fill(base, cv::RNG::UNIFORM, 0, maxValue);
-    cv::GaussianBlur(base, base, {5, 5}, 1.2);
-    cv::Mat noiseL(size, CV_32F), noiseR(size, CV_32F);
-    rng.fill(noiseL, cv::RNG::NORMAL, 0, maxValue / 60.0);
-    rng.fill(noiseR, cv::RNG::NORMAL, 0, maxValue / 60.0);
-    cv::Mat l = base(cv::Rect(0, 0, size.width, size.height)) + noiseL;
-    cv::Mat r = base(cv::Rect(shift, 0, size.width, size.height)) + noiseR;
-    cv::Mat l2, r2;
-    l.convertTo(l2, type);
-    r.convertTo(r2, type);
-    return {l2, r2};
-}
 
 cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s, int threads = 2) {
     stereo::StereoParams sp;
@@ -50,19 +37,6 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     EXPECT_TRUE(st.isOk()) << st.message();
     EXPECT_EQ(cv::countNonZero(out.valid), cv::countNonZero(out.disparity16 != stereo::kInvalidDisparity));
     return out.disparity16;
-}
-
-int differences(const cv::Mat& fast, const cv::Mat& ref, const std::string& what) {
-    int n = 0;
-    for (int y = 0; y < ref.rows; ++y)
-        for (int x = 0; x < ref.cols; ++x)
-            if (fast.at<std::int16_t>(y, x) != ref.at<std::int16_t>(y, x)) {
-                if (n == 0)
-                    ADD_FAILURE() << what << ": first difference at (" << x << ", " << y << "): fast " << fast.at<std::int16_t>(y, x)
-                                  << ", reference " << ref.at<std::int16_t>(y, x);
-                ++n;
-            }
-    return n;
 }
 
 const stereo::RefineParams kAll{10, 1, true, 0, false};
