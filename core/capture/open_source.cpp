@@ -41,14 +41,15 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
     }
     if (u.scheme == "seq") {
         if (Status s = u.checkOptions({"calibration", "fps", "timestamps"}); !s) return s;
+        auto fps = u.number("fps", 10, 0.001, 10000);  // the arguments first, then the files
+        if (!fps) return fps.status();
         auto parts = twoParts(u, "seq:LEFTDIR,RIGHTDIR or seq:LEFTGLOB,RIGHTGLOB");
         if (!parts) return parts.status();
         auto left = listImages((*parts)[0]);
         if (!left) return left.status();
         auto right = listImages((*parts)[1]);
         if (!right) return right.status();
-        info.fps = std::atof(u.option("fps", "10").c_str());
-        if (!(info.fps > 0)) return Status::error("seq: fps must be positive, got '" + u.option("fps") + "'");
+        info.fps = *fps;
         info.description = "image sequence, " + std::to_string(left->size()) + " pairs";
         auto s = ImageSequenceSource::create(std::move(*left), std::move(*right), info);
         if (!s) return s.status();
@@ -74,14 +75,9 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         if (Status s = u.checkOptions({"calibration", "layout", "timeout_s"}); !s) return s;
         auto layout = parseLayout(u.option("layout", "sbs"), "gst");
         if (!layout) return layout.status();
-        double timeoutS = 5;
-        if (const std::string t = u.option("timeout_s"); !t.empty()) {
-            char* end = nullptr;
-            timeoutS = std::strtod(t.c_str(), &end);
-            if (*end != '\0' || !(timeoutS >= 0.1 && timeoutS <= 3600))
-                return Status::error("gst: timeout_s '" + t + "' is not a number of seconds (0.1 .. 3600)");
-        }
-        auto s = VideoSource::openGStreamer(u.body, *layout, info, timeoutS);
+        auto timeoutS = u.number("timeout_s", 5, 0.1, 3600);
+        if (!timeoutS) return timeoutS.status();
+        auto s = VideoSource::openGStreamer(u.body, *layout, info, *timeoutS);
         if (!s) return s.status();
         return std::unique_ptr<StereoSource>(std::move(*s));
     }

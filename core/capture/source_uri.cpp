@@ -1,6 +1,7 @@
 #include "capture/source_uri.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "base/strings.hpp"
 
@@ -21,6 +22,27 @@ Status SourceUri::checkOptions(const std::vector<std::string>& known) const {
         return Status::error(scheme + ": unknown option '" + k + "' (accepted: " + list + ")");
     }
     return Status::ok();
+}
+
+Result<double> SourceUri::number(const std::string& key, double fallback, double lo, double hi) const {
+    const auto it = options.find(key);
+    if (it == options.end()) return fallback;
+    const std::string& t = it->second;
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !(v >= lo && v <= hi))
+        return Status::error(scheme + ": option " + key + "='" + t + "' is not a number in " + text::formatDouble(lo) + " .. " + text::formatDouble(hi));
+    return v;
+}
+
+Result<int> SourceUri::integer(const std::string& key, int fallback, int lo, int hi) const {
+    const auto it = options.find(key);
+    if (it == options.end()) return fallback;
+    int v = 0;
+    if (!text::parseInt(it->second, v) || v < lo || v > hi)
+        return Status::error(scheme + ": option " + key + "='" + it->second + "' is not a whole number in " + std::to_string(lo) + " .. " +
+                             std::to_string(hi));
+    return v;
 }
 
 Result<SourceUri> parseSourceUri(const std::string& uri) {

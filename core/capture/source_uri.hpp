@@ -18,6 +18,11 @@ struct SourceUri {
     std::string option(const std::string& key, const std::string& fallback = {}) const;
     /// Fails when an option is present that is not in `known`, naming it and the accepted ones.
     Status checkOptions(const std::vector<std::string>& known) const;
+    /// A numeric option, strictly: the whole text a number within [lo, hi] ("10abc", "inf", "1e999" are errors
+    /// naming the option); `fallback` when absent.
+    Result<double> number(const std::string& key, double fallback, double lo, double hi) const;
+    /// The same for whole numbers.
+    Result<int> integer(const std::string& key, int fallback, int lo, int hi) const;
 };
 
 Result<SourceUri> parseSourceUri(const std::string& uri);

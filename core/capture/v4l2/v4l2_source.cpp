@@ -35,10 +35,14 @@ Result<std::unique_ptr<V4l2Source>> V4l2Source::open(const SourceUri& uri, Sourc
     if (!formats) return formats.status();
     if (formats->empty() && s->m_layout == StereoLayout::Interleaved) *formats = {kY16, kY8I, kY12I, kY16I};
     if (formats->empty() && s->m_layout != StereoLayout::Interleaved) *formats = {kGrey, kYuyv, kY16, kMjpeg};
-    const int width = std::atoi(uri.option("width", "0").c_str());
-    const int height = std::atoi(uri.option("height", "0").c_str());
-    const double fps = std::atof(uri.option("fps", "0").c_str());
-    s->m_timeoutMs = std::max(100, std::atoi(uri.option("timeout_ms", "2000").c_str()));
+    auto widthOpt = uri.integer("width", 0, 0, 16384), heightOpt = uri.integer("height", 0, 0, 16384);
+    auto fpsOpt = uri.number("fps", 0, 0, 10000);
+    auto timeoutOpt = uri.integer("timeout_ms", 2000, 100, 600000);
+    for (const Status& bad : {widthOpt.status(), heightOpt.status(), fpsOpt.status(), timeoutOpt.status()})
+        if (!bad) return bad;
+    const int width = *widthOpt, height = *heightOpt;
+    const double fps = *fpsOpt;
+    s->m_timeoutMs = *timeoutOpt;
 
     auto first = Device::open(devices[0]);
     if (!first) return first.status();

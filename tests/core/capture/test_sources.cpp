@@ -287,7 +287,9 @@ TEST(GStreamerSource, APipelineThatNeverStartsGivesUpAtItsDeadline) {
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(e.find("did not start: no answer within 0.5 s"), std::string::npos) << e;
     EXPECT_LT(took, 2.0);
-    EXPECT_NE(errorOf("gst:videotestsrc?timeout_s=abc").find("timeout_s 'abc'"), std::string::npos);
+    EXPECT_NE(errorOf("gst:videotestsrc?timeout_s=abc").find("option timeout_s='abc' is not a number"), std::string::npos);
+    for (const char* fps : {"10abc", "inf", "1e999", "0", "-1"})
+        EXPECT_NE(errorOf("seq:a,b?fps=" + std::string(fps)).find("option fps='" + std::string(fps) + "' is not a number"), std::string::npos) << fps;
 }
 
 TEST(Sources, CalibrationOptionMustExist) {
