@@ -21,8 +21,8 @@ int calibrateCommand(const CalibrateOptions& o) {
     if (!text::parseSize(o.board, board.innerCorners.width, board.innerCorners.height) || board.innerCorners.width < 2 ||
         board.innerCorners.height < 2 || board.innerCorners.width > 100 || board.innerCorners.height > 100)
         return failUsage("--board '" + o.board + "' is not COLSxROWS of inner corners (2..100 each), e.g. 9x6");
-    if (!(std::isfinite(o.square) && o.square >= 1e-6 && o.square <= 1e3))
-        return failUsage("--square " + text::formatDouble(o.square) + ": must be a square side between 1e-6 and 1000 (metres, or any unit)");
+    if (!(std::isfinite(o.square) && o.square >= 1e-4 && o.square <= 10))
+        return failUsage("--square " + text::formatDouble(o.square) + ": must be the square side in metres (1e-4 .. 10; 25 mm is 0.025)");
     board.squareSizeM = o.square;
     std::vector<std::pair<std::string, std::string>> pairs;
     if (!o.list.empty()) {

@@ -5,11 +5,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <set>
 
 #include "base/pfm.hpp"
 #include "capture/sensor_tracks.hpp"
@@ -68,18 +69,28 @@ struct StageStats {
     }
 };
 
-/// run --out: a new folder, or one that holds only outputs of earlier runs (NNNNNN_*.png|pfm, obstacles.jsonl);
-/// a folder with anything else in it, or a file, is refused untouched. When the run has written frames, the
-/// earlier run's outputs it did not rewrite are removed, so no stale frame of a longer earlier run passes for
-/// this run's; when it wrote none, an earlier run's outputs stay as they were and a folder this run created
-/// is removed again.
+/// run --out: a new folder, or one that holds only outputs of earlier runs (NNNNNN + one of the per-frame
+/// endings of pipeline::frameOutputSuffixes, obstacles.jsonl); a folder with anything else in it, or a file, is
+/// refused untouched. When the run has written frames, the earlier run's outputs it did not rewrite (by name, not
+/// by file time: SD cards and network mounts keep coarse or foreign clocks) are removed, so no stale frame of a
+/// longer earlier run passes for this run's; when it wrote none, an earlier run's outputs stay as they were and a
+/// folder this run created is removed again.
 class OutputFolder {
 public:
+    static bool isRunOutput(const std::string& name) {
+        if (name == "obstacles.jsonl") return true;
+        std::size_t digits = 0;
+        while (digits < name.size() && std::isdigit(static_cast<unsigned char>(name[digits]))) ++digits;
+        if (digits < 6) return false;
+        const std::string suffix = name.substr(digits);
+        const auto& known = pipeline::frameOutputSuffixes();
+        return std::find(known.begin(), known.end(), suffix) != known.end();
+    }
+
     static Result<OutputFolder> prepare(const std::string& dir) {
         namespace fs = std::filesystem;
         OutputFolder out;
         out.m_dir = dir;
-        out.m_start = fs::file_time_type::clock::now();
         std::error_code ec;
         const auto state = fs::status(dir, ec);
         if (state.type() == fs::file_type::not_found) {
@@ -89,17 +100,21 @@ public:
             return out;
         }
         if (state.type() != fs::file_type::directory) return Status::error("--out " + dir + ": exists and is not a folder");
-        static const std::regex kRunOutput(R"(\d{6}_[a-z0-9_]+\.(png|pfm)|obstacles\.jsonl)");
         for (const auto& entry : fs::directory_iterator(dir, ec)) {
             const std::string name = entry.path().filename().string();
-            if (!entry.is_regular_file() || !std::regex_match(name, kRunOutput))
+            if (!entry.is_regular_file() || !isRunOutput(name))
                 return Status::error("--out " + dir + ": holds '" + name +
                                      "', which parallax-cli run does not write; give a new folder or one with only an earlier run's outputs "
                                      "(nothing was changed)");
-            out.m_earlier.push_back(entry.path());
+            out.m_earlier.push_back(name);
         }
         if (ec) return Status::error("--out " + dir + ": cannot list: " + ec.message());
         return out;
+    }
+
+    /// Files this run wrote (called from the engine's finish thread, one frame at a time).
+    void wrote(const std::vector<std::string>& paths) {
+        for (const auto& p : paths) m_written.insert(std::filesystem::path(p).filename().string());
     }
 
     /// Returns what was tidied, for a note on stderr (empty when nothing was).
@@ -110,19 +125,18 @@ public:
             if (m_created) fs::remove(m_dir, ec);  // empty: nothing was written into it
             return {};
         }
+        m_written.insert("obstacles.jsonl");
         std::size_t removed = 0;
-        for (const auto& path : m_earlier) {
-            const auto written = fs::last_write_time(path, ec);
-            if (!ec && written < m_start && fs::remove(path, ec)) ++removed;
-        }
+        for (const auto& name : m_earlier)
+            if (!m_written.count(name) && fs::remove(fs::path(m_dir) / name, ec)) ++removed;
         return removed ? "note: removed " + std::to_string(removed) + " output file(s) of an earlier run in " + m_dir + " that this run did not rewrite" : "";
     }
 
 private:
     std::string m_dir;
     bool m_created = false;
-    std::vector<std::filesystem::path> m_earlier;
-    std::filesystem::file_time_type m_start;
+    std::vector<std::string> m_earlier;
+    std::set<std::string> m_written;
 };
 
 int runCommand(const RunOptions& o) {
@@ -182,7 +196,10 @@ int runCommand(const RunOptions& o) {
     auto sink = [&](pipeline::FrameResult&& result) {
         // On the engine's finish thread, in frame order.
         if (!writeError) return;
-        if (Status s = pipeline::writeFrameOutputs(result, o.out, o.saveImages); !s) {
+        std::vector<std::string> written;
+        const Status s = pipeline::writeFrameOutputs(result, o.out, o.saveImages, &written);
+        output->wrote(written);
+        if (!s) {
             writeError = s;
             requestStop();
             return;
@@ -230,6 +247,7 @@ int runCommand(const RunOptions& o) {
     const std::string tidied = output->finish(done > 0);
     if (!tidied.empty()) std::fprintf(stderr, "%s\n", tidied.c_str());
     const Status recorded = recorder ? recorder->finish() : Status::ok();
+    if (!status && stopRequested()) status = Status::ok();  // a signal that ended a blocking read is a stop, not a failure
     if (!status) {
         bar.finish();
         return fail(status.message());

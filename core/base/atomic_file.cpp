@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -43,9 +44,55 @@ Result<std::string> makeTemporaryFolderBeside(const std::string& path) {
     return name;
 }
 
+namespace {
+
+/// Writes all of `bytes` to fd; the reason on failure.
+std::string writeAll(int fd, std::string_view bytes) {
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return std::strerror(errno);
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    return {};
+}
+
+/// The process's umask, read without changing it (umask(2) sets while it reads, which races with other threads).
+mode_t currentUmask() {
+    std::FILE* f = std::fopen("/proc/self/status", "r");
+    mode_t mask = 022;
+    if (!f) return mask;
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+        if (std::strncmp(line, "Umask:", 6) == 0) {
+            mask = static_cast<mode_t>(std::strtoul(line + 6, nullptr, 8));
+            break;
+        }
+    std::fclose(f);
+    return mask;
+}
+
+}  // namespace
+
 Status writeFileAtomically(const std::string& path, std::string_view bytes) {
     std::error_code ec;
-    if (fs::is_directory(path, ec)) return Status::error(path + ": is a folder, not a file; nothing was written");
+    const auto state = fs::status(path, ec);
+    if (state.type() == fs::file_type::directory) return Status::error(path + ": is a folder, not a file; nothing was written");
+    if (state.type() == fs::file_type::character || state.type() == fs::file_type::fifo || state.type() == fs::file_type::socket) {
+        // /dev/null, /dev/stdout, a pipe: written to as they are (replacing them by a file would break them).
+        const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+        if (fd < 0) return Status::error(path + ": cannot write: " + std::strerror(errno));
+        const std::string why = writeAll(fd, bytes);
+        ::close(fd);
+        return why.empty() ? Status::ok() : Status::error(path + ": write failed: " + why);
+    }
+    if (state.type() != fs::file_type::not_found && state.type() != fs::file_type::regular)
+        return Status::error(path + ": not a regular file; nothing was written");
+    // The new file gets the old one's permissions, or a new file's (0666 less the umask).
+    const mode_t mode = state.type() == fs::file_type::regular ? static_cast<mode_t>(state.permissions()) & 07777 : 0666 & ~currentUmask();
     std::string tmp = temporaryTemplate(path);
     const int fd = ::mkstemp(tmp.data());
     if (fd < 0) return Status::error(path + ": cannot write (cannot create a file in its folder): " + std::strerror(errno));
@@ -53,19 +100,12 @@ Status writeFileAtomically(const std::string& path, std::string_view bytes) {
         ::unlink(tmp.c_str());
         return Status::error(path + ": " + why + "; nothing was written");
     };
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            const std::string why = std::strerror(errno);
-            ::close(fd);
-            return abandon("write failed: " + why);
-        }
-        done += static_cast<std::size_t>(n);
+    if (const std::string why = writeAll(fd, bytes); !why.empty()) {
+        ::close(fd);
+        return abandon("write failed: " + why);
     }
-    // mkstemp makes the file 0600; the result is an ordinary user file.
-    if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) {
+    // mkstemp makes the file 0600; the result gets the permissions the file had, or a new file's.
+    if (::fchmod(fd, mode) != 0 || ::fsync(fd) != 0) {
         const std::string why = std::strerror(errno);
         ::close(fd);
         return abandon("cannot flush to disk: " + why);

@@ -115,10 +115,10 @@ Status checkReplaceable(const fs::path& target) {
     const std::string where = target.string() + ": ";
     const std::string untouched = "; nothing was changed (choose a new folder, or remove it yourself)";
     if (state.type() != fs::file_type::directory) return Status::error(where + "exists and is not a bundle folder" + untouched);
-    std::ifstream mf(target / kManifest);
+    const auto text = readTextFile((target / kManifest).string(), "bundle manifest", 1 << 20);  // never a FIFO's endless wait
     nlohmann::json manifest;
     try {
-        if (mf) manifest = nlohmann::json::parse(mf);
+        if (text) manifest = nlohmann::json::parse(*text);
     } catch (const std::exception&) {
         manifest = nullptr;
     }
@@ -127,7 +127,7 @@ Status checkReplaceable(const fs::path& target) {
                              untouched);
     for (const auto& entry : fs::directory_iterator(target, ec)) {
         const std::string name = entry.path().filename().string();
-        if (name != kManifest && name != kConfig && name != kCalibration && name != kSummary)
+        if ((name != kManifest && name != kConfig && name != kCalibration && name != kSummary) || !entry.is_regular_file())
             return Status::error(where + "is a bundle but also holds '" + name + "', which a bundle does not" + untouched);
     }
     if (ec) return Status::error(where + "cannot list: " + ec.message() + untouched);
@@ -145,6 +145,8 @@ Status writeBundle(const std::string& dirIn, const config::PipelineConfig& confi
     if (dir.empty()) return Status::error("bundle folder: empty path");
     const fs::path target(dir);
     if (Status s = checkReplaceable(target); !s) return s;
+    std::error_code existsError;
+    const bool replacing = fs::exists(target, existsError);  // decided once, with the check: never re-tested
     if (const fs::path parent = target.parent_path(); !parent.empty() && !fs::is_directory(parent))
         return Status::error(dir + ": the folder it goes into, " + parent.string() + ", does not exist");
     auto made = makeTemporaryFolderBeside(dir);
@@ -178,10 +180,12 @@ Status writeBundle(const std::string& dirIn, const config::PipelineConfig& confi
     // Swap in atomically: with an existing bundle the two folders are exchanged in one step (renameat2
     // RENAME_EXCHANGE), so a reader or a crash sees the old bundle or the new one, never none. Only a folder
     // checkReplaceable accepted gets here, so what is removed afterwards is an old bundle's four files.
-    if (fs::exists(target)) {
+    if (replacing) {
         if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0)
             return abandon(Status::error(dir + ": cannot replace the existing bundle: " + std::strerror(errno)));
-        fs::remove_all(tmp, ec);  // now the old bundle
+        // tmp is now the old bundle: its four files, then the folder (a folder holding anything else stays).
+        for (const char* name : {kManifest, kConfig, kCalibration, kSummary}) fs::remove(tmp / name, ec);
+        fs::remove(tmp, ec);
     } else {
         // RENAME_NOREPLACE: something that appeared at the target meanwhile is never overwritten.
         if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) != 0)

@@ -163,12 +163,12 @@ SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& vi
             continue;
         }
         double nearest = std::numeric_limits<double>::infinity();
-        bool seen = false;
+        bool seen = true;  // free only when every grid the sector overlaps was seen
         for (const auto& g : grids) {
             const double a = std::max(lo, bearingDeg(g.u1, view) + mountYawDeg);
             const double b = std::min(hi, bearingDeg(g.u2, view) + mountYawDeg);
             if (a >= b) continue;
-            seen |= g.seen || g.blocked;
+            seen &= g.seen || g.blocked;
             if (!g.blocked) continue;
             // Range to the grid's front plane, nearest where the bearing is closest to the camera axis.
             const double axis = std::clamp(0.0, a - mountYawDeg, b - mountYawDeg) / kDegPerRad;

@@ -83,7 +83,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
                      int spreadPx = 0, const cv::Mat& valid = {});
 
 /// Share of a grid's pixels with a valid disparity below which it counts as unseen.
-inline constexpr double kMinSeenFraction = 0.02;
+inline constexpr double kMinSeenFraction = 0.2;
 
 /// The shortest bypass of the margin regions towards the target through the free part of the far edge.
 Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry& view, const RegionParams& params);

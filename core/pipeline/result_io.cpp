@@ -58,12 +58,26 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
         .dump();
 }
 
-Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages) {
+const std::vector<std::string>& frameOutputSuffixes() {
+    static const std::vector<std::string> suffixes = {"_left.png",          "_right.png",     "_disparity.pfm", "_disparity.png",
+                                                      "_raw_disparity.png", "_filtered_disparity.png", "_depth_mm.png",
+                                                      "_threshold.png",     "_labels.png",    "_classes.png"};
+    return suffixes;
+}
+
+Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir, bool saveImages, std::vector<std::string>* written) {
     const std::string base = (std::filesystem::path(dir) / text::frameStem(r.index)).string();
+    auto wrote = [&](const std::string& path) {
+        if (written) written->push_back(path);
+    };
     if (!cv::imwrite(base + "_left.png", r.rectifiedLeft) || !cv::imwrite(base + "_right.png", r.rectifiedRight))
         return Status::error(base + "_left.png: cannot write");
+    wrote(base + "_left.png");
+    wrote(base + "_right.png");
     if (Status s = writePfm(base + "_disparity.pfm", r.disparity.toFloat()); !s) return s;
+    wrote(base + "_disparity.pfm");
     if (!cv::imwrite(base + "_disparity.png", r.disparity.toPng16())) return Status::error(base + "_disparity.png: cannot write");
+    wrote(base + "_disparity.png");
     if (saveImages) {
         // The intermediates the GUI shows, as pictures.
         cv::Mat labels8;
@@ -76,8 +90,11 @@ Status writeFrameOutputs(const pipeline::FrameResult& r, const std::string& dir,
                                                           {"threshold", r.obstacleMask},
                                                           {"labels", labels8},
                                                           {"classes", r.classes}};
-        for (const auto& [name, img] : images)
-            if (!img.empty() && !cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
+        for (const auto& [name, img] : images) {
+            if (img.empty()) continue;
+            if (!cv::imwrite(base + "_" + name + ".png", img)) return Status::error(base + "_" + name + ".png: cannot write");
+            wrote(base + "_" + name + ".png");
+        }
     }
     return Status::ok();
 }

@@ -3,6 +3,7 @@
 /// and the per-frame files NNNNNN_<stage>.png / .pfm.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "base/status.hpp"
 #include "config/pipeline_config.hpp"
@@ -15,7 +16,10 @@ std::string obstaclesJson(const FrameResult& r);
 /// NNNNNN_left/right.png (rectified), NNNNNN_disparity.pfm (px, inf = invalid) and .png (16-bit, px * 16);
 /// with saveImages also the intermediates the GUI shows (raw/filtered disparity, depth in mm, threshold,
 /// labels, classes).
-Status writeFrameOutputs(const FrameResult& r, const std::string& dir, bool saveImages);
+/// `written`, when given, receives the path of every file written.
+Status writeFrameOutputs(const FrameResult& r, const std::string& dir, bool saveImages, std::vector<std::string>* written = nullptr);
+/// The endings of the per-frame files after the frame's stem (NNNNNN), for tools that must recognise them.
+const std::vector<std::string>& frameOutputSuffixes();
 
 /// Processes frames [first, last] of a source with `config` and writes what `parallax-cli run --save-images`
 /// writes for them (obstacles.jsonl and the per-frame files) into `dir`. The GUI's "Export processed frames".

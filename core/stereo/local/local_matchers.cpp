@@ -172,10 +172,12 @@ protected:
         m_planesRadius = rc;
         for (int v = 0; v < 2; ++v) {
             if (reshape) m_planes[v].assign(job.planeSize * planes, 0);
-            cv::Mat img = *views[v];
+            cv::Mat img;  // the opening goes into a new image: the views are the caller's pixels
             if (m_census.preOpening > 1)
-                cv::morphologyEx(img, img, cv::MORPH_OPEN,
+                cv::morphologyEx(*views[v], img, cv::MORPH_OPEN,
                                  cv::getStructuringElement(cv::MORPH_RECT, {m_census.preOpening, m_census.preOpening}));
+            else
+                img = *views[v];
             img.convertTo(m_wide[v], CV_16U);
         }
         // Both views' transforms, in row bands over the pool.

@@ -414,6 +414,12 @@ TEST(Sectors, UnseenGridsAreUnknownNotFree) {
         if (seenAll.sectorsCm[static_cast<std::size_t>(i)] == ground::kSectorUnknown) continue;  // out of view anyway
         const std::uint16_t s = r.sectorsCm[static_cast<std::size_t>(i)];
         EXPECT_TRUE(s == freeCm || s == ground::kSectorUnknown) << i;
+        // A sector that reaches into the unseen quarter is unknown, even where it also covers seen columns.
+        const double lo = i * ground::kSectorDeg - ground::kSectorDeg / 2;
+        const double unseenEdge = std::atan((80 - v.cx) / v.focalPx) * 180 / CV_PI + 360;
+        if (lo + 360 < unseenEdge && lo + 360 > 180) {
+            EXPECT_EQ(s, ground::kSectorUnknown) << i;
+        }
         unknown += s == ground::kSectorUnknown;
     }
     EXPECT_GE(unknown, 2);  // the leftmost in-view sectors
