@@ -196,7 +196,7 @@ enum class SgmPaths { Four, Five, Eight };
 struct SgmParams {
     SgmPaths paths = SgmPaths::Eight;
     int p1 = 20;   ///< measured on tsukuba, venus and KITTI 000005 (docs/quality.md): 10/120 left 5-30 % more bad pixels
-    int p2 = 255;  ///< at most 255 the path rows are stored in 8 bits (exact, half the memory traffic); 300 measured the same
+    int p2 = 300;
     bool p2Adaptive = true;
 
     template <class V>
@@ -212,7 +212,7 @@ struct SgmParams {
               .range(1, 255));
         v(&SgmParams::p2, Spec<int>("sgm.p2").label("SGM P2").unit("bits")
               .help("Penalty for a larger disparity jump on a path, in census bits: must exceed sgm.p1. Higher fills more, "
-                    "blurs depth edges more. Up to 255 the matcher keeps its path rows in 8 bits, above in 16 (slower).")
+                    "blurs depth edges more.")
               .range(2, 4000));
         v(&SgmParams::p2Adaptive, Spec<bool>("sgm.p2_adaptive").label("Adaptive P2")
               .help("Lower P2 across intensity edges (P2 * 16 / (16 + |dI|), never below P1), so depth jumps follow the image's edges."));

@@ -28,18 +28,10 @@ namespace parallax::stereo::sgm {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-/// PathT: how the path rows are stored. uint16_t: the path values themselves. uint8_t (when P2 <= 255): each
-/// pixel's values less their minimum, clamped at 255. That is exact: the recurrence only compares L(q, k) - min L(q)
-/// with P1 + (the same at k +- 1) and with P2, so a value at 255 or above never wins when P2 <= 255; and it halves
-/// the memory traffic of the rows from above, which bounds the matcher's speed.
-template <typename PathT>
 class BandAggregator {
 public:
     using D16 = hn::ScalableTag<std::uint16_t>;
-    using DPath = hn::Rebind<PathT, D16>;
-    static constexpr bool kRelative = sizeof(PathT) == 1;
     static constexpr std::uint16_t kMax = std::numeric_limits<std::uint16_t>::max();
-    static constexpr PathT kPathMax = std::numeric_limits<PathT>::max();
     static constexpr int kEntryPad = 8;  ///< elements before and after each pixel's path values (at least 1)
 
     explicit BandAggregator(const SgmJob& job) : m_job(job), m_set(pathSet(job.paths)) {
@@ -60,11 +52,10 @@ public:
         m_sum.assign(W * m_Dp, 0);
         for (int v = 0; v < 3; ++v)
             for (int row = 0; row < 2; ++row) {
-                m_vertical[v][row].assign(W * m_entry, kPathMax);
+                m_vertical[v][row].assign(W * m_entry, kMax);
                 m_verticalMin[v][row].assign(W, 0);
             }
-        for (auto& h : m_horizontal) h.assign(2 * static_cast<std::size_t>(m_entry), kPathMax);
-        if constexpr (kRelative) m_scratch.assign(static_cast<std::size_t>(kMaxLinks) * m_Dp, 0);
+        for (auto& h : m_horizontal) h.assign(2 * static_cast<std::size_t>(m_entry), kMax);
         if (m_set.bottomUp) m_stored.assign(static_cast<std::size_t>(r1 - r0) * W * m_Dp, 0);
         const int rc = job.censusRadius, dmax = job.minDisparity + m_D - 1;
         m_xe = job.width - 1 - rc + std::min(0, job.minDisparity);
@@ -125,24 +116,17 @@ private:
     /// One path's step into a pixel: its predecessor's entry (k = 0; null where the path starts) and minimum, the
     /// P2 of that step, and where the new entry and its minimum go.
     struct Link {
-        const PathT* prev;
-        std::uint16_t minPrev;  ///< 0 for relative rows (their minimum is 0 by construction)
+        const std::uint16_t* prev;
+        std::uint16_t minPrev;
         int p2;
-        PathT* out;
+        std::uint16_t* out;
         std::uint16_t* minOut;
     };
     static constexpr int kMaxLinks = 4;  ///< the three from above (or below) and the one from the left
 
     /// The steps of up to kMaxLinks paths into one pixel in one pass over k: the cost is loaded once and the sum
     /// stored once (set, or added to when `addToSum`). Lanes past D hold kMax in every entry.
-    /// A block of a path row as 16-bit lanes.
-    static HWY_INLINE hn::Vec<D16> loadPath(const PathT* p) {
-        const D16 d;
-        if constexpr (kRelative) return hn::PromoteTo(d, hn::LoadU(DPath(), p));
-        else return hn::LoadU(d, p);
-    }
-
-    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) {
+    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
         const D16 d;
         const auto vP1 = hn::Set(d, static_cast<std::uint16_t>(m_job.p1));
         const auto big = hn::Set(d, kMax);
@@ -155,36 +139,21 @@ private:
                 const Link& l = links[i];
                 auto L = c;
                 if (l.prev) {
-                    const auto same = loadPath(l.prev + k);
-                    const auto below = hn::SaturatedAdd(loadPath(l.prev + k - 1), vP1);
-                    const auto above = hn::SaturatedAdd(loadPath(l.prev + k + 1), vP1);
+                    const auto same = hn::LoadU(d, l.prev + k);
+                    const auto below = hn::SaturatedAdd(hn::LoadU(d, l.prev + k - 1), vP1);
+                    const auto above = hn::SaturatedAdd(hn::LoadU(d, l.prev + k + 1), vP1);
                     const auto jump = hn::Set(d, static_cast<std::uint16_t>(l.minPrev + l.p2));
                     const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
                     L = hn::Add(L, hn::Sub(m, hn::Set(d, l.minPrev)));
                 }
                 if (tail) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, big);
-                if constexpr (kRelative) hn::StoreU(L, d, m_scratch.data() + static_cast<std::size_t>(i) * m_Dp + k);
-                else hn::StoreU(L, d, l.out + k);
+                hn::StoreU(L, d, l.out + k);
                 vmin[i] = hn::Min(vmin[i], L);
                 total = hn::Add(total, L);
             }
             hn::StoreU(total, d, sum + k);
         }
-        for (int i = 0; i < n; ++i) {
-            const std::uint16_t minL = hn::GetLane(hn::MinOfLanes(d, vmin[i]));
-            *links[i].minOut = kRelative ? 0 : minL;
-            if constexpr (kRelative) {
-                // The row entry: L - min L, clamped at 255 (lanes past D: kMax - min L, clamped: 255 as well).
-                const hn::RebindToSigned<D16> di;
-                const auto vMinL = hn::Set(d, minL), cap = hn::Set(d, std::uint16_t{255});
-                const std::uint16_t* scratch = m_scratch.data() + static_cast<std::size_t>(i) * m_Dp;
-                for (int k = 0; k < m_Dp; k += m_lanes) {
-                    const auto r = hn::Min(hn::Sub(hn::LoadU(d, scratch + k), vMinL), cap);
-                    const DPath dp;
-                    hn::StoreU(hn::DemoteTo(dp, hn::BitCast(di, r)), dp, links[i].out + k);
-                }
-            }
-        }
+        for (int i = 0; i < n; ++i) *links[i].minOut = hn::GetLane(hn::MinOfLanes(d, vmin[i]));
     }
 
     int guide(int x, int y) const { return m_job.guide[static_cast<std::size_t>(y) * m_job.guideStride + x]; }
@@ -345,18 +314,13 @@ private:
     int m_r0 = 0, m_r1 = 0, m_top = 0, m_bottom = 0, m_xs = 0, m_xe = 0;
     int m_flip = 0;  ///< which of the two vertical rows is the current one
     std::vector<std::uint16_t> m_cost, m_sum, m_stored;
-    std::vector<PathT> m_vertical[3][2];
-    std::vector<std::uint16_t> m_verticalMin[3][2];
-    std::vector<PathT> m_horizontal[2];
-    std::vector<std::uint16_t> m_scratch;  ///< relative rows: one pixel's L of each path before it is narrowed
+    std::vector<std::uint16_t> m_vertical[3][2], m_verticalMin[3][2];
+    std::vector<std::uint16_t> m_horizontal[2];
     std::vector<std::uint16_t> m_rightBestCost, m_rightBestK;
     std::vector<Best> m_best;
 };
 
-void MatchBandImpl(const SgmJob& job) {
-    if (job.p2 <= 255) BandAggregator<std::uint8_t>(job).run();  // every P2' <= P2: the 8-bit rows are exact
-    else BandAggregator<std::uint16_t>(job).run();
-}
+void MatchBandImpl(const SgmJob& job) { BandAggregator(job).run(); }
 
 }  // namespace HWY_NAMESPACE
 }  // namespace parallax::stereo::sgm
