@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <atomic>
 #include <chrono>
 #include <future>
 #include <mutex>
@@ -16,9 +17,16 @@ namespace parallax::capture {
 struct GstCapture::State {
     cv::VideoCapture capture;
     bool abandoned = false;  ///< a call missed its deadline: its thread still owns `capture`
+    std::mutex handshake;    ///< between a call's worker finishing and its caller giving up on it
+    bool workerDone = false;
 };
 
 namespace {
+
+/// Workers abandoned and still inside GStreamer, process-wide. Each holds a pipeline (and maybe a device); a
+/// flight that reopens a dead stream every few seconds would pile them up, so opening stops at kMaxStuck.
+std::atomic<int> g_stuckWorkers{0};
+constexpr int kMaxStuck = 4;
 
 /// Runs `call` on the capture on a thread of its own and waits for it up to the deadline or a cancellation.
 template <class R, class Call>
@@ -26,12 +34,25 @@ Result<R> withDeadline(const std::shared_ptr<GstCapture::State>& state, Call cal
     if (state->abandoned) return Status::error(what + ": the pipeline stopped answering earlier; reopen it");
     auto task = std::make_shared<std::packaged_task<R()>>([state, call] { return call(state->capture); });
     std::future<R> done = task->get_future();
-    std::thread worker([task] { (*task)(); });
+    {
+        std::lock_guard lock(state->handshake);
+        state->workerDone = false;
+    }
+    std::thread worker([task, state] {
+        (*task)();
+        std::lock_guard lock(state->handshake);
+        state->workerDone = true;
+        if (state->abandoned) --g_stuckWorkers;  // it was given up on, and has come back
+    });
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutS);
     while (done.wait_for(std::chrono::milliseconds(cancel::kPollMs)) != std::future_status::ready) {
         const bool cancelled = cancel::requested();
         if (cancelled || std::chrono::steady_clock::now() >= deadline) {
+            std::unique_lock lock(state->handshake);
+            if (state->workerDone) break;  // it came back just now: an ordinary result
             state->abandoned = true;
+            ++g_stuckWorkers;
+            lock.unlock();
             worker.detach();  // owns `task`, which owns a reference to `state`: the capture outlives this object
             return Status::error(what + (cancelled ? ": stopped by signal" : ": no answer within " + text::formatDouble(timeoutS) + " s"));
         }
@@ -40,6 +61,8 @@ Result<R> withDeadline(const std::shared_ptr<GstCapture::State>& state, Call cal
     try {
         return done.get();
     } catch (const cv::Exception& e) {
+        return Status::error(what + ": " + e.what());
+    } catch (const std::exception& e) {
         return Status::error(what + ": " + e.what());
     }
 }
@@ -102,6 +125,9 @@ std::string GstCapture::parseProblem(const std::string& pipeline) {
 Result<std::unique_ptr<GstCapture>> GstCapture::open(const std::string& pipeline, double timeoutS) {
     const std::string what = "gst: pipeline '" + pipeline + "'";
     if (const std::string problem = parseProblem(pipeline); !problem.empty()) return Status::error(what + ": " + problem);
+    if (g_stuckWorkers >= kMaxStuck)
+        return Status::error(what + ": not started: " + std::to_string(g_stuckWorkers.load()) +
+                             " earlier GStreamer calls are still stuck (the stream or device does not answer)");
     std::unique_ptr<GstCapture> c(new GstCapture);
     c->m_state = std::make_shared<State>();
     c->m_pipeline = pipeline;

@@ -124,36 +124,36 @@ private:
     };
     static constexpr int kMaxLinks = 4;  ///< the three from above (or below) and the one from the left
 
-    /// The steps of up to kMaxLinks paths into one pixel in one pass over k: the cost is loaded once and the sum
-    /// stored once (set, or added to when `addToSum`). Lanes past D hold kMax in every entry.
-    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
+    /// One path's step into a pixel in one pass over k: writes L (lanes past D hold kMax) and sets the sum to it or
+    /// adds it (`addToSum`). Returns min_k L. (One pass per path: a fused pass over all paths of a pixel measured no
+    /// faster, and would need an array of vectors, which SVE does not allow.)
+    HWY_INLINE std::uint16_t step(const std::uint16_t* cost, const Link& l, std::uint16_t* sum, bool addToSum) const {
         const D16 d;
         const auto vP1 = hn::Set(d, static_cast<std::uint16_t>(m_job.p1));
         const auto big = hn::Set(d, kMax);
-        hn::Vec<D16> vmin[kMaxLinks] = {big, big, big, big};
+        const auto jump = hn::Set(d, static_cast<std::uint16_t>(l.minPrev + l.p2));
+        const auto vMinPrev = hn::Set(d, l.minPrev);
+        auto vmin = big;
         for (int k = 0; k < m_Dp; k += m_lanes) {
-            const auto c = hn::LoadU(d, cost + k);
-            auto total = addToSum ? hn::LoadU(d, sum + k) : hn::Zero(d);
-            const bool tail = k + m_lanes > m_D;
-            for (int i = 0; i < n; ++i) {
-                const Link& l = links[i];
-                auto L = c;
-                if (l.prev) {
-                    const auto same = hn::LoadU(d, l.prev + k);
-                    const auto below = hn::SaturatedAdd(hn::LoadU(d, l.prev + k - 1), vP1);
-                    const auto above = hn::SaturatedAdd(hn::LoadU(d, l.prev + k + 1), vP1);
-                    const auto jump = hn::Set(d, static_cast<std::uint16_t>(l.minPrev + l.p2));
-                    const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
-                    L = hn::Add(L, hn::Sub(m, hn::Set(d, l.minPrev)));
-                }
-                if (tail) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, big);
-                hn::StoreU(L, d, l.out + k);
-                vmin[i] = hn::Min(vmin[i], L);
-                total = hn::Add(total, L);
+            auto L = hn::LoadU(d, cost + k);
+            if (l.prev) {
+                const auto same = hn::LoadU(d, l.prev + k);
+                const auto below = hn::SaturatedAdd(hn::LoadU(d, l.prev + k - 1), vP1);
+                const auto above = hn::SaturatedAdd(hn::LoadU(d, l.prev + k + 1), vP1);
+                const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
+                L = hn::Add(L, hn::Sub(m, vMinPrev));
             }
-            hn::StoreU(total, d, sum + k);
+            if (k + m_lanes > m_D) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, big);
+            hn::StoreU(L, d, l.out + k);
+            vmin = hn::Min(vmin, L);
+            hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
         }
-        for (int i = 0; i < n; ++i) *links[i].minOut = hn::GetLane(hn::MinOfLanes(d, vmin[i]));
+        return hn::GetLane(hn::MinOfLanes(d, vmin));
+    }
+
+    /// The steps of up to kMaxLinks paths into one pixel; the first sets the sum unless `addToSum`.
+    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
+        for (int i = 0; i < n; ++i) *links[i].minOut = step(cost, links[i], sum, addToSum || i > 0);
     }
 
     int guide(int x, int y) const { return m_job.guide[static_cast<std::size_t>(y) * m_job.guideStride + x]; }

@@ -328,3 +328,15 @@ TEST(ImageSources, HugeImagesAreRefusedFromTheirHeaderAndPipesAreNotRead) {
     ASSERT_EQ(::mkfifo((dir + "/pipe.png").c_str(), 0600), 0);
     EXPECT_NE(errorOf("pair:" + dir + "/pipe.png," + dir + "/pipe.png").find("not a regular file"), std::string::npos);
 }
+
+// Each abandoned open leaves a worker inside GStreamer until the stream answers; a flight reopening a dead stream
+// every few seconds would pile them up. After four, opening is refused at once until they come back. (Last in
+// this file: the workers stay stuck for the rest of the process.)
+TEST(GStreamerSource, StuckWorkersAreCappedNotPiledUp) {
+    if (errorOf("gst:tcpserversrc host=127.0.0.1 port=0 ! fakesink").find("no element") != std::string::npos)
+        GTEST_SKIP() << "GStreamer's tcp plugin is not installed";
+    const std::string uri = "gst:tcpserversrc host=127.0.0.1 port=0 ! rawvideoparse width=64 height=32 format=gray8 ! appsink?timeout_s=0.2";
+    std::string e;
+    for (int i = 0; i < 6 && e.find("still stuck") == std::string::npos; ++i) e = errorOf(uri);
+    EXPECT_NE(e.find("earlier GStreamer calls are still stuck"), std::string::npos) << e;
+}
