@@ -86,7 +86,6 @@ int flyCommand(const FlyOptions& o) {
     auto bundle = deploy::readBundle(o.bundle);
     if (!bundle) return fail("bundle refused: " + bundle.error());
     const config::PipelineConfig& cfg = bundle->config;
-    if (!cfg.ground.enabled) return fail("bundle refused: ground.enabled is false, and the OBSTACLE_DISTANCE sectors come from the ground path");
 
     // The bundle's config and calibration are fixed for the whole flight: configured once, kept across reopens.
     pipeline::Pipeline pipe;
@@ -101,10 +100,14 @@ int flyCommand(const FlyOptions& o) {
         std::fprintf(stderr, "fly: 0 frames, stopped by signal while opening the source\n");
         return kExitOk;
     }
-    if (const cv::Size size = firstOpen->source->info().size; !size.empty() && size != bundle->calibration.imageSize)
-        return fail("bundle refused: its calibration is for " + std::to_string(bundle->calibration.imageSize.width) + "x" +
-                    std::to_string(bundle->calibration.imageSize.height) + ", the source delivers " + std::to_string(size.width) + "x" +
-                    std::to_string(size.height));
+    // The bundle is for one camera: a source of another image size is refused, at the first open and every reopen.
+    auto sizeMismatch = [&](const capture::StereoSource& source) -> std::string {
+        const cv::Size size = source.info().size, expected = bundle->calibration.imageSize;
+        if (size.empty() || size == expected) return {};
+        return "bundle refused: its calibration is for " + std::to_string(expected.width) + "x" + std::to_string(expected.height) +
+               ", the source delivers " + std::to_string(size.width) + "x" + std::to_string(size.height);
+    };
+    if (const std::string why = sizeMismatch(*firstOpen->source); !why.empty()) return fail(why);
     bool firstUsed = false;
 
     MavlinkOutput out(cfg, false);
@@ -177,12 +180,9 @@ int flyCommand(const FlyOptions& o) {
             }
             std::fprintf(stderr, "capture: %s; reopening in %.2f s\n", opened.error().c_str(), reopenDelayMs / 1000.0);
         } else {
-            const cv::Size size = opened->source->info().size;
-            if (!size.empty() && size != bundle->calibration.imageSize) {
+            if (const std::string why = sizeMismatch(*opened->source); !why.empty()) {
                 stopThreads();
-                return fail("bundle refused: its calibration is for " + std::to_string(bundle->calibration.imageSize.width) + "x" +
-                            std::to_string(bundle->calibration.imageSize.height) + ", the source delivers " + std::to_string(size.width) + "x" +
-                            std::to_string(size.height));
+                return fail(why);
             }
             const capture::SensorTracks none;
             pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }, recorder.get()};

@@ -6,12 +6,12 @@
 
 namespace parallax::cancel {
 
-inline std::atomic<bool>& flag() {
-    static std::atomic<bool> requested{false};
-    return requested;
-}
-inline void request() { flag().store(true); }
-inline bool requested() { return flag().load(); }
+/// A namespace-scope atomic, not a function-local static: a signal handler must not be the first to run a guarded
+/// initialisation.
+inline std::atomic<bool> g_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+inline void request() { g_requested.store(true); }
+inline bool requested() { return g_requested.load(); }
 /// Polling step of the waits that honour the flag.
 inline constexpr int kPollMs = 50;
 

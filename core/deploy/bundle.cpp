@@ -80,6 +80,11 @@ std::string bundleSummary(const config::PipelineConfig& config, const calib::Ste
 }
 
 Status checkFlightSettings(const config::PipelineConfig& config, const calib::StereoCalibration& calibration) {
+    if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
+    const auto warnings = calibration.warnings();
+    if (!warnings.empty())
+        return Status::error("calibration: " + warnings.front() +
+                             " (a drone bundle takes only a calibration that passes without warnings; `run` accepts it for a look)");
     if (!config.ground.enabled)
         return Status::error("config: ground.enabled is false, and the OBSTACLE_DISTANCE sectors `fly` sends come from the ground path");
     if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, config.matcher(), "calibration " + calibration.origin); !s) return s;
@@ -92,15 +97,6 @@ Status checkFlightSettings(const config::PipelineConfig& config, const calib::St
         return Status::error("config: the disparity range sees nothing nearer than " + text::formatDouble(std::round(nearestM * 100) / 100) +
                              " m (f B / " + std::to_string(dmax) + "), beyond ground.farthest_m " + text::formatDouble(config.ground.farthestM) +
                              " m: raise stereo.num_disparities");
-    return Status::ok();
-}
-
-Status checkForFlight(const calib::StereoCalibration& calibration) {
-    if (Status s = calibration.check(); !s) return Status::error("calibration: " + s.message());
-    const auto warnings = calibration.warnings();
-    if (!warnings.empty())
-        return Status::error("calibration: " + warnings.front() +
-                             " (a drone bundle takes only a calibration that passes without warnings; `run` accepts it for a look)");
     return Status::ok();
 }
 
@@ -139,7 +135,6 @@ Status checkReplaceable(const fs::path& target) {
 Status writeBundle(const std::string& dirIn, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy) {
     if (const auto problems = config::crossCheck(config); !problems.empty()) return Status::error("config: " + problems.front());
-    if (Status s = checkForFlight(calibration); !s) return s;
     if (Status s = checkFlightSettings(config, calibration); !s) return s;
     const std::string dir = withoutTrailingSlashes(dirIn);
     if (dir.empty()) return Status::error("bundle folder: empty path");
@@ -234,7 +229,6 @@ Result<Bundle> readBundle(const std::string& dir) {
     auto calibration = calib::loadCalibration((root / kCalibration).string());
     if (!calibration) return Status::error(where + "calibration: " + calibration.error());
     b.calibration = *calibration;
-    if (Status s = checkForFlight(b.calibration); !s) return Status::error(where + s.message());
     if (Status s = checkFlightSettings(b.config, b.calibration); !s) return Status::error(where + s.message());
     const auto size = manifest.value("image_size", nlohmann::json::array());
     if (!size.is_array() || size.size() != 2 || size[0] != b.calibration.imageSize.width || size[1] != b.calibration.imageSize.height)

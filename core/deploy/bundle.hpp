@@ -29,10 +29,9 @@ struct Bundle {
 Status writeBundle(const std::string& dir, const config::PipelineConfig& config, const calib::StereoCalibration& calibration,
                    const std::string& createdBy);
 Result<Bundle> readBundle(const std::string& dir);
-/// What a drone flies on: a calibration that passes check() and has no warnings() (named in the error).
-Status checkForFlight(const calib::StereoCalibration& calibration);
-/// And settings that give the flight controller sectors: the ground path on, an image the matcher fits, a
-/// disparity range that searches in front of the camera and sees nearer than ground.farthest_m.
+/// What a drone flies on: a calibration that passes check() and has no warnings() (named in the error), and
+/// settings that give the flight controller sectors: the ground path on, an image the matcher fits, a disparity
+/// range that searches in front of the camera and sees nearer than ground.farthest_m.
 Status checkFlightSettings(const config::PipelineConfig& config, const calib::StereoCalibration& calibration);
 
 /// The text of summary.txt.

@@ -35,14 +35,9 @@ Status Engine::run() {
     const bool live = m_source.info().live;
     std::mutex errorMutex;
     std::string error;  ///< the first error; read after the threads joined
-    std::atomic<bool> failed{false};
     auto recordError = [&](const std::string& e) {
         std::lock_guard lock(errorMutex);
         if (error.empty()) error = e;
-    };
-    auto fail = [&](const std::string& e) {  // a stage failed: nothing new is captured
-        recordError(e);
-        failed = true;
     };
     auto reachedLimit = [&](std::int64_t n) { return m_options.maxFrames >= 0 && n >= m_options.maxFrames; };
 
@@ -70,7 +65,8 @@ Status Engine::run() {
     BoundedQueue<Captured> captured(2, live ? BoundedQueue<Captured>::WhenFull::DropOldest : BoundedQueue<Captured>::WhenFull::Wait);
     BoundedQueue<Matched> matched(1, BoundedQueue<Matched>::WhenFull::Wait);
     std::thread capture([&] {
-        for (std::int64_t n = 0; !m_stop && !failed && !reachedLimit(n); ++n) {
+        // A stage that failed needs nothing new: capture stops too.
+        for (std::int64_t n = 0; !m_stop && !matchFailed && !finishFailed && !reachedLimit(n); ++n) {
             auto f = m_source.read();
             if (!f) {
                 recordError(f.error());
@@ -88,8 +84,8 @@ Status Engine::run() {
             if (finishFailed) continue;  // behind a frame that failed here: drain without work
             auto r = m_pipeline.finish(std::move(m->frame));
             if (!r) {
+                recordError(r.error());
                 finishFailed = true;
-                fail(r.error());
                 continue;
             }
             r->latencyMs = msSince(m->capturedAt);
@@ -102,8 +98,8 @@ Status Engine::run() {
         if (matchFailed || finishFailed) continue;
         auto m = m_pipeline.match(c->frame, c->inputs);
         if (!m) {
+            recordError(m.error());
             matchFailed = true;
-            fail(m.error());
             continue;
         }
         matched.push({std::move(*m), c->at});
