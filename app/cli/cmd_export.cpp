@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "base/strings.hpp"
 #include "config/config_io.hpp"
 #include "deploy/bundle.hpp"
 #include "pipeline/sources.hpp"
@@ -10,7 +11,7 @@ namespace parallax::cli {
 namespace {
 
 struct ExportOptions {
-    std::string config, calibration, out;
+    std::string config, calibration, out, imageSize;
     std::vector<std::string> sets;
 };
 
@@ -19,7 +20,10 @@ int exportCommand(const ExportOptions& o) {
     if (int rc = loadSettings(o.config, o.sets, cfg); rc != kExitOk) return rc;
     calib::StereoCalibration calibration;
     if (!o.calibration.empty()) {
-        auto c = calib::loadCalibration(o.calibration);
+        cv::Size size;
+        if (!o.imageSize.empty() && !text::parseSize(o.imageSize, size.width, size.height))
+            return failUsage("--image-size: '" + o.imageSize + "' is not WIDTHxHEIGHT");
+        auto c = calib::loadCalibration(o.calibration, size);
         if (!c) return fail(c.error());
         calibration = *c;
     } else {
@@ -41,6 +45,7 @@ Handler addExportCommand(CLI::App& app) {
     cmd->add_option("--config", o->config, "YAML config file (default: the defaults)");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     cmd->add_option("--calibration", o->calibration, "Calibration file (default: the sample clip's)");
+    cmd->add_option("--image-size", o->imageSize, "WIDTHxHEIGHT, for a calibration file that gives no image size (KITTI)");
     cmd->add_option("--out", o->out, "Bundle folder to write: a new folder, or an earlier bundle (replaced atomically); anything else is refused")->required();
     return [o] { return exportCommand(*o); };
 }

@@ -13,6 +13,7 @@
 #include "base/atomic_file.hpp"
 #include "base/strings.hpp"
 #include "base/text_file.hpp"
+#include "calib/dataset_calibrations.hpp"
 #include "config/yaml_strict.hpp"
 
 namespace parallax::calib {
@@ -346,7 +347,7 @@ Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& 
     return c;
 }
 
-Result<StereoCalibration> readCalibration(const std::string& path) {
+Result<StereoCalibration> readCalibration(const std::string& path, cv::Size imageSize) {
     Result<StereoCalibration> result = Status::error(path + ": no calibration");
     const auto parts = text::split(path, ',');
     if (parts.size() == 2) {
@@ -356,7 +357,9 @@ Result<StereoCalibration> readCalibration(const std::string& path) {
         if (Status s = checkReadableFile(path, "calibration"); !s) return s;
         const std::string content = readText(path);
         const bool openCvStorage = text::startsWith(content, "%YAML:") || content.find("<opencv_storage>") != std::string::npos;
-        if (openCvStorage) {
+        if (const auto format = detectDatasetFormat(content); format && !openCvStorage) {
+            result = readDatasetCalibration(*format, content, path, imageSize);
+        } else if (openCvStorage) {
             result = fromFileStorage(path);
         } else {
             auto root = loadYaml(path);
@@ -378,8 +381,8 @@ Result<StereoCalibration> loadEurocCalibration(const std::string& cam0, const st
     return guarded(cam0 + "," + cam1, [&] { return readEuroc(cam0, cam1); });
 }
 
-Result<StereoCalibration> loadCalibration(const std::string& path) {
-    return guarded(path, [&] { return readCalibration(path); });
+Result<StereoCalibration> loadCalibration(const std::string& path, cv::Size imageSize) {
+    return guarded(path, [&] { return readCalibration(path, imageSize); });
 }
 
 Status saveCalibration(const StereoCalibration& c, const std::string& path) {

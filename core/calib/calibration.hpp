@@ -44,8 +44,11 @@ std::vector<CalibrationFinding> plausibility(const StereoCalibration& c);
 ///  - OpenCV FileStorage YAML/XML with K1 D1 K2 D2 R T (or M1/M2) and image_width/image_height (or image_size);
 ///  - the same with focal_px, baseline_m, cx, cy for already-rectified input;
 ///  - a Kalibr camchain YAML (cam0/cam1, pinhole + radtan, cam1.T_cn_cnm1);
-///  - "CAM0_SENSOR_YAML,CAM1_SENSOR_YAML": a pair of EuRoC sensor.yaml files (T_BS extrinsics).
-Result<StereoCalibration> loadCalibration(const std::string& path);
+///  - "CAM0_SENSOR_YAML,CAM1_SENSOR_YAML": a pair of EuRoC sensor.yaml files (T_BS extrinsics);
+///  - the text calibrations of KITTI (calib_cam_to_cam P_rect_0x, odometry P0..P3), the Karlsruhe sequences
+///    (P1_roi/P2_roi + roi) and Middlebury 2014 (cam0, cam1, doffs, baseline): calib/dataset_calibrations.hpp.
+/// `imageSize` is used only by formats that give none (KITTI); the source's size, or empty.
+Result<StereoCalibration> loadCalibration(const std::string& path, cv::Size imageSize = {});
 Result<StereoCalibration> loadEurocCalibration(const std::string& cam0Yaml, const std::string& cam1Yaml);
 /// Writes the OpenCV FileStorage form (YAML or XML by extension).
 Status saveCalibration(const StereoCalibration& calib, const std::string& path);

@@ -47,9 +47,9 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
     out.source = std::move(*source);
     const std::string calibPath = !calibrationOverride.empty() ? calibrationOverride : out.source->info().calibrationPath;
     if (!calibPath.empty()) {
-        auto c = calib::loadCalibration(calibPath);
-        if (!c) return c.status();
         const cv::Size size = out.source->info().size;
+        auto c = calib::loadCalibration(calibPath, size);  // KITTI's files give no size: the source's
+        if (!c) return c.status();
         if (!size.empty() && c->imageSize != size)
             return Status::error(calibPath + ": calibration is for " + std::to_string(c->imageSize.width) + "x" +
                                  std::to_string(c->imageSize.height) + " images but " + uri + " delivers " +

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <fstream>
+#include <sstream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -317,4 +318,103 @@ TEST(CalibrationPlausibility, CamerasFacingApartAreNotAStereoPair) {
     cv::Rodrigues(cv::Vec3d(0.5, 0, 0), c.R);  // 28.6 deg: possible, with a warning
     EXPECT_TRUE(c.check().isOk());
     EXPECT_EQ(c.warnings().size(), 1u);
+}
+
+namespace {
+
+std::string writeFile(const std::string& name, const std::string& text) {
+    const std::string path = test::scratchDir() + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+}
+
+/// A KITTI-style rectified projection row-major: [f 0 cx f*tx; 0 f cy 0; 0 0 1 0].
+std::string projection(double f, double cx, double cy, double ftx) {
+    std::ostringstream s;
+    s << f << " 0 " << cx << " " << ftx << " 0 " << f << " " << cy << " 0 0 0 1 0";
+    return s.str();
+}
+
+}  // namespace
+
+TEST(DatasetCalibration, KarlsruheUsesTheRoiProjectionsAndSize) {
+    PARALLAX_REQUIRE_SHARED(path, "karlsruhe_sequences/2010_03_09_drive_0023_frames000-029/calib.txt");
+    auto c = loadCalibration(path);
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(1344, 372));  // roi 26..1369 x 70..441, the crop the images are
+    EXPECT_TRUE(c->isRectified());
+    EXPECT_NEAR(c->K1.at<double>(0, 0), 645.2401, 1e-4);
+    EXPECT_NEAR(c->K1.at<double>(0, 2), 635.9587, 1e-4);  // P1_roi, not P1's 661.96
+    EXPECT_NEAR(c->K1.at<double>(1, 2), 194.1291, 1e-4);
+    EXPECT_NEAR(c->baselineM(), 368.2632 / 645.2401, 1e-6);
+    EXPECT_TRUE(c->warnings().empty());
+}
+
+TEST(DatasetCalibration, KittiExcerptTakesTheImageSizeFromItsSource) {
+    PARALLAX_REQUIRE_SHARED(path, "kitti2015/000005_10/Calib.txt");
+    auto withoutSize = loadCalibration(path);
+    ASSERT_FALSE(withoutSize.isOk());
+    EXPECT_NE(withoutSize.error().find("no image size"), std::string::npos) << withoutSize.error();
+    auto c = loadCalibration(path, {1242, 375});
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(1242, 375));
+    EXPECT_NEAR(c->K1.at<double>(0, 0), 721.5377, 1e-4);
+    EXPECT_NEAR(c->K1.at<double>(0, 2), 609.5593, 1e-4);
+    EXPECT_NEAR(c->K1.at<double>(1, 2), 172.854, 1e-4);
+    EXPECT_NEAR(c->baselineM(), (44.85728 + 339.5242) / 721.5377, 1e-6);  // P_rect_02 / P_rect_03, 0.533 m
+}
+
+TEST(DatasetCalibration, KittiRawCamToCamPrefersTheColourPairAndItsSize) {
+    const std::string text = "calib_time: 09-Jan-2012 13:57:47\ncorner_dist: 9.950000e-02\n"
+                             "S_rect_00: 1.242000e+03 3.750000e+02\nP_rect_00: " + projection(721.5, 609.5, 172.8, 0) +
+                             "\nP_rect_01: " + projection(721.5, 609.5, 172.8, -387.5) + "\nS_rect_02: 1.242000e+03 3.750000e+02\nP_rect_02: " +
+                             projection(721.5, 609.5, 172.8, 44.86) + "\nP_rect_03: " + projection(721.5, 609.5, 172.8, -339.5) + "\n";
+    auto c = loadCalibration(writeFile("calib_cam_to_cam.txt", text));
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(1242, 375));
+    EXPECT_NEAR(c->baselineM(), (44.86 + 339.5) / 721.5, 1e-9);  // the 02/03 pair, not 00/01's 0.537
+}
+
+TEST(DatasetCalibration, KittiOdometryUsesTheGreyPair) {
+    const std::string text = "P0: " + projection(718.856, 607.19, 185.22, 0) + "\nP1: " + projection(718.856, 607.19, 185.22, -386.14) +
+                             "\nP2: " + projection(718.856, 607.19, 185.22, 45.38) + "\nP3: " + projection(718.856, 607.19, 185.22, -337.28) +
+                             "\nTr: 1 0 0 0 0 1 0 0 0 0 1 0\n";
+    auto c = loadCalibration(writeFile("calib.txt", text), {1241, 376});
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_NEAR(c->baselineM(), 386.14 / 718.856, 1e-9);
+    EXPECT_NEAR(c->K1.at<double>(1, 2), 185.22, 1e-9);
+}
+
+TEST(DatasetCalibration, SwappedOrUnrectifiedProjectionsAreRefusedByName) {
+    const std::string swapped = "P_rect_02: " + projection(721.5, 609.5, 172.8, -339.5) + "\nP_rect_03: " + projection(721.5, 609.5, 172.8, 44.86) + "\n";
+    auto a = loadCalibration(writeFile("swapped.txt", swapped), {1242, 375});
+    ASSERT_FALSE(a.isOk());
+    EXPECT_NE(a.error().find("P_rect_03 is not to the right of P_rect_02"), std::string::npos) << a.error();
+    const std::string differing = "P_rect_02: " + projection(721.5, 609.5, 172.8, 44.86) + "\nP_rect_03: " + projection(700, 609.5, 172.8, -339.5) + "\n";
+    auto b = loadCalibration(writeFile("differing.txt", differing), {1242, 375});
+    ASSERT_FALSE(b.isOk());
+    EXPECT_NE(b.error().find("not a rectified pair"), std::string::npos) << b.error();
+    auto c = loadCalibration(writeFile("short.txt", "P_rect_02: 1 2 3\nP_rect_03: " + projection(721.5, 609.5, 172.8, 44.86) + "\n"), {1242, 375});
+    ASSERT_FALSE(c.isOk());
+    EXPECT_NE(c.error().find("P_rect_02 must hold 12 numbers, found 3"), std::string::npos) << c.error();
+}
+
+TEST(DatasetCalibration, MiddleburyDisparityOffsetBecomesZeroAfterRectification) {
+    // Middlebury 2014: the right principal point sits doffs px further right, Z = B f / (d + doffs).
+    const double f = 1758.23, cx0 = 953.34, doffs = 106.5, baselineMm = 97.99;
+    std::ostringstream text;
+    text << "cam0=[" << f << " 0 " << cx0 << "; 0 " << f << " 552.29; 0 0 1]\ncam1=[" << f << " 0 " << cx0 + doffs << "; 0 " << f
+         << " 552.29; 0 0 1]\ndoffs=" << doffs << "\nbaseline=" << baselineMm << "\nwidth=1920\nheight=1080\nndisp=290\nvmin=33\nvmax=264\n";
+    auto c = loadCalibration(writeFile("calib.txt", text.str()));
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->imageSize, cv::Size(1920, 1080));
+    EXPECT_NEAR(c->baselineM(), baselineMm / 1000, 1e-12);
+    Rectifier r;
+    ASSERT_TRUE(r.configure(*c, {}).isOk());
+    // A point 3 m ahead: its Middlebury disparity is B f / Z - doffs; after rectification Parallax's f' B / d' gives Z back.
+    const double z = 3.0, xLeft = cx0 + 40, xRight = xLeft - (baselineMm / 1000 * f / z - doffs);
+    std::vector<cv::Point2f> left{{static_cast<float>(xLeft), 600.f}}, right{{static_cast<float>(xRight), 600.f}}, l2, r2;
+    cv::undistortPoints(left, l2, c->K1, c->D1, r.Rrect(0), r.P(0));
+    cv::undistortPoints(right, r2, c->K2, c->D2, r.Rrect(1), r.P(1));
+    EXPECT_NEAR(r.focalPx() * r.baselineM() / (l2[0].x - r2[0].x), z, 1e-3);
 }
