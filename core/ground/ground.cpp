@@ -35,7 +35,51 @@ cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
     return u;
 }
 
-std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+namespace {
+
+/// Refines a profile on the disparities themselves: per row, the median disparity of the pixels near the line
+/// (robust to an obstacle standing in the row), then a least-squares line through those weighted by their
+/// counts; twice, the second time in a narrower band. Removes the vote quantisation (and the Hough fit's
+/// half-line offset of the leftmost edge).
+RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const cv::Mat& valid) {
+    // Per-row median from a histogram of 1/32 px bins over the band (cheaper than sorting the row).
+    constexpr float kBinsPerPx = 32.0f;
+    std::vector<int> histogram;
+    for (const double band : {2.0, 1.0}) {
+        histogram.assign(static_cast<std::size_t>(2 * band * kBinsPerPx) + 1, 0);
+        double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+        for (int y = 0; y < disparity.rows; y += 2) {  // every other row: plenty for two parameters, half the time
+            const double expected = fit.s1 * y + fit.s0;
+            if (expected < 1) continue;
+            const float* d = disparity.ptr<float>(y);
+            const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+            const float lo = static_cast<float>(expected - band), hi = static_cast<float>(expected + band);
+            std::fill(histogram.begin(), histogram.end(), 0);
+            int count = 0;
+            for (int x = 0; x < disparity.cols; ++x)
+                if (m[x] && d[x] >= lo && d[x] <= hi) {
+                    ++histogram[static_cast<std::size_t>((d[x] - lo) * kBinsPerPx + 0.5f)];
+                    ++count;
+                }
+            if (count < 3) continue;
+            int bin = 0;
+            for (int seen = histogram[0]; 2 * seen <= count; seen += histogram[static_cast<std::size_t>(++bin)]) {}
+            const double w = count, median = lo + bin / kBinsPerPx;
+            sw += w;
+            sy += w * y;
+            sx += w * median;
+            syy += w * y * y;
+            sxy += w * y * median;
+        }
+        const double det = sw * syy - sy * sy;
+        if (sw < 10 || std::abs(det) < 1e-9) break;
+        const double r1 = (sw * sxy - sy * sx) / det;
+        fit = {r1, (sx - r1 * sy) / sw};
+    }
+    return fit;
+}
+
+std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
     // 8-bit V-disparity (counts scaled so the strongest bin is 255), blurred, then Canny.
     double maxCount = 0;
     cv::minMaxLoc(vdisp, nullptr, &maxCount);
@@ -64,46 +108,110 @@ std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& d
         if (std::abs(c) < 1e-6) continue;
         const double s1 = -s / c, s0 = rho / c;
         if (!(s1 > p.minSlope)) continue;
-        // Refine on the disparities themselves: per row, the median disparity of the pixels near the line
-        // (robust to an obstacle standing in the row), then a least-squares line through those weighted by
-        // their counts; twice, the second time in a narrower band. Removes the Hough quantisation and the
-        // half-line offset of the leftmost edge.
-        RoadProfile fit{s1, s0};
-        // Per-row median from a histogram of 1/32 px bins over the band (cheaper than sorting the row).
-        constexpr float kBinsPerPx = 32.0f;
-        std::vector<int> histogram;
-        for (const double band : {2.0, 1.0}) {
-            histogram.assign(static_cast<std::size_t>(2 * band * kBinsPerPx) + 1, 0);
-            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
-            for (int y = 0; y < disparity.rows; y += 2) {  // every other row: plenty for two parameters, half the time
-                const double expected = fit.s1 * y + fit.s0;
-                if (expected < 1) continue;
-                const float* d = disparity.ptr<float>(y);
-                const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-                const float lo = static_cast<float>(expected - band), hi = static_cast<float>(expected + band);
-                std::fill(histogram.begin(), histogram.end(), 0);
-                int count = 0;
-                for (int x = 0; x < disparity.cols; ++x)
-                    if (m[x] && d[x] >= lo && d[x] <= hi) {
-                        ++histogram[static_cast<std::size_t>((d[x] - lo) * kBinsPerPx + 0.5f)];
-                        ++count;
-                    }
-                if (count < 3) continue;
-                int bin = 0;
-                for (int seen = histogram[0]; 2 * seen <= count; seen += histogram[static_cast<std::size_t>(++bin)]) {}
-                const double w = count, median = lo + bin / kBinsPerPx;
-                sw += w;
-                sy += w * y;
-                sx += w * median;
-                syy += w * y * y;
-                sxy += w * y * median;
+        return refineOnDisparities({s1, s0}, disparity, valid);
+    }
+    return std::nullopt;
+}
+
+/// Up to kPeaksPerRow densest disparities of each V-disparity row (local maxima of the row smoothed by
+/// [1 2 1], at d >= 1: disparity 0 is the sky and the far field), with their smoothed counts.
+struct RowPeak {
+    int row;
+    int disparity;
+    float weight;
+};
+constexpr int kPeaksPerRow = 3;
+
+std::vector<RowPeak> densestPerRow(const cv::Mat& vdisp) {
+    std::vector<RowPeak> peaks;
+    const int maxD = vdisp.cols - 1;
+    std::vector<int> smooth(static_cast<std::size_t>(maxD + 1));
+    for (int y = 0; y < vdisp.rows; ++y) {
+        const int* row = vdisp.ptr<int>(y);
+        for (int d = 1; d <= maxD; ++d) smooth[d] = row[d - 1] + 2 * row[d] + (d < maxD ? row[d + 1] : 0);
+        RowPeak best[kPeaksPerRow] = {};
+        for (int d = 1; d <= maxD; ++d) {
+            const int c = smooth[d];
+            // A few pixels are noise, not a surface: 8 of the smoothed count is about 2 pixels at one disparity.
+            if (c < 8 || (d > 1 && smooth[d - 1] > c) || (d < maxD && smooth[d + 1] >= c)) continue;
+            int k = kPeaksPerRow - 1;
+            if (c <= best[k].weight) continue;
+            while (k > 0 && best[k - 1].weight < c) {
+                best[k] = best[k - 1];
+                --k;
             }
-            const double det = sw * syy - sy * sy;
-            if (sw < 10 || std::abs(det) < 1e-9) break;
-            const double r1 = (sw * sxy - sy * sx) / det;
-            fit = {r1, (sx - r1 * sy) / sw};
+            best[k] = {y, d, static_cast<float>(c)};
         }
+        for (const RowPeak& b : best)
+            if (b.weight > 0) peaks.push_back(b);
+    }
+    return peaks;
+}
+
+/// The densest-disparity fit: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0
+/// through them, with s1 on a geometric scale from T_s and the line's disparity at the bottom row in 0.5 px bins;
+/// the heaviest line (votes summed over neighbouring bins) is refined on the disparities, and accepted when
+/// ground.min_rows rows have a peak on it and its disparity grows by 4 px or more over them (else the next one). The ground is where most pixels of most rows are, whatever the
+/// far edge looks like: a street's buildings or a room's far wall do not pull it off.
+std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+    const int rows = vdisp.rows, maxD = vdisp.cols - 1;
+    if (maxD < 2 || rows < 4) return std::nullopt;
+    const std::vector<RowPeak> peaks = densestPerRow(vdisp);
+    if (peaks.size() < static_cast<std::size_t>(p.minRows)) return std::nullopt;
+    // Slopes from T_s up to one that spans the whole disparity range in a tenth of the image.
+    constexpr double kSlopeRatio = 1.02;
+    const double minSlope = std::max(p.minSlope, 1e-3), maxSlope = std::max(2 * minSlope, maxD / (0.1 * rows));
+    const int slopes = static_cast<int>(std::ceil(std::log(maxSlope / minSlope) / std::log(kSlopeRatio))) + 1;
+    // The bottom row's ground disparity may lie beyond the searched range (the near ground of a wide baseline).
+    constexpr double kBinsPerPx = 2.0;
+    const int bottomBins = static_cast<int>(4 * maxD * kBinsPerPx);
+    cv::Mat votes(slopes, bottomBins, CV_32F, cv::Scalar(0));
+    std::vector<double> slope(static_cast<std::size_t>(slopes));
+    for (int i = 0; i < slopes; ++i) slope[static_cast<std::size_t>(i)] = minSlope * std::pow(kSlopeRatio, i);
+    for (const RowPeak& peak : peaks) {
+        const double below = rows - 1 - peak.row;
+        for (int i = 0; i < slopes; ++i) {
+            const int bin = static_cast<int>((peak.disparity + slope[static_cast<std::size_t>(i)] * below) * kBinsPerPx + 0.5);
+            if (bin >= bottomBins) break;  // steeper slopes only move it further out
+            votes.at<float>(i, bin) += peak.weight;
+        }
+    }
+    // A line's votes spread over +-1 px of disparity and the neighbouring slopes.
+    cv::Mat summed;
+    cv::boxFilter(votes, summed, -1, {5, 3}, {-1, -1}, false, cv::BORDER_CONSTANT);
+    // The heaviest line may be a facade (nearly constant disparity over many rows, refitted flatter than T_s):
+    // then the next heaviest, away from it, is tried; a few candidates suffice.
+    constexpr int kCandidates = 6;
+    constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
+    for (int candidate = 0; candidate < kCandidates; ++candidate) {
+        cv::Point best;
+        double bestVotes = 0;
+        cv::minMaxLoc(summed, nullptr, &bestVotes, nullptr, &best);
+        if (!(bestVotes > 0)) return std::nullopt;
+        summed(cv::Rect(best.x - 8, best.y - 8, 17, 17) & cv::Rect(0, 0, summed.cols, summed.rows)).setTo(0);
+        const double s1 = slope[static_cast<std::size_t>(best.y)], bottom = best.x / kBinsPerPx;
+        const RoadProfile fit = refineOnDisparities({s1, bottom - s1 * (rows - 1)}, disparity, valid);
+        if (!(fit.s1 > p.minSlope)) continue;
+        // Support: rows with one of their peaks within 1.5 px of the refined line.
+        int support = 0, lastRow = -1, firstRow = -1;
+        for (const RowPeak& peak : peaks)
+            if (peak.row != lastRow && std::abs(peak.disparity - (fit.s1 * peak.row + fit.s0)) <= 1.5) {
+                ++support;
+                if (firstRow < 0) firstRow = peak.row;
+                lastRow = peak.row;
+            }
+        if (support < p.minRows || fit.s1 * (lastRow - firstRow) < kMinSpanPx) continue;
         return fit;
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+    switch (p.profileFit) {
+        case ProfileFit::Densest: return fitByDensestDisparities(vdisp, disparity, valid, p);
+        case ProfileFit::Hough: return fitByLeftmostEdges(vdisp, disparity, valid, p);
     }
     return std::nullopt;
 }
@@ -197,6 +305,85 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
         }
     }
     return classes;
+}
+
+}  // namespace parallax::ground
+
+namespace parallax::ground {
+namespace {
+
+/// The height band calls the lowest part of an obstacle standing on the ground road (its foot is as high as the
+/// ground). An upright surface keeps its disparity down a column while the ground's grows by s1 per row, so a
+/// road pixel up to kMaxGapRows below an obstacle pixel of the same column, whose disparity differs from it by
+/// less than half the ground's growth over the rows between them plus the matching noise, is the same surface
+/// and becomes obstacle: spheres and regions keep their extent down to the ground. The disparity compared with
+/// stays that of the last pixel the height band called obstacle, so the growth cannot creep down the ground row
+/// by row: below the foot it ends within noise / s1 rows (on the safe side).
+void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx) {
+    constexpr int kMaxGapRows = 8;
+    const int cols = classes.cols;
+    std::vector<int> lastRow(static_cast<std::size_t>(cols), -kMaxGapRows - 1);
+    std::vector<float> lastDisparity(static_cast<std::size_t>(cols), 0.0f);
+    const float halfGrowth = static_cast<float>(0.5 * s1), noise = static_cast<float>(0.5 * noisePx);
+    for (int y = 0; y < classes.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        std::uint8_t* c = classes.ptr<std::uint8_t>(y);
+        for (int x = 0; x < cols; ++x) {
+            if (!m[x]) continue;
+            const std::size_t i = static_cast<std::size_t>(x);
+            if (c[x] == kObstacle) {
+                lastRow[i] = y;
+                lastDisparity[i] = d[x];
+            } else if (c[x] == kRoad) {
+                const int gap = y - lastRow[i];
+                if (gap <= kMaxGapRows && std::abs(d[x] - lastDisparity[i]) < halfGrowth * static_cast<float>(gap) + noise) {
+                    c[x] = kObstacle;
+                    lastRow[i] = y;  // the surface goes on down; its disparity stays the band's obstacle pixel's
+                }
+            }
+        }
+    }
+}
+
+}  // namespace
+
+cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
+                         double tOf, const GroundParams& p) {
+    cv::Mat classes(disparity.size(), CV_8U, cv::Scalar(kFree));
+    const float tOfF = static_cast<float>(tOf);
+    // Height above the ground of pixel (y, d): at depth Z = f B / d the ground is in row y_g = (d - s0) / s1, and
+    // a row is Z / f = B / d metres there, so h = (y_g - y) B / d. Road when |h| <= road height + noise, the noise
+    // term being the height a disparity error of sigma px makes: (B / s1) sigma / d. Multiplied through by d
+    // (> 0), no division per pixel: |(y_g - y) B| <= road height d + (B / s1) sigma.
+    const bool haveProfile = profile && profile->s1 > 0;
+    const float invSlope = haveProfile ? static_cast<float>(1.0 / profile->s1) : 0.0f;
+    const float s0 = haveProfile ? static_cast<float>(profile->s0) : 0.0f;
+    const float b = static_cast<float>(baselineM), roadHeight = static_cast<float>(p.roadHeightM);
+    const float noise = haveProfile ? static_cast<float>(baselineM / profile->s1 * p.disparityNoisePx) : 0.0f;
+    for (int y = 0; y < disparity.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        std::uint8_t* c = classes.ptr<std::uint8_t>(y);
+        const float row = static_cast<float>(y);
+        for (int x = 0; x < disparity.cols; ++x) {
+            if (!m[x] || !(d[x] >= tOfF) || !(d[x] > 0)) continue;  // invalid or beyond z_f: free
+            if (haveProfile) {
+                const float groundRow = (d[x] - s0) * invSlope;
+                if (std::abs((groundRow - row) * b) <= roadHeight * d[x] + noise) {
+                    c[x] = kRoad;
+                    continue;
+                }
+            }
+            c[x] = kObstacle;
+        }
+    }
+    if (haveProfile) extendUprightSurfacesToTheirFoot(classes, disparity, valid, profile->s1, p.disparityNoisePx);
+    return classes;
+}
+
+double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM) {
+    return ((disparity - profile.s0) / profile.s1 - row) * baselineM / disparity;
 }
 
 }  // namespace parallax::ground

@@ -1,6 +1,7 @@
 #pragma once
-/// The ground-aware path: V-disparity, road profile (Canny + leftmost edges + Hough, refined on the
-/// disparities near the line), fuzzy road-ness lookup table and the class map.
+/// The ground-aware path: V-disparity, road profile (a vote of each row's densest disparities, or the design's
+/// Canny + leftmost edges + Hough; refined on the disparities near the line), and the class map by height above
+/// the fitted ground or by the design's fuzzy road-ness lookup table.
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -22,7 +23,7 @@ struct RoadProfile {
     double s1 = 0, s0 = 0;
 };
 
-/// Finds the road profile; nullopt when no line with slope above minSlope has enough votes.
+/// Finds the road profile (ground.profile_fit); nullopt when no line with slope above minSlope has enough support.
 std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p);
 
 /// Road-ness g in [0, 1] for a1 = 0..a1Count-1 px from the profile, sampled every 1/kA1Steps px (narrow
@@ -56,5 +57,14 @@ enum Class : std::uint8_t { kFree = 0, kRoad = 1, kObstacle = 2 };
 /// Class per pixel: free when the disparity is below T_of = f B / z_f (or invalid), road when g > T_road, else obstacle.
 cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, const FuzzyRoadTable& table,
                  const FuzzyParams& fuzzy, double tOf);
+
+/// Class per pixel by height above the fitted ground (ground.judge = height): free when the disparity is below
+/// T_of = f B / z_f (or invalid), road when |height| <= ground.road_height_m plus the height a disparity error of
+/// ground.disparity_noise_px makes at that depth, else obstacle; with no profile every seen pixel is obstacle.
+cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
+                         double tOf, const GroundParams& p);
+
+/// Height in metres of the point seen at (row, disparity) above the ground the profile describes (negative: below).
+double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM);
 
 }  // namespace parallax::ground

@@ -4,15 +4,32 @@
 
 namespace parallax::ground {
 
+/// How the road profile is found in V-disparity.
+enum class ProfileFit {
+    Densest,  ///< a weighted Hough vote of each row's densest disparities, then a robust refit (real scenes)
+    Hough,    ///< the design's: Canny edges, each row's leftmost edge, Hough lines (clean synthetic ground)
+};
+
+/// How a pixel near the road profile is judged road or obstacle.
+enum class GroundJudge {
+    Height,  ///< its height above the fitted ground in metres, within ground.road_height_m plus matching noise
+    Fuzzy,   ///< the design's fuzzy road-ness of its disparity distance to the profile (px) and its image row
+};
+
 struct GroundParams {
     bool enabled = true;
     bool removeRoadFromThreshold = true;
+    ProfileFit profileFit = ProfileFit::Densest;
+    int minRows = 20;
     double blurSigma = 1.0;
     int cannyLow = 20;
     int cannyHigh = 60;
     int houghVotes = 60;
     double minSlope = 0.02;
     double farthestM = 20.0;
+    GroundJudge judge = GroundJudge::Height;
+    double roadHeightM = 0.25;
+    double disparityNoisePx = 0.5;
 
     template <class V>
     static void describe(V&& v) {
@@ -22,6 +39,14 @@ struct GroundParams {
         v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").label("Ignore the road")
               .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground.")
               .droneKey("ground.remove_road"));
+        v(&GroundParams::profileFit, Spec<ProfileFit>("ground.profile_fit").label("Profile fit")
+              .help("How the road profile is found in V-disparity: densest votes each row's densest disparities for a line and "
+                    "refits it robustly (holds on real roads and floors); hough is the design's Canny + leftmost edge + Hough "
+                    "(the blur, Canny and Hough settings below apply to it only).")
+              .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}).droneKey("ground.profile_fit"));
+        v(&GroundParams::minRows, Spec<int>("ground.min_rows").label("Profile support").unit("rows")
+              .help("Image rows whose densest disparities must lie on the profile (within 1.5 px) for it to be accepted "
+                    "(densest fit).").range(3, 4000).droneKey("ground.min_rows"));
         v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").label("V-disparity blur").unit("px")
               .help("Gaussian blur of the V-disparity image before edge detection.").range(0.0, 5.0).step(0.1));
         v(&GroundParams::cannyLow, Spec<int>("ground.canny_low").label("Canny low")
@@ -36,6 +61,18 @@ struct GroundParams {
         v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
               .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5)
               .droneKey("ground.farthest_m"));
+        v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").label("Road judged by")
+              .help("height: a pixel is road when its height above the fitted ground is within the road height plus the matching "
+                    "noise at its depth (the same tolerance in metres near and far); fuzzy: the design's fuzzy road-ness of its "
+                    "distance to the profile in px and its image row (fuzzy.* settings).")
+              .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}).droneKey("ground.judge"));
+        v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").label("Road height").unit("m")
+              .help("Points up to this far above or below the fitted ground are road (kerbs, camber, a gentle slope); higher "
+                    "points are obstacles (height judgement).").range(0.01, 5.0).step(0.01).droneKey("ground.road_height_m"));
+        v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").label("Disparity noise").unit("px")
+              .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "
+                    "metres, so far ground, whose height is uncertain, is not called obstacle (height judgement).")
+              .range(0.0, 8.0).step(0.05).droneKey("ground.disparity_noise_px"));
     }
 };
 

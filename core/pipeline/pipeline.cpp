@@ -207,9 +207,13 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         timer.lap("vdisparity");
         r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground);
         timer.lap("road_profile");
-        m_fuzzy.build(cfg.fuzzy, maxDisparity + 1, disparity.rows);
         const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
-        r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
+        if (cfg.ground.judge == ground::GroundJudge::Height) {
+            r.classes = ground::classifyByHeight(disparity, valid, r.roadProfile, r.baselineM, tOf, cfg.ground);
+        } else {
+            m_fuzzy.build(cfg.fuzzy, maxDisparity + 1, disparity.rows);
+            r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
+        }
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
         timer.lap("classify");
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};

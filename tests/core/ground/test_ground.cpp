@@ -129,11 +129,22 @@ TEST(UDisparity, CountsEachColumnsValidPixelsAndShowsAnObstacleAsARowSegment) {
     EXPECT_EQ(u.at<int>(2, 20), 30);  // the rest of the column is the background
 }
 
-TEST(RoadProfile, NoGroundGivesNoProfileAndNoRoadClass) {
+TEST(RoadProfile, NoGroundGivesNoRoadClass) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
     exactFrame(false, d, valid, ids, scene);
-    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
+    // The design's fit finds no line; the densest fit may find the one the obstacles' feet trace on the unseen
+    // ground (they stand on it), but the classes keep the obstacles obstacle.
+    const double tOf = 280 * 0.12 / 20.0;
+    const auto densest = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
+    const cv::Mat byHeight = ground::classifyByHeight(d, valid, densest, 0.12, tOf, ground::GroundParams{});
+    const int seen = cv::countNonZero(valid & (d >= tOf));
+    ASSERT_GT(seen, 1000);
+    // Measured: a profile is found and 144 of 6829 seen pixels (2.1 %, the lowest rows of obstacles) are road.
+    EXPECT_LE(cv::countNonZero(byHeight == ground::kRoad), seen * 3 / 100);
+    ground::GroundParams design;
+    design.profileFit = ground::ProfileFit::Hough;
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, design);
     EXPECT_FALSE(profile.has_value());
     ground::FuzzyRoadTable t;
     t.build({}, 64, d.rows);
@@ -165,6 +176,92 @@ TEST(Classify, GroundIsRoadAndObstaclesAreObstacles) {
     EXPECT_GE(static_cast<double>(obstacleObstacle) / obstacle, 0.95);
     RecordProperty("ground_as_road", std::to_string(static_cast<double>(groundRoad) / ground));
     RecordProperty("obstacle_as_obstacle", std::to_string(static_cast<double>(obstacleObstacle) / obstacle));
+}
+
+namespace {
+
+/// A street-like disparity image in a camera B = 0.5 m, h = 1.6 m, horizon at row v0: ground below the horizon
+/// (d = B (y - v0) / h), a building facade at 8 px filling the upper rows and the left third down to the horizon
+/// + 30 rows, and 10 % salt noise; returns the true profile.
+ground::RoadProfile street(cv::Mat& d, cv::Mat& valid, double v0) {
+    const int w = 400, h = 300;
+    const double b = 0.5, height = 1.6;
+    d.create(h, w, CV_32F);
+    valid.create(h, w, CV_8U);
+    valid.setTo(255);
+    cv::RNG rng(7);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double ground = b * (y - v0) / height;
+            const bool facade = y < v0 || (x < w / 3 && y < v0 + 30);
+            float value = facade || ground < 0.5 ? 8.0f : static_cast<float>(ground);
+            if (rng.uniform(0.0, 1.0) < 0.1) value = static_cast<float>(rng.uniform(0.5, 120.0));
+            d.at<float>(y, x) = value;
+        }
+    return {b / height, -b * v0 / height};
+}
+
+}  // namespace
+
+TEST(RoadProfile, DensestFitHoldsUnderFacadesAndNoiseAndFollowsPitch) {
+    for (const double v0 : {120.0, 60.0, 180.0}) {  // level, pitched up, pitched down
+        cv::Mat d, valid;
+        const ground::RoadProfile truth = street(d, valid, v0);
+        const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
+        ASSERT_TRUE(profile.has_value()) << "horizon " << v0;
+        EXPECT_NEAR(profile->s1, truth.s1, 0.02 * truth.s1) << "horizon " << v0;
+        EXPECT_NEAR(-profile->s0 / profile->s1, v0, 2.0) << "horizon row";
+    }
+}
+
+TEST(RoadProfile, TooFewSupportingRowsGiveNoProfile) {
+    cv::Mat d, valid;
+    street(d, valid, 120);
+    valid.rowRange(0, 285).setTo(0);  // 15 ground rows left, fewer than ground.min_rows = 20
+    EXPECT_FALSE(ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{}).has_value());
+    ground::GroundParams lenient;
+    lenient.minRows = 10;
+    EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, lenient).has_value());
+}
+
+TEST(Classify, HeightBandIsInMetresNearAndFar) {
+    // Points 0.1 m and 0.6 m above the ground at 5 m and at 18 m: the first is road at both depths, the second
+    // obstacle at both (a band in disparity px would call the near low one obstacle, or the far high one road).
+    const ground::RoadProfile profile{0.5 / 1.6, -0.5 * 120 / 1.6};
+    const double f = 500, b = 0.5;
+    cv::Mat d(300, 4, CV_32F, cv::Scalar(0)), valid(300, 4, CV_8U, cv::Scalar(0));
+    int column = 0;
+    for (const double z : {5.0, 18.0})
+        for (const double above : {0.1, 0.6}) {
+            const double disparity = f * b / z;
+            const int row = static_cast<int>(std::lround(120 + f * (1.6 - above) / z));
+            d.at<float>(row, column) = static_cast<float>(disparity);
+            valid.at<std::uint8_t>(row, column) = 255;
+            EXPECT_NEAR(ground::heightAboveGround(profile, row, disparity, b), above, 0.02 * z);
+            ++column;
+        }
+    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{});
+    for (int x = 0; x < 4; ++x) {
+        int y = 0;
+        while (!valid.at<std::uint8_t>(y, x)) ++y;
+        EXPECT_EQ(classes.at<std::uint8_t>(y, x), x % 2 == 0 ? ground::kRoad : ground::kObstacle) << "point " << x;
+    }
+}
+
+TEST(Classify, AnObstacleKeepsItsFootWhereItStandsOnTheGround) {
+    // A wall 1 m high standing on the ground at 8 m: its lowest rows are within the road band by height, but
+    // they continue the wall's constant disparity, so they stay obstacle down to the ground; the ground in front
+    // of it stays road.
+    const double f = 500, b = 0.5, camera = 1.6, z = 8, v0 = 120;
+    const ground::RoadProfile profile{b / camera, -b * v0 / camera};
+    cv::Mat d(300, 50, CV_32F), valid(300, 50, CV_8U, cv::Scalar(255));
+    const int top = static_cast<int>(v0 + f * (camera - 1.0) / z), foot = static_cast<int>(v0 + f * camera / z);
+    for (int y = 0; y < d.rows; ++y)
+        for (int x = 0; x < d.cols; ++x)
+            d.at<float>(y, x) = y >= top && y <= foot ? static_cast<float>(f * b / z) : y > foot ? static_cast<float>(b * (y - v0) / camera) : 0.f;
+    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{});
+    for (int y = top; y <= foot; ++y) EXPECT_EQ(classes.at<std::uint8_t>(y, 25), ground::kObstacle) << "wall row " << y;
+    for (int y = foot + 3; y < d.rows; ++y) EXPECT_EQ(classes.at<std::uint8_t>(y, 25), ground::kRoad) << "ground row " << y;
 }
 
 // ---- Obstacle-aware regions, waypoint, sectors ----
