@@ -9,6 +9,8 @@
 #include "calib/rectifier.hpp"
 #include "commands.hpp"
 #include "pipeline/sources.hpp"
+#include "config/pipeline_config.hpp"
+#include "stereo/matcher.hpp"
 
 namespace parallax::cli {
 
@@ -34,6 +36,11 @@ Handler addInfoCommand(CLI::App& app) {
         std::printf("calibration: %s%s\n  rectified f = %.3f px, baseline = %.4f m, principal point (%.2f, %.2f)%s\n",
                     opened->calibration.origin.c_str(), opened->calibrationIsNominal ? " (nominal)" : "", r.focalPx(), r.baselineM(),
                     r.principalPoint().x, r.principalPoint().y, r.passThrough() ? ", input already rectified" : "");
+        const stereo::MatcherSettings defaults = config::PipelineConfig{}.matcher();
+        const double fB = r.focalPx() * r.baselineM();
+        const int count = stereo::searchedDisparities(defaults, r.imageSize(), fB), dmax = defaults.stereo.minDisparity + count - 1;
+        std::printf("  with the default disparity search (stereo.min_range_m %.3g m): %d disparities, seeing from %.2f m\n",
+                    defaults.stereo.minRangeM, count, dmax > 0 ? fB / dmax : 0.0);
         if (!opened->clipDir.empty()) std::printf("clip folder: %s\n", opened->clipDir.c_str());
         return kExitOk;
     };

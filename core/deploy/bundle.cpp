@@ -87,12 +87,17 @@ Status checkFlightSettings(const config::PipelineConfig& config, const calib::St
                              " (a drone bundle takes only a calibration that passes without warnings; `run` accepts it for a look)");
     if (!config.ground.enabled)
         return Status::error("config: ground.enabled is false, and the OBSTACLE_DISTANCE sectors `fly` sends come from the ground path");
-    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, config.matcher(), "calibration " + calibration.origin); !s) return s;
-    const int dmax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
+    // The count the engine will search for this camera (stereo.min_range_m may raise it); fx |T| is f B before
+    // rectification, which moves it by a few per cent at most for a plausible calibration.
+    const double focalBaseline = calibration.K1.at<double>(0, 0) * calibration.baselineM();
+    stereo::MatcherSettings matcher = config.matcher();
+    matcher.stereo.numDisparities = stereo::searchedDisparities(matcher, calibration.imageSize, focalBaseline);
+    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, matcher, "calibration " + calibration.origin); !s) return s;
+    const int dmax = config.stereo.minDisparity + matcher.stereo.numDisparities - 1;
     if (dmax < 1)
         return Status::error("config: stereo.min_disparity + stereo.num_disparities - 1 = " + std::to_string(dmax) +
                              ": the matcher would search no disparity in front of the camera");
-    const double nearestM = calibration.K1.at<double>(0, 0) * calibration.baselineM() / dmax;
+    const double nearestM = focalBaseline / dmax;
     if (nearestM >= config.ground.farthestM)
         return Status::error("config: the disparity range sees nothing nearer than " + text::formatDouble(std::round(nearestM * 100) / 100) +
                              " m (f B / " + std::to_string(dmax) + "), beyond ground.farthest_m " + text::formatDouble(config.ground.farthestM) +

@@ -46,7 +46,6 @@ int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
 
 
 Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::StereoCalibration& calibration) {
-    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, cfg.matcher(), calibration.origin); !s) return s;
     const std::shared_ptr<const Snapshot> old = snapshot();
     auto next = std::make_shared<Snapshot>();
     const bool rectifyChanged = !old || !sameCalibration(calibration, old->calibration) || cfg.rectify.enabled != old->config.rectify.enabled ||
@@ -56,16 +55,20 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
     } else {
         next->rectifier = old->rectifier;  // maps are kept: only parameters of later stages changed
     }
+    // The disparity count follows the camera (stereo.min_range_m) once its rectified f B is known.
+    stereo::MatcherSettings base = cfg.matcher();
+    base.stereo.numDisparities = stereo::searchedDisparities(base, calibration.imageSize, next->rectifier.focalPx() * next->rectifier.baselineM());
+    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, base, calibration.origin); !s) return s;
     // With mode switching, two matchers differ only in their window: slow (accurate) and fast.
     auto withWindow = [&](int window) {
-        stereo::MatcherSettings s = cfg.matcher();
+        stereo::MatcherSettings s = base;
         s.sad.window = window;
         s.shd.window = window;
         s.bm.blockSize = std::max(5, window);
         s.sgbm.blockSize = std::min(11, window);
         return s;
     };
-    auto matcher = stereo::createMatcher(cfg.mode.enabled ? withWindow(cfg.mode.slowWindow) : cfg.matcher());
+    auto matcher = stereo::createMatcher(cfg.mode.enabled ? withWindow(cfg.mode.slowWindow) : base);
     if (!matcher) return matcher.status();
     next->matcher = std::move(*matcher);
     if (cfg.mode.enabled) {
@@ -73,6 +76,7 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
         if (!f) return f.status();
         next->fastMatcher = std::move(*f);
     }
+    next->numDisparities = base.stereo.numDisparities;
     next->config = cfg;
     next->calibration = calibration;
     next->generation = old ? old->generation + 1 : 1;

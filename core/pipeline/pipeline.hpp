@@ -38,6 +38,7 @@ struct Snapshot {
     calib::Rectifier rectifier;
     std::unique_ptr<stereo::Matcher> matcher;      ///< fixed mode, or the slow one
     std::unique_ptr<stereo::Matcher> fastMatcher;  ///< mode.enabled only
+    int numDisparities = 0;                        ///< searched: stereo.num_disparities, raised by stereo.min_range_m
     std::uint64_t generation = 0;
 };
 

@@ -1,7 +1,10 @@
 #include "stereo/disparity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "stereo/stereo_params.hpp"
 
 namespace parallax::stereo {
 
@@ -44,6 +47,16 @@ DisparityMap DisparityMap::fromFloat(const cv::Mat& disparity, const cv::Mat& va
         }
     }
     return m;
+}
+
+int StereoParams::disparitiesFor(double focalBaselinePxM) const {
+    int count = numDisparities;
+    if (minRangeM > 0 && focalBaselinePxM > 0 && std::isfinite(focalBaselinePxM)) {
+        // The largest disparity to search is f B / min range; the count runs from min_disparity up to it.
+        const double needed = std::ceil(focalBaselinePxM / minRangeM) - minDisparity + 1;
+        if (needed > count) count = needed >= kMaxDisparities ? kMaxDisparities : (static_cast<int>(needed) + 15) / 16 * 16;
+    }
+    return count;
 }
 
 }  // namespace parallax::stereo

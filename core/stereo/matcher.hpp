@@ -24,6 +24,10 @@ Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& settings);
 /// disparity search (a 3x3 image would otherwise "succeed" with every sector seen and free). origin names the
 /// calibration or source in the message.
 Status checkImageFitsMatcher(cv::Size size, const MatcherSettings& settings, const std::string& origin);
+/// The disparities to search for a camera with rectified f B (px m) and images of `size`: what
+/// StereoParams::disparitiesFor asks, lowered in steps of 16 (never below stereo.num_disparities) while the
+/// image is too narrow for it.
+int searchedDisparities(const MatcherSettings& settings, cv::Size size, double focalBaselinePxM);
 
 /// Parallax's own matchers (stereo/local): SAD, and census + SHD.
 std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine);

@@ -1,4 +1,5 @@
 /// OpenCV's StereoBM and StereoSGBM behind the Matcher interface: the reference matchers.
+#include <algorithm>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -135,6 +136,14 @@ Status checkImageFitsMatcher(cv::Size size, const MatcherSettings& m, const std:
                              " is too small for the matcher: stereo.min_disparity + stereo.num_disparities + its window need at least " +
                              std::to_string(minWidth) + "x" + std::to_string(minHeight));
     return Status::ok();
+}
+
+int searchedDisparities(const MatcherSettings& settings, cv::Size size, double focalBaselinePxM) {
+    MatcherSettings s = settings;
+    s.stereo.numDisparities = settings.stereo.disparitiesFor(focalBaselinePxM);
+    while (s.stereo.numDisparities > settings.stereo.numDisparities && !checkImageFitsMatcher(size, s, {}))
+        s.stereo.numDisparities = std::max(settings.stereo.numDisparities, s.stereo.numDisparities - 16);
+    return s.stereo.numDisparities;
 }
 
 /// Grey at the input's own depth (8 or 16 bit), as the matchers take it.

@@ -11,7 +11,14 @@ struct StereoParams {
     Algorithm algorithm = Algorithm::Census;
     int minDisparity = 0;
     int numDisparities = 64;
+    double minRangeM = 1.0;
     int threads = 0;
+
+    /// The disparities searched for a camera with rectified focal length x baseline = fB (px m): at least
+    /// num_disparities, and enough that the nearest range seen is min_range_m (0: off), in steps of 16 up to
+    /// kMaxDisparities.
+    static constexpr int kMaxDisparities = 256;
+    int disparitiesFor(double focalBaselinePxM) const;
 
     template <class V>
     static void describe(V&& v) {
@@ -31,6 +38,12 @@ struct StereoParams {
           Spec<int>("stereo.num_disparities").label("Number of disparities").unit("px")
               .help("How many disparities are searched from the minimum: sets the nearest depth that can be seen.")
               .range(1, 256).apply(param::Apply::OnRelease).droneKey("depth.num_disparities"));
+        v(&StereoParams::minRangeM,
+          Spec<double>("stereo.min_range_m").label("Nearest range").unit("m")
+              .help("The nearest distance the disparity search must reach: the number of disparities grows to f B / this (in "
+                    "steps of 16, at most 256) when stereo.num_disparities is not enough, so a new camera sees from here out; "
+                    "0 leaves the count to stereo.num_disparities.")
+              .range(0.0, 100.0).step(0.1).apply(param::Apply::OnRelease).droneKey("depth.min_range_m"));
         v(&StereoParams::threads,
           Spec<int>("stereo.threads").label("Threads")
               .help("Worker threads for matching; 0 uses every core.")

@@ -424,9 +424,12 @@ PY
     expect_in "ground.enabled is false" out.txt
     run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.min_disparity=128
     expect_in "too small for the matcher" out.txt
-    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.min_disparity=-128
+    # (stereo.min_range_m = 0: the default 1 m would raise the count until it sees from 1 m again.)
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.min_disparity=-128 --set stereo.min_range_m=0
     expect_in "would search no disparity in front of the camera" out.txt
-    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.num_disparities=1
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out e5 --set stereo.min_disparity=-128
+    rm -r e5
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --out e4 --set stereo.num_disparities=1 --set stereo.min_range_m=0
     [ ! -e e4 ] || fail "refused exports must create nothing"
     # A flight that cannot start leaves no recording and no half-written .tlog behind.
     run_expect 0 "$cli" export --calibration clip/calibration.yaml --out b_ok

@@ -68,7 +68,10 @@ TEST(ConfigFile, SaveThenLoadRoundTripsExactly) {
         if (e.info.type == param::Type::Double) coerced->value = v;  // keep the unsnapped double: harder to round-trip
         e.set(c, coerced->value);
     }
-    c.sgbm.p2 = c.sgbm.p1 + 1000;  // keep the cross-field rule satisfied
+    // Keep the cross-field rules satisfied (config_io's crossCheck).
+    c.sgbm.p2 = c.sgbm.p1 + 1000;
+    c.sgm.p2 = std::max(c.sgm.p2, c.sgm.p1 + 1);
+    c.mavlink.minDistanceCm = std::min(c.mavlink.minDistanceCm, static_cast<int>(c.ground.farthestM * 100) - 1);
     const std::string path = test::scratchDir() + "/config.yaml";
     ASSERT_TRUE(saveConfigFile(c, path).isOk());
     const LoadResult r = loadConfigFile(path);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <opencv2/imgproc.hpp>
 
 #include <opencv2/core.hpp>
@@ -318,6 +320,7 @@ TEST(Engine, ConfigChangesApplyAtFrameBoundaries) {
     pipeline::Pipeline p;
     config::PipelineConfig a, b;
     b.stereo.numDisparities = 32;
+    b.stereo.minRangeM = 0;  // 32 as asked (the default 1 m would raise it to 48 for this camera)
     ASSERT_TRUE(p.configure(a, sampleCalibration()).isOk());
     std::atomic<bool> done{false};
     std::thread changer([&] {
@@ -468,4 +471,28 @@ TEST(Pipeline, AbsurdSensorInputsAreRejectedCountedAndNeverUsed) {
     const auto used = run(good);
     EXPECT_TRUE(used.speedFromTelemetry);
     EXPECT_TRUE(used.inputRejections.empty());
+}
+
+TEST(DisparityRange, FollowsTheCameraToTheNearestRange) {
+    stereo::StereoParams p;  // 64 disparities, min range 1 m
+    EXPECT_EQ(p.disparitiesFor(280 * 0.12), 64);    // the sample: 34 px at 1 m, 64 is enough
+    EXPECT_EQ(p.disparitiesFor(458 * 0.11), 64);    // EuRoC: 50 px at 1 m
+    EXPECT_EQ(p.disparitiesFor(700 * 0.12), 96);    // 84 px at 1 m: 85 disparities, rounded up to 96
+    EXPECT_EQ(p.disparitiesFor(645.24 * 0.5707), 256);  // Karlsruhe: 368 px at 1 m, capped (sees from 1.44 m)
+    p.minRangeM = 3.0;
+    EXPECT_EQ(p.disparitiesFor(645.24 * 0.5707), 128);  // 123 px at 3 m
+    p.minRangeM = 0;
+    EXPECT_EQ(p.disparitiesFor(645.24 * 0.5707), 64);  // off: stereo.num_disparities as set
+    p.minRangeM = 1.0;
+    p.numDisparities = 200;
+    EXPECT_EQ(p.disparitiesFor(280 * 0.12), 200);  // never fewer than asked for
+    EXPECT_EQ(p.disparitiesFor(std::numeric_limits<double>::quiet_NaN()), 200);
+    // The engine searches what the camera needs.
+    pipeline::Pipeline pipe;
+    ASSERT_TRUE(pipe.configure({}, calib::rectifiedCalibration({1344, 372}, 645.24, 0.5707, 636, 194)).isOk());
+    EXPECT_EQ(pipe.snapshot()->numDisparities, 256);
+    const cv::Mat grey(372, 1344, CV_8U, cv::Scalar(90));
+    auto r = pipe.process({grey, grey, 0.0, 0});
+    ASSERT_TRUE(r.isOk()) << r.error();
+    EXPECT_EQ(r->rawDisparity.numDisparities, 256);
 }
