@@ -92,10 +92,12 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
         }
         const auto calibration = sim::calibrationOf(spec);
         double fps[2] = {0, 0};
+        int searched = base.stereo.numDisparities;  // as configured: stereo.min_range_m may raise it for this camera
         std::vector<double> stage[6];
         for (int pipelined = 1; pipelined >= 0; --pipelined) {
             pipeline::Pipeline pipe;
             if (Status s = pipe.configure(base, calibration); !s) return fail(s.message());
+            searched = pipe.snapshot()->numDisparities;
             std::vector<double> runs;
             for (int run = 0; run <= o.runs; ++run) {
                 capture::MemorySource source(frames, spec.fps);
@@ -134,7 +136,7 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
                            : base.stereo.algorithm == stereo::Algorithm::Sgm ? base.census.window
                                                                              : base.shd.window;
         std::printf("| %dx%d | %s | %d | %d | %zu | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", size.width, size.height, matcher.c_str(),
-                    window, base.stereo.numDisparities, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
+                    window, searched, frames.size(), fps[1], fps[0], median(stage[0]), median(stage[1]), median(stage[2]),
                     median(stage[3]), median(stage[4]), median(stage[5]));
         std::fflush(stdout);
     }

@@ -1,9 +1,8 @@
 #include "calib/dataset_calibrations.hpp"
 
 #include <cmath>
-#include <cstdlib>
+#include <charconv>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -11,6 +10,15 @@
 
 namespace parallax::calib {
 namespace {
+
+/// The whole token as a number, in any locale (strtod follows LC_NUMERIC, which the GUI's Qt sets from the
+/// environment: "7.2e+02" would stop at the '.' under a German locale).
+bool parseNumber(const std::string& token, double& out) {
+    const char* begin = token.data();
+    if (!token.empty() && token[0] == '+') ++begin;  // from_chars takes no leading '+'
+    const auto [end, ec] = std::from_chars(begin, token.data() + token.size(), out);
+    return ec == std::errc() && end == token.data() + token.size();
+}
 
 /// "KEY: n n n ..." files (KITTI, Karlsruhe): each key with the numbers that follow it, across line breaks
 /// (the KITTI excerpts people pass around put a matrix on the lines under its key). A key whose value is
@@ -28,9 +36,8 @@ std::map<std::string, std::vector<double>> colonKeyedNumbers(const std::string& 
             continue;
         }
         if (key.empty() || !numeric) continue;
-        char* end = nullptr;
-        const double v = std::strtod(token.c_str(), &end);
-        if (end != token.c_str() + token.size()) {  // not a number: this key holds text
+        double v = 0;
+        if (!parseNumber(token, v)) {  // not a number: this key holds text
             out[key].clear();
             numeric = false;
             continue;
@@ -56,9 +63,8 @@ std::map<std::string, std::vector<double>> equalsKeyedNumbers(const std::string&
         std::string token;
         bool numeric = true;
         while (in >> token) {
-            char* end = nullptr;
-            const double v = std::strtod(token.c_str(), &end);
-            if (end != token.c_str() + token.size()) numeric = false;
+            double v = 0;
+            if (!parseNumber(token, v)) numeric = false;
             numbers.push_back(v);
         }
         out[text::trim(line.substr(0, eq))] = numeric ? numbers : std::vector<double>{};
@@ -182,15 +188,27 @@ Result<StereoCalibration> readMiddlebury(const Keyed& keyed, const std::string& 
     return c;
 }
 
-bool hasKey(const std::string& text, const char* pattern) { return std::regex_search(text, std::regex(pattern, std::regex::multiline)); }
+/// Whether a line of `text` starts (after blanks) with `key` followed by `separator`, blanks allowed between.
+bool hasKey(const std::string& text, const std::string& key, char separator) {
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line)) {
+        const std::string trimmed = text::trim(line);
+        if (trimmed.compare(0, key.size(), key) != 0) continue;
+        const std::string rest = text::trim(trimmed.substr(key.size()));
+        if (!rest.empty() && rest[0] == separator) return true;
+    }
+    return false;
+}
 
 }  // namespace
 
 std::optional<DatasetFormat> detectDatasetFormat(const std::string& text) {
-    if (hasKey(text, R"(^\s*P_rect_0[0-3]:)")) return DatasetFormat::KittiCamToCam;
-    if (hasKey(text, R"(^\s*P1_roi:)")) return DatasetFormat::Karlsruhe;
-    if (hasKey(text, R"(^\s*P0:)") && hasKey(text, R"(^\s*P1:)")) return DatasetFormat::KittiOdometry;
-    if (hasKey(text, R"(^\s*cam0\s*=)") && hasKey(text, R"(^\s*baseline\s*=)")) return DatasetFormat::Middlebury2014;
+    for (const char* key : {"P_rect_00", "P_rect_01", "P_rect_02", "P_rect_03"})
+        if (hasKey(text, key, ':')) return DatasetFormat::KittiCamToCam;
+    if (hasKey(text, "P1_roi", ':')) return DatasetFormat::Karlsruhe;
+    if (hasKey(text, "P0", ':') && hasKey(text, "P1", ':')) return DatasetFormat::KittiOdometry;
+    if (hasKey(text, "cam0", '=') && hasKey(text, "baseline", '=')) return DatasetFormat::Middlebury2014;
     return std::nullopt;
 }
 

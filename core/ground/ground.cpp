@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace parallax::ground {
@@ -383,6 +384,7 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
 }
 
 double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM) {
+    if (!(disparity > 0) || !(profile.s1 > 0)) return std::numeric_limits<double>::quiet_NaN();
     return ((disparity - profile.s0) / profile.s1 - row) * baselineM / disparity;
 }
 

@@ -64,7 +64,8 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
 cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
                          double tOf, const GroundParams& p);
 
-/// Height in metres of the point seen at (row, disparity) above the ground the profile describes (negative: below).
+/// Height in metres of the point seen at (row, disparity) above the ground the profile describes (negative: below);
+/// NaN for a disparity that is not positive or a profile that does not rise.
 double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM);
 
 }  // namespace parallax::ground

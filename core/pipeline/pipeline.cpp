@@ -1,6 +1,7 @@
 #include "pipeline/pipeline.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -55,11 +56,8 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
     } else {
         next->rectifier = old->rectifier;  // maps are kept: only parameters of later stages changed
     }
-    // The disparity count follows the camera (stereo.min_range_m) once its rectified f B is known.
-    stereo::MatcherSettings base = cfg.matcher();
-    base.stereo.numDisparities = stereo::searchedDisparities(base, calibration.imageSize, next->rectifier.focalPx() * next->rectifier.baselineM());
-    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, base, calibration.origin); !s) return s;
     // With mode switching, two matchers differ only in their window: slow (accurate) and fast.
+    stereo::MatcherSettings base = cfg.matcher();
     auto withWindow = [&](int window) {
         stereo::MatcherSettings s = base;
         s.sad.window = window;
@@ -68,6 +66,18 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
         s.sgbm.blockSize = std::min(11, window);
         return s;
     };
+    // The disparity count follows the camera (stereo.min_range_m) once its rectified f B is known, and must fit
+    // the image with every window that will match it.
+    const double focalBaseline = next->rectifier.focalPx() * next->rectifier.baselineM();
+    int count = stereo::searchedDisparities(base, calibration.imageSize, focalBaseline);
+    if (cfg.mode.enabled)
+        for (const int window : {cfg.mode.slowWindow, cfg.mode.fastWindow})
+            count = std::min(count, stereo::searchedDisparities(withWindow(window), calibration.imageSize, focalBaseline));
+    base.stereo.numDisparities = count;
+    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, base, calibration.origin); !s) return s;
+    if (cfg.mode.enabled)
+        for (const int window : {cfg.mode.slowWindow, cfg.mode.fastWindow})
+            if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, withWindow(window), calibration.origin); !s) return s;
     auto matcher = stereo::createMatcher(cfg.mode.enabled ? withWindow(cfg.mode.slowWindow) : base);
     if (!matcher) return matcher.status();
     next->matcher = std::move(*matcher);
