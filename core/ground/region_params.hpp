@@ -8,6 +8,9 @@ namespace parallax::ground {
 struct RegionParams {
     int grids = 16;
     int minAreaPx = 40;
+    double minSizeM = 0.1;
+    int confirmFrames = 2;
+    int confirmWindow = 3;
     double marginM = 0.3;
     double targetBearingDeg = 0.0;
     double targetDistanceM = 20.0;
@@ -23,6 +26,17 @@ struct RegionParams {
         v(&RegionParams::minAreaPx, Spec<int>("regions.min_area_px").label("Minimum obstacle area").unit("px")
               .help("Obstacle-class components smaller than this are ignored when building the regions (isolated mismatches).")
               .range(1, 100000).droneKey("regions.min_area_px"));
+        v(&RegionParams::minSizeM, Spec<double>("regions.min_size_m").label("Minimum obstacle size").unit("m")
+              .help("Obstacle-class components whose larger side (width or height, in metres at their depth) is below this are "
+                    "ignored: specks on a floor or a road; a thin pole or wire is long and stays.")
+              .range(0.0, 10.0).step(0.01).droneKey("regions.min_size_m"));
+        v(&RegionParams::confirmFrames, Spec<int>("sectors.confirm_frames").label("Confirmation frames")
+              .help("k: a grid is reported blocked (regions, waypoint, sectors) once it was blocked in k of the last n frames, at "
+                    "the nearest of those distances; until then it is unknown (never free). An obstacle seen in one frame only never "
+                    "reaches the flight controller as a distance, a real one does within k frames. 1 = every frame as it comes.")
+              .range(1, 30).droneKey("sectors.confirm_frames"));
+        v(&RegionParams::confirmWindow, Spec<int>("sectors.confirm_window").label("Confirmation window")
+              .help("n: the frames k is counted over (at least k).").range(1, 30).droneKey("sectors.confirm_window"));
         v(&RegionParams::marginM, Spec<double>("regions.margin_m").label("Safety margin").unit("m")
               .help("w_r: half the drone's body width; every obstacle region is dilated by it sideways and towards the camera.")
               .range(0.0, 5.0).step(0.05).droneKey("regions.margin_m"));

@@ -57,9 +57,30 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
     if (spreadPx > 0) cv::erode(obstacles, obstacles, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
     const int n = cv::connectedComponentsWithStats(obstacles, labels, stats, centroids, 8, CV_32S);
     std::vector<int> compact(static_cast<std::size_t>(n), -1);
+    // Physical size: a component's mean disparity gives its depth, where a pixel spans Z / f = B / d metres; its
+    // larger bounding-box side (widened again by the erosion) must reach regions.min_size_m.
+    std::vector<double> disparitySum(static_cast<std::size_t>(n), 0.0);
+    if (params.minSizeM > 0)
+        for (int y = 0; y < labels.rows; ++y) {
+            const int* l = labels.ptr<int>(y);
+            const float* d = disparity.ptr<float>(y);
+            for (int x = 0; x < labels.cols; ++x)
+                if (l[x] > 0) disparitySum[static_cast<std::size_t>(l[x])] += d[x];
+        }
     int kept = 0;
-    for (int l = 1; l < n; ++l)
-        if (stats.at<int>(l, cv::CC_STAT_AREA) >= params.minAreaPx) compact[static_cast<std::size_t>(l)] = kept++;
+    for (int l = 1; l < n; ++l) {
+        const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+        if (area < params.minAreaPx) continue;
+        if (params.minSizeM > 0) {
+            const double meanDisparity = disparitySum[static_cast<std::size_t>(l)] / area;
+            const int sidePx = std::max(stats.at<int>(l, cv::CC_STAT_WIDTH) + 2 * spreadPx, stats.at<int>(l, cv::CC_STAT_HEIGHT));
+            // A size that cannot be known (a disparity or baseline that is not positive, NaN) keeps the component:
+            // never drop what cannot be sized.
+            const double sizeM = sidePx * view.baselineM / meanDisparity;
+            if (meanDisparity > 0 && sizeM >= 0 && sizeM < params.minSizeM) continue;
+        }
+        compact[static_cast<std::size_t>(l)] = kept++;
+    }
     const int step = columns.empty() ? 1 : columns.front().second - columns.front().first;
     std::vector<std::vector<float>> buckets(columns.size() * static_cast<std::size_t>(kept));
     if (kept > 0)
@@ -74,7 +95,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             }
         }
 
-    const double zFar = view.farthestM, wr = params.marginM;
+    const double zFar = view.farthestM;
     for (std::size_t g = 0; g < columns.size(); ++g) {
         GridRegion region;
         region.u1 = columns[g].first;
@@ -95,16 +116,55 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             const cv::Mat strip = valid.colRange(region.u1, region.u2);
             region.seen = static_cast<double>(cv::countNonZero(strip)) >= kMinSeenFraction * static_cast<double>(strip.total());
         }
+        out.grids.push_back(region);
+    }
+    completeRegions(out, view, params);
+    return out;
+}
+
+void completeRegions(Regions& regions, const ViewGeometry& view, const RegionParams& params) {
+    const double zFar = view.farthestM, wr = params.marginM;
+    for (GridRegion& region : regions.grids) {
         const double xLeft = (region.u1 - view.cx) * region.zM / view.focalPx;
         const double xRight = (region.u2 - view.cx) * region.zM / view.focalPx;
         region.area = alongRays(xLeft, xRight, region.zM, zFar);
         // Dilated: the front moves out by w_r on both sides and w_r nearer (never behind the camera).
         region.margin = region.blocked ? alongRays(xLeft - wr, xRight + wr, std::max(1e-3, region.zM - wr), zFar) : region.area;
-        out.grids.push_back(region);
     }
-    out.waypoint = chooseWaypoint(out.grids, view, params);
-    out.sectorsCm = toSectors(out.grids, view, params.mountYawDeg);
-    return out;
+    regions.waypoint = chooseWaypoint(regions.grids, view, params);
+    regions.sectorsCm = toSectors(regions.grids, view, params.mountYawDeg);
+}
+
+void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, bool sameFrame) {
+    std::vector<std::pair<int, int>> columns;
+    for (const auto& g : regions.grids) columns.push_back({g.u1, g.u2});
+    if (columns != m_columns) {
+        m_history.clear();
+        m_columns = columns;
+    }
+    std::vector<Seen> now;
+    for (const auto& g : regions.grids) now.push_back({g.blocked, g.zM});
+    if (sameFrame && !m_history.empty()) m_history.back() = std::move(now);
+    else m_history.push_back(std::move(now));
+    const std::size_t window = static_cast<std::size_t>(std::max(params.confirmWindow, params.confirmFrames));
+    while (m_history.size() > window) m_history.erase(m_history.begin());
+    if (params.confirmFrames <= 1) return;  // every frame as it comes
+    for (std::size_t i = 0; i < regions.grids.size(); ++i) {
+        GridRegion& g = regions.grids[i];
+        int blocked = 0;
+        double nearest = view.farthestM;
+        for (const auto& frame : m_history)
+            if (frame[i].blocked) {
+                ++blocked;
+                nearest = std::min(nearest, frame[i].zM);
+            }
+        const bool blockedNow = m_history.back()[i].blocked;
+        g.blocked = blocked >= params.confirmFrames;
+        g.zM = g.blocked ? nearest : view.farthestM;
+        // Blocked now but not confirmed yet: unknown, never free (the waypoint avoids it, the sector says "no data").
+        if (blockedNow && !g.blocked) g.seen = false;
+    }
+    completeRegions(regions, view, params);
 }
 
 Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry& view, const RegionParams& params) {

@@ -82,6 +82,29 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids);
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
                      int spreadPx = 0, const cv::Mat& valid = {});
 
+/// Trapezoids, margins, waypoint and sectors of grids whose u1, u2, zM, blocked and seen are set.
+void completeRegions(Regions& regions, const ViewGeometry& view, const RegionParams& params);
+
+/// k-of-n confirmation of blocked grids over frames (sectors.confirm_frames of sectors.confirm_window): a grid
+/// is blocked once blocked in k of the last n frames, at the nearest of their distances, and stays so while it
+/// is; a grid blocked now but not confirmed yet is unseen (unknown, never free); a changed grid layout starts
+/// the history again.
+class GridConfirmation {
+public:
+    /// Replaces each grid's blocked/zM by the confirmed ones and completes the regions again. sameFrame: the
+    /// previous frame processed again (other parameters): it replaces that frame's entry instead of adding one.
+    void apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, bool sameFrame = false);
+    void reset() { m_history.clear(); }
+
+private:
+    struct Seen {
+        bool blocked;
+        double zM;
+    };
+    std::vector<std::vector<Seen>> m_history;  ///< per frame, newest last; per grid
+    std::vector<std::pair<int, int>> m_columns;
+};
+
 /// Share of a grid's pixels with a valid disparity below which it counts as unseen.
 inline constexpr double kMinSeenFraction = 0.2;
 

@@ -44,6 +44,7 @@ struct ThresholdParams {
 
 struct DetectParams {
     int minAreaPx = 30;
+    double minSizeM = 0.2;
     double depthBandM = 1.0;
     double radiusQuantile = 0.98;
     double trackGateM = 1.0;
@@ -53,6 +54,10 @@ struct DetectParams {
         using param::Spec;
         v(&DetectParams::minAreaPx, Spec<int>("obstacle.min_area_px").label("Minimum obstacle area").unit("px")
               .help("Connected components smaller than this are ignored as noise.").range(1, 1000000).droneKey("obstacle.min_area_px"));
+        v(&DetectParams::minSizeM, Spec<double>("obstacle.min_size_m").label("Minimum obstacle size").unit("m")
+              .help("Obstacles whose sphere is smaller across than this (metres) are ignored: specks and markings on a floor or a "
+                    "road (a thin pole or wire is long, and its sphere with it). The sectors have their own, regions.min_size_m.")
+              .range(0.0, 10.0).step(0.01).droneKey("obstacle.min_size_m"));
         v(&DetectParams::depthBandM, Spec<double>("obstacle.depth_band_m").label("Depth band").unit("m")
               .help("An obstacle's 3D centre and radius use the pixels within this of its median depth (robust to stray pixels).")
               .range(0.05, 50.0).step(0.05).droneKey("obstacle.depth_band_m"));

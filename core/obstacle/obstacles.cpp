@@ -209,6 +209,8 @@ std::vector<Obstacle> detectObstacles(const cv::Mat& mask, const cv::Mat& points
         o.nearestM = std::numeric_limits<double>::infinity();
         for (const auto& p : px) o.nearestM = std::min(o.nearestM, static_cast<double>(depth.at<float>(p)));
         const Sphere sphere = fitSphere(px, o.bbox, points, depth, core, params, silhouetteMarginPx, focalPx, guide);
+        // Physical size: a speck a few pixels across near the camera is no obstacle (a NaN radius is kept).
+        if (2 * sphere.radius < params.minSizeM) continue;
         o.centerM = sphere.center;
         o.radiusM = sphere.radius;
         o.ttcS = speedMps > 0 ? o.nearestM / speedMps : std::numeric_limits<double>::infinity();

@@ -232,12 +232,22 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         timer.lap("classify");
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid);
+        // Confirmation counts the recent frames of one scene: a seek, a loop back or a gap of over a second starts it
+        // again. Frames a live source dropped do not: the drone's history must survive a slow frame.
+        // The same frame again (the desk app re-runs a paused frame after a parameter change) replaces its entry.
+        constexpr double kMaxConfirmationGapS = 1.0;
+        const bool sameFrame = r.index == m_lastIndex && r.timestampS == m_lastTimestamp;
+        if (!sameFrame &&
+            (r.index <= m_lastIndex || !(r.timestampS > m_lastTimestamp) || r.timestampS - m_lastTimestamp > kMaxConfirmationGapS))
+            m_gridConfirmation.reset();
+        m_gridConfirmation.apply(*r.regions, view, cfg.regions, sameFrame);
         timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);
     const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
     m_lastTimestamp = r.timestampS;
+    m_lastIndex = r.index;
     timer.lap("detect");
     r.totalMs = 0;
     for (const auto& st : r.stageTimes) r.totalMs += st.ms;

@@ -76,7 +76,9 @@ private:
     // finish() side
     obstacle::ObstacleTracker m_tracker;
     ground::FuzzyRoadTable m_fuzzy;
+    ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
+    std::int64_t m_lastIndex = -1;  ///< the previous frame's index: a smaller or equal one is a seek or a loop
     cv::Mat m_scratch;
 };
 

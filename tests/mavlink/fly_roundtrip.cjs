@@ -97,6 +97,12 @@ function check(stdout, started, stopAt) {
     const ahead = frame.obstacles.filter((o) => Math.abs(o.center_m[0]) < 0.5).sort((a, b) => a.center_m[2] - b.center_m[2])[0];
     if (!ahead || ahead.center_m[2] > 15) continue;
     const d = decoded[k].distances[0];
+    // sectors.confirm_frames = 2: the first frame after a start (or the clip's loop back to frame 0) holds an
+    // obstacle not confirmed yet, which reads "unknown", never free.
+    if (k === 0 || lines[k - 1].frame !== lines[k].frame - 1) {
+      if (d !== 65535) return fail(`frame ${lines[k].frame}: sector 0 = ${d} cm before confirmation (expected 65535, unknown)`);
+      continue;
+    }
     if (d < 100 * (ahead.center_m[2] - ahead.radius_m) || d > 100 * ahead.center_m[2])
       return fail(`frame ${lines[k].frame}: sector 0 = ${d} cm, box ahead at ${ahead.center_m[2].toFixed(2)} m (r ${ahead.radius_m.toFixed(2)})`);
     if (decoded[k].distances[36] !== 65535) return fail('sector 36 (behind) must be unknown');

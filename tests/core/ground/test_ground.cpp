@@ -448,6 +448,7 @@ TEST(Sectors, NeverFartherThanTheNearestObstaclePointInThem) {
         ground::RegionParams p;
         p.grids = rng.uniform(1, 33);
         p.minAreaPx = 1;
+        p.minSizeM = 0;  // every box counts here, however small (the size filter has its own test)
         p.mountYawDeg = rng.uniform(-180.0, 180.0);
         cv::Mat classes(height, width, CV_8U, cv::Scalar(ground::kFree));
         cv::Mat disparity(height, width, CV_32F, cv::Scalar(0));
@@ -522,4 +523,88 @@ TEST(Sectors, UnseenGridsAreUnknownNotFree) {
     EXPECT_GE(unknown, 2);  // the leftmost in-view sectors
     EXPECT_EQ(r.sectorsCm[0], freeCm);  // straight ahead is seen
     EXPECT_NE(r.waypoint.side, "left");  // never through the unseen part
+}
+
+TEST(Regions, ComponentsSmallerThanThePhysicalSizeDoNotBlock) {
+    // At 1 m (d = 33.6 px for f B = 33.6) a 10x10 px speck is 3.6 cm across: ignored at regions.min_size_m 0.1;
+    // a pole 3 px wide and 60 px tall (21 cm) at the same depth blocks; a broken (negative) baseline keeps the speck.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(33.6f));
+    classes(cv::Rect(40, 100, 10, 10)).setTo(ground::kObstacle);
+    ground::RegionParams p;
+    p.minAreaPx = 1;
+    const auto speck = ground::buildRegions(classes, disparity, v, p);
+    for (const auto& g : speck.grids) EXPECT_FALSE(g.blocked) << "grid " << g.u1;
+    classes(cv::Rect(200, 60, 3, 60)).setTo(ground::kObstacle);
+    const auto pole = ground::buildRegions(classes, disparity, v, p);
+    int blocked = 0;
+    for (const auto& g : pole.grids) blocked += g.blocked;
+    EXPECT_EQ(blocked, 1);
+    ground::ViewGeometry broken = v;
+    broken.baselineM = -0.12;
+    int brokenBlocked = 0;
+    for (const auto& g : ground::buildRegions(classes, disparity, broken, p).grids) brokenBlocked += g.blocked;
+    EXPECT_EQ(brokenBlocked, 2);
+}
+
+TEST(Regions, KOfNConfirmationHoldsBackOneFrameSpecksButNotRealObstacles) {
+    // sectors.confirm_frames 2 of sectors.confirm_window 3: an obstacle seen in one frame only is unknown for
+    // that frame (never free, never a distance); one seen in consecutive frames is blocked from its second frame
+    // on, at the nearest of the frames' distances, and one missed frame does not free it.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    ground::RegionParams p;
+    auto frame = [&](bool obstacle, float d) {
+        cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(1.0f));
+        if (obstacle) {
+            classes(cv::Rect(150, 80, 20, 60)).setTo(ground::kObstacle);
+            disparity(cv::Rect(150, 80, 20, 60)).setTo(d);
+        }
+        return ground::buildRegions(classes, disparity, v, p);
+    };
+    const std::size_t ahead = 7;  // columns 140..160 of 16 grids of 20 px hold the obstacle's left part
+    ground::GridConfirmation confirm;
+    auto once = frame(true, 11.2f);  // 3 m
+    ASSERT_TRUE(once.grids[ahead].blocked);
+    confirm.apply(once, v, p);
+    EXPECT_FALSE(once.grids[ahead].blocked);
+    EXPECT_FALSE(once.grids[ahead].seen) << "unconfirmed is unknown, not free";
+    EXPECT_EQ(once.sectorsCm[0], ground::kSectorUnknown);
+    auto gone = frame(false, 0);
+    confirm.apply(gone, v, p);
+    EXPECT_FALSE(gone.grids[ahead].blocked);
+    auto gone2 = frame(false, 0);
+    confirm.apply(gone2, v, p);
+    EXPECT_FALSE(gone2.grids[ahead].blocked) << "the one-frame speck never reached the sectors";
+    EXPECT_EQ(gone2.sectorsCm[0], gone2.maxDistanceCm + 1);
+    // A real obstacle approaching: 3 m, then 2.8 m.
+    auto first = frame(true, 11.2f);
+    confirm.apply(first, v, p);
+    EXPECT_FALSE(first.grids[ahead].blocked);
+    auto second = frame(true, 12.0f);
+    confirm.apply(second, v, p);
+    ASSERT_TRUE(second.grids[ahead].blocked) << "confirmed in its second frame";
+    EXPECT_NEAR(second.grids[ahead].zM, 2.8, 0.01);
+    auto missed = frame(false, 0);  // one frame without it (a matcher dropout)
+    confirm.apply(missed, v, p);
+    EXPECT_TRUE(missed.grids[ahead].blocked);
+    EXPECT_NEAR(missed.grids[ahead].zM, 2.8, 0.01);
+    EXPECT_LE(missed.sectorsCm[0], 281);
+}
+
+TEST(Regions, TheSameFrameAgainDoesNotConfirmItself) {
+    // The desk app re-processes a paused frame after each parameter change: that is one frame, not k.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    ground::RegionParams p;
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(11.2f));
+    classes(cv::Rect(150, 80, 20, 60)).setTo(ground::kObstacle);
+    ground::GridConfirmation confirm;
+    for (int i = 0; i < 5; ++i) {
+        auto r = ground::buildRegions(classes, disparity, v, p);
+        confirm.apply(r, v, p, /*sameFrame=*/i > 0);
+        EXPECT_FALSE(r.grids[7].blocked) << "pass " << i;
+        EXPECT_FALSE(r.grids[7].seen) << "pass " << i;
+    }
+    auto next = ground::buildRegions(classes, disparity, v, p);
+    confirm.apply(next, v, p);
+    EXPECT_TRUE(next.grids[7].blocked);
 }

@@ -211,3 +211,22 @@ TEST(Obstacles, OutlineSpreadIsMeasuredAgainstTheImageEdges) {
     EXPECT_NEAR(obstacle::outlineSpreadPx(exact, cv::boundingRect(exact), grey, 10), 0.0, 1.0);
     EXPECT_EQ(obstacle::outlineSpreadPx(members, box, cv::Mat(), 10), 0.0);
 }
+
+TEST(Obstacles, SpecksSmallerThanThePhysicalSizeAreNotObstacles) {
+    // A flat plane at 1 m with two patches in the mask: 6x6 px (2 cm across at f = 280) and 80x80 px (29 cm).
+    // obstacle.min_size_m 0.2 keeps the large one only; 0 keeps both.
+    const double f = 280, b = 0.12;
+    const cv::Mat Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -160, 0, 1, 0, -120, 0, 0, 0, f, 0, 0, 1.0 / b, 0);
+    cv::Mat d(240, 320, CV_32F, cv::Scalar(static_cast<float>(f * b / 1.0))), valid(240, 320, CV_8U, cv::Scalar(255)), points, depth, labels;
+    obstacle::reproject(d, valid, Q, points, depth);
+    cv::Mat mask(240, 320, CV_8U, cv::Scalar(0));
+    mask(cv::Rect(20, 20, 6, 6)).setTo(255);
+    mask(cv::Rect(150, 100, 80, 80)).setTo(255);
+    obstacle::DetectParams p;
+    p.minAreaPx = 1;
+    const auto found = obstacle::detectObstacles(mask, points, depth, p, 0.0, labels);
+    ASSERT_EQ(found.size(), 1u);
+    EXPECT_GT(found[0].bbox.width, 70);
+    p.minSizeM = 0;
+    EXPECT_EQ(obstacle::detectObstacles(mask, points, depth, p, 0.0, labels).size(), 2u);
+}

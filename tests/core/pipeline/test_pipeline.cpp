@@ -366,6 +366,7 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     config::PipelineConfig cfg;
     cfg.ground.enabled = true;
     cfg.fuzzy.a1Max = 1.0;  // this camera's ground line rises 0.08 px per row (see tests/core/ground)
+    cfg.regions.confirmFrames = 1;  // frames 10, 20, 30 are judged each on its own
     if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {  // e.g. "stereo.algorithm=sgm": another matcher, same checks
         auto r = config::applyOverrides(cfg, text::split(extra, ' '));
         ASSERT_TRUE(r.isOk()) << r.error();
