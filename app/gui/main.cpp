@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
     parser.addPositionalArgument("source", "Source URI to open (default: sample:, the bundled synthetic clip)");
     QCommandLineOption configOption("config", "YAML config to load", "file");
     parser.addOption(configOption);
+    QCommandLineOption calibrationOption("calibration", "Calibration file (wins over the source's own; as parallax-cli run --calibration)",
+                                         "file");
+    parser.addOption(calibrationOption);
     QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
     parser.addOption(frameOption);
     QCommandLineOption viewOption("view", "Bring these views to the front (comma-separated dock names: 3d, topdown, classes, vdisparity, "
@@ -36,7 +39,7 @@ int main(int argc, char** argv) {
     parallax::ui::MainWindow window(engine);
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
     const QString source = parser.positionalArguments().value(0, "sample:");
-    if (!window.openSource(source)) std::cerr << "cannot open " << source.toStdString() << "\n";
+    if (!window.openSource(source, parser.value(calibrationOption))) std::cerr << "cannot open " << source.toStdString() << "\n";
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     if (parser.isSet(viewOption))
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 
+#include "base/strings.hpp"
 #include "capture/image_sources.hpp"
 #include "capture/source_uri.hpp"
 #include "capture/stereo_source.hpp"
@@ -27,8 +28,10 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
     SourceInfo info;
     info.uri = uriText;
     info.calibrationPath = u.option("calibration");
+    // One file, or a EuRoC pair "CAM0.yaml,CAM1.yaml" (as --calibration takes it): each must exist.
     if (!info.calibrationPath.empty() && !std::filesystem::exists(info.calibrationPath))
-        return Status::error(uriText + ": calibration file " + info.calibrationPath + " does not exist");
+        for (const std::string& part : text::split(info.calibrationPath, ','))
+            if (!std::filesystem::exists(part)) return Status::error(uriText + ": calibration file " + part + " does not exist");
 
     if (u.scheme == "pair") {
         if (Status s = u.checkOptions({"calibration"}); !s) return s;

@@ -33,6 +33,7 @@ Engine::Engine(Pipeline& pipeline, capture::StereoSource& source, const capture:
 
 Status Engine::run() {
     const bool live = m_source.info().live;
+    m_pipeline.setSingleFrameSource(m_source.info().frameCount == 1);
     std::mutex errorMutex;
     std::string error;  ///< the first error; read after the threads joined
     auto recordError = [&](const std::string& e) {

@@ -240,7 +240,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         if (!sameFrame &&
             (r.index <= m_lastIndex || !(r.timestampS > m_lastTimestamp) || r.timestampS - m_lastTimestamp > kMaxConfirmationGapS))
             m_gridConfirmation.reset();
-        m_gridConfirmation.apply(*r.regions, view, cfg.regions, sameFrame);
+        if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, sameFrame);
         timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);

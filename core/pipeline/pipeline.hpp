@@ -62,6 +62,9 @@ public:
     config::PipelineConfig config() const;
     std::shared_ptr<const Snapshot> snapshot() const;
     std::uint64_t generation() const;
+    /// A source of one frame (an image pair) has no second frame to confirm an obstacle in: the k-of-n
+    /// confirmation of the sectors is skipped for it (the engine and the desk app's runner set this).
+    void setSingleFrameSource(bool single) { m_singleFrameSource = single; }
     /// Sensor inputs rejected so far, per reason (thread-safe).
     std::map<std::string, std::uint64_t> rejectionCounts() const;
 
@@ -78,6 +81,7 @@ private:
     ground::FuzzyRoadTable m_fuzzy;
     ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
+    bool m_singleFrameSource = false;
     std::int64_t m_lastIndex = -1;  ///< the previous frame's index: a smaller or equal one is a seek or a loop
     cv::Mat m_scratch;
 };

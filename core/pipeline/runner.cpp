@@ -7,6 +7,7 @@ namespace parallax::pipeline {
 Runner::Runner(OpenedSource source, const config::PipelineConfig& config, Listener listener)
     : m_source(std::move(source)), m_info(m_source.source->info()), m_listener(std::move(listener)) {
     if (Status s = m_pipeline.configure(config, m_source.calibration); !s) m_lastError = s.message();
+    m_pipeline.setSingleFrameSource(m_info.frameCount == 1);
     if (!m_source.clipDir.empty()) {  // a clip's speed and range tracks drive the threshold and the culling, as in `run`
         auto tracks = capture::SensorTracks::fromClip(m_source.clipDir);
         if (tracks) m_tracks = std::move(*tracks);

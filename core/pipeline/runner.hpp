@@ -50,6 +50,8 @@ public:
     FrameResultPtr takeLatest() { return m_results.take().value_or(nullptr); }
     const capture::SourceInfo& sourceInfo() const { return m_info; }
     const calib::StereoCalibration& calibration() const { return m_source.calibration; }
+    /// No calibration was found: a nominal rectified camera is assumed, so depths are not metres.
+    bool calibrationIsNominal() const { return m_source.calibrationIsNominal; }
     std::string lastError() const;
     std::uint64_t droppedResults() const { return m_results.dropped(); }
 

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <QDockWidget>
 #include <QStatusBar>
+#include <QFileInfo>
 #include <QtTest/QtTest>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,23 @@ private Q_SLOTS:
         QVERIFY2(colours.size() > 20, qPrintable(QString("only %1 colours").arg(colours.size())));
         const QImage shot = window.grab().toImage();
         QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/main_window.png"));
+    }
+
+    void nominalCalibrationIsShownAndNotExported() {
+        // A pair without calibration: a persistent warning says the depths are nominal, and no bundle is made of
+        // it; the same pair with its calibration (parallax --calibration) clears the warning.
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        const QString pair = QString::fromStdString("pair:" + m_dir + "/left/000000.png," + m_dir + "/right/000000.png");
+        QVERIFY(window.openSource(pair));
+        QVERIFY(window.calibrationWarning().contains("Nominal calibration"));
+        QVERIFY(window.windowTitle().contains("nominal calibration"));
+        const QString bundle = QString(PARALLAX_UI_TEST_TMP) + "/nominal-bundle";
+        QVERIFY(!window.exportBundle(bundle));
+        QVERIFY(window.statusBar()->currentMessage().contains("no calibration"));
+        QVERIFY(!QFileInfo::exists(bundle));
+        QVERIFY(window.openSource(pair, QString::fromStdString(m_dir + "/calibration.yaml")));
+        QVERIFY(window.calibrationWarning().isEmpty());
     }
 
     void badSourceAndConfigKeepTheRunningState() {

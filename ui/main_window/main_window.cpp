@@ -63,6 +63,10 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     m_hoverLabel = new QLabel(this);
     m_recLabel = new QLabel(this);
     m_recLabel->setStyleSheet("color: #e33; font-weight: bold");
+    m_calibrationLabel = new QLabel(this);
+    m_calibrationLabel->setStyleSheet("background: #fc3; color: #000; padding: 1px 6px; font-weight: bold");
+    m_calibrationLabel->hide();
+    statusBar()->addPermanentWidget(m_calibrationLabel);
     statusBar()->addWidget(m_recLabel);
     statusBar()->addWidget(m_frameLabel);
     statusBar()->addWidget(m_statsLabel);
@@ -278,17 +282,20 @@ void MainWindow::updateSourceControls() {
     m_timeline->setFrameCount(seekable ? r->sourceInfo().frameCount : 0);
 }
 
-bool MainWindow::openSource(const QString& uri) {
+bool MainWindow::openSource(const QString& uri, const QString& calibration) {
     if (m_recordAction->isChecked()) {
         stopRecording();  // a recording belongs to one source
         const QSignalBlocker block(m_recordAction);
         m_recordAction->setChecked(false);
     }
-    if (Status s = m_engine.open(uri.toStdString()); !s) {
+    if (Status s = m_engine.open(uri.toStdString(), calibration.toStdString()); !s) {
         showError(QString::fromStdString(s.message()));
         return false;
     }
-    setWindowTitle("Parallax - " + uri);
+    const bool nominal = m_engine.runner() && m_engine.runner()->calibrationIsNominal();
+    m_calibrationLabel->setText(nominal ? "Nominal calibration: depths are not metres (give ?calibration=FILE or --calibration FILE)" : QString());
+    m_calibrationLabel->setVisible(nominal);
+    setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
     updateSourceControls();
     return true;
@@ -365,6 +372,11 @@ bool MainWindow::exportBundle(const QString& dir) {
     const pipeline::Runner* r = m_engine.runner();
     if (!r) {
         showError("export: open a source first (its calibration goes into the bundle)");
+        return false;
+    }
+    if (r->calibrationIsNominal()) {
+        showError("export: the source has no calibration (a nominal f and B are assumed); a drone bundle needs the camera's: "
+                  "open the source with ?calibration=FILE or start parallax with --calibration FILE");
         return false;
     }
     if (Status s = deploy::writeBundle(dir.toStdString(), m_engine.config(), r->calibration(), "parallax (GUI)"); !s) {
@@ -466,6 +478,8 @@ void MainWindow::showHover(QPoint p) {
     }
     m_hoverLabel->setText(text);
 }
+
+QString MainWindow::calibrationWarning() const { return m_calibrationLabel->text(); }
 
 void MainWindow::showError(const QString& message) { statusBar()->showMessage("error: " + message, 10000); }
 

@@ -28,8 +28,11 @@ public:
     explicit MainWindow(EngineBridge& engine, QWidget* parent = nullptr);
     ~MainWindow() override;  ///< waits for a running frame export (told to stop first)
 
-    /// Opens a source; errors are shown and the current source keeps running. Returns success.
-    bool openSource(const QString& uri);
+    /// Opens a source, with a calibration file that wins over the source's own when given; errors are shown whole
+    /// and the current source keeps running. Returns success.
+    bool openSource(const QString& uri, const QString& calibration = {});
+    /// The persistent warning shown while the calibration is nominal (empty when it is real).
+    QString calibrationWarning() const;
     /// Loads a YAML config strictly; on any problem nothing is applied and the report is shown.
     bool loadConfig(const QString& path);
     /// Applies a parameter change (undoable); on refusal the panel springs back and the reason is shown.
@@ -116,6 +119,7 @@ private:
     QAction* m_epipolarAction = nullptr;
     QAction* m_recordAction = nullptr;
     QLabel* m_recLabel = nullptr;
+    QLabel* m_calibrationLabel = nullptr;  ///< persistent, while the calibration is nominal
     QString m_recordingDir;
     std::atomic<bool> m_closing{false};  ///< tells a running frame export to stop
     QFuture<void> m_export;

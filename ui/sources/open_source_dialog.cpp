@@ -43,8 +43,9 @@ OpenSourceDialog::OpenSourceDialog(const QString& current, QWidget* parent) : QD
     layout->addWidget(m_pages);
 
     auto* common = new QFormLayout;
-    m_calibration = pathField("calibration", false, this, "Calibration (*.yaml *.yml)");
-    m_calibration->setPlaceholderText("optional: the source's own calibration (a clip's calibration.yaml is found by itself)");
+    m_calibration = pathField("calibration", false, this, "Calibration (*.yaml *.yml *.xml *.txt);;All files (*)");
+    m_calibration->setPlaceholderText("optional: OpenCV/Kalibr YAML, KITTI/Karlsruhe/Middlebury calib.txt, or a EuRoC pair CAM0.yaml,CAM1.yaml "
+                                      "(a clip's calibration.yaml is found by itself)");
     common->addRow("Calibration", m_calibration->parentWidget());
     m_uri = new QLineEdit(current, this);
     m_uri->setObjectName("uri");

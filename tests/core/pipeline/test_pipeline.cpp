@@ -497,3 +497,30 @@ TEST(DisparityRange, FollowsTheCameraToTheNearestRange) {
     ASSERT_TRUE(r.isOk()) << r.error();
     EXPECT_EQ(r->rawDisparity.numDisparities, 256);
 }
+
+TEST(Engine, AnImagePairReportsItsObstaclesWithoutASecondFrameToConfirmThem) {
+    // sectors.confirm_frames = 2 needs two frames; a one-frame source (pair:) has one, so it is not confirmed
+    // over frames, and its blocked grids are blocked (not unknown) — while frame 0 of a clip is unknown.
+    const auto frames = renderedFrames(2);
+    auto blockedGrids = [&](std::vector<StereoFrame> input) {
+        pipeline::Pipeline p;
+        EXPECT_TRUE(p.configure({}, sampleCalibration()).isOk());
+        capture::MemorySource source(std::move(input), 10.0);
+        const capture::SensorTracks none;
+        std::vector<int> blocked;
+        pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
+            int n = 0;
+            for (const auto& g : r.regions->grids) n += g.blocked;
+            blocked.push_back(n);
+        }, {});
+        EXPECT_TRUE(engine.run().isOk());
+        return blocked;
+    };
+    const auto single = blockedGrids({frames[0]});
+    ASSERT_EQ(single.size(), 1u);
+    EXPECT_GT(single[0], 0);
+    const auto clip = blockedGrids(frames);
+    ASSERT_EQ(clip.size(), 2u);
+    EXPECT_EQ(clip[0], 0);
+    EXPECT_EQ(clip[1], single[0]);
+}
