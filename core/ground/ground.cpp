@@ -207,6 +207,41 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     return std::nullopt;
 }
 
+
+/// The height band calls the lowest part of an obstacle standing on the ground road (its foot is as high as the
+/// ground). An upright surface keeps its disparity down a column while the ground's grows by s1 per row, so a
+/// road pixel up to kMaxGapRows below an obstacle pixel of the same column, whose disparity differs from it by
+/// less than half the ground's growth over the rows between them plus half the matching noise, is the same
+/// surface and becomes obstacle: spheres and regions keep their extent down to the ground. The disparity compared
+/// with stays that of the last pixel the height band called obstacle, so the growth cannot creep down the ground
+/// row by row: below the foot it ends within 1/2 + noise / (2 s1) rows (on the safe side).
+void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx) {
+    constexpr int kMaxGapRows = 8;
+    const int cols = classes.cols;
+    std::vector<int> lastRow(static_cast<std::size_t>(cols), -kMaxGapRows - 1);
+    std::vector<float> lastDisparity(static_cast<std::size_t>(cols), 0.0f);
+    const float halfGrowth = static_cast<float>(0.5 * s1), noise = static_cast<float>(0.5 * noisePx);
+    for (int y = 0; y < classes.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        std::uint8_t* c = classes.ptr<std::uint8_t>(y);
+        for (int x = 0; x < cols; ++x) {
+            if (!m[x]) continue;
+            const std::size_t i = static_cast<std::size_t>(x);
+            if (c[x] == kObstacle) {
+                lastRow[i] = y;
+                lastDisparity[i] = d[x];
+            } else if (c[x] == kRoad) {
+                const int gap = y - lastRow[i];
+                if (gap <= kMaxGapRows && std::abs(d[x] - lastDisparity[i]) < halfGrowth * static_cast<float>(gap) + noise) {
+                    c[x] = kObstacle;
+                    lastRow[i] = y;  // the surface goes on down; its disparity stays the band's obstacle pixel's
+                }
+            }
+        }
+    }
+}
+
 }  // namespace
 
 std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
@@ -307,47 +342,6 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
     }
     return classes;
 }
-
-}  // namespace parallax::ground
-
-namespace parallax::ground {
-namespace {
-
-/// The height band calls the lowest part of an obstacle standing on the ground road (its foot is as high as the
-/// ground). An upright surface keeps its disparity down a column while the ground's grows by s1 per row, so a
-/// road pixel up to kMaxGapRows below an obstacle pixel of the same column, whose disparity differs from it by
-/// less than half the ground's growth over the rows between them plus the matching noise, is the same surface
-/// and becomes obstacle: spheres and regions keep their extent down to the ground. The disparity compared with
-/// stays that of the last pixel the height band called obstacle, so the growth cannot creep down the ground row
-/// by row: below the foot it ends within noise / s1 rows (on the safe side).
-void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx) {
-    constexpr int kMaxGapRows = 8;
-    const int cols = classes.cols;
-    std::vector<int> lastRow(static_cast<std::size_t>(cols), -kMaxGapRows - 1);
-    std::vector<float> lastDisparity(static_cast<std::size_t>(cols), 0.0f);
-    const float halfGrowth = static_cast<float>(0.5 * s1), noise = static_cast<float>(0.5 * noisePx);
-    for (int y = 0; y < classes.rows; ++y) {
-        const float* d = disparity.ptr<float>(y);
-        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-        std::uint8_t* c = classes.ptr<std::uint8_t>(y);
-        for (int x = 0; x < cols; ++x) {
-            if (!m[x]) continue;
-            const std::size_t i = static_cast<std::size_t>(x);
-            if (c[x] == kObstacle) {
-                lastRow[i] = y;
-                lastDisparity[i] = d[x];
-            } else if (c[x] == kRoad) {
-                const int gap = y - lastRow[i];
-                if (gap <= kMaxGapRows && std::abs(d[x] - lastDisparity[i]) < halfGrowth * static_cast<float>(gap) + noise) {
-                    c[x] = kObstacle;
-                    lastRow[i] = y;  // the surface goes on down; its disparity stays the band's obstacle pixel's
-                }
-            }
-        }
-    }
-}
-
-}  // namespace
 
 cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
                          double tOf, const GroundParams& p) {

@@ -135,13 +135,18 @@ void completeRegions(Regions& regions, const ViewGeometry& view, const RegionPar
     regions.sectorsCm = toSectors(regions.grids, view, params.mountYawDeg);
 }
 
-void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, bool sameFrame) {
+void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, std::int64_t frameIndex,
+                             double timestampS) {
     std::vector<std::pair<int, int>> columns;
     for (const auto& g : regions.grids) columns.push_back({g.u1, g.u2});
-    if (columns != m_columns) {
+    const bool sameFrame = !m_history.empty() && frameIndex == m_lastIndex && timestampS == m_lastTimeS;
+    const bool newScene = frameIndex <= m_lastIndex || !(timestampS > m_lastTimeS) || timestampS - m_lastTimeS > kMaxGapS;
+    if (columns != m_columns || (!sameFrame && newScene)) {
         m_history.clear();
         m_columns = columns;
     }
+    m_lastIndex = frameIndex;
+    m_lastTimeS = timestampS;
     std::vector<Seen> now;
     for (const auto& g : regions.grids) now.push_back({g.blocked, g.zM});
     if (sameFrame && !m_history.empty()) m_history.back() = std::move(now);

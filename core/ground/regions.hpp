@@ -87,14 +87,15 @@ void completeRegions(Regions& regions, const ViewGeometry& view, const RegionPar
 
 /// k-of-n confirmation of blocked grids over frames (sectors.confirm_frames of sectors.confirm_window): a grid
 /// is blocked once blocked in k of the last n frames, at the nearest of their distances, and stays so while it
-/// is; a grid blocked now but not confirmed yet is unseen (unknown, never free); a changed grid layout starts
-/// the history again.
+/// is; a grid blocked now but not confirmed yet is unseen (unknown, never free). The history is of one scene: a
+/// seek or loop back (an index not after the last), a gap of over kMaxGapS or a changed grid layout starts it
+/// again; frames a live source dropped do not (the drone's history must survive a slow frame); the same frame
+/// again (the desk app re-runs a paused frame after a parameter change) replaces its entry.
 class GridConfirmation {
 public:
-    /// Replaces each grid's blocked/zM by the confirmed ones and completes the regions again. sameFrame: the
-    /// previous frame processed again (other parameters): it replaces that frame's entry instead of adding one.
-    void apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, bool sameFrame = false);
-    void reset() { m_history.clear(); }
+    static constexpr double kMaxGapS = 1.0;
+    /// Replaces each grid's blocked/zM by the confirmed ones and completes the regions again.
+    void apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, std::int64_t frameIndex, double timestampS);
 
 private:
     struct Seen {
@@ -103,6 +104,8 @@ private:
     };
     std::vector<std::vector<Seen>> m_history;  ///< per frame, newest last; per grid
     std::vector<std::pair<int, int>> m_columns;
+    std::int64_t m_lastIndex = -1;
+    double m_lastTimeS = 0;
 };
 
 /// Share of a grid's pixels with a valid disparity below which it counts as unseen.

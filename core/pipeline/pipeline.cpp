@@ -66,27 +66,27 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
         s.sgbm.blockSize = std::min(11, window);
         return s;
     };
-    // The disparity count follows the camera (stereo.min_range_m) once its rectified f B is known, and must fit
-    // the image with every window that will match it.
+    // What will match: the configured settings and, with mode switching, both windows' (the configured ones are
+    // checked too, as before). The disparity count follows the camera (stereo.min_range_m) once its rectified f B
+    // is known, and must fit the image with every one of them.
+    std::vector<stereo::MatcherSettings> used{base};
+    if (cfg.mode.enabled) used = {base, withWindow(cfg.mode.slowWindow), withWindow(cfg.mode.fastWindow)};
     const double focalBaseline = next->rectifier.focalPx() * next->rectifier.baselineM();
-    int count = stereo::searchedDisparities(base, calibration.imageSize, focalBaseline);
-    if (cfg.mode.enabled)
-        for (const int window : {cfg.mode.slowWindow, cfg.mode.fastWindow})
-            count = std::min(count, stereo::searchedDisparities(withWindow(window), calibration.imageSize, focalBaseline));
-    base.stereo.numDisparities = count;
-    if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, base, calibration.origin); !s) return s;
-    if (cfg.mode.enabled)
-        for (const int window : {cfg.mode.slowWindow, cfg.mode.fastWindow})
-            if (Status s = stereo::checkImageFitsMatcher(calibration.imageSize, withWindow(window), calibration.origin); !s) return s;
-    auto matcher = stereo::createMatcher(cfg.mode.enabled ? withWindow(cfg.mode.slowWindow) : base);
+    int count = std::numeric_limits<int>::max();
+    for (const auto& s : used) count = std::min(count, stereo::searchedDisparities(s, calibration.imageSize, focalBaseline));
+    for (auto& s : used) {
+        s.stereo.numDisparities = count;
+        if (Status st = stereo::checkImageFitsMatcher(calibration.imageSize, s, calibration.origin); !st) return st;
+    }
+    auto matcher = stereo::createMatcher(cfg.mode.enabled ? used[1] : used[0]);
     if (!matcher) return matcher.status();
     next->matcher = std::move(*matcher);
     if (cfg.mode.enabled) {
-        auto f = stereo::createMatcher(withWindow(cfg.mode.fastWindow));
+        auto f = stereo::createMatcher(used[2]);
         if (!f) return f.status();
         next->fastMatcher = std::move(*f);
     }
-    next->numDisparities = base.stereo.numDisparities;
+    next->numDisparities = count;
     next->config = cfg;
     next->calibration = calibration;
     next->generation = old ? old->generation + 1 : 1;
@@ -232,22 +232,13 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         timer.lap("classify");
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid);
-        // Confirmation counts the recent frames of one scene: a seek, a loop back or a gap of over a second starts it
-        // again. Frames a live source dropped do not: the drone's history must survive a slow frame.
-        // The same frame again (the desk app re-runs a paused frame after a parameter change) replaces its entry.
-        constexpr double kMaxConfirmationGapS = 1.0;
-        const bool sameFrame = r.index == m_lastIndex && r.timestampS == m_lastTimestamp;
-        if (!sameFrame &&
-            (r.index <= m_lastIndex || !(r.timestampS > m_lastTimestamp) || r.timestampS - m_lastTimestamp > kMaxConfirmationGapS))
-            m_gridConfirmation.reset();
-        if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, sameFrame);
+        if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, r.index, r.timestampS);
         timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);
     const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
     m_lastTimestamp = r.timestampS;
-    m_lastIndex = r.index;
     timer.lap("detect");
     r.totalMs = 0;
     for (const auto& st : r.stageTimes) r.totalMs += st.ms;

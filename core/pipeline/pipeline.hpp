@@ -82,7 +82,6 @@ private:
     ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
     bool m_singleFrameSource = false;
-    std::int64_t m_lastIndex = -1;  ///< the previous frame's index: a smaller or equal one is a seek or a loop
     cv::Mat m_scratch;
 };
 

@@ -565,27 +565,27 @@ TEST(Regions, KOfNConfirmationHoldsBackOneFrameSpecksButNotRealObstacles) {
     ground::GridConfirmation confirm;
     auto once = frame(true, 11.2f);  // 3 m
     ASSERT_TRUE(once.grids[ahead].blocked);
-    confirm.apply(once, v, p);
+    confirm.apply(once, v, p, 0, 0.0);
     EXPECT_FALSE(once.grids[ahead].blocked);
     EXPECT_FALSE(once.grids[ahead].seen) << "unconfirmed is unknown, not free";
     EXPECT_EQ(once.sectorsCm[0], ground::kSectorUnknown);
     auto gone = frame(false, 0);
-    confirm.apply(gone, v, p);
+    confirm.apply(gone, v, p, 1, 0.1);
     EXPECT_FALSE(gone.grids[ahead].blocked);
     auto gone2 = frame(false, 0);
-    confirm.apply(gone2, v, p);
+    confirm.apply(gone2, v, p, 2, 0.2);
     EXPECT_FALSE(gone2.grids[ahead].blocked) << "the one-frame speck never reached the sectors";
     EXPECT_EQ(gone2.sectorsCm[0], gone2.maxDistanceCm + 1);
     // A real obstacle approaching: 3 m, then 2.8 m.
     auto first = frame(true, 11.2f);
-    confirm.apply(first, v, p);
+    confirm.apply(first, v, p, 3, 0.3);
     EXPECT_FALSE(first.grids[ahead].blocked);
     auto second = frame(true, 12.0f);
-    confirm.apply(second, v, p);
+    confirm.apply(second, v, p, 4, 0.4);
     ASSERT_TRUE(second.grids[ahead].blocked) << "confirmed in its second frame";
     EXPECT_NEAR(second.grids[ahead].zM, 2.8, 0.01);
     auto missed = frame(false, 0);  // one frame without it (a matcher dropout)
-    confirm.apply(missed, v, p);
+    confirm.apply(missed, v, p, 5, 0.5);
     EXPECT_TRUE(missed.grids[ahead].blocked);
     EXPECT_NEAR(missed.grids[ahead].zM, 2.8, 0.01);
     EXPECT_LE(missed.sectorsCm[0], 281);
@@ -600,11 +600,11 @@ TEST(Regions, TheSameFrameAgainDoesNotConfirmItself) {
     ground::GridConfirmation confirm;
     for (int i = 0; i < 5; ++i) {
         auto r = ground::buildRegions(classes, disparity, v, p);
-        confirm.apply(r, v, p, /*sameFrame=*/i > 0);
+        confirm.apply(r, v, p, 0, 0.0);  // frame 0 each time
         EXPECT_FALSE(r.grids[7].blocked) << "pass " << i;
         EXPECT_FALSE(r.grids[7].seen) << "pass " << i;
     }
     auto next = ground::buildRegions(classes, disparity, v, p);
-    confirm.apply(next, v, p);
+    confirm.apply(next, v, p, 1, 0.1);
     EXPECT_TRUE(next.grids[7].blocked);
 }
