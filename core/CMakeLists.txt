@@ -19,7 +19,7 @@ parallax_core_library(config
 
 parallax_core_library(capture
   SOURCES capture/source_uri.cpp capture/frame_layout.cpp capture/image_sources.cpp capture/video_sources.cpp capture/gst_capture.cpp
-          capture/open_source.cpp capture/sensor_tracks.cpp capture/memory_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
+          capture/open_source.cpp capture/sensor_tracks.cpp capture/memory_source.cpp capture/paced_source.cpp capture/v4l2/decode.cpp capture/v4l2/device.cpp
           capture/v4l2/v4l2_source.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio ${CMAKE_DL_LIBS})
@@ -77,10 +77,15 @@ parallax_core_library(pipeline
   PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle parallax::ground
   PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 
+# The flight link: what the flight controller is sent (sector filter, 3D obstacles, latency).
+parallax_core_library(flight
+  SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp
+  PUBLIC parallax::pipeline parallax::mavlink)
+
 # Everything an application needs from the engine.
 add_library(parallax_core INTERFACE)
 add_library(parallax::core ALIAS parallax_core)
-target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink)
+target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink parallax::flight)
 
 # Point clouds through PCL, for the desktop app's 3D view (its own directory: PCL is found only there).
 if(PARALLAX_BUILD_GUI AND NOT PARALLAX_FUZZ)

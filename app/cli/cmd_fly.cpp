@@ -2,6 +2,7 @@
 // where the obstacles are over MAVLink; reads range sensors and speed back from it.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -12,7 +13,9 @@
 #include "pipeline/clip_recorder.hpp"
 #include "deploy/bundle.hpp"
 #include "mavlink/link.hpp"
-#include "mavlink_out.hpp"
+#include "capture/paced_source.hpp"
+#include "flight/mavlink_output.hpp"
+#include <nlohmann/json.hpp>
 #include "pipeline/engine.hpp"
 #include "pipeline/sources.hpp"
 #include "pipeline/result_io.hpp"
@@ -25,7 +28,27 @@ struct FlyOptions {
     std::string bundle, source, mavlinkUri, json, record, recordClip;
     std::int64_t frames = -1;
     bool loop = false;
+    bool noPace = false;
 };
+
+/// The frame's JSON line (pipeline::obstaclesJson) with what the flight controller was sent under "link".
+std::string flightJson(const pipeline::FrameResult& r, const flight::SentFrame& sent) {
+    nlohmann::json line = nlohmann::json::parse(pipeline::obstaclesJson(r));
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& m : sent.obstacles3d) points.push_back({{"id", m.obstacleId}, {"frd_m", {m.x, m.y, m.z}}});
+    line["link"] = {{"sectors_cm", sent.sectorsSent ? nlohmann::json(sent.sectorsCm) : nlohmann::json(nullptr)},
+                    {"obstacles_3d", points},
+                    {"latency_ms", std::isfinite(sent.latencyMs) ? nlohmann::json(sent.latencyMs) : nlohmann::json(nullptr)}};
+    return line.dump();
+}
+
+/// The end of a flight: frames, latency percentiles and what to set in the flight controller.
+nlohmann::json flightSummary(std::int64_t frames, const flight::LatencyStats& latency) {
+    auto ms = [](double v) { return std::isfinite(v) ? nlohmann::json(std::round(v * 100) / 100) : nlohmann::json(nullptr); };
+    return {{"summary",
+             {{"frames", frames},
+              {"latency_ms", {{"median", ms(latency.median())}, {"p95", ms(latency.percentile(95))}, {"p99", ms(latency.percentile(99))}}}}}};
+}
 
 
 using Clock = std::chrono::steady_clock;
@@ -110,7 +133,7 @@ int flyCommand(const FlyOptions& o) {
     if (const std::string why = sizeMismatch(*firstOpen->source); !why.empty()) return fail(why);
     bool firstUsed = false;
 
-    MavlinkOutput out(cfg, false);
+    flight::MavlinkOutput out(cfg, flight::MavlinkOutput::TimeBase::CaptureClock);
     if (!o.mavlinkUri.empty())
         if (Status s = out.openLink(o.mavlinkUri); !s) return fail(s.message());
     if (!o.record.empty())
@@ -124,12 +147,10 @@ int flyCommand(const FlyOptions& o) {
 
     LiveSensors sensors(cfg.mavlink.sensorTimeoutS);
     std::atomic<bool> threadsStop{false};
-    const auto start = Clock::now();
-    auto elapsedS = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
     // Heartbeat at 1 Hz and the receiver, independent of the frame rate (and of capture stalls).
     std::thread heartbeat([&] {
         while (!threadsStop) {
-            if (Status s = out.heartbeat(elapsedS()); !s) std::cerr << "warning: " << s.message() << "\n";
+            if (Status s = out.heartbeat(); !s) std::cerr << "warning: " << s.message() << "\n";
             for (int i = 0; i < 10 && !threadsStop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
     });
@@ -186,10 +207,16 @@ int flyCommand(const FlyOptions& o) {
             }
             const capture::SensorTracks none;
             pipeline::Engine::Options options{o.frames < 0 ? -1 : o.frames - done, true, [&](double) { return sensors.now(); }, recorder.get()};
-            pipeline::Engine engine(pipe, *opened->source, none, [&](pipeline::FrameResult&& r) {
-                if (Status s = out.publish(r, elapsedS()); !s) std::cerr << "warning: " << s.message() << "\n";
-                if (!o.json.empty()) {
-                    const std::string line = pipeline::obstaclesJson(r);
+            // A recording flies on the bench at its frame times (a flight controller sees a camera's rate); --no-pace
+            // runs it flat out. Live sources pace themselves.
+            capture::PacedSource paced(*opened->source);
+            capture::StereoSource& input = o.noPace ? *opened->source : paced;
+            out.restart();  // a reopened or looped source: the sector filter's window starts again
+            pipeline::Engine engine(pipe, input, none, [&](pipeline::FrameResult&& r) {
+                auto sent = out.publish(r);
+                if (!sent) std::cerr << "warning: " << sent.error() << "\n";
+                if (!o.json.empty() && sent) {
+                    const std::string line = flightJson(r, *sent);
                     if (jsonLink) (void)jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
                     else std::printf("%s\n", line.c_str());
                     std::fflush(stdout);
@@ -219,6 +246,19 @@ int flyCommand(const FlyOptions& o) {
     }
     std::fprintf(stderr, "fly: %lld frames, %llu range readings rejected%s\n", static_cast<long long>(done),
                  static_cast<unsigned long long>(sensors.rejected()), stopRequested() ? ", stopped by signal" : "");
+    const flight::LatencyStats& latency = out.latency();
+    if (latency.count() > 0) {
+        std::fprintf(stderr, "fly: latency capture -> MAVLink sent: median %.1f ms, p95 %.1f ms, p99 %.1f ms over %zu frames\n", latency.median(),
+                     latency.percentile(95), latency.percentile(99), latency.count());
+        std::fprintf(stderr, "fly: set PX4 CP_DELAY to about %.2f s (p95); ArduPilot takes the delay from the messages' time fields "
+                             "and PRX1_* filters, see docs/drone.md\n", latency.percentile(95) / 1000.0);
+    }
+    if (!o.json.empty()) {
+        const std::string line = flightSummary(done, latency).dump();
+        if (jsonLink) (void)jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
+        else std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+    }
     for (const auto& [reason, count] : pipe.rejectionCounts())
         std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), reason.c_str());
     return kExitOk;
@@ -228,7 +268,7 @@ int flyCommand(const FlyOptions& o) {
 
 Handler addFlyCommand(CLI::App& app) {
     auto o = std::make_shared<FlyOptions>();
-    CLI::App* cmd = app.add_subcommand("fly", "Run a bundle on a camera and send OBSTACLE_DISTANCE + HEARTBEAT over MAVLink");
+    CLI::App* cmd = app.add_subcommand("fly", "Run a bundle on a camera and send OBSTACLE_DISTANCE (and OBSTACLE_DISTANCE_3D) + HEARTBEAT over MAVLink");
     cmd->add_option("--bundle", o->bundle, "Bundle folder written by `parallax-cli export` or the GUI")->required();
     cmd->add_option("--source", o->source, "Source URI, e.g. v4l2:/dev/video0 (a clip or sample: flies on the bench)")->required();
     cmd->add_option("--mavlink", o->mavlinkUri, "udp:HOST:PORT or serial:/dev/ttyX:BAUD");
@@ -238,6 +278,7 @@ Handler addFlyCommand(CLI::App& app) {
                                                "range inputs) into the new clip folder DIR; review it with --source sample:DIR");
     cmd->add_option("--frames", o->frames, "Stop after this many frames")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_flag("--loop", o->loop, "Start a recording again when it ends (bench tests, soak)");
+    cmd->add_flag("--no-pace", o->noPace, "Fly a recording as fast as it is processed instead of at its frame times");
     return [o] { return flyCommand(*o); };
 }
 

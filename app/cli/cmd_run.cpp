@@ -19,13 +19,14 @@
 #include "pipeline/clip_recorder.hpp"
 #include "config/config_io.hpp"
 #include "config/registry.hpp"
+#include "capture/paced_source.hpp"
+#include "flight/mavlink_output.hpp"
 #include "pipeline/engine.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "progress.hpp"
 #include "pipeline/result_io.hpp"
 #include "stop_signal.hpp"
-#include "mavlink_out.hpp"
 
 namespace parallax::cli {
 namespace {
@@ -45,6 +46,7 @@ struct RunOptions {
     bool stats = false;
     bool serial = false;
     bool loop = false;
+    bool pace = false;
 };
 
 
@@ -170,7 +172,7 @@ int runCommand(const RunOptions& o) {
     const std::string obstaclesPath = (std::filesystem::path(o.out) / "obstacles.jsonl").string();
     std::ofstream obstaclesOut;  // opened at the first frame: a run that fails before it leaves an earlier one's intact
     StageStats stats;
-    MavlinkOutput mavlinkRecording(cfg, true);
+    flight::MavlinkOutput mavlinkRecording(cfg, flight::MavlinkOutput::TimeBase::FrameTimes);
     if (!o.recordMavlink.empty())
         if (Status s = mavlinkRecording.openRecording(o.recordMavlink); !s) {
             output->finish(false);
@@ -218,7 +220,7 @@ int runCommand(const RunOptions& o) {
             requestStop();
             return;
         }
-        if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result, result.timestampS);
+        if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result);
         for (const auto& st : result.stageTimes) {
             if (st.stage == "match") matchMs += st.ms;
             stats.add(st.stage, st.ms);
@@ -232,7 +234,9 @@ int runCommand(const RunOptions& o) {
     Status status = Status::ok();
     std::uint64_t dropped = 0;
     for (;;) {  // once, or with --loop until --frames (the clip starts again at --start)
-        pipeline::Engine engine(pipe, source, tracks, sink, {o.frames < 0 ? -1 : o.frames - done, !o.serial, {}, recorder.get()});
+        capture::PacedSource paced(source);  // --pace: at the recording's frame times, as the camera delivered them
+        pipeline::Engine engine(pipe, o.pace ? static_cast<capture::StereoSource&>(paced) : source, tracks, sink,
+                                {o.frames < 0 ? -1 : o.frames - done, !o.serial, {}, recorder.get()});
         setRunningEngine(&engine);
         status = engine.run();
         setRunningEngine(nullptr);
@@ -294,6 +298,7 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--frames", o->frames, "Stop after this many frames")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_option("--start", o->start, "First frame to process (seekable sources)")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_flag("--loop", o->loop, "Start the clip again when it ends (until --frames; soak tests)");
+    cmd->add_flag("--pace", o->pace, "Replay a recording at its frame times instead of as fast as possible (live sources pace themselves)");
     cmd->add_option("--telemetry", o->telemetry, "Telemetry CSV (time_s,speed_mps); default: the clip's telemetry.csv");
     cmd->add_option("--range", o->range, "Range-sensor CSV (time_s,sensor_id,distance_m); default: the clip's range.csv");
     cmd->add_flag("--save-images", o->saveImages, "Also write NNNNNN_<stage>.png for the intermediate images");

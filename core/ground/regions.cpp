@@ -139,14 +139,12 @@ void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const R
                              double timestampS) {
     std::vector<std::pair<int, int>> columns;
     for (const auto& g : regions.grids) columns.push_back({g.u1, g.u2});
-    const bool sameFrame = !m_history.empty() && frameIndex == m_lastIndex && timestampS == m_lastTimeS;
-    const bool newScene = frameIndex <= m_lastIndex || !(timestampS > m_lastTimeS) || timestampS - m_lastTimeS > kMaxGapS;
-    if (columns != m_columns || (!sameFrame && newScene)) {
+    const FrameSequence::Step step = m_sequence.advance(frameIndex, timestampS);
+    const bool sameFrame = step == FrameSequence::Step::Same && !m_history.empty();
+    if (columns != m_columns || step == FrameSequence::Step::Restart) {
         m_history.clear();
         m_columns = columns;
     }
-    m_lastIndex = frameIndex;
-    m_lastTimeS = timestampS;
     std::vector<Seen> now;
     for (const auto& g : regions.grids) now.push_back({g.blocked, g.zM});
     if (sameFrame && !m_history.empty()) m_history.back() = std::move(now);

@@ -14,6 +14,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "base/frame_sequence.hpp"
 #include "ground/region_params.hpp"
 
 namespace parallax::ground {
@@ -93,7 +94,6 @@ void completeRegions(Regions& regions, const ViewGeometry& view, const RegionPar
 /// again (the desk app re-runs a paused frame after a parameter change) replaces its entry.
 class GridConfirmation {
 public:
-    static constexpr double kMaxGapS = 1.0;
     /// Replaces each grid's blocked/zM by the confirmed ones and completes the regions again.
     void apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, std::int64_t frameIndex, double timestampS);
 
@@ -104,8 +104,7 @@ private:
     };
     std::vector<std::vector<Seen>> m_history;  ///< per frame, newest last; per grid
     std::vector<std::pair<int, int>> m_columns;
-    std::int64_t m_lastIndex = -1;
-    double m_lastTimeS = 0;
+    FrameSequence m_sequence;
 };
 
 /// Share of a grid's pixels with a valid disparity below which it counts as unseen.

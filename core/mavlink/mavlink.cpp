@@ -19,7 +19,8 @@ constexpr Known kKnown[] = {{kHeartbeatId, kHeartbeatCrcExtra, 9},
                             {kLocalPositionNedId, kLocalPositionNedCrcExtra, 28},
                             {kVfrHudId, kVfrHudCrcExtra, 20},
                             {kDistanceSensorId, kDistanceSensorCrcExtra, 39},
-                            {kObstacleDistanceId, kObstacleDistanceCrcExtra, 167}};
+                            {kObstacleDistanceId, kObstacleDistanceCrcExtra, 167},
+                            {kObstacleDistance3dId, kObstacleDistance3dCrcExtra, 28}};
 
 const Known* known(std::uint32_t id) {
     for (const auto& k : kKnown)
@@ -97,6 +98,14 @@ std::vector<std::uint8_t> Encoder::encode(const ObstacleDistance& m) {
     w.put<std::uint8_t>(156, m.sensorType).put<std::uint8_t>(157, m.increment);
     w.put<float>(158, m.incrementF).put<float>(162, m.angleOffsetDeg).put<std::uint8_t>(166, m.frame);
     return frame(kObstacleDistanceId, kObstacleDistanceCrcExtra, w.take());
+}
+
+std::vector<std::uint8_t> Encoder::encode(const ObstacleDistance3d& m) {
+    Writer w(28);  // wire order: by field size, then as declared
+    w.put<std::uint32_t>(0, m.timeBootMs).put<float>(4, m.x).put<float>(8, m.y).put<float>(12, m.z);
+    w.put<float>(16, m.minDistanceM).put<float>(20, m.maxDistanceM).put<std::uint16_t>(24, m.obstacleId);
+    w.put<std::uint8_t>(26, m.sensorType).put<std::uint8_t>(27, m.frame);
+    return frame(kObstacleDistance3dId, kObstacleDistance3dCrcExtra, w.take());
 }
 
 std::vector<std::uint8_t> Encoder::encode(const Heartbeat& m) {
@@ -190,6 +199,21 @@ std::optional<ObstacleDistance> decodeObstacleDistance(const Frame& f) {
     m.incrementF = get<float>(f.payload, 158);
     m.angleOffsetDeg = get<float>(f.payload, 162);
     m.frame = f.payload[166];
+    return m;
+}
+
+std::optional<ObstacleDistance3d> decodeObstacleDistance3d(const Frame& f) {
+    if (f.messageId != kObstacleDistance3dId || f.payload.size() < 28) return std::nullopt;
+    ObstacleDistance3d m;
+    m.timeBootMs = get<std::uint32_t>(f.payload, 0);
+    m.x = get<float>(f.payload, 4);
+    m.y = get<float>(f.payload, 8);
+    m.z = get<float>(f.payload, 12);
+    m.minDistanceM = get<float>(f.payload, 16);
+    m.maxDistanceM = get<float>(f.payload, 20);
+    m.obstacleId = get<std::uint16_t>(f.payload, 24);
+    m.sensorType = f.payload[26];
+    m.frame = f.payload[27];
     return m;
 }
 

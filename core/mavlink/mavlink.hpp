@@ -17,6 +17,8 @@ inline constexpr std::uint32_t kLocalPositionNedId = 32, kLocalPositionNedCrcExt
 inline constexpr std::uint32_t kVfrHudId = 74, kVfrHudCrcExtra = 20;
 inline constexpr std::uint32_t kDistanceSensorId = 132, kDistanceSensorCrcExtra = 85;
 inline constexpr std::uint32_t kObstacleDistanceId = 330, kObstacleDistanceCrcExtra = 23;
+/// ardupilotmega.xml (c_library_v2 ardupilotmega/mavlink_msg_obstacle_distance_3d.h: LEN 28, CRC 130).
+inline constexpr std::uint32_t kObstacleDistance3dId = 11037, kObstacleDistance3dCrcExtra = 130;
 
 inline constexpr std::uint8_t kMavFrameBodyFrd = 12;              // MAV_FRAME_BODY_FRD
 inline constexpr std::uint8_t kMavTypeOnboardController = 18;     // MAV_TYPE_ONBOARD_CONTROLLER
@@ -44,6 +46,16 @@ struct ObstacleDistance {
 /// nor "unknown" UINT16_MAX) lowered to it: a flight controller ignores a reading outside [min, max], so an
 /// obstacle nearer than min_distance would otherwise read as no obstacle at all.
 void saturateDistances(ObstacleDistance& m);
+
+/// One obstacle as a point (ArduPilot's 3D proximity database; PX4 does not take it).
+struct ObstacleDistance3d {
+    std::uint32_t timeBootMs = 0;
+    std::uint8_t sensorType = kMavDistanceSensorUnknown;
+    std::uint8_t frame = kMavFrameBodyFrd;
+    std::uint16_t obstacleId = 0;  ///< stable over frames: the same obstacle keeps its id
+    float x = 0, y = 0, z = 0;     ///< m, in `frame` (body FRD: forward, right, down)
+    float minDistanceM = 0, maxDistanceM = 0;
+};
 
 struct Heartbeat {
     std::uint8_t type = kMavTypeOnboardController, autopilot = kMavAutopilotInvalid, baseMode = 0, systemStatus = kMavStateActive;
@@ -79,6 +91,7 @@ class Encoder {
 public:
     Encoder(std::uint8_t systemId, std::uint8_t componentId) : m_systemId(systemId), m_componentId(componentId) {}
     std::vector<std::uint8_t> encode(const ObstacleDistance& m);
+    std::vector<std::uint8_t> encode(const ObstacleDistance3d& m);
     std::vector<std::uint8_t> encode(const Heartbeat& m);
     std::vector<std::uint8_t> encode(const DistanceSensor& m);
     std::vector<std::uint8_t> encode(const VfrHud& m);
@@ -106,6 +119,7 @@ private:
 };
 
 std::optional<ObstacleDistance> decodeObstacleDistance(const Frame& f);
+std::optional<ObstacleDistance3d> decodeObstacleDistance3d(const Frame& f);
 std::optional<DistanceSensor> decodeDistanceSensor(const Frame& f);
 std::optional<VfrHud> decodeVfrHud(const Frame& f);
 std::optional<LocalPositionNed> decodeLocalPositionNed(const Frame& f);

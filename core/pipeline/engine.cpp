@@ -11,20 +11,18 @@
 namespace parallax::pipeline {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 struct Captured {
     StereoFrame frame;
     SensorInputs inputs;  ///< taken once, at capture: what the pipeline uses is what a recording keeps
-    Clock::time_point at;
 };
 
-struct Matched {
-    MatchedFrame frame;
-    Clock::time_point capturedAt;
-};
+/// A frame whose source does not know when it was captured is taken as captured when it was read.
+void stampCapture(StereoFrame& f) {
+    if (f.captureNs == 0) f.captureNs = steadyNowNs();
+}
 
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double msSinceCapture(const FrameResult& r) { return static_cast<double>(steadyNowNs() - r.captureNs) / 1e6; }
 
 }  // namespace
 
@@ -44,15 +42,15 @@ Status Engine::run() {
 
     if (!m_options.pipelined) {
         for (std::int64_t n = 0; !m_stop && !reachedLimit(n); ++n) {
-            const auto t0 = Clock::now();
             auto f = m_source.read();
             if (!f) return f.status();
             if (!f->has_value()) break;
+            stampCapture(**f);
             const SensorInputs inputs = inputsAt((*f)->timestampS);
             if (m_options.recorder) m_options.recorder->add(**f, inputs);
             auto r = m_pipeline.process(**f, inputs);
             if (!r) return r.status();
-            r->latencyMs = msSince(t0);
+            r->latencyMs = msSinceCapture(*r);
             m_sink(std::move(*r));
             ++m_done;
         }
@@ -64,7 +62,7 @@ Status Engine::run() {
     // skips the frames behind it in both later stages.
     std::atomic<bool> matchFailed{false}, finishFailed{false};
     BoundedQueue<Captured> captured(2, live ? BoundedQueue<Captured>::WhenFull::DropOldest : BoundedQueue<Captured>::WhenFull::Wait);
-    BoundedQueue<Matched> matched(1, BoundedQueue<Matched>::WhenFull::Wait);
+    BoundedQueue<MatchedFrame> matched(1, BoundedQueue<MatchedFrame>::WhenFull::Wait);
     std::thread capture([&] {
         // A stage that failed needs nothing new: capture stops too.
         for (std::int64_t n = 0; !m_stop && !matchFailed && !finishFailed && !reachedLimit(n); ++n) {
@@ -74,22 +72,23 @@ Status Engine::run() {
                 break;
             }
             if (!f->has_value()) break;
+            stampCapture(**f);
             SensorInputs inputs = inputsAt((*f)->timestampS);
             if (m_options.recorder) m_options.recorder->add(**f, inputs);
-            if (!captured.push({std::move(**f), std::move(inputs), Clock::now()})) break;
+            if (!captured.push({std::move(**f), std::move(inputs)})) break;
         }
         captured.close();
     });
     std::thread finisher([&] {
         while (auto m = matched.pop()) {
             if (finishFailed) continue;  // behind a frame that failed here: drain without work
-            auto r = m_pipeline.finish(std::move(m->frame));
+            auto r = m_pipeline.finish(std::move(*m));
             if (!r) {
                 recordError(r.error());
                 finishFailed = true;
                 continue;
             }
-            r->latencyMs = msSince(m->capturedAt);
+            r->latencyMs = msSinceCapture(*r);
             m_sink(std::move(*r));
             ++m_done;
         }
@@ -103,7 +102,7 @@ Status Engine::run() {
             matchFailed = true;
             continue;
         }
-        matched.push({std::move(*m), c->at});
+        matched.push(std::move(*m));
     }
     matched.close();
     capture.join();

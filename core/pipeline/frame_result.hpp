@@ -27,6 +27,7 @@ struct StageTime {
 struct FrameResult {
     std::int64_t index = 0;
     double timestampS = 0;
+    std::int64_t captureNs = 0;  ///< StereoFrame::captureNs: when the light was captured (steady clock); 0 = not known
     std::uint64_t configGeneration = 0;  ///< which config snapshot produced it
     cv::Mat rectifiedLeft, rectifiedRight;  ///< as the source delivered them, rectified
     cv::Mat leftGray, rightGray;            ///< inputs of the matcher: grey, 8 or 16 bit
@@ -49,7 +50,7 @@ struct FrameResult {
     std::string matcherMode;            ///< "fixed", "fast" or "slow"
     std::vector<StageTime> stageTimes;
     double totalMs = 0;    ///< sum of the stage times (processing only)
-    double latencyMs = 0;  ///< capture to result, when run by an engine with a capture thread
+    double latencyMs = 0;  ///< capture (captureNs) to result, when run by an engine
     std::string matcherName;
     double focalPx = 0;    ///< rectified focal length, for depth = focalPx * baselineM / disparity
     double baselineM = 0;

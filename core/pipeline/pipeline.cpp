@@ -146,6 +146,7 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     FrameResult& r = m.result;
     r.index = frame.index;
     r.timestampS = frame.timestampS;
+    r.captureNs = frame.captureNs;
     r.configGeneration = snap.generation;
     r.focalPx = snap.rectifier.focalPx();
     r.baselineM = snap.rectifier.baselineM();

@@ -138,6 +138,7 @@ void Runner::loop() {
                 continue;
             }
             m_current = std::move(**frame);
+            if (m_current->captureNs == 0) m_current->captureNs = steadyNowNs();  // a file: captured when read
             std::shared_ptr<ClipRecorder> recorder;
             {
                 std::lock_guard lock(m_mutex);
@@ -147,6 +148,8 @@ void Runner::loop() {
             if (recorder) recorder->add(*m_current, sensorInputsAt(m_tracks, m_current->timestampS));
         }
         if ((readNext || reprocess) && m_current) {
+            // A held frame processed again (a parameter changed) starts its latency now, not when it was read.
+            if (reprocess) m_current->captureNs = steadyNowNs();
             auto result = m_pipeline.process(*m_current, sensorInputsAt(m_tracks, m_current->timestampS));
             if (!result) {
                 {
@@ -160,6 +163,7 @@ void Runner::loop() {
                 std::lock_guard lock(m_mutex);
                 m_lastError.clear();
             }
+            result->latencyMs = static_cast<double>(steadyNowNs() - result->captureNs) / 1e6;
             m_results.put(std::make_shared<const FrameResult>(std::move(*result)));
             if (m_listener) m_listener();
         }

@@ -218,6 +218,23 @@ PY
     wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
     [ "$(grep -c 'reopening in' fly.err)" -ge 2 ] || { cat fly.err; fail "fly must report the failure and reopen, with back-off"; }
     grep -q "stopped by signal" fly.err || fail "no clean stop message" ;;
+  fly_pacing)
+    # A recording flies at its frame times: 40 frames at 10 frames/s span 3.9 s from the first message to the
+    # last (4 s of clip), +-5 %; --no-pace runs them flat out. Each line is stamped as it arrives.
+    "$cli" sample --out clip --frames 40 >/dev/null
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle
+    stamp() { while IFS= read -r line; do [[ $line == '{"summary"'* ]] && echo "$line" > summary.json || date +%s%N; done; }
+    "$cli" fly --bundle bundle --source sample:clip --json - 2> fly.err | stamp > paced.txt
+    [ "$(wc -l < paced.txt)" -eq 40 ] || { cat fly.err; fail "fly must send 40 frames"; }
+    span_ms=$(( ($(tail -1 paced.txt) - $(head -1 paced.txt)) / 1000000 ))
+    upper=$(awk -v s="${PARALLAX_TIME_SCALE:-1}" 'BEGIN { print int(4095 * (s > 1 ? s : 1)) }')
+    [ "$span_ms" -ge 3705 ] && [ "$span_ms" -le "$upper" ] || fail "40 frames at 10 frames/s took ${span_ms} ms (3900 ms +-5 %)"
+    grep -q '"latency_ms":{"median":' summary.json || fail "no latency summary in the JSON"
+    expect_in "latency capture -> MAVLink sent: median" fly.err
+    expect_in "CP_DELAY" fly.err
+    "$cli" fly --bundle bundle --source sample:clip --json - --no-pace 2> fly.err | stamp > flat.txt
+    span_ms=$(( ($(tail -1 flat.txt) - $(head -1 flat.txt)) / 1000000 ))
+    [ "$span_ms" -lt 3000 ] || fail "--no-pace must not wait for the frame times (took ${span_ms} ms)" ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

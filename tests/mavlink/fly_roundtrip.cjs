@@ -1,17 +1,20 @@
-// MAVLink round trip against an independent implementation (node-mavlink):
-//   node fly_roundtrip.cjs CLI BUNDLE SOURCE CLIP_DIR
+// MAVLink round trip against an independent implementation (node-mavlink, ardupilotmega dialect):
+//   node fly_roundtrip.cjs CLI BUNDLE SOURCE CLIP_DIR CONFIRM HOLD
 // starts `parallax-cli fly` sending to a UDP port of ours, decodes every datagram with node-mavlink
 // (framing and CRC checked by its splitter), sends DISTANCE_SENSOR and VFR_HUD back, and checks:
-// message ids, zero bad CRCs, OBSTACLE_DISTANCE layout and contents against fly's own JSON lines and the
-// clip's ground truth, the heartbeat rate, and that fly used the range and speed we sent.
+// message ids, zero bad CRCs, OBSTACLE_DISTANCE layout and contents against fly's own JSON lines (the sector
+// filter re-implemented here with the bundle's CONFIRM and HOLD) and the clip's ground truth,
+// OBSTACLE_DISTANCE_3D fields, frame and points against the truth, the heartbeat rate, the pacing at the
+// clip's 10 frames/s, and that fly used the range and speed we sent.
 const dgram = require('dgram');
 const fs = require('fs');
 const path = require('path');
 const { spawn } = require('child_process');
 const { PassThrough } = require('stream');
-const { MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common } = require('node-mavlink');
+const { MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common, ardupilotmega } = require('node-mavlink');
 
-const [cli, bundle, source, clipDir] = process.argv.slice(2);
+const [cli, bundle, source, clipDir, confirmArg, holdArg] = process.argv.slice(2);
+const confirmFrames = Number(confirmArg), holdFrames = Number(holdArg);
 // Sanitizer builds run several times slower: their presets set PARALLAX_TIME_SCALE; the release run holds 1 s.
 const scale = Number(process.env.PARALLAX_TIME_SCALE || 1);
 const stopLimitMs = 1000 * scale;
@@ -64,7 +67,8 @@ function check(stdout, started, stopAt) {
   if (splitter.invalidPackagesCount > 0) fail(`${splitter.invalidPackagesCount} frames with a bad CRC or framing`);
   const heartbeats = packets.filter((p) => p.packet.header.msgid === minimal.Heartbeat.MSG_ID);
   const obstacles = packets.filter((p) => p.packet.header.msgid === common.ObstacleDistance.MSG_ID);
-  const others = packets.filter((p) => ![minimal.Heartbeat.MSG_ID, common.ObstacleDistance.MSG_ID].includes(p.packet.header.msgid));
+  const known = [minimal.Heartbeat.MSG_ID, common.ObstacleDistance.MSG_ID, ardupilotmega.ObstacleDistance3d.MSG_ID];
+  const others = packets.filter((p) => !known.includes(p.packet.header.msgid));
   if (others.length) fail(`unexpected message ids ${[...new Set(others.map((p) => p.packet.header.msgid))]}`);
   if (obstacles.length < 10) fail(`only ${obstacles.length} OBSTACLE_DISTANCE messages`);
   // Heartbeat at 1 Hz over ~4.5 s: 4 or 5 (the first goes out at once).
@@ -75,17 +79,44 @@ function check(stdout, started, stopAt) {
   if (hb && (hb.type !== minimal.MavType.ONBOARD_CONTROLLER || heartbeats[0].packet.header.compid !== 196))
     fail(`heartbeat type ${hb.type} compid ${heartbeats[0].packet.header.compid}`);
 
-  const lines = stdout.split('\n').filter((l) => l.startsWith('{')).map((l) => JSON.parse(l));
+  const all = stdout.split('\n').filter((l) => l.startsWith('{')).map((l) => JSON.parse(l));
+  const lines = all.filter((l) => l.frame !== undefined);
+  const summary = all.find((l) => l.summary);
+  if (!summary) fail('no summary line');
+  else if (summary.summary.frames !== lines.length || !(summary.summary.latency_ms.median > 0) ||
+           !(summary.summary.latency_ms.p99 >= summary.summary.latency_ms.p95 && summary.summary.latency_ms.p95 >= summary.summary.latency_ms.median))
+    fail(`summary ${JSON.stringify(summary)} for ${lines.length} frames`);
   const decoded = obstacles.map((p) => p.packet.protocol.data(p.packet.payload, common.ObstacleDistance));
   const n = Math.min(lines.length, decoded.length);
   if (n < 10) fail(`only ${n} frames to compare`);
+  // Pacing: the clip is 10 frames/s; fly replays it at its frame times (over a loop, too).
+  const span = (obstacles[n - 1].at - obstacles[0].at) / 1000, rate = (n - 1) / span;
+  if (rate < 9.5 || rate > 10.5 * Math.max(1, scale)) fail(`${rate.toFixed(2)} OBSTACLE_DISTANCE per second; the clip has 10 frames/s`);
+  // The sector filter, written again from its definition: per sector the CONFIRM-th nearest reading of the last
+  // CONFIRM + HOLD frames, distances before unknown before free; a loop back to frame 0 starts it again.
+  let window = [];
+  for (let k = 0; k < n; k++) {
+    if (k > 0 && (lines[k].frame <= lines[k - 1].frame || lines[k].time_s - lines[k - 1].time_s > 1)) window = [];
+    const max = decoded[k].maxDistance;
+    window.push(lines[k].sectors_cm);
+    if (window.length > confirmFrames + holdFrames) window.shift();
+    const rank = (cm) => (cm === 65535 ? 70000 : cm > max ? 70001 : cm);
+    const expected = lines[k].sectors_cm.map((_, s) => {
+      if (window.length < confirmFrames) return 65535;
+      const r = window.map((w) => rank(w[s])).sort((a, b) => a - b)[confirmFrames - 1];
+      return r === 70000 ? 65535 : r === 70001 ? max + 1 : r;
+    });
+    if (JSON.stringify(expected) !== JSON.stringify(lines[k].link.sectors_cm))
+      return fail(`frame ${lines[k].frame}: sent sectors are not the filtered sectors (confirm ${confirmFrames}, hold ${holdFrames})`);
+  }
   for (let k = 0; k < n; k++) {
     const m = decoded[k];
     if (m.increment !== 5 || Math.abs(m.incrementF - 5) > 1e-6 || m.angleOffset !== 0 || m.frame !== common.MavFrame.BODY_FRD)
       return fail(`layout: increment ${m.increment} increment_f ${m.incrementF} angle_offset ${m.angleOffset} frame ${m.frame}`);
     if (m.distances.length !== 72) return fail(`${m.distances.length} distances`);
-    if (JSON.stringify(Array.from(m.distances)) !== JSON.stringify(lines[k].sectors_cm))
-      return fail(`message ${k}: distances differ from fly's own sectors_cm`);
+    const sent = lines[k].link.sectors_cm.map((cm) => (cm === 65535 || cm > m.maxDistance ? cm : Math.max(cm, m.minDistance)));
+    if (JSON.stringify(Array.from(m.distances)) !== JSON.stringify(sent))
+      return fail(`message ${k}: distances differ from fly's own link.sectors_cm`);
     if (m.maxDistance !== 2000) return fail(`max_distance ${m.maxDistance}`);
   }
   // Against the ground truth: the bin straight ahead holds the box ahead (between its bounding sphere's
@@ -97,22 +128,71 @@ function check(stdout, started, stopAt) {
     const ahead = frame.obstacles.filter((o) => Math.abs(o.center_m[0]) < 0.5).sort((a, b) => a.center_m[2] - b.center_m[2])[0];
     if (!ahead || ahead.center_m[2] > 15) continue;
     const d = decoded[k].distances[0];
-    // sectors.confirm_frames = 2: the first frame after a start (or the clip's loop back to frame 0) holds an
-    // obstacle not confirmed yet, which reads "unknown", never free.
+    // sectors.confirm_frames = 2 and the sector confirmation: the first frame after a start (or the clip's loop
+    // back to frame 0) holds an obstacle not confirmed yet, which reads "unknown"; with a box ahead, never free.
     if (k === 0 || lines[k - 1].frame !== lines[k].frame - 1) {
       if (d !== 65535) return fail(`frame ${lines[k].frame}: sector 0 = ${d} cm before confirmation (expected 65535, unknown)`);
       continue;
     }
-    if (d < 100 * (ahead.center_m[2] - ahead.radius_m) || d > 100 * ahead.center_m[2])
+    if (d > decoded[k].maxDistance && d !== 65535) return fail(`frame ${lines[k].frame}: sector 0 free with the box ahead at ${ahead.center_m[2]} m`);
+    if (d === 65535) continue;  // still confirming
+    // The hold may keep the nearer distance of the last frames: the box is approached, so the bound is the
+    // surface HOLD frames (at most 0.2 m at the clip's 2 m/s) nearer.
+    if (d < 100 * (ahead.center_m[2] - ahead.radius_m - 0.1 * holdFrames * 2) || d > 100 * ahead.center_m[2])
       return fail(`frame ${lines[k].frame}: sector 0 = ${d} cm, box ahead at ${ahead.center_m[2].toFixed(2)} m (r ${ahead.radius_m.toFixed(2)})`);
     if (decoded[k].distances[36] !== 65535) return fail('sector 36 (behind) must be unknown');
     checked++;
   }
   if (checked < 10) fail(`only ${checked} frames checked against ground truth`);
+  check3d(lines, truth);
   // The reverse direction: fly used our speed and our range reading.
   const late = lines.slice(Math.floor(lines.length / 2));
   if (!late.some((l) => Math.abs(l.speed_mps - 3.5) < 1e-6)) fail('VFR_HUD groundspeed 3.5 m/s never reached the threshold');
   if (!late.some((l) => (l.culling || []).some((c) => c.sensor === 'ultrasonic' && Math.abs(c.distance_m - 1.5) < 1e-6)))
     fail('DISTANCE_SENSOR 1.5 m never reached the culling filter');
-  if (!process.exitCode) console.log(`ok: ${decoded.length} OBSTACLE_DISTANCE, ${heartbeats.length} HEARTBEAT, ${checked} frames against ground truth`);
+  if (!process.exitCode)
+    console.log(`ok: ${decoded.length} OBSTACLE_DISTANCE at ${rate.toFixed(2)}/s, ${heartbeats.length} HEARTBEAT, ${checked} frames against ground truth, ` +
+                `${points3d} OBSTACLE_DISTANCE_3D points near a true obstacle`);
+}
+
+let points3d = 0;
+// OBSTACLE_DISTANCE_3D: after each frame's OBSTACLE_DISTANCE come its points, one time_boot_ms for all of them; a
+// frame without obstacles sends one zero vector (id 65535). Fields against fly's JSON, points against the truth.
+function check3d(lines, truth) {
+  const batches = [];
+  for (const p of packets) {
+    if (p.packet.header.msgid === common.ObstacleDistance.MSG_ID) batches.push([]);
+    else if (p.packet.header.msgid === ardupilotmega.ObstacleDistance3d.MSG_ID && batches.length)
+      batches[batches.length - 1].push(p.packet.protocol.data(p.packet.payload, ardupilotmega.ObstacleDistance3d));
+  }
+  const n = Math.min(lines.length, batches.length);
+  for (let k = 0; k < n; k++) {
+    const batch = batches[k], sent = lines[k].link.obstacles_3d;
+    if (batch.length === 0 || batch.length !== sent.length) return fail(`frame ${lines[k].frame}: ${batch.length} OBSTACLE_DISTANCE_3D, JSON says ${sent.length}`);
+    if (new Set(batch.map((m) => m.timeBootMs)).size !== 1) return fail(`frame ${lines[k].frame}: the points' time_boot_ms differ`);
+    if (k > 0 && batches[k - 1].length && batches[k - 1][0].timeBootMs >= batch[0].timeBootMs) return fail(`frame ${lines[k].frame}: time_boot_ms does not advance`);
+    for (let i = 0; i < batch.length; i++) {
+      const m = batch[i];
+      if (m.frame !== common.MavFrame.BODY_FRD) return fail(`OBSTACLE_DISTANCE_3D frame ${m.frame}`);
+      if (Math.abs(m.minDistance - 0.2) > 1e-6 || Math.abs(m.maxDistance - 20) > 1e-6) return fail(`min/max ${m.minDistance} ${m.maxDistance}`);
+      if (m.obstacleId !== sent[i].id || [m.x, m.y, m.z].some((v, j) => Math.abs(v - sent[i].frd_m[j]) > 1e-5))
+        return fail(`frame ${lines[k].frame}: point ${i} differs from fly's JSON`);
+      if (m.obstacleId === 65535) {
+        if (batch.length !== 1 || m.x !== 0 || m.y !== 0 || m.z !== 0) return fail('the no-obstacle marker must be alone and a zero vector');
+        if (lines[k].obstacles.length !== 0) return fail(`frame ${lines[k].frame}: marker sent with obstacles`);
+        continue;
+      }
+      const len = Math.hypot(m.x, m.y, m.z);
+      if (len < m.minDistance || len > m.maxDistance) return fail(`point at ${len} m outside [min, max]: ArduPilot would drop it`);
+      // body FRD (mount yaw 0) -> camera (x right, y down, z forward); near the surface of a true obstacle
+      const cam = [m.y, m.z, m.x];
+      const near = truth[lines[k].frame].obstacles.some((o) => {
+        const dc = Math.hypot(cam[0] - o.center_m[0], cam[1] - o.center_m[1], cam[2] - o.center_m[2]);
+        return dc <= o.radius_m + 0.3;
+      });
+      if (!near) return fail(`frame ${lines[k].frame}: OBSTACLE_DISTANCE_3D point (${cam.map((v) => v.toFixed(2))}) near no true obstacle`);
+      points3d++;
+    }
+  }
+  if (points3d < 5) fail(`only ${points3d} OBSTACLE_DISTANCE_3D points`);
 }

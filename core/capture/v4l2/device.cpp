@@ -178,6 +178,7 @@ Result<RawFrame> Device::dequeue(int timeoutMs) {
     }
     f.timestampS = static_cast<double>(buf.timestamp.tv_sec) + static_cast<double>(buf.timestamp.tv_usec) * 1e-6;
     f.sequence = buf.sequence;
+    f.monotonic = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
     if (xioctl(m_fd, VIDIOC_QBUF, &buf) < 0) return fail("cannot requeue buffer", errno);
     if (buf.flags & V4L2_BUF_FLAG_ERROR) return Status::error(m_path + ": driver marked the frame as corrupt");
     return f;

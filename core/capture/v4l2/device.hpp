@@ -29,7 +29,8 @@ struct DeviceInfo {
 /// One dequeued buffer, copied out of the driver's memory.
 struct RawFrame {
     std::vector<std::uint8_t> bytes;
-    double timestampS = 0;  ///< driver timestamp (CLOCK_MONOTONIC), seconds
+    double timestampS = 0;  ///< driver timestamp, seconds
+    bool monotonic = false;  ///< the timestamp is CLOCK_MONOTONIC (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC): a capture time
     std::uint32_t sequence = 0;
 };
 

@@ -72,39 +72,43 @@ Result<std::unique_ptr<V4l2Source>> V4l2Source::open(const SourceUri& uri, Sourc
     return s;
 }
 
-Result<cv::Mat> V4l2Source::readMono(Device& d, double& timestamp) {
+Result<cv::Mat> V4l2Source::readMono(Device& d, double& timestamp, bool& monotonic) {
     auto raw = d.dequeue(m_timeoutMs);
     if (!raw) return raw.status();
     cv::Mat view, unused;
     if (Status st = decodeFrame(raw->bytes.data(), raw->bytes.size(), d.format(), StereoLayout::Mono, false, view, unused); !st)
         return Status::error(d.info().path + ": " + st.message());
     timestamp = raw->timestampS;
+    monotonic = raw->monotonic;
     return view;
 }
 
 Result<std::optional<StereoFrame>> V4l2Source::read() {
     StereoFrame frame;
     double t = 0;
+    bool monotonic = false;
     if (!m_second) {
         auto raw = m_first->dequeue(m_timeoutMs);
         if (!raw) return raw.status();
         if (Status st = decodeFrame(raw->bytes.data(), raw->bytes.size(), m_first->format(), m_layout, m_swap, frame.left, frame.right); !st)
             return Status::error(m_info.uri + ": " + st.message());
         t = raw->timestampS;
+        monotonic = raw->monotonic;
     } else {
         // Pair by driver timestamp: keep reading the older stream until both are within half a frame.
         double ta = 0, tb = 0;
-        auto a = readMono(*m_first, ta);
+        bool ma = false, mb = false;
+        auto a = readMono(*m_first, ta, ma);
         if (!a) return a.status();
-        auto b = readMono(*m_second, tb);
+        auto b = readMono(*m_second, tb, mb);
         if (!b) return b.status();
         const double tolerance = 0.5 / (m_info.fps > 0 ? m_info.fps : 30.0);
         for (int tries = 0; tries < 8 && std::abs(ta - tb) > tolerance; ++tries) {
             if (ta < tb) {
-                a = readMono(*m_first, ta);
+                a = readMono(*m_first, ta, ma);
                 if (!a) return a.status();
             } else {
-                b = readMono(*m_second, tb);
+                b = readMono(*m_second, tb, mb);
                 if (!b) return b.status();
             }
         }
@@ -115,7 +119,11 @@ Result<std::optional<StereoFrame>> V4l2Source::read() {
         frame.right = std::move(*b);
         if (m_swap) std::swap(frame.left, frame.right);
         t = std::min(ta, tb);
+        monotonic = ma && mb;
     }
+    // The driver's monotonic stamp is when the frame was captured (start or end of exposure, per driver); other
+    // clocks cannot be compared with ours, and the engine stamps the read time instead.
+    if (monotonic) frame.captureNs = static_cast<std::int64_t>(t * 1e9);
     if (m_firstTimestamp < 0) m_firstTimestamp = t;
     frame.timestampS = t - m_firstTimestamp;
     frame.index = m_next++;

@@ -16,7 +16,7 @@ public:
 
 private:
     V4l2Source() = default;
-    Result<cv::Mat> readMono(Device& d, double& timestamp);
+    Result<cv::Mat> readMono(Device& d, double& timestamp, bool& monotonic);
 
     std::unique_ptr<Device> m_first, m_second;
     StereoLayout m_layout = StereoLayout::SideBySide;

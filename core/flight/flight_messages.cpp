@@ -1,0 +1,61 @@
+#include "flight/flight_messages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace parallax::flight {
+
+mavlink::ObstacleDistance obstacleDistanceMessage(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,
+                                                  const config::PipelineConfig& cfg, std::uint64_t timeUsec) {
+    mavlink::ObstacleDistance m;
+    m.timeUsec = timeUsec;
+    m.minDistanceCm = static_cast<std::uint16_t>(cfg.mavlink.minDistanceCm);
+    m.maxDistanceCm = maxDistanceCm;
+    m.increment = static_cast<std::uint8_t>(ground::kSectorDeg);
+    m.incrementF = static_cast<float>(ground::kSectorDeg);
+    m.angleOffsetDeg = 0.0f;
+    m.frame = mavlink::kMavFrameBodyFrd;
+    m.distancesCm = sectorsCm;
+    mavlink::saturateDistances(m);
+    return m;
+}
+
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg) {
+    const double forward = cameraM[2], right = cameraM[0], down = cameraM[1];
+    const double yaw = mountYawDeg * CV_PI / 180.0;  // clockwise seen from above = about +z (down)
+    return {std::cos(yaw) * forward - std::sin(yaw) * right, std::sin(yaw) * forward + std::cos(yaw) * right, down};
+}
+
+std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
+                                                            std::uint32_t timeBootMs) {
+    const double minM = cfg.mavlink.minDistanceCm / 100.0;
+    const double maxM = std::max(cfg.ground.farthestM, minM + 0.01);
+    auto message = [&](std::uint16_t id, const cv::Vec3d& bodyM) {
+        mavlink::ObstacleDistance3d m;
+        m.timeBootMs = timeBootMs;
+        m.frame = mavlink::kMavFrameBodyFrd;
+        m.obstacleId = id;
+        m.x = static_cast<float>(bodyM[0]);
+        m.y = static_cast<float>(bodyM[1]);
+        m.z = static_cast<float>(bodyM[2]);
+        m.minDistanceM = static_cast<float>(minM);
+        m.maxDistanceM = static_cast<float>(maxM);
+        return m;
+    };
+    std::vector<mavlink::ObstacleDistance3d> out;
+    for (const auto& o : r.obstacles) {
+        const double centreM = cv::norm(o.centerM);
+        if (!(centreM > 0) || !std::isfinite(centreM)) continue;
+        // The nearest member's distance, kept inside what the flight controller accepts; a relative 1e-5 inside the
+        // bounds, so that the length it computes from the rounded floats does not fall a hair outside them.
+        double nearestM = std::isfinite(o.nearestM) && o.nearestM > 0 ? o.nearestM : centreM;
+        nearestM = std::clamp(nearestM, minM * (1 + 1e-5), maxM * (1 - 1e-5));
+        const auto id = static_cast<std::uint16_t>(std::clamp(o.id, 0, 0xFFFE));
+        out.push_back(message(id, cameraToBodyFrd(o.centerM * (nearestM / centreM), cfg.regions.mountYawDeg)));
+    }
+    if (out.empty()) out.push_back(message(std::numeric_limits<std::uint16_t>::max(), {0, 0, 0}));
+    return out;
+}
+
+}  // namespace parallax::flight

@@ -1,0 +1,34 @@
+#pragma once
+/// What one frame tells the flight controller, as MAVLink messages: the 72 sectors (OBSTACLE_DISTANCE) and the
+/// sphere obstacles as points (OBSTACLE_DISTANCE_3D), both in the vehicle's body frame.
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core/matx.hpp>
+
+#include "config/pipeline_config.hpp"
+#include "mavlink/mavlink.hpp"
+#include "pipeline/frame_result.hpp"
+
+namespace parallax::flight {
+
+/// OBSTACLE_DISTANCE from sectors as the ground path built them (already rotated by the mounting yaw): element i
+/// centred on bearing i * 5 deg clockwise from the vehicle's forward axis (angle_offset 0), min distance from the
+/// config, readings outside [min, max] saturated (mavlink::saturateDistances).
+mavlink::ObstacleDistance obstacleDistanceMessage(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,
+                                                  const config::PipelineConfig& cfg, std::uint64_t timeUsec);
+
+/// A point in the left rectified camera frame (x right, y down, z forward) in the vehicle's body FRD frame (x forward,
+/// y right, z down) for a camera whose axis is yawed mountYawDeg to the right of forward.
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg);
+
+/// One OBSTACLE_DISTANCE_3D per sphere obstacle: its nearest point (on the ray through the centre, at the nearest
+/// member's distance: ArduPilot keeps the nearest distance per face, and its margins are measured from there), in
+/// body FRD, id = the tracked id, min/max distance = mavlink.min_distance_cm / ground.farthest_m. A point nearer
+/// than min or beyond max is moved onto that bound along its ray: ArduPilot drops readings outside [min, max], and
+/// a near obstacle must never vanish. A frame without obstacles gives one zero-vector message (id UINT16_MAX),
+/// which ArduPilot ignores as a reading but takes as the new timestamp that retires the previous frame's points.
+std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
+                                                            std::uint32_t timeBootMs);
+
+}  // namespace parallax::flight

@@ -1,0 +1,214 @@
+// The flight link's parts: the sector filter's promises (a ghost never reaches the flight controller, a real
+// obstacle does within k frames, a vanished one clears after the hold, unknown never becomes free), the 3D
+// obstacle messages (body frame, bounds, ids, the empty-frame marker), the latency percentiles, and the paced
+// replay of a recording.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "capture/memory_source.hpp"
+#include "capture/paced_source.hpp"
+#include "flight/flight_messages.hpp"
+#include "flight/latency_stats.hpp"
+#include "flight/sector_filter.hpp"
+
+using namespace parallax;
+using flight::SectorFilter;
+
+namespace {
+
+constexpr std::uint16_t kMax = 2000, kFree = kMax + 1, kUnknown = ground::kSectorUnknown;
+
+ground::SectorsCm all(std::uint16_t cm) {
+    ground::SectorsCm s;
+    s.fill(cm);
+    return s;
+}
+
+/// Feeds sector 0's readings frame by frame (10 frames/s) and returns what the filter reported for it.
+std::vector<std::uint16_t> run(SectorFilter& f, const std::vector<std::uint16_t>& readings, std::int64_t firstIndex = 0) {
+    std::vector<std::uint16_t> out;
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+        const auto index = firstIndex + static_cast<std::int64_t>(i);
+        out.push_back(f.apply(all(readings[i]), kMax, index, 0.1 * static_cast<double>(index))[0]);
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(SectorFilter, OffPassesEveryFrameAsItComes) {
+    SectorFilter f(1, 0);
+    const std::vector<std::uint16_t> in = {500, kFree, kUnknown, 300, kFree};
+    EXPECT_EQ(run(f, in), in);
+}
+
+TEST(SectorFilter, AOneFrameGhostNeverReachesTheFlightController) {
+    SectorFilter f(2, 2);
+    const auto out = run(f, {kFree, kFree, kFree, 150, kFree, kFree, kFree});
+    for (std::size_t i = 2; i < out.size(); ++i) EXPECT_EQ(out[i], kFree) << "frame " << i;  // before k frames: unknown
+    EXPECT_EQ(out[0], kUnknown);  // fewer than k frames seen: nothing is known yet
+}
+
+TEST(SectorFilter, ARealObstacleArrivesWithinConfirmFramesAndClearsAfterTheHold) {
+    for (int k = 1; k <= 3; ++k)
+        for (int h = 0; h <= 3; ++h) {
+            SectorFilter f(k, h);
+            std::vector<std::uint16_t> in(8, kFree);
+            in.insert(in.end(), 10, 400);  // an obstacle at 4 m for 10 frames, from frame 8
+            in.insert(in.end(), 8, kFree);
+            const auto out = run(f, in);
+            // reported at frame 8 + k - 1, not before
+            for (int i = 0; i < 8 + k - 1; ++i) EXPECT_NE(out[i], 400) << "k " << k << " h " << h << " frame " << i;
+            EXPECT_EQ(out[8 + k - 1], 400) << "k " << k << " h " << h;
+            // held for h frames after it is gone (frame 18 on), free at the next
+            for (int i = 18; i < 18 + h; ++i) EXPECT_EQ(out[i], 400) << "k " << k << " h " << h << " frame " << i;
+            EXPECT_EQ(out[18 + h], kFree) << "k " << k << " h " << h;
+        }
+}
+
+TEST(SectorFilter, UnknownIsNeverTurnedIntoFree) {
+    SectorFilter f(1, 3);
+    const auto out = run(f, {kFree, kFree, kUnknown, kUnknown, kUnknown, kUnknown});
+    EXPECT_EQ(out[1], kFree);
+    for (std::size_t i = 2; i < out.size(); ++i) EXPECT_EQ(out[i], kUnknown) << "frame " << i;
+    // and an obstacle is held through blind frames, then unknown, never free
+    SectorFilter g(1, 2);
+    EXPECT_EQ(run(g, {300, kUnknown, kUnknown, kUnknown}), (std::vector<std::uint16_t>{300, 300, 300, kUnknown}));
+}
+
+TEST(SectorFilter, TheNearestConfirmedDistanceWins) {
+    SectorFilter f(2, 1);  // an approaching obstacle: the k-th nearest of the window, never farther than k readings
+    EXPECT_EQ(run(f, {800, 700, 600, 500}), (std::vector<std::uint16_t>{kUnknown, 800, 700, 600}));
+}
+
+TEST(SectorFilter, ASeekOrLoopStartsTheWindowAgain) {
+    SectorFilter f(1, 3);
+    run(f, {300, 300, 300}, 0);
+    // frame 0 again (a loop): the old obstacle must not be held into the new pass
+    EXPECT_EQ(f.apply(all(kFree), kMax, 0, 0.0)[0], kFree);
+    SectorFilter g(1, 3);
+    run(g, {300, 300}, 0);
+    EXPECT_EQ(g.apply(all(kFree), kMax, 50, 5.0)[0], kFree);  // a 4.9 s jump
+    // the same frame again (a paused view recomputed) replaces its entry instead of counting twice
+    SectorFilter s(2, 0);
+    EXPECT_EQ(s.apply(all(300), kMax, 7, 0.7)[0], kUnknown);
+    EXPECT_EQ(s.apply(all(300), kMax, 7, 0.7)[0], kUnknown);
+    EXPECT_EQ(s.apply(all(300), kMax, 8, 0.8)[0], 300);
+}
+
+TEST(FlightMessages, CameraToBodyFrdFollowsTheMountingYaw) {
+    const cv::Vec3d ahead(0, 0, 5), right(2, 0, 0), below(0, 1, 0);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(ahead, 0) - cv::Vec3d(5, 0, 0)), 1e-12);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(right, 0) - cv::Vec3d(0, 2, 0)), 1e-12);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(below, 0) - cv::Vec3d(0, 0, 1)), 1e-12);
+    // a camera looking right: what it sees ahead is to the vehicle's right; looking back: behind
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(ahead, 90) - cv::Vec3d(0, 5, 0)), 1e-12);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(ahead, 180) - cv::Vec3d(-5, 0, 0)), 1e-12);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd(right, -90) - cv::Vec3d(2, 0, 0)), 1e-12);
+}
+
+TEST(FlightMessages, ObstaclesAreSentAsTheirNearestPointInsideTheAcceptedRange) {
+    config::PipelineConfig cfg;
+    cfg.mavlink.minDistanceCm = 50;
+    cfg.ground.farthestM = 20;
+    pipeline::FrameResult r;
+    obstacle::Obstacle a;
+    a.id = 7;
+    a.centerM = {0, 0, 4};
+    a.nearestM = 3.5;
+    obstacle::Obstacle nearOne;  // nearer than min_distance: moved onto it, not dropped
+    nearOne.id = 8;
+    nearOne.centerM = {0.3, 0, 0.4};
+    nearOne.nearestM = 0.2;
+    r.obstacles = {a, nearOne};
+    cfg.regions.mountYawDeg = 180;  // a rear camera
+    const auto m = flight::obstacle3dMessages(r, cfg, 1234);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0].obstacleId, 7);
+    EXPECT_EQ(m[0].frame, mavlink::kMavFrameBodyFrd);
+    EXPECT_EQ(m[0].timeBootMs, 1234u);
+    EXPECT_NEAR(m[0].x, -3.5, 1e-3);  // behind the vehicle, at the nearest member's distance
+    EXPECT_NEAR(m[0].y, 0, 1e-6);
+    EXPECT_FLOAT_EQ(m[0].minDistanceM, 0.5f);
+    EXPECT_FLOAT_EQ(m[0].maxDistanceM, 20.0f);
+    const float len = std::sqrt(m[1].x * m[1].x + m[1].y * m[1].y + m[1].z * m[1].z);
+    EXPECT_GE(len, m[1].minDistanceM);  // ArduPilot drops a point outside [min, max]
+    EXPECT_NEAR(len, 0.5, 1e-3);
+    EXPECT_LT(m[1].x, 0);  // still in the obstacle's direction: behind, and the camera's right is the vehicle's left
+    EXPECT_LT(m[1].y, 0);
+}
+
+TEST(FlightMessages, AFrameWithoutObstaclesSendsTheMarkerThatRetiresThePreviousPoints) {
+    config::PipelineConfig cfg;
+    const auto m = flight::obstacle3dMessages(pipeline::FrameResult{}, cfg, 99);
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_EQ(m[0].obstacleId, 0xFFFF);
+    EXPECT_EQ(m[0].x, 0);
+    EXPECT_EQ(m[0].timeBootMs, 99u);
+}
+
+TEST(FlightMessages, Obstacle3dRoundTripsThroughTheParser) {
+    mavlink::Encoder e(1, 196);
+    mavlink::ObstacleDistance3d m;
+    m.timeBootMs = 123456;
+    m.obstacleId = 42;
+    m.x = 1.5f;
+    m.y = -0.25f;
+    m.z = 0.75f;
+    m.minDistanceM = 0.2f;
+    m.maxDistanceM = 20.0f;
+    const auto bytes = e.encode(m);
+    EXPECT_EQ(bytes[7] | bytes[8] << 8 | bytes[9] << 16, 11037);
+    mavlink::Parser p;
+    p.feed(bytes.data(), bytes.size());
+    auto frame = p.next();
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(p.badCrc(), 0u);
+    auto d = mavlink::decodeObstacleDistance3d(*frame);
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->timeBootMs, 123456u);
+    EXPECT_EQ(d->obstacleId, 42);
+    EXPECT_EQ(d->x, 1.5f);
+    EXPECT_EQ(d->y, -0.25f);
+    EXPECT_EQ(d->z, 0.75f);
+    EXPECT_EQ(d->maxDistanceM, 20.0f);
+    EXPECT_EQ(d->frame, mavlink::kMavFrameBodyFrd);
+}
+
+TEST(LatencyStats, PercentilesByNearestRank) {
+    flight::LatencyStats s;
+    EXPECT_TRUE(std::isnan(s.median()));
+    for (int i = 1; i <= 100; ++i) s.add(i);
+    s.add(NAN);  // a frame without a capture time is not counted
+    EXPECT_EQ(s.count(), 100u);
+    EXPECT_EQ(s.median(), 50);
+    EXPECT_EQ(s.percentile(95), 95);
+    EXPECT_EQ(s.percentile(99), 99);
+    EXPECT_EQ(s.percentile(100), 100);
+}
+
+TEST(PacedSource, ARecordingIsReplayedAtItsFrameTimes) {
+    std::vector<StereoFrame> frames(6);
+    for (auto& f : frames) f.left = f.right = cv::Mat(4, 4, CV_8U, cv::Scalar(0));
+    capture::MemorySource clip(frames, 20.0);  // 20 frames/s: 0.25 s from the first to the last
+    capture::PacedSource paced(clip);
+    std::vector<std::int64_t> readAt, captured;
+    while (true) {
+        auto f = paced.read();
+        ASSERT_TRUE(f);
+        if (!f->has_value()) break;
+        readAt.push_back(steadyNowNs());
+        captured.push_back((*f)->captureNs);
+    }
+    ASSERT_EQ(readAt.size(), 6u);
+    for (std::size_t i = 1; i < 6; ++i) {
+        EXPECT_EQ(captured[i] - captured[0], static_cast<std::int64_t>(i) * 50'000'000) << "frame " << i;  // the schedule
+        EXPECT_GE(readAt[i], captured[i]) << "frame " << i << " returned before it was due";
+    }
+    // a loop back to frame 0 starts the schedule again instead of waiting for a time in the past
+    ASSERT_TRUE(paced.seek(0));
+    const std::int64_t before = steadyNowNs();
+    ASSERT_TRUE(paced.read());
+    EXPECT_LT(steadyNowNs() - before, 40'000'000);
+}
