@@ -52,7 +52,7 @@ parallax_core_library(ground
   PRIVATE opencv_imgproc)
 
 parallax_core_library(mavlink
-  SOURCES mavlink/mavlink.cpp mavlink/link.cpp
+  SOURCES mavlink/mavlink.cpp mavlink/link.cpp mavlink/tlog.cpp
   PUBLIC parallax::base)
 
 find_package(OpenSSL REQUIRED)
@@ -79,7 +79,7 @@ parallax_core_library(pipeline
 
 # The flight link: what the flight controller is sent (sector filter, 3D obstacles, latency).
 parallax_core_library(flight
-  SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp
+  SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp flight/link_monitor.cpp
   PUBLIC parallax::pipeline parallax::mavlink)
 
 # Everything an application needs from the engine.

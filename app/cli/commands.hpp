@@ -22,6 +22,7 @@ Handler addEvalCommand(CLI::App& app);
 Handler addBenchCommand(CLI::App& app);
 Handler addExportCommand(CLI::App& app);
 Handler addFlyCommand(CLI::App& app);
+Handler addMavlinkCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

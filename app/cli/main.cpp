@@ -2,6 +2,7 @@
 #include <iostream>
 #include <new>
 #include <opencv2/core/utils/logger.hpp>
+#include <functional>
 #include <map>
 
 #include "base/allocator.hpp"
@@ -74,12 +75,16 @@ int main(int argc, char** argv) {
     add(cli::addBenchCommand);
     add(cli::addExportCommand);
     add(cli::addFlyCommand);
+    add(cli::addMavlinkCommand);
     // An empty value ("--mavlink ''") never means "off" or "the default": every option that takes a value refuses it.
-    for (CLI::App* sub : app.get_subcommands({}))
-        for (CLI::Option* opt : sub->get_options())
+    std::function<void(CLI::App*)> refuseEmptyValues = [&](CLI::App* command) {
+        for (CLI::Option* opt : command->get_options())
             if (opt->get_items_expected_min() > 0)
                 opt->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty value is not accepted") : std::string(); },
                                           "", "NONEMPTY"));
+        for (CLI::App* sub : command->get_subcommands({})) refuseEmptyValues(sub);  // e.g. mavlink listen
+    };
+    for (CLI::App* sub : app.get_subcommands({})) refuseEmptyValues(sub);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -63,6 +63,41 @@ private:
     std::string m_uri;
 };
 
+/// A bound UDP socket: datagrams from anyone; send() answers the last sender.
+class UdpListener : public Link {
+public:
+    UdpListener(int fd, std::string uri) : m_fd(fd), m_uri(std::move(uri)) {}
+    Status send(const std::vector<std::uint8_t>& bytes) override {
+        if (m_peerLength == 0) return Status::error(m_uri + ": nobody has sent anything yet to answer");
+        if (::sendto(m_fd.get(), bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&m_peer), m_peerLength) < 0)
+            return Status::error(m_uri + ": send: " + errnoText());
+        return Status::ok();
+    }
+    Result<std::vector<std::uint8_t>> receive(int timeoutMs) override {
+        pollfd p{m_fd.get(), POLLIN, 0};
+        const int n = ::poll(&p, 1, timeoutMs);
+        if (n < 0) return errno == EINTR ? Result<std::vector<std::uint8_t>>(std::vector<std::uint8_t>{}) : Status::error("poll: " + errnoText());
+        if (n == 0) return std::vector<std::uint8_t>{};
+        std::vector<std::uint8_t> buf(65536);
+        m_peerLength = sizeof(m_peer);
+        const ssize_t got = ::recvfrom(m_fd.get(), buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&m_peer), &m_peerLength);
+        if (got < 0) {
+            m_peerLength = 0;
+            if (errno == EAGAIN || errno == EINTR) return std::vector<std::uint8_t>{};
+            return Status::error(m_uri + ": receive: " + errnoText());
+        }
+        buf.resize(static_cast<std::size_t>(got));
+        return buf;
+    }
+    std::string describe() const override { return m_uri; }
+
+private:
+    Fd m_fd;
+    std::string m_uri;
+    sockaddr_storage m_peer{};
+    socklen_t m_peerLength = 0;
+};
+
 class SerialLink : public Link {
 public:
     SerialLink(int fd, std::string uri) : m_fd(fd), m_uri(std::move(uri)) {}
@@ -121,6 +156,30 @@ Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const LinkAddress&
         return Status::error(uri + ": connect: " + why);
     }
     return std::unique_ptr<Link>(std::make_unique<UdpLink>(fd, uri));
+}
+
+Result<std::unique_ptr<Link>> bindUdp(const std::string& uri, const LinkAddress& a) {
+    const std::string host = a.host, port = std::to_string(a.port);
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_DGRAM;
+    hints.ai_flags = AI_PASSIVE;
+    addrinfo* found = nullptr;
+    if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
+        return Status::error(uri + ": cannot resolve " + host + ":" + port + ": " + gai_strerror(e));
+    const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, found->ai_protocol);
+    if (fd < 0) {
+        ::freeaddrinfo(found);
+        return Status::error(uri + ": socket: " + errnoText());
+    }
+    const int rc = ::bind(fd, found->ai_addr, found->ai_addrlen);
+    ::freeaddrinfo(found);
+    if (rc < 0) {
+        const std::string why = errnoText();
+        ::close(fd);
+        return Status::error(uri + ": cannot listen on " + host + ":" + port + ": " + why);
+    }
+    return std::unique_ptr<Link>(std::make_unique<UdpListener>(fd, uri));
 }
 
 Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const LinkAddress& a) {
@@ -188,6 +247,12 @@ Result<std::unique_ptr<Link>> openLink(const std::string& uri) {
     auto address = parseLinkUri(uri);
     if (!address) return address.status();
     return address->kind == LinkAddress::Kind::Udp ? openUdp(uri, *address) : openSerial(uri, *address);
+}
+
+Result<std::unique_ptr<Link>> openListener(const std::string& uri) {
+    auto address = parseLinkUri(uri);
+    if (!address) return address.status();
+    return address->kind == LinkAddress::Kind::Udp ? bindUdp(uri, *address) : openSerial(uri, *address);
 }
 
 }  // namespace parallax::mavlink

@@ -33,4 +33,9 @@ Result<LinkAddress> parseLinkUri(const std::string& uri);
 
 Result<std::unique_ptr<Link>> openLink(const std::string& uri);
 
+/// The listening end, for a tool that watches what a sender sends (parallax-cli mavlink listen): "udp:HOST:PORT"
+/// binds that local address (0.0.0.0 for every interface) and receives from any sender, replies going to the last
+/// one; "serial:..." is the same line as openLink.
+Result<std::unique_ptr<Link>> openListener(const std::string& uri);
+
 }  // namespace parallax::mavlink

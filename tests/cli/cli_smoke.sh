@@ -235,6 +235,58 @@ PY
     "$cli" fly --bundle bundle --source sample:clip --json - --no-pace 2> fly.err | stamp > flat.txt
     span_ms=$(( ($(tail -1 flat.txt) - $(head -1 flat.txt)) / 1000000 ))
     [ "$span_ms" -lt 3000 ] || fail "--no-pace must not wait for the frame times (took ${span_ms} ms)" ;;
+  mavlink_listen)
+    # What fly sent, read back by `mavlink listen`: from a .tlog (exact counts, the last sectors and 3D points as
+    # fly's JSON says it sent them) and live on UDP while fly flies; bad input refused by name.
+    "$cli" sample --out clip --frames 20 >/dev/null
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --out bundle --set mavlink.obstacle_distance_3d=true
+    "$cli" fly --bundle bundle --source sample:clip --no-pace --json - --record-mavlink fly.tlog > fly.jsonl 2> fly.err || { cat fly.err; fail "fly"; }
+    run_expect 0 "$cli" mavlink listen --tlog fly.tlog --json
+    python3 - out.txt fly.jsonl <<'PY' || fail "mavlink listen --tlog does not show what fly sent"
+import json, sys
+report = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+frames = [json.loads(l) for l in open(sys.argv[2]) if l.startswith('{"') and '"frame"' in l]
+m = report["messages"]
+assert m["OBSTACLE_DISTANCE"]["count"] == 20, m
+assert m["OBSTACLE_DISTANCE_3D"]["count"] == sum(len(f["link"]["obstacles_3d"]) for f in frames), m
+assert m["HEARTBEAT"]["count"] >= 1 and report["bad_crc"] == 0 and report["unknown"] == 0, report
+last = frames[-1]["link"]
+sent = [c if c == 65535 or c > report["max_distance_cm"] else max(c, 20) for c in last["sectors_cm"]]
+assert report["sectors_cm"] == sent, (report["sectors_cm"], sent)
+points = [p for p in last["obstacles_3d"] if p["id"] != 65535]
+assert [p["id"] for p in report["obstacles_3d"]] == [p["id"] for p in points], (report["obstacles_3d"], points)
+PY
+    run_expect 0 "$cli" mavlink listen --tlog fly.tlog
+    expect_in "OBSTACLE_DISTANCE " out.txt
+    expect_in "0 bad CRC" out.txt
+    expect_in "^" out.txt
+    # live: listen on a port, fly to it
+    port=$(( 20000 + RANDOM % 20000 ))
+    "$cli" mavlink listen "udp:127.0.0.1:$port" --duration "$(( 4 * ${PARALLAX_TIME_SCALE:-1} ))" --json > live.txt 2> live.err &
+    pid=$!
+    sleep 0.5
+    "$cli" fly --bundle bundle --source sample:clip --mavlink "udp:127.0.0.1:$port" --frames 15 2> fly.err || { cat fly.err; fail "fly to the listener"; }
+    wait "$pid" || { cat live.err; fail "mavlink listen must exit 0 after --duration"; }
+    python3 - live.txt <<'PY' || fail "mavlink listen on UDP did not see fly's messages"
+import json, sys
+report = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+m = report["messages"]
+assert m["OBSTACLE_DISTANCE"]["count"] == 15 and report["bad_crc"] == 0, report
+assert 8 <= m["OBSTACLE_DISTANCE"]["per_s"] <= 12, m  # the clip's 10 frames/s, paced
+PY
+    # bad input: neither or both sources, a malformed URI, a file that is not a tlog, a cut recording
+    run_expect 2 "$cli" mavlink listen
+    expect_in "give a link URI or --tlog FILE" out.txt
+    run_expect 2 "$cli" mavlink listen udp:127.0.0.1:70000
+    expect_in "is not a UDP port" out.txt
+    echo "not a tlog" > junk.tlog
+    run_expect 1 "$cli" mavlink listen --tlog junk.tlog
+    expect_in "junk.tlog: byte 0: no MAVLink frame after the time stamp" out.txt
+    head -c 100 fly.tlog > cut.tlog
+    run_expect 1 "$cli" mavlink listen --tlog cut.tlog
+    expect_in "the file ends inside a record" out.txt
+    run_expect 1 "$cli" mavlink listen --tlog missing.tlog
+    expect_in "missing.tlog: cannot read" out.txt ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

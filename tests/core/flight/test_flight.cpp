@@ -4,12 +4,14 @@
 // replay of a recording.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "capture/memory_source.hpp"
 #include "capture/paced_source.hpp"
 #include "flight/flight_messages.hpp"
 #include "flight/latency_stats.hpp"
+#include "flight/link_monitor.hpp"
 #include "flight/sector_filter.hpp"
 
 using namespace parallax;
@@ -211,4 +213,52 @@ TEST(PacedSource, ARecordingIsReplayedAtItsFrameTimes) {
     const std::int64_t before = steadyNowNs();
     ASSERT_TRUE(paced.read());
     EXPECT_LT(steadyNowNs() - before, 40'000'000);
+}
+
+TEST(LinkMonitor, PolarPlotPutsTheNoseUpAndTheRightOnTheRight) {
+    mavlink::ObstacleDistance m;
+    m.maxDistanceCm = 1000;
+    m.distancesCm.fill(0xFFFF);
+    m.distancesCm[0] = 500;   // ahead, half way out
+    m.distancesCm[18] = 1001; // right: free, on the rim
+    const std::string plot = flight::polarPlot(m, 4);
+    std::vector<std::string> rows;
+    for (std::size_t a = 0, b; (b = plot.find('\n', a)) != std::string::npos; a = b + 1) rows.push_back(plot.substr(a, b - a));
+    ASSERT_EQ(rows.size(), 9u);
+    const std::size_t centre = rows[4].find('^');
+    ASSERT_NE(centre, std::string::npos);
+    EXPECT_EQ(rows[2][centre], 'o');              // 2 rows above the vehicle (5 m of 10 m, radius 4)
+    EXPECT_EQ(rows[4][centre + 8], '.');          // right, on the rim (two characters per unit across)
+    EXPECT_EQ(std::count(plot.begin(), plot.end(), 'o'), 1);
+}
+
+TEST(LinkMonitor, CountsMessagesAndKeepsTheLatestScanOf3dPoints) {
+    mavlink::Encoder e(1, 196);
+    mavlink::Parser p;
+    flight::LinkMonitor monitor;
+    auto feed = [&](const std::vector<std::uint8_t>& bytes, double t) {
+        p.feed(bytes.data(), bytes.size());
+        while (auto f = p.next()) monitor.add(*f, t);
+    };
+    mavlink::ObstacleDistance3d a;
+    a.timeBootMs = 100;
+    a.obstacleId = 1;
+    a.x = 2;
+    mavlink::ObstacleDistance3d b = a;
+    b.obstacleId = 2;
+    feed(e.encode(a), 0.0);
+    feed(e.encode(b), 0.0);
+    EXPECT_EQ(monitor.obstacles3d().size(), 2u);  // one time_boot_ms: one scan
+    mavlink::ObstacleDistance3d marker;
+    marker.timeBootMs = 200;
+    marker.obstacleId = 0xFFFF;
+    feed(e.encode(marker), 0.1);
+    EXPECT_TRUE(monitor.obstacles3d().empty());  // the next frame had none
+    for (int i = 0; i < 11; ++i) feed(e.encode(mavlink::Heartbeat{}), 0.5 * i);
+    const auto rates = monitor.rates();
+    auto hb = std::find_if(rates.begin(), rates.end(), [](const auto& r) { return r.name == "HEARTBEAT"; });
+    ASSERT_NE(hb, rates.end());
+    EXPECT_EQ(hb->count, 11u);
+    EXPECT_NEAR(hb->perSecond, 2.0, 1e-9);  // over the last 5 s: 11 arrivals 0.5 s apart
+    EXPECT_NEAR(monitor.heartbeatAgeS(6.0), 1.0, 1e-9);
 }
