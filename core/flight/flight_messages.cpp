@@ -58,4 +58,10 @@ std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::Fram
     return out;
 }
 
+bool rangeSensorFacesCamera(std::uint8_t orientation, double mountYawDeg) {
+    if (orientation > 7) return false;
+    const double difference = std::remainder(orientation * 45.0 - mountYawDeg, 360.0);
+    return std::abs(difference) <= 22.5;
+}
+
 }  // namespace parallax::flight

@@ -31,4 +31,10 @@ cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg);
 std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
                                                             std::uint32_t timeBootMs);
 
+/// Whether a DISTANCE_SENSOR of this MAV_SENSOR_ORIENTATION looks where a camera yawed mountYawDeg looks, so that its
+/// reading may cull that camera's disparity: the eight horizontal orientations (0 = forward, 1 = yaw 45, ...
+/// 7 = yaw 315) within half their 45 deg step of the camera's yaw. A downward or upward rangefinder (the usual
+/// altitude lidar) measures something else and culls nothing.
+bool rangeSensorFacesCamera(std::uint8_t orientation, double mountYawDeg);
+
 }  // namespace parallax::flight

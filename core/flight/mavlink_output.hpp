@@ -5,6 +5,11 @@
 ///   - OBSTACLE_DISTANCE with the 72 sectors after the temporal SectorFilter (mavlink.obstacle_distance),
 ///   - OBSTACLE_DISTANCE_3D for each sphere obstacle (mavlink.obstacle_distance_3d),
 ///   - HEARTBEAT at 1 Hz.
+/// Several stereo heads (cameras mounted at different yaws) feed one output: every frame of any head sends one
+/// fused OBSTACLE_DISTANCE (per sector the nearest of the heads' filtered sectors, free where a head sees it free
+/// and none nearer, unknown only where no head sees) and one scan of every head's 3D obstacles, so the flight
+/// controller sees one proximity sensor whatever the number of cameras. A head silent for kHeadTimeoutS counts as
+/// seeing nothing. Identity (system/component id) and min_distance come from the first head's config.
 /// It measures each frame's latency from capture (FrameResult::captureNs) to its last byte handed to the link.
 #include <fstream>
 #include <memory>
@@ -37,23 +42,42 @@ public:
         FrameTimes,    ///< time fields are the frames' own times, the heartbeat goes with the frames (run's recordings)
         CaptureClock,  ///< time fields are capture times since this output started, the caller sends the heartbeat (fly)
     };
-    MavlinkOutput(const config::PipelineConfig& cfg, TimeBase timeBase);
+    MavlinkOutput(const config::PipelineConfig& cfg, TimeBase timeBase) : MavlinkOutput(std::vector<config::PipelineConfig>{cfg}, timeBase) {}
+    /// One config per head (its bundle's: mounting yaw, sector filter, 3D messages on or off).
+    MavlinkOutput(std::vector<config::PipelineConfig> heads, TimeBase timeBase);
+    static constexpr double kHeadTimeoutS = 0.5;
+    /// With several heads, 3D obstacle ids are head * kIdsPerHead + (tracked id mod kIdsPerHead).
+    static constexpr int kIdsPerHead = 10000;
     Status openLink(const std::string& uri);
     Status openRecording(const std::string& path);
-    /// Sends the frame's messages (and the heartbeat when it goes with the frames and is due).
-    Result<SentFrame> publish(const pipeline::FrameResult& r);
+    /// Sends the frame's messages (and the heartbeat when it goes with the frames and is due). Thread-safe: the heads'
+    /// engines call it from their own threads.
+    Result<SentFrame> publish(const pipeline::FrameResult& r, std::size_t head = 0);
     /// The 1 Hz heartbeat, for a caller with its own timer (TimeBase::CaptureClock).
     Status heartbeat();
-    /// A new source was opened (fly's reopen, a loop): the sector filter starts again.
-    void restart();
+    /// A head's source was opened again (fly's reopen, a loop): its sector filter starts again.
+    void restart(std::size_t head = 0);
     mavlink::Link* link() { return m_link.get(); }
     /// Latency of every frame published so far. Read it after the last publish.
     const LatencyStats& latency() const { return m_latency; }
+    std::size_t heads() const { return m_heads.size(); }
 
 private:
     Status emit(const std::vector<std::uint8_t>& bytes);
     double secondsSinceStart(std::int64_t steadyNs) const { return std::max(0.0, static_cast<double>(steadyNs - m_startNs) / 1e9); }
-    config::PipelineConfig m_cfg;
+    struct Head {
+        config::PipelineConfig cfg;
+        SectorFilter filter;
+        ground::SectorsCm sectorsCm{};  ///< its latest filtered sectors
+        std::uint16_t maxDistanceCm = 0;
+        std::vector<mavlink::ObstacleDistance3d> points;  ///< its latest obstacles (no marker), ids made unique
+        std::int64_t updatedNs = 0;                        ///< 0: nothing yet
+    };
+    bool fresh(const Head& h, std::int64_t nowNs) const {
+        return h.updatedNs != 0 && static_cast<double>(nowNs - h.updatedNs) <= kHeadTimeoutS * 1e9;
+    }
+    config::PipelineConfig m_cfg;  ///< the first head's: identity, min_distance
+    std::vector<Head> m_heads;
     TimeBase m_timeBase;
     std::int64_t m_startNs;
     std::mutex m_mutex;  ///< publish and heartbeat may come from two threads
@@ -61,7 +85,6 @@ private:
     std::unique_ptr<mavlink::Link> m_link;
     std::ofstream m_tlog;
     double m_lastHeartbeatS = -1e9;
-    SectorFilter m_filter;
     LatencyStats m_latency;
 };
 

@@ -287,6 +287,47 @@ PY
     expect_in "the file ends inside a record" out.txt
     run_expect 1 "$cli" mavlink listen --tlog missing.tlog
     expect_in "missing.tlog: cannot read" out.txt ;;
+  fly_two_cameras)
+    # Two heads, mounted at 0 and 180 deg, fused into one OBSTACLE_DISTANCE: the front sectors from the first, the rear
+    # ones from the second, the sides (seen by neither) unknown; the nearest reading wins where both see.
+    "$cli" sample --out clip --frames 20 >/dev/null
+    run_expect 0 "$cli" export --config "$src/samples/sample-flight.yaml" --calibration clip/calibration.yaml --out front
+    run_expect 0 "$cli" export --config "$src/samples/sample-flight.yaml" --calibration clip/calibration.yaml --out rear --set sectors.mount_yaw_deg=180
+    "$cli" fly --bundle front --source sample:clip --bundle rear --source sample:clip --json - --record-mavlink two.tlog > two.jsonl 2> fly.err ||
+      { cat fly.err; fail "fly with two cameras"; }
+    expect_in "head 1 (sample:clip): 20 frames" fly.err
+    python3 - two.jsonl <<'PY' || fail "the two heads are not fused as documented"
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1]) if '"frame"' in l]
+assert sorted(l["head"] for l in lines) == [0] * 20 + [1] * 20, [l["head"] for l in lines]
+U = 65535
+both = 0
+for l in lines:
+    own, fused = l["sectors_cm"], l["link"]["sectors_cm"]
+    mine, other = (0, 36) if l["head"] == 0 else (36, 0)
+    assert own[other] == U, (l["head"], l["frame"], own[other])  # each camera sees only its own side
+    if own[mine] != U and own[mine] <= 2000:
+        assert fused[mine] <= own[mine], (l["head"], l["frame"], fused[mine], own[mine])  # nearest wins, never farther
+    assert fused[18] == U and fused[54] == U, (fused[18], fused[54])  # the sides: no camera sees them
+    for s in range(72):  # free only where no camera sees an obstacle: never free beside a distance
+        if own[s] <= 2000 and own[s] != U:
+            assert fused[s] <= 2000, (s, own[s], fused[s])
+    if fused[0] != U and fused[36] != U:
+        both += 1
+assert both >= 30, f"front and rear both reported in only {both} of 40 messages"
+PY
+    run_expect 0 "$cli" mavlink listen --tlog two.tlog --json
+    python3 - out.txt <<'PY' || fail "mavlink listen: the fused message"
+import json, sys
+r = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+assert r["messages"]["OBSTACLE_DISTANCE"]["count"] == 40 and r["bad_crc"] == 0, r
+assert r["sectors_cm"][0] != 65535 and r["sectors_cm"][36] != 65535 and r["sectors_cm"][18] == 65535, r["sectors_cm"]
+PY
+    run_expect 2 "$cli" fly --bundle front --source sample:clip --bundle rear
+    expect_in "2 --bundle but 1 --source" out.txt
+    run_expect 2 "$cli" fly --bundle front --source sample:clip --bundle rear --source sample:clip --record rec
+    expect_in "--record keeps one camera's stream" out.txt
+    [ ! -e rec ] || fail "a refused flight must leave no recording" ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

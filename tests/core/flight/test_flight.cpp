@@ -5,13 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "capture/memory_source.hpp"
 #include "capture/paced_source.hpp"
 #include "flight/flight_messages.hpp"
 #include "flight/latency_stats.hpp"
 #include "flight/link_monitor.hpp"
+#include "flight/mavlink_output.hpp"
 #include "flight/sector_filter.hpp"
 
 using namespace parallax;
@@ -261,4 +264,53 @@ TEST(LinkMonitor, CountsMessagesAndKeepsTheLatestScanOf3dPoints) {
     EXPECT_EQ(hb->count, 11u);
     EXPECT_NEAR(hb->perSecond, 2.0, 1e-9);  // over the last 5 s: 11 arrivals 0.5 s apart
     EXPECT_NEAR(monitor.heartbeatAgeS(6.0), 1.0, 1e-9);
+}
+
+TEST(FlightMessages, ARangeSensorCullsOnlyTheCameraItFaces) {
+    EXPECT_TRUE(flight::rangeSensorFacesCamera(0, 0));     // forward rangefinder, forward camera
+    EXPECT_TRUE(flight::rangeSensorFacesCamera(4, 180));   // yaw 180, rear camera
+    EXPECT_TRUE(flight::rangeSensorFacesCamera(4, -170));
+    EXPECT_TRUE(flight::rangeSensorFacesCamera(7, -45));   // yaw 315 = -45
+    EXPECT_FALSE(flight::rangeSensorFacesCamera(0, 180));
+    EXPECT_FALSE(flight::rangeSensorFacesCamera(2, 0));    // right-facing, forward camera
+    EXPECT_FALSE(flight::rangeSensorFacesCamera(25, 0));   // MAV_SENSOR_ROTATION_PITCH_270: down (altitude)
+    EXPECT_FALSE(flight::rangeSensorFacesCamera(24, 0));   // up
+}
+
+namespace {
+
+pipeline::FrameResult frameWithSectors(std::int64_t index, std::initializer_list<std::pair<int, std::uint16_t>> readings) {
+    pipeline::FrameResult r;
+    r.index = index;
+    r.timestampS = 0.1 * static_cast<double>(index);
+    r.captureNs = steadyNowNs();
+    ground::Regions regions;
+    regions.maxDistanceCm = kMax;
+    regions.sectorsCm.fill(kUnknown);
+    for (auto [s, cm] : readings) regions.sectorsCm[static_cast<std::size_t>(s)] = cm;
+    r.regions = regions;
+    return r;
+}
+
+}  // namespace
+
+TEST(MavlinkOutput, TwoHeadsAreFusedNearestFirstAndASilentHeadSeesNothing) {
+    config::PipelineConfig front, rear;
+    front.mavlink.sectorHoldFrames = rear.mavlink.sectorHoldFrames = 0;
+    rear.regions.mountYawDeg = 180;
+    flight::MavlinkOutput out({front, rear}, flight::MavlinkOutput::TimeBase::CaptureClock);
+    ASSERT_TRUE(out.publish(frameWithSectors(0, {{0, 500}, {1, kFree}}), 0));
+    auto sent = out.publish(frameWithSectors(0, {{36, 700}, {0, 400}, {1, 900}, {2, kFree}}), 1);
+    ASSERT_TRUE(sent);
+    EXPECT_EQ(sent->sectorsCm[0], 400);      // both see it: the nearer
+    EXPECT_EQ(sent->sectorsCm[1], 900);      // free for one, 9 m for the other: 9 m, never free
+    EXPECT_EQ(sent->sectorsCm[2], kFree);    // free where one sees it free and none nearer
+    EXPECT_EQ(sent->sectorsCm[36], 700);
+    EXPECT_EQ(sent->sectorsCm[18], kUnknown);  // nobody sees it
+    // the rear head falls silent: after kHeadTimeoutS its sectors are no longer vouched for
+    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(flight::MavlinkOutput::kHeadTimeoutS * 1000) + 100));
+    sent = out.publish(frameWithSectors(1, {{0, 500}}), 0);
+    ASSERT_TRUE(sent);
+    EXPECT_EQ(sent->sectorsCm[0], 500);
+    EXPECT_EQ(sent->sectorsCm[36], kUnknown);
 }
