@@ -28,8 +28,10 @@ int main(int argc, char** argv) {
     QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
     parser.addOption(frameOption);
     QCommandLineOption viewOption("view", "Bring these views to the front (comma-separated dock names: 3d, topdown, classes, vdisparity, "
-                                          "udisparity, threshold, performance, ...)", "names");
+                                          "udisparity, threshold, performance, flightlink, ...)", "names");
     parser.addOption(viewOption);
+    QCommandLineOption tlogOption("tlog", "Show this MAVLink recording (.tlog) in the Flight link view", "file");
+    parser.addOption(tlogOption);
     parser.process(app);
 
     parallax::log::setSink([](parallax::log::Level level, const std::string& m) {
@@ -43,6 +45,8 @@ int main(int argc, char** argv) {
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     if (parser.isSet(viewOption))
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());
+    if (parser.isSet(tlogOption) && !window.openMavlinkRecording(parser.value(tlogOption)))
+        std::cerr << "cannot show " << parser.value(tlogOption).toStdString() << "\n";
     window.show();
     return QApplication::exec();
 }

@@ -76,7 +76,7 @@ std::string polarPlot(const mavlink::ObstacleDistance& m, int radiusRows) {
     return out;
 }
 
-std::string LinkMonitor::report(double nowS) const {
+std::string LinkMonitor::report(double nowS, bool withPlot) const {
     std::ostringstream o;
     char line[256];
     for (const auto& r : rates()) {
@@ -111,7 +111,8 @@ std::string LinkMonitor::report(double nowS) const {
                           s.angleOffsetDeg + (s.incrementF > 0 ? s.incrementF : s.increment) * nearest);
             o << line;
         }
-        o << "\n" << polarPlot(s);
+        o << "\n";
+        if (withPlot) o << polarPlot(s);
     }
     if (m_counts.count(mavlink::kObstacleDistance3dId)) {
         o << "3D obstacles (latest scan, time_boot_ms " << m_scanTimeMs << "): " << m_scan.size() << "\n";

@@ -43,8 +43,9 @@ public:
     const std::optional<mavlink::VfrHud>& vfrHud() const { return m_hud; }
     const std::optional<mavlink::LocalPositionNed>& localPosition() const { return m_position; }
 
-    /// A report for people: rates, heartbeat, sectors as a polar plot, 3D obstacles, inputs, errors.
-    std::string report(double nowS) const;
+    /// A report for people: rates, heartbeat, sectors (with a text polar plot unless withPlot is false), 3D obstacles,
+    /// inputs, errors.
+    std::string report(double nowS, bool withPlot = true) const;
 
 private:
     std::map<std::uint32_t, std::uint64_t> m_counts;

@@ -30,6 +30,7 @@ Status MavlinkOutput::openRecording(const std::string& path) {
 }
 
 Status MavlinkOutput::emit(const std::vector<std::uint8_t>& bytes) {
+    if (m_tap) m_tap(bytes);
     if (m_tlog.is_open()) {
         const auto us = static_cast<std::uint64_t>(
             std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());

@@ -12,6 +12,7 @@
 /// seeing nothing. Identity (system/component id) and min_distance come from the first head's config.
 /// It measures each frame's latency from capture (FrameResult::captureNs) to its last byte handed to the link.
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -58,6 +59,11 @@ public:
     /// A head's source was opened again (fly's reopen, a loop): its sector filter starts again.
     void restart(std::size_t head = 0);
     mavlink::Link* link() { return m_link.get(); }
+    /// Also hands every frame's bytes, as sent, to `tap` (the desk app's Flight link view decodes them).
+    void setTap(std::function<void(const std::vector<std::uint8_t>&)> tap) {
+        std::lock_guard lock(m_mutex);
+        m_tap = std::move(tap);
+    }
     /// Latency of every frame published so far. Read it after the last publish.
     const LatencyStats& latency() const { return m_latency; }
     std::size_t heads() const { return m_heads.size(); }
@@ -84,6 +90,7 @@ private:
     mavlink::Encoder m_encoder;
     std::unique_ptr<mavlink::Link> m_link;
     std::ofstream m_tlog;
+    std::function<void(const std::vector<std::uint8_t>&)> m_tap;
     double m_lastHeartbeatS = -1e9;
     LatencyStats m_latency;
 };

@@ -19,6 +19,8 @@
 #include "sim/clip.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/image_view.hpp"
+#include "views2d/flight_link_view.hpp"
+#include "flight/flight_messages.hpp"
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
 #include "sources/open_source_dialog.hpp"
@@ -414,6 +416,53 @@ private Q_SLOTS:
         QVERIFY(t->nextMark(-1) >= 1);
         t->toggleBookmark(3);
         QCOMPARE(t->bookmarks(), std::set<qint64>({1}));
+    }
+
+    void flightLinkShowsWhatFlyWouldSendAndATlog() {
+        // The Flight link view decodes the bytes of the same output `fly` uses: on a paused frame with the sector
+        // filter off, the sectors it shows are the result's, saturated as sent; then a .tlog written by that output
+        // is shown record by record, and a file that is not one is refused with the view unchanged.
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        config::PipelineConfig cfg = engine.config();
+        cfg.mavlink.sectorHoldFrames = 0;
+        QVERIFY(window.applyChange(cfg, "hold off"));
+        openAndShow(window, 2);
+        if (QTest::currentTestFailed()) return;
+        QVERIFY(window.raiseView("flightlink"));
+        const auto r = window.currentResult();
+        QVERIFY(r && r->regions);
+        const ui::FlightLinkView* view = window.flightLinkView();
+        QTRY_VERIFY_WITH_TIMEOUT(view->monitor().sectors().has_value(), 5000);
+        auto expected = flight::obstacleDistanceMessage(r->regions->sectorsCm, r->regions->maxDistanceCm, engine.config(), 0);
+        QTRY_VERIFY_WITH_TIMEOUT(view->monitor().sectors()->distancesCm == expected.distancesCm, 5000);
+        QCOMPARE(view->monitor().badCrc(), 0u);
+        const QString shot = QString(PARALLAX_UI_TEST_TMP) + "/flight_link.png";
+        QVERIFY(window.saveSnapshot("view.flightlink", shot));
+
+        const std::string tlog = std::string(PARALLAX_UI_TEST_TMP) + "/flight.tlog";
+        {
+            flight::MavlinkOutput out(engine.config(), flight::MavlinkOutput::TimeBase::FrameTimes);
+            QVERIFY(out.openRecording(tlog).isOk());
+            for (int i = 0; i < 3; ++i) {
+                pipeline::FrameResult f = *r;
+                f.index = i;
+                f.timestampS = 0.1 * i;
+                QVERIFY(out.publish(f));
+            }
+        }
+        QVERIFY(window.openMavlinkRecording(QString::fromStdString(tlog)));
+        QVERIFY(view->showingTlog());
+        const auto rates = view->monitor().rates();
+        auto od = std::find_if(rates.begin(), rates.end(), [](const auto& x) { return x.name == "OBSTACLE_DISTANCE"; });
+        QVERIFY(od != rates.end());
+        QCOMPARE(od->count, 3u);
+        const std::string junk = std::string(PARALLAX_UI_TEST_TMP) + "/junk.tlog";
+        std::ofstream(junk) << "not a tlog";
+        QVERIFY(!window.openMavlinkRecording(QString::fromStdString(junk)));
+        QVERIFY(view->showingTlog());  // the recording shown before stays
+        const auto ratesAfter = view->monitor().rates();
+        QCOMPARE(std::find_if(ratesAfter.begin(), ratesAfter.end(), [](const auto& x) { return x.name == "OBSTACLE_DISTANCE"; })->count, 3u);
     }
 
 private:

@@ -22,6 +22,7 @@
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
 #include "views2d/performance_view.hpp"
+#include "views2d/flight_link_view.hpp"
 #include "views2d/stage_images.hpp"
 #include "views2d/timeline.hpp"
 #include "views2d/top_down_view.hpp"
@@ -99,6 +100,7 @@ void MainWindow::buildViews() {
     m_uDisparityView = new ImageView("U-disparity: columns x disparity, look-ahead line", this);
     m_topDown = new TopDownView(this);
     m_performance = new PerformanceView(this);
+    m_flightLink = new FlightLinkView(this);
     m_scene = new SceneView(this);
     auto dock = [this](QWidget* w, const QString& title, const QString& name) {
         auto* d = new QDockWidget(title, this);
@@ -116,6 +118,7 @@ void MainWindow::buildViews() {
     QDockWidget* udisp = dock(m_uDisparityView, "U-disparity", "view.udisparity");
     QDockWidget* topDown = dock(m_topDown, "Top-down / sectors", "view.topdown");
     QDockWidget* perf = dock(m_performance, "Performance", "view.performance");
+    QDockWidget* flightLink = dock(m_flightLink, "Flight link", "view.flightlink");
     QDockWidget* scene = dock(m_scene, "3D", "view.3d");
     m_panel = new ParameterPanel(this);
     QDockWidget* params = dock(m_panel, "Parameters", "panel.parameters");
@@ -129,6 +132,7 @@ void MainWindow::buildViews() {
     tabifyDockWidget(disparity, udisp);
     tabifyDockWidget(obstacles, topDown);
     tabifyDockWidget(obstacles, perf);
+    tabifyDockWidget(obstacles, flightLink);
     tabifyDockWidget(obstacles, scene);
     for (QDockWidget* d : {left, right, disparity, obstacles}) d->raise();
     addDockWidget(Qt::RightDockWidgetArea, params);
@@ -167,6 +171,10 @@ void MainWindow::buildActions() {
         if (!dir.isEmpty()) exportBundle(dir);
     });
     file->addAction("&Import drone bundle (compare)...", this, &MainWindow::chooseBundleImport);
+    file->addAction("Open &MAVLink recording (.tlog)...", this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, "Open MAVLink recording", {}, "MAVLink telemetry logs (*.tlog);;All files (*)");
+        if (!path.isEmpty()) openMavlinkRecording(path);
+    });
     file->addSeparator();
     m_recordAction = file->addAction("&Record raw stream...");
     m_recordAction->setCheckable(true);
@@ -312,6 +320,16 @@ bool MainWindow::raiseView(const QString& name) {
     return false;
 }
 
+bool MainWindow::openMavlinkRecording(const QString& path) {
+    if (Status s = m_flightLink->openTlog(path); !s) {
+        showError(QString::fromStdString(s.message()));
+        return false;
+    }
+    raiseView("view.flightlink");
+    statusBar()->showMessage("showing " + path + " in the Flight link view (Back to the pipeline returns)", 8000);
+    return true;
+}
+
 void MainWindow::showFramePaused(qint64 index) {
     m_playAction->setChecked(false);
     m_engine.seek(index);
@@ -440,6 +458,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_lastShownMs = now;
     const auto* runner = m_engine.runner();
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
+    m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));
     if (runner && runner->recording()) m_recLabel->setText(QString("REC %1 frames").arg(runner->framesRecorded()));

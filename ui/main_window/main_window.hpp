@@ -18,6 +18,7 @@ namespace parallax::ui {
 class ImageView;
 class ParameterPanel;
 class PerformanceView;
+class FlightLinkView;
 class SceneView;
 class TopDownView;
 class Timeline;
@@ -57,6 +58,9 @@ public:
     QStringList changesSinceLoaded() const;
     /// Brings the view dock named `name` ("3d" or "view.3d") to the front; false when there is none.
     bool raiseView(const QString& name);
+    /// Shows a .tlog recording in the Flight link view (and raises it); errors are shown and nothing changes.
+    bool openMavlinkRecording(const QString& path);
+    FlightLinkView* flightLinkView() const { return m_flightLink; }
     /// Pauses playback and shows frame `index`.
     void showFramePaused(qint64 index);
     std::int64_t framesShown() const { return m_framesShown; }
@@ -107,6 +111,7 @@ private:
     ImageView* m_uDisparityView = nullptr;
     TopDownView* m_topDown = nullptr;
     PerformanceView* m_performance = nullptr;
+    FlightLinkView* m_flightLink = nullptr;
     SceneView* m_scene = nullptr;
     ParameterPanel* m_panel = nullptr;
     QSlider* m_frameSlider = nullptr;
