@@ -67,15 +67,15 @@ parallax_core_library(sim
   PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 parallax_core_library(eval
-  SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp
+  SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp eval/obstacle_score.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 
 parallax_core_library(pipeline
   SOURCES pipeline/pipeline.cpp pipeline/sources.cpp pipeline/runner.cpp pipeline/evaluation.cpp pipeline/engine.cpp
-          pipeline/clip_recorder.cpp pipeline/result_io.cpp
+          pipeline/clip_recorder.cpp pipeline/result_io.cpp pipeline/clip_score.cpp
   PUBLIC parallax::config parallax::capture parallax::calib parallax::stereo parallax::eval parallax::filter parallax::obstacle parallax::ground
-  PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
+  PRIVATE parallax::sim nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs yaml-cpp)
 
 # The flight link: what the flight controller is sent (sector filter, 3D obstacles, latency).
 parallax_core_library(flight

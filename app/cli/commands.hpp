@@ -23,6 +23,7 @@ Handler addBenchCommand(CLI::App& app);
 Handler addExportCommand(CLI::App& app);
 Handler addFlyCommand(CLI::App& app);
 Handler addMavlinkCommand(CLI::App& app);
+Handler addScoreCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

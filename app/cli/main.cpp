@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     add(cli::addExportCommand);
     add(cli::addFlyCommand);
     add(cli::addMavlinkCommand);
+    add(cli::addScoreCommand);
     // An empty value ("--mavlink ''") never means "off" or "the default": every option that takes a value refuses it.
     std::function<void(CLI::App*)> refuseEmptyValues = [&](CLI::App* command) {
         for (CLI::Option* opt : command->get_options())

@@ -137,7 +137,7 @@ Result<FrameResult> Pipeline::process(const StereoFrame& frame, const SensorInpu
     return finish(std::move(*matched));
 }
 
-Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInputs& inputs) {
+Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInputs& inputs, const cv::Mat* givenDisparityPx) {
     MatchedFrame m;
     m.snapshot = snapshot();
     if (!m.snapshot) return Status::error("pipeline is not configured");
@@ -186,6 +186,16 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
         fast = m_mode.update(cfg.mode, r.speedMps, nearestRange) == filter::ModeSelector::Mode::Fast;
         r.matcherMode = fast ? "fast" : "slow";
         if (fast) matcher = snap.fastMatcher.get();
+    }
+    if (givenDisparityPx) {
+        if (givenDisparityPx->size() != r.leftGray.size() || givenDisparityPx->type() != CV_32FC1)
+            return Status::error(where + "the given disparity must be CV_32F and the size of the rectified view");
+        cv::Mat valid = (*givenDisparityPx > 0) & (*givenDisparityPx < std::numeric_limits<float>::infinity());
+        r.rawDisparity = stereo::DisparityMap::fromFloat(*givenDisparityPx, valid, 0, snap.numDisparities);
+        r.matcherName = "given disparity";
+        m.spreadPx = 0;  // exact outlines
+        timer.lap("match");
+        return m;
     }
     m.spreadPx = matchingSpreadPx(cfg, fast);
     if (Status s = matcher->compute(r.leftGray, r.rightGray, r.rawDisparity); !s) return Status::error(where + s.message());

@@ -55,7 +55,9 @@ public:
     /// Applies config and calibration. On failure the previous configuration stays in force.
     Status configure(const config::PipelineConfig& config, const calib::StereoCalibration& calibration);
     Result<FrameResult> process(const StereoFrame& frame, const SensorInputs& inputs = {});
-    Result<MatchedFrame> match(const StereoFrame& frame, const SensorInputs& inputs);
+    /// givenDisparityPx, when set (CV_32F px of the rectified left view; <= 0 or not finite = invalid), is used instead of
+    /// the matcher's: the rest of the path is the same. `score` gets the sectors of the ground truth this way.
+    Result<MatchedFrame> match(const StereoFrame& frame, const SensorInputs& inputs, const cv::Mat* givenDisparityPx = nullptr);
     Result<FrameResult> finish(MatchedFrame&& matched);
 
     /// The configuration now in force (a copy; thread-safe).

@@ -328,6 +328,42 @@ PY
     run_expect 2 "$cli" fly --bundle front --source sample:clip --bundle rear --source sample:clip --record rec
     expect_in "--record keeps one camera's stream" out.txt
     [ ! -e rec ] || fail "a refused flight must leave no recording" ;;
+  score)
+    # parallax-cli score on a sim clip: with a look-ahead that holds the box (margin 4 m) every obstacle to find is
+    # found, near where it is, and few sectors are missed; with sphere components too small to count nothing is found
+    # and the score says so (recall 0, every obstacle never found); bad manifests are refused by name. (A sector miss
+    # is built by hand in ObstacleScore.*: the truth's sectors take the same path, size filters included.)
+    "$cli" sample --out clips/a --frames 20 >/dev/null
+    printf 'clips:\n  - source: sample:clips/a\n    weight: 2\n  - source: sample:clips/a\n' > manifest.yaml
+    run_expect 0 "$cli" score --clips manifest.yaml --config "$src/samples/sample-flight.yaml" --set threshold.margin_m=4 --json good.json --markdown good.md
+    expect_in "| mean |" out.txt
+    [ -s good.md ] || fail "--markdown wrote nothing"
+    run_expect 0 "$cli" score --clips manifest.yaml --config "$src/samples/sample-flight.yaml" --set threshold.margin_m=4 \
+      --set obstacle.min_area_px=1000000 --json blind.json
+    python3 - good.json blind.json <<'PY' || fail "scores are not as documented"
+import json, sys
+good, blind = (json.load(open(p)) for p in sys.argv[1:3])
+g, b = good["mean"], blind["mean"]
+assert len(good["clips"]) == 2 and good["clips"][0]["weight"] == 2 and g["frames"] == 40, good
+assert g["obstacles"]["to_find"] > 0 and g["obstacles"]["recall"] == 1.0, g["obstacles"]
+assert g["obstacles"]["precision"] >= 0.9 and g["obstacles"]["centre_error_share"] < 0.05, g["obstacles"]
+assert g["sectors"]["missed_share"] < 0.05 and g["unsupervised"]["density"] > 0.5, g
+assert b["obstacles"]["recall"] == 0.0 and b["obstacles"]["never_found"] > 0, b["obstacles"]
+assert b["sectors"] == g["sectors"], (b["sectors"], g["sectors"])  # the sphere path's filter does not touch the sectors
+assert g["frames_per_second"] > 0 and g["match_ms"] > 0
+PY
+    printf 'clips: []\n' > empty.yaml
+    run_expect 1 "$cli" score --clips empty.yaml
+    expect_in "empty.yaml: expected a non-empty list" out.txt
+    printf 'clips:\n  - source: sample:clips/a\n    wieght: 2\n' > typo.yaml
+    run_expect 1 "$cli" score --clips typo.yaml
+    expect_in "typo.yaml: clips[0]: unknown key \`wieght\`" out.txt
+    printf 'clips:\n  - source: sample:clips/a\n    weight: -1\n' > weight.yaml
+    run_expect 1 "$cli" score --clips weight.yaml
+    expect_in "weight must be a positive number" out.txt
+    printf 'clips:\n  - source: sample:clips/missing\n' > missing.yaml
+    run_expect 1 "$cli" score --clips missing.yaml
+    expect_in "missing" out.txt ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

@@ -11,6 +11,7 @@
 #include "eval/dataset.hpp"
 #include "eval/ground_truth.hpp"
 #include "eval/metrics.hpp"
+#include "eval/obstacle_score.hpp"
 #include "support/test_support.hpp"
 
 using namespace parallax;
@@ -143,4 +144,78 @@ TEST(Dataset, BadManifestsNameTheProblem) {
     EXPECT_NE(eval::loadDataset(dir + "/m.yaml").error().find("m.yaml:2: scene needs"), std::string::npos);
     std::ofstream(dir + "/e.yaml") << "root: .\n";
     EXPECT_NE(eval::loadDataset(dir + "/e.yaml").error().find("non-empty 'scenes'"), std::string::npos);
+}
+
+// ---- obstacle-level scores (eval/obstacle_score.hpp), on hand-built frames ----
+
+namespace {
+
+parallax::eval::TrueObstacle trueObstacle(int id, cv::Vec3d centre, double radius, bool whole = true) {
+    parallax::eval::TrueObstacle t;
+    t.id = id;
+    t.centerM = centre;
+    t.radiusM = radius;
+    t.farthestM = cv::norm(centre) + radius;
+    t.seenWhole = whole;
+    return t;
+}
+
+}  // namespace
+
+TEST(ObstacleScore, AMissedObstacleAFalseDetectionAndAFragment) {
+    using namespace parallax::eval;
+    const std::vector<TrueObstacle> truth = {trueObstacle(1, {0, 0, 4}, 0.5), trueObstacle(2, {2, 0, 4}, 0.5),
+                                             trueObstacle(3, {0, 0, 30}, 1.0)};  // beyond the look-ahead: need not be found
+    const std::vector<Detection> found = {{{0.1, 0, 4.1}, 0.45},   // obstacle 1, 3 % off
+                                          {{0.2, 0.1, 4.2}, 0.2},  // a fragment of obstacle 1: neither found nor false
+                                          {{-3, 0, 5}, 0.3}};      // nothing there: false
+    const FrameMatch m = matchFrame(truth, found, 8.0);
+    EXPECT_EQ(m.toFind, 2);  // 1 and 2
+    EXPECT_EQ(m.found, 1);   // 2 is missed
+    EXPECT_EQ(m.detections, 3);
+    EXPECT_EQ(m.falseDetections, 1);
+    ASSERT_EQ(m.centreErrorShare.size(), 1u);
+    EXPECT_NEAR(m.centreErrorShare[0], std::sqrt(0.02) / 4.0, 1e-9);
+    EXPECT_NEAR(m.radiusErrorShare[0], 0.05 / 4.0, 1e-9);
+    // an obstacle cut by the border is not to be found, and matching it is not false either
+    const FrameMatch cut = matchFrame({trueObstacle(4, {0, 0, 3}, 0.5, false)}, {{{0, 0, 3}, 0.5}}, 8.0);
+    EXPECT_EQ(cut.toFind, 0);
+    EXPECT_EQ(cut.falseDetections, 0);
+}
+
+TEST(ObstacleScore, ALateDetectionIsTimedFromTheFrameItHadToBeFound) {
+    using namespace parallax::eval;
+    FirstDetections first;
+    const auto box = trueObstacle(7, {0, 0, 5}, 0.5);
+    first.add(matchFrame({box}, {}, 3.0), 0.0);               // beyond the look-ahead: not yet
+    first.add(matchFrame({box}, {}, 8.0), 0.1);               // inside: to be found from here
+    first.add(matchFrame({box}, {}, 8.0), 0.2);               // missed
+    first.add(matchFrame({box}, {{{0, 0, 5}, 0.5}}, 8.0), 0.3);  // found, 0.2 s late
+    first.add(matchFrame({box}, {{{0, 0, 5}, 0.5}}, 8.0), 0.4);
+    first.add(matchFrame({trueObstacle(8, {1, 0, 5}, 0.5)}, {}, 8.0), 0.4);  // another, never found
+    EXPECT_EQ(first.delaysS().count(), 1u);
+    EXPECT_NEAR(first.delaysS().median(), 0.2, 1e-12);
+    EXPECT_EQ(first.neverFound(), 1);
+}
+
+TEST(ObstacleScore, ASectorReportedFreeWhereTheTruthIsBlockedIsAMiss) {
+    using namespace parallax::eval;
+    std::array<std::uint16_t, 72> truth, matcher;
+    truth.fill(0xFFFF);
+    matcher.fill(0xFFFF);
+    truth[0] = 400, matcher[0] = 450;    // both blocked: 0.5 m off
+    truth[1] = 500, matcher[1] = 2001;   // the miss
+    truth[2] = 2001, matcher[2] = 2001;  // both free
+    truth[3] = 2001, matcher[3] = 1000;  // a false obstacle: 10 m off (free counts as max)
+    truth[4] = 300;                      // matcher unknown
+    SectorComparison c;
+    c.add(matcher, truth, 2000);
+    EXPECT_EQ(c.covered, 5);
+    EXPECT_EQ(c.truthBlocked, 3);
+    EXPECT_EQ(c.missed, 1);
+    EXPECT_EQ(c.unknown, 1);
+    EXPECT_NEAR(c.missedShare(), 1.0 / 3.0, 1e-12);
+    EXPECT_EQ(c.errorM.count(), 3u);  // sectors 0, 1, 3
+    EXPECT_NEAR(c.errorM.median(), 10.0, 1e-9);
+    EXPECT_NEAR(c.errorM.percentile(0), 0.5, 1e-9);
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <thread>
 
 #include "capture/memory_source.hpp"
@@ -313,4 +314,40 @@ TEST(MavlinkOutput, TwoHeadsAreFusedNearestFirstAndASilentHeadSeesNothing) {
     ASSERT_TRUE(sent);
     EXPECT_EQ(sent->sectorsCm[0], 500);
     EXPECT_EQ(sent->sectorsCm[36], kUnknown);
+}
+
+TEST(MavlinkOutput, HeadsPublishFromTheirOwnThreads) {
+    // fly's cameras publish from their engines' threads while the heartbeat timer sends: every frame's messages go
+    // out whole (the parser finds every one, no CRC error), none is lost. Run under ThreadSanitizer in CI.
+    config::PipelineConfig front, rear;
+    rear.regions.mountYawDeg = 180;
+    front.mavlink.sendObstacles3d = rear.mavlink.sendObstacles3d = true;
+    flight::MavlinkOutput out({front, rear}, flight::MavlinkOutput::TimeBase::CaptureClock);
+    std::mutex bytesMutex;
+    mavlink::Parser parser;
+    out.setTap([&](const std::vector<std::uint8_t>& bytes) {
+        std::lock_guard lock(bytesMutex);
+        parser.feed(bytes.data(), bytes.size());
+    });
+    constexpr int kFrames = 50;
+    auto fly = [&](std::size_t head) {
+        for (int i = 0; i < kFrames; ++i) ASSERT_TRUE(out.publish(frameWithSectors(i, {{head == 0 ? 0 : 36, 500}}), head));
+    };
+    std::thread a(fly, 0), b(fly, 1), beat([&] {
+        for (int i = 0; i < 10; ++i) ASSERT_TRUE(out.heartbeat());
+    });
+    a.join();
+    b.join();
+    beat.join();
+    int sectors = 0, points = 0, heartbeats = 0;
+    while (auto f = parser.next()) {
+        sectors += f->messageId == mavlink::kObstacleDistanceId;
+        points += f->messageId == mavlink::kObstacleDistance3dId;
+        heartbeats += f->messageId == mavlink::kHeartbeatId;
+    }
+    EXPECT_EQ(parser.badCrc(), 0u);
+    EXPECT_EQ(sectors, 2 * kFrames);
+    EXPECT_EQ(points, 2 * kFrames);  // no obstacles: one empty-scan marker per message
+    EXPECT_EQ(heartbeats, 10);
+    EXPECT_EQ(out.latency().count(), 2u * kFrames);
 }

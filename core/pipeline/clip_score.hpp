@@ -1,0 +1,59 @@
+#pragma once
+/// Scoring a configuration on recorded clips (`parallax-cli score`, and the objective a tuner optimises): with
+/// ground truth (a sim clip's ground_truth.jsonl and disparity/), obstacle recall and precision, centre and radius
+/// error, time to first detection, and the sector error against the sectors the ground-truth disparity gives through
+/// the same code path; on any clip, scores that need no truth: disparity density, temporal stability of the sectors
+/// and of the obstacle set, and the road profile's residual. What each rewards and how it can be fooled: docs/tuning.md.
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "base/status.hpp"
+#include "config/pipeline_config.hpp"
+
+namespace parallax::pipeline {
+
+/// One entry of a clips manifest (YAML: `clips: [{source, weight, calibration}]`, paths relative to the manifest).
+struct ClipEntry {
+    std::string source;       ///< any source URI; sample:REL is resolved against the manifest's folder
+    double weight = 1.0;
+    std::string calibration;  ///< as --calibration; empty: the source's own
+};
+Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path);
+
+struct ClipScore {
+    std::string source;
+    double weight = 1.0;
+    int frames = 0;
+    // With ground truth (hasTruth); NaN where a ratio has no denominator.
+    bool hasTruth = false;
+    int toFind = 0, found = 0, detections = 0, falseDetections = 0;
+    double recall = NAN, precision = NAN;
+    double centreErrorMedian = NAN, radiusErrorMedian = NAN;  ///< shares of the range
+    double firstDetectionMedianS = NAN, firstDetectionMaxS = NAN;
+    int neverFound = 0;
+    double sectorErrorMedianM = NAN, sectorErrorP95M = NAN;
+    double sectorMissedShare = NAN;   ///< of the truth's blocked sector readings, reported free: the crash-makers
+    double sectorUnknownShare = NAN;  ///< of the truth's known sector readings, reported unknown
+    // Without ground truth.
+    double density = NAN;              ///< valid share of the filtered disparity
+    double sectorChangeM = NAN;        ///< mean |change| of a sector's distance between frames, after the camera's motion
+    double sectorFlipShare = NAN;      ///< share of sector readings that flip between blocked and free from the frame before
+    double obstacleCountChange = NAN;  ///< mean |change| of the number of sphere obstacles between frames
+    double roadResidualPx = NAN;       ///< median |d - profile| over the pixels classed road
+    double roadFoundShare = NAN;       ///< frames with a road profile
+    // Cost.
+    double framesPerSecond = NAN;  ///< of the processing alone (sum of the stage times), this machine
+    double matchMs = NAN;          ///< mean matcher time per frame
+};
+
+/// Runs every frame of the clip through the pipeline with `config` (and, with ground truth, a second pipeline on the
+/// true disparity). progress(done, total) after each frame.
+Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,
+                            const std::function<void(int, int)>& progress = {});
+
+/// The weighted mean of each score over the clips (a score missing from a clip leaves it out of that mean).
+ClipScore meanScore(const std::vector<ClipScore>& clips);
+
+}  // namespace parallax::pipeline
