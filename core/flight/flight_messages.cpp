@@ -21,10 +21,19 @@ mavlink::ObstacleDistance obstacleDistanceMessage(const ground::SectorsCm& secto
     return m;
 }
 
-cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg) {
-    const double forward = cameraM[2], right = cameraM[0], down = cameraM[1];
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg, double mountPitchDeg, const cv::Vec3d& mountOffsetFrdM) {
+    double forward = cameraM[2], right = cameraM[0], down = cameraM[1];
+    // Pitch up about the right axis: the camera's forward axis points (cos p, 0, -sin p) in FRD.
+    const double pitch = mountPitchDeg * CV_PI / 180.0;
+    const double f1 = std::cos(pitch) * forward + std::sin(pitch) * down, d1 = -std::sin(pitch) * forward + std::cos(pitch) * down;
+    forward = f1;
+    down = d1;
     const double yaw = mountYawDeg * CV_PI / 180.0;  // clockwise seen from above = about +z (down)
-    return {std::cos(yaw) * forward - std::sin(yaw) * right, std::sin(yaw) * forward + std::cos(yaw) * right, down};
+    return cv::Vec3d(std::cos(yaw) * forward - std::sin(yaw) * right, std::sin(yaw) * forward + std::cos(yaw) * right, down) + mountOffsetFrdM;
+}
+
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, const ground::RegionParams& m) {
+    return cameraToBodyFrd(cameraM, m.mountYawDeg, m.mountPitchDeg, {m.mountForwardM, m.mountRightM, m.mountDownM});
 }
 
 std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
@@ -47,12 +56,16 @@ std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::Fram
     for (const auto& o : r.obstacles) {
         const double centreM = cv::norm(o.centerM);
         if (!(centreM > 0) || !std::isfinite(centreM)) continue;
-        // The nearest member's distance, kept inside what the flight controller accepts; a relative 1e-5 inside the
-        // bounds, so that the length it computes from the rounded floats does not fall a hair outside them.
-        double nearestM = std::isfinite(o.nearestM) && o.nearestM > 0 ? o.nearestM : centreM;
-        nearestM = std::clamp(nearestM, minM * (1 + 1e-5), maxM * (1 - 1e-5));
+        // The nearest point, from the vehicle's centre, kept inside what the flight controller accepts; a relative 1e-5
+        // inside the bounds, so that the length it computes from the rounded floats does not fall a hair outside them.
+        const double nearestM = std::isfinite(o.nearestM) && o.nearestM > 0 ? o.nearestM : centreM;
+        cv::Vec3d body = cameraToBodyFrd(o.centerM * (nearestM / centreM), cfg.regions);
+        const double length = cv::norm(body);
+        if (!(length > 0)) body = cameraToBodyFrd(o.centerM, cfg.regions.mountYawDeg, cfg.regions.mountPitchDeg) * (std::max(minM, 0.01) / centreM);
+        const double bounded = std::clamp(cv::norm(body), minM * (1 + 1e-5), maxM * (1 - 1e-5));
+        body *= bounded / cv::norm(body);
         const auto id = static_cast<std::uint16_t>(std::clamp(o.id, 0, 0xFFFE));
-        out.push_back(message(id, cameraToBodyFrd(o.centerM * (nearestM / centreM), cfg.regions.mountYawDeg)));
+        out.push_back(message(id, body));
     }
     if (out.empty()) out.push_back(message(std::numeric_limits<std::uint16_t>::max(), {0, 0, 0}));
     return out;

@@ -19,8 +19,11 @@ mavlink::ObstacleDistance obstacleDistanceMessage(const ground::SectorsCm& secto
                                                   const config::PipelineConfig& cfg, std::uint64_t timeUsec);
 
 /// A point in the left rectified camera frame (x right, y down, z forward) in the vehicle's body FRD frame (x forward,
-/// y right, z down) for a camera whose axis is yawed mountYawDeg to the right of forward.
-cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg);
+/// y right, z down, from the vehicle's centre) for a camera whose axis is pitched mountPitchDeg up and then yawed
+/// mountYawDeg to the right of forward, sitting at (forward, right, down) metres from the centre.
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, double mountYawDeg, double mountPitchDeg = 0, const cv::Vec3d& mountOffsetFrdM = {});
+/// The same with the mounting of a config (sectors.mount_*).
+cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, const ground::RegionParams& mount);
 
 /// One OBSTACLE_DISTANCE_3D per sphere obstacle: its nearest point (on the ray through the centre, at the nearest
 /// member's distance: ArduPilot keeps the nearest distance per face, and its margins are measured from there), in

@@ -15,6 +15,8 @@ struct RegionParams {
     double targetBearingDeg = 0.0;
     double targetDistanceM = 20.0;
     double mountYawDeg = 0.0;
+    double mountPitchDeg = 0.0;
+    double mountForwardM = 0.0, mountRightM = 0.0, mountDownM = 0.0;
 
     template <class V>
     static void describe(V&& v) {
@@ -49,6 +51,18 @@ struct RegionParams {
         v(&RegionParams::mountYawDeg, Spec<double>("sectors.mount_yaw_deg").label("Camera mounting yaw").unit("deg")
               .help("Yaw of the camera axis relative to the vehicle's forward axis, positive to the right; rotates the 72 sectors.")
               .range(-180.0, 180.0).step(1.0).droneKey("sectors.mount_yaw_deg"));
+        v(&RegionParams::mountPitchDeg, Spec<double>("sectors.mount_pitch_deg").label("Camera mounting pitch").unit("deg")
+              .help("Pitch of the camera axis, positive up. Applied to the OBSTACLE_DISTANCE_3D points; the 72 sectors assume a "
+                    "level camera (their ranges are along the camera's rays).")
+              .range(-90.0, 90.0).step(1.0));
+        v(&RegionParams::mountForwardM, Spec<double>("sectors.mount_forward_m").label("Camera position forward").unit("m")
+              .help("Where the left camera sits, ahead of the vehicle's centre (negative: behind). The sectors and 3D points are "
+                    "sent from the centre, as the flight controller takes them.")
+              .range(-5.0, 5.0).step(0.01));
+        v(&RegionParams::mountRightM, Spec<double>("sectors.mount_right_m").label("Camera position right").unit("m")
+              .help("Where the left camera sits, right of the vehicle's centre (negative: left).").range(-5.0, 5.0).step(0.01));
+        v(&RegionParams::mountDownM, Spec<double>("sectors.mount_down_m").label("Camera position down").unit("m")
+              .help("Where the left camera sits, below the vehicle's centre (negative: above). 3D points only.").range(-5.0, 5.0).step(0.01));
     }
 };
 

@@ -133,6 +133,35 @@ void completeRegions(Regions& regions, const ViewGeometry& view, const RegionPar
     }
     regions.waypoint = chooseWaypoint(regions.grids, view, params);
     regions.sectorsCm = toSectors(regions.grids, view, params.mountYawDeg);
+    if (params.mountForwardM != 0 || params.mountRightM != 0)
+        regions.sectorsCm = fromVehicleCentre(regions.sectorsCm, sectorMaxDistanceCm(view.farthestM), params.mountForwardM, params.mountRightM);
+}
+
+SectorsCm fromVehicleCentre(const SectorsCm& cameraSectors, std::uint16_t maxDistanceCm, double forwardM, double rightM) {
+    if (forwardM == 0 && rightM == 0) return cameraSectors;
+    SectorsCm out = cameraSectors;
+    std::array<double, kSectorCount> nearest;
+    nearest.fill(std::numeric_limits<double>::infinity());
+    auto place = [&](double bearingDeg, double rangeM) {
+        const double x = forwardM + rangeM * std::cos(bearingDeg / kDegPerRad), y = rightM + rangeM * std::sin(bearingDeg / kDegPerRad);
+        double b = std::atan2(y, x) * kDegPerRad;
+        if (b < 0) b += 360.0;
+        const int bin = static_cast<int>(std::lround(b / kSectorDeg)) % kSectorCount;
+        nearest[static_cast<std::size_t>(bin)] = std::min(nearest[static_cast<std::size_t>(bin)], std::hypot(x, y));
+        return std::hypot(x, y);
+    };
+    for (int i = 0; i < kSectorCount; ++i) {
+        const std::uint16_t cm = cameraSectors[static_cast<std::size_t>(i)];
+        if (cm == kSectorUnknown || cm > maxDistanceCm) continue;
+        const double rangeM = cm / 100.0, centre = i * kSectorDeg;
+        place(centre - kSectorDeg / 2, rangeM);
+        place(centre + kSectorDeg / 2, rangeM);
+        const double own = place(centre, rangeM);
+        nearest[static_cast<std::size_t>(i)] = std::min(nearest[static_cast<std::size_t>(i)], own);
+    }
+    for (int i = 0; i < kSectorCount; ++i)
+        if (std::isfinite(nearest[static_cast<std::size_t>(i)])) out[static_cast<std::size_t>(i)] = sectorDistanceCm(nearest[static_cast<std::size_t>(i)], maxDistanceCm);
+    return out;
 }
 
 void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const RegionParams& params, std::int64_t frameIndex,

@@ -116,4 +116,11 @@ Waypoint chooseWaypoint(const std::vector<GridRegion>& grids, const ViewGeometry
 /// Per-sector nearest distance of the grids' obstacles (raw depth, no margin), in cm, rotated by the mounting yaw.
 SectorsCm toSectors(const std::vector<GridRegion>& grids, const ViewGeometry& view, double mountYawDeg);
 
+/// Sectors measured from a camera at (forwardM, rightM) of the vehicle's centre, as seen from the centre: each blocked
+/// sector's range is placed at its bearing and both edges from the camera, moved by the offset and binned again by
+/// bearing from the centre at the nearest range; a blocked sector also keeps its own (moved) range, so no obstacle is
+/// lost to a bin boundary. Free and unknown sectors keep their state (at z_f an offset of decimetres turns a bearing
+/// by a fraction of a degree). The identity for a camera at the centre.
+SectorsCm fromVehicleCentre(const SectorsCm& cameraSectors, std::uint16_t maxDistanceCm, double forwardM, double rightM);
+
 }  // namespace parallax::ground

@@ -17,6 +17,7 @@
 #include "flight/link_monitor.hpp"
 #include "flight/mavlink_output.hpp"
 #include "flight/sector_filter.hpp"
+#include "ground/regions.hpp"
 
 using namespace parallax;
 using flight::SectorFilter;
@@ -350,4 +351,32 @@ TEST(MavlinkOutput, HeadsPublishFromTheirOwnThreads) {
     EXPECT_EQ(points, 2 * kFrames);  // no obstacles: one empty-scan marker per message
     EXPECT_EQ(heartbeats, 10);
     EXPECT_EQ(out.latency().count(), 2u * kFrames);
+}
+
+TEST(FlightMessages, PitchAndOffsetPlaceTheCameraOnTheVehicle) {
+    // pitched up 90 deg: the camera looks up (-z in FRD); its right stays right
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd({0, 0, 5}, 0, 90) - cv::Vec3d(0, 0, -5)), 1e-12);
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd({1, 0, 0}, 0, 90) - cv::Vec3d(0, 1, 0)), 1e-12);
+    // pitched down 30 deg: ahead becomes ahead and below
+    const cv::Vec3d down30 = flight::cameraToBodyFrd({0, 0, 2}, 0, -30);
+    EXPECT_NEAR(down30[0], 2 * std::cos(CV_PI / 6), 1e-12);
+    EXPECT_NEAR(down30[2], 2 * std::sin(CV_PI / 6), 1e-12);
+    // a rear camera 0.3 m behind the centre and 0.1 m below: a point 2 m behind it is 2.3 m behind the centre
+    EXPECT_LT(cv::norm(flight::cameraToBodyFrd({0, 0, 2}, 180, 0, {-0.3, 0, 0.1}) - cv::Vec3d(-2.3, 0, 0.1)), 1e-12);
+}
+
+TEST(Sectors, FromTheVehicleCentreOfAnOffsetCamera) {
+    ground::SectorsCm cam;
+    cam.fill(ground::kSectorUnknown);
+    cam[0] = 300;           // 3 m straight ahead of the camera
+    cam[1] = kFree;
+    cam[18] = 200;          // 2 m to its right
+    // camera 0.5 m ahead of the centre: ahead is 3.5 m from the centre; right is atan(2/0.5) = 76 deg, sqrt(4.25) m
+    const auto centred = ground::fromVehicleCentre(cam, kMax, 0.5, 0);
+    EXPECT_EQ(centred[0], 350);
+    EXPECT_EQ(centred[1], kFree);            // free and unknown keep their state
+    EXPECT_EQ(centred[36], kUnknown);
+    EXPECT_EQ(centred[15], 206);             // the obstacle at bearing 76 deg, sqrt(0.25 + 4) m: bin 15
+    EXPECT_LE(centred[18], 206);             // and its own sector keeps it (moved), never lost to the bin boundary
+    EXPECT_EQ(ground::fromVehicleCentre(cam, kMax, 0, 0), cam);  // a camera at the centre: unchanged
 }
