@@ -82,10 +82,16 @@ parallax_core_library(flight
   SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp flight/link_monitor.cpp
   PUBLIC parallax::pipeline parallax::mavlink)
 
+# The tuner: search spaces over registry keys, the search, its trials and report.
+parallax_core_library(tune
+  SOURCES tune/search_space.cpp tune/tuner.cpp
+  PUBLIC parallax::pipeline parallax::config
+  PRIVATE yaml-cpp opencv_imgproc opencv_imgcodecs)
+
 # Everything an application needs from the engine.
 add_library(parallax_core INTERFACE)
 add_library(parallax::core ALIAS parallax_core)
-target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink parallax::flight)
+target_link_libraries(parallax_core INTERFACE parallax::pipeline parallax::sim parallax::config parallax::eval parallax::deploy parallax::mavlink parallax::flight parallax::tune)
 
 # Point clouds through PCL, for the desktop app's 3D view (its own directory: PCL is found only there).
 if(PARALLAX_BUILD_GUI AND NOT PARALLAX_FUZZ)

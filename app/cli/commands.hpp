@@ -24,6 +24,7 @@ Handler addExportCommand(CLI::App& app);
 Handler addFlyCommand(CLI::App& app);
 Handler addMavlinkCommand(CLI::App& app);
 Handler addScoreCommand(CLI::App& app);
+Handler addTuneCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

@@ -364,6 +364,28 @@ PY
     printf 'clips:\n  - source: sample:clips/missing\n' > missing.yaml
     run_expect 1 "$cli" score --clips missing.yaml
     expect_in "missing" out.txt ;;
+  tune)
+    # tune on a tiny clip: trials.csv, a best.yaml that run accepts, the report and its plots; the same command again
+    # evaluates nothing; bad spaces and objectives are refused.
+    "$cli" sample --out clips/a --frames 6 >/dev/null
+    printf 'clips:\n  - source: sample:clips/a\n' > manifest.yaml
+    printf 'keys:\n  census.window: {min: 5, max: 9}\n  stereo.algorithm: [census, sad]\n' > space.yaml
+    run_expect 0 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t --set threshold.margin_m=4
+    expect_in "tune: 4 trials (0 from an earlier run)" out.txt
+    for f in best.yaml trials.csv report.md score_by_trial.png effect_census_window.png effect_stereo_algorithm.png; do
+      [ -s "t/$f" ] || fail "tune must write $f"
+    done
+    [ "$(grep -c '^[0-9]' t/trials.csv)" -eq 4 ] || fail "trials.csv must hold the base and 3 trials"
+    run_expect 0 "$cli" run --source sample:clips/a --config t/best.yaml --out run --frames 2
+    run_expect 0 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t --set threshold.margin_m=4
+    expect_in "tune: 4 trials (4 from an earlier run)" out.txt
+    run_expect 1 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t --seed 2
+    expect_in "holds a tune of another space, objective or seed" out.txt
+    printf 'keys:\n  census.windw: {}\n' > typo.yaml
+    run_expect 1 "$cli" tune --clips manifest.yaml --space typo.yaml --budget 3 --out t2
+    expect_in "did you mean census.window?" out.txt
+    run_expect 2 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t2 --objective fastest
+    expect_in "expected obstacles, sectors or unsupervised" out.txt ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

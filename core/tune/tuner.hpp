@@ -1,0 +1,70 @@
+#pragma once
+/// The tuner (`parallax-cli tune`): searches a SearchSpace for the configuration that scores best on clips.
+/// Method: the base config first, then quasi-random exploration (a Halton sequence, shifted by the seed) over 60 % of
+/// the budget, then local refinement around the best so far (Gaussian steps in the unit cube that shrink while they
+/// fail to improve; enum and list keys switch with probability 1/4). Deterministic for a seed; resumable: every trial
+/// is appended to DIR/trials.csv as it finishes, and a rerun takes the trials already there instead of evaluating them
+/// (the same command resumes where it stopped; a larger budget keeps the base and the exploration done).
+/// Why this method and how it compares with plain random search: docs/tuning.md.
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pipeline/clip_score.hpp"
+#include "tune/search_space.hpp"
+
+namespace parallax::tune {
+
+/// What is minimised (lower is better; +inf where the clips cannot say).
+enum class Objective {
+    Obstacles,     ///< sector misses first, then recall, then centre error (needs ground truth)
+    Sectors,       ///< sector misses first, then the p95 sector error (needs ground truth)
+    Unsupervised,  ///< flips, sector change and density: for clips without ground truth
+};
+Result<Objective> parseObjective(const std::string& name);
+const char* objectiveName(Objective o);
+double objectiveValue(Objective o, const pipeline::ClipScore& mean);
+
+struct Trial {
+    int index = 0;                    ///< 0: the base config
+    std::string phase;                ///< base, explore, refine
+    std::vector<std::string> values;  ///< each dimension's value as text
+    double objective = INFINITY;
+    std::string status = "ok";        ///< ok, slow (under --min-fps), failed: why
+    double recall = NAN, precision = NAN, sectorsMissed = NAN, sectorP95M = NAN, density = NAN, flips = NAN, fps = NAN;
+    double seconds = 0;
+};
+
+/// How candidates are drawn: the default, or plain random search (for comparison, docs/tuning.md).
+enum class Method { ExploreRefine, Random };
+Result<Method> parseMethod(const std::string& name);
+const char* methodName(Method m);
+
+struct TuneSettings {
+    SearchSpace space;
+    Method method = Method::ExploreRefine;
+    Objective objective = Objective::Obstacles;
+    int budget = 20;  ///< trials after the base
+    std::uint32_t seed = 1;
+    double minFps = 0;  ///< slower configs are rejected (status "slow")
+    config::PipelineConfig base;
+    std::string outDir;
+};
+
+struct TuneResult {
+    std::vector<Trial> trials;
+    int best = 0;    ///< index into trials
+    int reused = 0;  ///< trials taken from an earlier run in the same folder
+};
+
+using Evaluate = std::function<Result<pipeline::ClipScore>(const config::PipelineConfig&)>;
+
+/// Runs (or resumes) the search; progress(done, total) after each trial. A folder holding a tune of another space,
+/// objective or seed is refused, untouched.
+Result<TuneResult> runTune(const TuneSettings& settings, const Evaluate& evaluate, const std::function<void(int, int)>& progress = {});
+
+/// DIR/best.yaml (a valid config), DIR/report.md with DIR/score_by_trial.png and DIR/effect_<key>.png.
+Status writeTuneReport(const TuneSettings& settings, const TuneResult& result);
+
+}  // namespace parallax::tune
