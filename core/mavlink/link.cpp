@@ -135,11 +135,14 @@ speed_t baudConstant(int baud) {
     }
 }
 
-Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const LinkAddress& a) {
+/// A UDP socket for HOST:PORT: connected to it (a sender: the peer fixed, an ephemeral local port) or bound to it (a
+/// listener). Returns the descriptor.
+Result<int> udpSocket(const std::string& uri, const LinkAddress& a, bool listen) {
     const std::string host = a.host, port = std::to_string(a.port);
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_DGRAM;
+    hints.ai_flags = listen ? AI_PASSIVE : 0;
     addrinfo* found = nullptr;
     if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
         return Status::error(uri + ": cannot resolve " + host + ":" + port + ": " + gai_strerror(e));
@@ -148,38 +151,26 @@ Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const LinkAddress&
         ::freeaddrinfo(found);
         return Status::error(uri + ": socket: " + errnoText());
     }
-    const int rc = ::connect(fd, found->ai_addr, found->ai_addrlen);  // fixes the peer; binds an ephemeral local port
+    const int rc = listen ? ::bind(fd, found->ai_addr, found->ai_addrlen) : ::connect(fd, found->ai_addr, found->ai_addrlen);
     ::freeaddrinfo(found);
     if (rc < 0) {
         const std::string why = errnoText();
         ::close(fd);
-        return Status::error(uri + ": connect: " + why);
+        return Status::error(uri + (listen ? ": cannot listen on " + host + ":" + port + ": " : ": connect: ") + why);
     }
-    return std::unique_ptr<Link>(std::make_unique<UdpLink>(fd, uri));
+    return fd;
+}
+
+Result<std::unique_ptr<Link>> openUdp(const std::string& uri, const LinkAddress& a) {
+    auto fd = udpSocket(uri, a, false);
+    if (!fd) return fd.status();
+    return std::unique_ptr<Link>(std::make_unique<UdpLink>(*fd, uri));
 }
 
 Result<std::unique_ptr<Link>> bindUdp(const std::string& uri, const LinkAddress& a) {
-    const std::string host = a.host, port = std::to_string(a.port);
-    addrinfo hints{};
-    hints.ai_family = AF_UNSPEC;
-    hints.ai_socktype = SOCK_DGRAM;
-    hints.ai_flags = AI_PASSIVE;
-    addrinfo* found = nullptr;
-    if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
-        return Status::error(uri + ": cannot resolve " + host + ":" + port + ": " + gai_strerror(e));
-    const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, found->ai_protocol);
-    if (fd < 0) {
-        ::freeaddrinfo(found);
-        return Status::error(uri + ": socket: " + errnoText());
-    }
-    const int rc = ::bind(fd, found->ai_addr, found->ai_addrlen);
-    ::freeaddrinfo(found);
-    if (rc < 0) {
-        const std::string why = errnoText();
-        ::close(fd);
-        return Status::error(uri + ": cannot listen on " + host + ":" + port + ": " + why);
-    }
-    return std::unique_ptr<Link>(std::make_unique<UdpListener>(fd, uri));
+    auto fd = udpSocket(uri, a, true);
+    if (!fd) return fd.status();
+    return std::unique_ptr<Link>(std::make_unique<UdpListener>(*fd, uri));
 }
 
 Result<std::unique_ptr<Link>> openSerial(const std::string& uri, const LinkAddress& a) {

@@ -232,9 +232,13 @@ PY
     grep -q '"latency_ms":{"median":' summary.json || fail "no latency summary in the JSON"
     expect_in "latency capture -> MAVLink sent: median" fly.err
     expect_in "CP_DELAY" fly.err
-    "$cli" fly --bundle bundle --source sample:clip --json - --no-pace 2> fly.err | stamp > flat.txt
+    # --no-pace on a clip of 8 frames at 1 frame/s (7 s paced): flat out it takes a fraction of that, even under
+    # the sanitizers (about 0.1 s a frame)
+    "$cli" sample --out slow --frames 8 --fps 1 >/dev/null
+    "$cli" fly --bundle bundle --source sample:slow --json - --no-pace 2> fly.err | stamp > flat.txt
+    [ "$(wc -l < flat.txt)" -eq 8 ] || { cat fly.err; fail "fly --no-pace must send 8 frames"; }
     span_ms=$(( ($(tail -1 flat.txt) - $(head -1 flat.txt)) / 1000000 ))
-    [ "$span_ms" -lt 3000 ] || fail "--no-pace must not wait for the frame times (took ${span_ms} ms)" ;;
+    [ "$span_ms" -lt 3500 ] || fail "--no-pace must not wait for the frame times (7000 ms paced, took ${span_ms} ms)" ;;
   mavlink_listen)
     # What fly sent, read back by `mavlink listen`: from a .tlog (exact counts, the last sectors and 3D points as
     # fly's JSON says it sent them) and live on UDP while fly flies; bad input refused by name.

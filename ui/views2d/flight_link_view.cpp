@@ -118,6 +118,14 @@ void FlightLinkView::addResult(const pipeline::FrameResult& r, const config::Pip
         m_config = cfg;
     }
     auto sent = m_output->publish(r);
+    // What the flight controller would have sent back (DISTANCE_SENSOR, VFR_HUD): on the desk, the clip's tracks.
+    char line[160];
+    std::snprintf(line, sizeof line, "inputs: speed %.2f m/s (%s)", r.speedMps, r.speedFromTelemetry ? "telemetry" : "manual");
+    m_inputs = line;
+    for (const auto& c : r.culling) {
+        std::snprintf(line, sizeof line, ", %s %.2f m (%s)", c.sensor.c_str(), c.distanceM, c.status.c_str());
+        m_inputs += line;
+    }
     takeDecoded();
     if (sent && std::isfinite(sent->latencyMs)) m_lastLatencyMs = sent->latencyMs;
 }
@@ -187,6 +195,7 @@ void FlightLinkView::refresh(double nowS) {
         std::snprintf(line, sizeof line, "sector filter: confirm %d, hold %d frames; 3D %s\n", m_config.mavlink.sectorConfirmFrames,
                       m_config.mavlink.sectorHoldFrames, m_config.mavlink.sendObstacles3d ? "on" : "off");
         text += line;
+        if (!m_inputs.empty()) text += m_inputs + "\n";
     }
     m_text->setText(QString::fromStdString(text));
 }

@@ -65,6 +65,7 @@ private:
     config::PipelineConfig m_config;
     mavlink::Parser m_parser;
     double m_lastLatencyMs = 0;
+    std::string m_inputs;  ///< the last result's speed and range inputs, as text (on the desk they come from the clip)
     // .tlog
     std::optional<std::vector<mavlink::TlogRecord>> m_tlog;
     QString m_tlogPath;
