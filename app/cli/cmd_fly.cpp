@@ -35,6 +35,7 @@ struct FlyOptions {
 };
 
 using Clock = std::chrono::steady_clock;
+constexpr std::size_t kMaxCameras = 8;  ///< each has its own pipeline, matcher threads and capture thread
 
 /// The newest speed and range readings from the flight controller, with their arrival times. Speeds are
 /// passed on as received: the pipeline judges them (threshold.max_speed_mps), counts and reports what it
@@ -160,10 +161,7 @@ public:
                 capture::StereoSource& input = m_o.noPace ? *opened->source : paced;
                 m_out.restart(head.index);  // a reopened or looped source: the sector filter's window starts again
                 pipeline::Engine engine(head.pipe, input, none, [&](pipeline::FrameResult&& r) { publish(head, r); }, options);
-                const Status status = [&] {
-                    RunningEngine registered(engine);
-                    return engine.run();
-                }();
+                const Status status = engine.run();  // a signal stops it through the process's cancellation
                 if (status) {
                     reopenDelayMs = 250;
                     if (stopRequested() || (m_o.frames >= 0 && head.done >= m_o.frames)) break;
@@ -208,8 +206,7 @@ int flyCommand(const FlyOptions& o) {
     if (o.bundles.size() != o.sources.size())
         return failUsage("fly: " + std::to_string(o.bundles.size()) + " --bundle but " + std::to_string(o.sources.size()) +
                          " --source: give one bundle per camera, in the same order");
-    if (o.bundles.size() > static_cast<std::size_t>(RunningEngine::kMaxEngines))
-        return failUsage("fly: at most " + std::to_string(RunningEngine::kMaxEngines) + " cameras");
+    if (o.bundles.size() > kMaxCameras) return failUsage("fly: at most " + std::to_string(kMaxCameras) + " cameras");
     if (o.bundles.size() > 1 && !o.recordClip.empty()) return failUsage("fly: --record keeps one camera's stream; fly one camera to record it");
 
     // Every bundle is read and configured, and every source opened, before anything is written or started: a flight

@@ -237,9 +237,7 @@ int runCommand(const RunOptions& o) {
         capture::PacedSource paced(source);  // --pace: at the recording's frame times, as the camera delivered them
         pipeline::Engine engine(pipe, o.pace ? static_cast<capture::StereoSource&>(paced) : source, tracks, sink,
                                 {o.frames < 0 ? -1 : o.frames - done, !o.serial, {}, recorder.get()});
-        setRunningEngine(&engine);
         status = engine.run();
-        setRunningEngine(nullptr);
         dropped += engine.framesDropped();
         if (!status || !writeError || stopRequested() || !o.loop || (o.frames >= 0 && done >= o.frames)) break;
         if (Status s = source.seek(o.start); !s) {

@@ -27,7 +27,7 @@ Result<std::optional<StereoFrame>> PacedSource::read() {
     for (std::int64_t now = steadyNowNs(); now < dueNs && !cancel::requested(); now = steadyNowNs())
         std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(dueNs - now, cancel::kPollMs * 1'000'000LL)));
     // A frame read a little late (a slow disk, a busy CPU) was captured when it was due: the lateness is latency.
-    frame.captureNs = dueNs;
+    frame.captureNs = std::min(dueNs, steadyNowNs());  // a wait ended early by cancellation is not in the future
     return f;
 }
 

@@ -73,6 +73,7 @@ void SectorComparison::add(const std::array<std::uint16_t, 72>& matcherCm, const
         this->truthBlocked += truthBlocked;
         if (matcher == kUnknown) {
             ++unknown;
+            missed += truthBlocked;  // an obstacle the flight controller is not told of
             continue;
         }
         const bool matcherBlocked = matcher <= maxDistanceCm;

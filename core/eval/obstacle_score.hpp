@@ -61,7 +61,8 @@ struct SectorComparison {
     Percentiles errorM;          ///< |distance difference| where either reports an obstacle (m)
     int covered = 0;             ///< sector readings compared
     int truthBlocked = 0;        ///< of those, an obstacle in the truth
-    int missed = 0;              ///< the truth is blocked, the matcher says free: the misses that crash a drone
+    int missed = 0;              ///< the truth is blocked, the matcher says free or unknown (ArduPilot and PX4 ignore
+                                 ///< unknown): the misses that crash a drone
     int unknown = 0;             ///< the truth is known, the matcher says unknown
     void add(const std::array<std::uint16_t, 72>& matcherCm, const std::array<std::uint16_t, 72>& truthCm, std::uint16_t maxDistanceCm);
     double missedShare() const { return truthBlocked > 0 ? static_cast<double>(missed) / truthBlocked : 0.0; }

@@ -71,6 +71,29 @@ std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::Fram
     return out;
 }
 
+std::vector<mavlink::ObstacleDistance3d> sectorPoints(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,
+                                                      const config::PipelineConfig& cfg, std::uint32_t timeBootMs) {
+    const double minM = cfg.mavlink.minDistanceCm / 100.0;
+    const double maxM = std::max(cfg.ground.farthestM, minM + 0.01);
+    std::vector<mavlink::ObstacleDistance3d> out;
+    for (std::size_t i = 0; i < sectorsCm.size(); ++i) {
+        const std::uint16_t cm = sectorsCm[i];
+        if (cm == ground::kSectorUnknown || cm > maxDistanceCm) continue;
+        const double range = std::clamp(cm / 100.0, minM * (1 + 1e-5), maxM * (1 - 1e-5));  // as the sectors saturate
+        const double bearing = static_cast<double>(i) * ground::kSectorDeg * CV_PI / 180.0;
+        mavlink::ObstacleDistance3d m;
+        m.timeBootMs = timeBootMs;
+        m.frame = mavlink::kMavFrameBodyFrd;
+        m.obstacleId = 0xFFFF;
+        m.x = static_cast<float>(range * std::cos(bearing));
+        m.y = static_cast<float>(range * std::sin(bearing));
+        m.minDistanceM = static_cast<float>(minM);
+        m.maxDistanceM = static_cast<float>(maxM);
+        out.push_back(m);
+    }
+    return out;
+}
+
 bool rangeSensorFacesCamera(std::uint8_t orientation, double mountYawDeg) {
     if (orientation > 7) return false;
     const double difference = std::remainder(orientation * 45.0 - mountYawDeg, 360.0);

@@ -34,6 +34,11 @@ cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, const ground::RegionParams& 
 std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
                                                             std::uint32_t timeBootMs);
 
+/// Each blocked sector as an OBSTACLE_DISTANCE_3D point (id UINT16_MAX: not a tracked obstacle) at its bearing and
+/// range, level with the vehicle's centre: what keeps a 3D scan from reading farther than the sectors sent with it.
+std::vector<mavlink::ObstacleDistance3d> sectorPoints(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,
+                                                      const config::PipelineConfig& cfg, std::uint32_t timeBootMs);
+
 /// Whether a DISTANCE_SENSOR of this MAV_SENSOR_ORIENTATION looks where a camera yawed mountYawDeg looks, so that its
 /// reading may cull that camera's disparity: the eight horizontal orientations (0 = forward, 1 = yaw 45, ...
 /// 7 = yaw 315) within half their 45 deg step of the camera's yaw. A downward or upward rangefinder (the usual

@@ -90,11 +90,6 @@ Result<SentFrame> MavlinkOutput::publish(const pipeline::FrameResult& r, std::si
                 if (out == ground::kSectorUnknown || cm < out) out = cm;
             }
         }
-        if (m_cfg.mavlink.sendSectors) {
-            const auto usec = static_cast<std::uint64_t>(timeS * 1e6);
-            if (Status s = emit(m_encoder.encode(obstacleDistanceMessage(sent.sectorsCm, sent.maxDistanceCm, m_cfg, usec))); !s) return s;
-            sent.sectorsSent = true;
-        }
         // One scan of every fresh head's obstacles under this frame's time (ArduPilot takes one time_boot_ms as one
         // scan: interleaved scans of two heads would each replace the other's).
         bool any3d = false;
@@ -106,11 +101,22 @@ Result<SentFrame> MavlinkOutput::publish(const pipeline::FrameResult& r, std::si
                 sent.obstacles3d.push_back(m);
             }
         }
+        // With both messages on, ArduPilot lets a 3D scan replace the faces the sectors filled: the scan carries every
+        // blocked sector as a point too, so no face reads farther than its sectors; and it goes first, so the sectors
+        // of this frame are the last word until the next frame's scan (which ArduPilot applies one message late).
+        if (any3d && m_cfg.mavlink.sendSectors)
+            for (auto& m : sectorPoints(sent.sectorsCm, sent.maxDistanceCm, m_cfg, timeBootMs)) sent.obstacles3d.push_back(m);
         if (any3d && sent.obstacles3d.empty()) sent.obstacles3d = obstacle3dMessages(pipeline::FrameResult{}, m_cfg, timeBootMs);
         for (const auto& m : sent.obstacles3d)
             if (Status s = emit(m_encoder.encode(m)); !s) return s;
+        if (m_cfg.mavlink.sendSectors) {
+            const auto usec = static_cast<std::uint64_t>(timeS * 1e6);
+            if (Status s = emit(m_encoder.encode(obstacleDistanceMessage(sent.sectorsCm, sent.maxDistanceCm, m_cfg, usec))); !s) return s;
+            sent.sectorsSent = true;
+        }
         sent.latencyMs = r.captureNs != 0 ? static_cast<double>(steadyNowNs() - r.captureNs) / 1e6 : NAN;
         m_latency.add(sent.latencyMs);
+        if (timeS < m_lastHeartbeatS) m_lastHeartbeatS = -1e9;  // the frames' clock went back (a loop): beat again at once
         heartbeatDue = m_timeBase == TimeBase::FrameTimes && timeS - m_lastHeartbeatS >= 1.0;
         if (heartbeatDue) m_lastHeartbeatS = timeS;
     }

@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 
 namespace parallax::mavlink {
 namespace {
@@ -68,8 +69,15 @@ class UdpListener : public Link {
 public:
     UdpListener(int fd, std::string uri) : m_fd(fd), m_uri(std::move(uri)) {}
     Status send(const std::vector<std::uint8_t>& bytes) override {
-        if (m_peerLength == 0) return Status::error(m_uri + ": nobody has sent anything yet to answer");
-        if (::sendto(m_fd.get(), bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&m_peer), m_peerLength) < 0)
+        sockaddr_storage peer{};
+        socklen_t length = 0;
+        {
+            std::lock_guard lock(m_peerMutex);
+            peer = m_peer;
+            length = m_peerLength;
+        }
+        if (length == 0) return Status::error(m_uri + ": nobody has sent anything yet to answer");
+        if (::sendto(m_fd.get(), bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&peer), length) < 0)
             return Status::error(m_uri + ": send: " + errnoText());
         return Status::ok();
     }
@@ -79,12 +87,17 @@ public:
         if (n < 0) return errno == EINTR ? Result<std::vector<std::uint8_t>>(std::vector<std::uint8_t>{}) : Status::error("poll: " + errnoText());
         if (n == 0) return std::vector<std::uint8_t>{};
         std::vector<std::uint8_t> buf(65536);
-        m_peerLength = sizeof(m_peer);
-        const ssize_t got = ::recvfrom(m_fd.get(), buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&m_peer), &m_peerLength);
+        sockaddr_storage from{};
+        socklen_t fromLength = sizeof(from);
+        const ssize_t got = ::recvfrom(m_fd.get(), buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &fromLength);
         if (got < 0) {
-            m_peerLength = 0;
             if (errno == EAGAIN || errno == EINTR) return std::vector<std::uint8_t>{};
             return Status::error(m_uri + ": receive: " + errnoText());
+        }
+        {
+            std::lock_guard lock(m_peerMutex);  // the last sender is who send() answers
+            m_peer = from;
+            m_peerLength = fromLength;
         }
         buf.resize(static_cast<std::size_t>(got));
         return buf;
@@ -94,6 +107,7 @@ public:
 private:
     Fd m_fd;
     std::string m_uri;
+    std::mutex m_peerMutex;
     sockaddr_storage m_peer{};
     socklen_t m_peerLength = 0;
 };

@@ -92,7 +92,8 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
     return out;
 }
 
-Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress) {
+Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress,
+                            const config::PipelineConfig* truthConfig) {
     auto opened = openAnySource(clip.source, clip.calibration);
     if (!opened) return opened.status();
     auto tracks = !opened->clipDir.empty() ? capture::SensorTracks::fromClip(opened->clipDir) : Result<capture::SensorTracks>(capture::SensorTracks{});
@@ -109,7 +110,8 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
         if (!t) return t.status();
         truth = std::move(*t);
         score.hasTruth = true;
-        if (Status s = truthPipe.configure(config, opened->calibration); !s) return Status::error(clip.source + ": " + s.message());
+        if (Status s = truthPipe.configure(truthConfig ? *truthConfig : config, opened->calibration); !s)
+            return Status::error(clip.source + ": " + s.message());
     }
 
     eval::FirstDetections first;
@@ -153,7 +155,11 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
             if (!matched) return matched.status();
             auto t = truthPipe.finish(std::move(*matched));
             if (!t) return t.status();
-            if (r->regions && t->regions) sectors.add(r->regions->sectorsCm, t->regions->sectorsCm, t->regions->maxDistanceCm);
+            if (t->regions) {  // a matcher config without the ground path tells the flight controller nothing: all unknown
+                ground::SectorsCm none;
+                none.fill(ground::kSectorUnknown);
+                sectors.add(r->regions ? r->regions->sectorsCm : none, t->regions->sectorsCm, t->regions->maxDistanceCm);
+            }
         }
 
         if (r->roadProfile) {

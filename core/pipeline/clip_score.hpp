@@ -48,10 +48,12 @@ struct ClipScore {
     double matchMs = NAN;          ///< mean matcher time per frame
 };
 
-/// Runs every frame of the clip through the pipeline with `config` (and, with ground truth, a second pipeline on the
-/// true disparity). progress(done, total) after each frame.
+/// Runs every frame of the clip through the pipeline with `config` and, with ground truth, a second pipeline on the
+/// true disparity with `truthConfig` (default: `config`). A tuner passes its base config there, so that the keys it
+/// varies cannot change the truth they are judged against (ground off, a shorter z_f, larger minimum sizes would
+/// otherwise empty both). progress(done, total) after each frame.
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,
-                            const std::function<void(int, int)>& progress = {});
+                            const std::function<void(int, int)>& progress = {}, const config::PipelineConfig* truthConfig = nullptr);
 
 /// The weighted mean of each score over the clips (a score missing from a clip leaves it out of that mean).
 ClipScore meanScore(const std::vector<ClipScore>& clips);

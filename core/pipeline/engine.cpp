@@ -41,7 +41,7 @@ Status Engine::run() {
     auto reachedLimit = [&](std::int64_t n) { return m_options.maxFrames >= 0 && n >= m_options.maxFrames; };
 
     if (!m_options.pipelined) {
-        for (std::int64_t n = 0; !m_stop && !reachedLimit(n); ++n) {
+        for (std::int64_t n = 0; !stopping() && !reachedLimit(n); ++n) {
             auto f = m_source.read();
             if (!f) return f.status();
             if (!f->has_value()) break;
@@ -65,7 +65,7 @@ Status Engine::run() {
     BoundedQueue<MatchedFrame> matched(1, BoundedQueue<MatchedFrame>::WhenFull::Wait);
     std::thread capture([&] {
         // A stage that failed needs nothing new: capture stops too.
-        for (std::int64_t n = 0; !m_stop && !matchFailed && !finishFailed && !reachedLimit(n); ++n) {
+        for (std::int64_t n = 0; !stopping() && !matchFailed && !finishFailed && !reachedLimit(n); ++n) {
             auto f = m_source.read();
             if (!f) {
                 recordError(f.error());

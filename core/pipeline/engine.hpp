@@ -8,6 +8,7 @@
 #include <atomic>
 #include <functional>
 
+#include "base/cancel.hpp"
 #include "capture/sensor_tracks.hpp"
 #include "capture/stereo_source.hpp"
 #include "pipeline/pipeline.hpp"
@@ -33,13 +34,15 @@ public:
 
     /// Blocks until the source ends, maxFrames were done, stop() was called, or an error (returned).
     Status run();
-    /// Thread-safe, async-signal-safe: the engine finishes the frames in flight and returns.
+    /// Thread-safe, async-signal-safe: the engine finishes the frames in flight and returns. The process's
+    /// cancellation (cancel::request(), what parallax-cli's SIGINT/SIGTERM handler sets) stops every engine the same way.
     void stop() { m_stop = true; }
 
     std::uint64_t framesDone() const { return m_done; }
     std::uint64_t framesDropped() const { return m_dropped; }
 
 private:
+    bool stopping() const { return m_stop || cancel::requested(); }
     SensorInputs inputsAt(double t) const { return m_options.sensors ? m_options.sensors(t) : sensorInputsAt(m_tracks, t); }
 
     Pipeline& m_pipeline;

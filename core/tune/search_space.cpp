@@ -24,7 +24,9 @@ param::Value Dimension::valueAt(double u) const {
         const double last = start + std::floor((hi - start) / step) * step;  // the last grid value inside [lo, hi]
         return static_cast<long long>(std::llround(std::clamp(start + std::round((v - start) / step) * step, start, std::max(start, last))));
     }
-    if (info.step > 0) return std::clamp(lo + std::round((v - lo) / info.step) * info.step, lo, hi);
+    // A log-scaled range keeps its spacing (a linear step would fold the lowest decade into a value or two; the registry
+    // checks no step for doubles); a linear one snaps to the registry's step.
+    if (info.step > 0 && !logScale) return std::clamp(lo + std::round((v - lo) / info.step) * info.step, lo, hi);
     return v;
 }
 

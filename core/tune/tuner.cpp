@@ -52,11 +52,31 @@ std::vector<std::string> splitCsv(const std::string& line) {
     return out;
 }
 
+/// FNV-1a, 64 bit: a fingerprint that is the same on every machine and build.
+std::uint64_t fnv1a(const std::string& text) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
 std::string signature(const TuneSettings& s) {
-    std::string keys;
-    for (const auto& d : s.space.dimensions) keys += (keys.empty() ? "" : " ") + d.key();
+    std::string keys, fingerprint = s.context + "\nmin_fps=" + number(s.minFps) + "\n";
+    for (const auto& d : s.space.dimensions) {
+        keys += (keys.empty() ? "" : " ") + d.key();
+        fingerprint += d.key() + " " + number(d.lo) + " " + number(d.hi) + (d.logScale ? " log" : "");
+        for (const auto& c : d.choices) fingerprint += " " + param::toText(c);
+        fingerprint += "\n";
+    }
+    const config::Registry& registry = config::Registry::instance();
+    for (const auto& key : registry.differences(config::PipelineConfig{}, s.base))
+        fingerprint += key + "=" + param::toText(registry.find(key)->get(s.base)) + "\n";
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(fingerprint)));
     return "# parallax tune: objective=" + std::string(objectiveName(s.objective)) + " method=" + methodName(s.method) +
-           " seed=" + std::to_string(s.seed) + " keys=" + keys;
+           " seed=" + std::to_string(s.seed) + " keys=" + keys + " clips-base-ranges=" + hex;
 }
 
 std::string header(const TuneSettings& s) {
@@ -80,7 +100,8 @@ Result<std::vector<Trial>> readTrials(const std::string& path, const TuneSetting
     if (!in) return trials;  // a new tune
     std::string line;
     if (!std::getline(in, line) || line != signature(s))
-        return Status::error(path + ": holds a tune of another space, objective or seed (" + line + "); choose another --out");
+        return Status::error(path + ": holds a tune of another space, objective, seed, clips or base config (" + line +
+                             "); choose another --out");
     if (!std::getline(in, line) || line != header(s)) return Status::error(path + ": unexpected header: " + line);
     const std::size_t dims = s.space.dimensions.size();
     for (int number = 3; std::getline(in, line); ++number) {

@@ -50,6 +50,10 @@ struct TuneSettings {
     double minFps = 0;  ///< slower configs are rejected (status "slow")
     config::PipelineConfig base;
     std::string outDir;
+    /// Whatever else decides a trial's result (the clips: their sources, weights, calibrations). With the base config,
+    /// --min-fps and the space's ranges it makes the folder's fingerprint: a rerun on other clips or another base
+    /// is refused instead of reusing results measured on something else.
+    std::string context;
 };
 
 struct TuneResult {

@@ -257,7 +257,7 @@ assert m["HEARTBEAT"]["count"] >= 1 and report["bad_crc"] == 0 and report["unkno
 last = frames[-1]["link"]
 sent = [c if c == 65535 or c > report["max_distance_cm"] else max(c, 20) for c in last["sectors_cm"]]
 assert report["sectors_cm"] == sent, (report["sectors_cm"], sent)
-points = [p for p in last["obstacles_3d"] if p["id"] != 65535]
+points = [p for p in last["obstacles_3d"] if not (p["id"] == 65535 and p["frd_m"] == [0, 0, 0])]  # all but the empty-scan marker
 assert [p["id"] for p in report["obstacles_3d"]] == [p["id"] for p in points], (report["obstacles_3d"], points)
 PY
     run_expect 0 "$cli" mavlink listen --tlog fly.tlog
@@ -384,7 +384,7 @@ PY
     run_expect 0 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t --set threshold.margin_m=4
     expect_in "tune: 4 trials (4 from an earlier run)" out.txt
     run_expect 1 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t --seed 2
-    expect_in "holds a tune of another space, objective or seed" out.txt
+    expect_in "holds a tune of another space, objective, seed" out.txt
     printf 'keys:\n  census.windw: {}\n' > typo.yaml
     run_expect 1 "$cli" tune --clips manifest.yaml --space typo.yaml --budget 3 --out t2
     expect_in "did you mean census.window?" out.txt

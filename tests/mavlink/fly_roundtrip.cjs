@@ -156,30 +156,43 @@ function check(stdout, started, stopAt) {
 }
 
 let points3d = 0;
-// OBSTACLE_DISTANCE_3D: after each frame's OBSTACLE_DISTANCE come its points, one time_boot_ms for all of them; a
-// frame without obstacles sends one zero vector (id 65535). Fields against fly's JSON, points against the truth.
+// OBSTACLE_DISTANCE_3D: before each frame's OBSTACLE_DISTANCE come its points, one time_boot_ms for all of them: the
+// sphere obstacles (tracked ids), and, as both messages are on, every blocked sector as a point (id 65535) at its
+// bearing and range; a frame with neither sends one zero vector (id 65535). Fields against fly's JSON, points
+// against the truth.
 function check3d(lines, truth) {
-  const batches = [];
+  const batches = [[]];
   for (const p of packets) {
     if (p.packet.header.msgid === common.ObstacleDistance.MSG_ID) batches.push([]);
-    else if (p.packet.header.msgid === ardupilotmega.ObstacleDistance3d.MSG_ID && batches.length)
+    else if (p.packet.header.msgid === ardupilotmega.ObstacleDistance3d.MSG_ID)
       batches[batches.length - 1].push(p.packet.protocol.data(p.packet.payload, ardupilotmega.ObstacleDistance3d));
   }
-  const n = Math.min(lines.length, batches.length);
+  const n = Math.min(lines.length, batches.length - 1);
   for (let k = 0; k < n; k++) {
     const batch = batches[k], sent = lines[k].link.obstacles_3d;
     if (batch.length === 0 || batch.length !== sent.length) return fail(`frame ${lines[k].frame}: ${batch.length} OBSTACLE_DISTANCE_3D, JSON says ${sent.length}`);
     if (new Set(batch.map((m) => m.timeBootMs)).size !== 1) return fail(`frame ${lines[k].frame}: the points' time_boot_ms differ`);
     if (k > 0 && batches[k - 1].length && batches[k - 1][0].timeBootMs >= batch[0].timeBootMs) return fail(`frame ${lines[k].frame}: time_boot_ms does not advance`);
+    const max = 2000, sectors = lines[k].link.sectors_cm;
+    const blocked = sectors.map((cm, i) => [cm, i]).filter(([cm]) => cm !== 65535 && cm <= max);
+    let sectorPoints = 0;
     for (let i = 0; i < batch.length; i++) {
       const m = batch[i];
       if (m.frame !== common.MavFrame.BODY_FRD) return fail(`OBSTACLE_DISTANCE_3D frame ${m.frame}`);
       if (Math.abs(m.minDistance - 0.2) > 1e-6 || Math.abs(m.maxDistance - 20) > 1e-6) return fail(`min/max ${m.minDistance} ${m.maxDistance}`);
       if (m.obstacleId !== sent[i].id || [m.x, m.y, m.z].some((v, j) => Math.abs(v - sent[i].frd_m[j]) > 1e-5))
         return fail(`frame ${lines[k].frame}: point ${i} differs from fly's JSON`);
-      if (m.obstacleId === 65535) {
-        if (batch.length !== 1 || m.x !== 0 || m.y !== 0 || m.z !== 0) return fail('the no-obstacle marker must be alone and a zero vector');
-        if (lines[k].obstacles.length !== 0) return fail(`frame ${lines[k].frame}: marker sent with obstacles`);
+      if (m.obstacleId === 65535 && m.x === 0 && m.y === 0 && m.z === 0) {
+        if (batch.length !== 1) return fail('the no-obstacle marker must be alone');
+        if (lines[k].obstacles.length !== 0 || blocked.length !== 0) return fail(`frame ${lines[k].frame}: marker sent with obstacles`);
+        continue;
+      }
+      if (m.obstacleId === 65535) {  // a blocked sector: at its bearing and (saturated) range
+        const bearing = ((Math.atan2(m.y, m.x) * 180) / Math.PI + 360) % 360, range = Math.hypot(m.x, m.y);
+        const s = Math.round(bearing / 5) % 72;
+        if (sectors[s] === 65535 || sectors[s] > max || Math.abs(range * 100 - Math.max(20, sectors[s])) > 1)
+          return fail(`frame ${lines[k].frame}: sector point at ${bearing.toFixed(1)} deg ${range.toFixed(2)} m is not sector ${s} (${sectors[s]} cm)`);
+        sectorPoints++;
         continue;
       }
       const len = Math.hypot(m.x, m.y, m.z);
@@ -193,6 +206,7 @@ function check3d(lines, truth) {
       if (!near) return fail(`frame ${lines[k].frame}: OBSTACLE_DISTANCE_3D point (${cam.map((v) => v.toFixed(2))}) near no true obstacle`);
       points3d++;
     }
+    if (sectorPoints !== blocked.length) return fail(`frame ${lines[k].frame}: ${sectorPoints} sector points for ${blocked.length} blocked sectors`);
   }
   if (points3d < 5) fail(`only ${points3d} OBSTACLE_DISTANCE_3D points`);
 }

@@ -207,14 +207,14 @@ TEST(ObstacleScore, ASectorReportedFreeWhereTheTruthIsBlockedIsAMiss) {
     truth[1] = 500, matcher[1] = 2001;   // the miss
     truth[2] = 2001, matcher[2] = 2001;  // both free
     truth[3] = 2001, matcher[3] = 1000;  // a false obstacle: 10 m off (free counts as max)
-    truth[4] = 300;                      // matcher unknown
+    truth[4] = 300;                      // matcher unknown: the flight controller ignores it, so also a miss
     SectorComparison c;
     c.add(matcher, truth, 2000);
     EXPECT_EQ(c.covered, 5);
     EXPECT_EQ(c.truthBlocked, 3);
-    EXPECT_EQ(c.missed, 1);
+    EXPECT_EQ(c.missed, 2);
     EXPECT_EQ(c.unknown, 1);
-    EXPECT_NEAR(c.missedShare(), 1.0 / 3.0, 1e-12);
+    EXPECT_NEAR(c.missedShare(), 2.0 / 3.0, 1e-12);
     EXPECT_EQ(c.errorM.count(), 3u);  // sectors 0, 1, 3
     EXPECT_NEAR(c.errorM.median(), 10.0, 1e-9);
     EXPECT_NEAR(c.errorM.percentile(0), 0.5, 1e-9);

@@ -348,7 +348,7 @@ TEST(MavlinkOutput, HeadsPublishFromTheirOwnThreads) {
     }
     EXPECT_EQ(parser.badCrc(), 0u);
     EXPECT_EQ(sectors, 2 * kFrames);
-    EXPECT_EQ(points, 2 * kFrames);  // no obstacles: one empty-scan marker per message
+    EXPECT_GE(points, 2 * kFrames);  // no sphere obstacles: the blocked sectors as points (both messages are on)
     EXPECT_EQ(heartbeats, 10);
     EXPECT_EQ(out.latency().count(), 2u * kFrames);
 }
@@ -379,4 +379,30 @@ TEST(Sectors, FromTheVehicleCentreOfAnOffsetCamera) {
     EXPECT_EQ(centred[15], 206);             // the obstacle at bearing 76 deg, sqrt(0.25 + 4) m: bin 15
     EXPECT_LE(centred[18], 206);             // and its own sector keeps it (moved), never lost to the bin boundary
     EXPECT_EQ(ground::fromVehicleCentre(cam, kMax, 0, 0), cam);  // a camera at the centre: unchanged
+}
+
+TEST(MavlinkOutput, WithBothMessagesTheScanCarriesTheSectorsAndGoesFirst) {
+    // ArduPilot lets a 3D scan replace the faces the sectors filled: the scan must hold every blocked sector too (no
+    // face farther than its sectors), and go before the sectors of its frame.
+    config::PipelineConfig cfg;
+    cfg.mavlink.sendObstacles3d = true;
+    cfg.mavlink.sectorHoldFrames = 0;
+    flight::MavlinkOutput out(cfg, flight::MavlinkOutput::TimeBase::CaptureClock);
+    std::vector<std::uint32_t> order;
+    mavlink::Parser parser;
+    out.setTap([&](const std::vector<std::uint8_t>& bytes) { parser.feed(bytes.data(), bytes.size()); });
+    ASSERT_TRUE(out.publish(frameWithSectors(0, {{0, 200}, {18, 700}, {36, kFree}})));
+    std::vector<mavlink::ObstacleDistance3d> points;
+    while (auto f = parser.next()) {
+        order.push_back(f->messageId);
+        if (auto p = mavlink::decodeObstacleDistance3d(*f)) points.push_back(*p);
+    }
+    ASSERT_FALSE(order.empty());
+    EXPECT_EQ(order.back(), mavlink::kObstacleDistanceId);  // the sectors last
+    ASSERT_EQ(points.size(), 2u);                           // sectors 0 and 18; free 36 gives none
+    EXPECT_NEAR(points[0].x, 2.0, 1e-5);
+    EXPECT_NEAR(points[0].y, 0.0, 1e-5);
+    EXPECT_NEAR(points[1].x, 0.0, 1e-5);  // bearing 90 deg: to the right
+    EXPECT_NEAR(points[1].y, 7.0, 1e-5);
+    EXPECT_EQ(points[1].obstacleId, 0xFFFF);
 }

@@ -137,7 +137,7 @@ TEST(Tuner, ARerunResumesAndAnotherTunesFolderIsRefused) {
     s.seed = 99;
     auto other = tune::runTune(s, counted);
     ASSERT_FALSE(other);
-    EXPECT_NE(other.error().find("another space, objective or seed"), std::string::npos) << other.error();
+    EXPECT_NE(other.error().find("another space, objective, seed"), std::string::npos) << other.error();
     EXPECT_EQ(std::filesystem::file_size(std::filesystem::path(s.outDir) / "trials.csv"), before);
 }
 
