@@ -89,9 +89,13 @@ function check(stdout, started, stopAt) {
   const decoded = obstacles.map((p) => p.packet.protocol.data(p.packet.payload, common.ObstacleDistance));
   const n = Math.min(lines.length, decoded.length);
   if (n < 10) fail(`only ${n} frames to compare`);
-  // Pacing: the clip is 10 frames/s; fly replays it at its frame times (over a loop, too).
-  const span = (obstacles[n - 1].at - obstacles[0].at) / 1000, rate = (n - 1) / span;
-  if (rate < 9.5 || rate > 10.5 * Math.max(1, scale)) fail(`${rate.toFixed(2)} OBSTACLE_DISTANCE per second; the clip has 10 frames/s`);
+  // Pacing: the clip is 10 frames/s; fly replays it at its frame times. Measured over the first pass (a loop
+  // reopens the clip and starts its schedule again at once, which would count one frame interval short).
+  let pass = 1;
+  while (pass < n && lines[pass].frame > lines[pass - 1].frame) pass++;
+  const span = (obstacles[pass - 1].at - obstacles[0].at) / 1000, rate = (pass - 1) / span;
+  // (Sanitizer builds process slower than the clip's rate, and a replay that cannot keep up slips: only the upper bound.)
+  if ((scale <= 1 && rate < 9.5) || rate > 10.5) fail(`${rate.toFixed(2)} OBSTACLE_DISTANCE per second; the clip has 10 frames/s`);
   // The sector filter, written again from its definition: per sector the CONFIRM-th nearest reading of the last
   // CONFIRM + HOLD frames, distances before unknown before free; a loop back to frame 0 starts it again.
   let window = [];
