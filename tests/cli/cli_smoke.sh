@@ -272,11 +272,13 @@ PY
     "$cli" fly --bundle bundle --source sample:clip --mavlink "udp:127.0.0.1:$port" --frames 15 2> fly.err || { cat fly.err; fail "fly to the listener"; }
     wait "$pid" || { cat live.err; fail "mavlink listen must exit 0 after --duration"; }
     python3 - live.txt <<'PY' || fail "mavlink listen on UDP did not see fly's messages"
-import json, sys
+import json, os, sys
 report = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
 m = report["messages"]
 assert m["OBSTACLE_DISTANCE"]["count"] == 15 and report["bad_crc"] == 0, report
-assert 8 <= m["OBSTACLE_DISTANCE"]["per_s"] <= 12, m  # the clip's 10 frames/s, paced
+# the clip's 10 frames/s, paced (sanitizer builds process slower than that, and the replay slips: upper bound only)
+slow = float(os.environ.get("PARALLAX_TIME_SCALE", "1")) > 1
+assert (slow or m["OBSTACLE_DISTANCE"]["per_s"] >= 8) and m["OBSTACLE_DISTANCE"]["per_s"] <= 12, m
 PY
     # bad input: neither or both sources, a malformed URI, a file that is not a tlog, a cut recording
     run_expect 2 "$cli" mavlink listen
