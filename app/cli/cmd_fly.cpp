@@ -97,6 +97,13 @@ std::string flightJson(const pipeline::FrameResult& r, std::size_t head, const f
     return line.dump();
 }
 
+/// --json's destination: a datagram to the udp: link, or a line on stdout.
+void writeJsonLine(mavlink::Link* link, const std::string& line) {
+    if (link) (void)link->send(std::vector<std::uint8_t>(line.begin(), line.end()));
+    else std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+}
+
 /// The end of a flight: frames, latency percentiles.
 nlohmann::json flightSummary(std::int64_t frames, const flight::LatencyStats& latency) {
     auto ms = [](double v) { return std::isfinite(v) ? nlohmann::json(std::round(v * 100) / 100) : nlohmann::json(nullptr); };
@@ -182,9 +189,7 @@ private:
         if (!m_o.json.empty() && sent) {
             const std::string line = flightJson(r, head.index, *sent);
             std::lock_guard lock(m_jsonMutex);  // heads publish from their own threads: whole lines, one at a time
-            if (m_jsonLink) (void)m_jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
-            else std::printf("%s\n", line.c_str());
-            std::fflush(stdout);
+            writeJsonLine(m_jsonLink, line);
         }
         ++head.done;
     }
@@ -322,12 +327,7 @@ int flyCommand(const FlyOptions& o) {
         std::fprintf(stderr, "fly: set PX4 CP_DELAY to about %.2f s (p95); ArduPilot has no such delay, see docs/drone.md\n",
                      latency.percentile(95) / 1000.0);
     }
-    if (!o.json.empty()) {
-        const std::string line = flightSummary(done, latency).dump();
-        if (jsonLink) (void)jsonLink->send(std::vector<std::uint8_t>(line.begin(), line.end()));
-        else std::printf("%s\n", line.c_str());
-        std::fflush(stdout);
-    }
+    if (!o.json.empty()) writeJsonLine(jsonLink.get(), flightSummary(done, latency).dump());
     for (const auto& h : heads)
         for (const auto& [reason, count] : h->pipe.rejectionCounts())
             std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), reason.c_str());

@@ -52,17 +52,9 @@ void print(const ListenOptions& o, const std::string& what, const flight::LinkMo
 int listenTlog(const ListenOptions& o) {
     auto records = mavlink::readTlog(o.tlog);
     if (!records) return fail(records.error());
-    flight::LinkMonitor monitor;
-    mavlink::Parser parser;
-    double firstS = 0, nowS = 0;
-    for (const auto& r : *records) {
-        nowS = static_cast<double>(r.unixTimeUs) / 1e6;
-        if (&r == &records->front()) firstS = nowS;
-        parser.feed(r.frame.data(), r.frame.size());
-        while (auto f = parser.next()) monitor.add(*f, nowS - firstS);
-    }
-    monitor.setParserCounts(parser.badCrc(), parser.unknown());
-    print(o, o.tlog + " (" + std::to_string(records->size()) + " records)", monitor, nowS - firstS);
+    double lastS = 0;
+    const flight::LinkMonitor monitor = flight::replayTlog(*records, records->size(), &lastS);
+    print(o, o.tlog + " (" + std::to_string(records->size()) + " records)", monitor, lastS);
     return kExitOk;
 }
 

@@ -23,4 +23,12 @@ inline std::int64_t steadyNowNs() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+/// A frame whose source does not know when it was captured is taken as captured now (when it was read).
+inline void stampCaptureIfUnknown(StereoFrame& f) {
+    if (f.captureNs == 0) f.captureNs = steadyNowNs();
+}
+
+/// Milliseconds from a steady-clock time (captureNs) to now.
+inline double msSince(std::int64_t steadyNs) { return static_cast<double>(steadyNowNs() - steadyNs) / 1e6; }
+
 }  // namespace parallax

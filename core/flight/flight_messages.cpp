@@ -36,60 +36,67 @@ cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, const ground::RegionParams& 
     return cameraToBodyFrd(cameraM, m.mountYawDeg, m.mountPitchDeg, {m.mountForwardM, m.mountRightM, m.mountDownM});
 }
 
+namespace {
+
+/// The range OBSTACLE_DISTANCE_3D states (m): mavlink.min_distance_cm to z_f.
+struct AcceptedRange {
+    double minM, maxM;
+    explicit AcceptedRange(const config::PipelineConfig& cfg)
+        : minM(cfg.mavlink.minDistanceCm / 100.0), maxM(std::max(cfg.ground.farthestM, cfg.mavlink.minDistanceCm / 100.0 + 0.01)) {}
+    /// A relative 1e-5 inside the bounds, so that the length a flight controller computes from the rounded floats does
+    /// not fall a hair outside them.
+    double keepInside(double rangeM) const { return std::clamp(rangeM, minM * (1 + 1e-5), maxM * (1 - 1e-5)); }
+};
+
+mavlink::ObstacleDistance3d pointMessage(std::uint16_t id, const cv::Vec3d& bodyM, const AcceptedRange& range, std::uint32_t timeBootMs) {
+    mavlink::ObstacleDistance3d m;
+    m.timeBootMs = timeBootMs;
+    m.frame = mavlink::kMavFrameBodyFrd;
+    m.obstacleId = id;
+    m.x = static_cast<float>(bodyM[0]);
+    m.y = static_cast<float>(bodyM[1]);
+    m.z = static_cast<float>(bodyM[2]);
+    m.minDistanceM = static_cast<float>(range.minM);
+    m.maxDistanceM = static_cast<float>(range.maxM);
+    return m;
+}
+
+}  // namespace
+
+mavlink::ObstacleDistance3d emptyScanMarker(const config::PipelineConfig& cfg, std::uint32_t timeBootMs) {
+    return pointMessage(std::numeric_limits<std::uint16_t>::max(), {0, 0, 0}, AcceptedRange(cfg), timeBootMs);
+}
+
 std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
                                                             std::uint32_t timeBootMs) {
-    const double minM = cfg.mavlink.minDistanceCm / 100.0;
-    const double maxM = std::max(cfg.ground.farthestM, minM + 0.01);
-    auto message = [&](std::uint16_t id, const cv::Vec3d& bodyM) {
-        mavlink::ObstacleDistance3d m;
-        m.timeBootMs = timeBootMs;
-        m.frame = mavlink::kMavFrameBodyFrd;
-        m.obstacleId = id;
-        m.x = static_cast<float>(bodyM[0]);
-        m.y = static_cast<float>(bodyM[1]);
-        m.z = static_cast<float>(bodyM[2]);
-        m.minDistanceM = static_cast<float>(minM);
-        m.maxDistanceM = static_cast<float>(maxM);
-        return m;
-    };
+    const AcceptedRange range(cfg);
     std::vector<mavlink::ObstacleDistance3d> out;
     for (const auto& o : r.obstacles) {
         const double centreM = cv::norm(o.centerM);
         if (!(centreM > 0) || !std::isfinite(centreM)) continue;
-        // The nearest point, from the vehicle's centre, kept inside what the flight controller accepts; a relative 1e-5
-        // inside the bounds, so that the length it computes from the rounded floats does not fall a hair outside them.
+        // The nearest point, from the vehicle's centre, kept inside what the flight controller accepts.
         const double nearestM = std::isfinite(o.nearestM) && o.nearestM > 0 ? o.nearestM : centreM;
         cv::Vec3d body = cameraToBodyFrd(o.centerM * (nearestM / centreM), cfg.regions);
         const double length = cv::norm(body);
-        if (!(length > 0)) body = cameraToBodyFrd(o.centerM, cfg.regions.mountYawDeg, cfg.regions.mountPitchDeg) * (std::max(minM, 0.01) / centreM);
-        const double bounded = std::clamp(cv::norm(body), minM * (1 + 1e-5), maxM * (1 - 1e-5));
-        body *= bounded / cv::norm(body);
+        if (!(length > 0)) body = cameraToBodyFrd(o.centerM, cfg.regions.mountYawDeg, cfg.regions.mountPitchDeg) * (std::max(range.minM, 0.01) / centreM);
+        body *= range.keepInside(cv::norm(body)) / cv::norm(body);
         const auto id = static_cast<std::uint16_t>(std::clamp(o.id, 0, 0xFFFE));
-        out.push_back(message(id, body));
+        out.push_back(pointMessage(id, body, range, timeBootMs));
     }
-    if (out.empty()) out.push_back(message(std::numeric_limits<std::uint16_t>::max(), {0, 0, 0}));
+    if (out.empty()) out.push_back(emptyScanMarker(cfg, timeBootMs));
     return out;
 }
 
 std::vector<mavlink::ObstacleDistance3d> sectorPoints(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,
                                                       const config::PipelineConfig& cfg, std::uint32_t timeBootMs) {
-    const double minM = cfg.mavlink.minDistanceCm / 100.0;
-    const double maxM = std::max(cfg.ground.farthestM, minM + 0.01);
+    const AcceptedRange range(cfg);
     std::vector<mavlink::ObstacleDistance3d> out;
     for (std::size_t i = 0; i < sectorsCm.size(); ++i) {
         const std::uint16_t cm = sectorsCm[i];
         if (cm == ground::kSectorUnknown || cm > maxDistanceCm) continue;
-        const double range = std::clamp(cm / 100.0, minM * (1 + 1e-5), maxM * (1 - 1e-5));  // as the sectors saturate
+        const double rangeM = range.keepInside(cm / 100.0);  // as the sectors saturate
         const double bearing = static_cast<double>(i) * ground::kSectorDeg * CV_PI / 180.0;
-        mavlink::ObstacleDistance3d m;
-        m.timeBootMs = timeBootMs;
-        m.frame = mavlink::kMavFrameBodyFrd;
-        m.obstacleId = 0xFFFF;
-        m.x = static_cast<float>(range * std::cos(bearing));
-        m.y = static_cast<float>(range * std::sin(bearing));
-        m.minDistanceM = static_cast<float>(minM);
-        m.maxDistanceM = static_cast<float>(maxM);
-        out.push_back(m);
+        out.push_back(pointMessage(0xFFFF, {rangeM * std::cos(bearing), rangeM * std::sin(bearing), 0.0}, range, timeBootMs));
     }
     return out;
 }

@@ -34,6 +34,9 @@ cv::Vec3d cameraToBodyFrd(const cv::Vec3d& cameraM, const ground::RegionParams& 
 std::vector<mavlink::ObstacleDistance3d> obstacle3dMessages(const pipeline::FrameResult& r, const config::PipelineConfig& cfg,
                                                             std::uint32_t timeBootMs);
 
+/// The zero vector with id UINT16_MAX that stands for a scan without obstacles (mavlink::isEmptyScanMarker).
+mavlink::ObstacleDistance3d emptyScanMarker(const config::PipelineConfig& cfg, std::uint32_t timeBootMs);
+
 /// Each blocked sector as an OBSTACLE_DISTANCE_3D point (id UINT16_MAX: not a tracked obstacle) at its bearing and
 /// range, level with the vehicle's centre: what keeps a 3D scan from reading farther than the sectors sent with it.
 std::vector<mavlink::ObstacleDistance3d> sectorPoints(const ground::SectorsCm& sectorsCm, std::uint16_t maxDistanceCm,

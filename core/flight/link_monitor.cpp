@@ -1,5 +1,6 @@
 #include "flight/link_monitor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -28,8 +29,7 @@ void LinkMonitor::add(const mavlink::Frame& f, double timeS) {
         // One time_boot_ms is one scan (as ArduPilot reads it): a new time starts a new one.
         if (p->timeBootMs != m_scanTimeMs) m_scan.clear();
         m_scanTimeMs = p->timeBootMs;
-        const bool emptyScanMarker = p->obstacleId == 0xFFFF && p->x == 0 && p->y == 0 && p->z == 0;
-        if (!emptyScanMarker) m_scan.push_back(*p);
+        if (!mavlink::isEmptyScanMarker(*p)) m_scan.push_back(*p);
     } else if (mavlink::decodeHeartbeat(f)) {
         ++m_heartbeats;
         m_lastHeartbeatS = timeS;
@@ -47,6 +47,20 @@ std::vector<LinkMonitor::Rate> LinkMonitor::rates() const {
         out.push_back(r);
     }
     return out;
+}
+
+LinkMonitor replayTlog(const std::vector<mavlink::TlogRecord>& records, std::size_t count, double* lastTimeS) {
+    LinkMonitor monitor;
+    mavlink::Parser parser;
+    double nowS = 0;
+    for (std::size_t i = 0; i < std::min(count, records.size()); ++i) {
+        nowS = static_cast<double>(records[i].unixTimeUs - records.front().unixTimeUs) / 1e6;
+        parser.feed(records[i].frame.data(), records[i].frame.size());
+        while (auto f = parser.next()) monitor.add(*f, nowS);
+    }
+    monitor.setParserCounts(parser.badCrc(), parser.unknown());
+    if (lastTimeS) *lastTimeS = nowS;
+    return monitor;
 }
 
 double LinkMonitor::heartbeatAgeS(double nowS) const { return m_lastHeartbeatS ? nowS - *m_lastHeartbeatS : NAN; }

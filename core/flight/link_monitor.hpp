@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mavlink/mavlink.hpp"
+#include "mavlink/tlog.hpp"
 
 namespace parallax::flight {
 
@@ -60,6 +61,10 @@ private:
     std::optional<mavlink::LocalPositionNed> m_position;
     std::uint64_t m_badCrc = 0, m_unknown = 0;
 };
+
+/// What the first `count` records of a .tlog amount to at the flight controller, arrival times counted from the first
+/// record; lastTimeS, when given, receives the time of the last one taken.
+LinkMonitor replayTlog(const std::vector<mavlink::TlogRecord>& records, std::size_t count, double* lastTimeS = nullptr);
 
 /// The 72 sectors seen from above, nose up: 'o' an obstacle at its distance (the rim is max_distance), '.' free
 /// (drawn on the rim), nothing where unknown; '^' the vehicle. Two characters per unit across, one down.

@@ -68,7 +68,7 @@ Result<SentFrame> MavlinkOutput::publish(const pipeline::FrameResult& r, std::si
         head.points.clear();
         if (head.cfg.mavlink.sendObstacles3d)
             for (auto m : obstacle3dMessages(r, head.cfg, timeBootMs)) {
-                if (m.obstacleId == 0xFFFF) continue;  // the empty-scan marker: re-made below for the fused scan
+                if (mavlink::isEmptyScanMarker(m)) continue;  // re-made below for the fused scan
                 if (m_heads.size() > 1) m.obstacleId = static_cast<std::uint16_t>(headIndex * kIdsPerHead + m.obstacleId % kIdsPerHead);
                 head.points.push_back(m);
             }
@@ -106,7 +106,7 @@ Result<SentFrame> MavlinkOutput::publish(const pipeline::FrameResult& r, std::si
         // of this frame are the last word until the next frame's scan (which ArduPilot applies one message late).
         if (any3d && m_cfg.mavlink.sendSectors)
             for (auto& m : sectorPoints(sent.sectorsCm, sent.maxDistanceCm, m_cfg, timeBootMs)) sent.obstacles3d.push_back(m);
-        if (any3d && sent.obstacles3d.empty()) sent.obstacles3d = obstacle3dMessages(pipeline::FrameResult{}, m_cfg, timeBootMs);
+        if (any3d && sent.obstacles3d.empty()) sent.obstacles3d.push_back(emptyScanMarker(m_cfg, timeBootMs));
         for (const auto& m : sent.obstacles3d)
             if (Status s = emit(m_encoder.encode(m)); !s) return s;
         if (m_cfg.mavlink.sendSectors) {
@@ -114,7 +114,7 @@ Result<SentFrame> MavlinkOutput::publish(const pipeline::FrameResult& r, std::si
             if (Status s = emit(m_encoder.encode(obstacleDistanceMessage(sent.sectorsCm, sent.maxDistanceCm, m_cfg, usec))); !s) return s;
             sent.sectorsSent = true;
         }
-        sent.latencyMs = r.captureNs != 0 ? static_cast<double>(steadyNowNs() - r.captureNs) / 1e6 : NAN;
+        sent.latencyMs = r.captureNs != 0 ? msSince(r.captureNs) : NAN;
         m_latency.add(sent.latencyMs);
         if (timeS < m_lastHeartbeatS) m_lastHeartbeatS = -1e9;  // the frames' clock went back (a loop): beat again at once
         heartbeatDue = m_timeBase == TimeBase::FrameTimes && timeS - m_lastHeartbeatS >= 1.0;

@@ -57,6 +57,10 @@ struct ObstacleDistance3d {
     float minDistanceM = 0, maxDistanceM = 0;
 };
 
+/// Parallax's stand-in for a scan without obstacles: the zero vector with id UINT16_MAX (a flight controller skips it as
+/// a reading, distance 0, but takes its time as a new scan).
+inline bool isEmptyScanMarker(const ObstacleDistance3d& m) { return m.obstacleId == 0xFFFF && m.x == 0 && m.y == 0 && m.z == 0; }
+
 struct Heartbeat {
     std::uint8_t type = kMavTypeOnboardController, autopilot = kMavAutopilotInvalid, baseMode = 0, systemStatus = kMavStateActive;
     std::uint32_t customMode = 0;

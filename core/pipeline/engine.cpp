@@ -17,12 +17,6 @@ struct Captured {
     SensorInputs inputs;  ///< taken once, at capture: what the pipeline uses is what a recording keeps
 };
 
-/// A frame whose source does not know when it was captured is taken as captured when it was read.
-void stampCapture(StereoFrame& f) {
-    if (f.captureNs == 0) f.captureNs = steadyNowNs();
-}
-
-double msSinceCapture(const FrameResult& r) { return static_cast<double>(steadyNowNs() - r.captureNs) / 1e6; }
 
 }  // namespace
 
@@ -45,12 +39,12 @@ Status Engine::run() {
             auto f = m_source.read();
             if (!f) return f.status();
             if (!f->has_value()) break;
-            stampCapture(**f);
+            stampCaptureIfUnknown(**f);
             const SensorInputs inputs = inputsAt((*f)->timestampS);
             if (m_options.recorder) m_options.recorder->add(**f, inputs);
             auto r = m_pipeline.process(**f, inputs);
             if (!r) return r.status();
-            r->latencyMs = msSinceCapture(*r);
+            r->latencyMs = msSince(r->captureNs);
             m_sink(std::move(*r));
             ++m_done;
         }
@@ -72,7 +66,7 @@ Status Engine::run() {
                 break;
             }
             if (!f->has_value()) break;
-            stampCapture(**f);
+            stampCaptureIfUnknown(**f);
             SensorInputs inputs = inputsAt((*f)->timestampS);
             if (m_options.recorder) m_options.recorder->add(**f, inputs);
             if (!captured.push({std::move(**f), std::move(inputs)})) break;
@@ -88,7 +82,7 @@ Status Engine::run() {
                 finishFailed = true;
                 continue;
             }
-            r->latencyMs = msSinceCapture(*r);
+            r->latencyMs = msSince(r->captureNs);
             m_sink(std::move(*r));
             ++m_done;
         }

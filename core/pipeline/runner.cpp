@@ -138,7 +138,7 @@ void Runner::loop() {
                 continue;
             }
             m_current = std::move(**frame);
-            if (m_current->captureNs == 0) m_current->captureNs = steadyNowNs();  // a file: captured when read
+            stampCaptureIfUnknown(*m_current);  // a file: captured when read
             std::shared_ptr<ClipRecorder> recorder;
             {
                 std::lock_guard lock(m_mutex);
@@ -163,7 +163,7 @@ void Runner::loop() {
                 std::lock_guard lock(m_mutex);
                 m_lastError.clear();
             }
-            result->latencyMs = static_cast<double>(steadyNowNs() - result->captureNs) / 1e6;
+            result->latencyMs = msSince(result->captureNs);
             m_results.put(std::make_shared<const FrameResult>(std::move(*result)));
             if (m_listener) m_listener();
         }

@@ -169,18 +169,8 @@ void FlightLinkView::showPipeline() {
 
 void FlightLinkView::replayTlogUpTo(int record) {
     if (!m_tlog) return;
-    flight::LinkMonitor monitor;
-    mavlink::Parser parser;
-    const double firstS = static_cast<double>(m_tlog->front().unixTimeUs) / 1e6;
     double nowS = 0;
-    for (int i = 0; i <= record && i < static_cast<int>(m_tlog->size()); ++i) {
-        const auto& r = (*m_tlog)[static_cast<std::size_t>(i)];
-        nowS = static_cast<double>(r.unixTimeUs) / 1e6 - firstS;
-        parser.feed(r.frame.data(), r.frame.size());
-        while (auto f = parser.next()) monitor.add(*f, nowS);
-    }
-    monitor.setParserCounts(parser.badCrc(), parser.unknown());
-    m_replay = std::move(monitor);
+    m_replay = flight::replayTlog(*m_tlog, static_cast<std::size_t>(std::max(0, record)) + 1, &nowS);
     refresh(nowS);
 }
 
