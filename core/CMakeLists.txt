@@ -84,7 +84,7 @@ parallax_core_library(flight
 
 # The tuner: search spaces over registry keys, the search, its trials and report.
 parallax_core_library(tune
-  SOURCES tune/search_space.cpp tune/tuner.cpp
+  SOURCES tune/search_space.cpp tune/tuner.cpp tune/sweep.cpp
   PUBLIC parallax::pipeline parallax::config
   PRIVATE yaml-cpp opencv_imgproc opencv_imgcodecs)
 

@@ -7,6 +7,8 @@ include(GNUInstallDirs)
 
 install(TARGETS parallax-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT engine)
 install(FILES packaging/man/parallax-cli.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT engine)
+install(PROGRAMS packaging/slurm/submit.sh packaging/slurm/sweep-array.sbatch packaging/slurm/sweep-merge.sbatch
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/parallax/slurm COMPONENT engine)
 if(PARALLAX_BUILD_GUI)
   install(TARGETS parallax RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT gui)
   install(FILES packaging/parallax.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications COMPONENT gui)

@@ -22,6 +22,8 @@ packages=(
   nodejs
   # the arm64 cross build and its tests under emulation (packaging/arm64/cross-check.sh)
   g++-aarch64-linux-gnu qemu-user debootstrap file
+  # sweeps: a real single-node Slurm cluster for tests/cli/sweep_slurm.sh, GNU parallel for a lab without Slurm
+  slurm-wlm munge parallel
 )
 
 # node-mavlink for the MAVLink round-trip test, pinned by tests/mavlink/package-lock.json (test-only folder).

@@ -32,7 +32,7 @@ nlohmann::json toJson(const pipeline::ClipScore& s) {
                            {"never_found", s.neverFound}}},
             {"sectors", {{"error_median_m", number(s.sectorErrorMedianM)}, {"error_p95_m", number(s.sectorErrorP95M)},
                          {"missed_share", number(s.sectorMissedShare)}, {"unknown_share", number(s.sectorUnknownShare)}}},
-            {"unsupervised", {{"density", number(s.density)}, {"sector_change_m", number(s.sectorChangeM)},
+            {"unsupervised", {{"density", number(s.density)}, {"left_right_consistency", number(s.leftRightConsistency)}, {"sector_change_m", number(s.sectorChangeM)},
                               {"sector_flip_share", number(s.sectorFlipShare)}, {"obstacle_count_change", number(s.obstacleCountChange)},
                               {"road_residual_px", number(s.roadResidualPx)}, {"road_found_share", number(s.roadFoundShare)}}},
             {"frames_per_second", number(s.framesPerSecond)},
@@ -49,15 +49,15 @@ std::string cell(double v, int decimals = 3) {
 /// Markdown table (also printed, as it reads well in a terminal).
 std::string markdownTable(const std::vector<pipeline::ClipScore>& rows) {
     std::string out = "| clip | frames | recall | precision | centre err | radius err | first det. s (median / max) | never found | "
-                      "sector err m (median / p95) | sectors missed | sectors unknown | density | sector change m | flips | "
+                      "sector err m (median / p95) | sectors missed | sectors unknown | density | left-right consistency | sector change m | flips | "
                       "obstacle count change | road residual px | road found | frames/s | match ms |\n"
-                      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+                      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& s : rows)
         out += "| " + s.source + " | " + std::to_string(s.frames) + " | " + cell(s.recall) + " | " + cell(s.precision) + " | " +
                cell(s.centreErrorMedian) + " | " + cell(s.radiusErrorMedian) + " | " + cell(s.firstDetectionMedianS, 2) + " / " +
                cell(s.firstDetectionMaxS, 2) + " | " + (s.hasTruth ? std::to_string(s.neverFound) : "-") + " | " +
                cell(s.sectorErrorMedianM, 2) + " / " + cell(s.sectorErrorP95M, 2) + " | " + cell(s.sectorMissedShare) + " | " +
-               cell(s.sectorUnknownShare) + " | " + cell(s.density) + " | " + cell(s.sectorChangeM, 2) + " | " + cell(s.sectorFlipShare) +
+               cell(s.sectorUnknownShare) + " | " + cell(s.density) + " | " + cell(s.leftRightConsistency) + " | " + cell(s.sectorChangeM, 2) + " | " + cell(s.sectorFlipShare) +
                " | " + cell(s.obstacleCountChange, 2) + " | " + cell(s.roadResidualPx, 2) + " | " + cell(s.roadFoundShare, 2) + " | " +
                cell(s.framesPerSecond, 1) + " | " + cell(s.matchMs, 2) + " |\n";
     return out;

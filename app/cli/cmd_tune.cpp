@@ -37,15 +37,7 @@ int tuneCommand(const TuneOptions& o) {
     settings.minFps = o.minFps;
     settings.outDir = o.out;
     for (const auto& clip : *clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
-    auto evaluate = [&](const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
-        std::vector<pipeline::ClipScore> scores;
-        for (const auto& clip : *clips) {
-            auto s = pipeline::scoreClip(clip, cfg, {}, &settings.base);  // the truth's sectors from the base config
-            if (!s) return s.status();
-            scores.push_back(*s);
-        }
-        return pipeline::meanScore(scores);
-    };
+    const tune::Evaluate evaluate = tune::clipsEvaluator(*clips, settings.base);
     ProgressBar bar("tune", o.budget + 1);
     auto result = tune::runTune(settings, evaluate, [&](int done, int) { bar.update(done); });
     bar.finish();

@@ -25,6 +25,7 @@ Handler addFlyCommand(CLI::App& app);
 Handler addMavlinkCommand(CLI::App& app);
 Handler addScoreCommand(CLI::App& app);
 Handler addTuneCommand(CLI::App& app);
+Handler addSweepCommand(CLI::App& app);
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
     add(cli::addMavlinkCommand);
     add(cli::addScoreCommand);
     add(cli::addTuneCommand);
+    add(cli::addSweepCommand);
     // An empty value ("--mavlink ''") never means "off" or "the default": every option that takes a value refuses it.
     std::function<void(CLI::App*)> refuseEmptyValues = [&](CLI::App* command) {
         for (CLI::Option* opt : command->get_options())

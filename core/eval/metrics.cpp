@@ -90,4 +90,24 @@ std::string toJson(const Metrics& m) {
     return j.dump();
 }
 
+LeftRightConsistency leftRightConsistency(const cv::Mat& leftPx, const cv::Mat& mirroredRightPx, double tolerancePx) {
+    CV_Assert(leftPx.type() == CV_32FC1 && mirroredRightPx.type() == CV_32FC1 && leftPx.size() == mirroredRightPx.size());
+    LeftRightConsistency out;
+    const int w = leftPx.cols;
+    for (int y = 0; y < leftPx.rows; ++y) {
+        const float* dl = leftPx.ptr<float>(y);
+        const float* dm = mirroredRightPx.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            const float d = dl[x];
+            if (!std::isfinite(d) || d <= 0) continue;
+            const int xr = static_cast<int>(std::lround(x - d));
+            if (xr < 0 || xr >= w) continue;
+            ++out.checked;
+            const float dr = dm[w - 1 - xr];
+            out.consistent += std::isfinite(dr) && dr > 0 && std::abs(dr - d) <= tolerancePx;
+        }
+    }
+    return out;
+}
+
 }  // namespace parallax::eval

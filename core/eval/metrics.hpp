@@ -3,6 +3,8 @@
 /// without a disparity count as errors in the bad-pixel rates (and are reported as `invalid`); the
 /// error measures (MAE, RMSE, BMPRE, depth metrics) use pixels where both are known.
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <string>
 
 #include <opencv2/core/mat.hpp>
@@ -31,6 +33,17 @@ struct Metrics {
 /// disparity: CV_32FC1 px, non-finite = no disparity. groundTruth: CV_32FC1, non-finite = unknown.
 /// nonOccluded: optional CV_8U mask (non-zero = evaluate).
 Metrics evaluate(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& nonOccluded = {}, double bmpreDelta = 2.0);
+
+/// Left-right consistency without ground truth: a left pixel x with disparity d is consistent when the right view's
+/// disparity at x - d (rounded) is within `tolerancePx` of d. The right view's disparity is given mirrored, as a matcher
+/// computes it on the mirrored pair (left' = flip(right), right' = flip(left)): its pixel x' is the right view's
+/// W - 1 - x'. Both CV_32FC1 px, non-finite or <= 0 = no disparity. Pixels whose match falls outside the image are
+/// not checked; a checked pixel whose right disparity is missing is inconsistent.
+struct LeftRightConsistency {
+    std::int64_t checked = 0, consistent = 0;
+    double rate() const { return checked > 0 ? static_cast<double>(consistent) / static_cast<double>(checked) : std::nan(""); }
+};
+LeftRightConsistency leftRightConsistency(const cv::Mat& leftPx, const cv::Mat& mirroredRightPx, double tolerancePx = 1.0);
 
 /// One JSON object with every field (keys as in the struct, snake_case).
 std::string toJson(const Metrics& m);

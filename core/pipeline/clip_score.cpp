@@ -11,6 +11,7 @@
 #include "base/pfm.hpp"
 #include "base/percentiles.hpp"
 #include "capture/sensor_tracks.hpp"
+#include "eval/metrics.hpp"
 #include "eval/obstacle_score.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
@@ -92,6 +93,26 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
     return out;
 }
 
+namespace {
+
+/// The frame's matcher run once more on the mirrored pair gives the right view's disparity; the raw left disparity
+/// checked against it (eval::leftRightConsistency, 1 px).
+Status addLeftRightConsistency(const Snapshot& snapshot, const FrameResult& r, eval::LeftRightConsistency& total) {
+    stereo::Matcher* matcher = r.matcherMode == "fast" && snapshot.fastMatcher ? snapshot.fastMatcher.get() : snapshot.matcher.get();
+    if (!matcher || r.rawDisparity.disparity16.empty()) return Status::ok();
+    cv::Mat mirroredLeft, mirroredRight;
+    cv::flip(r.rightGray, mirroredLeft, 1);
+    cv::flip(r.leftGray, mirroredRight, 1);
+    stereo::DisparityMap mirrored;
+    if (Status s = matcher->compute(mirroredLeft, mirroredRight, mirrored); !s) return s;
+    const eval::LeftRightConsistency frame = eval::leftRightConsistency(r.rawDisparity.toFloat(), mirrored.toFloat());
+    total.checked += frame.checked;
+    total.consistent += frame.consistent;
+    return Status::ok();
+}
+
+}  // namespace
+
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress,
                             const config::PipelineConfig* truthConfig) {
     auto opened = openAnySource(clip.source, clip.calibration);
@@ -117,6 +138,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
     eval::FirstDetections first;
     eval::SectorComparison sectors;
     Percentiles centre, radius, density, sectorChange, countChange, roadResidual;
+    eval::LeftRightConsistency leftRight;
     int flips = 0, flipCompared = 0, roadFound = 0;
     double processingMs = 0, matchMs = 0;
     std::optional<FrameResult> previous;
@@ -134,6 +156,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
         for (const auto& st : r->stageTimes)
             if (st.stage == "match") matchMs += st.ms;
         density.add(static_cast<double>(cv::countNonZero(r->disparity.valid)) / static_cast<double>(r->disparity.valid.total()));
+        if (Status s = addLeftRightConsistency(*pipe.snapshot(), *r, leftRight); !s) return Status::error(clip.source + ": " + s.message());
 
         if (score.hasTruth && static_cast<std::size_t>(frame.index) < truth.size()) {
             std::vector<eval::Detection> found;
@@ -214,6 +237,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
         score.sectorUnknownShare = ratio(sectors.unknown, sectors.covered);
     }
     score.density = density.mean();
+    score.leftRightConsistency = leftRight.rate();
     score.sectorChangeM = sectorChange.mean();
     score.sectorFlipShare = ratio(flips, flipCompared);
     score.obstacleCountChange = countChange.mean();
@@ -239,7 +263,7 @@ ClipScore meanScore(const std::vector<ClipScore>& clips) {
     };
     for (auto m : {&ClipScore::recall, &ClipScore::precision, &ClipScore::centreErrorMedian, &ClipScore::radiusErrorMedian,
                    &ClipScore::firstDetectionMedianS, &ClipScore::firstDetectionMaxS, &ClipScore::sectorErrorMedianM,
-                   &ClipScore::sectorErrorP95M, &ClipScore::sectorMissedShare, &ClipScore::sectorUnknownShare, &ClipScore::density,
+                   &ClipScore::sectorErrorP95M, &ClipScore::sectorMissedShare, &ClipScore::sectorUnknownShare, &ClipScore::density, &ClipScore::leftRightConsistency,
                    &ClipScore::sectorChangeM, &ClipScore::sectorFlipShare, &ClipScore::obstacleCountChange, &ClipScore::roadResidualPx,
                    &ClipScore::roadFoundShare, &ClipScore::framesPerSecond, &ClipScore::matchMs})
         average(m);

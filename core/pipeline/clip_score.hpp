@@ -38,6 +38,7 @@ struct ClipScore {
     double sectorUnknownShare = NAN;  ///< of the truth's known sector readings, reported unknown
     // Without ground truth.
     double density = NAN;              ///< valid share of the filtered disparity
+    double leftRightConsistency = NAN; ///< share of the matcher's left disparities the right view's (mirrored pair) agrees with, 1 px
     double sectorChangeM = NAN;        ///< mean |change| of a sector's distance between frames, after the camera's motion
     double sectorFlipShare = NAN;      ///< share of sector readings that flip between blocked and free from the frame before
     double obstacleCountChange = NAN;  ///< mean |change| of the number of sphere obstacles between frames

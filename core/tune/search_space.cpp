@@ -14,7 +14,8 @@ param::Value Dimension::valueAt(double u) const {
         return choices[std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)))];
     }
     const param::Info& info = entry->info;
-    const double v = logScale ? std::exp(std::log(lo) + u * (std::log(hi) - std::log(lo))) : lo + u * (hi - lo);
+    // The ends exactly: exp(log(lo)) can round just outside [lo, hi], a value the registry would refuse.
+    const double v = u <= 0 ? lo : u >= 1 ? hi : logScale ? std::exp(std::log(lo) + u * (std::log(hi) - std::log(lo))) : lo + u * (hi - lo);
     if (info.type == param::Type::Int) {
         // Snap to the registry's grid (steps from the range's start, odd values), staying inside [lo, hi].
         double step = std::max(1.0, info.step);
@@ -53,6 +54,23 @@ Result<config::PipelineConfig> SearchSpace::apply(const config::PipelineConfig& 
 std::vector<param::Value> SearchSpace::valuesOf(const config::PipelineConfig& config) const {
     std::vector<param::Value> out;
     for (const auto& d : dimensions) out.push_back(d.entry->get(config));
+    return out;
+}
+
+std::string searchSpaceYaml(const SearchSpace& space) {
+    std::string out = "keys:\n";
+    char b[64];
+    for (const auto& d : space.dimensions) {
+        out += "  " + d.key() + ": ";
+        if (!d.choices.empty()) {
+            std::string list;
+            for (const auto& c : d.choices) list += (list.empty() ? "" : ", ") + param::toText(c);
+            out += "[" + list + "]\n";
+        } else {
+            std::snprintf(b, sizeof b, "{min: %.17g, max: %.17g}\n", d.lo, d.hi);
+            out += b;
+        }
+    }
     return out;
 }
 

@@ -39,4 +39,8 @@ struct SearchSpace {
 /// empty, a value the key does not accept, a key without a range and no list.
 Result<SearchSpace> loadSearchSpace(const std::string& path);
 
+/// The space as a file loadSearchSpace reads back to the same dimensions, every range and list written out (so a
+/// sweep plan means the same under a build whose registry ranges have moved).
+std::string searchSpaceYaml(const SearchSpace& space);
+
 }  // namespace parallax::tune

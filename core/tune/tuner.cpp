@@ -63,35 +63,10 @@ std::uint64_t fnv1a(const std::string& text) {
 }
 
 std::string signature(const TuneSettings& s) {
-    std::string keys, fingerprint = s.context + "\nmin_fps=" + number(s.minFps) + "\n";
-    for (const auto& d : s.space.dimensions) {
-        keys += (keys.empty() ? "" : " ") + d.key();
-        fingerprint += d.key() + " " + number(d.lo) + " " + number(d.hi) + (d.logScale ? " log" : "");
-        for (const auto& c : d.choices) fingerprint += " " + param::toText(c);
-        fingerprint += "\n";
-    }
-    const config::Registry& registry = config::Registry::instance();
-    for (const auto& key : registry.differences(config::PipelineConfig{}, s.base))
-        fingerprint += key + "=" + param::toText(registry.find(key)->get(s.base)) + "\n";
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(fingerprint)));
+    std::string keys;
+    for (const auto& d : s.space.dimensions) keys += (keys.empty() ? "" : " ") + d.key();
     return "# parallax tune: objective=" + std::string(objectiveName(s.objective)) + " method=" + methodName(s.method) +
-           " seed=" + std::to_string(s.seed) + " keys=" + keys + " clips-base-ranges=" + hex;
-}
-
-std::string header(const TuneSettings& s) {
-    std::string h = "trial,phase";
-    for (const auto& d : s.space.dimensions) h += "," + d.key();
-    return h + ",objective,status,recall,precision,sectors_missed,sector_p95_m,density,flips,frames_per_second,seconds";
-}
-
-std::string row(const Trial& t) {
-    std::string r = std::to_string(t.index) + "," + t.phase;
-    for (const auto& v : t.values) r += "," + v;
-    std::string status = t.status;
-    std::replace(status.begin(), status.end(), ',', ';');
-    return r + "," + number(t.objective) + "," + status + "," + number(t.recall) + "," + number(t.precision) + "," + number(t.sectorsMissed) +
-           "," + number(t.sectorP95M) + "," + number(t.density) + "," + number(t.flips) + "," + number(t.fps) + "," + number(t.seconds);
+           " seed=" + std::to_string(s.seed) + " keys=" + keys + " clips-base-ranges=" + settingsFingerprint(s);
 }
 
 Result<std::vector<Trial>> readTrials(const std::string& path, const TuneSettings& s) {
@@ -102,43 +77,20 @@ Result<std::vector<Trial>> readTrials(const std::string& path, const TuneSetting
     if (!std::getline(in, line) || line != signature(s))
         return Status::error(path + ": holds a tune of another space, objective, seed, clips or base config (" + line +
                              "); choose another --out");
-    if (!std::getline(in, line) || line != header(s)) return Status::error(path + ": unexpected header: " + line);
-    const std::size_t dims = s.space.dimensions.size();
+    if (!std::getline(in, line) || line != trialsHeader(s.space)) return Status::error(path + ": unexpected header: " + line);
     for (int number = 3; std::getline(in, line); ++number) {
-        const auto cells = splitCsv(line);
-        if (cells.size() != 2 + dims + 10) return Status::error(path + ":" + std::to_string(number) + ": expected " + std::to_string(12 + dims) + " fields");
-        Trial t;
-        t.index = static_cast<int>(parseNumber(cells[0]));
-        t.phase = cells[1];
-        t.values.assign(cells.begin() + 2, cells.begin() + 2 + static_cast<std::ptrdiff_t>(dims));
-        const std::size_t at = 2 + dims;
-        t.objective = parseNumber(cells[at]);
-        t.status = cells[at + 1];
-        t.recall = parseNumber(cells[at + 2]);
-        t.precision = parseNumber(cells[at + 3]);
-        t.sectorsMissed = parseNumber(cells[at + 4]);
-        t.sectorP95M = parseNumber(cells[at + 5]);
-        t.density = parseNumber(cells[at + 6]);
-        t.flips = parseNumber(cells[at + 7]);
-        t.fps = parseNumber(cells[at + 8]);
-        t.seconds = parseNumber(cells[at + 9]);
-        if (t.index != static_cast<int>(trials.size())) return Status::error(path + ":" + std::to_string(number) + ": trials out of order");
-        trials.push_back(std::move(t));
+        auto t = parseTrialRow(line, s.space.dimensions.size());
+        if (!t) return Status::error(path + ":" + std::to_string(number) + ": " + t.error());
+        if (t->index != static_cast<int>(trials.size())) return Status::error(path + ":" + std::to_string(number) + ": trials out of order");
+        trials.push_back(std::move(*t));
     }
     return trials;
 }
 
 Status writeTrials(const std::string& path, const TuneSettings& s, const std::vector<Trial>& trials) {
-    std::string text = signature(s) + "\n" + header(s) + "\n";
-    for (const auto& t : trials) text += row(t) + "\n";
+    std::string text = signature(s) + "\n" + trialsHeader(s.space) + "\n";
+    for (const auto& t : trials) text += trialRow(t) + "\n";
     return writeFileAtomically(path, text);
-}
-
-int bestOf(const std::vector<Trial>& trials) {
-    int best = 0;
-    for (int i = 1; i < static_cast<int>(trials.size()); ++i)
-        if (trials[static_cast<std::size_t>(i)].objective < trials[static_cast<std::size_t>(best)].objective) best = i;
-    return best;
 }
 
 /// The values of trial k, from the settings and the trials before it alone (so a resumed run makes the same ones).
@@ -152,18 +104,9 @@ std::vector<param::Value> candidate(const TuneSettings& s, int k, const std::vec
         for (const auto& d : dims) values.push_back(d.valueAt(uniform(rng)));
         return values;
     }
-    if (k <= exploreCount) {
-        std::mt19937 shiftRng(s.seed);
-        std::uniform_real_distribution<double> uniform(0.0, 1.0);
-        for (std::size_t i = 0; i < dims.size(); ++i) {
-            const double shift = uniform(shiftRng);  // Cranley-Patterson rotation: the seed moves the whole sequence
-            const double u = std::fmod(halton(k, kPrimes[i % std::size(kPrimes)]) + shift, 1.0);
-            values.push_back(dims[i].valueAt(u));
-        }
-        return values;
-    }
+    if (k <= exploreCount) return quasiRandomValues(s.space, s.seed, k);
     // Refinement around the best: the step shrinks by 0.7 for each refinement since the last improvement.
-    const int best = bestOf(before);
+    const int best = bestTrial(before);
     int sinceImprovement = 0;
     double bestSoFar = INFINITY;
     for (const auto& t : before) {
@@ -198,6 +141,121 @@ std::vector<param::Value> candidate(const TuneSettings& s, int k, const std::vec
 }
 
 }  // namespace
+
+std::vector<param::Value> quasiRandomValues(const SearchSpace& space, std::uint32_t seed, int k) {
+    std::mt19937 shiftRng(seed);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    std::vector<param::Value> values;
+    for (std::size_t i = 0; i < space.dimensions.size(); ++i) {
+        const double shift = uniform(shiftRng);  // Cranley-Patterson rotation: the seed moves the whole sequence
+        const double u = std::fmod(halton(k, kPrimes[i % std::size(kPrimes)]) + shift, 1.0);
+        values.push_back(space.dimensions[i].valueAt(u));
+    }
+    return values;
+}
+
+Trial evaluateTrial(const TuneSettings& s, int index, const std::string& phase, const std::vector<param::Value>& values, const Evaluate& evaluate) {
+    Trial t;
+    t.index = index;
+    t.phase = phase;
+    for (const auto& v : values) t.values.push_back(param::toText(v));
+    const auto started = std::chrono::steady_clock::now();
+    auto config = s.space.apply(s.base, values);
+    if (!config) {
+        t.status = "failed: " + config.error();
+    } else if (auto score = evaluate(*config); !score) {
+        t.status = "failed: " + score.error();
+    } else {
+        t.objective = objectiveValue(s.objective, *score);
+        t.recall = score->recall;
+        t.precision = score->precision;
+        t.sectorsMissed = score->sectorMissedShare;
+        t.sectorP95M = score->sectorErrorP95M;
+        t.density = score->density;
+        t.flips = score->sectorFlipShare;
+        t.fps = score->framesPerSecond;
+        if (s.minFps > 0 && !(score->framesPerSecond >= s.minFps)) {
+            t.status = "slow";
+            t.objective = INFINITY;
+        }
+    }
+    t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return t;
+}
+
+std::string trialsHeader(const SearchSpace& space) {
+    std::string h = "trial,phase";
+    for (const auto& d : space.dimensions) h += "," + d.key();
+    return h + ",objective,status,recall,precision,sectors_missed,sector_p95_m,density,flips,frames_per_second,seconds";
+}
+
+std::string trialRow(const Trial& t) {
+    std::string r = std::to_string(t.index) + "," + t.phase;
+    for (const auto& v : t.values) r += "," + v;
+    std::string status = t.status;
+    std::replace(status.begin(), status.end(), ',', ';');
+    return r + "," + number(t.objective) + "," + status + "," + number(t.recall) + "," + number(t.precision) + "," + number(t.sectorsMissed) +
+           "," + number(t.sectorP95M) + "," + number(t.density) + "," + number(t.flips) + "," + number(t.fps) + "," + number(t.seconds);
+}
+
+Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {
+    const auto cells = splitCsv(line);
+    if (cells.size() != 2 + dims + 10) return Status::error("expected " + std::to_string(12 + dims) + " fields");
+    Trial t;
+    t.index = static_cast<int>(parseNumber(cells[0]));
+    t.phase = cells[1];
+    t.values.assign(cells.begin() + 2, cells.begin() + 2 + static_cast<std::ptrdiff_t>(dims));
+    const std::size_t at = 2 + dims;
+    t.objective = parseNumber(cells[at]);
+    t.status = cells[at + 1];
+    t.recall = parseNumber(cells[at + 2]);
+    t.precision = parseNumber(cells[at + 3]);
+    t.sectorsMissed = parseNumber(cells[at + 4]);
+    t.sectorP95M = parseNumber(cells[at + 5]);
+    t.density = parseNumber(cells[at + 6]);
+    t.flips = parseNumber(cells[at + 7]);
+    t.fps = parseNumber(cells[at + 8]);
+    t.seconds = parseNumber(cells[at + 9]);
+    return t;
+}
+
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase) {
+    return [clips = std::move(clips), truthBase = std::move(truthBase)](const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
+        std::vector<pipeline::ClipScore> scores;
+        for (const auto& clip : clips) {
+            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase);  // the truth's sectors from the base config
+            if (!s) return s.status();
+            scores.push_back(*s);
+        }
+        return pipeline::meanScore(scores);
+    };
+}
+
+std::string settingsFingerprint(const TuneSettings& s) {
+    std::string fingerprint = s.context + "\nmin_fps=" + number(s.minFps) + "\n";
+    for (const auto& d : s.space.dimensions) {
+        fingerprint += d.key() + " " + number(d.lo) + " " + number(d.hi) + (d.logScale ? " log" : "");
+        for (const auto& c : d.choices) fingerprint += " " + param::toText(c);
+        fingerprint += "\n";
+    }
+    const config::Registry& registry = config::Registry::instance();
+    for (const auto& key : registry.differences(config::PipelineConfig{}, s.base))
+        fingerprint += key + "=" + param::toText(registry.find(key)->get(s.base)) + "\n";
+    return fingerprintHex(fingerprint);
+}
+
+int bestTrial(const std::vector<Trial>& trials) {
+    int best = 0;
+    for (int i = 1; i < static_cast<int>(trials.size()); ++i)
+        if (trials[static_cast<std::size_t>(i)].objective < trials[static_cast<std::size_t>(best)].objective) best = i;
+    return best;
+}
+
+std::string fingerprintHex(const std::string& text) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+    return hex;
+}
 
 Result<Method> parseMethod(const std::string& name) {
     if (name == "explore-refine") return Method::ExploreRefine;
@@ -266,32 +324,12 @@ Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, cons
             if (progress) progress(k + 1, s.budget + 1);
             continue;
         }
-        const auto started = std::chrono::steady_clock::now();
-        auto config = s.space.apply(s.base, values);
-        if (!config) {
-            t.status = "failed: " + config.error();
-        } else if (auto score = evaluate(*config); !score) {
-            t.status = "failed: " + score.error();
-        } else {
-            t.objective = objectiveValue(s.objective, *score);
-            t.recall = score->recall;
-            t.precision = score->precision;
-            t.sectorsMissed = score->sectorMissedShare;
-            t.sectorP95M = score->sectorErrorP95M;
-            t.density = score->density;
-            t.flips = score->sectorFlipShare;
-            t.fps = score->framesPerSecond;
-            if (s.minFps > 0 && !(score->framesPerSecond >= s.minFps)) {
-                t.status = "slow";
-                t.objective = INFINITY;
-            }
-        }
-        t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        t = evaluateTrial(s, t.index, t.phase, values, evaluate);
         result.trials.push_back(std::move(t));
         if (Status w = writeTrials(csv, s, result.trials); !w) return w;
         if (progress) progress(k + 1, s.budget + 1);
     }
-    result.best = bestOf(result.trials);
+    result.best = bestTrial(result.trials);
     return result;
 }
 
@@ -388,7 +426,10 @@ Status writeTuneReport(const TuneSettings& s, const TuneResult& r) {
         !st)
         return st;
     std::ostringstream md;
-    md << "# Tune: objective `" << objectiveName(s.objective) << "`, seed " << s.seed << ", " << r.trials.size() - 1 << " trials after the base\n\n";
+    if (s.reportHeading.empty())
+        md << "# Tune: objective `" << objectiveName(s.objective) << "`, seed " << s.seed << ", " << r.trials.size() - 1 << " trials after the base\n\n";
+    else
+        md << "# " << s.reportHeading << "\n\n";
     auto fmt = [](double v) { return std::isfinite(v) ? number(std::round(v * 10000) / 10000) : std::string("-"); };
     md << "Base objective " << fmt(base.objective) << ", best " << fmt(best.objective) << " (trial " << best.index << ", " << best.phase << ")";
     if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))

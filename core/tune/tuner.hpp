@@ -54,6 +54,8 @@ struct TuneSettings {
     /// --min-fps and the space's ranges it makes the folder's fingerprint: a rerun on other clips or another base
     /// is refused instead of reusing results measured on something else.
     std::string context;
+    /// report.md's first heading; empty: "Tune: objective ..., seed ..., N trials after the base".
+    std::string reportHeading;
 };
 
 struct TuneResult {
@@ -63,6 +65,31 @@ struct TuneResult {
 };
 
 using Evaluate = std::function<Result<pipeline::ClipScore>(const config::PipelineConfig&)>;
+
+/// A fingerprint (16 hex digits, the same on every machine) of what decides a trial's result besides its values:
+/// the context (clips), --min-fps, the space's ranges and the base config's differences from the defaults.
+std::string settingsFingerprint(const TuneSettings& settings);
+/// FNV-1a (64 bit) of the text as 16 hex digits.
+std::string fingerprintHex(const std::string& text);
+
+/// The k-th point of the quasi-random exploration (a Halton sequence, shifted as a whole by the seed).
+std::vector<param::Value> quasiRandomValues(const SearchSpace& space, std::uint32_t seed, int k);
+
+/// One trial: the base config with `values`, evaluated and judged (objective, --min-fps); a config or clip that fails
+/// gives a trial with status "failed: why", not an error.
+Trial evaluateTrial(const TuneSettings& settings, int index, const std::string& phase, const std::vector<param::Value>& values,
+                    const Evaluate& evaluate);
+
+/// Scores a config on every clip (the truth's sectors from `truthBase`, see scoreClip) and returns the weighted mean.
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase);
+
+/// The index of the lowest objective (the first of equals).
+int bestTrial(const std::vector<Trial>& trials);
+
+/// trials.csv's columns: trial, phase, one per dimension, the objective, status, scores, time.
+std::string trialsHeader(const SearchSpace& space);
+std::string trialRow(const Trial& trial);
+Result<Trial> parseTrialRow(const std::string& line, std::size_t dimensions);
 
 /// Runs (or resumes) the search; progress(done, total) after each trial. A folder holding a tune of another space,
 /// objective or seed is refused, untouched.

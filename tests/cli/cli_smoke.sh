@@ -349,9 +349,15 @@ PY
     [ -s good.md ] || fail "--markdown wrote nothing"
     run_expect 0 "$cli" score --clips manifest.yaml --config "$src/samples/sample-flight.yaml" --set threshold.margin_m=4 \
       --set obstacle.min_area_px=1000000 --json blind.json
-    python3 - good.json blind.json <<'PY' || fail "scores are not as documented"
+    run_expect 0 "$cli" score --clips manifest.yaml --config "$src/samples/sample-flight.yaml" --set threshold.margin_m=4 \
+      --set refine.lr_check=-1 --json nolr.json
+    python3 - good.json blind.json nolr.json <<'PY' || fail "scores are not as documented"
 import json, sys
-good, blind = (json.load(open(p)) for p in sys.argv[1:3])
+good, blind, nolr = (json.load(open(p)) for p in sys.argv[1:4])
+# the matcher's own left-right check keeps what both views agree on; without it the score sees the disagreement
+lr, lr_off = good["mean"]["unsupervised"]["left_right_consistency"], nolr["mean"]["unsupervised"]["left_right_consistency"]
+assert 0.9 < lr <= 1.0 and lr_off < lr - 0.02, (lr, lr_off)
+assert nolr["mean"]["unsupervised"]["density"] > good["mean"]["unsupervised"]["density"]
 g, b = good["mean"], blind["mean"]
 assert len(good["clips"]) == 2 and good["clips"][0]["weight"] == 2 and g["frames"] == 40, good
 assert g["obstacles"]["to_find"] > 0 and g["obstacles"]["recall"] == 1.0, g["obstacles"]
@@ -395,6 +401,48 @@ PY
     expect_in "did you mean census.window?" out.txt
     run_expect 2 "$cli" tune --clips manifest.yaml --space space.yaml --budget 3 --out t2 --objective fastest
     expect_in "expected obstacles, sectors or unsupervised" out.txt ;;
+  sweep)
+    # sweep plan/task/status/merge on one machine: the plan's task count, a task by --index and by SLURM_ARRAY_TASK_ID
+    # with several tasks per index, a finished task skipped, merge refusing while tasks are missing and naming them,
+    # then the table, best.yaml (run accepts it) and report; mistakes refused with the reason.
+    "$cli" sample --out clips/a --frames 4 >/dev/null
+    printf 'clips:\n  - source: sample:clips/a\n' > manifest.yaml
+    printf 'keys:\n  census.window: {min: 5, max: 7}\n  stereo.algorithm: [census, sad]\n' > space.yaml
+    run_expect 0 "$cli" sweep plan --clips manifest.yaml --space space.yaml --grid --out plan
+    expect_in ": 5 tasks (task 0 the base config, then a grid of 2 keys)" out.txt
+    run_expect 0 "$cli" sweep plan --clips manifest.yaml --space space.yaml --grid --out plan   # the same plan again
+    run_expect 1 "$cli" sweep plan --clips manifest.yaml --space space.yaml --samples 3 --out plan
+    expect_in "holds another sweep plan" out.txt
+    run_expect 2 "$cli" sweep plan --clips manifest.yaml --space space.yaml --out plan2
+    expect_in "give exactly one of --grid and --samples N" out.txt
+    run_expect 0 "$cli" sweep status plan --count
+    [ "$(cat out.txt)" = "5" ] || fail "status --count must print the task count"
+    run_expect 0 "$cli" sweep task plan --index 0
+    expect_in "sweep task 0 of 5: objective" out.txt
+    run_expect 0 "$cli" sweep task plan --index 0
+    expect_in "sweep task 0 of 5: already done" out.txt
+    SLURM_ARRAY_TASK_ID=1 run_expect 0 "$cli" sweep task plan --tasks-per-index 2   # tasks 2 and 3
+    expect_in "sweep task 3 of 5" out.txt
+    run_expect 1 "$cli" sweep merge plan
+    expect_in "2 of 5 tasks have no result yet: 1, 4 (run them, or merge --partial)" out.txt
+    [ ! -e plan/trials.csv ] || fail "a refused merge must write nothing"
+    run_expect 0 "$cli" sweep status plan
+    expect_in "5 tasks, 3 done, 2 to run (1 4)" out.txt
+    run_expect 0 "$cli" sweep merge plan --partial --out partial
+    expect_in "sweep merge: 3 of 5 tasks" out.txt
+    run_expect 0 "$cli" sweep task plan --index 1
+    run_expect 0 "$cli" sweep task plan --index 4
+    run_expect 1 "$cli" sweep task plan --index 5
+    expect_in "task 5 does not exist (the plan has tasks 0..4)" out.txt
+    run_expect 0 "$cli" sweep merge plan
+    expect_in "sweep merge: 5 of 5 tasks" out.txt
+    [ "$(grep -c '^[0-9]' plan/trials.csv)" -eq 5 ] || fail "trials.csv must hold 5 rows"
+    for f in best.yaml report.md score_by_trial.png effect_census_window.png; do [ -s "plan/$f" ] || fail "merge must write $f"; done
+    run_expect 0 "$cli" run --source sample:clips/a --config plan/best.yaml --out run --frames 1
+    run_expect 1 "$cli" sweep task nowhere --index 0
+    expect_in "nowhere: not a sweep plan (no plan.yaml" out.txt
+    env -u SLURM_ARRAY_TASK_ID "$cli" sweep task plan > out.txt 2>&1 && fail "a task without an index must be refused"
+    expect_in "give --index I (or run it as a Slurm array task" out.txt ;;
   run_broken_source)
     # A source that fails mid-stream: run reports the frame that failed and exits non-zero; what was
     # processed before it is written.

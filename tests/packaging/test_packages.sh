@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # test_packages.sh BUILD_DIR SCRATCH: builds the Debian packages with CPack, unpacks them into a clean prefix,
 # and checks they work there: parallax-cli --version, a run on the installed sample clip (no generation:
-# HOME points to an empty folder), the man pages, and the desktop entry (desktop-file-validate).
+# HOME points to an empty folder), the man pages, the Slurm sweep scripts, and the desktop entry (desktop-file-validate).
 set -euo pipefail
 build=$1 tmp=$2
 rm -rf "$tmp" && mkdir -p "$tmp" && cd "$tmp"
@@ -17,6 +17,9 @@ dpkg-deb -x "$engine" root
 dpkg-deb -x "$gui" root
 root/usr/bin/parallax-cli --version | grep -q "parallax-cli" || { echo "FAIL: --version"; exit 1; }
 [ -f root/usr/share/man/man1/parallax-cli.1 ] && [ -f root/usr/share/man/man1/parallax.1 ] || { echo "FAIL: man pages"; exit 1; }
+for f in submit.sh sweep-array.sbatch sweep-merge.sbatch; do
+  [ -x "root/usr/share/parallax/slurm/$f" ] || { echo "FAIL: the Slurm script $f is not installed executable"; exit 1; }
+done
 [ -f root/usr/share/parallax/sample/clip.json ] || { echo "FAIL: the sample clip is not installed"; exit 1; }
 mkdir -p home
 HOME="$tmp/home" XDG_CACHE_HOME="" root/usr/bin/parallax-cli run --source sample: --frames 3 --out out \

@@ -53,6 +53,28 @@ TEST(Metrics, NonOccludedMaskRestrictsTheSecondRates) {
     EXPECT_DOUBLE_EQ(m.badNonOccluded[2], 0.0);
 }
 
+TEST(Metrics, LeftRightConsistencyChecksEachPixelAgainstItsMatch) {
+    // 1 x 20: the left view at disparity 4; the right view's disparity 4 left of x_r = 10 and 6 from there on, given
+    // mirrored (pixel x' holds the right view's W - 1 - x').
+    const int w = 20;
+    cv::Mat left(1, w, CV_32F, cv::Scalar(4.f)), right(1, w, CV_32F, cv::Scalar(4.f)), mirrored;
+    for (int x = 10; x < w; ++x) right.at<float>(x) = 6.f;
+    left.at<float>(6) = 7.5f;                                    // matches x_r = round(-1.5) -> -2 (not checked, outside)
+    left.at<float>(8) = std::numeric_limits<float>::infinity();  // no disparity: not checked
+    right.at<float>(5) = std::numeric_limits<float>::infinity(); // left x = 9 finds no right disparity: inconsistent
+    cv::flip(right, mirrored, 1);
+    const auto lr = eval::leftRightConsistency(left, mirrored);
+    // checked: x = 4..19 but 6 and 8 (x < 4 match outside) = 14; consistent: x_r < 10 and finite, i.e. x = 4, 5, 7, 10..13 = 7
+    EXPECT_EQ(lr.checked, 14);
+    EXPECT_EQ(lr.consistent, 7);
+    EXPECT_DOUBLE_EQ(lr.rate(), 0.5);
+    // within the tolerance: the right view at 4.8 agrees with 4 at 1 px, not at 0.5 px
+    cv::Mat close(1, w, CV_32F, cv::Scalar(4.8f));
+    EXPECT_EQ(eval::leftRightConsistency(left, close, 1.0).consistent, 14);
+    EXPECT_EQ(eval::leftRightConsistency(left, close, 0.5).consistent, 0);
+    EXPECT_TRUE(std::isnan(eval::LeftRightConsistency{}.rate()));
+}
+
 TEST(GroundTruth, ScaledPngAndPfmEncodings) {
     const std::string dir = test::scratchDir();
     cv::Mat png8(2, 2, CV_8U);

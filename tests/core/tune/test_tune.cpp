@@ -5,8 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "support/test_support.hpp"
+#include "config/config_io.hpp"
+#include "tune/sweep.hpp"
 #include "tune/tuner.hpp"
 
 using namespace parallax;
@@ -159,4 +162,196 @@ TEST(Tuner, SlowConfigurationsAreRejected) {
     }
     EXPECT_GT(slow, 0);
     EXPECT_LE(std::stoi(r->trials[static_cast<std::size_t>(r->best)].values[0]), 7);
+}
+
+// Sweeps: the same evaluation cut into tasks that run in any order, any number of times, and merge into tune's table.
+namespace {
+
+tune::SweepRequest sweepRequest(const std::string& yaml) {
+    tune::SweepRequest r;
+    r.space = space(yaml);
+    r.clips = {pipeline::ClipEntry{"sample:/nowhere/clip", 1.0, ""}};  // never opened: the bowl scores
+    r.base.guided.epsilon = 0.5;
+    r.base.census.window = 9;
+    return r;
+}
+
+/// A new folder in this test's scratch folder (test::scratchDir() empties that folder on every call: once per test).
+std::string freshDir(const std::string& name) {
+    static std::string test, root;
+    const std::string current = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    if (current != test) {
+        test = current;
+        root = test::scratchDir();
+    }
+    const std::string dir = root + "/" + name;
+    std::filesystem::remove_all(dir);
+    return dir;
+}
+
+std::string readAll(const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// trials.csv without the columns a machine measures (frames/s, seconds): what must agree between runs.
+std::string withoutTimes(const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line, out;
+    while (std::getline(in, line)) {
+        for (int cut = 0; cut < 2; ++cut) line = line.substr(0, line.rfind(','));
+        out += line + "\n";
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(Sweep, AGridEnumeratesTheRegistrysValues) {
+    auto r = sweepRequest("keys:\n  census.window: {min: 5, max: 11}\n  stereo.algorithm: [census, sad, sgm]\n  guided.epsilon: {min: 0.001, max: 1}\n");
+    r.gridPoints = 3;
+    auto plan = tune::makeSweepPlan(r, freshDir("sweep_grid"));
+    ASSERT_TRUE(plan) << plan.error();
+    // 4 odd windows are more than 3 points: 5, 9, 11 evenly; x 3 algorithms x 3 epsilons (log-spaced), plus the base
+    ASSERT_EQ(plan->tasks.size(), 1u + 3 * 3 * 3);
+    EXPECT_EQ(plan->tasks[0], (std::vector<std::string>{"9", "census", "0.5"}));  // task 0: the base config
+    EXPECT_EQ(plan->tasks[1][0], "5");
+    EXPECT_EQ(plan->tasks.back()[0], "11");
+    EXPECT_EQ(plan->tasks[1][2], "0.001");
+    EXPECT_EQ(plan->tasks[3][2], "1.0");  // the last key varies fastest
+    r.gridPoints = 5;  // now every odd window: 5 7 9 11
+    auto all = tune::makeSweepPlan(r, freshDir("sweep_grid5"));
+    ASSERT_TRUE(all);
+    EXPECT_EQ(all->tasks.size(), 1u + 4 * 3 * 5);
+    // samples: the tuner's exploration sequence for the seed
+    r.design = tune::SweepDesign::Samples;
+    r.samples = 6;
+    r.seed = 3;
+    auto samples = tune::makeSweepPlan(r, freshDir("sweep_samples"));
+    ASSERT_TRUE(samples);
+    ASSERT_EQ(samples->tasks.size(), 7u);
+    const auto third = tune::quasiRandomValues(r.space, 3, 3);
+    for (std::size_t i = 0; i < third.size(); ++i) EXPECT_EQ(samples->tasks[3][i], param::toText(third[i]));
+    // a grid too large is refused with what to do instead
+    r.design = tune::SweepDesign::Grid;
+    r.gridPoints = 1000;
+    r.space = space("keys:\n  guided.epsilon: {}\n  guided.radius: {}\n  census.window: {}\n  stereo.num_disparities: {}\n");
+    const std::string hugeDir = freshDir("sweep_huge");
+    auto huge = tune::makeSweepPlan(r, hugeDir);
+    ASSERT_FALSE(huge);
+    EXPECT_NE(huge.error().find("use --samples N"), std::string::npos) << huge.error();
+    EXPECT_FALSE(std::filesystem::exists(hugeDir));  // nothing written
+}
+
+TEST(Sweep, PlanningAgainIsAllowedOnlyForTheSamePlan) {
+    auto r = sweepRequest("keys:\n  census.window: {min: 5, max: 9}\n");
+    const std::string dir = freshDir("sweep_again");
+    auto first = tune::makeSweepPlan(r, dir);
+    ASSERT_TRUE(first);
+    auto same = tune::makeSweepPlan(r, dir);
+    ASSERT_TRUE(same) << same.error();
+    EXPECT_EQ(same->id, first->id);
+    r.base.guided.epsilon = 0.25;  // another base: another plan
+    const std::string before = readAll(dir + "/plan.yaml");
+    auto other = tune::makeSweepPlan(r, dir);
+    ASSERT_FALSE(other);
+    EXPECT_NE(other.error().find("holds another sweep plan"), std::string::npos) << other.error();
+    EXPECT_EQ(readAll(dir + "/plan.yaml"), before);
+    // a user's folder is not made a plan
+    const std::string users = freshDir("sweep_users");
+    std::filesystem::create_directories(users);
+    std::ofstream(users + "/notes.txt") << "mine";
+    auto refused = tune::makeSweepPlan(r, users);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().find("is not a sweep plan"), std::string::npos) << refused.error();
+    EXPECT_EQ(readAll(users + "/notes.txt"), "mine");
+    EXPECT_FALSE(std::filesystem::exists(users + "/plan.yaml"));
+}
+
+TEST(Sweep, TasksInAnyOrderMergeIntoOneTableAndRunOnce) {
+    auto r = sweepRequest("keys:\n  guided.epsilon: {}\n  census.window: {min: 5, max: 11}\n  stereo.algorithm: [census, sgm]\n");
+    r.gridPoints = 4;  // every odd window 5..11
+    const std::string forward = freshDir("sweep_forward"), backward = freshDir("sweep_backward");
+    auto a = tune::makeSweepPlan(r, forward);
+    auto b = tune::makeSweepPlan(r, backward);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->id, b->id);  // the plan's id is its content, not its folder
+    int calls = 0;
+    auto counted = [&](const config::PipelineConfig& c) { return bowl(c, &calls); };
+    const int n = static_cast<int>(a->tasks.size());
+    for (int i = 0; i < n; ++i) ASSERT_TRUE(tune::runSweepTask(*a, i, counted));
+    EXPECT_EQ(calls, n);
+    // the other folder: backwards, half of them twice (a requeued array task): each evaluated once
+    calls = 0;
+    for (int i = n - 1; i >= 0; --i) {
+        auto t = tune::runSweepTask(*b, i, counted);
+        ASSERT_TRUE(t);
+        EXPECT_EQ(t->outcome, tune::TaskOutcome::Evaluated);
+        if (i % 2 == 0) {
+            auto again = tune::runSweepTask(*b, i, counted);
+            ASSERT_TRUE(again);
+            EXPECT_EQ(again->outcome, tune::TaskOutcome::AlreadyDone);
+            EXPECT_EQ(again->trial.objective, t->trial.objective);
+        }
+    }
+    EXPECT_EQ(calls, n);
+    auto ma = tune::mergeSweep(*a, "", false);
+    auto mb = tune::mergeSweep(*b, "", false);
+    ASSERT_TRUE(ma && mb) << (ma ? "" : ma.error());
+    EXPECT_EQ(withoutTimes(readAll(forward + "/trials.csv")), withoutTimes(readAll(backward + "/trials.csv")));
+    // the best is the bowl's bottom on this grid (epsilon 0.01 lies between the grid's values: the nearest wins)
+    const auto& best = ma->result.trials[static_cast<std::size_t>(ma->result.best)];
+    EXPECT_EQ(best.values[1], "7");
+    EXPECT_EQ(best.values[2], "sgm");
+    EXPECT_LT(best.objective, ma->result.trials.front().objective);
+    for (const char* f : {"best.yaml", "report.md", "score_by_trial.png", "effect_census_window.png"})
+        EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(forward) / f)) << f;
+    auto bestConfig = config::loadConfigFile(forward + "/best.yaml");
+    ASSERT_TRUE(bestConfig.config) << bestConfig.report();
+    EXPECT_EQ(bestConfig.config->census.window, 7);
+    EXPECT_NE(readAll(forward + "/report.md").find("# Sweep: objective `obstacles`, grid of"), std::string::npos);
+}
+
+TEST(Sweep, MergeNamesMissingTasksAndIgnoresOtherPlansResults) {
+    auto r = sweepRequest("keys:\n  census.window: {min: 5, max: 11}\n");
+    const std::string dir = freshDir("sweep_missing");
+    auto plan = tune::makeSweepPlan(r, dir);
+    ASSERT_TRUE(plan);
+    ASSERT_EQ(plan->tasks.size(), 5u);
+    auto bowlFn = [](const config::PipelineConfig& c) { return bowl(c); };
+    for (int i : {1, 3}) ASSERT_TRUE(tune::runSweepTask(*plan, i, bowlFn));
+    auto noBase = tune::mergeSweep(*plan, "", true);
+    ASSERT_FALSE(noBase);
+    EXPECT_NE(noBase.error().find("task 0 has no result yet"), std::string::npos) << noBase.error();
+    ASSERT_TRUE(tune::runSweepTask(*plan, 0, bowlFn));
+    auto strict = tune::mergeSweep(*plan, "", false);
+    ASSERT_FALSE(strict);
+    EXPECT_NE(strict.error().find("2 of 5 tasks have no result yet: 2, 4"), std::string::npos) << strict.error();
+    EXPECT_FALSE(std::filesystem::exists(dir + "/trials.csv"));
+    auto partial = tune::mergeSweep(*plan, "", true);
+    ASSERT_TRUE(partial) << partial.error();
+    EXPECT_EQ(partial->result.trials.size(), 3u);
+    EXPECT_EQ(partial->missing, (std::vector<int>{2, 4}));
+    // a task index outside the plan is refused by name
+    auto outside = tune::runSweepTask(*plan, 5, bowlFn);
+    ASSERT_FALSE(outside);
+    EXPECT_NE(outside.error().find("task 5 does not exist (the plan has tasks 0..4)"), std::string::npos) << outside.error();
+    // a result written for another plan (copied in by hand) is not taken: the task runs again
+    const std::string otherDir = freshDir("sweep_other");
+    r.base.guided.epsilon = 0.25;
+    auto other = tune::makeSweepPlan(r, otherDir);
+    ASSERT_TRUE(other);
+    ASSERT_TRUE(tune::runSweepTask(*other, 2, bowlFn));
+    std::filesystem::copy_file(otherDir + "/results/trial-000002.csv", dir + "/results/trial-000002.csv");
+    EXPECT_FALSE(tune::readSweepResult(*plan, 2));
+    int calls = 0;
+    auto t = tune::runSweepTask(*plan, 2, [&](const config::PipelineConfig& c) { return bowl(c, &calls); });
+    ASSERT_TRUE(t);
+    EXPECT_EQ(t->outcome, tune::TaskOutcome::Evaluated);
+    EXPECT_EQ(calls, 1);
+    // a failing configuration is a finished task, not an error
+    auto failed = tune::runSweepTask(*plan, 4, [](const config::PipelineConfig&) -> Result<pipeline::ClipScore> { return Status::error("clip gone"); });
+    ASSERT_TRUE(failed);
+    EXPECT_EQ(failed->trial.status, "failed: clip gone");
+    ASSERT_TRUE(tune::mergeSweep(*plan, "", false));
 }
