@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "commands.hpp"
+#include "search_common.hpp"
 #include "tune/sweep.hpp"
 
 namespace parallax::cli {
@@ -46,15 +47,12 @@ int planCommand(const PlanOptions& o) {
     if (o.grid == (o.samples > 0)) return failUsage("sweep plan: give exactly one of --grid and --samples N");
     tune::SweepRequest request;
     if (int rc = loadSettings(o.config, o.sets, request.base); rc != kExitOk) return rc;
-    auto objective = tune::parseObjective(o.objective);
-    if (!objective) return failUsage("--objective: " + objective.error());
-    auto space = tune::loadSearchSpace(o.space);
-    if (!space) return fail(space.error());
-    auto clips = pipeline::loadClipManifest(o.clips);
-    if (!clips) return fail(clips.error());
-    request.space = std::move(*space);
-    request.clips = std::move(*clips);
-    request.objective = *objective;
+    if (auto objective = tune::parseObjective(o.objective); !objective) return failUsage("--objective: " + objective.error());
+    auto inputs = loadSearchInputs(o.space, o.clips, o.objective);
+    if (!inputs) return fail(inputs.error());
+    request.space = std::move(inputs->space);
+    request.clips = std::move(inputs->clips);
+    request.objective = inputs->objective;
     request.design = o.grid ? tune::SweepDesign::Grid : tune::SweepDesign::Samples;
     request.samples = o.samples;
     request.gridPoints = o.gridPoints;
@@ -86,7 +84,7 @@ int taskCommand(const TaskOptions& o) {
     // With --tasks-per-index K, index I runs tasks I*K .. I*K+K-1 (arrays are capped near 1000 indices).
     const long long first = static_cast<long long>(index) * o.perIndex;
     if (first >= count) {
-        if (o.perIndex == 1) return fail(o.plan + ": task " + std::to_string(index) + " does not exist (the plan has tasks 0.." + std::to_string(count - 1) + ")");
+        if (o.perIndex == 1) return fail(tune::taskExists(*plan, first).message());
         std::printf("sweep task: index %d starts past the plan's %d tasks: nothing to do\n", index, count);
         return kExitOk;
     }
@@ -112,12 +110,9 @@ int statusCommand(const StatusOptions& o) {
         std::printf("%d\n", count);
         return kExitOk;
     }
-    std::vector<int> missing;
-    for (int i = 0; i < count; ++i)
-        if (!tune::readSweepResult(*plan, i)) missing.push_back(i);
-    std::printf("sweep plan %s: %d tasks, %d done, %zu to run", plan->id.c_str(), count, count - static_cast<int>(missing.size()), missing.size());
-    for (std::size_t i = 0; i < std::min<std::size_t>(10, missing.size()); ++i) std::printf("%s%d", i ? " " : " (", missing[i]);
-    std::printf("%s\n", missing.empty() ? "" : missing.size() > 10 ? " ...)" : ")");
+    const std::vector<int> missing = tune::unfinishedTasks(*plan);
+    std::printf("sweep plan %s: %d tasks, %d done, %zu to run%s\n", plan->id.c_str(), count, count - static_cast<int>(missing.size()),
+                missing.size(), missing.empty() ? "" : (" (" + tune::taskList(missing) + ")").c_str());
     return kExitOk;
 }
 
@@ -126,16 +121,8 @@ int mergeCommand(const MergeOptions& o) {
     if (!plan) return fail(plan.error());
     auto merged = tune::mergeSweep(*plan, o.out, o.partial);
     if (!merged) return fail(merged.error());
-    const auto& trials = merged->result.trials;
-    const auto& base = trials.front();
-    const auto& best = trials[static_cast<std::size_t>(merged->result.best)];
-    std::printf("sweep merge: %zu of %zu tasks, objective %s: base %.4g, best %.4g (task %d)", trials.size(), plan->tasks.size(),
-                tune::objectiveName(plan->objective), base.objective, best.objective, best.index);
-    if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))
-        std::printf(", %.1f %% lower", 100.0 * (base.objective - best.objective) / base.objective);
-    std::printf("\n");
-    for (std::size_t i = 0; i < plan->space.dimensions.size(); ++i)
-        std::printf("  %-28s %s -> %s\n", plan->space.dimensions[i].key().c_str(), base.values[i].c_str(), best.values[i].c_str());
+    std::printf("sweep merge: %zu of %zu tasks, ", merged->result.trials.size(), plan->tasks.size());
+    printSearchSummary(plan->space, plan->objective, merged->result);
     std::printf("wrote %s/best.yaml, trials.csv, report.md\n", (o.out.empty() ? o.plan : o.out).c_str());
     return kExitOk;
 }

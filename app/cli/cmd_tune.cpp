@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "search_common.hpp"
 #include "pipeline/clip_score.hpp"
 #include "progress.hpp"
 #include "tune/tuner.hpp"
@@ -21,42 +22,58 @@ struct TuneOptions {
 int tuneCommand(const TuneOptions& o) {
     tune::TuneSettings settings;
     if (int rc = loadSettings(o.config, o.sets, settings.base); rc != kExitOk) return rc;
-    auto objective = tune::parseObjective(o.objective);
-    if (!objective) return failUsage("--objective: " + objective.error());
     auto method = tune::parseMethod(o.method);
     if (!method) return failUsage("--method: " + method.error());
     settings.method = *method;
-    auto space = tune::loadSearchSpace(o.space);
-    if (!space) return fail(space.error());
-    auto clips = pipeline::loadClipManifest(o.clips);
-    if (!clips) return fail(clips.error());
-    settings.space = std::move(*space);
-    settings.objective = *objective;
+    if (auto objective = tune::parseObjective(o.objective); !objective) return failUsage("--objective: " + objective.error());
+    auto inputs = loadSearchInputs(o.space, o.clips, o.objective);
+    if (!inputs) return fail(inputs.error());
+    const auto& clips = inputs->clips;
+    settings.space = inputs->space;
+    settings.objective = inputs->objective;
     settings.budget = o.budget;
     settings.seed = o.seed;
     settings.minFps = o.minFps;
     settings.outDir = o.out;
-    for (const auto& clip : *clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
-    const tune::Evaluate evaluate = tune::clipsEvaluator(*clips, settings.base);
+    for (const auto& clip : clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
+    const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base);
     ProgressBar bar("tune", o.budget + 1);
     auto result = tune::runTune(settings, evaluate, [&](int done, int) { bar.update(done); });
     bar.finish();
     if (!result) return fail(result.error());
     if (Status s = tune::writeTuneReport(settings, *result); !s) return fail(s.message());
-    const auto& base = result->trials.front();
-    const auto& best = result->trials[static_cast<std::size_t>(result->best)];
-    std::printf("tune: %zu trials (%d from an earlier run), objective %s: base %.4g, best %.4g (trial %d)", result->trials.size(), result->reused,
-                tune::objectiveName(settings.objective), base.objective, best.objective, best.index);
-    if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))
-        std::printf(", %.1f %% lower", 100.0 * (base.objective - best.objective) / base.objective);
-    std::printf("\n");
-    for (std::size_t i = 0; i < settings.space.dimensions.size(); ++i)
-        std::printf("  %-28s %s -> %s\n", settings.space.dimensions[i].key().c_str(), base.values[i].c_str(), best.values[i].c_str());
+    std::printf("tune: %zu trials (%d from an earlier run), ", result->trials.size(), result->reused);
+    printSearchSummary(settings.space, settings.objective, *result);
     std::printf("wrote %s/best.yaml, trials.csv, report.md\n", o.out.c_str());
     return kExitOk;
 }
 
 }  // namespace
+
+void printSearchSummary(const tune::SearchSpace& space, tune::Objective objective, const tune::TuneResult& result) {
+    const auto& base = result.trials.front();
+    const auto& best = result.trials[static_cast<std::size_t>(result.best)];
+    std::printf("objective %s: base %.4g, best %.4g (trial %d)", tune::objectiveName(objective), base.objective, best.objective, best.index);
+    if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))
+        std::printf(", %.1f %% lower", 100.0 * (base.objective - best.objective) / base.objective);
+    std::printf("\n");
+    for (std::size_t i = 0; i < space.dimensions.size(); ++i)
+        std::printf("  %-28s %s -> %s\n", space.dimensions[i].key().c_str(), base.values[i].c_str(), best.values[i].c_str());
+}
+
+Result<SearchInputs> loadSearchInputs(const std::string& spacePath, const std::string& clipsPath, const std::string& objectiveName) {
+    SearchInputs in;
+    auto objective = tune::parseObjective(objectiveName);
+    if (!objective) return Status::error("--objective: " + objective.error());
+    auto space = tune::loadSearchSpace(spacePath);
+    if (!space) return space.status();
+    auto clips = pipeline::loadClipManifest(clipsPath);
+    if (!clips) return clips.status();
+    in.objective = *objective;
+    in.space = std::move(*space);
+    in.clips = std::move(*clips);
+    return in;
+}
 
 Handler addTuneCommand(CLI::App& app) {
     auto o = std::make_shared<TuneOptions>();

@@ -99,12 +99,12 @@ LeftRightConsistency leftRightConsistency(const cv::Mat& leftPx, const cv::Mat& 
         const float* dm = mirroredRightPx.ptr<float>(y);
         for (int x = 0; x < w; ++x) {
             const float d = dl[x];
-            if (!std::isfinite(d) || d <= 0) continue;
+            if (!std::isfinite(d)) continue;
             const int xr = static_cast<int>(std::lround(x - d));
             if (xr < 0 || xr >= w) continue;
             ++out.checked;
             const float dr = dm[w - 1 - xr];
-            out.consistent += std::isfinite(dr) && dr > 0 && std::abs(dr - d) <= tolerancePx;
+            out.consistent += std::isfinite(dr) && std::abs(dr - d) <= tolerancePx;
         }
     }
     return out;

@@ -37,7 +37,8 @@ Metrics evaluate(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv:
 /// Left-right consistency without ground truth: a left pixel x with disparity d is consistent when the right view's
 /// disparity at x - d (rounded) is within `tolerancePx` of d. The right view's disparity is given mirrored, as a matcher
 /// computes it on the mirrored pair (left' = flip(right), right' = flip(left)): its pixel x' is the right view's
-/// W - 1 - x'. Both CV_32FC1 px, non-finite or <= 0 = no disparity. Pixels whose match falls outside the image are
+/// W - 1 - x'. Both CV_32FC1 px (DisparityMap::toFloat), non-finite = no disparity (zero and negative disparities are
+/// valid: a negative minimum disparity). Pixels whose match falls outside the image are
 /// not checked; a checked pixel whose right disparity is missing is inconsistent.
 struct LeftRightConsistency {
     std::int64_t checked = 0, consistent = 0;

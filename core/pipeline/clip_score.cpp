@@ -114,7 +114,7 @@ Status addLeftRightConsistency(const Snapshot& snapshot, const FrameResult& r, e
 }  // namespace
 
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress,
-                            const config::PipelineConfig* truthConfig) {
+                            const config::PipelineConfig* truthConfig, bool withLeftRight) {
     auto opened = openAnySource(clip.source, clip.calibration);
     if (!opened) return opened.status();
     auto tracks = !opened->clipDir.empty() ? capture::SensorTracks::fromClip(opened->clipDir) : Result<capture::SensorTracks>(capture::SensorTracks{});
@@ -156,7 +156,8 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
         for (const auto& st : r->stageTimes)
             if (st.stage == "match") matchMs += st.ms;
         density.add(static_cast<double>(cv::countNonZero(r->disparity.valid)) / static_cast<double>(r->disparity.valid.total()));
-        if (Status s = addLeftRightConsistency(*pipe.snapshot(), *r, leftRight); !s) return Status::error(clip.source + ": " + s.message());
+        if (withLeftRight)
+            if (Status s = addLeftRightConsistency(*pipe.snapshot(), *r, leftRight); !s) return Status::error(clip.source + ": " + s.message());
 
         if (score.hasTruth && static_cast<std::size_t>(frame.index) < truth.size()) {
             std::vector<eval::Detection> found;

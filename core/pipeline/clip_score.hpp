@@ -53,8 +53,11 @@ struct ClipScore {
 /// true disparity with `truthConfig` (default: `config`). A tuner passes its base config there, so that the keys it
 /// varies cannot change the truth they are judged against (ground off, a shorter z_f, larger minimum sizes would
 /// otherwise empty both). progress(done, total) after each frame.
+/// withLeftRight: also the left-right consistency, which runs the matcher a second time per frame (the tuner's
+/// objectives do not use it and leave it out).
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,
-                            const std::function<void(int, int)>& progress = {}, const config::PipelineConfig* truthConfig = nullptr);
+                            const std::function<void(int, int)>& progress = {}, const config::PipelineConfig* truthConfig = nullptr,
+                            bool withLeftRight = true);
 
 /// The weighted mean of each score over the clips (a score missing from a clip leaves it out of that mean).
 ClipScore meanScore(const std::vector<ClipScore>& clips);

@@ -247,7 +247,11 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         timer.lap("regions");
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);
-    const double dt = std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
+    // A seek or a loop back: ids and motion from another part of the clip mean nothing here (the drone would see one
+    // obstacle's id carried onto another, and times since first seen from before the jump).
+    const FrameSequence::Step step = m_trackSequence.advance(r.index, r.timestampS);
+    if (step == FrameSequence::Step::Restart) m_tracker.reset();
+    const double dt = step == FrameSequence::Step::Next && std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
     m_lastTimestamp = r.timestampS;
     timer.lap("detect");

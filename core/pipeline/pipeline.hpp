@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "base/frame.hpp"
+#include "base/frame_sequence.hpp"
 #include "calib/calibration.hpp"
 #include "calib/rectifier.hpp"
 #include "capture/sensor_tracks.hpp"
@@ -80,6 +81,7 @@ private:
     void reject(FrameResult& r, const std::string& reason, const std::string& detail);
     // finish() side
     obstacle::ObstacleTracker m_tracker;
+    FrameSequence m_trackSequence;  ///< restarts the tracker on a seek or loop
     ground::FuzzyRoadTable m_fuzzy;
     ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();

@@ -57,6 +57,12 @@ std::vector<param::Value> SearchSpace::valuesOf(const config::PipelineConfig& co
     return out;
 }
 
+std::string SearchSpace::keyList() const {
+    std::string keys;
+    for (const auto& d : dimensions) keys += (keys.empty() ? "" : " ") + d.key();
+    return keys;
+}
+
 std::string searchSpaceYaml(const SearchSpace& space) {
     std::string out = "keys:\n";
     char b[64];

@@ -33,6 +33,8 @@ struct SearchSpace {
     /// The config with each dimension set to its value.
     Result<config::PipelineConfig> apply(const config::PipelineConfig& base, const std::vector<param::Value>& values) const;
     std::vector<param::Value> valuesOf(const config::PipelineConfig& config) const;
+    /// The keys, space-separated ("census.window stereo.algorithm").
+    std::string keyList() const;
 };
 
 /// Errors name the file and the key: an unknown key (with the nearest known one), a range outside the registry's or

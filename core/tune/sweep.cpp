@@ -71,8 +71,8 @@ Result<std::vector<std::vector<std::string>>> designTasks(const SweepRequest& r)
         axes.push_back(gridValues(d, r.gridPoints));
         count *= static_cast<long long>(axes.back().size());
         if (count >= kMaxSweepTasks)
-            return Status::error("sweep plan: the grid has more than " + std::to_string(kMaxSweepTasks) +
-                                 " points; use --samples N, fewer --grid-points or fewer keys");
+            return Status::error("sweep plan: the grid has " + std::to_string(kMaxSweepTasks) +
+                                 " points or more; use --samples N, fewer --grid-points or fewer keys");
     }
     // Odometer order: the last key varies fastest.
     std::vector<std::size_t> at(axes.size(), 0);
@@ -129,8 +129,7 @@ std::string resultSignature(const SweepPlan& plan, int index) {
 }
 
 std::string tableSignature(const SweepPlan& plan) {
-    std::string keys;
-    for (const auto& d : plan.space.dimensions) keys += (keys.empty() ? "" : " ") + d.key();
+    const std::string keys = plan.space.keyList();
     return "# parallax sweep: objective=" + std::string(objectiveName(plan.objective)) + " design=" + sweepDesignName(plan.design) +
            " seed=" + std::to_string(plan.seed) + " keys=" + keys + " plan=" + plan.id;
 }
@@ -161,7 +160,7 @@ Result<SweepPlan> makeSweepPlan(const SweepRequest& request, const std::string& 
     const std::string planText = planYaml(request, *tasks), spaceText = searchSpaceYaml(request.space), baseText = config::configToYaml(request.base);
     // The base must read back as it is (a value outside the registry's range would leave a plan no task can load).
     if (auto check = config::loadConfigText(baseText, "the base config"); !check.config) return Status::error("sweep plan: " + check.report());
-    const fs::path dir(dirIn);
+    const fs::path dir(withoutTrailingSlashes(dirIn));
     std::error_code ec;
     if (fs::exists(dir / "plan.yaml", ec)) {
         // Planning again is allowed only when it plans the very same thing: results already there stay valid.
@@ -171,12 +170,26 @@ Result<SweepPlan> makeSweepPlan(const SweepRequest& request, const std::string& 
     }
     if (fs::exists(dir, ec) && (!fs::is_directory(dir, ec) || !fs::is_empty(dir, ec)))
         return Status::error(dirIn + ": exists and is not a sweep plan; choose another --out (nothing there was changed)");
-    fs::create_directories(dir / "results", ec);
-    if (ec) return Status::error(dirIn + ": cannot create: " + ec.message());
-    // plan.yaml last: a folder holds a plan only once all three files are in.
-    if (Status s = writeFileAtomically((dir / "space.yaml").string(), spaceText); !s) return s;
-    if (Status s = writeFileAtomically((dir / "base.yaml").string(), baseText); !s) return s;
-    if (Status s = writeFileAtomically((dir / "plan.yaml").string(), planText); !s) return s;
+    // Assembled in a hidden sibling and renamed into place: a plan folder is whole or absent, never half-written.
+    if (!dir.parent_path().empty()) fs::create_directories(dir.parent_path(), ec);
+    auto staging = makeTemporaryFolderBeside(dir.string());
+    if (!staging) return staging.status();
+    const fs::path tmp(*staging);
+    Status written = Status::ok();
+    fs::create_directories(tmp / "results", ec);
+    if (ec) written = Status::error(dirIn + ": cannot create: " + ec.message());
+    if (written) written = writeFileAtomically((tmp / "space.yaml").string(), spaceText);
+    if (written) written = writeFileAtomically((tmp / "base.yaml").string(), baseText);
+    if (written) written = writeFileAtomically((tmp / "plan.yaml").string(), planText);
+    if (written) {
+        fs::remove(dir, ec);  // an empty folder the user made for it
+        fs::rename(tmp, dir, ec);
+        if (ec) written = Status::error(dirIn + ": cannot move the plan into place: " + ec.message());
+    }
+    if (!written) {
+        fs::remove_all(tmp, ec);
+        return written;
+    }
     return loadSweepPlan(dirIn);
 }
 
@@ -193,8 +206,12 @@ Result<SweepPlan> loadSweepPlan(const std::string& dirIn) {
     } catch (const YAML::Exception& e) {
         return Status::error(planFile + ": " + e.what());
     }
+    if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != kFormat) return Status::error(planFile + ": not a Parallax sweep plan");
+    for (const char* field : {"version", "design", "seed", "objective", "min_fps", "clips", "keys", "tasks"})
+        if (!root[field]) return Status::error(planFile + ": missing `" + std::string(field) + "`");
+    std::vector<std::string> keys;
     try {
-        if (!root["format"] || root["format"].as<std::string>() != kFormat) return Status::error(planFile + ": not a Parallax sweep plan");
+        keys = root["keys"].as<std::vector<std::string>>();
         if (root["version"].as<int>() != kVersion)
             return Status::error(planFile + ": plan version " + root["version"].as<std::string>() + ", this build reads " + std::to_string(kVersion));
         const std::string design = root["design"].as<std::string>();
@@ -215,6 +232,10 @@ Result<SweepPlan> loadSweepPlan(const std::string& dirIn) {
     auto space = loadSearchSpace((dir / "space.yaml").string());
     if (!space) return space.status();
     plan.space = std::move(*space);
+    std::string keyList;
+    for (const auto& k : keys) keyList += (keyList.empty() ? "" : " ") + k;
+    if (keyList != plan.space.keyList())
+        return Status::error(planFile + ": keys [" + keyList + "] do not match space.yaml's [" + plan.space.keyList() + "]");
     auto base = config::loadConfigFile((dir / "base.yaml").string());
     if (!base.config) return Status::error(base.report());
     plan.base = *base.config;
@@ -242,9 +263,7 @@ std::optional<Trial> readSweepResult(const SweepPlan& plan, int index) {
 }
 
 Result<TaskReport> runSweepTask(const SweepPlan& plan, int index, const Evaluate& evaluate) {
-    const int count = static_cast<int>(plan.tasks.size());
-    if (index < 0 || index >= count)
-        return Status::error(plan.dir + ": task " + std::to_string(index) + " does not exist (the plan has tasks 0.." + std::to_string(count - 1) + ")");
+    if (Status s = taskExists(plan, index); !s) return s;
     if (auto done = readSweepResult(plan, index)) return TaskReport{TaskOutcome::AlreadyDone, *done};
     const auto& text = plan.tasks[static_cast<std::size_t>(index)];
     std::vector<param::Value> values;
@@ -259,6 +278,25 @@ Result<TaskReport> runSweepTask(const SweepPlan& plan, int index, const Evaluate
     return TaskReport{TaskOutcome::Evaluated, std::move(trial)};
 }
 
+std::vector<int> unfinishedTasks(const SweepPlan& plan) {
+    std::vector<int> missing;
+    for (int i = 0; i < static_cast<int>(plan.tasks.size()); ++i)
+        if (!readSweepResult(plan, i)) missing.push_back(i);
+    return missing;
+}
+
+std::string taskList(const std::vector<int>& tasks) {
+    std::string list;
+    for (std::size_t i = 0; i < std::min<std::size_t>(10, tasks.size()); ++i) list += (i ? ", " : "") + std::to_string(tasks[i]);
+    return list + (tasks.size() > 10 ? ", ..." : "");
+}
+
+Status taskExists(const SweepPlan& plan, long long index) {
+    const long long count = static_cast<long long>(plan.tasks.size());
+    if (index >= 0 && index < count) return Status::ok();
+    return Status::error(plan.dir + ": task " + std::to_string(index) + " does not exist (the plan has tasks 0.." + std::to_string(count - 1) + ")");
+}
+
 Result<MergeReport> mergeSweep(const SweepPlan& plan, const std::string& outDirIn, bool partial) {
     const std::string outDir = outDirIn.empty() ? plan.dir : outDirIn;
     MergeReport report;
@@ -266,11 +304,7 @@ Result<MergeReport> mergeSweep(const SweepPlan& plan, const std::string& outDirI
         if (auto t = readSweepResult(plan, i)) report.result.trials.push_back(std::move(*t));
         else report.missing.push_back(i);
     }
-    auto listed = [&] {
-        std::string list;
-        for (std::size_t i = 0; i < std::min<std::size_t>(10, report.missing.size()); ++i) list += (i ? ", " : "") + std::to_string(report.missing[i]);
-        return list + (report.missing.size() > 10 ? ", ..." : "");
-    };
+    auto listed = [&] { return taskList(report.missing); };
     if (!report.missing.empty() && report.missing.front() == 0)
         return Status::error(plan.dir + ": the base config's task 0 has no result yet (missing: " + listed() + ")");
     if (!report.missing.empty() && !partial)
@@ -279,11 +313,19 @@ Result<MergeReport> mergeSweep(const SweepPlan& plan, const std::string& outDirI
     auto& trials = report.result.trials;
     report.result.best = bestTrial(trials);
     std::error_code ec;
+    const fs::path tableFile = fs::path(outDir) / "trials.csv";
+    if (fs::exists(tableFile, ec)) {
+        std::ifstream in(tableFile);
+        std::string first;
+        std::getline(in, first);
+        if (first != tableSignature(plan))
+            return Status::error(tableFile.string() + ": holds another tune or sweep (" + first + "); merge into another --out");
+    }
     fs::create_directories(outDir, ec);
     if (ec) return Status::error(outDir + ": cannot create: " + ec.message());
     std::string table = tableSignature(plan) + "\n" + trialsHeader(plan.space) + "\n";
     for (const auto& t : trials) table += trialRow(t) + "\n";
-    if (Status s = writeFileAtomically((fs::path(outDir) / "trials.csv").string(), table); !s) return s;
+    if (Status s = writeFileAtomically(tableFile.string(), table); !s) return s;
     TuneSettings settings = plan.settings(outDir);
     if (!report.missing.empty())
         settings.reportHeading += ", partial: " + std::to_string(trials.size()) + " of " + std::to_string(plan.tasks.size()) + " tasks";

@@ -56,8 +56,9 @@ struct SweepPlan {
     TuneSettings settings(const std::string& outDir) const;
 };
 
-/// Writes the plan folder. An existing folder is accepted only when it already holds the very same plan (planning is
-/// repeatable); another plan or anything else there is refused untouched.
+/// Writes the plan folder (assembled beside it and renamed into place: whole or absent). An existing folder is accepted
+/// only when it already holds the very same plan (planning is repeatable) or is empty; another plan or anything else
+/// there is refused untouched.
 Result<SweepPlan> makeSweepPlan(const SweepRequest& request, const std::string& dir);
 Result<SweepPlan> loadSweepPlan(const std::string& dir);
 
@@ -74,13 +75,20 @@ Result<TaskReport> runSweepTask(const SweepPlan& plan, int index, const Evaluate
 /// The finished trial of a task, if its result file is there and belongs to this plan.
 std::optional<Trial> readSweepResult(const SweepPlan& plan, int index);
 
+/// Tasks without a result, in order; "4, 17, 99" (the first ten, then "...").
+std::vector<int> unfinishedTasks(const SweepPlan& plan);
+std::string taskList(const std::vector<int>& tasks);
+/// An error naming the plan's task range when `index` is not one of its tasks.
+Status taskExists(const SweepPlan& plan, long long index);
+
 struct MergeReport {
     TuneResult result;
     std::vector<int> missing;  ///< tasks without a result (only with `partial`)
 };
 
 /// Collects every result into trials.csv, best.yaml and report.md in `outDir` (the plan folder when empty). Missing
-/// results are an error naming them, unless `partial` (the base, task 0, must be there in any case).
+/// results are an error naming them, unless `partial` (the base, task 0, must be there in any case). A trials.csv
+/// of another tune or sweep in `outDir` is refused, untouched.
 Result<MergeReport> mergeSweep(const SweepPlan& plan, const std::string& outDir, bool partial);
 
 }  // namespace parallax::tune

@@ -63,8 +63,7 @@ std::uint64_t fnv1a(const std::string& text) {
 }
 
 std::string signature(const TuneSettings& s) {
-    std::string keys;
-    for (const auto& d : s.space.dimensions) keys += (keys.empty() ? "" : " ") + d.key();
+    const std::string keys = s.space.keyList();
     return "# parallax tune: objective=" + std::string(objectiveName(s.objective)) + " method=" + methodName(s.method) +
            " seed=" + std::to_string(s.seed) + " keys=" + keys + " clips-base-ranges=" + settingsFingerprint(s);
 }
@@ -223,7 +222,8 @@ Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::Pipeline
     return [clips = std::move(clips), truthBase = std::move(truthBase)](const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
         std::vector<pipeline::ClipScore> scores;
         for (const auto& clip : clips) {
-            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase);  // the truth's sectors from the base config
+            // The truth's sectors from the base config; no left-right consistency (no objective uses it; it costs a match).
+            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase, false);
             if (!s) return s.status();
             scores.push_back(*s);
         }

@@ -427,7 +427,7 @@ PY
     expect_in "2 of 5 tasks have no result yet: 1, 4 (run them, or merge --partial)" out.txt
     [ ! -e plan/trials.csv ] || fail "a refused merge must write nothing"
     run_expect 0 "$cli" sweep status plan
-    expect_in "5 tasks, 3 done, 2 to run (1 4)" out.txt
+    expect_in "5 tasks, 3 done, 2 to run (1, 4)" out.txt
     run_expect 0 "$cli" sweep merge plan --partial --out partial
     expect_in "sweep merge: 3 of 5 tasks" out.txt
     run_expect 0 "$cli" sweep task plan --index 1

@@ -15,25 +15,22 @@ cluster="$work/cluster"
 
 fail() {
   echo "FAIL: $*" >&2
-  for log in "$cluster"/*.log "$work"/plan/logs/*.out; do
+  for log in "$cluster"/*.log "$cluster"/*.out "$work"/plan/logs/*.out; do
     [ -f "$log" ] && { echo "--- $log" >&2; tail -n 15 "$log" >&2; }
   done
   exit 1
 }
 
+# The daemons run in the foreground as this script's children (-F, -D), so that nothing outlives the test even when
+# ctest kills it at its timeout; on the way out the jobs are cancelled first, then the daemons stopped by pid.
+daemon_pids=()
 stop_daemons() {
-  for pidfile in "$cluster/slurmd.pid" "$cluster/slurmctld.pid" "$cluster/munged.pid"; do
-    [ -s "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null || true
-  done
-  # slurmctld writes its state on the way down; give the daemons a moment so the scratch folder can go.
-  for _ in $(seq 1 50); do
-    alive=0
-    for pidfile in "$cluster/slurmd.pid" "$cluster/slurmctld.pid" "$cluster/munged.pid"; do
-      [ -s "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null && alive=1
-    done
-    [ $alive -eq 0 ] && break
-    sleep 0.1
-  done
+  if [ -n "${SLURM_CONF:-}" ] && [ ${#daemon_pids[@]} -gt 1 ]; then
+    scancel --user=root >/dev/null 2>&1 || true
+    for _ in $(seq 1 50); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.2; done
+  fi
+  for pid in ${daemon_pids[@]+"${daemon_pids[@]}"}; do kill "$pid" 2>/dev/null || true; done
+  for pid in ${daemon_pids[@]+"${daemon_pids[@]}"}; do wait "$pid" 2>/dev/null || true; done
 }
 trap stop_daemons EXIT
 
@@ -50,8 +47,11 @@ chmod 755 "$work" "$cluster"   # munged insists that the socket's folders are re
 chmod 700 "$cluster/key"       # ... and that its key is readable by no one else
 mungekey -c -k "$cluster/key/munge.key" || fail "mungekey could not create a key"
 chmod 400 "$cluster/key/munge.key"
-munged --key-file="$cluster/key/munge.key" --socket="$cluster/munge.sock" --pid-file="$cluster/munged.pid" \
-  --log-file="$cluster/munged.log" --seed-file="$cluster/munged.seed" || fail "munged did not start"
+munged -F --key-file="$cluster/key/munge.key" --socket="$cluster/munge.sock" --pid-file="$cluster/munged.pid" \
+  --log-file="$cluster/munged.log" --seed-file="$cluster/munged.seed" > "$cluster/munged.out" 2>&1 &
+daemon_pids+=($!)
+for _ in $(seq 1 50); do [ -S "$cluster/munge.sock" ] && break; sleep 0.1; done
+kill -0 "${daemon_pids[0]}" 2>/dev/null || fail "munged did not start: $(cat "$cluster/munged.out")"
 munge -S "$cluster/munge.sock" -n | unmunge -S "$cluster/munge.sock" >/dev/null || fail "munge credentials do not round-trip"
 
 read -r ctld_port slurmd_port < <(python3 -c '
@@ -63,7 +63,7 @@ host="$(hostname -s)"
 export SLURM_CONF="$cluster/slurm.conf"
 cat > "$SLURM_CONF" <<CONF
 ClusterName=parallaxtest
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 SlurmUser=root
@@ -88,8 +88,14 @@ MpiDefault=none
 NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=1000 State=UNKNOWN
 PartitionName=batch Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
-slurmctld || fail "slurmctld did not start"
-slurmd || fail "slurmd did not start"
+slurmctld -D > "$cluster/slurmctld.out" 2>&1 &
+daemon_pids+=($!)
+slurmd -D > "$cluster/slurmd.out" 2>&1 &
+daemon_pids+=($!)
+sleep 1
+for i in 1 2; do
+  kill -0 "${daemon_pids[$i]}" 2>/dev/null || fail "$( [ $i -eq 1 ] && echo slurmctld || echo slurmd ) did not start"
+done
 for _ in $(seq 1 60); do
   [ "$(sinfo -h -o %t 2>/dev/null)" = "idle" ] && break
   sleep 0.5
@@ -107,7 +113,7 @@ tasks="$("$cli" sweep status plan --count)"
 cp -r plan local   # the same plan, before any result: for the local run
 
 # --- on the cluster: 4 array indices of 2 tasks (the last holds one), 2 at a time, then the merge ------------------
-PARALLAX_CLI="$cli" timeout 300 bash "$src/packaging/slurm/submit.sh" plan --throttle 2 --tasks-per-index 2 --wait > submit.txt 2>&1 ||
+PARALLAX_CLI="$cli" timeout 240 bash "$src/packaging/slurm/submit.sh" plan --throttle 2 --tasks-per-index 2 --wait > submit.txt 2>&1 ||
   fail "submit.sh --wait: $(cat submit.txt)"
 cat submit.txt
 grep -q "4 indices x 2" submit.txt || fail "submit.sh must pack 7 tasks into 4 indices of 2"
@@ -115,10 +121,11 @@ grep -q "4 indices x 2" submit.txt || fail "submit.sh must pack 7 tasks into 4 i
 [ -s plan/trials.csv ] && [ -s plan/best.yaml ] && [ -s plan/report.md ] || fail "the merge job must write trials.csv, best.yaml, report.md"
 grep -q "sweep merge: 7 of 7 tasks" plan/logs/merge-*.out || fail "the merge job's log must report 7 of 7 tasks"
 [ "$(ls plan/logs/task-*.out | wc -l)" -eq 4 ] || fail "one log per array index"
+for _ in $(seq 1 50); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.2; done  # COMPLETING takes a moment
 [ -z "$(squeue -h 2>/dev/null)" ] || fail "jobs left in the queue: $(squeue -h)"
 
 # --- the same plan locally, with GNU parallel (docs/tuning.md, a lab without Slurm) ---------------------------------
-parallel -j2 "$cli" sweep task local --index {} ::: $(seq 0 $((tasks - 1))) > local.txt || fail "parallel: $(cat local.txt)"
+timeout 120 parallel -j2 "$cli" sweep task local --index {} ::: $(seq 0 $((tasks - 1))) > local.txt || fail "parallel: $(cat local.txt)"
 "$cli" sweep merge local > merge.txt || fail "local merge: $(cat merge.txt)"
 strip_times() { awk -F, 'NR <= 2 || NF < 3 { print; next } { NF -= 2; print }' OFS=, "$1"; }
 if ! diff <(strip_times plan/trials.csv) <(strip_times local/trials.csv); then

@@ -35,13 +35,17 @@ Status sizeError(const BufferFormat& f, std::size_t size, std::size_t needed) {
                          ": buffer holds " + std::to_string(size) + " bytes, needs " + std::to_string(needed));
 }
 
-Status finishMonoOrSplit(cv::Mat full, StereoLayout layout, cv::Mat& left, cv::Mat& right) {
+/// One decoded image: the whole view (mono) or its two halves, exchanged when swap=1 (every format comes through here
+/// or swaps on its own, so swap=1 cannot be lost for one of them).
+Status finishMonoOrSplit(cv::Mat full, StereoLayout layout, bool swapViews, cv::Mat& left, cv::Mat& right) {
     if (layout == StereoLayout::Mono) {
         left = std::move(full);
         right.release();
         return Status::ok();
     }
-    return splitViews(full, Layout::SideBySide, left, right, "V4L2 side-by-side frame");
+    Status s = splitViews(full, Layout::SideBySide, left, right, "V4L2 side-by-side frame");
+    if (s && swapViews) std::swap(left, right);
+    return s;
 }
 
 }  // namespace
@@ -61,7 +65,7 @@ Status decodeFrame(const std::uint8_t* data, std::size_t size, const BufferForma
         if (decoded.cols != f.width || decoded.rows != f.height)
             return Status::error("V4L2 MJPG frame decodes to " + std::to_string(decoded.cols) + "x" +
                                  std::to_string(decoded.rows) + ", expected " + std::to_string(f.width) + "x" + std::to_string(f.height));
-        return finishMonoOrSplit(std::move(decoded), layout, left, right);
+        return finishMonoOrSplit(std::move(decoded), layout, swapViews, left, right);
     }
     const int bpp = bytesPerPixel(f.fourcc);
     const std::size_t stride = f.bytesPerLine > 0 ? static_cast<std::size_t>(f.bytesPerLine) : static_cast<std::size_t>(f.width) * bpp;
@@ -132,9 +136,7 @@ Status decodeFrame(const std::uint8_t* data, std::size_t size, const BufferForma
             for (int x = 0; x < f.width; ++x) out[x] = row[2 * x];
         }
     }
-    Status s = finishMonoOrSplit(std::move(full), layout, left, right);
-    if (s && swapViews && layout != StereoLayout::Mono) std::swap(left, right);
-    return s;
+    return finishMonoOrSplit(std::move(full), layout, swapViews, left, right);
 }
 
 }  // namespace parallax::capture::v4l2

@@ -99,6 +99,15 @@ TEST(V4l2Decode, SideBySideGreyYuyvAndMjpeg) {
     ASSERT_TRUE(decodeFrame(jpeg.data(), jpeg.size(), {kMjpeg, 64, 16, 0}, StereoLayout::SideBySide, false, left, right).isOk());
     EXPECT_EQ(left.size(), cv::Size(32, 16));
     EXPECT_EQ(left.type(), CV_8UC3);
+    // swap=1 exchanges the halves of an MJPG frame too (its branch once returned before the swap)
+    cv::Mat swappedLeft, swappedRight;
+    ASSERT_TRUE(decodeFrame(jpeg.data(), jpeg.size(), {kMjpeg, 64, 16, 0}, StereoLayout::SideBySide, true, swappedLeft, swappedRight).isOk());
+    EXPECT_TRUE(same(swappedLeft, right)) << "swap=1 must exchange MJPG views";
+    EXPECT_TRUE(same(swappedRight, left));
+    EXPECT_FALSE(same(left, right));  // the ramp makes the halves differ: the check above can fail
+    // and of a YUYV frame
+    ASSERT_TRUE(decodeFrame(yuyv.data(), yuyv.size(), {kYuyv, 2 * w, h, 0}, StereoLayout::SideBySide, true, left, right).isOk());
+    EXPECT_TRUE(same(left, full.colRange(w, 2 * w)));
 }
 
 TEST(V4l2Decode, BadBuffersAreRefusedWithReasons) {

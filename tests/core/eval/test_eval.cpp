@@ -73,6 +73,11 @@ TEST(Metrics, LeftRightConsistencyChecksEachPixelAgainstItsMatch) {
     EXPECT_EQ(eval::leftRightConsistency(left, close, 1.0).consistent, 14);
     EXPECT_EQ(eval::leftRightConsistency(left, close, 0.5).consistent, 0);
     EXPECT_TRUE(std::isnan(eval::LeftRightConsistency{}.rate()));
+    // negative disparities are disparities (a negative minimum disparity): x matches x + 2, inside for x = 0..5
+    cv::Mat negative(1, 8, CV_32F, cv::Scalar(-2.f));
+    const auto n = eval::leftRightConsistency(negative, negative);
+    EXPECT_EQ(n.checked, 6);
+    EXPECT_EQ(n.consistent, 6);
 }
 
 TEST(GroundTruth, ScaledPngAndPfmEncodings) {

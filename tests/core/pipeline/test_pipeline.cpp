@@ -524,3 +524,32 @@ TEST(Engine, AnImagePairReportsItsObstaclesWithoutASecondFrameToConfirmThem) {
     EXPECT_EQ(clip[0], 0);
     EXPECT_EQ(clip[1], single[0]);
 }
+
+TEST(Pipeline, ALoopOrSeekRestartsTheObstacleIds) {
+    // A clip played twice (a loop back to frame 0) gives the same ids on both passes: the tracker starts again
+    // instead of carrying ids (and their next free number) over from the end of the clip.
+    sim::SceneSpec spec;
+    spec.frames = 24;
+    const sim::Scene scene = sim::makeScene(spec);
+    pipeline::Pipeline p;
+    config::PipelineConfig cfg;
+    cfg.threshold.marginM = 4;  // a look-ahead that holds the obstacles ahead
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    auto idsOfPass = [&] {
+        std::vector<std::string> ids;
+        for (int i = 0; i < spec.frames; i += 3) {
+            const sim::RenderedPair r = sim::renderFrame(scene, i);
+            auto out = p.process({r.left, r.right, 0.1 * i, i});
+            EXPECT_TRUE(out);
+            std::string s;
+            for (const auto& o : out->obstacles) s += " " + std::to_string(o.id);
+            ids.push_back(s);
+        }
+        return ids;
+    };
+    const auto first = idsOfPass(), second = idsOfPass();
+    std::size_t seen = 0;
+    for (const auto& s : first) seen += !s.empty();
+    ASSERT_GT(seen, 2u) << "the clip must show obstacles for the check to mean something";
+    EXPECT_EQ(first, second);
+}

@@ -354,4 +354,13 @@ TEST(Sweep, MergeNamesMissingTasksAndIgnoresOtherPlansResults) {
     ASSERT_TRUE(failed);
     EXPECT_EQ(failed->trial.status, "failed: clip gone");
     ASSERT_TRUE(tune::mergeSweep(*plan, "", false));
+    // merging into a folder that holds another run's table is refused, that table untouched
+    const std::string tuneDir = freshDir("a_tune");
+    std::filesystem::create_directories(tuneDir);
+    std::ofstream(tuneDir + "/trials.csv") << "# parallax tune: objective=obstacles\n";
+    auto over = tune::mergeSweep(*plan, tuneDir, false);
+    ASSERT_FALSE(over);
+    EXPECT_NE(over.error().find("holds another tune or sweep"), std::string::npos) << over.error();
+    EXPECT_EQ(readAll(tuneDir + "/trials.csv"), "# parallax tune: objective=obstacles\n");
+    EXPECT_TRUE(tune::mergeSweep(*plan, "", false));  // its own folder again: the same table, rewritten
 }
