@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 
 #include "base/strings.hpp"
 
@@ -77,6 +78,24 @@ Result<SourceUri> parseSourceUri(const std::string& uri) {
     }
     u.body = rest;
     return u;
+}
+
+std::string withPathsFrom(const std::string& uri, const std::string& baseDir) {
+    auto parsed = parseSourceUri(uri);
+    if (!parsed) return uri;
+    auto resolve = [&](const std::string& p) {
+        return p.empty() || std::filesystem::path(p).is_absolute() ? p : (std::filesystem::path(baseDir) / p).lexically_normal().string();
+    };
+    std::string body = parsed->body;
+    const std::string& scheme = parsed->scheme;
+    if (scheme == "pair" || scheme == "seq" || scheme == "video" || scheme == "sample") {
+        body.clear();
+        for (const auto& part : parsed->bodyParts()) body += (body.empty() ? "" : ",") + resolve(part);
+    }
+    std::string query;
+    for (const auto& [key, value] : parsed->options)
+        query += (query.empty() ? "?" : "&") + key + "=" + (key == "calibration" || key == "timestamps" ? resolve(value) : value);
+    return scheme + ":" + body + query;
 }
 
 std::string sourceUriHelp() {

@@ -27,6 +27,12 @@ struct SourceUri {
 
 Result<SourceUri> parseSourceUri(const std::string& uri);
 
+/// The URI with each relative file path in it taken from `baseDir`: the paths of pair:, seq:, video: and sample:DIR, and
+/// the calibration= and timestamps= options of every scheme (a clips manifest's sources are relative to its folder).
+/// Devices and GStreamer pipelines are left as they are; a URI that does not parse is returned unchanged (opening it
+/// reports the error).
+std::string withPathsFrom(const std::string& uri, const std::string& baseDir);
+
 /// The schemes accepted by openSource and pipeline::openAnySource, with one line of help each.
 std::string sourceUriHelp();
 

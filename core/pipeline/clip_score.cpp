@@ -11,6 +11,7 @@
 #include "base/pfm.hpp"
 #include "base/percentiles.hpp"
 #include "capture/sensor_tracks.hpp"
+#include "capture/source_uri.hpp"
 #include "eval/metrics.hpp"
 #include "eval/obstacle_score.hpp"
 #include "pipeline/pipeline.hpp"
@@ -86,8 +87,8 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
             return Status::error(where + ": " + ex.what());
         }
         if (!(e.weight > 0) || !std::isfinite(e.weight)) return Status::error(where + ": weight must be a positive number");
-        // A relative clip folder is the manifest's: sample:flights/a, seq:l,r, pair:l,r keep their scheme.
-        if (e.source.rfind("sample:", 0) == 0 && e.source.size() > 7 && e.source[7] != '/') e.source = "sample:" + resolve(e.source.substr(7));
+        // Relative paths are the manifest's: sample:flights/a, seq:l,r, pair:l,r, video:, ?calibration=, ?timestamps=.
+        e.source = capture::withPathsFrom(e.source, base.string());
         out.push_back(std::move(e));
     }
     return out;

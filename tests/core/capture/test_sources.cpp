@@ -66,6 +66,17 @@ TEST(SourceUri, RepeatedOrEmptyOptionsAreErrors) {
     EXPECT_TRUE(parseSourceUri("seq:a,b?fps=5&calibration=c.yaml").isOk());
 }
 
+TEST(SourceUri, RelativePathsAreTakenFromAFolder) {
+    using capture::withPathsFrom;
+    EXPECT_EQ(withPathsFrom("seq:l,r?fps=5&calibration=cam.yaml", "/clips"), "seq:/clips/l,/clips/r?calibration=/clips/cam.yaml&fps=5");
+    EXPECT_EQ(withPathsFrom("pair:a/left.png,../right.png", "/clips/x"), "pair:/clips/x/a/left.png,/clips/right.png");
+    EXPECT_EQ(withPathsFrom("sample:flights/a", "/m"), "sample:/m/flights/a");
+    EXPECT_EQ(withPathsFrom("sample:", "/m"), "sample:");  // the bundled clip
+    EXPECT_EQ(withPathsFrom("seq:/abs/l,/abs/r?timestamps=t.csv", "/m"), "seq:/abs/l,/abs/r?timestamps=/m/t.csv");
+    EXPECT_EQ(withPathsFrom("v4l2:/dev/video0?layout=sbs&calibration=c.yaml", "/m"), "v4l2:/dev/video0?calibration=/m/c.yaml&layout=sbs");
+    EXPECT_EQ(withPathsFrom("gst:videotestsrc ! appsink", "/m"), "gst:videotestsrc ! appsink");
+}
+
 TEST(SourceUri, ParsesSchemeBodyAndOptions) {
     auto u = parseSourceUri("v4l2:/dev/video2?layout=y16&width=752");
     ASSERT_TRUE(u.isOk());
