@@ -11,6 +11,7 @@ add_library(parallax_ui STATIC
   views3d/scene_view.cpp views3d/scene_view.hpp
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
+  tune/tune_panel.cpp tune/tune_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp main_window/file_actions.cpp)
 add_library(parallax::ui ALIAS parallax_ui)
 set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)

@@ -38,7 +38,7 @@ int tuneCommand(const TuneOptions& o) {
     for (const auto& clip : clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
     const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base);
     ProgressBar bar("tune", o.budget + 1);
-    auto result = tune::runTune(settings, evaluate, [&](int done, int) { bar.update(done); });
+    auto result = tune::runTune(settings, evaluate, [&](const tune::Trial&, int done, int) { bar.update(done); });
     bar.finish();
     if (!result) return fail(result.error());
     if (Status s = tune::writeTuneReport(settings, *result); !s) return fail(s.message());

@@ -6,6 +6,9 @@
 #include <yaml-cpp/yaml.h>
 
 namespace parallax::tune {
+namespace {
+Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& path);
+}  // namespace
 
 param::Value Dimension::valueAt(double u) const {
     u = std::clamp(u, 0.0, 1.0);
@@ -87,6 +90,18 @@ Result<SearchSpace> loadSearchSpace(const std::string& path) {
     } catch (const YAML::Exception& e) {
         return Status::error(path + ": " + e.what());
     }
+    return searchSpaceFrom(root, path);
+}
+
+Result<SearchSpace> searchSpaceOfKeys(const std::vector<std::string>& keys) {
+    YAML::Node root;
+    for (const auto& key : keys) root["keys"][key] = YAML::Node(YAML::NodeType::Map);
+    return searchSpaceFrom(root, "the chosen keys");
+}
+
+namespace {
+
+Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& path) {
     const YAML::Node keys = root["keys"];
     if (!keys || !keys.IsMap() || keys.size() == 0) return Status::error(path + ": expected a non-empty map `keys:`");
     const config::Registry& registry = config::Registry::instance();
@@ -140,5 +155,7 @@ Result<SearchSpace> loadSearchSpace(const std::string& path) {
     }
     return space;
 }
+
+}  // namespace
 
 }  // namespace parallax::tune

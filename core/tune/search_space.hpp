@@ -40,6 +40,8 @@ struct SearchSpace {
 /// Errors name the file and the key: an unknown key (with the nearest known one), a range outside the registry's or
 /// empty, a value the key does not accept, a key without a range and no list.
 Result<SearchSpace> loadSearchSpace(const std::string& path);
+/// Each key over the registry's whole range (values of enums and bools), as `key: {}` in a file (the desk's Tune dock).
+Result<SearchSpace> searchSpaceOfKeys(const std::vector<std::string>& keys);
 
 /// The space as a file loadSearchSpace reads back to the same dimensions, every range and list written out (so a
 /// sweep plan means the same under a build whose registry ranges have moved).

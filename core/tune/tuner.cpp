@@ -298,7 +298,8 @@ double objectiveValue(Objective o, const pipeline::ClipScore& m) {
     return INFINITY;
 }
 
-Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, const std::function<void(int, int)>& progress) {
+Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, const TrialProgress& progress,
+                           const std::function<bool()>& stopRequested) {
     if (s.space.dimensions.empty()) return Status::error("tune: the space names no keys");
     if (s.budget < 1) return Status::error("tune: the budget must be at least 1 trial");
     std::error_code ec;
@@ -321,13 +322,17 @@ Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, cons
         if (static_cast<std::size_t>(k) < earlier->size() && (*earlier)[static_cast<std::size_t>(k)].values == t.values) {
             result.trials.push_back((*earlier)[static_cast<std::size_t>(k)]);  // done in an earlier run
             ++result.reused;
-            if (progress) progress(k + 1, s.budget + 1);
+            if (progress) progress(result.trials.back(), k + 1, s.budget + 1);
             continue;
+        }
+        if (stopRequested && stopRequested()) {
+            result.stopped = true;
+            break;
         }
         t = evaluateTrial(s, t.index, t.phase, values, evaluate);
         result.trials.push_back(std::move(t));
         if (Status w = writeTrials(csv, s, result.trials); !w) return w;
-        if (progress) progress(k + 1, s.budget + 1);
+        if (progress) progress(result.trials.back(), k + 1, s.budget + 1);
     }
     result.best = bestTrial(result.trials);
     return result;

@@ -62,6 +62,7 @@ struct TuneResult {
     std::vector<Trial> trials;
     int best = 0;    ///< index into trials
     int reused = 0;  ///< trials taken from an earlier run in the same folder
+    bool stopped = false;  ///< ended early by stopRequested
 };
 
 using Evaluate = std::function<Result<pipeline::ClipScore>(const config::PipelineConfig&)>;
@@ -91,9 +92,14 @@ std::string trialsHeader(const SearchSpace& space);
 std::string trialRow(const Trial& trial);
 Result<Trial> parseTrialRow(const std::string& line, std::size_t dimensions);
 
-/// Runs (or resumes) the search; progress(done, total) after each trial. A folder holding a tune of another space,
-/// objective or seed is refused, untouched.
-Result<TuneResult> runTune(const TuneSettings& settings, const Evaluate& evaluate, const std::function<void(int, int)>& progress = {});
+/// After each trial (evaluated or taken from an earlier run): the trial, trials done, trials in all.
+using TrialProgress = std::function<void(const Trial& trial, int done, int total)>;
+
+/// Runs (or resumes) the search. A folder holding a tune of another space, objective or seed is refused, untouched.
+/// stopRequested, checked before each evaluation, ends the search early with the trials so far (stopped = true; the
+/// same call later resumes from them).
+Result<TuneResult> runTune(const TuneSettings& settings, const Evaluate& evaluate, const TrialProgress& progress = {},
+                           const std::function<bool()>& stopRequested = {});
 
 /// DIR/best.yaml (a valid config), DIR/report.md with DIR/score_by_trial.png and DIR/effect_<key>.png.
 Status writeTuneReport(const TuneSettings& settings, const TuneResult& result);

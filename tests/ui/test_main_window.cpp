@@ -2,6 +2,7 @@
 #include <QApplication>
 #include <dlfcn.h>
 #include <opencv2/core.hpp>
+#include <QDir>
 #include <QDockWidget>
 #include <QStatusBar>
 #include <QFileInfo>
@@ -24,6 +25,7 @@
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
 #include "sources/open_source_dialog.hpp"
+#include "tune/tune_panel.hpp"
 #include "capture/source_uri.hpp"
 #include "capture/v4l2/device.hpp"
 #include <QComboBox>
@@ -463,6 +465,52 @@ private Q_SLOTS:
         QVERIFY(view->showingTlog());  // the recording shown before stays
         const auto ratesAfter = view->monitor().rates();
         QCOMPARE(std::find_if(ratesAfter.begin(), ratesAfter.end(), [](const auto& x) { return x.name == "OBSTACLE_DISTANCE"; })->count, 3u);
+    }
+
+    void tuneDockSearchesTheOpenClipAndAppliesTheBestAsOneUndoStep() {
+        // The Tune dock runs the tuner off the GUI thread over the open clip: a trial per budget step (plus the config
+        // in force), each shown in the plot, the report written; Apply best is one undo step and undo restores the key.
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        config::PipelineConfig poor = engine.config();
+        poor.refine.uniqueness = 95;  // rejects most disparities: the search can only do better
+        QVERIFY(window.applyChange(poor, "poor uniqueness"));
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        ui::TunePanel* tune = window.tunePanel();
+        QVERIFY(tune);
+        tune->setKeys({});
+        QVERIFY(!tune->start());  // nothing chosen: refused with the reason shown
+        tune->setKeys({"refine.uniqueness"});
+        QCOMPARE(tune->keys(), QStringList{"refine.uniqueness"});
+        tune->setObjective(tune::Objective::Unsupervised);
+        tune->setBudget(3);
+        const QString out = QString(PARALLAX_UI_TEST_TMP) + "/tune";
+        QDir(out).removeRecursively();
+        tune->setOutDir(out);
+        QSignalSpy finished(tune, &ui::TunePanel::finished);
+        QVERIFY(tune->start());
+        QVERIFY(tune->running());
+        QVERIFY(!tune->start());  // one search at a time
+        QVERIFY(finished.wait(90000));
+        QVERIFY2(finished.at(0).at(0).toBool(), qPrintable(finished.at(0).at(1).toString()));
+        QCOMPARE(tune->trials().size(), std::size_t{4});
+        QCOMPARE(tune->plot()->objectives().size(), std::size_t{4});
+        for (const char* f : {"trials.csv", "best.yaml", "report.md", "score_by_trial.png"}) QVERIFY2(QFileInfo::exists(out + "/" + f), f);
+        const auto best = tune->bestConfig();
+        QVERIFY(best);
+        QVERIFY(best->refine.uniqueness < 95);
+        QCOMPARE(best->threshold.marginM, engine.config().threshold.marginM);  // only the tuned key differs
+        const int steps = window.undoStack()->count();
+        QVERIFY(tune->applyBest());
+        QCOMPARE(window.undoStack()->count(), steps + 1);
+        QCOMPARE(engine.config().refine.uniqueness, best->refine.uniqueness);
+        window.undoStack()->undo();
+        QCOMPARE(engine.config().refine.uniqueness, 95);
+        QVERIFY(window.saveSnapshot("panel.tune", QString(PARALLAX_UI_TEST_TMP) + "/tune_dock.png"));
+        QVERIFY(window.raiseView("panel.tune"));
+        QTest::qWait(200);
+        QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/tune_window.png"));
     }
 
 private:

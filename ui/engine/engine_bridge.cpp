@@ -23,6 +23,7 @@ Status EngineBridge::open(const std::string& uri, const std::string& calibration
             QMetaObject::invokeMethod(this, [this] { scheduleDelivery(); }, Qt::QueuedConnection);
     });
     m_uri = uri;
+    m_calibration = calibration;
     return Status::ok();
 }
 

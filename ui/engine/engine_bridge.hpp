@@ -24,6 +24,8 @@ public:
     const config::PipelineConfig& config() const { return m_config; }
     pipeline::Runner* runner() const { return m_runner.get(); }
     std::string sourceUri() const { return m_uri; }
+    /// The calibration file given with the source (empty: the source's own).
+    std::string calibrationPath() const { return m_calibration; }
 
 public Q_SLOTS:
     void setPlaying(bool playing);
@@ -42,6 +44,7 @@ private:
     std::unique_ptr<pipeline::Runner> m_runner;
     config::PipelineConfig m_config;
     std::string m_uri;
+    std::string m_calibration;
     std::atomic<bool> m_pending{false};
     QTimer m_coalesce;
     QElapsedTimer m_sinceDelivery;

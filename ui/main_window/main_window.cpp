@@ -18,6 +18,7 @@
 #include "deploy/bundle.hpp"
 #include "params/parameter_panel.hpp"
 #include "sources/open_source_dialog.hpp"
+#include "tune/tune_panel.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
@@ -136,6 +137,11 @@ void MainWindow::buildViews() {
     tabifyDockWidget(obstacles, scene);
     for (QDockWidget* d : {left, right, disparity, obstacles}) d->raise();
     addDockWidget(Qt::RightDockWidgetArea, params);
+    m_tune = new TunePanel(m_engine, [this](const config::PipelineConfig& c, const QString& what) { return applyChange(c, what); }, this);
+    QDockWidget* tuneDock = dock(m_tune, "Tune", "panel.tune");
+    addDockWidget(Qt::RightDockWidgetArea, tuneDock);
+    tabifyDockWidget(params, tuneDock);
+    params->raise();
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
     for (QDockWidget* d : findChildren<QDockWidget*>())

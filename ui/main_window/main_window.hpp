@@ -22,6 +22,7 @@ class FlightLinkView;
 class SceneView;
 class TopDownView;
 class Timeline;
+class TunePanel;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -70,6 +71,7 @@ public:
     ImageView* thresholdView() const { return m_thresholdView; }
     QAction* epipolarAction() const { return m_epipolarAction; }
     ParameterPanel* parameterPanel() const { return m_panel; }
+    TunePanel* tunePanel() const { return m_tune; }
     SceneView* sceneView() const { return m_scene; }
     QUndoStack* undoStack() { return &m_undo; }
     Timeline* timeline() const { return m_timeline; }
@@ -114,6 +116,7 @@ private:
     FlightLinkView* m_flightLink = nullptr;
     SceneView* m_scene = nullptr;
     ParameterPanel* m_panel = nullptr;
+    TunePanel* m_tune = nullptr;
     QSlider* m_frameSlider = nullptr;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;

@@ -144,6 +144,32 @@ TEST(Tuner, ARerunResumesAndAnotherTunesFolderIsRefused) {
     EXPECT_EQ(std::filesystem::file_size(std::filesystem::path(s.outDir) / "trials.csv"), before);
 }
 
+TEST(Tuner, AStopEndsTheSearchAndTheSameCallResumes) {
+    tune::TuneSettings s;
+    s.space = space("keys:\n  guided.epsilon: {}\n  census.window: {}\n");
+    s.outDir = test::scratchDir() + "/tune_stop";
+    s.budget = 8;
+    int calls = 0, reported = 0;
+    auto counted = [&](const config::PipelineConfig& c) { return bowl(c, &calls); };
+    auto stopped = tune::runTune(
+        s, counted, [&](const tune::Trial& t, int done, int total) {
+            EXPECT_EQ(t.index, done - 1);
+            EXPECT_EQ(total, 9);
+            ++reported;
+        },
+        [&] { return calls >= 3; });
+    ASSERT_TRUE(stopped);
+    EXPECT_TRUE(stopped->stopped);
+    EXPECT_EQ(stopped->trials.size(), 3u);
+    EXPECT_EQ(reported, 3);
+    calls = 0;
+    auto resumed = tune::runTune(s, counted);
+    ASSERT_TRUE(resumed);
+    EXPECT_FALSE(resumed->stopped);
+    EXPECT_EQ(resumed->reused, 3);
+    EXPECT_EQ(calls, 6);
+}
+
 TEST(Tuner, SlowConfigurationsAreRejected) {
     tune::TuneSettings s;
     s.space = space("keys:\n  census.window: {}\n");
