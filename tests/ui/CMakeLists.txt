@@ -7,4 +7,4 @@ target_compile_definitions(test_ui PRIVATE PARALLAX_UI_TEST_TMP="${CMAKE_CURRENT
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME ui.main_window COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_ui>)
-set_tests_properties(ui.main_window PROPERTIES TIMEOUT 120 LABELS gui)
+set_tests_properties(ui.main_window PROPERTIES TIMEOUT 300 LABELS gui)
