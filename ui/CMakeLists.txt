@@ -7,6 +7,7 @@ add_library(parallax_ui STATIC
   views2d/top_down_view.cpp views2d/top_down_view.hpp
   views2d/performance_view.cpp views2d/performance_view.hpp
   views2d/flight_link_view.cpp views2d/flight_link_view.hpp
+  views2d/compare_view.cpp views2d/compare_view.hpp
   views2d/timeline.cpp views2d/timeline.hpp
   views3d/scene_view.cpp views3d/scene_view.hpp
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp

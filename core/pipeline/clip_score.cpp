@@ -250,6 +250,24 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
     return score;
 }
 
+Result<FrameResult> processClipFrame(const ClipEntry& clip, std::int64_t index, const config::PipelineConfig& config) {
+    auto opened = openAnySource(clip.source, clip.calibration);
+    if (!opened) return opened.status();
+    if (index < 0 || (opened->source->info().frameCount > 0 && index >= opened->source->info().frameCount))
+        return Status::error(clip.source + ": no frame " + std::to_string(index));
+    if (index > 0)
+        if (Status s = opened->source->seek(index); !s) return Status::error(clip.source + ": " + s.message());
+    auto frame = opened->source->read();
+    if (!frame) return frame.status();
+    if (!frame->has_value()) return Status::error(clip.source + ": no frame " + std::to_string(index));
+    auto tracks = !opened->clipDir.empty() ? capture::SensorTracks::fromClip(opened->clipDir) : Result<capture::SensorTracks>(capture::SensorTracks{});
+    if (!tracks) return tracks.status();
+    Pipeline pipe;
+    pipe.setSingleFrameSource(true);
+    if (Status s = pipe.configure(config, opened->calibration); !s) return Status::error(clip.source + ": " + s.message());
+    return pipe.process(**frame, sensorInputsAt(*tracks, (*frame)->timestampS));
+}
+
 ClipScore meanScore(const std::vector<ClipScore>& clips) {
     ClipScore mean;
     mean.source = "mean";

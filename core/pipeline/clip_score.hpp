@@ -11,6 +11,7 @@
 
 #include "base/status.hpp"
 #include "config/pipeline_config.hpp"
+#include "pipeline/frame_result.hpp"
 
 namespace parallax::pipeline {
 
@@ -58,6 +59,11 @@ struct ClipScore {
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,
                             const std::function<void(int, int)>& progress = {}, const config::PipelineConfig* truthConfig = nullptr,
                             bool withLeftRight = true);
+
+/// Frame `index` of a recorded clip through a fresh pipeline with `config`, on its own (no temporal confirmation:
+/// what this one frame gives), with the clip's sensor inputs at its time. The desk's A/B comparison runs the same frame
+/// this way under two configurations, so that neither carries history the other lacks.
+Result<FrameResult> processClipFrame(const ClipEntry& clip, std::int64_t index, const config::PipelineConfig& config);
 
 /// The weighted mean of each score over the clips (a score missing from a clip leaves it out of that mean).
 ClipScore meanScore(const std::vector<ClipScore>& clips);

@@ -19,6 +19,7 @@
 #include "params/parameter_panel.hpp"
 #include "sim/clip.hpp"
 #include "stereo/disparity_colormap.hpp"
+#include "views2d/compare_view.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/flight_link_view.hpp"
 #include "flight/flight_messages.hpp"
@@ -511,6 +512,57 @@ private Q_SLOTS:
         QVERIFY(window.raiseView("panel.tune"));
         QTest::qWait(200);
         QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/tune_window.png"));
+    }
+
+    void abCompareShowsBothConfigsOnTheSameFrameAndTheirScores() {
+        // A/B compare: B = the config before the last change (another census window); the paused frame processed under
+        // both, their disparity difference drawn, the differing key named; a broken B file leaves B as it was; both
+        // scored on the clip.
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window, 2);
+        if (QTest::currentTestFailed()) return;
+        ui::CompareView* compare = window.compareView();
+        QVERIFY(compare);
+        QVERIFY(!compare->compareFrame(2));  // no B yet: refused with the reason
+        QVERIFY(!window.configBeforeLastChange());
+        config::PipelineConfig a = engine.config();
+        a.census.window = a.census.window == 11 ? 5 : 11;
+        QVERIFY(window.applyChange(a, "census window"));
+        const auto before = window.configBeforeLastChange();
+        QVERIFY(before);
+        QVERIFY(before->census.window != a.census.window);
+        compare->setConfigB(*before, "before the last change");
+        QSignalSpy compared(compare, &ui::CompareView::compared);
+        QVERIFY(compare->compareFrame(2));
+        QVERIFY(compared.wait(60000));
+        QVERIFY2(compared.at(0).at(0).toBool(), qPrintable(compared.at(0).at(1).toString()));
+        QVERIFY(compare->resultA() && compare->resultB());
+        QCOMPARE(compare->resultA()->index, qint64{2});
+        QCOMPARE(compare->resultB()->index, qint64{2});
+        const QImage diff = compare->differenceImage();
+        QCOMPARE(diff.size(), QSize(compare->resultA()->disparity.disparity16.cols, compare->resultA()->disparity.disparity16.rows));
+        int differing = 0;
+        for (int y = 0; y < diff.height(); y += 2)
+            for (int x = 0; x < diff.width(); x += 2) differing += qRed(diff.pixel(x, y)) > 60 || qBlue(diff.pixel(x, y)) > 200;
+        QVERIFY2(differing > 0, "another census window must change some disparities");
+        QVERIFY2(compare->summary().contains("census.window"), qPrintable(compare->summary()));
+        const std::string junk = std::string(PARALLAX_UI_TEST_TMP) + "/junk_b.yaml";
+        std::ofstream(junk) << "census:\n  window: banana\n";
+        QVERIFY(!compare->loadConfigB(QString::fromStdString(junk)));
+        QCOMPARE(compare->configB()->census.window, before->census.window);  // B as it was
+        QVERIFY2(compare->message().contains("banana"), qPrintable(compare->message()));
+        QVERIFY(compare->summary().contains("census.window"));  // the comparison shown stays
+        QSignalSpy scored(compare, &ui::CompareView::scored);
+        QVERIFY(compare->scoreBoth());
+        QVERIFY(scored.wait(120000));
+        QVERIFY2(scored.at(0).at(0).toBool(), qPrintable(scored.at(0).at(1).toString()));
+        QCOMPARE(compare->scores().size(), std::size_t{2});
+        QCOMPARE(compare->scores()[0].frames, 4);
+        QCOMPARE(compare->scores()[1].frames, 4);
+        QVERIFY(window.raiseView("view.compare"));
+        QTest::qWait(200);
+        QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/compare_window.png"));
     }
 
 private:

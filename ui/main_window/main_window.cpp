@@ -20,6 +20,7 @@
 #include "sources/open_source_dialog.hpp"
 #include "tune/tune_panel.hpp"
 #include "stereo/disparity_colormap.hpp"
+#include "views2d/compare_view.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
 #include "views2d/performance_view.hpp"
@@ -47,6 +48,7 @@ public:
         m_window.applyQuietly(m_after);
     }
     void undo() override { m_window.applyQuietly(m_before); }
+    const config::PipelineConfig& before() const { return m_before; }
 
 private:
     MainWindow& m_window;
@@ -142,6 +144,11 @@ void MainWindow::buildViews() {
     addDockWidget(Qt::RightDockWidgetArea, tuneDock);
     tabifyDockWidget(params, tuneDock);
     params->raise();
+    m_compare = new CompareView(m_engine, [this]() -> qint64 { return m_current ? m_current->index : -1; }, this);
+    m_compare->setSources([this] { return m_tune->bestConfig(); }, [this] { return configBeforeLastChange(); });
+    QDockWidget* compare = dock(m_compare, "A/B compare", "view.compare");
+    tabifyDockWidget(obstacles, compare);
+    obstacles->raise();
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
     for (QDockWidget* d : findChildren<QDockWidget*>())
@@ -359,6 +366,13 @@ bool MainWindow::applyQuietly(const config::PipelineConfig& cfg) {
     if (!s) showError(QString::fromStdString(s.message()));
     m_panel->setConfig(m_engine.config());  // what is in force, refused or not
     return s.isOk();
+}
+
+std::optional<config::PipelineConfig> MainWindow::configBeforeLastChange() const {
+    if (m_undo.index() == 0) return std::nullopt;
+    const auto* last = dynamic_cast<const ConfigChangeCommand*>(m_undo.command(m_undo.index() - 1));
+    if (!last) return std::nullopt;
+    return last->before();
 }
 
 bool MainWindow::applyChange(const config::PipelineConfig& next, const QString& what) {

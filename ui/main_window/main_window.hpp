@@ -10,6 +10,7 @@
 #include <QUndoStack>
 #include <QFuture>
 #include <atomic>
+#include <optional>
 
 #include "engine/engine_bridge.hpp"
 
@@ -23,6 +24,7 @@ class SceneView;
 class TopDownView;
 class Timeline;
 class TunePanel;
+class CompareView;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -72,6 +74,9 @@ public:
     QAction* epipolarAction() const { return m_epipolarAction; }
     ParameterPanel* parameterPanel() const { return m_panel; }
     TunePanel* tunePanel() const { return m_tune; }
+    CompareView* compareView() const { return m_compare; }
+    /// The config in force before the change that undo would revert (nullopt: nothing to undo).
+    std::optional<config::PipelineConfig> configBeforeLastChange() const;
     SceneView* sceneView() const { return m_scene; }
     QUndoStack* undoStack() { return &m_undo; }
     Timeline* timeline() const { return m_timeline; }
@@ -117,6 +122,7 @@ private:
     SceneView* m_scene = nullptr;
     ParameterPanel* m_panel = nullptr;
     TunePanel* m_tune = nullptr;
+    CompareView* m_compare = nullptr;
     QSlider* m_frameSlider = nullptr;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
