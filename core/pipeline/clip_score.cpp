@@ -115,7 +115,7 @@ Status addLeftRightConsistency(const Snapshot& snapshot, const FrameResult& r, e
 }  // namespace
 
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress,
-                            const config::PipelineConfig* truthConfig, bool withLeftRight) {
+                            const config::PipelineConfig* truthConfig, bool withLeftRight, const std::function<bool()>& cancelled) {
     auto opened = openAnySource(clip.source, clip.calibration);
     if (!opened) return opened.status();
     auto tracks = !opened->clipDir.empty() ? capture::SensorTracks::fromClip(opened->clipDir) : Result<capture::SensorTracks>(capture::SensorTracks{});
@@ -145,6 +145,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
     std::optional<FrameResult> previous;
     const std::int64_t total = opened->source->info().frameCount;
     while (true) {
+        if (cancelled && cancelled()) return Status::error(kScoreCancelled);
         auto f = opened->source->read();
         if (!f) return f.status();
         if (!f->has_value()) break;

@@ -55,10 +55,12 @@ struct ClipScore {
 /// varies cannot change the truth they are judged against (ground off, a shorter z_f, larger minimum sizes would
 /// otherwise empty both). progress(done, total) after each frame.
 /// withLeftRight: also the left-right consistency, which runs the matcher a second time per frame (the tuner's
-/// objectives do not use it and leave it out).
+/// objectives do not use it and leave it out). cancelled, checked before each frame, ends the scoring with the error
+/// kScoreCancelled (the desk stops a search or comparison this way within a frame).
+inline constexpr const char* kScoreCancelled = "scoring cancelled";
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,
                             const std::function<void(int, int)>& progress = {}, const config::PipelineConfig* truthConfig = nullptr,
-                            bool withLeftRight = true);
+                            bool withLeftRight = true, const std::function<bool()>& cancelled = {});
 
 /// Frame `index` of a recorded clip through a fresh pipeline with `config`, on its own (no temporal confirmation:
 /// what this one frame gives), with the clip's sensor inputs at its time. The desk's A/B comparison runs the same frame

@@ -218,12 +218,13 @@ Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {
     return t;
 }
 
-Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase) {
-    return [clips = std::move(clips), truthBase = std::move(truthBase)](const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, std::function<bool()> cancelled) {
+    return [clips = std::move(clips), truthBase = std::move(truthBase), cancelled = std::move(cancelled)](
+               const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
         std::vector<pipeline::ClipScore> scores;
         for (const auto& clip : clips) {
             // The truth's sectors from the base config; no left-right consistency (no objective uses it; it costs a match).
-            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase, false);
+            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase, false, cancelled);
             if (!s) return s.status();
             scores.push_back(*s);
         }
@@ -330,6 +331,10 @@ Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, cons
             break;
         }
         t = evaluateTrial(s, t.index, t.phase, values, evaluate);
+        if (t.status != "ok" && stopRequested && stopRequested()) {  // cut short by the stop: not a result
+            result.stopped = true;
+            break;
+        }
         result.trials.push_back(std::move(t));
         if (Status w = writeTrials(csv, s, result.trials); !w) return w;
         if (progress) progress(result.trials.back(), k + 1, s.budget + 1);

@@ -82,7 +82,8 @@ Trial evaluateTrial(const TuneSettings& settings, int index, const std::string& 
                     const Evaluate& evaluate);
 
 /// Scores a config on every clip (the truth's sectors from `truthBase`, see scoreClip) and returns the weighted mean.
-Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase);
+/// cancelled ends a trial within a frame (pipeline::kScoreCancelled): runTune then records nothing for it.
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, std::function<bool()> cancelled = {});
 
 /// The index of the lowest objective (the first of equals).
 int bestTrial(const std::vector<Trial>& trials);
@@ -97,7 +98,7 @@ using TrialProgress = std::function<void(const Trial& trial, int done, int total
 
 /// Runs (or resumes) the search. A folder holding a tune of another space, objective or seed is refused, untouched.
 /// stopRequested, checked before each evaluation, ends the search early with the trials so far (stopped = true; the
-/// same call later resumes from them).
+/// same call later resumes from them); a trial that fails while a stop is requested (cut short) is not recorded.
 Result<TuneResult> runTune(const TuneSettings& settings, const Evaluate& evaluate, const TrialProgress& progress = {},
                            const std::function<bool()>& stopRequested = {});
 

@@ -14,9 +14,11 @@
 #include <QSlider>
 #include <QSpinBox>
 
+#include "config/registry.hpp"
 #include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
 #include "params/parameter_panel.hpp"
+#include "pipeline/clip_score.hpp"
 #include "sim/clip.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/compare_view.hpp"
@@ -501,7 +503,9 @@ private Q_SLOTS:
         const auto best = tune->bestConfig();
         QVERIFY(best);
         QVERIFY(best->refine.uniqueness < 95);
-        QCOMPARE(best->threshold.marginM, engine.config().threshold.marginM);  // only the tuned key differs
+        const auto& bestTrial = tune->trials()[static_cast<std::size_t>(tune::bestTrial(tune->trials()))];
+        QCOMPARE(std::to_string(best->refine.uniqueness), bestTrial.values.at(0));  // the best trial's value
+        QCOMPARE(config::Registry::instance().differences(engine.config(), *best), std::vector<std::string>{"refine.uniqueness"});
         const int steps = window.undoStack()->count();
         QVERIFY(tune->applyBest());
         QCOMPARE(window.undoStack()->count(), steps + 1);
@@ -509,6 +513,16 @@ private Q_SLOTS:
         window.undoStack()->undo();
         QCOMPARE(engine.config().refine.uniqueness, 95);
         QVERIFY(window.saveSnapshot("panel.tune", QString(PARALLAX_UI_TEST_TMP) + "/tune_dock.png"));
+        // Stop: a long search ends within a frame, and the trial it cut short is not recorded
+        tune->setBudget(200);
+        tune->setOutDir(out + "_stopped");
+        QSignalSpy stopped(tune, &ui::TunePanel::finished);
+        QVERIFY(tune->start());
+        tune->stop();
+        QVERIFY(stopped.wait(60000));
+        QVERIFY(!tune->running());
+        QVERIFY2(tune->trials().size() <= 1, qPrintable(QString::number(tune->trials().size())));
+        QVERIFY2(stopped.at(0).at(1).toString().contains("Stopped"), qPrintable(stopped.at(0).at(1).toString()));
         QVERIFY(window.raiseView("panel.tune"));
         QTest::qWait(200);
         QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/tune_window.png"));
@@ -547,6 +561,14 @@ private Q_SLOTS:
             for (int x = 0; x < diff.width(); x += 2) differing += qRed(diff.pixel(x, y)) > 60 || qBlue(diff.pixel(x, y)) > 200;
         QVERIFY2(differing > 0, "another census window must change some disparities");
         QVERIFY2(compare->summary().contains("census.window"), qPrintable(compare->summary()));
+        // A is the config in force, B the one before: each equal to that frame processed on its own
+        const pipeline::ClipEntry clip{"sample:" + m_dir, 1.0, ""};
+        auto ownA = pipeline::processClipFrame(clip, 2, engine.config());
+        auto ownB = pipeline::processClipFrame(clip, 2, *before);
+        QVERIFY(ownA && ownB);
+        QCOMPARE(cv::norm(ownA->disparity.disparity16, compare->resultA()->disparity.disparity16, cv::NORM_INF), 0.0);
+        QCOMPARE(cv::norm(ownB->disparity.disparity16, compare->resultB()->disparity.disparity16, cv::NORM_INF), 0.0);
+        QVERIFY(cv::norm(ownA->disparity.disparity16, ownB->disparity.disparity16, cv::NORM_INF) > 0);
         const std::string junk = std::string(PARALLAX_UI_TEST_TMP) + "/junk_b.yaml";
         std::ofstream(junk) << "census:\n  window: banana\n";
         QVERIFY(!compare->loadConfigB(QString::fromStdString(junk)));

@@ -196,6 +196,12 @@ void TunePanel::setBudget(int trials) { m_budget->setValue(trials); }
 void TunePanel::setManifest(const QString& path) { m_manifest->setText(path); }
 void TunePanel::setOutDir(const QString& dir) { m_outDir = dir; }
 
+void TunePanel::setInputsEnabled(bool enabled) {
+    for (QWidget* w : std::initializer_list<QWidget*>{m_filter, m_keys, m_objective, m_budget, m_manifest, m_startButton}) w->setEnabled(enabled);
+    m_stopButton->setEnabled(!enabled);
+    if (!enabled) m_applyButton->setEnabled(false);
+}
+
 void TunePanel::setMessage(const QString& text, bool isError) {
     m_status->setStyleSheet(isError ? "color: #c22" : "");
     m_status->setText(text);
@@ -243,7 +249,7 @@ bool TunePanel::start() {
     m_runDir = m_outDir;
     if (m_runDir.isEmpty())
         m_runDir = QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/tune/" +
-                   QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+                   QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss-zzz");
     settings.outDir = m_runDir.toStdString();
 
     m_space = settings.space;
@@ -254,15 +260,13 @@ bool TunePanel::start() {
     m_stop = false;
     m_running = true;
     m_startedMs = QDateTime::currentMSecsSinceEpoch();
-    m_startButton->setEnabled(false);
-    m_stopButton->setEnabled(true);
-    m_applyButton->setEnabled(false);
+    setInputsEnabled(false);
     setMessage(QString("Tuning %1 keys over %2 clip(s); the base is the config in force.").arg(keyList.size()).arg(clips.size()));
     m_run = QtConcurrent::run([this, settings, clips] {
         QString error;
         bool stopped = false;
         try {
-            const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base);
+            const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base, [this] { return m_stop.load(); });
             auto result = tune::runTune(
                 settings, evaluate,
                 [this](const tune::Trial& t, int done, int total) {
@@ -278,6 +282,8 @@ bool TunePanel::start() {
             }
         } catch (const std::exception& e) {
             error = QString("tune failed: ") + e.what();
+        } catch (...) {
+            error = "tune failed: an unknown error";
         }
         QMetaObject::invokeMethod(this, [this, error, stopped] { onFinished(error, stopped); }, Qt::QueuedConnection);
     });
@@ -287,6 +293,7 @@ bool TunePanel::start() {
 void TunePanel::stop() {
     if (!m_running) return;
     m_stop = true;
+    m_stopButton->setEnabled(false);
     setMessage("Stopping after the trial in progress...");
 }
 
@@ -313,8 +320,7 @@ void TunePanel::onTrial(const tune::Trial& trial, int done, int total) {
 
 void TunePanel::onFinished(const QString& error, bool stopped) {
     m_running = false;
-    m_startButton->setEnabled(true);
-    m_stopButton->setEnabled(false);
+    setInputsEnabled(true);
     m_progress->setFormat("%v / %m trials");
     const bool haveBest = bestConfig().has_value();
     m_applyButton->setEnabled(haveBest);
@@ -332,8 +338,10 @@ void TunePanel::onFinished(const QString& error, bool stopped) {
                       .arg(best.index)
                       .arg(number(best.objective))
                       .arg(number(base.objective));
-        if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))
+        if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective) && best.objective < base.objective)
             message += QString(", %1 % lower").arg(100.0 * (base.objective - best.objective) / base.objective, 0, 'f', 1);
+        else if (best.index == base.index)
+            message += ", no trial beat it";
         message += "). Report: " + m_runDir + "/report.md";
         if (!haveBest) message += " No trial scored: the clips may lack ground truth for this objective (try unsupervised).";
     }

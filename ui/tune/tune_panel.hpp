@@ -77,6 +77,7 @@ private:
     void onFinished(const QString& error, bool stopped);
     void fillKeyList();
     void setMessage(const QString& text, bool isError = false);
+    void setInputsEnabled(bool enabled);  ///< off while a search runs (Stop the other way round)
 
     EngineBridge& m_engine;
     ApplyChange m_applyChange;

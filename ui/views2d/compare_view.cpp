@@ -129,7 +129,8 @@ CompareView::CompareView(EngineBridge& engine, std::function<qint64()> currentFr
     auto* layout = new QVBoxLayout(this);
     auto* bRow = new QHBoxLayout;
     m_bLabel = new QLabel("B: none chosen", this);
-    auto* load = new QPushButton("B from file...", this);
+    m_fromFile = new QPushButton("B from file...", this);
+    QPushButton* load = m_fromFile;
     m_fromTune = new QPushButton("B = tune's best", this);
     m_fromUndo = new QPushButton("B = before the last change", this);
     m_compare = new QPushButton("Compare this frame", this);
@@ -184,7 +185,10 @@ CompareView::CompareView(EngineBridge& engine, std::function<qint64()> currentFr
     say({}, false);
 }
 
-CompareView::~CompareView() { m_work.waitForFinished(); }
+CompareView::~CompareView() {
+    m_cancel = true;
+    m_work.waitForFinished();
+}
 
 void CompareView::setSources(ConfigSource tuneBest, ConfigSource beforeLastChange) {
     m_tuneBest = std::move(tuneBest);
@@ -194,8 +198,7 @@ void CompareView::setSources(ConfigSource tuneBest, ConfigSource beforeLastChang
 void CompareView::setConfigB(const config::PipelineConfig& b, const QString& name) {
     m_b = b;
     m_bName = name;
-    const auto keys = config::Registry::instance().differences(m_engine.config(), b);
-    m_bLabel->setText(QString("B: %1 (%2 key%3 differ from A)").arg(name).arg(keys.size()).arg(keys.size() == 1 ? "" : "s"));
+    m_bLabel->setText("B: " + name);
     setBusy(m_busy);
 }
 
@@ -222,6 +225,7 @@ void CompareView::setBusy(bool busy) {
     m_busy = busy;
     m_compare->setEnabled(!busy && m_b.has_value());
     m_score->setEnabled(!busy && m_b.has_value());
+    m_fromFile->setEnabled(!busy);
     m_fromTune->setEnabled(!busy);
     m_fromUndo->setEnabled(!busy);
 }
@@ -243,8 +247,8 @@ bool CompareView::clipOfEngine(pipeline::ClipEntry& clip, QString& why) const {
 bool CompareView::compareFrame(qint64 index) {
     pipeline::ClipEntry clip;
     QString why;
-    if (m_busy) return false;
-    if (!m_b) why = "Choose a config B first.";
+    if (m_busy) why = "A comparison or scoring is running.";
+    else if (!m_b) why = "Choose a config B first.";
     else if (index < 0) why = "No frame on screen yet.";
     if (why.isEmpty()) clipOfEngine(clip, why);
     if (!why.isEmpty()) {
@@ -254,13 +258,27 @@ bool CompareView::compareFrame(qint64 index) {
     }
     m_aUsed = m_engine.config();
     m_bUsed = *m_b;
+    m_bNameUsed = m_bName;
     setBusy(true);
     say(QString("Processing frame %1 under A and B...").arg(index), false);
     m_work = QtConcurrent::run([this, clip, index, a = m_aUsed, b = m_bUsed] {
-        auto ra = std::make_shared<Result<pipeline::FrameResult>>(pipeline::processClipFrame(clip, index, a));
-        auto rb = std::make_shared<Result<pipeline::FrameResult>>(pipeline::processClipFrame(clip, index, b));
-        QMetaObject::invokeMethod(this, [this, ra, rb] {
+        auto ra = std::make_shared<Result<pipeline::FrameResult>>(Status::error("not run"));
+        auto rb = std::make_shared<Result<pipeline::FrameResult>>(Status::error("not run"));
+        try {
+            *ra = pipeline::processClipFrame(clip, index, a);
+            if (*ra) *rb = pipeline::processClipFrame(clip, index, b);
+        } catch (const std::exception& e) {
+            *ra = Status::error(std::string("failed: ") + e.what());
+        } catch (...) {
+            *ra = Status::error("failed: an unknown error");
+        }
+        QMetaObject::invokeMethod(this, [this, ra, rb, uri = clip.source] {
             setBusy(false);
+            if (m_engine.sourceUri() != uri) {  // another clip was opened meanwhile: this result is not of the frame on screen
+                say("Another clip was opened during the comparison: compare again.", true);
+                Q_EMIT compared(false, message());
+                return;
+            }
             if (!*ra || !*rb) {
                 const QString error = QString::fromStdString(!*ra ? "A: " + ra->error() : "B: " + rb->error());
                 say(error, true);
@@ -289,7 +307,7 @@ void CompareView::showComparison() {
     m_sectorsA->set(sectorsOf(a, m_aUsed), {});
     m_sectorsB->set(sectorsOf(b, m_bUsed), {});
     const config::Registry& registry = config::Registry::instance();
-    QString text = QString("<b>Frame %1</b>. B: %2.<br>").arg(a.index).arg(m_bName.toHtmlEscaped());
+    QString text = QString("<b>Frame %1</b>. B: %2.<br>").arg(a.index).arg(m_bNameUsed.toHtmlEscaped());
     const auto keys = registry.differences(m_aUsed, m_bUsed);
     if (keys.empty()) text += "A and B are the same config.<br>";
     for (const auto& key : keys) {
@@ -312,8 +330,8 @@ void CompareView::showComparison() {
 bool CompareView::scoreBoth() {
     pipeline::ClipEntry clip;
     QString why;
-    if (m_busy) return false;
-    if (!m_b) why = "Choose a config B first.";
+    if (m_busy) why = "A comparison or scoring is running.";
+    else if (!m_b) why = "Choose a config B first.";
     if (why.isEmpty()) clipOfEngine(clip, why);
     if (!why.isEmpty()) {
         say(why, true);
@@ -323,10 +341,24 @@ bool CompareView::scoreBoth() {
     setBusy(true);
     say("Scoring the clip under A and B (B judged against the truth's sectors under A, as tune does)...", false);
     m_work = QtConcurrent::run([this, clip, a = m_engine.config(), b = *m_b] {
-        auto sa = std::make_shared<Result<pipeline::ClipScore>>(pipeline::scoreClip(clip, a));
-        auto sb = std::make_shared<Result<pipeline::ClipScore>>(pipeline::scoreClip(clip, b, {}, &a));  // one truth for both: A's
-        QMetaObject::invokeMethod(this, [this, sa, sb] {
+        auto sa = std::make_shared<Result<pipeline::ClipScore>>(Status::error("not run"));
+        auto sb = std::make_shared<Result<pipeline::ClipScore>>(Status::error("not run"));
+        const auto cancelled = [this] { return m_cancel.load(); };
+        try {
+            *sa = pipeline::scoreClip(clip, a, {}, nullptr, true, cancelled);
+            if (*sa) *sb = pipeline::scoreClip(clip, b, {}, &a, true, cancelled);  // one truth for both: A's
+        } catch (const std::exception& e) {
+            *sa = Status::error(std::string("failed: ") + e.what());
+        } catch (...) {
+            *sa = Status::error("failed: an unknown error");
+        }
+        QMetaObject::invokeMethod(this, [this, sa, sb, uri = clip.source] {
             setBusy(false);
+            if (m_engine.sourceUri() != uri) {
+                say("Another clip was opened during the scoring: score again.", true);
+                Q_EMIT scored(false, message());
+                return;
+            }
             if (!*sa || !*sb) {
                 const QString error = QString::fromStdString(!*sa ? "A: " + sa->error() : "B: " + sb->error());
                 say(error, true);

@@ -33,7 +33,7 @@ public:
     using ConfigSource = std::function<std::optional<config::PipelineConfig>()>;
     /// currentFrame: the index of the frame on screen (-1: none).
     CompareView(EngineBridge& engine, std::function<qint64()> currentFrame, QWidget* parent = nullptr);
-    ~CompareView() override;  ///< waits for a comparison or scoring in progress
+    ~CompareView() override;  ///< cancels a scoring in progress and waits for it
 
     /// Where the B buttons take their config from (the Tune dock, the undo stack).
     void setSources(ConfigSource tuneBest, ConfigSource beforeLastChange);
@@ -72,8 +72,10 @@ private:
     std::optional<config::PipelineConfig> m_b;
     QString m_bName;
     config::PipelineConfig m_aUsed, m_bUsed;  ///< what the shown comparison ran with
+    QString m_bNameUsed;
 
     QLabel* m_bLabel = nullptr;
+    QPushButton* m_fromFile = nullptr;
     QPushButton* m_fromTune = nullptr;
     QPushButton* m_fromUndo = nullptr;
     QPushButton* m_compare = nullptr;
@@ -88,6 +90,7 @@ private:
     QLabel* m_scoreTable = nullptr;
 
     bool m_busy = false;
+    std::atomic<bool> m_cancel{false};  ///< set on destruction: a scoring in progress ends within a frame
     QFuture<void> m_work;
     std::optional<pipeline::FrameResult> m_resultA, m_resultB;
     std::vector<pipeline::ClipScore> m_scores;

@@ -168,6 +168,24 @@ TEST(Tuner, AStopEndsTheSearchAndTheSameCallResumes) {
     EXPECT_FALSE(resumed->stopped);
     EXPECT_EQ(resumed->reused, 3);
     EXPECT_EQ(calls, 6);
+    // a trial cut short by the stop (its evaluation fails once the stop is asked) is not recorded as a failure
+    s.outDir = test::scratchDir() + "/tune_cut";
+    bool stop = false;
+    calls = 0;
+    auto cut = tune::runTune(
+        s,
+        [&](const config::PipelineConfig& c) -> Result<pipeline::ClipScore> {
+            if (calls == 2) {
+                stop = true;  // asked while the third trial runs
+                return Status::error(pipeline::kScoreCancelled);
+            }
+            return bowl(c, &calls);
+        },
+        {}, [&] { return stop; });
+    ASSERT_TRUE(cut);
+    EXPECT_TRUE(cut->stopped);
+    EXPECT_EQ(cut->trials.size(), 2u);
+    for (const auto& t : cut->trials) EXPECT_EQ(t.status, "ok");
 }
 
 TEST(Tuner, SlowConfigurationsAreRejected) {
