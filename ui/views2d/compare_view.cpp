@@ -98,6 +98,16 @@ QStringList frameFacts(const pipeline::FrameResult& r) {
             fmt(matchMs, 1)};
 }
 
+/// Why a finished job's results cannot be shown (empty when they can): another clip was opened meanwhile (they are not
+/// of the frame or clip on screen), or A's or B's error.
+template <class T>
+QString jobFailure(const EngineBridge& engine, const std::string& uri, const Result<T>& a, const Result<T>& b, const QString& job) {
+    if (engine.sourceUri() != uri) return "Another clip was opened during the " + job + ": run it again.";
+    if (!a) return QString::fromStdString("A: " + a.error());
+    if (!b) return QString::fromStdString("B: " + b.error());
+    return {};
+}
+
 }  // namespace
 
 QImage disparityDifferenceImage(const stereo::DisparityMap& a, const stereo::DisparityMap& b) {
@@ -274,15 +284,9 @@ bool CompareView::compareFrame(qint64 index) {
         }
         QMetaObject::invokeMethod(this, [this, ra, rb, uri = clip.source] {
             setBusy(false);
-            if (m_engine.sourceUri() != uri) {  // another clip was opened meanwhile: this result is not of the frame on screen
-                say("Another clip was opened during the comparison: compare again.", true);
-                Q_EMIT compared(false, message());
-                return;
-            }
-            if (!*ra || !*rb) {
-                const QString error = QString::fromStdString(!*ra ? "A: " + ra->error() : "B: " + rb->error());
-                say(error, true);
-                Q_EMIT compared(false, error);
+            if (const QString failure = jobFailure(m_engine, uri, *ra, *rb, "comparison"); !failure.isEmpty()) {
+                say(failure, true);
+                Q_EMIT compared(false, failure);
                 return;
             }
             m_resultA = **ra;
@@ -354,15 +358,9 @@ bool CompareView::scoreBoth() {
         }
         QMetaObject::invokeMethod(this, [this, sa, sb, uri = clip.source] {
             setBusy(false);
-            if (m_engine.sourceUri() != uri) {
-                say("Another clip was opened during the scoring: score again.", true);
-                Q_EMIT scored(false, message());
-                return;
-            }
-            if (!*sa || !*sb) {
-                const QString error = QString::fromStdString(!*sa ? "A: " + sa->error() : "B: " + sb->error());
-                say(error, true);
-                Q_EMIT scored(false, error);
+            if (const QString failure = jobFailure(m_engine, uri, *sa, *sb, "scoring"); !failure.isEmpty()) {
+                say(failure, true);
+                Q_EMIT scored(false, failure);
                 return;
             }
             m_scores = {**sa, **sb};
