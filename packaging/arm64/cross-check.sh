@@ -44,7 +44,7 @@ run() { qemu-aarch64 -cpu cortex-a72 -L "$sysroot" "$@"; }
 info="$(run "$build/bin/parallax-cli" info)"
 echo "$info"
 echo "$info" | grep -q "SIMD targets:.*NEON" || { echo "cross-check: Highway offers no NEON target"; exit 1; }
-# The unit tests under qemu: every GoogleTest binary (the CLI scripts, soak, packaging and the MAVLink round trip
+# The unit tests under qemu: every GoogleTest binary (the CLI scripts, soak, packaging, the Slurm cluster and the MAVLink round trip
 # need host tools beside the emulated binary and stay in the native runs).
-ctest --test-dir "$build" -j2 --output-on-failure -E '^(cli|soak|packaging|mavlink|arch|fuzz)\.'
+ctest --test-dir "$build" -j2 --output-on-failure -E '^(cli|soak|packaging|mavlink|arch|fuzz|slurm)\.'
 echo "cross-check: arm64 build and tests passed"
