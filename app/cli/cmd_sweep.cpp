@@ -88,7 +88,7 @@ int taskCommand(const TaskOptions& o) {
         std::printf("sweep task: index %d starts past the plan's %d tasks: nothing to do\n", index, count);
         return kExitOk;
     }
-    const tune::Evaluate evaluate = tune::clipsEvaluator(plan->clips, plan->base);
+    const tune::Evaluate evaluate = tune::clipsEvaluator(plan->clips, plan->base, plan->objective);
     for (long long i = first; i < std::min<long long>(count, first + o.perIndex); ++i) {
         auto report = tune::runSweepTask(*plan, static_cast<int>(i), evaluate);
         if (!report) return fail(report.error());

@@ -36,7 +36,7 @@ int tuneCommand(const TuneOptions& o) {
     settings.minFps = o.minFps;
     settings.outDir = o.out;
     for (const auto& clip : clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
-    const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base);
+    const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base, settings.objective);
     ProgressBar bar("tune", o.budget + 1);
     auto result = tune::runTune(settings, evaluate, [&](const tune::Trial&, int done, int) { bar.update(done); });
     bar.finish();

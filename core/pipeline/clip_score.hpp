@@ -54,8 +54,8 @@ struct ClipScore {
 /// true disparity with `truthConfig` (default: `config`). A tuner passes its base config there, so that the keys it
 /// varies cannot change the truth they are judged against (ground off, a shorter z_f, larger minimum sizes would
 /// otherwise empty both). progress(done, total) after each frame.
-/// withLeftRight: also the left-right consistency, which runs the matcher a second time per frame (the tuner's
-/// objectives do not use it and leave it out). cancelled, checked before each frame, ends the scoring with the error
+/// withLeftRight: also the left-right consistency, which runs the matcher a second time per frame (the tuner asks for
+/// it only for the unsupervised objective). cancelled, checked before each frame, ends the scoring with the error
 /// kScoreCancelled (the desk stops a search or comparison this way within a frame).
 inline constexpr const char* kScoreCancelled = "scoring cancelled";
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config,

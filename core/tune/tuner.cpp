@@ -218,13 +218,14 @@ Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {
     return t;
 }
 
-Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, std::function<bool()> cancelled) {
-    return [clips = std::move(clips), truthBase = std::move(truthBase), cancelled = std::move(cancelled)](
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, Objective objective,
+                        std::function<bool()> cancelled) {
+    const bool withLeftRight = objective == Objective::Unsupervised;
+    return [clips = std::move(clips), truthBase = std::move(truthBase), cancelled = std::move(cancelled), withLeftRight](
                const config::PipelineConfig& cfg) -> Result<pipeline::ClipScore> {
         std::vector<pipeline::ClipScore> scores;
         for (const auto& clip : clips) {
-            // The truth's sectors from the base config; no left-right consistency (no objective uses it; it costs a match).
-            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase, false, cancelled);
+            auto s = pipeline::scoreClip(clip, cfg, {}, &truthBase, withLeftRight, cancelled);  // the truth's sectors: the base's
             if (!s) return s.status();
             scores.push_back(*s);
         }
@@ -292,9 +293,13 @@ double objectiveValue(Objective o, const pipeline::ClipScore& m) {
         case Objective::Sectors:
             if (!m.hasTruth || !std::isfinite(m.sectorMissedShare)) return INFINITY;
             return 100.0 * m.sectorMissedShare + std::min(10.0, or0(m.sectorErrorP95M));
-        case Objective::Unsupervised:
+        case Objective::Unsupervised: {
             if (!std::isfinite(m.density)) return INFINITY;
-            return 10.0 * or0(m.sectorFlipShare) + or0(m.sectorChangeM) + (1.0 - m.density);
+            // Density counts only what both views agree on: raw density alone prefers a matcher without its
+            // left-right check (measured on Karlsruhe: density 0.73 -> 0.95 with the check off, agreement 0.99 -> 0.77).
+            const double agreed = m.density * (std::isfinite(m.leftRightConsistency) ? m.leftRightConsistency : 1.0);
+            return 10.0 * or0(m.sectorFlipShare) + or0(m.sectorChangeM) + (1.0 - agreed);
+        }
     }
     return INFINITY;
 }

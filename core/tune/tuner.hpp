@@ -20,7 +20,7 @@ namespace parallax::tune {
 enum class Objective {
     Obstacles,     ///< sector misses first, then recall, then centre error (needs ground truth)
     Sectors,       ///< sector misses first, then the p95 sector error (needs ground truth)
-    Unsupervised,  ///< flips, sector change and density: for clips without ground truth
+    Unsupervised,  ///< flips, sector change and the density both views agree on: for clips without ground truth
 };
 Result<Objective> parseObjective(const std::string& name);
 const char* objectiveName(Objective o);
@@ -81,9 +81,11 @@ std::vector<param::Value> quasiRandomValues(const SearchSpace& space, std::uint3
 Trial evaluateTrial(const TuneSettings& settings, int index, const std::string& phase, const std::vector<param::Value>& values,
                     const Evaluate& evaluate);
 
-/// Scores a config on every clip (the truth's sectors from `truthBase`, see scoreClip) and returns the weighted mean.
+/// Scores a config on every clip (the truth's sectors from `truthBase`, see scoreClip) and returns the weighted mean,
+/// with the left-right consistency only where the objective uses it (it costs a second match per frame).
 /// cancelled ends a trial within a frame (pipeline::kScoreCancelled): runTune then records nothing for it.
-Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, std::function<bool()> cancelled = {});
+Evaluate clipsEvaluator(std::vector<pipeline::ClipEntry> clips, config::PipelineConfig truthBase, Objective objective,
+                        std::function<bool()> cancelled = {});
 
 /// The index of the lowest objective (the first of equals).
 int bestTrial(const std::vector<Trial>& trials);

@@ -266,7 +266,7 @@ bool TunePanel::start() {
         QString error;
         bool stopped = false;
         try {
-            const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base, [this] { return m_stop.load(); });
+            const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base, settings.objective, [this] { return m_stop.load(); });
             auto result = tune::runTune(
                 settings, evaluate,
                 [this](const tune::Trial& t, int done, int total) {

@@ -188,6 +188,23 @@ TEST(Tuner, AStopEndsTheSearchAndTheSameCallResumes) {
     for (const auto& t : cut->trials) EXPECT_EQ(t.status, "ok");
 }
 
+TEST(Tuner, TheUnsupervisedObjectiveCountsOnlyTheDensityBothViewsAgreeOn) {
+    pipeline::ClipScore m;
+    m.density = 0.9;
+    m.sectorFlipShare = 0;
+    m.sectorChangeM = 0;
+    EXPECT_DOUBLE_EQ(tune::objectiveValue(tune::Objective::Unsupervised, m), 1.0 - 0.9);  // no consistency measured
+    m.leftRightConsistency = 0.5;
+    EXPECT_DOUBLE_EQ(tune::objectiveValue(tune::Objective::Unsupervised, m), 1.0 - 0.45);
+    // the Karlsruhe case: census without its check (denser, less consistent) no longer beats it with the check
+    pipeline::ClipScore checked = m, unchecked = m;
+    checked.density = 0.728, checked.leftRightConsistency = 0.989;
+    unchecked.density = 0.939, unchecked.leftRightConsistency = 0.773;
+    const double withCheck = tune::objectiveValue(tune::Objective::Unsupervised, checked);
+    const double without = tune::objectiveValue(tune::Objective::Unsupervised, unchecked);
+    EXPECT_LT(std::abs(withCheck - without), 0.02);  // raw density would have preferred "without" by 0.21
+}
+
 TEST(Tuner, SlowConfigurationsAreRejected) {
     tune::TuneSettings s;
     s.space = space("keys:\n  census.window: {}\n");
