@@ -587,6 +587,50 @@ private Q_SLOTS:
         QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/compare_window.png"));
     }
 
+    void tuneAndCompareOnARealStreet() {
+        // The Karlsruhe street (../shared/data; skipped with a message when absent): census against sgm on one frame,
+        // both with regions and sectors; a one-trial tune over the 30 frames without ground truth.
+        const std::string seq = std::string(PARALLAX_SHARED_DATA) + "/karlsruhe_sequences/2010_03_09_drive_0023_frames000-029";
+        if (!std::filesystem::exists(seq + "/calib.txt")) QSKIP("shared data karlsruhe_sequences not found beside the checkout (../shared/data)");
+        const std::string uri = "seq:" + seq + "/I1_*.png," + seq + "/I2_*.png";
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(window.openSource(QString::fromStdString(uri), QString::fromStdString(seq + "/calib.txt")));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.showFramePaused(10);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 10, 30000);
+        ui::CompareView* compare = window.compareView();
+        config::PipelineConfig sgm = engine.config();
+        sgm.stereo.algorithm = stereo::Algorithm::Sgm;
+        compare->setConfigB(sgm, "sgm");
+        QSignalSpy compared(compare, &ui::CompareView::compared);
+        QVERIFY(compare->compareFrame(10));
+        QVERIFY(compared.wait(120000));
+        QVERIFY2(compared.at(0).at(0).toBool(), qPrintable(compared.at(0).at(1).toString()));
+        QVERIFY(compare->resultA()->regions && compare->resultB()->regions);
+        QCOMPARE(compare->differenceImage().size(), QSize(1344, 372));
+        QVERIFY(compare->summary().contains("stereo.algorithm"));
+        QVERIFY(window.raiseView("view.compare"));
+        QTest::qWait(300);
+        QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/compare_karlsruhe.png"));
+#if defined(__SANITIZE_ADDRESS__)
+        return;  // two trials over 30 wide frames with a second match each take minutes under AddressSanitizer
+#endif
+        ui::TunePanel* tune = window.tunePanel();
+        tune->setKeys({"census.window"});
+        tune->setObjective(tune::Objective::Unsupervised);
+        tune->setBudget(1);
+        tune->setOutDir(QString(PARALLAX_UI_TEST_TMP) + "/tune_karlsruhe");
+        QDir(QString(PARALLAX_UI_TEST_TMP) + "/tune_karlsruhe").removeRecursively();
+        QSignalSpy finished(tune, &ui::TunePanel::finished);
+        QVERIFY(tune->start());
+        QVERIFY(finished.wait(180000));
+        QVERIFY2(finished.at(0).at(0).toBool(), qPrintable(finished.at(0).at(1).toString()));
+        QCOMPARE(tune->trials().size(), std::size_t{2});
+        for (const auto& t : tune->trials()) QVERIFY2(std::isfinite(t.objective), t.status.c_str());  // scored without ground truth
+    }
+
 private:
     /// Share of pixels that differ clearly from the 3D view's background (0.09, 0.09, 0.11).
     static double drawnFraction(const QImage& image) {
