@@ -136,6 +136,40 @@ private Q_SLOTS:
         QVERIFY(spin);
         spin->setValue(8);
         QVERIFY(engine.config().sad.window % 2 == 1);
+        // The wheel over an editor without the focus changes nothing (it scrolls the panel); with the focus it does.
+        ui::ParameterRow* census = panel->row("census.window");
+        QSlider* slider = census->slider();
+        QVERIFY(slider);
+        window.activateWindow();
+        slider->clearFocus();
+        const int position = slider->value();
+        const int steps = window.undoStack()->count();
+        auto wheel = [](QWidget* w, int delta = -120) {  // down: towards smaller values (11 is census.window's largest)
+            QWheelEvent e(QPointF(5, 5), w->mapToGlobal(QPoint(5, 5)), QPoint(), QPoint(0, delta), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+            QApplication::sendEvent(w, &e);
+        };
+        wheel(slider);
+        wheel(census->editor());
+        QCOMPARE(slider->value(), position);
+        QCOMPARE(window.undoStack()->count(), steps);
+        // A typed value applies once, on Enter: one undo step, not one per keystroke.
+        auto* windowSpin = qobject_cast<QSpinBox*>(census->editor());
+        QVERIFY(windowSpin);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        windowSpin->setFocus();
+        windowSpin->selectAll();
+        QTest::keyClicks(windowSpin, "11");
+        QCOMPARE(window.undoStack()->count(), steps);  // "1" and "11" typed: nothing applied yet
+        QTest::keyClick(windowSpin, Qt::Key_Return);
+        QCOMPARE(engine.config().census.window, 11);
+        QCOMPARE(window.undoStack()->count(), steps + 1);
+        QApplication::setActiveWindow(&window);
+        slider->setFocus();
+        QTRY_VERIFY(slider->hasFocus());
+        const int at = slider->value();
+        wheel(slider);
+        QVERIFY(slider->value() != at);  // focused: the wheel is the slider's (so the checks above could fail)
         // Export writes a bundle that fly accepts.
         const QString bundle = QString(PARALLAX_UI_TEST_TMP) + "/gui-bundle";
         QVERIFY(window.exportBundle(bundle));

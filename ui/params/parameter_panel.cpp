@@ -1,7 +1,9 @@
 #include "params/parameter_panel.hpp"
 
 #include <QCheckBox>
+#include <QAbstractSpinBox>
 #include <QComboBox>
+#include <QEvent>
 #include <QDoubleSpinBox>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -31,6 +33,21 @@ double asDouble(const param::Value& v) {
     if (const auto* d = std::get_if<double>(&v)) return *d;
     return 0;
 }
+
+/// Wheel events reach an editor only when it has the focus: scrolling the panel over a slider, spin box or combo
+/// must move the panel, never silently change a parameter (the event goes on to the scroll area).
+class WheelOnlyWithFocus : public QObject {
+public:
+    using QObject::QObject;
+    bool eventFilter(QObject* watched, QEvent* event) override {
+        if (event->type() == QEvent::Wheel)
+            if (auto* w = qobject_cast<QWidget*>(watched); w && !w->hasFocus()) {
+                event->ignore();  // not accepted: QApplication passes it on to the parents
+                return true;      // and the editor never sees it
+            }
+        return QObject::eventFilter(watched, event);
+    }
+};
 
 }  // namespace
 
@@ -101,6 +118,15 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
         }
     }
     m_editor->setToolTip(tip);
+    // Typing a number applies it once, on Enter or when the focus leaves (not 1, 12, 128 as it is typed: three
+    // reconfigurations and three undo steps); the wheel changes nothing the user has not clicked into.
+    if (auto* spin = qobject_cast<QAbstractSpinBox*>(m_editor)) spin->setKeyboardTracking(false);
+    auto* guard = new WheelOnlyWithFocus(this);
+    for (QWidget* w : {m_editor, static_cast<QWidget*>(m_slider)})
+        if (w) {
+            w->setFocusPolicy(Qt::StrongFocus);
+            w->installEventFilter(guard);
+        }
     auto* reset = new QToolButton(this);
     reset->setText("↺");
     reset->setToolTip("Reset " + QString::fromStdString(info.key) + " to its default (" + QString::fromStdString(param::toText(entry.defaultValue)) + ")");
