@@ -164,7 +164,17 @@ private Q_SLOTS:
         QTest::keyClick(windowSpin, Qt::Key_Return);
         QCOMPARE(engine.config().census.window, 11);
         QCOMPARE(window.undoStack()->count(), steps + 1);
+        // Ctrl+Z undoes the last change even while a spin box has the focus; a click on a view takes the focus away.
         QApplication::setActiveWindow(&window);
+        windowSpin->setFocus();
+        QTRY_VERIFY(windowSpin->hasFocus());
+        QTest::keyClick(windowSpin, Qt::Key_Z, Qt::ControlModifier);
+        QCOMPARE(window.undoStack()->count() - window.undoStack()->index(), 1);  // undone
+        QVERIFY(engine.config().census.window != 11);
+        QTest::keyClick(windowSpin, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+        QCOMPARE(engine.config().census.window, 11);  // redone
+        QTest::mouseClick(window.disparityView(), Qt::LeftButton);
+        QTRY_VERIFY(!windowSpin->hasFocus());
         slider->setFocus();
         QTRY_VERIFY(slider->hasFocus());
         const int at = slider->value();

@@ -4,6 +4,8 @@
 #include <QAbstractSpinBox>
 #include <QComboBox>
 #include <QEvent>
+#include <QKeyEvent>
+#include <QKeySequence>
 #include <QDoubleSpinBox>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -34,9 +36,12 @@ double asDouble(const param::Value& v) {
     return 0;
 }
 
-/// Wheel events reach an editor only when it has the focus: scrolling the panel over a slider, spin box or combo
-/// must move the panel, never silently change a parameter (the event goes on to the scroll area).
-class WheelOnlyWithFocus : public QObject {
+/// How the editors share the keyboard and the wheel with the window:
+/// - wheel events reach an editor only when it has the focus: scrolling the panel over a slider, spin box or combo
+///   must move the panel, never silently change a parameter (the event goes on to the scroll area);
+/// - Undo and Redo are the window's even while a spin box has the focus (its text field would take Ctrl+Z for itself
+///   and undo keystrokes that were never applied).
+class EditorGuard : public QObject {
 public:
     using QObject::QObject;
     bool eventFilter(QObject* watched, QEvent* event) override {
@@ -45,6 +50,13 @@ public:
                 event->ignore();  // not accepted: QApplication passes it on to the parents
                 return true;      // and the editor never sees it
             }
+        if (event->type() == QEvent::ShortcutOverride) {
+            auto* key = static_cast<QKeyEvent*>(event);
+            if (key->matches(QKeySequence::Undo) || key->matches(QKeySequence::Redo)) {
+                event->ignore();  // not claimed by the editor: the window's Undo/Redo shortcut fires
+                return true;
+            }
+        }
         return QObject::eventFilter(watched, event);
     }
 };
@@ -119,9 +131,10 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
     }
     m_editor->setToolTip(tip);
     // Typing a number applies it once, on Enter or when the focus leaves (not 1, 12, 128 as it is typed: three
-    // reconfigurations and three undo steps); the wheel changes nothing the user has not clicked into.
+    // reconfigurations and three undo steps); the wheel changes nothing the user has not clicked into; Ctrl+Z is the
+    // window's.
     if (auto* spin = qobject_cast<QAbstractSpinBox*>(m_editor)) spin->setKeyboardTracking(false);
-    auto* guard = new WheelOnlyWithFocus(this);
+    auto* guard = new EditorGuard(this);
     for (QWidget* w : {m_editor, static_cast<QWidget*>(m_slider)})
         if (w) {
             w->setFocusPolicy(Qt::StrongFocus);

@@ -7,6 +7,7 @@ namespace parallax::ui {
 
 ImageView::ImageView(const QString& caption, QWidget* parent) : QWidget(parent), m_caption(caption) {
     setMouseTracking(true);
+    setFocusPolicy(Qt::ClickFocus);  // a click on a view takes the focus from an edit (which then applies its value)
     setMinimumSize(160, 120);
     setAttribute(Qt::WA_OpaquePaintEvent);
 }
