@@ -47,12 +47,13 @@ int planCommand(const PlanOptions& o) {
     if (o.grid == (o.samples > 0)) return failUsage("sweep plan: give exactly one of --grid and --samples N");
     tune::SweepRequest request;
     if (int rc = loadSettings(o.config, o.sets, request.base); rc != kExitOk) return rc;
-    if (auto objective = tune::parseObjective(o.objective); !objective) return failUsage("--objective: " + objective.error());
-    auto inputs = loadSearchInputs(o.space, o.clips, o.objective);
+    auto objective = tune::parseObjective(o.objective);
+    if (!objective) return failUsage("--objective: " + objective.error());
+    auto inputs = loadSearchInputs(o.space, o.clips);
     if (!inputs) return fail(inputs.error());
     request.space = std::move(inputs->space);
     request.clips = std::move(inputs->clips);
-    request.objective = inputs->objective;
+    request.objective = *objective;
     request.design = o.grid ? tune::SweepDesign::Grid : tune::SweepDesign::Samples;
     request.samples = o.samples;
     request.gridPoints = o.gridPoints;

@@ -25,17 +25,18 @@ int tuneCommand(const TuneOptions& o) {
     auto method = tune::parseMethod(o.method);
     if (!method) return failUsage("--method: " + method.error());
     settings.method = *method;
-    if (auto objective = tune::parseObjective(o.objective); !objective) return failUsage("--objective: " + objective.error());
-    auto inputs = loadSearchInputs(o.space, o.clips, o.objective);
+    auto objective = tune::parseObjective(o.objective);
+    if (!objective) return failUsage("--objective: " + objective.error());
+    auto inputs = loadSearchInputs(o.space, o.clips);
     if (!inputs) return fail(inputs.error());
     const auto& clips = inputs->clips;
     settings.space = inputs->space;
-    settings.objective = inputs->objective;
+    settings.objective = *objective;
     settings.budget = o.budget;
     settings.seed = o.seed;
     settings.minFps = o.minFps;
     settings.outDir = o.out;
-    for (const auto& clip : clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
+    settings.context = tune::clipsContext(clips);
     const tune::Evaluate evaluate = tune::clipsEvaluator(clips, settings.base, settings.objective);
     ProgressBar bar("tune", o.budget + 1);
     auto result = tune::runTune(settings, evaluate, [&](const tune::Trial&, int done, int) { bar.update(done); });
@@ -61,15 +62,12 @@ void printSearchSummary(const tune::SearchSpace& space, tune::Objective objectiv
         std::printf("  %-28s %s -> %s\n", space.dimensions[i].key().c_str(), base.values[i].c_str(), best.values[i].c_str());
 }
 
-Result<SearchInputs> loadSearchInputs(const std::string& spacePath, const std::string& clipsPath, const std::string& objectiveName) {
+Result<SearchInputs> loadSearchInputs(const std::string& spacePath, const std::string& clipsPath) {
     SearchInputs in;
-    auto objective = tune::parseObjective(objectiveName);
-    if (!objective) return Status::error("--objective: " + objective.error());
     auto space = tune::loadSearchSpace(spacePath);
     if (!space) return space.status();
     auto clips = pipeline::loadClipManifest(clipsPath);
     if (!clips) return clips.status();
-    in.objective = *objective;
     in.space = std::move(*space);
     in.clips = std::move(*clips);
     return in;

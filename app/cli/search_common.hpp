@@ -9,13 +9,12 @@
 
 namespace parallax::cli {
 
-/// What tune and sweep plan read: the objective's name, the space file and the clips manifest (errors name the file).
+/// What tune and sweep plan read: the space file and the clips manifest (errors name the file).
 struct SearchInputs {
-    tune::Objective objective = tune::Objective::Obstacles;
     tune::SearchSpace space;
     std::vector<pipeline::ClipEntry> clips;
 };
-Result<SearchInputs> loadSearchInputs(const std::string& spacePath, const std::string& clipsPath, const std::string& objectiveName);
+Result<SearchInputs> loadSearchInputs(const std::string& spacePath, const std::string& clipsPath);
 /// "objective NAME: base B, best X (trial K), P % lower" and each key's base -> best value, on stdout.
 void printSearchSummary(const tune::SearchSpace& space, tune::Objective objective, const tune::TuneResult& result);
 

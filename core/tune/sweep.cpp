@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
 #include "base/atomic_file.hpp"
+#include "base/text_file.hpp"
 #include "config/config_io.hpp"
 
 namespace parallax::tune {
@@ -18,11 +18,18 @@ namespace fs = std::filesystem;
 constexpr const char* kFormat = "parallax-sweep-plan";
 constexpr int kVersion = 1;
 
+/// A plan or result file's text; empty when it is missing or cannot be read (then it matches nothing expected).
 std::string readText(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
+    auto text = readTextFile(path.string(), "sweep file");
+    return text ? *text : std::string();
+}
+
+/// The first lines of a file's text (up to `count`).
+std::vector<std::string> firstLines(const std::string& text, std::size_t count) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; lines.size() < count && std::getline(in, line);) lines.push_back(line);
+    return lines;
 }
 
 std::string planId(const std::string& planText, const std::string& spaceText, const std::string& baseText) {
@@ -232,10 +239,10 @@ Result<SweepPlan> loadSweepPlan(const std::string& dirIn) {
     auto space = loadSearchSpace((dir / "space.yaml").string());
     if (!space) return space.status();
     plan.space = std::move(*space);
-    std::string keyList;
-    for (const auto& k : keys) keyList += (keyList.empty() ? "" : " ") + k;
-    if (keyList != plan.space.keyList())
-        return Status::error(planFile + ": keys [" + keyList + "] do not match space.yaml's [" + plan.space.keyList() + "]");
+    std::vector<std::string> spaceKeys;
+    for (const auto& d : plan.space.dimensions) spaceKeys.push_back(d.key());
+    if (keys != spaceKeys)
+        return Status::error(planFile + ": its keys do not match space.yaml's [" + plan.space.keyList() + "]");
     auto base = config::loadConfigFile((dir / "base.yaml").string());
     if (!base.config) return Status::error(base.report());
     plan.base = *base.config;
@@ -253,11 +260,9 @@ Result<SweepPlan> loadSweepPlan(const std::string& dirIn) {
 }
 
 std::optional<Trial> readSweepResult(const SweepPlan& plan, int index) {
-    std::ifstream in(resultPath(plan, index));
-    std::string signature, header, row;
-    if (!in || !std::getline(in, signature) || !std::getline(in, header) || !std::getline(in, row)) return std::nullopt;
-    if (signature != resultSignature(plan, index) || header != trialsHeader(plan.space)) return std::nullopt;
-    auto trial = parseTrialRow(row, plan.space.dimensions.size());
+    const auto lines = firstLines(readText(resultPath(plan, index)), 3);  // signature, header, the trial
+    if (lines.size() < 3 || lines[0] != resultSignature(plan, index) || lines[1] != trialsHeader(plan.space)) return std::nullopt;
+    auto trial = parseTrialRow(lines[2], plan.space.dimensions.size());
     if (!trial || trial->index != index || trial->values != plan.tasks[static_cast<std::size_t>(index)]) return std::nullopt;
     return *trial;
 }
@@ -271,10 +276,10 @@ Result<TaskReport> runSweepTask(const SweepPlan& plan, int index, const Evaluate
     const TuneSettings settings = plan.settings(plan.dir);
     Trial trial = evaluateTrial(settings, index, index == 0 ? "base" : plan.design == SweepDesign::Samples ? "sample" : "grid", values, evaluate);
     trial.values = text;  // exactly the plan's text, which readSweepResult compares
-    const std::string body = resultSignature(plan, index) + "\n" + trialsHeader(plan.space) + "\n" + trialRow(trial) + "\n";
+    const fs::path file = resultPath(plan, index);
     std::error_code ec;
-    fs::create_directories(resultPath(plan, index).parent_path(), ec);
-    if (Status s = writeFileAtomically(resultPath(plan, index).string(), body); !s) return s;
+    fs::create_directories(file.parent_path(), ec);
+    if (Status s = writeFileAtomically(file.string(), trialsTable(resultSignature(plan, index), plan.space, {trial})); !s) return s;
     return TaskReport{TaskOutcome::Evaluated, std::move(trial)};
 }
 
@@ -315,17 +320,14 @@ Result<MergeReport> mergeSweep(const SweepPlan& plan, const std::string& outDirI
     std::error_code ec;
     const fs::path tableFile = fs::path(outDir) / "trials.csv";
     if (fs::exists(tableFile, ec)) {
-        std::ifstream in(tableFile);
-        std::string first;
-        std::getline(in, first);
+        const auto lines = firstLines(readText(tableFile), 1);
+        const std::string first = lines.empty() ? std::string() : lines[0];
         if (first != tableSignature(plan))
             return Status::error(tableFile.string() + ": holds another tune or sweep (" + first + "); merge into another --out");
     }
     fs::create_directories(outDir, ec);
     if (ec) return Status::error(outDir + ": cannot create: " + ec.message());
-    std::string table = tableSignature(plan) + "\n" + trialsHeader(plan.space) + "\n";
-    for (const auto& t : trials) table += trialRow(t) + "\n";
-    if (Status s = writeFileAtomically(tableFile.string(), table); !s) return s;
+    if (Status s = writeFileAtomically(tableFile.string(), trialsTable(tableSignature(plan), plan.space, trials)); !s) return s;
     TuneSettings settings = plan.settings(outDir);
     if (!report.missing.empty())
         settings.reportHeading += ", partial: " + std::to_string(trials.size()) + " of " + std::to_string(plan.tasks.size()) + " tasks";

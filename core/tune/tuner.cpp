@@ -87,9 +87,7 @@ Result<std::vector<Trial>> readTrials(const std::string& path, const TuneSetting
 }
 
 Status writeTrials(const std::string& path, const TuneSettings& s, const std::vector<Trial>& trials) {
-    std::string text = signature(s) + "\n" + trialsHeader(s.space) + "\n";
-    for (const auto& t : trials) text += trialRow(t) + "\n";
-    return writeFileAtomically(path, text);
+    return writeFileAtomically(path, trialsTable(signature(s), s.space, trials));
 }
 
 /// The values of trial k, from the settings and the trials before it alone (so a resumed run makes the same ones).
@@ -195,6 +193,18 @@ std::string trialRow(const Trial& t) {
     std::replace(status.begin(), status.end(), ',', ';');
     return r + "," + number(t.objective) + "," + status + "," + number(t.recall) + "," + number(t.precision) + "," + number(t.sectorsMissed) +
            "," + number(t.sectorP95M) + "," + number(t.density) + "," + number(t.flips) + "," + number(t.fps) + "," + number(t.seconds);
+}
+
+std::string trialsTable(const std::string& signatureLine, const SearchSpace& space, const std::vector<Trial>& trials) {
+    std::string text = signatureLine + "\n" + trialsHeader(space) + "\n";
+    for (const auto& t : trials) text += trialRow(t) + "\n";
+    return text;
+}
+
+std::string clipsContext(const std::vector<pipeline::ClipEntry>& clips) {
+    std::string context;
+    for (const auto& clip : clips) context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
+    return context;
 }
 
 Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {

@@ -94,6 +94,11 @@ int bestTrial(const std::vector<Trial>& trials);
 std::string trialsHeader(const SearchSpace& space);
 std::string trialRow(const Trial& trial);
 Result<Trial> parseTrialRow(const std::string& line, std::size_t dimensions);
+/// The whole file: its signature line (what run made it), the header, a row per trial.
+std::string trialsTable(const std::string& signatureLine, const SearchSpace& space, const std::vector<Trial>& trials);
+
+/// What identifies the clips in a tune's fingerprint (TuneSettings::context): each source, weight and calibration.
+std::string clipsContext(const std::vector<pipeline::ClipEntry>& clips);
 
 /// After each trial (evaluated or taken from an earlier run): the trial, trials done, trials in all.
 using TrialProgress = std::function<void(const Trial& trial, int done, int total)>;

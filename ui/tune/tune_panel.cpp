@@ -245,7 +245,7 @@ bool TunePanel::start() {
     settings.objective = static_cast<tune::Objective>(m_objective->currentData().toInt());
     settings.budget = m_budget->value();
     settings.base = m_engine.config();
-    for (const auto& clip : clips) settings.context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
+    settings.context = tune::clipsContext(clips);
     m_runDir = m_outDir;
     if (m_runDir.isEmpty())
         m_runDir = QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/tune/" +

@@ -98,6 +98,23 @@ QStringList frameFacts(const pipeline::FrameResult& r) {
             fmt(matchMs, 1)};
 }
 
+/// On the worker: A's job, then B's when A's succeeded (shared, for the GUI thread to read). A throw becomes A's error:
+/// it must not escape the QtConcurrent task (Qt would keep it and rethrow it from waitForFinished, in the destructor).
+template <class T, class RunA, class RunB>
+std::pair<std::shared_ptr<Result<T>>, std::shared_ptr<Result<T>>> runBoth(RunA runA, RunB runB) {
+    auto a = std::make_shared<Result<T>>(Status::error("not run"));
+    auto b = std::make_shared<Result<T>>(Status::error("not run"));
+    try {
+        *a = runA();
+        if (*a) *b = runB();
+    } catch (const std::exception& e) {
+        *a = Status::error(std::string("failed: ") + e.what());
+    } catch (...) {
+        *a = Status::error("failed: an unknown error");
+    }
+    return {a, b};
+}
+
 /// Why a finished job's results cannot be shown (empty when they can): another clip was opened meanwhile (they are not
 /// of the frame or clip on screen), or A's or B's error.
 template <class T>
@@ -272,16 +289,8 @@ bool CompareView::compareFrame(qint64 index) {
     setBusy(true);
     say(QString("Processing frame %1 under A and B...").arg(index), false);
     m_work = QtConcurrent::run([this, clip, index, a = m_aUsed, b = m_bUsed] {
-        auto ra = std::make_shared<Result<pipeline::FrameResult>>(Status::error("not run"));
-        auto rb = std::make_shared<Result<pipeline::FrameResult>>(Status::error("not run"));
-        try {
-            *ra = pipeline::processClipFrame(clip, index, a);
-            if (*ra) *rb = pipeline::processClipFrame(clip, index, b);
-        } catch (const std::exception& e) {
-            *ra = Status::error(std::string("failed: ") + e.what());
-        } catch (...) {
-            *ra = Status::error("failed: an unknown error");
-        }
+        const auto [ra, rb] = runBoth<pipeline::FrameResult>([&] { return pipeline::processClipFrame(clip, index, a); },
+                                                             [&] { return pipeline::processClipFrame(clip, index, b); });
         QMetaObject::invokeMethod(this, [this, ra, rb, uri = clip.source] {
             setBusy(false);
             if (const QString failure = jobFailure(m_engine, uri, *ra, *rb, "comparison"); !failure.isEmpty()) {
@@ -345,17 +354,9 @@ bool CompareView::scoreBoth() {
     setBusy(true);
     say("Scoring the clip under A and B (B judged against the truth's sectors under A, as tune does)...", false);
     m_work = QtConcurrent::run([this, clip, a = m_engine.config(), b = *m_b] {
-        auto sa = std::make_shared<Result<pipeline::ClipScore>>(Status::error("not run"));
-        auto sb = std::make_shared<Result<pipeline::ClipScore>>(Status::error("not run"));
         const auto cancelled = [this] { return m_cancel.load(); };
-        try {
-            *sa = pipeline::scoreClip(clip, a, {}, nullptr, true, cancelled);
-            if (*sa) *sb = pipeline::scoreClip(clip, b, {}, &a, true, cancelled);  // one truth for both: A's
-        } catch (const std::exception& e) {
-            *sa = Status::error(std::string("failed: ") + e.what());
-        } catch (...) {
-            *sa = Status::error("failed: an unknown error");
-        }
+        const auto [sa, sb] = runBoth<pipeline::ClipScore>([&] { return pipeline::scoreClip(clip, a, {}, nullptr, true, cancelled); },
+                                                           [&] { return pipeline::scoreClip(clip, b, {}, &a, true, cancelled); });  // one truth: A's
         QMetaObject::invokeMethod(this, [this, sa, sb, uri = clip.source] {
             setBusy(false);
             if (const QString failure = jobFailure(m_engine, uri, *sa, *sb, "scoring"); !failure.isEmpty()) {
