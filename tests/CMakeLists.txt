@@ -36,6 +36,7 @@ parallax_test(test_flight SOURCES core/flight/test_flight.cpp LIBS parallax::fli
 parallax_test(test_tune SOURCES core/tune/test_tune.cpp LIBS parallax::tune)
 parallax_test(test_deploy SOURCES core/deploy/test_bundle.cpp LIBS parallax::deploy)
 parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp core/pipeline/test_quality.cpp core/pipeline/test_recorder.cpp
+              core/pipeline/test_engine.cpp
               LIBS parallax::core nlohmann_json::nlohmann_json)
 
 add_subdirectory(cli)

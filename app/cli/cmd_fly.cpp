@@ -158,16 +158,27 @@ public:
                     requestStop();
                     break;
                 }
-                const capture::SensorTracks none;
+                // A recorded clip's speed and range tracks stand in for the live inputs the link has not given.
+                capture::SensorTracks recorded;
+                if (!opened->clipDir.empty()) {
+                    auto tracks = capture::SensorTracks::fromClip(opened->clipDir);
+                    if (!tracks) {
+                        head.fatal = tracks.error();
+                        requestStop();
+                        break;
+                    }
+                    recorded = std::move(*tracks);
+                }
                 const std::int64_t done = head.done;
-                pipeline::Engine::Options options{m_o.frames < 0 ? -1 : m_o.frames - done, true, [&](double) { return head.sensors->now(); },
+                pipeline::Engine::Options options{m_o.frames < 0 ? -1 : m_o.frames - done, true,
+                                                  [&](double t) { return pipeline::liveOrRecorded(head.sensors->now(), recorded, t); },
                                                   head.index == 0 ? m_recorder : nullptr};
                 // A recording flies on the bench at its frame times (a flight controller sees a camera's rate);
                 // --no-pace runs it flat out. Live sources pace themselves.
                 capture::PacedSource paced(*opened->source);
                 capture::StereoSource& input = m_o.noPace ? *opened->source : paced;
                 m_out.restart(head.index);  // a reopened or looped source: the sector filter's window starts again
-                pipeline::Engine engine(head.pipe, input, none, [&](pipeline::FrameResult&& r) { publish(head, r); }, options);
+                pipeline::Engine engine(head.pipe, input, recorded, [&](pipeline::FrameResult&& r) { publish(head, r); }, options);
                 const Status status = engine.run();  // a signal stops it through the process's cancellation
                 if (status) {
                     reopenDelayMs = 250;

@@ -1,109 +1,249 @@
 #include "pipeline/engine.hpp"
 
-#include "pipeline/clip_recorder.hpp"
-
 #include <chrono>
-#include <mutex>
 #include <thread>
 
 #include "base/bounded_queue.hpp"
+#include "pipeline/clip_recorder.hpp"
 
 namespace parallax::pipeline {
-namespace {
 
-
-struct Captured {
+struct Engine::Captured {
     StereoFrame frame;
     SensorInputs inputs;  ///< taken once, at capture: what the pipeline uses is what a recording keeps
+    std::uint64_t seekEpoch = 0;
 };
 
+namespace {
+
+/// The exception boundary of every stage the loop calls: a throw (OpenCV, a decoder, a sink) becomes an error of
+/// that frame instead of terminating the process from a worker thread.
+template <class F>
+auto guarded(const std::string& what, F&& f) -> decltype(f()) {
+    try {
+        return f();
+    } catch (const std::exception& e) {
+        return Status::error(what + ": unexpected exception: " + e.what());
+    } catch (...) {
+        return Status::error(what + ": unexpected exception");
+    }
+}
+
+std::string frameName(std::int64_t index) { return "frame " + std::to_string(index); }
 
 }  // namespace
 
 Engine::Engine(Pipeline& pipeline, capture::StereoSource& source, const capture::SensorTracks& tracks, Sink sink, Options options)
-    : m_pipeline(pipeline), m_source(source), m_tracks(tracks), m_sink(std::move(sink)), m_options(options) {}
+    : m_pipeline(pipeline), m_source(source), m_tracks(tracks), m_sink(std::move(sink)), m_options(std::move(options)) {
+    // A recorder the caller owns (run, fly) is borrowed, not shared: the aliasing constructor owns nothing.
+    if (m_options.recorder) m_recorder = std::shared_ptr<ClipRecorder>(std::shared_ptr<ClipRecorder>(), m_options.recorder);
+}
 
-Status Engine::run() {
-    const bool live = m_source.info().live;
-    m_pipeline.setSingleFrameSource(m_source.info().frameCount == 1);
-    std::mutex errorMutex;
-    std::string error;  ///< the first error; read after the threads joined
-    auto recordError = [&](const std::string& e) {
-        std::lock_guard lock(errorMutex);
-        if (error.empty()) error = e;
-    };
-    auto reachedLimit = [&](std::int64_t n) { return m_options.maxFrames >= 0 && n >= m_options.maxFrames; };
+Engine::~Engine() = default;
 
-    if (!m_options.pipelined) {
-        for (std::int64_t n = 0; !stopping() && !reachedLimit(n); ++n) {
-            auto f = m_source.read();
-            if (!f) return f.status();
-            if (!f->has_value()) break;
-            stampCaptureIfUnknown(**f);
-            const SensorInputs inputs = inputsAt((*f)->timestampS);
-            if (m_options.recorder) m_options.recorder->add(**f, inputs);
-            auto r = m_pipeline.process(**f, inputs);
-            if (!r) return r.status();
-            r->latencyMs = msSince(r->captureNs);
-            m_sink(std::move(*r));
-            ++m_done;
-        }
-        return Status::ok();
+void Engine::stop() {
+    m_stop = true;
+    std::lock_guard lock(m_controlMutex);
+    m_wake.notify_all();
+}
+
+void Engine::setPlaying(bool playing) {
+    std::lock_guard lock(m_controlMutex);
+    m_playing = playing;
+    m_wake.notify_all();
+}
+
+void Engine::setSpeed(double factor) {
+    std::lock_guard lock(m_controlMutex);
+    m_speed = factor;
+    m_wake.notify_all();
+}
+
+void Engine::seek(std::int64_t index) {
+    std::lock_guard lock(m_controlMutex);
+    m_seekTo = std::max<std::int64_t>(0, index);
+    m_wake.notify_all();
+}
+
+void Engine::step() {
+    std::lock_guard lock(m_controlMutex);
+    ++m_stepRequests;
+    m_wake.notify_all();
+}
+
+void Engine::refresh() {
+    std::lock_guard lock(m_controlMutex);
+    m_refreshRequested = true;
+    m_wake.notify_all();
+}
+
+void Engine::setRecorder(std::shared_ptr<ClipRecorder> recorder) {
+    std::lock_guard lock(m_controlMutex);
+    m_recorder = std::move(recorder);
+}
+
+bool Engine::fail(const std::string& error) {
+    if (m_options.interactive) {
+        if (m_options.onError) m_options.onError(error);
+        return false;
     }
+    std::lock_guard lock(m_errorMutex);
+    if (m_error.empty()) m_error = error;
+    return true;
+}
 
-    // Frames reach the stages in order, so a failure at frame N leaves every frame before it to be finished, as the
-    // serial loop does: a bad read ends capture only; a failed match skips the frames behind it; a failed finish
-    // skips the frames behind it in both later stages.
-    std::atomic<bool> matchFailed{false}, finishFailed{false};
-    BoundedQueue<Captured> captured(2, live ? BoundedQueue<Captured>::WhenFull::DropOldest : BoundedQueue<Captured>::WhenFull::Wait);
-    BoundedQueue<MatchedFrame> matched(1, BoundedQueue<MatchedFrame>::WhenFull::Wait);
-    std::thread capture([&] {
-        // A stage that failed needs nothing new: capture stops too.
-        for (std::int64_t n = 0; !stopping() && !matchFailed && !finishFailed && !reachedLimit(n); ++n) {
-            auto f = m_source.read();
-            if (!f) {
-                recordError(f.error());
-                break;
+Engine::Action Engine::nextAction(std::int64_t& seekTo) {
+    if (!m_options.interactive) return stopping() ? Action::Stop : Action::Read;
+    const capture::SourceInfo& info = m_source.info();
+    const double basePeriodS = info.fps > 0 && !info.live ? 1.0 / info.fps : 0.0;
+    std::unique_lock lock(m_controlMutex);
+    for (;;) {
+        if (stopping()) return Action::Stop;
+        const std::int64_t now = steadyNowNs();
+        // Refreshing a frame that is about to be replaced would only delay the new one.
+        const bool due = m_seekTo >= 0 || m_stepRequests > 0 || (m_playing && now >= m_nextDueNs);
+        if (due) {
+            m_refreshRequested = false;
+            m_nextDueNs = now + (m_speed > 0 ? static_cast<std::int64_t>(basePeriodS / m_speed * 1e9) : 0);
+            if (m_seekTo >= 0) {
+                seekTo = std::exchange(m_seekTo, -1);
+                return Action::Seek;
             }
-            if (!f->has_value()) break;
-            stampCaptureIfUnknown(**f);
-            SensorInputs inputs = inputsAt((*f)->timestampS);
-            if (m_options.recorder) m_options.recorder->add(**f, inputs);
-            if (!captured.push({std::move(**f), std::move(inputs)})) break;
+            if (m_stepRequests > 0) --m_stepRequests;
+            return Action::Read;
         }
-        captured.close();
-    });
-    std::thread finisher([&] {
-        while (auto m = matched.pop()) {
-            if (finishFailed) continue;  // behind a frame that failed here: drain without work
-            auto r = m_pipeline.finish(std::move(*m));
-            if (!r) {
-                recordError(r.error());
-                finishFailed = true;
-                continue;
-            }
-            r->latencyMs = msSince(r->captureNs);
-            m_sink(std::move(*r));
-            ++m_done;
+        if (m_refreshRequested) {
+            m_refreshRequested = false;
+            return Action::Refresh;
         }
-    });
-    // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
-    while (auto c = captured.pop()) {
-        if (matchFailed || finishFailed) continue;
-        auto m = m_pipeline.match(c->frame, c->inputs);
-        if (!m) {
-            recordError(m.error());
-            matchFailed = true;
+        // Also wakes to notice the process's cancellation, which a signal handler cannot notify.
+        std::int64_t waitNs = std::int64_t{cancel::kPollMs} * 1'000'000;
+        if (m_playing) waitNs = std::min(waitNs, m_nextDueNs - now);
+        m_wake.wait_for(lock, std::chrono::nanoseconds(std::max<std::int64_t>(waitNs, 0)));
+    }
+}
+
+std::optional<Engine::Captured> Engine::capture() {
+    const capture::SourceInfo& info = m_source.info();
+    for (;;) {
+        std::int64_t seekTo = -1;
+        const Action action = nextAction(seekTo);
+        if (action == Action::Stop) return std::nullopt;
+        if (action == Action::Refresh) {
+            if (!m_onShow) continue;
+            Captured again = *m_onShow;
+            again.frame.captureNs = steadyNowNs();  // a frame processed again starts its latency now, not when it was read
+            again.seekEpoch = m_seekEpoch;
+            return again;
+        }
+        if (action == Action::Seek) {
+            ++m_seekEpoch;
+            const Status s = guarded("seek to frame " + std::to_string(seekTo), [&] { return m_source.seek(seekTo); });
+            if (!s && fail(s.message())) return std::nullopt;
+            if (!s) continue;
+        }
+        if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;
+        auto read = guarded("read", [&] { return m_source.read(); });
+        if (!read) {
+            if (fail(read.error())) return std::nullopt;
+            std::lock_guard lock(m_controlMutex);  // a failing device is not asked again at once
+            m_nextDueNs = std::max(m_nextDueNs, steadyNowNs() + 100'000'000);
             continue;
         }
-        matched.push(std::move(*m));
+        if (!read->has_value()) {  // the end of the source
+            if (m_loop && info.seekable && info.frameCount != 1 && m_source.seek(0)) continue;
+            if (!m_options.interactive) return std::nullopt;
+            m_playing = false;  // the desk app waits for a seek or a step
+            if (m_options.onEnd) m_options.onEnd();
+            continue;
+        }
+        Captured c{std::move(**read), {}, m_seekEpoch};
+        stampCaptureIfUnknown(c.frame);  // a file: captured when read
+        c.inputs = inputsAt(c.frame.timestampS);
+        std::shared_ptr<ClipRecorder> recorder;
+        {
+            std::lock_guard lock(m_controlMutex);
+            recorder = m_recorder;
+        }
+        // Outside the lock: add() may wait for the writer, and a control call must never wait on it.
+        if (recorder) recorder->add(c.frame, c.inputs);
+        if (m_options.interactive) m_onShow = std::make_unique<Captured>(c);
+        ++m_framesRead;
+        return c;
     }
-    matched.close();
-    capture.join();
-    finisher.join();
-    m_dropped = captured.dropped();
-    if (!error.empty()) return Status::error(error);
-    return Status::ok();
+}
+
+Status Engine::run() {
+    const capture::SourceInfo info = m_source.info();
+    m_pipeline.setSingleFrameSource(info.frameCount == 1);
+    auto stale = [&](std::uint64_t epoch) { return epoch != m_seekEpoch; };
+    auto match = [&](const Captured& c) {
+        return guarded(frameName(c.frame.index) + ": match", [&] { return m_pipeline.match(c.frame, c.inputs); });
+    };
+    auto finishAndDeliver = [&](MatchedFrame&& m) -> bool {  // false: a failure that ends a batch run
+        const std::string where = frameName(m.result.index);
+        auto r = guarded(where + ": finish", [&] { return m_pipeline.finish(std::move(m)); });
+        if (!r) return !fail(r.error());
+        r->latencyMs = msSince(r->captureNs);
+        const Status delivered = guarded(where + ": output", [&] {
+            m_sink(std::move(*r));
+            return Status::ok();
+        });
+        if (!delivered) return !fail(delivered.message());
+        ++m_done;
+        return true;
+    };
+
+    if (!m_options.pipelined) {
+        while (auto c = capture()) {
+            if (stale(c->seekEpoch)) continue;
+            auto m = match(*c);
+            if (!m) {
+                if (fail(m.error())) break;
+                continue;
+            }
+            if (!finishAndDeliver(std::move(*m))) break;
+        }
+    } else {
+        // Frames reach the stages in order, so a failure at frame N leaves every frame before it to be finished, as
+        // the serial loop does: a bad read ends capture only; a failed match skips the frames behind it; a failed
+        // finish skips the frames behind it in both later stages. (Interactive runs skip only the failed frame.)
+        std::atomic<bool> matchFailed{false}, finishFailed{false};
+        using Queue = BoundedQueue<Captured>;
+        Queue captured(2, info.live ? Queue::WhenFull::DropOldest : Queue::WhenFull::Wait);
+        BoundedQueue<MatchedFrame> matched(1, BoundedQueue<MatchedFrame>::WhenFull::Wait);
+        // RAII threads: whatever happens on this thread, both are closed and joined before run() returns.
+        std::jthread captureThread([&] {
+            while (!matchFailed && !finishFailed) {  // a stage that failed needs nothing new: capture stops too
+                auto c = capture();
+                if (!c || !captured.push(std::move(*c))) break;
+            }
+            captured.close();
+        });
+        std::jthread finishThread([&] {
+            while (auto m = matched.pop()) {
+                if (finishFailed || stale(m->seekEpoch)) continue;  // behind a failure, or before a seek: drain without work
+                if (!finishAndDeliver(std::move(*m))) finishFailed = true;
+            }
+        });
+        // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
+        while (auto c = captured.pop()) {
+            if (matchFailed || finishFailed || stale(c->seekEpoch)) continue;
+            auto m = match(*c);
+            if (!m) {
+                if (fail(m.error())) matchFailed = true;
+                continue;
+            }
+            m->seekEpoch = c->seekEpoch;
+            matched.push(std::move(*m));
+        }
+        matched.close();
+        captureThread.join();
+        finishThread.join();
+        m_dropped = captured.dropped();
+    }
+    std::lock_guard lock(m_errorMutex);
+    return m_error.empty() ? Status::ok() : Status::error(m_error);
 }
 
 }  // namespace parallax::pipeline

@@ -131,6 +131,17 @@ SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t) {
     return in;
 }
 
+SensorInputs liveOrRecorded(SensorInputs live, const capture::SensorTracks& tracks, double t) {
+    if (live.hasSpeed && !live.ranges.empty()) return live;
+    SensorInputs recorded = sensorInputsAt(tracks, t);
+    if (!live.hasSpeed) {
+        live.hasSpeed = recorded.hasSpeed;
+        live.speedMps = recorded.speedMps;
+    }
+    if (live.ranges.empty()) live.ranges = std::move(recorded.ranges);
+    return live;
+}
+
 Result<FrameResult> Pipeline::process(const StereoFrame& frame, const SensorInputs& inputs) {
     auto matched = match(frame, inputs);
     if (!matched) return matched.status();

@@ -31,6 +31,9 @@ struct SensorInputs {
 
 /// Sensor inputs at time t from a clip's tracks (readings carry their age).
 SensorInputs sensorInputsAt(const capture::SensorTracks& tracks, double t);
+/// Live inputs (fly's MAVLink) where they exist, else a recording's tracks at time t, input by input: a recorded clip
+/// flown on the bench with no flight controller attached is processed exactly as `run` and the desk app process it.
+SensorInputs liveOrRecorded(SensorInputs live, const capture::SensorTracks& tracks, double t);
 
 /// Everything one configuration needs, built once by configure() and then only read.
 struct Snapshot {
@@ -49,6 +52,7 @@ struct MatchedFrame {
     std::shared_ptr<const Snapshot> snapshot;
     std::vector<filter::RangeReading> ranges;
     int spreadPx = 0;  ///< the matcher's window radius (how far it spreads disparities over outlines)
+    std::uint64_t seekEpoch = 0;  ///< the engine's: frames matched before a seek are not finished
 };
 
 class Pipeline {

@@ -64,6 +64,33 @@ private Q_SLOTS:
         QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/main_window.png"));
     }
 
+    // Issue 17: after opening a source, playback ran while the button said Play; at the clip's end the button still
+    // said Pause; a click on the seek slider's track moved the handle but not the frame.
+    void playbackStateIsWhatTheToolbarSays() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.playAction()->setChecked(false);
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        QTest::qWait(500);
+        QCOMPARE(window.framesShown(), std::int64_t{0});  // paused: the button says Play and nothing plays
+        QVERIFY(!engine.runner()->playing());
+        // Playing to the end without looping: the engine pauses, and so does the button.
+        for (QAction* a : window.findChildren<QAction*>())
+            if (a->text() == "Loop") a->setChecked(false);
+        window.playAction()->setChecked(true);
+        QTRY_VERIFY_WITH_TIMEOUT(!window.playAction()->isChecked(), 20000);
+        QCOMPARE(window.playAction()->text(), QString("Play"));
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 3, 10000);
+        // A click on the slider's track, left of the handle: a page step back, and the frame follows.
+        QSlider* slider = window.frameSlider();
+        QVERIFY(slider->isEnabled());
+        QTest::mouseClick(slider, Qt::LeftButton, {}, QPoint(4, slider->height() / 2));
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->index == slider->value(), 10000);
+        QVERIFY(slider->value() < 3);
+    }
+
     void nominalCalibrationIsShownAndNotExported() {
         // A pair without calibration: a persistent warning says the depths are nominal, and no bundle is made of
         // it; the same pair with its calibration (parallax --calibration) clears the warning.

@@ -21,7 +21,7 @@ Status EngineBridge::open(const std::string& uri, const std::string& calibration
         // Worker thread: only flag and poke the GUI thread; never touch widgets here.
         if (!m_pending.exchange(true))
             QMetaObject::invokeMethod(this, [this] { scheduleDelivery(); }, Qt::QueuedConnection);
-    });
+    }, m_playback);  // a new source starts in the toolbar's state (it played while the button said Play)
     m_uri = uri;
     m_calibration = calibration;
     return Status::ok();
@@ -35,7 +35,18 @@ Status EngineBridge::applyConfig(const config::PipelineConfig& config) {
 }
 
 void EngineBridge::setPlaying(bool playing) {
+    m_playback.playing = playing;
     if (m_runner) m_runner->setPlaying(playing);
+}
+
+void EngineBridge::setLoop(bool loop) {
+    m_playback.loop = loop;
+    if (m_runner) m_runner->setLoop(loop);
+}
+
+void EngineBridge::setSpeed(double factor) {
+    m_playback.speed = factor;
+    if (m_runner) m_runner->setSpeed(factor);
 }
 
 void EngineBridge::step() {
@@ -63,6 +74,10 @@ void EngineBridge::deliver() {
     if (!error.isEmpty() && error != m_lastError) Q_EMIT engineError(error);
     m_lastError = error;
     if (auto r = m_runner->takeLatest()) Q_EMIT resultReady(r);
+    if (m_playback.playing && !m_runner->playing()) {
+        m_playback.playing = false;
+        Q_EMIT playingChanged(false);
+    }
 }
 
 }  // namespace parallax::ui

@@ -27,14 +27,21 @@ public:
     /// The calibration file given with the source (empty: the source's own).
     std::string calibrationPath() const { return m_calibration; }
 
+    /// The playback state a newly opened source starts in, and the running one follows.
+    const pipeline::Playback& playback() const { return m_playback; }
+
 public Q_SLOTS:
     void setPlaying(bool playing);
+    void setLoop(bool loop);
+    void setSpeed(double factor);
     void step();
     void seek(qint64 index);
 
 Q_SIGNALS:
     void resultReady(parallax::pipeline::FrameResultPtr result);
     void engineError(QString message);
+    /// The engine paused by itself (the clip ended without looping).
+    void playingChanged(bool playing);
 
 private:
     void scheduleDelivery();
@@ -43,6 +50,7 @@ private:
 
     std::unique_ptr<pipeline::Runner> m_runner;
     config::PipelineConfig m_config;
+    pipeline::Playback m_playback;
     std::string m_uri;
     std::string m_calibration;
     std::atomic<bool> m_pending{false};

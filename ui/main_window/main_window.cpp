@@ -81,6 +81,7 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
         connect(v, &ImageView::hovered, this, &MainWindow::showHover);
     connect(&m_engine, &EngineBridge::resultReady, this, &MainWindow::showResult);
     connect(&m_engine, &EngineBridge::engineError, this, &MainWindow::showError);
+    connect(&m_engine, &EngineBridge::playingChanged, this, [this](bool playing) { m_playAction->setChecked(playing); });
     m_panel->setConfig(m_engine.config());
     m_panel->setReference(m_loaded);
     resize(1500, 900);
@@ -261,7 +262,7 @@ void MainWindow::buildActions() {
     loop->setChecked(true);
     loop->setToolTip("Start the clip again when it ends");
     connect(loop, &QAction::toggled, this, [this](bool on) {
-        if (m_engine.runner()) m_engine.runner()->setLoop(on);
+        m_engine.setLoop(on);
     });
     auto* speed = new QComboBox(this);
     for (const char* s : {"0.25x", "0.5x", "1x", "2x", "4x", "max"}) speed->addItem(s);
@@ -269,12 +270,14 @@ void MainWindow::buildActions() {
     speed->setToolTip("Playback speed relative to the clip's frame rate (max: as fast as processing allows)");
     bar->addWidget(speed);
     connect(speed, &QComboBox::currentTextChanged, this, [this](const QString& t) {
-        if (m_engine.runner()) m_engine.runner()->setSpeed(t == "max" ? 0.0 : t.chopped(1).toDouble());
+        m_engine.setSpeed(t == "max" ? 0.0 : t.chopped(1).toDouble());
     });
     m_frameSlider = new QSlider(Qt::Horizontal, this);
     m_frameSlider->setMinimumWidth(300);
     bar->addWidget(m_frameSlider);
-    connect(m_frameSlider, &QSlider::sliderMoved, this, [this](int v) { m_engine.seek(v); });
+    // A drag, a click on the track and a key on the slider all move the frame (the frame shown sets the value with
+    // signals blocked, so only a person's change seeks).
+    connect(m_frameSlider, &QSlider::valueChanged, this, [this](int v) { m_engine.seek(v); });
 
     // Clip review: the timeline of events and bookmarks, and jumps between them.
     addToolBarBreak();
@@ -299,6 +302,7 @@ void MainWindow::updateSourceControls() {
     const pipeline::Runner* r = m_engine.runner();
     const bool seekable = r && r->sourceInfo().seekable && r->sourceInfo().frameCount > 0;
     m_frameSlider->setEnabled(seekable);
+    const QSignalBlocker block(m_frameSlider);  // a range change is not a seek
     if (seekable) m_frameSlider->setRange(0, static_cast<int>(r->sourceInfo().frameCount - 1));
     m_timeline->setFrameCount(seekable ? r->sourceInfo().frameCount : 0);
 }

@@ -81,6 +81,8 @@ public:
     QUndoStack* undoStack() { return &m_undo; }
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
+    QAction* playAction() const { return m_playAction; }
+    QSlider* frameSlider() const { return m_frameSlider; }
 
 Q_SIGNALS:
     void frameExportFinished(bool ok, QString message);

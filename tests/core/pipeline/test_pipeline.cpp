@@ -21,6 +21,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include "stereo/disparity_colormap.hpp"
 #include "support/test_support.hpp"
+#include "core/pipeline/rendered_frames.hpp"
 
 using namespace parallax;
 
@@ -212,20 +213,8 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     RecordProperty("worst_radius_overestimate", std::to_string(worstRadius));
 }
 
-namespace {
-std::vector<StereoFrame> renderedFrames(int n) {
-    sim::SceneSpec spec;
-    spec.frames = n;
-    const sim::Scene scene = sim::makeScene(spec);
-    std::vector<StereoFrame> frames;
-    for (int i = 0; i < n; ++i) {
-        const sim::RenderedPair r = sim::renderFrame(scene, i);
-        frames.push_back({r.left, r.right, 0.0, i});
-    }
-    return frames;
-}
-calib::StereoCalibration sampleCalibration() { return sim::calibrationOf(sim::SceneSpec{}); }
-}  // namespace
+using test::renderedFrames;
+using test::sampleCalibration;
 
 TEST(Engine, PipelinedRunGivesTheSameResultsInOrder) {
     const auto frames = renderedFrames(12);

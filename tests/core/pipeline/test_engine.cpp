@@ -1,0 +1,289 @@
+// The one frame loop in its interactive use (the desk app's controls) and its exception boundary.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "capture/memory_source.hpp"
+#include "pipeline/engine.hpp"
+#include "pipeline/runner.hpp"
+#include "core/pipeline/rendered_frames.hpp"
+
+using namespace parallax;
+
+namespace {
+
+using test::renderedFrames;
+using test::sampleCalibration;
+
+/// What an interactive engine delivered, for a test thread to wait on.
+struct Delivered {
+    std::mutex mutex;
+    std::vector<std::pair<std::int64_t, std::uint64_t>> frames;  ///< index, config generation
+    std::vector<std::string> errors;
+    std::atomic<int> ends{0};
+
+    std::size_t count() {
+        std::lock_guard lock(mutex);
+        return frames.size();
+    }
+    std::pair<std::int64_t, std::uint64_t> last() {
+        std::lock_guard lock(mutex);
+        return frames.back();
+    }
+};
+
+/// Waits up to 20 s (sanitizers are slow) for `done`.
+template <class F>
+bool waitFor(F done) {
+    for (int i = 0; i < 2000 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return done();
+}
+
+/// Settles: nothing more arrives for 300 ms.
+void settle(Delivered& d) {
+    std::size_t before = d.count();
+    for (;;) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        const std::size_t now = d.count();
+        if (now == before) return;
+        before = now;
+    }
+}
+
+pipeline::Engine::Options interactiveOptions(Delivered& d) {
+    pipeline::Engine::Options o;
+    o.interactive = true;
+    o.onError = [&d](const std::string& e) {
+        std::lock_guard lock(d.mutex);
+        d.errors.push_back(e);
+    };
+    o.onEnd = [&d] { ++d.ends; };
+    return o;
+}
+
+pipeline::Engine::Sink collect(Delivered& d) {
+    return [&d](pipeline::FrameResult&& r) {
+        std::lock_guard lock(d.mutex);
+        d.frames.emplace_back(r.index, r.configGeneration);
+    };
+}
+
+/// Frames whose read throws at `throwAt` (a decoder that raises instead of returning an error).
+class ThrowingSource : public capture::StereoSource {
+public:
+    ThrowingSource(std::vector<StereoFrame> frames, std::int64_t throwAt) : m_frames(std::move(frames)), m_throwAt(throwAt) {
+        m_info.uri = "throwing";
+        m_info.size = m_frames.front().left.size();
+        m_info.frameCount = static_cast<std::int64_t>(m_frames.size());
+        m_info.seekable = true;
+        m_info.fps = 1000;
+    }
+    Result<std::optional<StereoFrame>> read() override {
+        if (m_next >= static_cast<std::int64_t>(m_frames.size())) return std::optional<StereoFrame>{};
+        const std::int64_t i = m_next++;
+        if (i == m_throwAt) throw std::runtime_error("decoder exploded");
+        return std::optional<StereoFrame>(m_frames[static_cast<std::size_t>(i)]);
+    }
+    Status seek(std::int64_t index) override {
+        m_next = index;
+        return Status::ok();
+    }
+    const capture::SourceInfo& info() const override { return m_info; }
+
+private:
+    std::vector<StereoFrame> m_frames;
+    std::int64_t m_throwAt, m_next = 0;
+    capture::SourceInfo m_info;
+};
+
+}  // namespace
+
+TEST(Engine, PausedItStepsSeeksAndRefreshesTheFrameOnShow) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(renderedFrames(8), 10.0);
+    const capture::SensorTracks none;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
+    engine.setPlaying(false);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    EXPECT_EQ(d.count(), 0u) << "paused: nothing is read";
+    engine.step();
+    ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
+    EXPECT_EQ(d.last().first, 0);
+    engine.seek(5);
+    ASSERT_TRUE(waitFor([&] { return d.count() == 2; }));
+    EXPECT_EQ(d.last().first, 5);
+    // A parameter change on a paused frame: the same frame again, with the new configuration.
+    config::PipelineConfig changed;
+    changed.guided.epsilon *= 2;
+    ASSERT_TRUE(p.configure(changed, sampleCalibration()).isOk());
+    engine.refresh();
+    ASSERT_TRUE(waitFor([&] { return d.count() == 3; }));
+    EXPECT_EQ(d.last(), (std::pair<std::int64_t, std::uint64_t>{5, 2}));
+    engine.step();
+    ASSERT_TRUE(waitFor([&] { return d.count() == 4; }));
+    EXPECT_EQ(d.last().first, 6);
+    settle(d);
+    EXPECT_EQ(d.count(), 4u) << "paused: only what was asked for";
+    engine.stop();
+    thread.join();
+    EXPECT_TRUE(d.errors.empty());
+}
+
+TEST(Engine, PlayingToTheEndPausesOrLoops) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(renderedFrames(4), 10.0);
+    const capture::SensorTracks none;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
+    engine.setSpeed(0);  // as fast as processing allows
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
+    EXPECT_FALSE(engine.playing());
+    settle(d);
+    ASSERT_EQ(d.count(), 4u);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(d.frames[i].first, static_cast<std::int64_t>(i));
+    // Looping: it plays on from frame 0.
+    engine.setLoop(true);
+    engine.seek(2);
+    engine.setPlaying(true);
+    ASSERT_TRUE(waitFor([&] { return d.count() >= 9; }));
+    engine.stop();
+    thread.join();
+    std::lock_guard lock(d.mutex);
+    EXPECT_EQ(d.frames[4].first, 2);
+    EXPECT_EQ(d.frames[5].first, 3);
+    EXPECT_EQ(d.frames[6].first, 0);
+    EXPECT_EQ(d.ends, 1);
+}
+
+// Issue 17: a single image pair was processed again and again (22 frames/s and 135 % CPU for one frame).
+TEST(Engine, AOneFrameSourceIsProcessedOnceEvenWhenLooping) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(renderedFrames(1), 10.0);
+    const capture::SensorTracks none;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
+    engine.setLoop(true);
+    engine.setSpeed(0);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
+    settle(d);
+    EXPECT_EQ(d.count(), 1u);
+    EXPECT_FALSE(engine.playing());
+    engine.stop();
+}
+
+TEST(Engine, AThrowingReadIsAnErrorOfThatFrameNotATermination) {
+    const auto frames = renderedFrames(6);
+    for (const bool pipelined : {false, true}) {
+        pipeline::Pipeline p;
+        ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+        ThrowingSource source(frames, 3);
+        const capture::SensorTracks none;
+        std::vector<std::int64_t> delivered;
+        pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) { delivered.push_back(r.index); }, {-1, pipelined});
+        const Status s = engine.run();
+        ASSERT_FALSE(s.isOk());
+        EXPECT_NE(s.message().find("decoder exploded"), std::string::npos) << s.message();
+        EXPECT_EQ(delivered, (std::vector<std::int64_t>{0, 1, 2})) << (pipelined ? "pipelined" : "serial");
+    }
+}
+
+TEST(Engine, AThrowingSinkEndsABatchRunWithItsMessage) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(renderedFrames(6), 10.0);
+    const capture::SensorTracks none;
+    int calls = 0;
+    pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
+        ++calls;
+        if (r.index == 2) throw std::runtime_error("disk full");
+    }, {});
+    const Status s = engine.run();
+    ASSERT_FALSE(s.isOk());
+    EXPECT_NE(s.message().find("frame 2"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("disk full"), std::string::npos) << s.message();
+    EXPECT_EQ(calls, 3);
+    EXPECT_EQ(engine.framesDone(), 2u);
+}
+
+TEST(Engine, AnInteractiveRunReportsAFailedFrameAndGoesOn) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    ThrowingSource source(renderedFrames(6), 2);
+    const capture::SensorTracks none;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
+    engine.setSpeed(0);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
+    settle(d);
+    engine.stop();
+    thread.join();
+    ASSERT_EQ(d.errors.size(), 1u);
+    EXPECT_NE(d.errors[0].find("decoder exploded"), std::string::npos) << d.errors[0];
+    std::vector<std::int64_t> indices;
+    for (const auto& f : d.frames) indices.push_back(f.first);
+    EXPECT_EQ(indices, (std::vector<std::int64_t>{0, 1, 3, 4, 5}));
+}
+
+TEST(Runner, ANewSourceStartsInTheGivenPlaybackState) {
+    pipeline::OpenedSource opened;
+    opened.source = std::make_unique<capture::MemorySource>(renderedFrames(3), 10.0);
+    opened.calibration = sampleCalibration();
+    std::atomic<int> told{0};
+    pipeline::Runner runner(std::move(opened), {}, [&] { ++told; }, {false, true, 1.0});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(runner.takeLatest(), nullptr) << "opened paused: nothing processed";
+    EXPECT_FALSE(runner.playing());
+    runner.step();
+    ASSERT_TRUE(waitFor([&] { return told > 0; }));
+    ASSERT_TRUE(waitFor([&] { return runner.framesDone() == 1; }));
+    const auto r = runner.takeLatest();
+    ASSERT_NE(r, nullptr);
+    EXPECT_EQ(r->index, 0);
+}
+
+// fly on a recorded clip with no flight controller: the clip's tracks stand in, input by input, for what the link
+// has not given (before, fly replayed a recording with no range readings at all: no culling, unlike run and the desk).
+TEST(SensorInputs, LiveInputsWinAndARecordingFillsWhatIsMissing) {
+    const std::string dir = ::testing::TempDir() + "/live_or_recorded";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "/telemetry.csv") << "time_s,speed_mps\n0.0,3.0\n";
+    std::ofstream(dir + "/range.csv") << "time_s,sensor_id,distance_m\n0.0,tof,6.5\n";
+    auto tracks = capture::SensorTracks::load(dir + "/telemetry.csv", dir + "/range.csv");
+    ASSERT_TRUE(tracks) << tracks.error();
+
+    const pipeline::SensorInputs none = pipeline::liveOrRecorded({}, *tracks, 0.5);
+    EXPECT_TRUE(none.hasSpeed);
+    EXPECT_EQ(none.speedMps, 3.0);
+    ASSERT_EQ(none.ranges.size(), 1u);
+    EXPECT_EQ(none.ranges[0].distanceM, 6.5);
+
+    pipeline::SensorInputs live;
+    live.hasSpeed = true;
+    live.speedMps = 1.0;
+    const pipeline::SensorInputs speedOnly = pipeline::liveOrRecorded(live, *tracks, 0.5);
+    EXPECT_EQ(speedOnly.speedMps, 1.0);
+    ASSERT_EQ(speedOnly.ranges.size(), 1u);  // the recording's range: the link gave none
+    live.ranges.push_back({"ultrasonic", 2.0, 0.0});
+    const pipeline::SensorInputs both = pipeline::liveOrRecorded(live, *tracks, 0.5);
+    ASSERT_EQ(both.ranges.size(), 1u);
+    EXPECT_EQ(both.ranges[0].distanceM, 2.0);
+
+    const pipeline::SensorInputs noTracks = pipeline::liveOrRecorded({}, capture::SensorTracks{}, 0.5);
+    EXPECT_FALSE(noTracks.hasSpeed);
+    EXPECT_TRUE(noTracks.ranges.empty());
+}
