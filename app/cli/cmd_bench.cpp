@@ -107,13 +107,20 @@ int benchPipeline(const BenchOptions& o, const config::PipelineConfig& base, con
                     // Columns: match, filter, reproject, ground profile (V-disparity + line), classes + regions + waypoint, detect.
                     double ms[6] = {0, 0, 0, 0, 0, 0};
                     for (const auto& st : r.stageTimes) {
-                        const int k = st.stage == "match"                                       ? 0
-                                      : st.stage == "filter"                                    ? 1
-                                      : st.stage == "reproject"                                 ? 2
-                                      : st.stage == "vdisparity" || st.stage == "road_profile" ? 3
-                                      : st.stage == "classify" || st.stage == "regions"         ? 4
-                                      : st.stage == "detect"                                    ? 5
-                                                                                                : -1;
+                        using pipeline::Stage;
+                        int k = -1;
+                        switch (st.stage) {
+                            case Stage::Match: k = 0; break;
+                            case Stage::Filter: k = 1; break;
+                            case Stage::Reproject: k = 2; break;
+                            case Stage::VDisparity:
+                            case Stage::RoadProfile: k = 3; break;
+                            case Stage::Classify:
+                            case Stage::Regions: k = 4; break;
+                            case Stage::Detect: k = 5; break;
+                            case Stage::Rectify:
+                            case Stage::Grey: break;
+                        }
                         if (k >= 0) ms[k] += st.ms;
                     }
                     for (int k = 0; k < 6; ++k) stage[k].push_back(ms[k]);

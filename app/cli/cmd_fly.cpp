@@ -82,7 +82,7 @@ private:
 };
 
 /// DISTANCE_SENSOR type -> the culling filter's sensor ids (cull.ultrasonic.*, cull.tof.*).
-std::string rangeSensorId(std::uint8_t type) { return type == 1 ? "ultrasonic" : "tof"; }  // 1 = MAV_DISTANCE_SENSOR_ULTRASOUND
+std::string rangeSensorId(std::uint8_t type) { return name(type == 1 ? filter::RangeSensor::Ultrasonic : filter::RangeSensor::Tof); }  // 1 = MAV_DISTANCE_SENSOR_ULTRASOUND
 
 /// The frame's JSON line (pipeline::obstaclesJson) with the head it came from and what the flight controller was
 /// sent under "link" (with several heads: the fused sectors and every head's points).
@@ -341,7 +341,7 @@ int flyCommand(const FlyOptions& o) {
     if (!o.json.empty()) writeJsonLine(jsonLink.get(), flightSummary(done, latency).dump());
     for (const auto& h : heads)
         for (const auto& [reason, count] : h->pipe.rejectionCounts())
-            std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), reason.c_str());
+            std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), name(reason));
     for (const auto& h : heads)
         if (!h->fatal.empty()) return fail(h->fatal);
     return kExitOk;

@@ -222,8 +222,8 @@ int runCommand(const RunOptions& o) {
         }
         if (!o.recordMavlink.empty()) (void)mavlinkRecording.publish(result);
         for (const auto& st : result.stageTimes) {
-            if (st.stage == "match") matchMs += st.ms;
-            stats.add(st.stage, st.ms);
+            if (st.stage == pipeline::Stage::Match) matchMs += st.ms;
+            stats.add(name(st.stage), st.ms);
         }
         stats.add("total", result.totalMs);
         stats.add("latency", result.latencyMs);
@@ -278,7 +278,7 @@ int runCommand(const RunOptions& o) {
     if (o.stats && done > 0) stats.print();
     if (dropped > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(dropped));
     for (const auto& [reason, count] : pipe.rejectionCounts())
-        std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), reason.c_str());
+        std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), name(reason));
     if (stopRequested()) std::printf("stopped by signal\n");
     return kExitOk;
 }

@@ -1,6 +1,7 @@
 #pragma once
 /// Result/Status: expected failures (missing file, bad value, busy device) travel as values with a
 /// message that names the thing and the place. The core never throws these across module boundaries.
+/// Both are [[nodiscard]]: an error dropped on the floor is a bug (write `(void)` with the reason where it is not).
 #include <optional>
 #include <string>
 #include <utility>
@@ -8,7 +9,7 @@
 
 namespace parallax {
 
-class Status {
+class [[nodiscard]] Status {
 public:
     Status() = default;
     static Status ok() { return {}; }
@@ -28,7 +29,7 @@ private:
 
 /// A value or the error that prevented it.
 template <class T>
-class Result {
+class [[nodiscard]] Result {
 public:
     Result(T value) : m_data(std::move(value)) {}           // NOLINT: implicit by design
     Result(Status error) : m_data(std::move(error)) {}      // NOLINT: must be an error status

@@ -16,13 +16,13 @@ struct GuidedParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&GuidedParams::enabled, Spec<bool>("guided.enabled").label("Guided filter")
-              .help("Edge-aware smoothing of the disparity with the rectified left image as guide (He et al.).").droneKey("filter.guided"));
+              .help("Edge-aware smoothing of the disparity with the rectified left image as guide (He et al.)."));
         v(&GuidedParams::radius, Spec<int>("guided.radius").label("Guided radius").unit("px")
               .help("Window radius of the guided filter: the window side is 2 r + 1; cost does not grow with it.")
-              .range(1, 15).droneKey("filter.guided_radius"));
+              .range(1, 15));
         v(&GuidedParams::epsilon, Spec<double>("guided.epsilon").label("Guided epsilon")
               .help("Regularisation on the guide's variance (intensities in 0..1): larger smooths across weaker edges.")
-              .range(0.00001, 1.0).step(0.0001).droneKey("filter.guided_epsilon"));
+              .range(0.00001, 1.0).step(0.0001));
     }
 };
 
@@ -37,14 +37,11 @@ struct OpeningParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&OpeningParams::enabled, Spec<bool>("opening.enabled").label("Opening")
-              .help("Morphological opening (erosion then dilation) of the disparity: removes small bright (near) blobs.")
-              .droneKey("filter.opening"));
+              .help("Morphological opening (erosion then dilation) of the disparity: removes small bright (near) blobs."));
         v(&OpeningParams::size, Spec<int>("opening.size").label("Opening size").unit("px")
-              .help("Side of the opening's structuring element; blobs narrower than it are removed.").range(3, 15).odd()
-              .droneKey("filter.opening_size"));
+              .help("Side of the opening's structuring element; blobs narrower than it are removed.").range(3, 15).odd());
         v(&OpeningParams::shape, Spec<KernelShape>("opening.shape").label("Opening shape")
-              .help("Structuring element of the opening.").choices({{"square", KernelShape::Square}, {"cross", KernelShape::Cross}})
-              .droneKey("filter.opening_shape"));
+              .help("Structuring element of the opening.").choices({{"square", KernelShape::Square}, {"cross", KernelShape::Cross}}));
     }
 };
 
@@ -72,14 +69,12 @@ struct CullParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&CullParams::enabled, Spec<bool>("cull.enabled").label("Range culling")
-              .help("Invalidate disparities inside a range sensor's cone that are nearer than what the sensor reports.")
-              .droneKey("filter.cull"));
+              .help("Invalidate disparities inside a range sensor's cone that are nearer than what the sensor reports."));
         v(&CullParams::toleranceM, Spec<double>("cull.tolerance_m").label("Culling tolerance").unit("m")
-              .help("A pixel is culled only when nearer than the sensor's reading minus this.").range(0.0, 5.0).step(0.05)
-              .droneKey("filter.cull_tolerance_m"));
+              .help("A pixel is culled only when nearer than the sensor's reading minus this.").range(0.0, 5.0).step(0.05));
         v(&CullParams::maxAgeS, Spec<double>("cull.max_age_s").label("Reading max age").unit("s")
               .help("Readings older than this at frame time are stale: no culling for that sensor on that frame.")
-              .range(0.0, 5.0).step(0.01).droneKey("filter.cull_max_age_s"));
+              .range(0.0, 5.0).step(0.01));
         v(&CullParams::manualDistanceM, Spec<double>("cull.manual_distance_m").label("Manual range").unit("m")
               .help("Use this distance as the ultrasonic reading when no sensor track is given; 0 = none.")
               .range(0.0, 50.0).step(0.05));
@@ -98,16 +93,16 @@ private:
         v(cone, Spec<double>(key + "cone_deg").label(label + " cone").unit("deg")
                     .help("Full opening angle of the " + label + " sensor's cone (typically " + std::to_string(static_cast<int>(typicalCone)) +
                           " deg).")
-                    .range(1.0, 120.0).step(0.5).droneKey("sensors." + id + ".cone_deg"));
+                    .range(1.0, 120.0).step(0.5));
         v(yaw, Spec<double>(key + "yaw_deg").label(label + " yaw").unit("deg")
                    .help("Where the " + label + " sensor points, left-right from the camera axis (positive = right).")
-                   .range(-180.0, 180.0).step(0.5).droneKey("sensors." + id + ".yaw_deg"));
+                   .range(-180.0, 180.0).step(0.5));
         v(pitch, Spec<double>(key + "pitch_deg").label(label + " pitch").unit("deg")
                      .help("Where the " + label + " sensor points, up-down from the camera axis (positive = up).")
-                     .range(-90.0, 90.0).step(0.5).droneKey("sensors." + id + ".pitch_deg"));
+                     .range(-90.0, 90.0).step(0.5));
         v(range, Spec<double>(key + "max_range_m").label(label + " max range").unit("m")
                      .help("Readings at or beyond this mean nothing was seen by the " + label + " sensor.")
-                     .range(0.1, 100.0).step(0.1).droneKey("sensors." + id + ".max_range_m"));
+                     .range(0.1, 100.0).step(0.1));
     }
 };
 
@@ -123,21 +118,20 @@ struct ModeParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&ModeParams::enabled, Spec<bool>("mode.enabled").label("Speed-dependent mode")
-              .help("Switch the matching window per frame: small (fast) when flying fast, large (accurate) when slow or near something.")
-              .droneKey("mode.enabled"));
+              .help("Switch the matching window per frame: small (fast) when flying fast, large (accurate) when slow or near something."));
         v(&ModeParams::fastWindow, Spec<int>("mode.fast_window").label("Fast window").unit("px")
-              .help("Matching window (sad.window or shd.window) in fast mode.").range(3, 21).odd().droneKey("mode.fast_window"));
+              .help("Matching window (sad.window or shd.window) in fast mode.").range(3, 21).odd());
         v(&ModeParams::slowWindow, Spec<int>("mode.slow_window").label("Slow window").unit("px")
-              .help("Matching window in slow (accurate) mode.").range(3, 21).odd().droneKey("mode.slow_window"));
+              .help("Matching window in slow (accurate) mode.").range(3, 21).odd());
         v(&ModeParams::switchSpeedMps, Spec<double>("mode.switch_speed_mps").label("Switch speed").unit("m/s")
               .help("Above this speed (plus hysteresis) the fast mode is used, below it (minus hysteresis) the slow one.")
-              .range(0.0, 50.0).step(0.1).droneKey("mode.switch_speed_mps"));
+              .range(0.0, 50.0).step(0.1));
         v(&ModeParams::hysteresisMps, Spec<double>("mode.hysteresis_mps").label("Hysteresis").unit("m/s")
               .help("Half-width of the speed band in which the mode does not change, so it does not flap.")
-              .range(0.0, 10.0).step(0.1).droneKey("mode.hysteresis_mps"));
+              .range(0.0, 10.0).step(0.1));
         v(&ModeParams::nearRangeM, Spec<double>("mode.near_range_m").label("Near range").unit("m")
               .help("A range reading nearer than this forces the accurate (slow) mode; 0 = ignore range readings.")
-              .range(0.0, 50.0).step(0.1).droneKey("mode.near_range_m"));
+              .range(0.0, 50.0).step(0.1));
     }
 };
 

@@ -79,32 +79,56 @@ void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelSha
     disparity.setTo(std::numeric_limits<float>::infinity(), valid == 0);
 }
 
-std::string readingProblem(const RangeReading& r, double maxAgeS) {
-    if (!std::isfinite(r.distanceM) || r.distanceM <= 0) return "rejected: distance is not a positive number";
-    if (!(r.ageS >= 0)) return "rejected: reading is from the future";
-    if (r.ageS > maxAgeS) return "stale";
-    return {};
+const char* name(RangeSensor sensor) { return sensor == RangeSensor::Ultrasonic ? "ultrasonic" : "tof"; }
+
+std::optional<RangeSensor> rangeSensorOf(std::string_view id) {
+    for (const RangeSensor s : {RangeSensor::Ultrasonic, RangeSensor::Tof})
+        if (id == name(s)) return s;
+    return std::nullopt;
+}
+
+const char* name(CullStatus status) {
+    switch (status) {
+        case CullStatus::Applied: return "applied";
+        case CullStatus::Stale: return "stale";
+        case CullStatus::NothingInRange: return "nothing in range";
+        case CullStatus::RejectedNotPositive: return "rejected: distance is not a positive number";
+        case CullStatus::RejectedFromTheFuture: return "rejected: reading is from the future";
+        case CullStatus::RejectedUnknownSensor: return "rejected: unknown sensor";
+    }
+    return "?";
+}
+
+bool isRejected(CullStatus status) {
+    return status == CullStatus::RejectedNotPositive || status == CullStatus::RejectedFromTheFuture || status == CullStatus::RejectedUnknownSensor;
+}
+
+std::optional<CullStatus> readingProblem(const RangeReading& r, double maxAgeS) {
+    if (!std::isfinite(r.distanceM) || r.distanceM <= 0) return CullStatus::RejectedNotPositive;
+    if (!(r.ageS >= 0)) return CullStatus::RejectedFromTheFuture;
+    if (r.ageS > maxAgeS) return CullStatus::Stale;
+    return std::nullopt;
 }
 
 std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid, const std::vector<RangeReading>& readings,
                                              const CullParams& params, double focalPx, double baselineM, cv::Point2d principal) {
     std::vector<CullReport> reports;
     for (const auto& r : readings) {
-        CullReport rep{r.sensor, r.distanceM, "", 0};
-        const bool isUltrasonic = r.sensor == "ultrasonic", isTof = r.sensor == "tof";
-        if (!isUltrasonic && !isTof) {
-            rep.status = "rejected: unknown sensor";
+        CullReport rep{r.sensor, r.distanceM, CullStatus::Applied, 0};
+        const std::optional<RangeSensor> sensor = rangeSensorOf(r.sensor);
+        if (!sensor) {
+            rep.status = CullStatus::RejectedUnknownSensor;
             reports.push_back(rep);
             continue;
         }
-        const RangeSensorGeometry g = isUltrasonic ? params.ultrasonic() : params.tof();
-        rep.status = readingProblem(r, params.maxAgeS);
-        if (rep.status.empty() && r.distanceM >= g.maxRangeM) rep.status = "nothing in range";
-        if (!rep.status.empty()) {
+        const RangeSensorGeometry g = *sensor == RangeSensor::Ultrasonic ? params.ultrasonic() : params.tof();
+        std::optional<CullStatus> problem = readingProblem(r, params.maxAgeS);
+        if (!problem && r.distanceM >= g.maxRangeM) problem = CullStatus::NothingInRange;
+        if (problem) {
+            rep.status = *problem;
             reports.push_back(rep);
             continue;
         }
-        rep.status = "applied";
         const double yaw = g.yawDeg * CV_PI / 180, pitch = g.pitchDeg * CV_PI / 180;
         const cv::Vec3d axis(std::sin(yaw) * std::cos(pitch), -std::sin(pitch), std::cos(yaw) * std::cos(pitch));
         const double cosHalf = std::cos(g.coneDeg * CV_PI / 360);

@@ -1,7 +1,9 @@
 #pragma once
 /// Disparity filters of the collision path. All work on float disparity in px plus a validity mask
 /// (CV_8U, 255 = valid); invalid pixels never contribute to valid ones.
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -19,24 +21,45 @@ void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid
 /// Invalid pixels count as disparity 0 (far) and stay invalid.
 void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, cv::Mat& scratch);
 
+/// The range sensors culling knows the geometry of (cull.ultrasonic_*, cull.tof_*).
+enum class RangeSensor { Ultrasonic, Tof };
+/// The id files and links use: "ultrasonic", "tof".
+const char* name(RangeSensor sensor);
+/// The sensor an id names; nullopt for an id culling does not know (reported, never used).
+std::optional<RangeSensor> rangeSensorOf(std::string_view id);
+
 /// One range reading as seen at the frame's time.
 struct RangeReading {
-    std::string sensor;       ///< "ultrasonic" or "tof"
+    std::string sensor;  ///< its id as recorded or received: name(RangeSensor) for a known one
     double distanceM = 0;
-    double ageS = 0;          ///< frame time minus reading time
+    double ageS = 0;  ///< frame time minus reading time
 };
+
+/// What culling did with one reading.
+enum class CullStatus {
+    Applied,
+    Stale,             ///< older than cull.max_age_s
+    NothingInRange,    ///< at or beyond the sensor's range: it saw nothing
+    RejectedNotPositive,
+    RejectedFromTheFuture,
+    RejectedUnknownSensor,
+};
+/// As obstacles.jsonl writes it: "applied", "stale", "nothing in range", "rejected: <why>".
+const char* name(CullStatus status);
+/// A rejected reading is a bad input (counted), unlike a stale one or one that saw nothing.
+bool isRejected(CullStatus status);
 
 /// What culling did with each reading of one frame.
 struct CullReport {
     std::string sensor;
     double distanceM = 0;
-    std::string status;  ///< "applied", "stale", "nothing in range", "rejected: <why>"
-    int culled = 0;      ///< pixels invalidated
+    CullStatus status = CullStatus::Applied;
+    int culled = 0;  ///< pixels invalidated
 };
 
-/// Why a reading cannot be used at all (empty when it can): its distance is not a positive number, it is from
+/// Why a reading cannot be used at all (nullopt when it can): its distance is not a positive number, it is from
 /// the future, or it is older than maxAgeS. Culling reports the reason; the matcher mode ignores such readings.
-std::string readingProblem(const RangeReading& reading, double maxAgeS);
+std::optional<CullStatus> readingProblem(const RangeReading& reading, double maxAgeS);
 
 /// Invalidates valid pixels inside a sensor's cone whose distance (from disparity, f, B and the
 /// principal point) is below the reading minus the tolerance. Stale, out-of-range or absurd readings

@@ -35,18 +35,17 @@ struct GroundParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&GroundParams::enabled, Spec<bool>("ground.enabled").label("Ground path")
-              .help("Find the ground in V-disparity and classify pixels as free, road or obstacle.").droneKey("ground.enabled"));
+              .help("Find the ground in V-disparity and classify pixels as free, road or obstacle."));
         v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").label("Ignore the road")
-              .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground.")
-              .droneKey("ground.remove_road"));
+              .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground."));
         v(&GroundParams::profileFit, Spec<ProfileFit>("ground.profile_fit").label("Profile fit")
               .help("How the road profile is found in V-disparity: densest votes each row's densest disparities for a line and "
                     "refits it robustly (holds on real roads and floors); hough is the design's Canny + leftmost edge + Hough "
                     "(the blur, Canny and Hough settings below apply to it only).")
-              .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}).droneKey("ground.profile_fit"));
+              .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}));
         v(&GroundParams::minRows, Spec<int>("ground.min_rows").label("Profile support").unit("rows")
               .help("Image rows whose densest disparities must lie on the profile (within 1.5 px) for it to be accepted "
-                    "(densest fit).").range(3, 4000).droneKey("ground.min_rows"));
+                    "(densest fit).").range(3, 4000));
         v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").label("V-disparity blur").unit("px")
               .help("Gaussian blur of the V-disparity image before edge detection.").range(0.0, 5.0).step(0.1));
         v(&GroundParams::cannyLow, Spec<int>("ground.canny_low").label("Canny low")
@@ -57,22 +56,21 @@ struct GroundParams {
               .help("Edge points a line needs in the Hough transform to be a road-profile candidate.").range(2, 10000));
         v(&GroundParams::minSlope, Spec<double>("ground.min_slope").label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
-              .range(0.0, 10.0).step(0.005).droneKey("ground.min_slope"));
+              .range(0.0, 10.0).step(0.005));
         v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
-              .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5)
-              .droneKey("ground.farthest_m"));
+              .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5));
         v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").label("Road judged by")
               .help("height: a pixel is road when its height above the fitted ground is within the road height plus the matching "
                     "noise at its depth (the same tolerance in metres near and far); fuzzy: the design's fuzzy road-ness of its "
                     "distance to the profile in px and its image row (fuzzy.* settings).")
-              .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}).droneKey("ground.judge"));
+              .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}));
         v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").label("Road height").unit("m")
               .help("Points up to this far above or below the fitted ground are road (kerbs, camber, a gentle slope); higher "
-                    "points are obstacles (height judgement).").range(0.01, 5.0).step(0.01).droneKey("ground.road_height_m"));
+                    "points are obstacles (height judgement).").range(0.01, 5.0).step(0.01));
         v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").label("Disparity noise").unit("px")
               .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "
                     "metres, so far ground, whose height is uncertain, is not called obstacle (height judgement).")
-              .range(0.0, 8.0).step(0.05).droneKey("ground.disparity_noise_px"));
+              .range(0.0, 8.0).step(0.05));
     }
 };
 
@@ -87,16 +85,16 @@ struct FuzzyParams {
     static void describe(V&& v) {
         using param::Spec;
         v(&FuzzyParams::sets, Spec<int>("fuzzy.sets").label("Fuzzy sets").help("K: fuzzy sets per input and for the consequent.")
-              .range(2, 9).apply(param::Apply::OnRelease).droneKey("fuzzy.sets"));
+              .range(2, 9).apply(param::Apply::OnRelease));
         v(&FuzzyParams::a1Max, Spec<double>("fuzzy.a1_max").label("Profile distance range").unit("px")
               .help("a1_K: disparity distance from the road profile at which the last fuzzy set is fully reached.")
-              .range(0.5, 64.0).step(0.5).apply(param::Apply::OnRelease).droneKey("fuzzy.a1_max"));
+              .range(0.5, 64.0).step(0.5).apply(param::Apply::OnRelease));
         v(&FuzzyParams::a2Fraction, Spec<double>("fuzzy.a2_fraction").label("Height range")
               .help("a2_K as a fraction of the image height: height above the bottom row at which the last set is reached.")
-              .range(0.05, 1.0).step(0.05).apply(param::Apply::OnRelease).droneKey("fuzzy.a2_fraction"));
+              .range(0.05, 1.0).step(0.05).apply(param::Apply::OnRelease));
         v(&FuzzyParams::roadThreshold, Spec<double>("fuzzy.road_threshold").label("Road threshold")
               .help("T_road: pixels whose inferred road-ness g exceeds this (and that are nearer than z_f) are road.")
-              .range(0.0, 1.0).step(0.01).droneKey("fuzzy.road_threshold"));
+              .range(0.0, 1.0).step(0.01));
     }
 };
 

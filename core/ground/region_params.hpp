@@ -24,33 +24,33 @@ struct RegionParams {
         v(&RegionParams::grids, Spec<int>("regions.grids").label("Vertical grids")
               .help("Lambda: the image is split into this many vertical grids, each becoming one trapezoid in the top-down view. "
                     "When it does not divide the width, the image is padded on the right: the last grid is narrower.")
-              .range(1, 128).apply(param::Apply::OnRelease).droneKey("regions.grids"));
+              .range(1, 128).apply(param::Apply::OnRelease));
         v(&RegionParams::minAreaPx, Spec<int>("regions.min_area_px").label("Minimum obstacle area").unit("px")
               .help("Obstacle-class components smaller than this are ignored when building the regions (isolated mismatches).")
-              .range(1, 100000).droneKey("regions.min_area_px"));
+              .range(1, 100000));
         v(&RegionParams::minSizeM, Spec<double>("regions.min_size_m").label("Minimum obstacle size").unit("m")
               .help("Obstacle-class components whose larger side (width or height, in metres at their depth) is below this are "
                     "ignored: specks on a floor or a road; a thin pole or wire is long and stays.")
-              .range(0.0, 10.0).step(0.01).droneKey("regions.min_size_m"));
+              .range(0.0, 10.0).step(0.01));
         v(&RegionParams::confirmFrames, Spec<int>("sectors.confirm_frames").label("Confirmation frames")
               .help("k: a grid is reported blocked (regions, waypoint, sectors) once it was blocked in k of the last n frames, at "
                     "the nearest of those distances; until then it is unknown (never free). An obstacle seen in one frame only never "
                     "reaches the flight controller as a distance, a real one does within k frames. 1 = every frame as it comes.")
-              .range(1, 30).droneKey("sectors.confirm_frames"));
+              .range(1, 30));
         v(&RegionParams::confirmWindow, Spec<int>("sectors.confirm_window").label("Confirmation window")
-              .help("n: the frames k is counted over (at least k).").range(1, 30).droneKey("sectors.confirm_window"));
+              .help("n: the frames k is counted over (at least k).").range(1, 30));
         v(&RegionParams::marginM, Spec<double>("regions.margin_m").label("Safety margin").unit("m")
               .help("w_r: half the drone's body width; every obstacle region is dilated by it sideways and towards the camera.")
-              .range(0.0, 5.0).step(0.05).droneKey("regions.margin_m"));
+              .range(0.0, 5.0).step(0.05));
         v(&RegionParams::targetBearingDeg, Spec<double>("waypoint.target_bearing_deg").label("Target bearing").unit("deg")
               .help("Direction of the point the drone is flying to, relative to the camera axis, positive to the right.")
-              .range(-90.0, 90.0).step(1.0).droneKey("waypoint.target_bearing_deg"));
+              .range(-90.0, 90.0).step(1.0));
         v(&RegionParams::targetDistanceM, Spec<double>("waypoint.target_distance_m").label("Target distance").unit("m")
               .help("Distance of the target point; bypass candidates are compared by the length of the path through them to it.")
-              .range(0.5, 10000.0).step(0.5).droneKey("waypoint.target_distance_m"));
+              .range(0.5, 10000.0).step(0.5));
         v(&RegionParams::mountYawDeg, Spec<double>("sectors.mount_yaw_deg").label("Camera mounting yaw").unit("deg")
               .help("Yaw of the camera axis relative to the vehicle's forward axis, positive to the right; rotates the 72 sectors.")
-              .range(-180.0, 180.0).step(1.0).droneKey("sectors.mount_yaw_deg"));
+              .range(-180.0, 180.0).step(1.0));
         v(&RegionParams::mountPitchDeg, Spec<double>("sectors.mount_pitch_deg").label("Camera mounting pitch").unit("deg")
               .help("Pitch of the camera axis, positive up. Applied to the OBSTACLE_DISTANCE_3D points; the 72 sectors assume a "
                     "level camera (their ranges are along the camera's rays).")

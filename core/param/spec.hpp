@@ -13,7 +13,6 @@ namespace parallax::param {
 enum class Apply {
     Live,       ///< at the next frame, also while a slider is dragged
     OnRelease,  ///< when the slider is released (costly to rebuild, e.g. LUTs)
-    Restart,    ///< needs the source to be reopened
 };
 
 enum class Type { Int, Double, Bool, Enum };
@@ -34,7 +33,6 @@ struct Info {
     bool odd = false;                  ///< Int only: the value must be odd
     std::vector<std::string> choices;  ///< Enum only: the accepted names, in order
     Apply apply = Apply::Live;
-    std::string droneKey;  ///< key in the exported drone config; empty = same as key
 
     std::string group() const { return key.substr(0, key.rfind('.')); }
     std::string name() const { return key.substr(key.rfind('.') + 1); }
@@ -77,7 +75,6 @@ public:
     Spec& step(double s) { m_info.step = s; return *this; }
     Spec& odd() { m_info.odd = true; m_info.step = 2; return *this; }
     Spec& apply(Apply a) { m_info.apply = a; return *this; }
-    Spec& droneKey(std::string k) { m_info.droneKey = std::move(k); return *this; }
     Spec& choices(std::vector<std::pair<std::string, T>> c) {
         m_choiceValues.clear();
         m_info.choices.clear();

@@ -22,7 +22,6 @@ const char* applyName(Apply a) {
     switch (a) {
         case Apply::Live: return "live";
         case Apply::OnRelease: return "on-release";
-        case Apply::Restart: return "restart";
     }
     return "?";
 }

@@ -51,7 +51,7 @@ Result<std::unique_ptr<ClipRecorder>> ClipRecorder::start(const std::string& dir
     return r;
 }
 
-ClipRecorder::~ClipRecorder() { finish(); }
+ClipRecorder::~ClipRecorder() { (void)finish(); }  // a destructor cannot report: callers who care call finish()
 
 void ClipRecorder::add(const StereoFrame& frame, const SensorInputs& inputs) {
     // Deep copies: sources may reuse their buffers for the next frame.

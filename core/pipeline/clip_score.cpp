@@ -99,7 +99,7 @@ namespace {
 /// The frame's matcher run once more on the mirrored pair gives the right view's disparity; the raw left disparity
 /// checked against it (eval::leftRightConsistency, 1 px).
 Status addLeftRightConsistency(const Snapshot& snapshot, const FrameResult& r, eval::LeftRightConsistency& total) {
-    stereo::Matcher* matcher = r.matcherMode == "fast" && snapshot.fastMatcher ? snapshot.fastMatcher.get() : snapshot.matcher.get();
+    stereo::Matcher* matcher = r.matcherMode == MatcherMode::Fast && snapshot.fastMatcher ? snapshot.fastMatcher.get() : snapshot.matcher.get();
     if (!matcher || r.rawDisparity.disparity16.empty()) return Status::ok();
     cv::Mat mirroredLeft, mirroredRight;
     cv::flip(r.rightGray, mirroredLeft, 1);
@@ -156,7 +156,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
         ++score.frames;
         processingMs += r->totalMs;
         for (const auto& st : r->stageTimes)
-            if (st.stage == "match") matchMs += st.ms;
+            if (st.stage == Stage::Match) matchMs += st.ms;
         density.add(static_cast<double>(cv::countNonZero(r->disparity.valid)) / static_cast<double>(r->disparity.valid.total()));
         if (withLeftRight)
             if (Status s = addLeftRightConsistency(*pipe.snapshot(), *r, leftRight); !s) return Status::error(clip.source + ": " + s.message());

@@ -19,10 +19,54 @@
 
 namespace parallax::pipeline {
 
+/// The stages a frame's time is reported for, in the order they run.
+enum class Stage { Rectify, Grey, Match, Filter, Reproject, VDisparity, RoadProfile, Classify, Regions, Detect };
+/// As `run --stats`, `bench --pipeline` and the Performance view print it.
+inline const char* name(Stage stage) {
+    switch (stage) {
+        case Stage::Rectify: return "rectify";
+        case Stage::Grey: return "grey";
+        case Stage::Match: return "match";
+        case Stage::Filter: return "filter";
+        case Stage::Reproject: return "reproject";
+        case Stage::VDisparity: return "vdisparity";
+        case Stage::RoadProfile: return "road_profile";
+        case Stage::Classify: return "classify";
+        case Stage::Regions: return "regions";
+        case Stage::Detect: return "detect";
+    }
+    return "?";
+}
+
 struct StageTime {
-    std::string stage;
+    Stage stage = Stage::Rectify;
     double ms = 0;
 };
+
+/// Which matcher matched the frame: the only one, or with mode switching (mode.enabled) the slow or the fast one.
+enum class MatcherMode { Fixed, Slow, Fast };
+/// As obstacles.jsonl writes it: "fixed", "slow", "fast".
+inline const char* name(MatcherMode mode) {
+    switch (mode) {
+        case MatcherMode::Fixed: return "fixed";
+        case MatcherMode::Slow: return "slow";
+        case MatcherMode::Fast: return "fast";
+    }
+    return "?";
+}
+
+/// Why a sensor input was refused (counted per reason over a run; each frame also lists its own in words).
+enum class InputRejection { SpeedNotFinite, SpeedOutOfRange, RangeNotPositive, RangeFromTheFuture, RangeUnknownSensor };
+inline const char* name(InputRejection reason) {
+    switch (reason) {
+        case InputRejection::SpeedNotFinite: return "speed is not a finite number";
+        case InputRejection::SpeedOutOfRange: return "speed outside 0..threshold.max_speed_mps";
+        case InputRejection::RangeNotPositive: return "range reading is not a positive distance";
+        case InputRejection::RangeFromTheFuture: return "range reading is from the future";
+        case InputRejection::RangeUnknownSensor: return "range reading from a sensor culling does not know";
+    }
+    return "?";
+}
 
 struct FrameResult {
     std::int64_t index = 0;
@@ -47,7 +91,7 @@ struct FrameResult {
     double lookaheadM = 0;
     std::vector<filter::CullReport> culling;
     std::vector<std::string> inputRejections;  ///< sensor inputs refused this frame, with the reason
-    std::string matcherMode;            ///< "fixed", "fast" or "slow"
+    MatcherMode matcherMode = MatcherMode::Fixed;
     std::vector<StageTime> stageTimes;
     double totalMs = 0;    ///< sum of the stage times (processing only)
     double latencyMs = 0;  ///< capture (captureNs) to result, when run by an engine

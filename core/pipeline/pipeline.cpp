@@ -1,7 +1,8 @@
 #include "pipeline/pipeline.hpp"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
+#include <tuple>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -14,7 +15,7 @@ namespace {
 class StageTimer {
 public:
     explicit StageTimer(std::vector<StageTime>& times) : m_times(times) {}
-    void lap(const char* stage) {
+    void lap(Stage stage) {
         const auto now = std::chrono::steady_clock::now();
         m_times.push_back({stage, std::chrono::duration<double, std::milli>(now - m_last).count()});
         m_last = now;
@@ -43,56 +44,94 @@ int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
     return 0;
 }
 
+/// Two values of one params section are equal, field by field as its describe() lists them: generated from the
+/// registry's declarations, so a new key cannot be forgotten by a hand-written comparison.
+template <class Section>
+bool sameSection(const Section& a, const Section& b) {
+    bool same = true;
+    Section::describe([&](auto member, auto&&) { same = same && a.*member == b.*member; });
+    return same;
+}
+
+/// The sections the matchers are built from: MatcherSettings, and mode's slow and fast windows.
+constexpr auto kMatcherSections = std::tuple{&config::PipelineConfig::stereo, &config::PipelineConfig::sad,  &config::PipelineConfig::census,
+                                             &config::PipelineConfig::shd,    &config::PipelineConfig::refine, &config::PipelineConfig::bm,
+                                             &config::PipelineConfig::sgbm,   &config::PipelineConfig::sgm,    &config::PipelineConfig::mode};
+
+bool sameMatcherSections(const config::PipelineConfig& a, const config::PipelineConfig& b) {
+    return std::apply([&](auto... section) { return (sameSection(a.*section, b.*section) && ...); }, kMatcherSections);
+}
+
 }  // namespace
 
-
 Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::StereoCalibration& calibration) {
+    std::lock_guard configuring(m_configureMutex);
     const std::shared_ptr<const Snapshot> old = snapshot();
     auto next = std::make_shared<Snapshot>();
-    const bool rectifyChanged = !old || !sameCalibration(calibration, old->calibration) || cfg.rectify.enabled != old->config.rectify.enabled ||
-                                cfg.rectify.alpha != old->config.rectify.alpha;
-    if (rectifyChanged) {
+    Rebuilt rebuilt;
+    rebuilt.rectifier = !old || !sameCalibration(calibration, old->calibration) || !sameSection(cfg.rectify, old->config.rectify);
+    if (rebuilt.rectifier) {
         if (Status s = next->rectifier.configure(calibration, cfg.rectify); !s) return s;
     } else {
         next->rectifier = old->rectifier;  // maps are kept: only parameters of later stages changed
     }
-    // With mode switching, two matchers differ only in their window: slow (accurate) and fast.
-    stereo::MatcherSettings base = cfg.matcher();
-    auto withWindow = [&](int window) {
-        stereo::MatcherSettings s = base;
-        s.sad.window = window;
-        s.shd.window = window;
-        s.bm.blockSize = std::max(5, window);
-        s.sgbm.blockSize = std::min(11, window);
-        return s;
-    };
-    // What will match: the configured settings and, with mode switching, both windows' (the configured ones are
-    // checked too, as before). The disparity count follows the camera (stereo.min_range_m) once its rectified f B
-    // is known, and must fit the image with every one of them.
-    std::vector<stereo::MatcherSettings> used{base};
-    if (cfg.mode.enabled) used = {base, withWindow(cfg.mode.slowWindow), withWindow(cfg.mode.fastWindow)};
-    const double focalBaseline = next->rectifier.focalPx() * next->rectifier.baselineM();
-    int count = std::numeric_limits<int>::max();
-    for (const auto& s : used) count = std::min(count, stereo::searchedDisparities(s, calibration.imageSize, focalBaseline));
-    for (auto& s : used) {
-        s.stereo.numDisparities = count;
-        if (Status st = stereo::checkImageFitsMatcher(calibration.imageSize, s, calibration.origin); !st) return st;
+    // A new rectification can change f B, and with it the disparity count stereo.min_range_m asks for.
+    rebuilt.matchers = rebuilt.rectifier || !sameMatcherSections(cfg, old->config);
+    if (!rebuilt.matchers) {
+        next->matcher = old->matcher;
+        next->fastMatcher = old->fastMatcher;
+        next->numDisparities = old->numDisparities;
+    } else {
+        // With mode switching, two matchers differ only in their window: slow (accurate) and fast.
+        stereo::MatcherSettings base = cfg.matcher();
+        // Each matcher's window key takes the mode's window as an interactive set would: the nearest value its
+        // registry range allows (BM's blocks start at 5, SGBM's end at 11).
+        auto withWindow = [&](int window) {
+            config::PipelineConfig c = cfg;
+            for (const char* key : {"sad.window", "shd.window", "bm.block_size", "sgbm.block_size"})
+                (void)config::Registry::instance().setCoerced(c, key, param::Value(static_cast<long long>(window)));
+            return c.matcher();
+        };
+        // What will match: the configured settings and, with mode switching, both windows' (the configured ones are
+        // checked too, as before). The disparity count follows the camera (stereo.min_range_m) once its rectified f B
+        // is known, and must fit the image with every one of them.
+        std::vector<stereo::MatcherSettings> used{base};
+        if (cfg.mode.enabled) used = {base, withWindow(cfg.mode.slowWindow), withWindow(cfg.mode.fastWindow)};
+        const double focalBaseline = next->rectifier.focalPx() * next->rectifier.baselineM();
+        int count = std::numeric_limits<int>::max();
+        for (const auto& s : used) count = std::min(count, stereo::searchedDisparities(s, calibration.imageSize, focalBaseline));
+        for (auto& s : used) {
+            s.stereo.numDisparities = count;
+            if (Status st = stereo::checkImageFitsMatcher(calibration.imageSize, s, calibration.origin); !st) return st;
+        }
+        // One pool of band threads for every matcher of this pipeline, made again only for another thread count.
+        stereo::SharedPool pool = m_pool;
+        rebuilt.threads = !pool || m_poolThreads != cfg.stereo.threads;
+        if (rebuilt.threads) pool = std::make_shared<ThreadPool>(cfg.stereo.threads);
+        auto matcher = stereo::createMatcher(cfg.mode.enabled ? used[1] : used[0], pool);
+        if (!matcher) return matcher.status();
+        next->matcher = std::move(*matcher);
+        if (cfg.mode.enabled) {
+            auto f = stereo::createMatcher(used[2], pool);
+            if (!f) return f.status();
+            next->fastMatcher = std::move(*f);
+        }
+        next->numDisparities = count;
+        m_pool = std::move(pool);
+        m_poolThreads = cfg.stereo.threads;
     }
-    auto matcher = stereo::createMatcher(cfg.mode.enabled ? used[1] : used[0]);
-    if (!matcher) return matcher.status();
-    next->matcher = std::move(*matcher);
-    if (cfg.mode.enabled) {
-        auto f = stereo::createMatcher(used[2]);
-        if (!f) return f.status();
-        next->fastMatcher = std::move(*f);
-    }
-    next->numDisparities = count;
     next->config = cfg;
     next->calibration = calibration;
-    next->generation = old ? old->generation + 1 : 1;
+    next->generation = old ? old->generation + 1 : 1;  // unique: configure() calls are serialised
     std::lock_guard lock(m_mutex);
     m_snapshot = std::move(next);
+    m_rebuilt = rebuilt;
     return Status::ok();
+}
+
+Pipeline::Rebuilt Pipeline::lastRebuilt() const {
+    std::lock_guard lock(m_mutex);
+    return m_rebuilt;
 }
 
 std::shared_ptr<const Snapshot> Pipeline::snapshot() const {
@@ -105,13 +144,13 @@ config::PipelineConfig Pipeline::config() const {
     return s ? s->config : config::PipelineConfig{};
 }
 
-void Pipeline::reject(FrameResult& r, const std::string& reason, const std::string& detail) {
-    r.inputRejections.push_back(detail + ": rejected, " + reason);
+void Pipeline::reject(FrameResult& r, InputRejection reason, const std::string& input, const std::string& why) {
+    r.inputRejections.push_back(input + ": rejected, " + why);
     std::lock_guard lock(m_rejectMutex);
     ++m_rejections[reason];
 }
 
-std::map<std::string, std::uint64_t> Pipeline::rejectionCounts() const {
+std::map<InputRejection, std::uint64_t> Pipeline::rejectionCounts() const {
     std::lock_guard lock(m_rejectMutex);
     return m_rejections;
 }
@@ -167,35 +206,36 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     if (frame.left.size() != frame.right.size()) return Status::error(where + "left and right views differ in size");
     if (Status s = snap.rectifier.rectify(frame.left, frame.right, r.rectifiedLeft, r.rectifiedRight); !s)
         return Status::error(where + s.message());
-    timer.lap("rectify");
+    timer.lap(Stage::Rectify);
     r.leftGray = stereo::toGray(r.rectifiedLeft);
     r.rightGray = stereo::toGray(r.rectifiedRight);
-    timer.lap("grey");
+    timer.lap(Stage::Grey);
 
     // Speed: telemetry when it is plausible, else the manual one (never a NaN or absurd look-ahead).
     // Range: the track, else the manual value.
     r.speedFromTelemetry = false;
     if (inputs.hasSpeed) {
         const double v = inputs.speedMps;
-        if (!std::isfinite(v)) reject(r, "speed is not a finite number", "speed " + text::formatDouble(v));
+        if (!std::isfinite(v)) reject(r, InputRejection::SpeedNotFinite, "speed " + text::formatDouble(v), "speed is not a finite number");
         else if (v < 0 || v > cfg.threshold.maxSpeedMps)
-            reject(r, "speed outside 0.." + text::formatDouble(cfg.threshold.maxSpeedMps) + " m/s", "speed " + text::formatDouble(v) + " m/s");
+            reject(r, InputRejection::SpeedOutOfRange, "speed " + text::formatDouble(v) + " m/s",
+                   "speed outside 0.." + text::formatDouble(cfg.threshold.maxSpeedMps) + " m/s");
         else r.speedFromTelemetry = true;
     }
     r.speedMps = r.speedFromTelemetry ? inputs.speedMps : cfg.threshold.manualSpeedMps;
     m.ranges = inputs.ranges;
-    if (m.ranges.empty() && cfg.cull.manualDistanceM > 0) m.ranges.push_back({"ultrasonic", cfg.cull.manualDistanceM, 0.0});
+    if (m.ranges.empty() && cfg.cull.manualDistanceM > 0) m.ranges.push_back({name(filter::RangeSensor::Ultrasonic), cfg.cull.manualDistanceM, 0.0});
     double nearestRange = std::numeric_limits<double>::quiet_NaN();
     for (const auto& rr : m.ranges)
-        if (filter::readingProblem(rr, cfg.cull.maxAgeS).empty())
+        if (!filter::readingProblem(rr, cfg.cull.maxAgeS))
             nearestRange = std::isfinite(nearestRange) ? std::min(nearestRange, rr.distanceM) : rr.distanceM;
 
     stereo::Matcher* matcher = snap.matcher.get();
-    r.matcherMode = "fixed";
+    r.matcherMode = MatcherMode::Fixed;
     bool fast = false;
     if (snap.fastMatcher) {
         fast = m_mode.update(cfg.mode, r.speedMps, nearestRange) == filter::ModeSelector::Mode::Fast;
-        r.matcherMode = fast ? "fast" : "slow";
+        r.matcherMode = fast ? MatcherMode::Fast : MatcherMode::Slow;
         if (fast) matcher = snap.fastMatcher.get();
     }
     if (givenDisparityPx) {
@@ -205,13 +245,13 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
         r.rawDisparity = stereo::DisparityMap::fromFloat(*givenDisparityPx, valid, 0, snap.numDisparities);
         r.matcherName = "given disparity";
         m.spreadPx = 0;  // exact outlines
-        timer.lap("match");
+        timer.lap(Stage::Match);
         return m;
     }
     m.spreadPx = matchingSpreadPx(cfg, fast);
     if (Status s = matcher->compute(r.leftGray, r.rightGray, r.rawDisparity); !s) return Status::error(where + s.message());
     r.matcherName = matcher->name();
-    timer.lap("match");
+    timer.lap(Stage::Match);
     return m;
 }
 
@@ -227,22 +267,27 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, m_scratch);
     if (cfg.cull.enabled) {
         r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
-        for (const auto& c : r.culling)
-            if (c.status.rfind("rejected", 0) == 0) reject(r, c.sensor + " " + c.status, c.sensor + " " + text::formatDouble(c.distanceM) + " m");
+        for (const auto& c : r.culling) {
+            if (!filter::isRejected(c.status)) continue;
+            const InputRejection reason = c.status == filter::CullStatus::RejectedNotPositive     ? InputRejection::RangeNotPositive
+                                          : c.status == filter::CullStatus::RejectedFromTheFuture ? InputRejection::RangeFromTheFuture
+                                                                                                   : InputRejection::RangeUnknownSensor;
+            reject(r, reason, c.sensor + " " + text::formatDouble(c.distanceM) + " m", c.sensor + " " + name(c.status));
+        }
     }
     r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
-    timer.lap("filter");
+    timer.lap(Stage::Filter);
 
     obstacle::reproject(disparity, valid, snap.rectifier.Q(), r.points, r.depth);
-    timer.lap("reproject");
+    timer.lap(Stage::Reproject);
     r.lookaheadM = cfg.threshold.lookahead(r.speedMps);
     r.obstacleMask = obstacle::thresholdDepth(r.depth, r.lookaheadM);
     if (cfg.ground.enabled) {
         const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
         r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
-        timer.lap("vdisparity");
+        timer.lap(Stage::VDisparity);
         r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground);
-        timer.lap("road_profile");
+        timer.lap(Stage::RoadProfile);
         const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
         if (cfg.ground.judge == ground::GroundJudge::Height) {
             r.classes = ground::classifyByHeight(disparity, valid, r.roadProfile, r.baselineM, tOf, cfg.ground);
@@ -251,11 +296,11 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
             r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);
         }
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
-        timer.lap("classify");
+        timer.lap(Stage::Classify);
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid);
         if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, r.index, r.timestampS);
-        timer.lap("regions");
+        timer.lap(Stage::Regions);
     }
     r.obstacles = obstacle::detectObstacles(r.obstacleMask, r.points, r.depth, cfg.obstacle, r.speedMps, r.labels, m.spreadPx, r.focalPx, r.leftGray);
     // A seek or a loop back: ids and motion from another part of the clip mean nothing here (the drone would see one
@@ -265,7 +310,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     const double dt = step == FrameSequence::Step::Next && std::isfinite(m_lastTimestamp) ? r.timestampS - m_lastTimestamp : 0.0;
     m_tracker.assign(r.obstacles, cfg.obstacle.trackGateM, dt > 0 ? r.speedMps * dt : 0.0);
     m_lastTimestamp = r.timestampS;
-    timer.lap("detect");
+    timer.lap(Stage::Detect);
     r.totalMs = 0;
     for (const auto& st : r.stageTimes) r.totalMs += st.ms;
     return r;

@@ -5,7 +5,10 @@
 /// process() runs both back to back; tests and simple tools call it directly. configure() builds a new
 /// immutable snapshot (config, rectifier, matchers) and swaps it in; a frame keeps the snapshot it was
 /// matched with through finish(), so no frame sees half a change. match() and finish() may run on two
-/// threads at once (one caller each); configure() may be called from any thread.
+/// threads at once (one caller each); configure() may be called from any thread (calls are serialised, each gives
+/// a new generation). configure() rebuilds only what the changed sections need: the rectifier's maps when the
+/// calibration or rectify.* changed, the matchers when a section they are built from changed, the band threads
+/// when stereo.threads changed; every other key only takes a new snapshot.
 #include <limits>
 #include <map>
 #include <memory>
@@ -40,8 +43,9 @@ struct Snapshot {
     config::PipelineConfig config;
     calib::StereoCalibration calibration;
     calib::Rectifier rectifier;
-    std::unique_ptr<stereo::Matcher> matcher;      ///< fixed mode, or the slow one
-    std::unique_ptr<stereo::Matcher> fastMatcher;  ///< mode.enabled only
+    /// Shared with the next snapshot while no key they are built from changes (a filter slider rebuilds nothing).
+    std::shared_ptr<stereo::Matcher> matcher;      ///< fixed mode, or the slow one
+    std::shared_ptr<stereo::Matcher> fastMatcher;  ///< mode.enabled only
     int numDisparities = 0;                        ///< searched: stereo.num_disparities, raised by stereo.min_range_m
     std::uint64_t generation = 0;
 };
@@ -59,6 +63,11 @@ class Pipeline {
 public:
     /// Applies config and calibration. On failure the previous configuration stays in force.
     Status configure(const config::PipelineConfig& config, const calib::StereoCalibration& calibration);
+    /// What the last successful configure() rebuilt (for tests and the latency benchmark).
+    struct Rebuilt {
+        bool rectifier = false, matchers = false, threads = false;
+    };
+    Rebuilt lastRebuilt() const;
     Result<FrameResult> process(const StereoFrame& frame, const SensorInputs& inputs = {});
     /// givenDisparityPx, when set (CV_32F px of the rectified left view; <= 0 or not finite = invalid), is used instead of
     /// the matcher's: the rest of the path is the same. `score` gets the sectors of the ground truth this way.
@@ -73,16 +82,21 @@ public:
     /// confirmation of the sectors is skipped for it (the engine and the desk app's runner set this).
     void setSingleFrameSource(bool single) { m_singleFrameSource = single; }
     /// Sensor inputs rejected so far, per reason (thread-safe).
-    std::map<std::string, std::uint64_t> rejectionCounts() const;
+    std::map<InputRejection, std::uint64_t> rejectionCounts() const;
 
 private:
-    mutable std::mutex m_mutex;  ///< guards m_snapshot
+    std::mutex m_configureMutex;  ///< one configure() at a time: each builds on the one before
+    mutable std::mutex m_mutex;   ///< guards m_snapshot and m_rebuilt
     std::shared_ptr<const Snapshot> m_snapshot;
+    Rebuilt m_rebuilt;
+    stereo::SharedPool m_pool;  ///< the band threads of this pipeline's matchers (configure() only)
+    int m_poolThreads = -1;
     // match() side
     filter::ModeSelector m_mode;
     mutable std::mutex m_rejectMutex;
-    std::map<std::string, std::uint64_t> m_rejections;
-    void reject(FrameResult& r, const std::string& reason, const std::string& detail);
+    std::map<InputRejection, std::uint64_t> m_rejections;
+    /// Counts the reason and lists the input with why in the frame's result ("speed nan: rejected, ...").
+    void reject(FrameResult& r, InputRejection reason, const std::string& input, const std::string& why);
     // finish() side
     obstacle::ObstacleTracker m_tracker;
     FrameSequence m_trackSequence;  ///< restarts the tracker on a seek or loop

@@ -42,12 +42,12 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
         waypoint = w.rotate ? nlohmann::json("rotate") : nlohmann::json{{"x_m", w.xM}, {"z_m", w.zM}, {"side", w.side}};
     }
     nlohmann::json culling = nlohmann::json::array();
-    for (const auto& c : r.culling) culling.push_back({{"sensor", c.sensor}, {"distance_m", c.distanceM}, {"status", c.status}, {"culled", c.culled}});
+    for (const auto& c : r.culling) culling.push_back({{"sensor", c.sensor}, {"distance_m", c.distanceM}, {"status", name(c.status)}, {"culled", c.culled}});
     return nlohmann::json{{"frame", r.index},
                           {"time_s", r.timestampS},
                           {"lookahead_m", r.lookaheadM},
                           {"speed_mps", r.speedMps},
-                          {"matcher_mode", r.matcherMode},
+                          {"matcher_mode", name(r.matcherMode)},
                           {"culling", culling},
                           {"input_rejections", r.inputRejections},
                           {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}} : nlohmann::json(nullptr)},

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "base/status.hpp"
+#include "base/thread_pool.hpp"
 #include "stereo/disparity.hpp"
 #include "stereo/stereo_params.hpp"
 
@@ -18,7 +19,11 @@ public:
     virtual Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) = 0;
 };
 
-Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& settings);
+/// The pool splits each frame into row bands for Parallax's own matchers (one caller at a time: the matchers of one
+/// pipeline share it, and a pipeline matches one frame at a time). Without one, the matcher makes its own of
+/// stereo.threads. OpenCV's matchers use OpenCV's threads.
+using SharedPool = std::shared_ptr<ThreadPool>;
+Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& settings, SharedPool pool = {});
 
 /// The smallest image the matcher can work on: one window high, and wide enough for the window plus the whole
 /// disparity search (a 3x3 image would otherwise "succeed" with every sector seen and free). origin names the
@@ -30,11 +35,12 @@ Status checkImageFitsMatcher(cv::Size size, const MatcherSettings& settings, con
 int searchedDisparities(const MatcherSettings& settings, cv::Size size, double focalBaselinePxM);
 
 /// Parallax's own matchers (stereo/local): SAD, and census + SHD.
-std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine);
+std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine, SharedPool pool = {});
 std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,
-                                             const RefineParams& refine);
+                                             const RefineParams& refine, SharedPool pool = {});
 /// Parallax's semi-global matcher (stereo/sgm) over census costs.
-std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine);
+std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine,
+                                          SharedPool pool = {});
 /// OpenCV's reference matchers.
 std::unique_ptr<Matcher> createBmMatcher(const StereoParams& stereo, const BmParams& bm);
 std::unique_ptr<Matcher> createSgbmMatcher(const StereoParams& stereo, const SgbmParams& sgbm);

@@ -105,15 +105,15 @@ std::unique_ptr<Matcher> createSgbmMatcher(const StereoParams& stereo, const Sgb
     return std::make_unique<SgbmMatcher>(stereo, sgbm);
 }
 
-Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& s) {
+Result<std::unique_ptr<Matcher>> createMatcher(const MatcherSettings& s, SharedPool pool) {
     if (s.stereo.numDisparities < 1) return Status::error("stereo.num_disparities must be at least 1");
     try {
         switch (s.stereo.algorithm) {
-            case Algorithm::Sad: return createSadMatcher(s.stereo, s.sad, s.refine);
-            case Algorithm::Census: return createCensusMatcher(s.stereo, s.census, s.shd, s.refine);
+            case Algorithm::Sad: return createSadMatcher(s.stereo, s.sad, s.refine, std::move(pool));
+            case Algorithm::Census: return createCensusMatcher(s.stereo, s.census, s.shd, s.refine, std::move(pool));
             case Algorithm::Bm: return createBmMatcher(s.stereo, s.bm);
             case Algorithm::Sgbm: return createSgbmMatcher(s.stereo, s.sgbm);
-            case Algorithm::Sgm: return createSgmMatcher(s.stereo, s.census, s.sgm, s.refine);
+            case Algorithm::Sgm: return createSgmMatcher(s.stereo, s.census, s.sgm, s.refine, std::move(pool));
         }
     } catch (const cv::Exception& e) {
         return Status::error(std::string("cannot create matcher: ") + e.what());

@@ -28,26 +28,25 @@ struct StereoParams {
               .help("Disparity algorithm: Parallax's SAD or census/SHD block matchers, Parallax's semi-global matcher over census "
                     "costs (sgm), or OpenCV's block (bm) or semi-global (sgbm) matching as references.")
               .choices({{"sad", Algorithm::Sad}, {"census", Algorithm::Census}, {"bm", Algorithm::Bm}, {"sgbm", Algorithm::Sgbm},
-                        {"sgm", Algorithm::Sgm}})
-              .droneKey("depth.matcher"));
+                        {"sgm", Algorithm::Sgm}}));
         v(&StereoParams::minDisparity,
           Spec<int>("stereo.min_disparity").label("Minimum disparity").unit("px")
               .help("Smallest disparity searched; 0 for parallel cameras, negative for verged ones.")
-              .range(-128, 128).droneKey("depth.min_disparity"));
+              .range(-128, 128));
         v(&StereoParams::numDisparities,
           Spec<int>("stereo.num_disparities").label("Number of disparities").unit("px")
               .help("How many disparities are searched from the minimum: sets the nearest depth that can be seen.")
-              .range(1, 256).apply(param::Apply::OnRelease).droneKey("depth.num_disparities"));
+              .range(1, 256).apply(param::Apply::OnRelease));
         v(&StereoParams::minRangeM,
           Spec<double>("stereo.min_range_m").label("Nearest range").unit("m")
               .help("The nearest distance the disparity search must reach: the number of disparities grows to f B / this (in "
                     "steps of 16, at most 256) when stereo.num_disparities is not enough, so a new camera sees from here out; "
                     "0 leaves the count to stereo.num_disparities.")
-              .range(0.0, 100.0).step(0.1).apply(param::Apply::OnRelease).droneKey("depth.min_range_m"));
+              .range(0.0, 100.0).step(0.1).apply(param::Apply::OnRelease));
         v(&StereoParams::threads,
           Spec<int>("stereo.threads").label("Threads")
               .help("Worker threads for matching; 0 uses every core.")
-              .range(0, 64).apply(param::Apply::OnRelease).droneKey("depth.threads"));
+              .range(0, 64).apply(param::Apply::OnRelease));
     }
 };
 
@@ -61,7 +60,7 @@ struct SadParams {
         v(&SadParams::window, Spec<int>("sad.window").label("SAD window").unit("px")
               .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it "
                     "(8-bit windows over 15 sum |L-R|/2, over 21 |L-R|/4, to stay in 16 bits).")
-              .range(3, 31).odd().droneKey("depth.sad_window"));
+              .range(3, 31).odd());
     }
 };
 
@@ -75,10 +74,10 @@ struct CensusParams {
         using param::Spec;
         v(&CensusParams::window, Spec<int>("census.window").label("Census window").unit("px")
               .help("Side of the census window: each pixel is described by (side^2 - 1) brighter/darker bits (11 -> 120 bits).")
-              .range(3, 11).odd().droneKey("depth.census_window"));
+              .range(3, 11).odd());
         v(&CensusParams::preOpening, Spec<int>("census.pre_opening").label("Pre-opening").unit("px")
               .help("Morphological opening of both images before the census, window side; 1 = off.")
-              .range(1, 7).odd().droneKey("depth.census_pre_opening"));
+              .range(1, 7).odd());
     }
 };
 
@@ -91,7 +90,7 @@ struct ShdParams {
         using param::Spec;
         v(&ShdParams::window, Spec<int>("shd.window").label("SHD window").unit("px")
               .help("Side of the window over which census Hamming distances are summed; cost does not grow with it.")
-              .range(3, 21).odd().droneKey("depth.shd_window"));
+              .range(3, 21).odd());
     }
 };
 
@@ -108,19 +107,17 @@ struct RefineParams {
         using param::Spec;
         v(&RefineParams::uniqueness, Spec<int>("refine.uniqueness").label("Uniqueness").unit("%")
               .help("Reject a pixel when a disparity beyond +-1 of the best costs less than best * 100 / (100 - this); 0 = off.")
-              .range(0, 99).droneKey("depth.uniqueness"));
+              .range(0, 99));
         v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").label("Left-right check").unit("px")
               .help("Reject a pixel when left and right disparities differ by more than this; -1 = off.")
-              .range(-1, 16).droneKey("depth.lr_check"));
+              .range(-1, 16));
         v(&RefineParams::subpixel, Spec<bool>("refine.subpixel").label("Subpixel")
-              .help("Refine disparities to 1/16 px with a parabola through the three costs around the minimum.")
-              .droneKey("depth.subpixel"));
+              .help("Refine disparities to 1/16 px with a parabola through the three costs around the minimum."));
         v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").label("Texture threshold")
               .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
-              .range(0, 1000000).droneKey("depth.texture_threshold"));
+              .range(0, 1000000));
         v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").label("Match left border")
-              .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid.")
-              .droneKey("depth.partial_left_border"));
+              .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
     }
 };
 

@@ -30,7 +30,11 @@ case "$case_name" in
   params_markdown_current)
     # docs/parameters.md is generated; it must match what the registry says now.
     run_expect 0 "$cli" params --markdown fresh.md
-    diff -u "$src/docs/parameters.md" fresh.md || fail "docs/parameters.md is stale: run parallax-cli params --markdown docs/parameters.md" ;;
+    diff -u "$src/docs/parameters.md" fresh.md || fail "docs/parameters.md is stale: run parallax-cli params --markdown docs/parameters.md"
+    # Every table row has the header's 7 cells (an unescaped | inside a cell adds one).
+    bad=$(awk '/^\|/ { line = $0; gsub(/\\\|/, "", line); n = gsub(/\|/, "|", line); if (n != 8) print NR ": " n - 1 " cells" }' fresh.md)
+    [ -z "$bad" ] || fail "docs/parameters.md: rows with another number of cells than the header: $bad"
+    grep -q 'sad \\| census' fresh.md || fail "docs/parameters.md: the choices of stereo.algorithm are not escaped" ;;
   sample_and_run)
     run_expect 0 "$cli" sample --out clip --frames 3 --seed 4 --width 160 --height 120
     expect_in "open it as sample:clip" out.txt

@@ -88,7 +88,7 @@ QStringList frameFacts(const pipeline::FrameResult& r) {
     }
     double matchMs = NAN;
     for (const auto& st : r.stageTimes)
-        if (st.stage == "match") matchMs = st.ms;
+        if (st.stage == pipeline::Stage::Match) matchMs = st.ms;
     return {QString::fromStdString(r.matcherName),
             fmt(density),
             QString("%1%2").arg(r.obstacles.size()).arg(std::isfinite(nearestObstacle) ? QString(", nearest %1 m").arg(fmt(nearestObstacle, 2)) : QString()),

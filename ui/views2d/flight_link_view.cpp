@@ -123,7 +123,7 @@ void FlightLinkView::addResult(const pipeline::FrameResult& r, const config::Pip
     std::snprintf(line, sizeof line, "inputs: speed %.2f m/s (%s)", r.speedMps, r.speedFromTelemetry ? "telemetry" : "manual");
     m_inputs = line;
     for (const auto& c : r.culling) {
-        std::snprintf(line, sizeof line, ", %s %.2f m (%s)", c.sensor.c_str(), c.distanceM, c.status.c_str());
+        std::snprintf(line, sizeof line, ", %s %.2f m (%s)", c.sensor.c_str(), c.distanceM, name(c.status));
         m_inputs += line;
     }
     takeDecoded();

@@ -28,7 +28,7 @@ void PerformanceView::add(const pipeline::FrameResult& r, double shownFps, std::
                     .arg(r.latencyMs, 0, 'f', 1)
                     .arg(droppedResults)
                     .arg(QString::fromStdString(r.matcherName))
-                    .arg(QString::fromStdString(r.matcherMode));
+                    .arg(name(r.matcherMode));
     update();
 }
 
@@ -62,7 +62,7 @@ void PerformanceView::paintEvent(QPaintEvent*) {
         const double y = 36 + 14.0 * static_cast<double>(s);
         p.fillRect(QRectF(width() - 128, y - 9, 10, 10), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
         p.setPen(QColor(220, 220, 220));
-        p.drawText(QPointF(width() - 114, y), QString("%1 %2").arg(QString::fromStdString(m_stages[s])).arg(s < last.size() ? last[s] : 0.0, 0, 'f', 2));
+        p.drawText(QPointF(width() - 114, y), QString("%1 %2").arg(name(m_stages[s])).arg(s < last.size() ? last[s] : 0.0, 0, 'f', 2));
     }
 }
 

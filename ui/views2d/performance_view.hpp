@@ -22,7 +22,7 @@ protected:
 
 private:
     static constexpr std::size_t kHistory = 240;
-    std::vector<std::string> m_stages;                   ///< in pipeline order, as first seen
+    std::vector<pipeline::Stage> m_stages;               ///< in pipeline order, as first seen
     std::deque<std::vector<double>> m_history;           ///< per frame, ms per stage (m_stages order)
     QString m_summary;
 };

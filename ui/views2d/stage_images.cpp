@@ -151,15 +151,15 @@ QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const confi
         double cone, yaw, pitch;
         QColor colour;
     };
-    const Cone cones[] = {{"ultrasonic", cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg, cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
-                          {"tof", cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
+    const Cone cones[] = {{name(filter::RangeSensor::Ultrasonic), cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg, cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
+                          {name(filter::RangeSensor::Tof), cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
     for (const auto& c : cones) {
         // Axis (yaw right, pitch up) projected, radius from the half-angle (a circle near the image centre).
         const double u = cx + r.focalPx * std::tan(c.yaw * M_PI / 180), v = cy - r.focalPx * std::tan(c.pitch * M_PI / 180);
         const double radius = r.focalPx * std::tan(c.cone * M_PI / 360);
         QString reading;
         for (const auto& report : r.culling)
-            if (report.sensor == c.id) reading = QString(" %1 m, %2").arg(report.distanceM, 0, 'f', 2).arg(QString::fromStdString(report.status));
+            if (report.sensor == c.id) reading = QString(" %1 m, %2").arg(report.distanceM, 0, 'f', 2).arg(name(report.status));
         p.setPen(QPen(c.colour, 1, Qt::DashLine));
         p.drawEllipse(QPointF(u, v), radius, radius);
         p.drawText(QPointF(u - radius, v + radius + 12), QString(c.id) + reading);

@@ -51,7 +51,9 @@ cv::Mat textureSums(const cv::Mat& grey, int radius) {
 
 class LocalMatcher : public Matcher {
 public:
-    LocalMatcher(const StereoParams& stereo, const RefineParams& refine) : m_stereo(stereo), m_refine(refine), m_pool(stereo.threads) {}
+    LocalMatcher(const StereoParams& stereo, const RefineParams& refine, SharedPool pool)
+        : m_stereo(stereo), m_refine(refine), m_poolHolder(pool ? std::move(pool) : std::make_shared<ThreadPool>(stereo.threads)),
+          m_pool(*m_poolHolder) {}
 
     Status compute(const cv::Mat& left, const cv::Mat& right, DisparityMap& out) override {
         if (left.size() != right.size() || left.type() != right.type())
@@ -112,12 +114,13 @@ protected:
 
     StereoParams m_stereo;
     RefineParams m_refine;
-    ThreadPool m_pool;
+    SharedPool m_poolHolder;  ///< the pipeline's shared pool, or one of its own
+    ThreadPool& m_pool;
 };
 
 class SadMatcher : public LocalMatcher {
 public:
-    SadMatcher(const StereoParams& s, const SadParams& p, const RefineParams& r) : LocalMatcher(s, r), m_params(p) {}
+    SadMatcher(const StereoParams& s, const SadParams& p, const RefineParams& r, SharedPool pool) : LocalMatcher(s, r, std::move(pool)), m_params(p) {}
     std::string name() const override { return "sad"; }
 
 private:
@@ -152,8 +155,8 @@ private:
 
 class CensusMatcher : public LocalMatcher {
 public:
-    CensusMatcher(const StereoParams& s, const CensusParams& c, const ShdParams& shd, const RefineParams& r)
-        : LocalMatcher(s, r), m_census(c), m_shd(shd) {}
+    CensusMatcher(const StereoParams& s, const CensusParams& c, const ShdParams& shd, const RefineParams& r, SharedPool pool)
+        : LocalMatcher(s, r, std::move(pool)), m_census(c), m_shd(shd) {}
     std::string name() const override { return "census"; }
 
 protected:
@@ -207,8 +210,8 @@ protected:
 /// aggregation of stereo/sgm instead of the SHD window, in bands fixed by the image height (sgm::bandCount).
 class SgmMatcher : public CensusMatcher {
 public:
-    SgmMatcher(const StereoParams& s, const CensusParams& c, const SgmParams& sgm, const RefineParams& r)
-        : CensusMatcher(s, c, ShdParams{}, r), m_sgm(sgm), m_censusWindow(c.window) {}
+    SgmMatcher(const StereoParams& s, const CensusParams& c, const SgmParams& sgm, const RefineParams& r, SharedPool pool)
+        : CensusMatcher(s, c, ShdParams{}, r, std::move(pool)), m_sgm(sgm), m_censusWindow(c.window) {}
     std::string name() const override { return "sgm"; }
 
 private:
@@ -259,17 +262,18 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine) {
-    return std::make_unique<SadMatcher>(stereo, sad, refine);
+std::unique_ptr<Matcher> createSadMatcher(const StereoParams& stereo, const SadParams& sad, const RefineParams& refine, SharedPool pool) {
+    return std::make_unique<SadMatcher>(stereo, sad, refine, std::move(pool));
 }
 
-std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine) {
-    return std::make_unique<SgmMatcher>(stereo, census, sgm, refine);
+std::unique_ptr<Matcher> createSgmMatcher(const StereoParams& stereo, const CensusParams& census, const SgmParams& sgm, const RefineParams& refine,
+                                          SharedPool pool) {
+    return std::make_unique<SgmMatcher>(stereo, census, sgm, refine, std::move(pool));
 }
 
 std::unique_ptr<Matcher> createCensusMatcher(const StereoParams& stereo, const CensusParams& census, const ShdParams& shd,
-                                             const RefineParams& refine) {
-    return std::make_unique<CensusMatcher>(stereo, census, shd, refine);
+                                             const RefineParams& refine, SharedPool pool) {
+    return std::make_unique<CensusMatcher>(stereo, census, shd, refine, std::move(pool));
 }
 
 }  // namespace parallax::stereo

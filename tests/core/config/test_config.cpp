@@ -36,6 +36,27 @@ TEST(Registry, EveryDefaultIsValidAndKeysAreUnique) {
         EXPECT_NE(reg.find(k), nullptr) << k;
 }
 
+// Issue 16: metadata nothing read (a drone key on 64 keys, an apply policy no key had) is gone; what is left is used:
+// every apply policy by some key (the panel applies Live keys while dragging, OnRelease ones on release), a step
+// only where the panel and validation use it, choices only on enums, odd only on ints.
+TEST(Registry, EveryMetadataValueIsUsed) {
+    std::set<param::Apply> policies;
+    for (const auto& e : Registry::instance().entries()) {
+        policies.insert(e.info.apply);
+        EXPECT_EQ(!e.info.choices.empty(), e.info.type == param::Type::Enum) << e.info.key;
+        if (e.info.odd) {
+            EXPECT_EQ(e.info.type, param::Type::Int) << e.info.key;
+        }
+        if (e.info.type == param::Type::Int) {
+            EXPECT_GE(e.info.step, 1) << e.info.key;
+        }
+        if (e.info.type == param::Type::Bool || e.info.type == param::Type::Enum) {
+            EXPECT_FALSE(e.info.hasRange()) << e.info.key;
+        }
+    }
+    EXPECT_EQ(policies, (std::set<param::Apply>{param::Apply::Live, param::Apply::OnRelease}));
+}
+
 TEST(Registry, GetAndSetReachTheStructFields) {
     PipelineConfig c;
     ASSERT_TRUE(Registry::instance().set(c, "stereo.num_disparities", param::Value{96LL}).isOk());

@@ -150,9 +150,9 @@ TEST(RangeCulling, RemovesNearOutliersInsideTheConeOnly) {
     filter::CullParams p;
     auto reports = filter::cullWithRangeSensors(d, valid, {{"ultrasonic", 9.5, 0.05}}, p, f, b, c);
     ASSERT_EQ(reports.size(), 1u);
-    EXPECT_EQ(reports[0].status, "nothing in range");  // 9.5 m is beyond the ultrasonic's 7 m
+    EXPECT_EQ(reports[0].status, filter::CullStatus::NothingInRange);  // 9.5 m is beyond the ultrasonic's 7 m
     reports = filter::cullWithRangeSensors(d, valid, {{"tof", 9.5, 0.05}}, p, f, b, c);
-    EXPECT_EQ(reports[0].status, "applied");
+    EXPECT_EQ(reports[0].status, filter::CullStatus::Applied);
     EXPECT_EQ(reports[0].culled, 1);
     EXPECT_EQ(valid.at<std::uint8_t>(50, 50), 0);
     EXPECT_EQ(valid.at<std::uint8_t>(5, 5), 255);    // outside the cone: kept
@@ -172,12 +172,18 @@ TEST(RangeCulling, NeverCullsATrueObstacleOrOnBadReadings) {
                                                    {"tof", 1.0, -1.0},       {"sonar", 1.0, 0.0}};
     r = filter::cullWithRangeSensors(d, valid, bad, p, f, b, {29.5, 29.5});
     ASSERT_EQ(r.size(), bad.size());
-    EXPECT_EQ(r[0].status.substr(0, 8), "rejected");
-    EXPECT_EQ(r[1].status.substr(0, 8), "rejected");
-    EXPECT_EQ(r[2].status, "nothing in range");
-    EXPECT_EQ(r[3].status, "stale");
-    EXPECT_EQ(r[4].status.substr(0, 8), "rejected");
-    EXPECT_EQ(r[5].status, "rejected: unknown sensor");
+    using filter::CullStatus;
+    const CullStatus expected[] = {CullStatus::RejectedNotPositive, CullStatus::RejectedNotPositive, CullStatus::NothingInRange,
+                                   CullStatus::Stale,               CullStatus::RejectedFromTheFuture, CullStatus::RejectedUnknownSensor};
+    for (std::size_t i = 0; i < bad.size(); ++i) {
+        EXPECT_EQ(r[i].status, expected[i]) << i;
+        EXPECT_EQ(filter::isRejected(r[i].status), i != 2 && i != 3) << i;
+    }
+    // The words obstacles.jsonl writes are those it always wrote.
+    EXPECT_STREQ(name(CullStatus::RejectedUnknownSensor), "rejected: unknown sensor");
+    EXPECT_STREQ(name(CullStatus::NothingInRange), "nothing in range");
+    EXPECT_EQ(filter::rangeSensorOf("tof"), filter::RangeSensor::Tof);
+    EXPECT_EQ(filter::rangeSensorOf("sonar"), std::nullopt);
     EXPECT_EQ(cv::countNonZero(valid), 60 * 60);
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <opencv2/core.hpp>
 
 #include "capture/memory_source.hpp"
 #include "pipeline/engine.hpp"
@@ -286,4 +287,74 @@ TEST(SensorInputs, LiveInputsWinAndARecordingFillsWhatIsMissing) {
     const pipeline::SensorInputs noTracks = pipeline::liveOrRecorded({}, capture::SensorTracks{}, 0.5);
     EXPECT_FALSE(noTracks.hasSpeed);
     EXPECT_TRUE(noTracks.ranges.empty());
+}
+
+// Reconfiguration by difference: a filter key takes a new snapshot and nothing else; a matcher key rebuilds the
+// matchers on the same band threads; stereo.threads makes new threads; a calibration change redoes everything.
+TEST(Pipeline, ConfigureRebuildsOnlyWhatTheChangedSectionsNeed) {
+    pipeline::Pipeline p;
+    config::PipelineConfig cfg;
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    const auto first = p.snapshot();
+    EXPECT_TRUE(p.lastRebuilt().rectifier && p.lastRebuilt().matchers && p.lastRebuilt().threads);
+
+    cfg.guided.epsilon *= 2;  // a Live filter key
+    cfg.threshold.manualSpeedMps += 1;
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    auto r = p.lastRebuilt();
+    EXPECT_FALSE(r.rectifier || r.matchers || r.threads);
+    EXPECT_EQ(p.snapshot()->matcher, first->matcher) << "the same matcher object";
+    EXPECT_EQ(p.snapshot()->generation, first->generation + 1);
+    EXPECT_EQ(p.config().guided.epsilon, cfg.guided.epsilon);
+
+    cfg.census.window = 7;  // a matcher key
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    r = p.lastRebuilt();
+    EXPECT_TRUE(r.matchers);
+    EXPECT_FALSE(r.rectifier || r.threads);
+    EXPECT_NE(p.snapshot()->matcher, first->matcher);
+
+    cfg.stereo.threads = 3;
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    EXPECT_TRUE(p.lastRebuilt().threads);
+
+    cfg.rectify.alpha = 0.5;
+    ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    EXPECT_TRUE(p.lastRebuilt().rectifier && p.lastRebuilt().matchers);
+    EXPECT_FALSE(p.lastRebuilt().threads);
+
+    // A refused change rebuilds nothing and keeps what ran.
+    const auto before = p.snapshot();
+    config::PipelineConfig bad = cfg;
+    bad.stereo.numDisparities = 4096;
+    EXPECT_FALSE(p.configure(bad, sampleCalibration()).isOk());
+    EXPECT_EQ(p.snapshot(), before);
+
+    // Frames keep coming out identical to a pipeline configured from scratch with the final config.
+    pipeline::Pipeline fresh;
+    ASSERT_TRUE(fresh.configure(cfg, sampleCalibration()).isOk());
+    const auto frames = renderedFrames(1);
+    auto a = p.process(frames[0]), b = fresh.process(frames[0]);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(cv::norm(a->disparity.toFloat(), b->disparity.toFloat(), cv::NORM_INF), 0.0);
+}
+
+// Before, configure() read the generation without a lock: two callers at once could both get old + 1.
+TEST(Pipeline, ConcurrentConfiguresGetOneGenerationEach) {
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    constexpr int kThreads = 4, kEach = 25;
+    {
+        std::vector<std::jthread> callers;
+        for (int t = 0; t < kThreads; ++t)
+            callers.emplace_back([&, t] {
+                for (int i = 0; i < kEach; ++i) {
+                    config::PipelineConfig c;
+                    c.guided.epsilon = 1.0 + t;
+                    if (i % 5 == 0) c.census.window = 7;  // now and then a rebuild too
+                    EXPECT_TRUE(p.configure(c, sampleCalibration()).isOk());
+                }
+            });
+    }
+    EXPECT_EQ(p.generation(), 1u + kThreads * kEach);
 }

@@ -448,12 +448,15 @@ TEST(Pipeline, AbsurdSensorInputsAreRejectedCountedAndNeverUsed) {
     pipeline::SensorInputs ranges;
     ranges.ranges = {{"ultrasonic", 0.0, 0.0}, {"tof", 1e6, 0.0}, {"ultrasonic", -1.0, 0.0}};
     const auto culled = run(ranges);
-    for (const auto& c : culled.culling) EXPECT_EQ(c.culled, 0) << c.sensor << " " << c.status;
+    for (const auto& c : culled.culling) EXPECT_EQ(c.culled, 0) << c.sensor << " " << name(c.status);
     EXPECT_EQ(culled.inputRejections.size(), 2u);
     const auto counts = p.rejectionCounts();
-    EXPECT_EQ(counts.at("speed is not a finite number"), 2u);  // NaN and inf
-    EXPECT_EQ(counts.at("speed outside 0..60.0 m/s"), 2u);
-    EXPECT_EQ(counts.at("ultrasonic rejected: distance is not a positive number"), 2u);
+    EXPECT_EQ(counts.at(pipeline::InputRejection::SpeedNotFinite), 2u);  // NaN and inf
+    EXPECT_EQ(counts.at(pipeline::InputRejection::SpeedOutOfRange), 2u);
+    EXPECT_EQ(counts.at(pipeline::InputRejection::RangeNotPositive), 2u);  // 0 m and -1 m
+    EXPECT_EQ(counts.size(), 3u);
+    // Each frame still says which input it refused and why, in words (obstacles.jsonl's input_rejections).
+    EXPECT_EQ(culled.inputRejections[0], "ultrasonic 0.0 m: rejected, ultrasonic rejected: distance is not a positive number");
     // A plausible speed is used.
     pipeline::SensorInputs good;
     good.hasSpeed = true;
