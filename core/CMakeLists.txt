@@ -79,8 +79,8 @@ parallax_core_library(pipeline
 
 # The flight link: what the flight controller is sent (sector filter, 3D obstacles, latency).
 parallax_core_library(flight
-  SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp flight/link_monitor.cpp
-  PUBLIC parallax::pipeline parallax::mavlink)
+  SOURCES flight/sector_filter.cpp flight/flight_messages.cpp flight/mavlink_output.cpp flight/link_monitor.cpp flight/flight.cpp
+  PUBLIC parallax::pipeline parallax::mavlink parallax::deploy)
 
 # The tuner: search spaces over registry keys, the search, its trials and report.
 parallax_core_library(tune

@@ -32,7 +32,7 @@ parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parall
 parallax_test(test_ground SOURCES core/ground/test_ground.cpp LIBS parallax::ground parallax::sim)
 parallax_test(test_eval SOURCES core/eval/test_eval.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)
 parallax_test(test_mavlink SOURCES core/mavlink/test_mavlink.cpp LIBS parallax::mavlink)
-parallax_test(test_flight SOURCES core/flight/test_flight.cpp LIBS parallax::flight parallax::capture)
+parallax_test(test_flight SOURCES core/flight/test_flight.cpp core/flight/test_flight_runtime.cpp LIBS parallax::flight parallax::capture parallax::sim)
 parallax_test(test_tune SOURCES core/tune/test_tune.cpp LIBS parallax::tune)
 parallax_test(test_deploy SOURCES core/deploy/test_bundle.cpp LIBS parallax::deploy)
 parallax_test(test_pipeline SOURCES core/pipeline/test_pipeline.cpp core/pipeline/test_quality.cpp core/pipeline/test_recorder.cpp

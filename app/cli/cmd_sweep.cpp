@@ -97,7 +97,7 @@ int taskCommand(const TaskOptions& o) {
         if (report->outcome == tune::TaskOutcome::AlreadyDone)
             std::printf("sweep task %lld of %d: already done (objective %.6g)\n", i, count, t.objective);
         else
-            std::printf("sweep task %lld of %d: objective %.6g, %s, %.1f s (%s)\n", i, count, t.objective, t.status.c_str(), t.seconds,
+            std::printf("sweep task %lld of %d: objective %.6g, %s, %.1f s (%s)\n", i, count, t.objective, t.statusText().c_str(), t.seconds,
                         describe(*plan, t).c_str());
     }
     return kExitOk;

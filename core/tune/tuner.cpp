@@ -159,9 +159,11 @@ Trial evaluateTrial(const TuneSettings& s, int index, const std::string& phase, 
     const auto started = std::chrono::steady_clock::now();
     auto config = s.space.apply(s.base, values);
     if (!config) {
-        t.status = "failed: " + config.error();
+        t.status = TrialStatus::Failed;
+        t.failure = config.error();
     } else if (auto score = evaluate(*config); !score) {
-        t.status = "failed: " + score.error();
+        t.status = TrialStatus::Failed;
+        t.failure = score.error();
     } else {
         t.objective = objectiveValue(s.objective, *score);
         t.recall = score->recall;
@@ -172,12 +174,21 @@ Trial evaluateTrial(const TuneSettings& s, int index, const std::string& phase, 
         t.flips = score->sectorFlipShare;
         t.fps = score->framesPerSecond;
         if (s.minFps > 0 && !(score->framesPerSecond >= s.minFps)) {
-            t.status = "slow";
+            t.status = TrialStatus::Slow;
             t.objective = INFINITY;
         }
     }
     t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return t;
+}
+
+std::string Trial::statusText() const {
+    switch (status) {
+        case TrialStatus::Ok: return "ok";
+        case TrialStatus::Slow: return "slow";
+        case TrialStatus::Failed: return "failed: " + failure;
+    }
+    return "?";
 }
 
 std::string trialsHeader(const SearchSpace& space) {
@@ -189,7 +200,7 @@ std::string trialsHeader(const SearchSpace& space) {
 std::string trialRow(const Trial& t) {
     std::string r = std::to_string(t.index) + "," + t.phase;
     for (const auto& v : t.values) r += "," + v;
-    std::string status = t.status;
+    std::string status = t.statusText();
     std::replace(status.begin(), status.end(), ',', ';');
     return r + "," + number(t.objective) + "," + status + "," + number(t.recall) + "," + number(t.precision) + "," + number(t.sectorsMissed) +
            "," + number(t.sectorP95M) + "," + number(t.density) + "," + number(t.flips) + "," + number(t.fps) + "," + number(t.seconds);
@@ -216,7 +227,11 @@ Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {
     t.values.assign(cells.begin() + 2, cells.begin() + 2 + static_cast<std::ptrdiff_t>(dims));
     const std::size_t at = 2 + dims;
     t.objective = parseNumber(cells[at]);
-    t.status = cells[at + 1];
+    const std::string& status = cells[at + 1];
+    if (status == "ok") t.status = TrialStatus::Ok;
+    else if (status == "slow") t.status = TrialStatus::Slow;
+    else if (status.rfind("failed: ", 0) == 0) t.status = TrialStatus::Failed, t.failure = status.substr(8);
+    else return Status::error("status '" + status + "' is none of ok, slow, failed: <why>");
     t.recall = parseNumber(cells[at + 2]);
     t.precision = parseNumber(cells[at + 3]);
     t.sectorsMissed = parseNumber(cells[at + 4]);
@@ -346,7 +361,7 @@ Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, cons
             break;
         }
         t = evaluateTrial(s, t.index, t.phase, values, evaluate);
-        if (t.status != "ok" && stopRequested && stopRequested()) {  // cut short by the stop: not a result
+        if (t.status != TrialStatus::Ok && stopRequested && stopRequested()) {  // cut short by the stop: not a result
             result.stopped = true;
             break;
         }
@@ -469,7 +484,7 @@ Status writeTuneReport(const TuneSettings& s, const TuneResult& r) {
     std::stable_sort(sorted.begin(), sorted.end(), [](const Trial* a, const Trial* b) { return a->objective < b->objective; });
     for (std::size_t i = 0; i < std::min<std::size_t>(10, sorted.size()); ++i) {
         const Trial& t = *sorted[i];
-        md << "| " << t.index << " | " << t.phase << " | " << fmt(t.objective) << " | " << t.status << " | " << fmt(t.recall) << " | "
+        md << "| " << t.index << " | " << t.phase << " | " << fmt(t.objective) << " | " << t.statusText() << " | " << fmt(t.recall) << " | "
            << fmt(t.precision) << " | " << fmt(t.sectorsMissed) << " | " << fmt(t.sectorP95M) << " | " << fmt(t.density) << " | " << fmt(t.fps) << " |\n";
     }
     md << "\n## Each key's effect\n\n";

@@ -26,14 +26,21 @@ Result<Objective> parseObjective(const std::string& name);
 const char* objectiveName(Objective o);
 double objectiveValue(Objective o, const pipeline::ClipScore& mean);
 
+/// How a trial ended: scored, rejected for its frame rate (--min-fps), or its configuration failed.
+enum class TrialStatus { Ok, Slow, Failed };
+
 struct Trial {
     int index = 0;                    ///< 0: the base config
     std::string phase;                ///< base, explore, refine
     std::vector<std::string> values;  ///< each dimension's value as text
     double objective = INFINITY;
-    std::string status = "ok";        ///< ok, slow (under --min-fps), failed: why
+    TrialStatus status = TrialStatus::Ok;
+    std::string failure;              ///< Failed: why
     double recall = NAN, precision = NAN, sectorsMissed = NAN, sectorP95M = NAN, density = NAN, flips = NAN, fps = NAN;
     double seconds = 0;
+
+    /// As trials.csv, the report and the progress lines write it: "ok", "slow", "failed: why".
+    std::string statusText() const;
 };
 
 /// How candidates are drawn: the default, or plain random search (for comparison, docs/tuning.md).

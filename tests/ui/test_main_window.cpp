@@ -699,7 +699,7 @@ private Q_SLOTS:
         QVERIFY(finished.wait(180000));
         QVERIFY2(finished.at(0).at(0).toBool(), qPrintable(finished.at(0).at(1).toString()));
         QCOMPARE(tune->trials().size(), std::size_t{2});
-        for (const auto& t : tune->trials()) QVERIFY2(std::isfinite(t.objective), t.status.c_str());  // scored without ground truth
+        for (const auto& t : tune->trials()) QVERIFY2(std::isfinite(t.objective), t.statusText().c_str());  // scored without ground truth
     }
 
 private:

@@ -313,7 +313,7 @@ void TunePanel::onTrial(const tune::Trial& trial, int done, int total) {
                    .arg(trial.index)
                    .arg(QString::fromStdString(trial.phase))
                    .arg(number(trial.objective))
-                   .arg(trial.status == "ok" ? QString() : " (" + QString::fromStdString(trial.status) + ")")
+                   .arg(trial.status == tune::TrialStatus::Ok ? QString() : " (" + QString::fromStdString(trial.statusText()) + ")")
                    .arg(best.index)
                    .arg(number(best.objective)));
 }

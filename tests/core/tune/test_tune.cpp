@@ -185,7 +185,7 @@ TEST(Tuner, AStopEndsTheSearchAndTheSameCallResumes) {
     ASSERT_TRUE(cut);
     EXPECT_TRUE(cut->stopped);
     EXPECT_EQ(cut->trials.size(), 2u);
-    for (const auto& t : cut->trials) EXPECT_EQ(t.status, "ok");
+    for (const auto& t : cut->trials) EXPECT_EQ(t.status, tune::TrialStatus::Ok);
 }
 
 TEST(Tuner, TheUnsupervisedObjectiveCountsOnlyTheDensityBothViewsAgreeOn) {
@@ -216,7 +216,7 @@ TEST(Tuner, SlowConfigurationsAreRejected) {
     ASSERT_TRUE(r);
     int slow = 0;
     for (const auto& t : r->trials) {
-        if (t.status == "slow") {
+        if (t.status == tune::TrialStatus::Slow) {
             ++slow;
             EXPECT_TRUE(std::isinf(t.objective));
         }
@@ -413,7 +413,8 @@ TEST(Sweep, MergeNamesMissingTasksAndIgnoresOtherPlansResults) {
     // a failing configuration is a finished task, not an error
     auto failed = tune::runSweepTask(*plan, 4, [](const config::PipelineConfig&) -> Result<pipeline::ClipScore> { return Status::error("clip gone"); });
     ASSERT_TRUE(failed);
-    EXPECT_EQ(failed->trial.status, "failed: clip gone");
+    EXPECT_EQ(failed->trial.status, tune::TrialStatus::Failed);
+    EXPECT_EQ(failed->trial.statusText(), "failed: clip gone");
     ASSERT_TRUE(tune::mergeSweep(*plan, "", false));
     // merging into a folder that holds another run's table is refused, that table untouched
     const std::string tuneDir = freshDir("a_tune");
