@@ -25,6 +25,7 @@ ctest --preset tsan
 step "ThreadSanitizer tests passed"
 # The drone's engine: core + parallax-cli cross-compiled for arm64, unit tests under qemu (Cortex-A72, NEON).
 if [ "${PARALLAX_SKIP_ARM64:-0}" != 1 ]; then
-  bash packaging/arm64/cross-check.sh build/arm64
+  # The arm64 build's parity test also compares its obstacles.jsonl with the release build's, byte for byte.
+  PARALLAX_PARITY_REFERENCE="$PWD/build/ci/tests/cli/tmp/parity/desk" bash packaging/arm64/cross-check.sh build/arm64
   step "arm64 cross build and its tests under qemu passed"
 fi

@@ -5,6 +5,8 @@
 #   bash packaging/arm64/cross-check.sh [BUILD_DIR]      (default build/arm64)
 # The sysroot (Debian 12 arm64 -dev packages: about 470 packages, 1.5 GB unpacked) is made once with debootstrap's first stage (download
 # and unpack only, nothing runs) into $PARALLAX_ARM64_SYSROOT (default ~/.cache/parallax/arm64-sysroot).
+# With PARALLAX_PARITY_REFERENCE=DIR (packaging/check.sh gives the release build's) the parity test also compares
+# the arm64 build's obstacles.jsonl with DIR/obstacles.jsonl byte for byte: the drone computes what the desk does.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/../.." && pwd)"
 build="${1:-$here/build/arm64}"
@@ -45,6 +47,7 @@ info="$(run "$build/bin/parallax-cli" info)"
 echo "$info"
 echo "$info" | grep -q "SIMD targets:.*NEON" || { echo "cross-check: Highway offers no NEON target"; exit 1; }
 # The unit tests under qemu: every GoogleTest binary (the CLI scripts, soak, packaging, the Slurm cluster and the MAVLink round trip
-# need host tools beside the emulated binary and stay in the native runs).
+# need host tools beside the emulated binary and stay in the native runs), and parity.desk_run_fly, which runs the
+# arm64 parallax-cli through the same emulator.
 ctest --test-dir "$build" -j2 --output-on-failure -E '^(cli|soak|packaging|mavlink|arch|fuzz|slurm)\.'
 echo "cross-check: arm64 build and tests passed"

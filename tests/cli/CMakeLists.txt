@@ -22,7 +22,7 @@ set_tests_properties(slurm.sweep PROPERTIES TIMEOUT 420 LABELS slurm)
 # Parity: the desk app's path (Runner), run and fly give byte-identical obstacles and OBSTACLE_DISTANCE payloads
 # (tests/cli/test_parity.cpp). Under a cross build the CLI runs through the same emulator as the test.
 add_executable(test_parity test_parity.cpp)
-target_link_libraries(test_parity PRIVATE parallax::core parallax::flight GTest::gtest nlohmann_json::nlohmann_json parallax_options)
+target_link_libraries(test_parity PRIVATE parallax::core parallax::flight parallax_test_support GTest::gtest nlohmann_json::nlohmann_json parallax_options)
 add_test(NAME parity.desk_run_fly
          COMMAND test_parity $<TARGET_FILE:parallax-cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/parity ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(parity.desk_run_fly PROPERTIES TIMEOUT 300 LABELS parity RUN_SERIAL TRUE)

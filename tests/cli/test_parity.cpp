@@ -8,11 +8,6 @@
 // to SCRATCH/desk/obstacles.jsonl by its own run of this test).
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +24,7 @@
 #include "pipeline/result_io.hpp"
 #include "pipeline/runner.hpp"
 #include "pipeline/sources.hpp"
+#include "support/test_support.hpp"
 
 using namespace parallax;
 namespace fs = std::filesystem;
@@ -88,20 +84,6 @@ std::vector<std::vector<std::uint8_t>> sectorPayloads(mavlink::Parser& parser) {
     return out;
 }
 
-int freeUdpPort() {
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-        if (fd >= 0) ::close(fd);
-        return -1;
-    }
-    ::close(fd);
-    return ntohs(a.sin_port);
-}
-
 }  // namespace
 
 TEST(Parity, TheDeskAppRunAndFlyGiveTheSameObstaclesAndSectors) {
@@ -157,7 +139,7 @@ TEST(Parity, TheDeskAppRunAndFlyGiveTheSameObstaclesAndSectors) {
     const auto run = fileLines(g_scratch + "/run/obstacles.jsonl");
 
     // parallax-cli fly: MAVLink to a UDP listener here, the JSON lines on stdout (less fly's own head and link fields).
-    const int port = freeUdpPort();
+    const int port = test::freeLoopbackUdpPort();
     ASSERT_GT(port, 0);
     auto listener = mavlink::openListener("udp:127.0.0.1:" + std::to_string(port));
     ASSERT_TRUE(listener) << listener.error();

@@ -12,6 +12,8 @@ std::string sharedData();
 std::string sharedFile(const std::string& relative);
 /// A fresh, empty scratch folder unique to the calling test.
 std::string scratchDir();
+/// A UDP port on 127.0.0.1 that was free a moment ago (for a listener the test then binds); -1 if none.
+int freeLoopbackUdpPort();
 
 /// The nearest obstacle surface in columns [u1, u2) of a rendered frame (clipped to the image): the largest
 /// exact disparity (CV_32F) of obstacle pixels (objectId > 0) at or above minDisparity, and how many there are.

@@ -3,11 +3,6 @@
 // of later frames, a stop ends a looping flight, and a flight that cannot start leaves no recording behind.
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -25,17 +20,6 @@ using namespace parallax;
 namespace fs = std::filesystem;
 
 namespace {
-
-int freeUdpPort() {
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    const bool ok = fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
-    if (fd >= 0) ::close(fd);
-    return ok ? ntohs(a.sin_port) : -1;
-}
 
 /// A clip of `frames` frames at 10 frames/s and a bundle for it, once per test binary.
 struct Bench {
@@ -62,7 +46,7 @@ const Bench& bench() {
 
 TEST(Flight, AFlightControllerHearsEveryFrameAndItsRangeSensorIsUsed) {
     const Bench& b = bench();
-    const int port = freeUdpPort();
+    const int port = test::freeLoopbackUdpPort();
     ASSERT_GT(port, 0);
     auto fc = mavlink::openListener("udp:127.0.0.1:" + std::to_string(port));  // the flight controller
     ASSERT_TRUE(fc) << fc.error();
