@@ -77,6 +77,7 @@ int flyCommand(const FlyOptions& o) {
     settings.frames = o.frames;
     settings.loop = o.loop;
     settings.pace = !o.noPace;
+    settings.onFatal = [] { cancel::request(); };  // the process ends with the error: every wait in it may end now
     // Before the flight is prepared: a --json target that cannot be opened leaves no recording behind.
     std::unique_ptr<mavlink::Link> jsonLink;
     if (!o.json.empty() && o.json != "-") {
@@ -121,7 +122,7 @@ int flyCommand(const FlyOptions& o) {
     }
     if (!o.json.empty()) writeJsonLine(jsonLink.get(), flightSummary(done, latency).dump());
     for (const auto& [reason, count] : report.inputRejections)
-        std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), name(reason));
+        std::fprintf(stderr, "fly: rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), describe(reason).c_str());
     if (!flown) return fail(flown.message());
     return kExitOk;
 }

@@ -278,7 +278,7 @@ int runCommand(const RunOptions& o) {
     if (o.stats && done > 0) stats.print();
     if (dropped > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(dropped));
     for (const auto& [reason, count] : pipe.rejectionCounts())
-        std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), name(reason));
+        std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), describe(reason).c_str());
     if (stopRequested()) std::printf("stopped by signal\n");
     return kExitOk;
 }

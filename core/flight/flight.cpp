@@ -85,6 +85,8 @@ Result<std::unique_ptr<Flight>> Flight::prepare(const FlightSettings& settings, 
     if (settings.heads.empty()) return Status::error("fly: no camera to fly");
     if (settings.heads.size() > FlightSettings::kMaxHeads)
         return Status::error("fly: at most " + std::to_string(FlightSettings::kMaxHeads) + " cameras");
+    if (settings.heads.size() > 1 && !settings.recordClip.empty())
+        return Status::error("fly: --record keeps one camera's stream; fly one camera to record it");
     std::unique_ptr<Flight> f(new Flight());
     f->m_settings = settings;
     f->m_log = log ? std::move(log) : [](const std::string&) {};
@@ -109,15 +111,16 @@ Result<std::unique_ptr<Flight>> Flight::prepare(const FlightSettings& settings, 
     f->m_out = std::make_unique<MavlinkOutput>(configs, MavlinkOutput::TimeBase::CaptureClock);
     if (!settings.mavlinkUri.empty())
         if (Status s = f->m_out->openLink(settings.mavlinkUri); !s) return s;
-    if (!settings.recordMavlink.empty())
-        if (Status s = f->m_out->openRecording(settings.recordMavlink); !s) return s;
+    // The clip recording refuses a folder that holds anything; the .tlog (which replaces a file of that name) comes
+    // last, so a flight refused for any other reason truncates nobody's recording.
     if (!settings.recordClip.empty()) {
-        if (f->m_heads.size() > 1) return Status::error("fly: --record keeps one camera's stream; fly one camera to record it");
         const Head& h = *f->m_heads[0];
         auto r = pipeline::ClipRecorder::start(settings.recordClip, {h.sourceUri, h.bundle.config, h.bundle.calibration});
         if (!r) return Status::error("--record: " + r.error());
         f->m_recorder = std::move(*r);
     }
+    if (!settings.recordMavlink.empty())
+        if (Status s = f->m_out->openRecording(settings.recordMavlink); !s) return s;
     return f;
 }
 
@@ -133,22 +136,23 @@ void Flight::stop() {
 void Flight::fatal(Head& head, const std::string& why) {
     head.fatal = why;
     stop();
+    if (m_settings.onFatal) m_settings.onFatal();
 }
 
 Status Flight::fly(const FrameSent& onFrame) {
+    if (m_flown.exchange(true)) return Status::error("fly: this flight has flown; prepare another");
     {
         // Heartbeat at 1 Hz and the receiver, independent of the frame rate (and of capture stalls). Declared in this
         // block, so they are stopped and joined on every way out of it.
-        std::atomic<bool> linkThreadsStop{false};
-        std::jthread heartbeat([&] {
-            while (!linkThreadsStop) {
+        std::jthread heartbeat([this](std::stop_token stop) {
+            while (!stop.stop_requested()) {
                 if (Status s = m_out->heartbeat(); !s) m_log("warning: " + s.message());
-                for (int i = 0; i < 10 && !linkThreadsStop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+                for (int i = 0; i < 10 && !stop.stop_requested(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
             }
         });
-        std::jthread receiver([&] {
+        std::jthread receiver([this](std::stop_token stop) {
             mavlink::Parser parser;
-            while (!linkThreadsStop && m_out->link()) {
+            while (!stop.stop_requested() && m_out->link()) {
                 auto bytes = m_out->link()->receive(100);
                 if (!bytes || bytes->empty()) continue;
                 parser.feed(bytes->data(), bytes->size());
@@ -171,8 +175,7 @@ Status Flight::fly(const FrameSent& onFrame) {
             for (std::size_t i = 1; i < m_heads.size(); ++i) others.emplace_back([this, &onFrame, i] { flyHead(*m_heads[i], onFrame); });
             flyHead(*m_heads[0], onFrame);
         }
-        linkThreadsStop = true;
-    }
+    }  // the heartbeat and the receiver are asked to stop and joined here
     if (m_recorder) m_recordStatus = m_recorder->finish();
     for (const auto& h : m_heads)
         if (!h->fatal.empty()) return Status::error(h->fatal);
@@ -180,6 +183,18 @@ Status Flight::fly(const FrameSent& onFrame) {
 }
 
 void Flight::flyHead(Head& head, const FrameSent& onFrame) {
+    // What throws here (a callback, an allocation) ends the flight like any fatal error: never std::terminate on a
+    // head's thread, and never a head left flying while fly() waits for it.
+    try {
+        flyHeadUntilDone(head, onFrame);
+    } catch (const std::exception& e) {
+        fatal(head, head.name() + ": unexpected exception: " + e.what());
+    } catch (...) {
+        fatal(head, head.name() + ": unexpected exception");
+    }
+}
+
+void Flight::flyHeadUntilDone(Head& head, const FrameSent& onFrame) {
     int reopenDelayMs = 250;
     bool firstUsed = false;
     const std::string prefix = m_heads.size() > 1 ? head.name() + ": " : "";

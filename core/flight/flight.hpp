@@ -66,6 +66,9 @@ struct FlightSettings {
     std::int64_t frames = -1;     ///< per head; -1: until the sources end
     bool loop = false;            ///< a recording starts again when it ends
     bool pace = true;             ///< a recording flies at its frame times (a flight controller sees a camera's rate)
+    /// Called once a head's fatal error stops the flight (fly sets the process's cancellation, which also ends
+    /// waits that only it reaches: a GStreamer open, a paced sleep).
+    std::function<void()> onFatal;
     static constexpr std::size_t kMaxHeads = 8;  ///< each has its own pipeline, matcher threads and capture thread
 };
 
@@ -73,7 +76,7 @@ struct FlightSettings {
 struct FlightReport {
     std::vector<std::int64_t> framesPerHead;
     std::uint64_t rangeReadingsRejected = 0;  ///< by LiveSensors (outside the sensor's own range)
-    std::map<pipeline::InputRejection, std::uint64_t> inputRejections;  ///< by the heads' pipelines
+    std::map<pipeline::RejectedInput, std::uint64_t> inputRejections;  ///< by the heads' pipelines
     LatencyStats latency;                     ///< capture to MAVLink sent
     std::optional<Status> recording;          ///< --record's end: its first write error, or ok
     std::int64_t framesRecorded = 0;
@@ -109,6 +112,7 @@ private:
     struct Head;
     Flight() = default;
     void flyHead(Head& head, const FrameSent& onFrame);
+    void flyHeadUntilDone(Head& head, const FrameSent& onFrame);
     void receive();
     void fatal(Head& head, const std::string& why);
 
@@ -119,6 +123,7 @@ private:
     std::unique_ptr<pipeline::ClipRecorder> m_recorder;
     Status m_recordStatus;  ///< the recording's end, once fly() returned
     std::atomic<bool> m_stop{false};
+    std::atomic<bool> m_flown{false};
     std::mutex m_runningMutex;  ///< guards the heads' running engines, so stop() never reaches a destroyed one
 };
 

@@ -56,7 +56,15 @@ void Engine::setPlaying(bool playing) {
 void Engine::setSpeed(double factor) {
     std::lock_guard lock(m_controlMutex);
     m_speed = factor;
+    // A faster speed takes effect at once, not after the old, longer period.
+    m_nextDueNs = std::min(m_nextDueNs, steadyNowNs() + periodNs());
     m_wake.notify_all();
+}
+
+std::int64_t Engine::periodNs() const {
+    const capture::SourceInfo& info = m_source.info();
+    const double basePeriodS = info.fps > 0 && !info.live ? 1.0 / info.fps : 0.0;
+    return m_speed > 0 ? static_cast<std::int64_t>(basePeriodS / m_speed * 1e9) : 0;
 }
 
 void Engine::seek(std::int64_t index) {
@@ -82,6 +90,24 @@ void Engine::setRecorder(std::shared_ptr<ClipRecorder> recorder) {
     m_recorder = std::move(recorder);
 }
 
+void Engine::abort(const std::string& error) {
+    {
+        std::lock_guard lock(m_errorMutex);
+        if (m_error.empty()) m_error = error;
+    }
+    m_aborted = true;
+    {
+        std::lock_guard lock(m_controlMutex);
+        m_wake.notify_all();
+    }
+    if (m_options.interactive && m_options.onError) {
+        try {
+            m_options.onError(error);
+        } catch (...) {  // the error is kept for run()'s return either way
+        }
+    }
+}
+
 bool Engine::fail(const std::string& error) {
     if (m_options.interactive) {
         if (m_options.onError) m_options.onError(error);
@@ -94,8 +120,6 @@ bool Engine::fail(const std::string& error) {
 
 Engine::Action Engine::nextAction(std::int64_t& seekTo) {
     if (!m_options.interactive) return stopping() ? Action::Stop : Action::Read;
-    const capture::SourceInfo& info = m_source.info();
-    const double basePeriodS = info.fps > 0 && !info.live ? 1.0 / info.fps : 0.0;
     std::unique_lock lock(m_controlMutex);
     for (;;) {
         if (stopping()) return Action::Stop;
@@ -104,7 +128,7 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
         const bool due = m_seekTo >= 0 || m_stepRequests > 0 || (m_playing && now >= m_nextDueNs);
         if (due) {
             m_refreshRequested = false;
-            m_nextDueNs = now + (m_speed > 0 ? static_cast<std::int64_t>(basePeriodS / m_speed * 1e9) : 0);
+            m_nextDueNs = now + periodNs();
             if (m_seekTo >= 0) {
                 seekTo = std::exchange(m_seekTo, -1);
                 return Action::Seek;
@@ -137,10 +161,11 @@ std::optional<Engine::Captured> Engine::capture() {
             return again;
         }
         if (action == Action::Seek) {
-            ++m_seekEpoch;
             const Status s = guarded("seek to frame " + std::to_string(seekTo), [&] { return m_source.seek(seekTo); });
             if (!s && fail(s.message())) return std::nullopt;
-            if (!s) continue;
+            if (!s) continue;  // the frames in flight are still the ones to show
+            ++m_seekEpoch;
+            m_readSinceRewind = 0;
         }
         if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;
         auto read = guarded("read", [&] { return m_source.read(); });
@@ -151,9 +176,16 @@ std::optional<Engine::Captured> Engine::capture() {
             continue;
         }
         if (!read->has_value()) {  // the end of the source
-            if (m_loop && info.seekable && info.frameCount != 1 && m_source.seek(0)) continue;
+            // Loop only a source that gave a frame since it was last rewound: an empty one would spin.
+            if (m_loop && info.seekable && info.frameCount != 1 && m_readSinceRewind > 0 && m_source.seek(0)) {
+                m_readSinceRewind = 0;
+                continue;
+            }
             if (!m_options.interactive) return std::nullopt;
-            m_playing = false;  // the desk app waits for a seek or a step
+            {
+                std::lock_guard lock(m_controlMutex);
+                m_playing = false;  // the desk app waits for a seek or a step
+            }
             if (m_options.onEnd) m_options.onEnd();
             continue;
         }
@@ -169,6 +201,7 @@ std::optional<Engine::Captured> Engine::capture() {
         if (recorder) recorder->add(c.frame, c.inputs);
         if (m_options.interactive) m_onShow = std::make_unique<Captured>(c);
         ++m_framesRead;
+        ++m_readSinceRewind;
         return c;
     }
 }
@@ -194,16 +227,32 @@ Status Engine::run() {
         return true;
     };
 
-    if (!m_options.pipelined) {
-        while (auto c = capture()) {
-            if (stale(c->seekEpoch)) continue;
-            auto m = match(*c);
-            if (!m) {
-                if (fail(m.error())) break;
-                continue;
-            }
-            if (!finishAndDeliver(std::move(*m))) break;
+    // The outer exception boundary: what throws outside the stages (a callback, the loop's own bookkeeping) ends the
+    // run with that error instead of std::terminate on a worker thread; every queue is still closed and drained.
+    auto noThrow = [&](const char* where, auto&& body) {
+        try {
+            body();
+        } catch (const std::exception& e) {
+            abort(std::string(where) + ": unexpected exception: " + e.what());
+        } catch (...) {
+            abort(std::string(where) + ": unexpected exception");
         }
+    };
+    // A stopped desk app drops what is queued instead of finishing it (the window waits on it when it closes).
+    auto dropOnStop = [&] { return m_options.interactive && stopping(); };
+
+    if (!m_options.pipelined) {
+        noThrow("engine", [&] {
+            while (auto c = capture()) {
+                if (stale(c->seekEpoch)) continue;
+                auto m = match(*c);
+                if (!m) {
+                    if (fail(m.error())) break;
+                    continue;
+                }
+                if (!finishAndDeliver(std::move(*m))) break;
+            }
+        });
     } else {
         // Frames reach the stages in order, so a failure at frame N leaves every frame before it to be finished, as
         // the serial loop does: a bad read ends capture only; a failed match skips the frames behind it; a failed
@@ -212,32 +261,42 @@ Status Engine::run() {
         using Queue = BoundedQueue<Captured>;
         Queue captured(2, info.live ? Queue::WhenFull::DropOldest : Queue::WhenFull::Wait);
         BoundedQueue<MatchedFrame> matched(1, BoundedQueue<MatchedFrame>::WhenFull::Wait);
-        // RAII threads: whatever happens on this thread, both are closed and joined before run() returns.
         std::jthread captureThread([&] {
-            while (!matchFailed && !finishFailed) {  // a stage that failed needs nothing new: capture stops too
-                auto c = capture();
-                if (!c || !captured.push(std::move(*c))) break;
-            }
+            noThrow("capture", [&] {
+                while (!matchFailed && !finishFailed) {  // a stage that failed needs nothing new: capture stops too
+                    auto c = capture();
+                    if (!c || !captured.push(std::move(*c))) break;
+                }
+            });
             captured.close();
         });
         std::jthread finishThread([&] {
-            while (auto m = matched.pop()) {
-                if (finishFailed || stale(m->seekEpoch)) continue;  // behind a failure, or before a seek: drain without work
-                if (!finishAndDeliver(std::move(*m))) finishFailed = true;
+            noThrow("finish", [&] {
+                while (auto m = matched.pop()) {
+                    // Behind a failure, before a seek, or stopped: drain without work.
+                    if (finishFailed || stale(m->seekEpoch) || dropOnStop()) continue;
+                    if (!finishAndDeliver(std::move(*m))) finishFailed = true;
+                }
+            });
+            while (matched.pop()) {  // after an exception: the matching side must never wait on a full queue
             }
         });
         // Matching on this thread: it overlaps with capture of frame N+1 and finishing of frame N-1.
-        while (auto c = captured.pop()) {
-            if (matchFailed || finishFailed || stale(c->seekEpoch)) continue;
-            auto m = match(*c);
-            if (!m) {
-                if (fail(m.error())) matchFailed = true;
-                continue;
+        noThrow("match", [&] {
+            while (auto c = captured.pop()) {
+                if (matchFailed || finishFailed || stale(c->seekEpoch) || dropOnStop()) continue;
+                auto m = match(*c);
+                if (!m) {
+                    if (fail(m.error())) matchFailed = true;
+                    continue;
+                }
+                m->seekEpoch = c->seekEpoch;
+                matched.push(std::move(*m));
             }
-            m->seekEpoch = c->seekEpoch;
-            matched.push(std::move(*m));
-        }
+        });
         matched.close();
+        while (captured.pop()) {  // after an exception: capture must never wait on a full queue (it stops: aborted)
+        }
         captureThread.join();
         finishThread.join();
         m_dropped = captured.dropped();

@@ -56,9 +56,9 @@ public:
     Engine& operator=(const Engine&) = delete;
 
     /// Blocks until the source ends, maxFrames were done, stop() was called, or an error (returned).
-    /// Frames already read are finished and delivered before it returns.
+    /// Frames already read are finished and delivered before it returns (batch use; a stopped desk app drops them).
     Status run();
-    /// Thread-safe. The process's cancellation (cancel::request(), what parallax-cli's SIGINT/SIGTERM handler
+    /// Thread-safe (not from a signal handler: it takes a lock to wake the capture thread). The process's cancellation (cancel::request(), what parallax-cli's SIGINT/SIGTERM handler
     /// sets) stops every engine the same way within cancel::kPollMs.
     void stop();
 
@@ -86,7 +86,7 @@ private:
     struct Captured;
     enum class Action { Stop, Read, Seek, Refresh };
 
-    bool stopping() const { return m_stop || cancel::requested(); }
+    bool stopping() const { return m_stop || m_aborted || cancel::requested(); }
     SensorInputs inputsAt(double t) const { return m_options.sensors ? m_options.sensors(t) : sensorInputsAt(m_tracks, t); }
     Action nextAction(std::int64_t& seekTo);
     /// The capture side: the next frame to process, or nullopt when capture ends. Errors go to fail().
@@ -94,6 +94,9 @@ private:
     /// A failed read or stage. Batch: the first error is kept for run() and true is returned (stop);
     /// interactive: it is reported through onError and false is returned (go on).
     bool fail(const std::string& error);
+    /// Something threw outside the stages: the run ends with this error (also interactive: it is reported too).
+    void abort(const std::string& error);
+    std::int64_t periodNs() const;  ///< between paced reads, from the source's rate and the speed (under m_controlMutex)
     void deliver(Result<FrameResult>&& r);
 
     Pipeline& m_pipeline;
@@ -102,6 +105,7 @@ private:
     Sink m_sink;
     Options m_options;
     std::atomic<bool> m_stop{false};
+    std::atomic<bool> m_aborted{false};
     std::atomic<std::uint64_t> m_done{0};
     std::atomic<std::uint64_t> m_dropped{0};
 
@@ -116,6 +120,7 @@ private:
     bool m_refreshRequested = false;
     std::shared_ptr<ClipRecorder> m_recorder;
     std::int64_t m_framesRead = 0;
+    std::int64_t m_readSinceRewind = 0;  ///< a looping source that gives nothing is not rewound again and again
     std::int64_t m_nextDueNs = 0;
     std::unique_ptr<Captured> m_onShow;  ///< interactive: the last frame read, for refresh()
     std::atomic<std::uint64_t> m_seekEpoch{0};  ///< frames captured before the latest seek are stale

@@ -67,6 +67,14 @@ inline const char* name(InputRejection reason) {
     }
     return "?";
 }
+/// What a run counts refused inputs by: the reason and, for a range reading, its sensor's id.
+struct RejectedInput {
+    InputRejection reason = InputRejection::SpeedNotFinite;
+    std::string sensor;  ///< empty for the speed
+    auto operator<=>(const RejectedInput&) const = default;
+};
+/// As run and fly print it in their summaries: "ultrasonic: range reading is not a positive distance".
+inline std::string describe(const RejectedInput& r) { return r.sensor.empty() ? name(r.reason) : r.sensor + ": " + name(r.reason); }
 
 struct FrameResult {
     std::int64_t index = 0;

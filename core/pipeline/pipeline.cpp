@@ -144,13 +144,13 @@ config::PipelineConfig Pipeline::config() const {
     return s ? s->config : config::PipelineConfig{};
 }
 
-void Pipeline::reject(FrameResult& r, InputRejection reason, const std::string& input, const std::string& why) {
+void Pipeline::reject(FrameResult& r, const RejectedInput& reason, const std::string& input, const std::string& why) {
     r.inputRejections.push_back(input + ": rejected, " + why);
     std::lock_guard lock(m_rejectMutex);
     ++m_rejections[reason];
 }
 
-std::map<InputRejection, std::uint64_t> Pipeline::rejectionCounts() const {
+std::map<RejectedInput, std::uint64_t> Pipeline::rejectionCounts() const {
     std::lock_guard lock(m_rejectMutex);
     return m_rejections;
 }
@@ -216,9 +216,9 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     r.speedFromTelemetry = false;
     if (inputs.hasSpeed) {
         const double v = inputs.speedMps;
-        if (!std::isfinite(v)) reject(r, InputRejection::SpeedNotFinite, "speed " + text::formatDouble(v), "speed is not a finite number");
+        if (!std::isfinite(v)) reject(r, {InputRejection::SpeedNotFinite, {}}, "speed " + text::formatDouble(v), "speed is not a finite number");
         else if (v < 0 || v > cfg.threshold.maxSpeedMps)
-            reject(r, InputRejection::SpeedOutOfRange, "speed " + text::formatDouble(v) + " m/s",
+            reject(r, {InputRejection::SpeedOutOfRange, {}}, "speed " + text::formatDouble(v) + " m/s",
                    "speed outside 0.." + text::formatDouble(cfg.threshold.maxSpeedMps) + " m/s");
         else r.speedFromTelemetry = true;
     }
@@ -272,7 +272,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
             const InputRejection reason = c.status == filter::CullStatus::RejectedNotPositive     ? InputRejection::RangeNotPositive
                                           : c.status == filter::CullStatus::RejectedFromTheFuture ? InputRejection::RangeFromTheFuture
                                                                                                    : InputRejection::RangeUnknownSensor;
-            reject(r, reason, c.sensor + " " + text::formatDouble(c.distanceM) + " m", c.sensor + " " + name(c.status));
+            reject(r, {reason, c.sensor}, c.sensor + " " + text::formatDouble(c.distanceM) + " m", c.sensor + " " + name(c.status));
         }
     }
     r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);

@@ -82,7 +82,7 @@ public:
     /// confirmation of the sectors is skipped for it (the engine and the desk app's runner set this).
     void setSingleFrameSource(bool single) { m_singleFrameSource = single; }
     /// Sensor inputs rejected so far, per reason (thread-safe).
-    std::map<InputRejection, std::uint64_t> rejectionCounts() const;
+    std::map<RejectedInput, std::uint64_t> rejectionCounts() const;
 
 private:
     std::mutex m_configureMutex;  ///< one configure() at a time: each builds on the one before
@@ -94,9 +94,9 @@ private:
     // match() side
     filter::ModeSelector m_mode;
     mutable std::mutex m_rejectMutex;
-    std::map<InputRejection, std::uint64_t> m_rejections;
+    std::map<RejectedInput, std::uint64_t> m_rejections;
     /// Counts the reason and lists the input with why in the frame's result ("speed nan: rejected, ...").
-    void reject(FrameResult& r, InputRejection reason, const std::string& input, const std::string& why);
+    void reject(FrameResult& r, const RejectedInput& reason, const std::string& input, const std::string& why);
     // finish() side
     obstacle::ObstacleTracker m_tracker;
     FrameSequence m_trackSequence;  ///< restarts the tracker on a seek or loop

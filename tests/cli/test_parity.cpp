@@ -122,8 +122,10 @@ TEST(Parity, TheDeskAppRunAndFlyGiveTheSameObstaclesAndSectors) {
         }, {false, false, 0.0});
         self = &runner;
         runner.setPlaying(true);  // only now: the listener needs `self`
-        for (int i = 0; i < 6000 && !ended; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        // The clip's end pauses playback (ended) while its last frames may still be in flight: wait for them too.
+        for (int i = 0; i < 6000 && !(ended && runner.framesDone() == 30); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
         ASSERT_TRUE(ended) << "the desk app's run did not reach the clip's end";
+        ASSERT_EQ(runner.framesDone(), 30u);
         EXPECT_EQ(runner.lastError(), "");
     }
     ASSERT_EQ(desk.size(), 30u);

@@ -451,9 +451,10 @@ TEST(Pipeline, AbsurdSensorInputsAreRejectedCountedAndNeverUsed) {
     for (const auto& c : culled.culling) EXPECT_EQ(c.culled, 0) << c.sensor << " " << name(c.status);
     EXPECT_EQ(culled.inputRejections.size(), 2u);
     const auto counts = p.rejectionCounts();
-    EXPECT_EQ(counts.at(pipeline::InputRejection::SpeedNotFinite), 2u);  // NaN and inf
-    EXPECT_EQ(counts.at(pipeline::InputRejection::SpeedOutOfRange), 2u);
-    EXPECT_EQ(counts.at(pipeline::InputRejection::RangeNotPositive), 2u);  // 0 m and -1 m
+    using pipeline::InputRejection;
+    EXPECT_EQ(counts.at({InputRejection::SpeedNotFinite, ""}), 2u);  // NaN and inf
+    EXPECT_EQ(counts.at({InputRejection::SpeedOutOfRange, ""}), 2u);
+    EXPECT_EQ(counts.at({InputRejection::RangeNotPositive, "ultrasonic"}), 2u);  // 0 m and -1 m
     EXPECT_EQ(counts.size(), 3u);
     // Each frame still says which input it refused and why, in words (obstacles.jsonl's input_rejections).
     EXPECT_EQ(culled.inputRejections[0], "ultrasonic 0.0 m: rejected, ultrasonic rejected: distance is not a positive number");
