@@ -1,4 +1,4 @@
-# The desktop UI: Qt5 widgets. The only layer that includes <Q...> (and, later, VTK).
+# The desktop UI: Qt5 widgets and the VTK 3D view. The only layer that includes <Q...>; VTK and PCL stay in views3d/ and core/cloud.
 add_library(parallax_ui STATIC
   engine/engine_bridge.cpp engine/engine_bridge.hpp
   views2d/mat_qimage.cpp views2d/mat_qimage.hpp

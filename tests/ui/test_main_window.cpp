@@ -280,6 +280,16 @@ private Q_SLOTS:
         const QString pcd = QString(PARALLAX_UI_TEST_TMP) + "/frame3.pcd";
         QVERIFY(scene->saveCloud(pcd).isOk());
         QVERIFY(QFileInfo(pcd).size() > static_cast<qint64>(scene->cloudPointCount()) * 16);
+        // Issue 17: a parameter change on a paused frame updated the spheres and regions but left the cloud stale
+        // until the next step. Now the cloud follows the recomputed result of the same frame.
+        const auto before = window.currentResult();
+        config::PipelineConfig changed = engine.config();
+        changed.stereo.numDisparities = changed.stereo.numDisparities == 64 ? 48 : 64;  // other disparities: other points
+        QVERIFY(window.applyChange(changed, "test"));
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult()->configGeneration != before->configGeneration, 10000);
+        QCOMPARE(window.currentResult()->index, std::int64_t(3));
+        QTRY_COMPARE_WITH_TIMEOUT(scene->cloudGeneration(), window.currentResult()->configGeneration, 10000);
+        QCOMPARE(scene->cloudFrame(), std::int64_t(3));
     }
 
     void thresholdSliderReachesTheEngineAndChangesTheViews() {

@@ -116,10 +116,12 @@ struct SceneView::Scene {
     std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> labels;
     std::vector<cloud::ColoredPoint> points;
     std::int64_t cloudFrame = -1;
+    std::uint64_t cloudGeneration = 0;  ///< the config generation of the result the cloud was built from
     int visibleSpheres = 0, regions = 0;
     double groundY = 0;
     QFutureWatcher<std::vector<cloud::ColoredPoint>> builder;
     std::int64_t buildingFrame = -1;
+    std::uint64_t buildingGeneration = 0;
 
     void growSpheres(std::size_t n) {
         while (spheres.size() < n) {
@@ -199,6 +201,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         Scene& sc = *m_scene;
         sc.points = sc.builder.result();
         sc.cloudFrame = sc.buildingFrame;
+        sc.cloudGeneration = sc.buildingGeneration;
         vtkNew<vtkPoints> pts;
         vtkNew<vtkCellArray> verts;
         vtkNew<vtkUnsignedCharArray> colours;
@@ -283,7 +286,8 @@ void SceneView::refresh() {
         applyPreset(Preset::Reset);
         m_presetApplied = true;
     }
-    if (m_result->index != m_scene->cloudFrame) requestCloud();
+    // The same frame again after a parameter change is another cloud (it was left stale on a paused frame).
+    if (m_result->index != m_scene->cloudFrame || m_result->configGeneration != m_scene->cloudGeneration) requestCloud();
     requestRender();
 }
 
@@ -301,6 +305,7 @@ void SceneView::requestCloud() {
     options.maxRangeM = static_cast<float>(m_farthestM * 1.5);
     pipeline::FrameResultPtr r = m_result;
     m_scene->buildingFrame = r->index;
+    m_scene->buildingGeneration = r->configGeneration;
     m_scene->builder.setFuture(QtConcurrent::run([r, options] { return cloud::buildCloud(r->points, r->rectifiedLeft, options); }));
 }
 
@@ -430,5 +435,6 @@ std::size_t SceneView::cloudPointCount() const { return m_scene->points.size(); 
 int SceneView::sphereCount() const { return m_scene->visibleSpheres; }
 int SceneView::regionCount() const { return m_scene->regions; }
 std::int64_t SceneView::cloudFrame() const { return m_scene->cloudFrame; }
+std::uint64_t SceneView::cloudGeneration() const { return m_scene->cloudGeneration; }
 
 }  // namespace parallax::ui

@@ -43,6 +43,7 @@ public:
     int sphereCount() const;
     int regionCount() const;  ///< blocked grids drawn as trapezoids
     std::int64_t cloudFrame() const;  ///< index of the frame whose cloud is shown, -1 before any
+    std::uint64_t cloudGeneration() const;  ///< config generation of the result whose cloud is shown
 
 Q_SIGNALS:
     void cloudShown(qint64 frame);
