@@ -91,6 +91,46 @@ private Q_SLOTS:
         QVERIFY(slider->value() < 3);
     }
 
+    // Issue 17: nothing said which keys work, and the arrows, Home and End did nothing.
+    void keysStepThroughTheClipAndAreListed() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window, 1);
+        if (QTest::currentTestFailed()) return;
+        auto shownIs = [&](std::int64_t i) { return window.currentResult() && window.currentResult()->index == i; };
+        window.activateWindow();  // window shortcuts need the active window
+        QVERIFY(QTest::qWaitForWindowActive(&window));
+        QTest::keyClick(&window, Qt::Key_Right);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(2), 10000);
+        QTest::keyClick(&window, Qt::Key_End);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(3), 10000);
+        QTest::keyClick(&window, Qt::Key_Home);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
+        QTest::keyClick(&window, Qt::Key_Right);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(1), 10000);
+        QTest::keyClick(&window, Qt::Key_Left);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
+        // A focused parameter slider keeps its arrows: the parameter moves, the frame stays.
+        ui::ParameterRow* row = window.parameterPanel()->row("guided.epsilon");
+        QVERIFY(row && row->slider());
+        window.parameterPanel()->setVisible(true);
+        row->slider()->setFocus();
+        QTRY_VERIFY_WITH_TIMEOUT(row->slider()->hasFocus(), 5000);
+        const int before = row->slider()->value();
+        QTest::keyClick(row->slider(), Qt::Key_Right);
+        QCOMPARE(row->slider()->value(), before + row->slider()->singleStep());
+        QTest::qWait(300);
+        QVERIFY(shownIs(0));
+        // Help > Keyboard shortcuts lists what the actions say.
+        const QString list = window.shortcutList().join("\n");
+        for (const char* expected : {"Space", "Right", "Home", "End", "Ctrl+Z", "Ctrl+B"})
+            QVERIFY2(list.contains(expected), expected);
+        // Reset all says what it did.
+        for (QAction* a : window.findChildren<QAction*>())
+            if (a->text() == "Reset &all to defaults") a->trigger();
+        QVERIFY(window.statusBar()->currentMessage().contains("reset"));
+    }
+
     void nominalCalibrationIsShownAndNotExported() {
         // A pair without calibration: a persistent warning says the depths are nominal, and no bundle is made of
         // it; the same pair with its calibration (parallax --calibration) clears the warning.

@@ -4,6 +4,7 @@
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QFileDialog>
+#include <QApplication>
 #include <QComboBox>
 #include <QInputDialog>
 #include <QMenuBar>
@@ -179,6 +180,7 @@ void MainWindow::buildActions() {
         if (path.isEmpty()) return;
         if (Status s = config::saveConfigFile(m_engine.config(), path.toStdString()); !s)
             QMessageBox::warning(this, "Save config", QString::fromStdString(s.message()));
+        else statusBar()->showMessage("config saved to " + path, 8000);
     }, QKeySequence::Save);
     file->addAction("&Export drone bundle...", this, [this] {
         const QString dir = QFileDialog::getSaveFileName(this, "Export drone bundle (a folder)", "drone-bundle");
@@ -225,7 +227,11 @@ void MainWindow::buildActions() {
         QMessageBox::information(this, "Changes since the loaded config",
                                  changes.isEmpty() ? QString("No changes.") : changes.join("\n"));
     });
-    edit->addAction("Reset &all to defaults", this, [this] { applyChange(config::PipelineConfig{}, "reset all to defaults"); });
+    edit->addAction("Reset &all to defaults", this, [this] {
+        const auto changed = config::Registry::instance().differences(m_engine.config(), config::PipelineConfig{}).size();
+        if (applyChange(config::PipelineConfig{}, "reset all to defaults"))
+            statusBar()->showMessage(QString("reset %1 key(s) to their defaults (Edit > Undo brings them back)").arg(changed), 8000);
+    });
 
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
@@ -246,16 +252,30 @@ void MainWindow::buildActions() {
         m_playAction->setText(playing ? "Pause" : "Play");
         m_engine.setPlaying(playing);
     });
+    QAction* first = bar->addAction("First");
+    first->setShortcut(Qt::Key_Home);
+    first->setToolTip("The clip's first frame (Home)");
+    connect(first, &QAction::triggered, this, [this] {
+        if (seekableFrameCount() > 0) showFramePaused(0);
+    });
     QAction* step = bar->addAction("Step");
-    step->setShortcut(Qt::Key_Period);
+    step->setShortcuts({QKeySequence(Qt::Key_Period), QKeySequence(Qt::Key_Right)});
+    step->setToolTip("Pause and show the next frame (. or Right)");
     connect(step, &QAction::triggered, this, [this] {
         m_playAction->setChecked(false);
         m_engine.step();
     });
     QAction* back = bar->addAction("Back");
-    back->setShortcut(Qt::Key_Comma);
+    back->setShortcuts({QKeySequence(Qt::Key_Comma), QKeySequence(Qt::Key_Left)});
+    back->setToolTip("Pause and show the previous frame (, or Left)");
     connect(back, &QAction::triggered, this, [this] {
         if (m_current && m_current->index > 0) showFramePaused(m_current->index - 1);
+    });
+    QAction* last = bar->addAction("Last");
+    last->setShortcut(Qt::Key_End);
+    last->setToolTip("The clip's last frame (End)");
+    connect(last, &QAction::triggered, this, [this] {
+        if (const qint64 n = seekableFrameCount(); n > 0) showFramePaused(n - 1);
     });
     QAction* loop = bar->addAction("Loop");
     loop->setCheckable(true);
@@ -296,6 +316,38 @@ void MainWindow::buildActions() {
     nav->addAction("&Previous event or bookmark", this, [this] {
         if (const qint64 f = m_timeline->nextMark(-1); f >= 0) showFramePaused(f);
     }, QKeySequence("Ctrl+Left"));
+
+    QMenu* help = menuBar()->addMenu("&Help");
+    help->addAction("&Keyboard shortcuts", this, [this] {
+        QMessageBox box(QMessageBox::NoIcon, "Keyboard shortcuts", "<table>" + shortcutList().join("") + "</table>", QMessageBox::Ok, this);
+        box.setTextFormat(Qt::RichText);
+        box.exec();
+    }, QKeySequence::HelpContents);
+    help->addAction("&About Parallax", this, [this] {
+        QMessageBox::about(this, "About Parallax",
+                           QString("<b>Parallax %1</b><p>Stereo-vision obstacle detection for drones: tune it here, run it with "
+                                   "<tt>parallax-cli run</tt>, fly it with <tt>parallax-cli fly</tt>.</p>"
+                                   "<p>Documentation: README.md and docs/ beside the source, <tt>man parallax-cli</tt> where installed.</p>")
+                               .arg(QApplication::applicationVersion()));
+    });
+}
+
+QStringList MainWindow::shortcutList() const {
+    // From the actions themselves, so the list cannot drift from what the keys do.
+    QStringList rows;
+    for (const QAction* a : findChildren<QAction*>()) {
+        if (a->shortcuts().isEmpty() || a->text().isEmpty()) continue;
+        QStringList keys;
+        for (const QKeySequence& k : a->shortcuts()) keys << k.toString(QKeySequence::NativeText);
+        rows << "<tr><td>" + keys.join(", ").toHtmlEscaped() + "</td><td>&nbsp;&nbsp;" + QString(a->text()).remove('&').toHtmlEscaped() + "</td></tr>";
+    }
+    rows.sort();
+    return rows;
+}
+
+qint64 MainWindow::seekableFrameCount() const {
+    const pipeline::Runner* r = m_engine.runner();
+    return r && r->sourceInfo().seekable ? r->sourceInfo().frameCount : 0;
 }
 
 void MainWindow::updateSourceControls() {

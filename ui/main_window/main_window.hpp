@@ -82,6 +82,8 @@ public:
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
     QAction* playAction() const { return m_playAction; }
+    /// Every shortcut of the window with what it does, as table rows (Help > Keyboard shortcuts).
+    QStringList shortcutList() const;
     QSlider* frameSlider() const { return m_frameSlider; }
 
 Q_SIGNALS:
@@ -98,6 +100,7 @@ private Q_SLOTS:
     void showError(const QString& message);
 
 private:
+    qint64 seekableFrameCount() const;  ///< 0 for a live source
     void buildViews();
     void buildActions();
     void updateSourceControls();

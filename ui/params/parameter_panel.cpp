@@ -56,6 +56,23 @@ public:
                 event->ignore();  // not claimed by the editor: the window's Undo/Redo shortcut fires
                 return true;
             }
+            // The arrows, Home and End step through the clip everywhere else; a focused editor keeps them.
+            switch (key->key()) {
+                case Qt::Key_Left:
+                case Qt::Key_Right:
+                case Qt::Key_Up:
+                case Qt::Key_Down:
+                case Qt::Key_Home:
+                case Qt::Key_End:
+                case Qt::Key_PageUp:
+                case Qt::Key_PageDown:
+                    if (key->modifiers() == Qt::NoModifier || key->modifiers() == Qt::KeypadModifier) {
+                        event->accept();
+                        return true;
+                    }
+                    break;
+                default: break;
+            }
         }
         return QObject::eventFilter(watched, event);
     }
