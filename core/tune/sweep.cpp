@@ -274,7 +274,8 @@ Result<TaskReport> runSweepTask(const SweepPlan& plan, int index, const Evaluate
     std::vector<param::Value> values;
     for (std::size_t k = 0; k < text.size(); ++k) values.push_back(*param::parseText(plan.space.dimensions[k].entry->info, text[k]));
     const TuneSettings settings = plan.settings(plan.dir);
-    Trial trial = evaluateTrial(settings, index, index == 0 ? "base" : plan.design == SweepDesign::Samples ? "sample" : "grid", values, evaluate);
+    const TrialPhase phase = index == 0 ? TrialPhase::Base : plan.design == SweepDesign::Samples ? TrialPhase::Sample : TrialPhase::Grid;
+    Trial trial = evaluateTrial(settings, index, phase, values, evaluate);
     trial.values = text;  // exactly the plan's text, which readSweepResult compares
     const fs::path file = resultPath(plan, index);
     std::error_code ec;

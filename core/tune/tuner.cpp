@@ -107,7 +107,7 @@ std::vector<param::Value> candidate(const TuneSettings& s, int k, const std::vec
     int sinceImprovement = 0;
     double bestSoFar = INFINITY;
     for (const auto& t : before) {
-        if (t.phase == "refine") ++sinceImprovement;
+        if (t.phase == TrialPhase::Refine) ++sinceImprovement;
         if (t.objective < bestSoFar) {
             bestSoFar = t.objective;
             sinceImprovement = 0;
@@ -151,7 +151,7 @@ std::vector<param::Value> quasiRandomValues(const SearchSpace& space, std::uint3
     return values;
 }
 
-Trial evaluateTrial(const TuneSettings& s, int index, const std::string& phase, const std::vector<param::Value>& values, const Evaluate& evaluate) {
+Trial evaluateTrial(const TuneSettings& s, int index, TrialPhase phase, const std::vector<param::Value>& values, const Evaluate& evaluate) {
     Trial t;
     t.index = index;
     t.phase = phase;
@@ -182,6 +182,24 @@ Trial evaluateTrial(const TuneSettings& s, int index, const std::string& phase, 
     return t;
 }
 
+const char* name(TrialPhase phase) {
+    switch (phase) {
+        case TrialPhase::Base: return "base";
+        case TrialPhase::Explore: return "explore";
+        case TrialPhase::Refine: return "refine";
+        case TrialPhase::Random: return "random";
+        case TrialPhase::Grid: return "grid";
+        case TrialPhase::Sample: return "sample";
+    }
+    return "?";
+}
+
+Result<TrialPhase> parseTrialPhase(const std::string& text) {
+    for (const TrialPhase p : {TrialPhase::Base, TrialPhase::Explore, TrialPhase::Refine, TrialPhase::Random, TrialPhase::Grid, TrialPhase::Sample})
+        if (text == name(p)) return p;
+    return Status::error("phase '" + text + "' is none of base, explore, refine, random, grid, sample");
+}
+
 std::string Trial::statusText() const {
     switch (status) {
         case TrialStatus::Ok: return "ok";
@@ -198,7 +216,7 @@ std::string trialsHeader(const SearchSpace& space) {
 }
 
 std::string trialRow(const Trial& t) {
-    std::string r = std::to_string(t.index) + "," + t.phase;
+    std::string r = std::to_string(t.index) + "," + name(t.phase);
     for (const auto& v : t.values) r += "," + v;
     std::string status = t.statusText();
     std::replace(status.begin(), status.end(), ',', ';');
@@ -223,7 +241,9 @@ Result<Trial> parseTrialRow(const std::string& line, std::size_t dims) {
     if (cells.size() != 2 + dims + 10) return Status::error("expected " + std::to_string(12 + dims) + " fields");
     Trial t;
     t.index = static_cast<int>(parseNumber(cells[0]));
-    t.phase = cells[1];
+    auto phase = parseTrialPhase(cells[1]);
+    if (!phase) return phase.status();
+    t.phase = *phase;
     t.values.assign(cells.begin() + 2, cells.begin() + 2 + static_cast<std::ptrdiff_t>(dims));
     const std::size_t at = 2 + dims;
     t.objective = parseNumber(cells[at]);
@@ -348,7 +368,7 @@ Result<TuneResult> runTune(const TuneSettings& s, const Evaluate& evaluate, cons
             if (auto exact = param::parseText(s.space.dimensions[i].entry->info, param::toText(values[i]))) values[i] = *exact;
         Trial t;
         t.index = k;
-        t.phase = k == 0 ? "base" : s.method == Method::Random ? "random" : k <= exploreCount ? "explore" : "refine";
+        t.phase = k == 0 ? TrialPhase::Base : s.method == Method::Random ? TrialPhase::Random : k <= exploreCount ? TrialPhase::Explore : TrialPhase::Refine;
         for (const auto& v : values) t.values.push_back(param::toText(v));
         if (static_cast<std::size_t>(k) < earlier->size() && (*earlier)[static_cast<std::size_t>(k)].values == t.values) {
             result.trials.push_back((*earlier)[static_cast<std::size_t>(k)]);  // done in an earlier run
@@ -471,7 +491,7 @@ Status writeTuneReport(const TuneSettings& s, const TuneResult& r) {
     else
         md << "# " << s.reportHeading << "\n\n";
     auto fmt = [](double v) { return std::isfinite(v) ? number(std::round(v * 10000) / 10000) : std::string("-"); };
-    md << "Base objective " << fmt(base.objective) << ", best " << fmt(best.objective) << " (trial " << best.index << ", " << best.phase << ")";
+    md << "Base objective " << fmt(base.objective) << ", best " << fmt(best.objective) << " (trial " << best.index << ", " << name(best.phase) << ")";
     if (std::isfinite(base.objective) && base.objective > 0 && std::isfinite(best.objective))
         md << ": " << fmt(100.0 * (base.objective - best.objective) / base.objective) << " % lower";
     md << ".\n\n![objective by trial](score_by_trial.png)\n\n| key | base | best |\n|---|---|---|\n";
@@ -484,7 +504,7 @@ Status writeTuneReport(const TuneSettings& s, const TuneResult& r) {
     std::stable_sort(sorted.begin(), sorted.end(), [](const Trial* a, const Trial* b) { return a->objective < b->objective; });
     for (std::size_t i = 0; i < std::min<std::size_t>(10, sorted.size()); ++i) {
         const Trial& t = *sorted[i];
-        md << "| " << t.index << " | " << t.phase << " | " << fmt(t.objective) << " | " << t.statusText() << " | " << fmt(t.recall) << " | "
+        md << "| " << t.index << " | " << name(t.phase) << " | " << fmt(t.objective) << " | " << t.statusText() << " | " << fmt(t.recall) << " | "
            << fmt(t.precision) << " | " << fmt(t.sectorsMissed) << " | " << fmt(t.sectorP95M) << " | " << fmt(t.density) << " | " << fmt(t.fps) << " |\n";
     }
     md << "\n## Each key's effect\n\n";

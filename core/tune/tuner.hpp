@@ -28,10 +28,16 @@ double objectiveValue(Objective o, const pipeline::ClipScore& mean);
 
 /// How a trial ended: scored, rejected for its frame rate (--min-fps), or its configuration failed.
 enum class TrialStatus { Ok, Slow, Failed };
+/// Where a trial's values came from: the base config, the tuner's exploration or refinement, plain random search, or
+/// a sweep's grid point or sample.
+enum class TrialPhase { Base, Explore, Refine, Random, Grid, Sample };
+/// As trials.csv and the report write it: base, explore, refine, random, grid, sample.
+const char* name(TrialPhase phase);
+Result<TrialPhase> parseTrialPhase(const std::string& text);
 
 struct Trial {
     int index = 0;                    ///< 0: the base config
-    std::string phase;                ///< base, explore, refine
+    TrialPhase phase = TrialPhase::Base;
     std::vector<std::string> values;  ///< each dimension's value as text
     double objective = INFINITY;
     TrialStatus status = TrialStatus::Ok;
@@ -85,7 +91,7 @@ std::vector<param::Value> quasiRandomValues(const SearchSpace& space, std::uint3
 
 /// One trial: the base config with `values`, evaluated and judged (objective, --min-fps); a config or clip that fails
 /// gives a trial with status "failed: why", not an error.
-Trial evaluateTrial(const TuneSettings& settings, int index, const std::string& phase, const std::vector<param::Value>& values,
+Trial evaluateTrial(const TuneSettings& settings, int index, TrialPhase phase, const std::vector<param::Value>& values,
                     const Evaluate& evaluate);
 
 /// Scores a config on every clip (the truth's sectors from `truthBase`, see scoreClip) and returns the weighted mean,

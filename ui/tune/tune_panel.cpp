@@ -311,7 +311,7 @@ void TunePanel::onTrial(const tune::Trial& trial, int done, int total) {
     m_progress->setFormat(QString("%v / %m trials") + eta);
     setMessage(QString("Trial %1 (%2): objective %3%4. Best so far: trial %5, %6.")
                    .arg(trial.index)
-                   .arg(QString::fromStdString(trial.phase))
+                   .arg(name(trial.phase))
                    .arg(number(trial.objective))
                    .arg(trial.status == tune::TrialStatus::Ok ? QString() : " (" + QString::fromStdString(trial.statusText()) + ")")
                    .arg(best.index)

@@ -120,12 +120,14 @@ TEST(Flight, StopEndsALoopingFlightAndJoinsItsThreads) {
     ASSERT_TRUE(prepared) << prepared.error();
     flight::Flight& f = **prepared;
     std::atomic<int> frames{0};
+    std::atomic<bool> landed{false};
     std::jthread stopper([&] {
-        while (frames < 20) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // past the first loop of each
+        while (frames < 20 && !landed) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // past the first loop of each
         f.stop();
     });
     const auto start = std::chrono::steady_clock::now();
     const Status flown = f.fly([&](const pipeline::FrameResult&, std::size_t, const flight::SentFrame&) { ++frames; });
+    landed = true;
     EXPECT_TRUE(flown) << flown.message();
     const auto report = f.report();
     ASSERT_EQ(report.framesPerHead.size(), 2u);

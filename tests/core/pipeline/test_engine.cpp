@@ -57,6 +57,13 @@ void settle(Delivered& d) {
     }
 }
 
+/// Declared after the thread that runs an interactive engine: stops it on every way out of the test (a failed
+/// ASSERT returns early, and the thread's join would otherwise wait for an engine that runs until stop()).
+struct StopOnExit {
+    pipeline::Engine& engine;
+    ~StopOnExit() { engine.stop(); }
+};
+
 pipeline::Engine::Options interactiveOptions(Delivered& d) {
     pipeline::Engine::Options o;
     o.interactive = true;
@@ -114,6 +121,7 @@ TEST(Engine, PausedItStepsSeeksAndRefreshesTheFrameOnShow) {
     pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
     engine.setPlaying(false);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
 
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     EXPECT_EQ(d.count(), 0u) << "paused: nothing is read";
@@ -149,8 +157,11 @@ TEST(Engine, PlayingToTheEndPausesOrLoops) {
     pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
     engine.setSpeed(0);  // as fast as processing allows
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
     ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
     EXPECT_FALSE(engine.playing());
+    // The end is read while the last frames are still in flight (slow under the sanitizers): wait for them.
+    ASSERT_TRUE(waitFor([&] { return d.count() >= 4; }));
     settle(d);
     ASSERT_EQ(d.count(), 4u);
     for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(d.frames[i].first, static_cast<std::int64_t>(i));
@@ -179,7 +190,9 @@ TEST(Engine, AOneFrameSourceIsProcessedOnceEvenWhenLooping) {
     engine.setLoop(true);
     engine.setSpeed(0);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
     ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
+    ASSERT_TRUE(waitFor([&] { return d.count() >= 1; }));  // the end is read while the frame is in flight
     settle(d);
     EXPECT_EQ(d.count(), 1u);
     EXPECT_FALSE(engine.playing());
@@ -229,7 +242,9 @@ TEST(Engine, AnInteractiveRunReportsAFailedFrameAndGoesOn) {
     pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
     engine.setSpeed(0);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
     ASSERT_TRUE(waitFor([&] { return d.ends == 1; }));
+    ASSERT_TRUE(waitFor([&] { return d.count() >= 5; }));  // the end is read while the last frames are in flight
     settle(d);
     engine.stop();
     thread.join();
