@@ -258,18 +258,18 @@ void MainWindow::buildActions() {
     connect(first, &QAction::triggered, this, [this] {
         if (seekableFrameCount() > 0) showFramePaused(0);
     });
+    QAction* back = bar->addAction("Back");
+    back->setShortcuts({QKeySequence(Qt::Key_Comma), QKeySequence(Qt::Key_Left)});
+    back->setToolTip("Pause and show the previous frame (, or Left)");
+    connect(back, &QAction::triggered, this, [this] {
+        if (m_current && m_current->index > 0) showFramePaused(m_current->index - 1);
+    });
     QAction* step = bar->addAction("Step");
     step->setShortcuts({QKeySequence(Qt::Key_Period), QKeySequence(Qt::Key_Right)});
     step->setToolTip("Pause and show the next frame (. or Right)");
     connect(step, &QAction::triggered, this, [this] {
         m_playAction->setChecked(false);
         m_engine.step();
-    });
-    QAction* back = bar->addAction("Back");
-    back->setShortcuts({QKeySequence(Qt::Key_Comma), QKeySequence(Qt::Key_Left)});
-    back->setToolTip("Pause and show the previous frame (, or Left)");
-    connect(back, &QAction::triggered, this, [this] {
-        if (m_current && m_current->index > 0) showFramePaused(m_current->index - 1);
     });
     QAction* last = bar->addAction("Last");
     last->setShortcut(Qt::Key_End);
@@ -540,13 +540,25 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     if (runner && runner->recording()) m_recLabel->setText(QString("REC %1 frames").arg(runner->framesRecorded()));
     m_timeline->markEvent(r->index, !r->obstacles.empty());
     m_timeline->setCurrent(r->index);
-    m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s)")
+    // The spheres only count what is inside the look-ahead; the ground path's grids say what lies further ahead
+    // (on the sample at 2 m/s the look-ahead is 2.7 m and the status bar said "0 obstacles" for most of the clip).
+    QString ahead;
+    if (r->regions) {
+        int blocked = 0;
+        double nearest = INFINITY;
+        for (const auto& g : r->regions->grids)
+            if (g.blocked) ++blocked, nearest = std::min(nearest, g.zM);
+        ahead = blocked ? QString(", %1 of %2 grids blocked (nearest %3 m)").arg(blocked).arg(r->regions->grids.size()).arg(nearest, 0, 'f', 1)
+                        : QString(", no grid blocked");
+    }
+    m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s) within it%7")
                               .arg(QString::fromStdString(r->matcherName))
                               .arg(r->totalMs, 0, 'f', 1)
                               .arg(m_fpsEstimate, 0, 'f', 1)
                               .arg(r->speedMps, 0, 'f', 1)
                               .arg(r->lookaheadM, 0, 'f', 2)
-                              .arg(r->obstacles.size()));
+                              .arg(r->obstacles.size())
+                              .arg(ahead));
     if (!m_frameSlider->isSliderDown()) {
         const QSignalBlocker block(m_frameSlider);
         m_frameSlider->setValue(static_cast<int>(r->index));
