@@ -13,7 +13,8 @@ add_library(parallax_ui STATIC
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
   tune/tune_panel.cpp tune/tune_panel.hpp
-  main_window/main_window.cpp main_window/main_window.hpp main_window/file_actions.cpp)
+  main_window/main_window.cpp main_window/main_window.hpp main_window/file_actions.cpp
+  main_window/message_log.cpp main_window/message_log.hpp)
 add_library(parallax::ui ALIAS parallax_ui)
 set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)
 target_include_directories(parallax_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -17,6 +17,7 @@
 #include "config/registry.hpp"
 #include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
+#include "main_window/message_log.hpp"
 #include "params/parameter_panel.hpp"
 #include "pipeline/clip_score.hpp"
 #include "sim/clip.hpp"
@@ -159,6 +160,14 @@ private Q_SLOTS:
         std::ofstream(bad) << "schema_version: 1\nstereo:\n  num_disparities: 9999\n";
         QVERIFY(!window.loadConfig(QString::fromStdString(bad)));
         QVERIFY(window.statusBar()->currentMessage().contains("bad.yaml:3:20"));
+        // Issue 17: a file with several problems was one truncated status-bar line that vanished; the Messages dock
+        // keeps every one of them whole.
+        const std::string several = std::string(PARALLAX_UI_TEST_TMP) + "/several.yaml";
+        std::ofstream(several) << "schema_version: 1\nstereo:\n  num_disparities: 9999\n  min_disparity: 500\nsad:\n  windw: 7\n";
+        QVERIFY(!window.loadConfig(QString::fromStdString(several)));
+        const QString logged = window.messageLog()->entries().join("\n");
+        for (const char* where : {"several.yaml:3:", "several.yaml:4:", "several.yaml:6:"}) QVERIFY2(logged.contains(where), qPrintable(logged));
+        QVERIFY(window.messageLog()->warningsAndErrors() >= 2);
         QCOMPARE(engine.config().stereo.numDisparities, config::PipelineConfig{}.stereo.numDisparities);
         const std::int64_t before = window.framesShown();
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);  // still running

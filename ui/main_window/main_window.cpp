@@ -21,6 +21,7 @@
 #include "sources/open_source_dialog.hpp"
 #include "tune/tune_panel.hpp"
 #include "stereo/disparity_colormap.hpp"
+#include "main_window/message_log.hpp"
 #include "views2d/compare_view.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
@@ -150,6 +151,12 @@ void MainWindow::buildViews() {
     m_compare->setSources([this] { return m_tune->bestConfig(); }, [this] { return configBeforeLastChange(); });
     QDockWidget* compare = dock(m_compare, "A/B compare", "view.compare");
     tabifyDockWidget(obstacles, compare);
+    m_messages = new MessageLog(this);
+    QDockWidget* messages = dock(m_messages, "Messages", "view.messages");
+    tabifyDockWidget(obstacles, messages);
+    connect(m_messages, &MessageLog::countChanged, messages, [messages](int n) {
+        messages->setWindowTitle(n > 0 ? QString("Messages (%1)").arg(n) : QString("Messages"));
+    });
     obstacles->raise();
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
@@ -178,8 +185,10 @@ void MainWindow::buildActions() {
     file->addAction("&Save config...", this, [this] {
         const QString path = QFileDialog::getSaveFileName(this, "Save config", "parallax.yaml", "YAML config (*.yaml)");
         if (path.isEmpty()) return;
-        if (Status s = config::saveConfigFile(m_engine.config(), path.toStdString()); !s)
+        if (Status s = config::saveConfigFile(m_engine.config(), path.toStdString()); !s) {
+            showError("save config: " + QString::fromStdString(s.message()));
             QMessageBox::warning(this, "Save config", QString::fromStdString(s.message()));
+        }
         else statusBar()->showMessage("config saved to " + path, 8000);
     }, QKeySequence::Save);
     file->addAction("&Export drone bundle...", this, [this] {
@@ -372,6 +381,9 @@ bool MainWindow::openSource(const QString& uri, const QString& calibration) {
     const bool nominal = m_engine.runner() && m_engine.runner()->calibrationIsNominal();
     m_calibrationLabel->setText(nominal ? "Nominal calibration: depths are not metres (give ?calibration=FILE or --calibration FILE)" : QString());
     m_calibrationLabel->setVisible(nominal);
+    if (nominal)
+        m_messages->add(MessageLog::Severity::Warning, uri + ": no calibration found; a nominal rectified camera is assumed, so depths, "
+                                                           "spheres and sectors are not in metres (give ?calibration=FILE or --calibration FILE)");
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
     updateSourceControls();
@@ -588,6 +600,14 @@ void MainWindow::showHover(QPoint p) {
 
 QString MainWindow::calibrationWarning() const { return m_calibrationLabel->text(); }
 
-void MainWindow::showError(const QString& message) { statusBar()->showMessage("error: " + message, 10000); }
+void MainWindow::showError(const QString& message) {
+    m_messages->add(MessageLog::Severity::Error, message);
+    statusBar()->showMessage("error: " + message + (message.contains('\n') ? "  (whole in View > Messages)" : ""), 10000);
+}
+
+void MainWindow::showWarning(const QString& message) {
+    m_messages->add(MessageLog::Severity::Warning, message);
+    statusBar()->showMessage("warning: " + message, 10000);
+}
 
 }  // namespace parallax::ui

@@ -25,6 +25,7 @@ class TopDownView;
 class Timeline;
 class TunePanel;
 class CompareView;
+class MessageLog;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -82,6 +83,7 @@ public:
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
     QAction* playAction() const { return m_playAction; }
+    MessageLog* messageLog() const { return m_messages; }
     /// Every shortcut of the window with what it does, as table rows (Help > Keyboard shortcuts).
     QStringList shortcutList() const;
     QSlider* frameSlider() const { return m_frameSlider; }
@@ -97,7 +99,9 @@ protected:
 private Q_SLOTS:
     void showResult(const parallax::pipeline::FrameResultPtr& result);
     void showHover(QPoint pixel);
+    /// Into the Messages dock (kept whole) and the status bar.
     void showError(const QString& message);
+    void showWarning(const QString& message);
 
 private:
     qint64 seekableFrameCount() const;  ///< 0 for a live source
@@ -129,6 +133,7 @@ private:
     TunePanel* m_tune = nullptr;
     CompareView* m_compare = nullptr;
     QSlider* m_frameSlider = nullptr;
+    MessageLog* m_messages = nullptr;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;
