@@ -1,6 +1,7 @@
 // parallax: the desktop tuning and review application. Set-up only; everything lives in ui/.
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QSettings>
 #include <iostream>
 
 #include "base/allocator.hpp"
@@ -39,6 +40,8 @@ int main(int argc, char** argv) {
     });
     parallax::ui::EngineBridge engine;
     parallax::ui::MainWindow window(engine);
+    window.setRememberLayout(true);
+    window.restoreLayout(QSettings());  // the docks where they were when the app was last closed
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
     const QString source = parser.positionalArguments().value(0, "sample:");
     if (!window.openSource(source, parser.value(calibrationOption))) std::cerr << "cannot open " << source.toStdString() << "\n";

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <QSettings>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QSpinBox>
@@ -130,6 +131,46 @@ private Q_SLOTS:
         for (QAction* a : window.findChildren<QAction*>())
             if (a->text() == "Reset &all to defaults") a->trigger();
         QVERIFY(window.statusBar()->currentMessage().contains("reset"));
+    }
+
+    // Issue 17: no reset layout, docks did not remember their place, a dock brought back stayed behind its tabs.
+    void layoutIsRememberedAndResets() {
+        const QString file = QString(PARALLAX_UI_TEST_TMP) + "/layout.ini";
+        QFile::remove(file);
+        {
+            ui::EngineBridge engine;
+            ui::MainWindow window(engine);
+            window.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&window));
+            auto* perf = window.findChild<QDockWidget*>("view.performance");
+            auto* params = window.findChild<QDockWidget*>("panel.parameters");
+            QVERIFY(perf && params);
+            params->hide();
+            perf->setFloating(true);
+            QSettings settings(file, QSettings::IniFormat);
+            window.saveLayout(settings);
+        }
+        {
+            ui::EngineBridge engine;
+            ui::MainWindow window(engine);
+            QSettings settings(file, QSettings::IniFormat);
+            QVERIFY(window.restoreLayout(settings));
+            window.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&window));
+            auto* perf = window.findChild<QDockWidget*>("view.performance");
+            auto* params = window.findChild<QDockWidget*>("panel.parameters");
+            QVERIFY(!params->isVisible());
+            QVERIFY(perf->isFloating());
+            window.resetLayout();
+            QTRY_VERIFY(params->isVisible());
+            QVERIFY(!perf->isFloating());
+            // A dock brought back from the View menu comes to the front of its tabs.
+            auto* topDown = window.findChild<QDockWidget*>("view.topdown");
+            topDown->toggleViewAction()->trigger();  // hide
+            QVERIFY(!topDown->isVisible());
+            topDown->toggleViewAction()->trigger();  // show again
+            QTRY_VERIFY(!topDown->visibleRegion().isEmpty());
+        }
     }
 
     void nominalCalibrationIsShownAndNotExported() {

@@ -10,6 +10,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QSettings>
 #include <QStatusBar>
 #include <QTimer>
 #include <QToolBar>
@@ -87,6 +88,28 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     m_panel->setConfig(m_engine.config());
     m_panel->setReference(m_loaded);
     resize(1500, 900);
+    m_defaultLayout = saveState(kLayoutVersion);  // what View > Reset layout returns to
+}
+
+void MainWindow::saveLayout(QSettings& settings) const {
+    settings.setValue("window/geometry", saveGeometry());
+    settings.setValue("window/state", saveState(kLayoutVersion));
+}
+
+bool MainWindow::restoreLayout(const QSettings& settings) {
+    const QByteArray geometry = settings.value("window/geometry").toByteArray(), state = settings.value("window/state").toByteArray();
+    if (state.isEmpty()) return false;
+    if (!geometry.isEmpty()) restoreGeometry(geometry);
+    return restoreState(state, kLayoutVersion);  // a layout of another version is ignored: the default stays
+}
+
+void MainWindow::resetLayout() {
+    restoreState(m_defaultLayout, kLayoutVersion);
+    for (QDockWidget* d : findChildren<QDockWidget*>())
+        if (d->objectName() == "view.left" || d->objectName() == "view.right" || d->objectName() == "view.disparity" ||
+            d->objectName() == "view.obstacles" || d->objectName() == "panel.parameters")
+            d->raise();
+    statusBar()->showMessage("layout reset", 5000);
 }
 
 MainWindow::~MainWindow() {
@@ -243,7 +266,15 @@ void MainWindow::buildActions() {
     });
 
     QMenu* view = menuBar()->addMenu("&View");
-    for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    for (QDockWidget* d : findChildren<QDockWidget*>()) {
+        view->addAction(d->toggleViewAction());
+        // A view brought back from the menu comes to the front of its tabs, not hidden behind another.
+        connect(d->toggleViewAction(), &QAction::triggered, d, [d](bool shown) {
+            if (shown) d->raise();
+        });
+    }
+    view->addSeparator();
+    view->addAction("Reset &layout", this, &MainWindow::resetLayout);
     view->addSeparator();
     m_epipolarAction = view->addAction("&Epipolar lines on left and right");
     m_epipolarAction->setCheckable(true);
@@ -494,6 +525,10 @@ bool MainWindow::exportBundle(const QString& dir) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+    if (m_rememberLayout) {
+        QSettings settings;
+        saveLayout(settings);  // where the docks are comes back next time (parallax restores it at start)
+    }
     m_closing = true;  // a running frame export stops at its next frame
     stopRecording();   // a recording is finished (clip.json written), never left half
     QMainWindow::closeEvent(e);

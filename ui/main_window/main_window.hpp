@@ -6,6 +6,7 @@
 #include <QLabel>
 #include <QMainWindow>
 #include <QMenu>
+#include <QSettings>
 #include <QSlider>
 #include <QUndoStack>
 #include <QFuture>
@@ -83,6 +84,13 @@ public:
     Timeline* timeline() const { return m_timeline; }
     pipeline::FrameResultPtr currentResult() const { return m_current; }
     QAction* playAction() const { return m_playAction; }
+    /// Dock places and sizes and the window's geometry (the app saves them on close and restores them at start).
+    void saveLayout(QSettings& settings) const;
+    bool restoreLayout(const QSettings& settings);
+    /// View > Reset layout: the docks as they are when the window is made.
+    void resetLayout();
+    /// The app remembers the layout on close; tests do not.
+    void setRememberLayout(bool remember) { m_rememberLayout = remember; }
     MessageLog* messageLog() const { return m_messages; }
     /// Every shortcut of the window with what it does, as table rows (Help > Keyboard shortcuts).
     QStringList shortcutList() const;
@@ -133,6 +141,9 @@ private:
     TunePanel* m_tune = nullptr;
     CompareView* m_compare = nullptr;
     QSlider* m_frameSlider = nullptr;
+    static constexpr int kLayoutVersion = 1;  ///< raise when the docks change: an old saved layout is then ignored
+    QByteArray m_defaultLayout;
+    bool m_rememberLayout = false;
     MessageLog* m_messages = nullptr;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
