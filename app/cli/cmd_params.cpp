@@ -47,7 +47,8 @@ std::string markdown() {
         for (const auto& e : reg.entries()) {
             if (e.info.group() != group) continue;
             md << "| `" << e.info.key << "` | " << param::typeName(e.info.type) << " | `" << cell(param::toText(e.defaultValue)) << "` | "
-               << cell(rangeOf(e.info)) << " | " << cell(e.info.unit) << " | " << param::applyName(e.info.apply) << " | " << cell(e.info.help) << " |\n";
+               << cell(rangeOf(e.info)) << " | " << cell(e.info.unit) << " | " << param::applyName(e.info.apply) << " | " << cell(e.info.help)
+               << (e.info.appliesWhen.empty() ? "" : " *(Only " + config::Registry::conditionText(e.info) + ".)*") << " |\n";
         }
     }
     return md.str();

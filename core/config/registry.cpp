@@ -115,6 +115,26 @@ Result<std::string> Registry::setFromText(PipelineConfig& config, std::string_vi
     return setCoerced(config, key, *value);
 }
 
+std::string Registry::conditionText(const param::Info& info) {
+    std::string text;
+    for (const auto& c : info.appliesWhen) {
+        std::string values;
+        for (const auto& v : c.values) values += (values.empty() ? "" : " or ") + v;
+        text += (text.empty() ? "with " : " and ") + c.key + " " + values;
+    }
+    return text;
+}
+
+std::optional<std::string> Registry::inactiveReason(const Entry& entry, const PipelineConfig& config) const {
+    for (const auto& c : entry.info.appliesWhen) {
+        const Entry* other = find(c.key);
+        if (!other) continue;  // a test holds that every condition names a key
+        const std::string now = param::toText(other->get(config));
+        if (std::find(c.values.begin(), c.values.end(), now) == c.values.end()) return "only " + conditionText(entry.info) + " (now " + c.key + " " + now + ")";
+    }
+    return std::nullopt;
+}
+
 std::vector<std::string> Registry::differences(const PipelineConfig& a, const PipelineConfig& b) const {
     std::vector<std::string> d;
     for (const auto& e : m_entries)

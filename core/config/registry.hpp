@@ -3,6 +3,7 @@
 /// describe() functions. YAML load/save, --set, `parallax-cli params`, the GUI panel and drone
 /// export all iterate it. Immutable after construction, so safe to share between threads.
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,6 +37,12 @@ public:
     Result<std::string> setCoerced(PipelineConfig& config, std::string_view key, const param::Value& value) const;
     /// Parses "key=value" as an interactive set (CLI --set).
     Result<std::string> setFromText(PipelineConfig& config, std::string_view assignment) const;
+
+    /// Why a key does nothing in this configuration ("only with stereo.algorithm sad (now census)"); nullopt when
+    /// it applies. From the keys' appliesWhen conditions.
+    std::optional<std::string> inactiveReason(const Entry& entry, const PipelineConfig& config) const;
+    /// The condition in words for the docs ("with stereo.algorithm sad"); empty when the key always applies.
+    static std::string conditionText(const param::Info& info);
 
     /// Keys whose values differ between a and b.
     std::vector<std::string> differences(const PipelineConfig& a, const PipelineConfig& b) const;

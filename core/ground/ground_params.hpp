@@ -36,38 +36,38 @@ struct GroundParams {
         using param::Spec;
         v(&GroundParams::enabled, Spec<bool>("ground.enabled").label("Ground path")
               .help("Find the ground in V-disparity and classify pixels as free, road or obstacle."));
-        v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").label("Ignore the road")
+        v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").appliesWhen("ground.enabled", {"true"}).label("Ignore the road")
               .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground."));
-        v(&GroundParams::profileFit, Spec<ProfileFit>("ground.profile_fit").label("Profile fit")
+        v(&GroundParams::profileFit, Spec<ProfileFit>("ground.profile_fit").appliesWhen("ground.enabled", {"true"}).label("Profile fit")
               .help("How the road profile is found in V-disparity: densest votes each row's densest disparities for a line and "
                     "refits it robustly (holds on real roads and floors); hough is the design's Canny + leftmost edge + Hough "
                     "(the blur, Canny and Hough settings below apply to it only).")
               .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}));
-        v(&GroundParams::minRows, Spec<int>("ground.min_rows").label("Profile support").unit("rows")
+        v(&GroundParams::minRows, Spec<int>("ground.min_rows").appliesWhen("ground.enabled", {"true"}).label("Profile support").unit("rows")
               .help("Image rows whose densest disparities must lie on the profile (within 1.5 px) for it to be accepted "
                     "(densest fit).").range(3, 4000));
-        v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").label("V-disparity blur").unit("px")
+        v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("V-disparity blur").unit("px")
               .help("Gaussian blur of the V-disparity image before edge detection.").range(0.0, 5.0).step(0.1));
-        v(&GroundParams::cannyLow, Spec<int>("ground.canny_low").label("Canny low")
+        v(&GroundParams::cannyLow, Spec<int>("ground.canny_low").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("Canny low")
               .help("Lower hysteresis threshold of the Canny edges on the V-disparity image.").range(1, 255));
-        v(&GroundParams::cannyHigh, Spec<int>("ground.canny_high").label("Canny high")
+        v(&GroundParams::cannyHigh, Spec<int>("ground.canny_high").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("Canny high")
               .help("Upper hysteresis threshold of the Canny edges on the V-disparity image.").range(1, 255));
-        v(&GroundParams::houghVotes, Spec<int>("ground.hough_votes").label("Hough votes")
+        v(&GroundParams::houghVotes, Spec<int>("ground.hough_votes").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("Hough votes")
               .help("Edge points a line needs in the Hough transform to be a road-profile candidate.").range(2, 10000));
-        v(&GroundParams::minSlope, Spec<double>("ground.min_slope").label("Minimum profile slope").unit("px/row")
+        v(&GroundParams::minSlope, Spec<double>("ground.min_slope").appliesWhen("ground.enabled", {"true"}).label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
               .range(0.0, 10.0).step(0.005));
-        v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
+        v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").appliesWhen("ground.enabled", {"true"}).label("Farthest perception").unit("m")
               .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5));
-        v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").label("Road judged by")
+        v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").appliesWhen("ground.enabled", {"true"}).label("Road judged by")
               .help("height: a pixel is road when its height above the fitted ground is within the road height plus the matching "
                     "noise at its depth (the same tolerance in metres near and far); fuzzy: the design's fuzzy road-ness of its "
                     "distance to the profile in px and its image row (fuzzy.* settings).")
               .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}));
-        v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").label("Road height").unit("m")
+        v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Road height").unit("m")
               .help("Points up to this far above or below the fitted ground are road (kerbs, camber, a gentle slope); higher "
                     "points are obstacles (height judgement).").range(0.01, 5.0).step(0.01));
-        v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").label("Disparity noise").unit("px")
+        v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Disparity noise").unit("px")
               .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "
                     "metres, so far ground, whose height is uncertain, is not called obstacle (height judgement).")
               .range(0.0, 8.0).step(0.05));
@@ -84,7 +84,7 @@ struct FuzzyParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&FuzzyParams::sets, Spec<int>("fuzzy.sets").label("Fuzzy sets").help("K: fuzzy sets per input and for the consequent.")
+        v(&FuzzyParams::sets, Spec<int>("fuzzy.sets").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"fuzzy"}).label("Fuzzy sets").help("K: fuzzy sets per input and for the consequent.")
               .range(2, 9).apply(param::Apply::OnRelease));
         v(&FuzzyParams::a1Max, Spec<double>("fuzzy.a1_max").label("Profile distance range").unit("px")
               .help("a1_K: disparity distance from the road profile at which the last fuzzy set is fully reached.")
@@ -92,7 +92,7 @@ struct FuzzyParams {
         v(&FuzzyParams::a2Fraction, Spec<double>("fuzzy.a2_fraction").label("Height range")
               .help("a2_K as a fraction of the image height: height above the bottom row at which the last set is reached.")
               .range(0.05, 1.0).step(0.05).apply(param::Apply::OnRelease));
-        v(&FuzzyParams::roadThreshold, Spec<double>("fuzzy.road_threshold").label("Road threshold")
+        v(&FuzzyParams::roadThreshold, Spec<double>("fuzzy.road_threshold").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"fuzzy"}).label("Road threshold")
               .help("T_road: pixels whose inferred road-ness g exceeds this (and that are nearer than z_f) are road.")
               .range(0.0, 1.0).step(0.01));
     }

@@ -33,6 +33,13 @@ struct Info {
     bool odd = false;                  ///< Int only: the value must be odd
     std::vector<std::string> choices;  ///< Enum only: the accepted names, in order
     Apply apply = Apply::Live;
+    /// The key has an effect only while another key has one of these values (e.g. sad.window while
+    /// stereo.algorithm is sad); empty: always. The panel greys a key that does nothing now, saying why.
+    struct Condition {
+        std::string key;
+        std::vector<std::string> values;  ///< as text: enum names, true/false
+    };
+    std::vector<Condition> appliesWhen;
 
     std::string group() const { return key.substr(0, key.rfind('.')); }
     std::string name() const { return key.substr(key.rfind('.') + 1); }
@@ -75,6 +82,10 @@ public:
     Spec& step(double s) { m_info.step = s; return *this; }
     Spec& odd() { m_info.odd = true; m_info.step = 2; return *this; }
     Spec& apply(Apply a) { m_info.apply = a; return *this; }
+    Spec& appliesWhen(std::string key, std::vector<std::string> values) {
+        m_info.appliesWhen.push_back({std::move(key), std::move(values)});
+        return *this;
+    }
     Spec& choices(std::vector<std::pair<std::string, T>> c) {
         m_choiceValues.clear();
         m_info.choices.clear();

@@ -57,7 +57,7 @@ struct SadParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&SadParams::window, Spec<int>("sad.window").label("SAD window").unit("px")
+        v(&SadParams::window, Spec<int>("sad.window").appliesWhen("stereo.algorithm", {"sad"}).label("SAD window").unit("px")
               .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it "
                     "(8-bit windows over 15 sum |L-R|/2, over 21 |L-R|/4, to stay in 16 bits).")
               .range(3, 31).odd());
@@ -72,10 +72,10 @@ struct CensusParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&CensusParams::window, Spec<int>("census.window").label("Census window").unit("px")
+        v(&CensusParams::window, Spec<int>("census.window").appliesWhen("stereo.algorithm", {"census", "sgm"}).label("Census window").unit("px")
               .help("Side of the census window: each pixel is described by (side^2 - 1) brighter/darker bits (11 -> 120 bits).")
               .range(3, 11).odd());
-        v(&CensusParams::preOpening, Spec<int>("census.pre_opening").label("Pre-opening").unit("px")
+        v(&CensusParams::preOpening, Spec<int>("census.pre_opening").appliesWhen("stereo.algorithm", {"census", "sgm"}).label("Pre-opening").unit("px")
               .help("Morphological opening of both images before the census, window side; 1 = off.")
               .range(1, 7).odd());
     }
@@ -88,7 +88,7 @@ struct ShdParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&ShdParams::window, Spec<int>("shd.window").label("SHD window").unit("px")
+        v(&ShdParams::window, Spec<int>("shd.window").appliesWhen("stereo.algorithm", {"census"}).label("SHD window").unit("px")
               .help("Side of the window over which census Hamming distances are summed; cost does not grow with it.")
               .range(3, 21).odd());
     }
@@ -105,18 +105,18 @@ struct RefineParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&RefineParams::uniqueness, Spec<int>("refine.uniqueness").label("Uniqueness").unit("%")
+        v(&RefineParams::uniqueness, Spec<int>("refine.uniqueness").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Uniqueness").unit("%")
               .help("Reject a pixel when a disparity beyond +-1 of the best costs less than best * 100 / (100 - this); 0 = off.")
               .range(0, 99));
-        v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").label("Left-right check").unit("px")
+        v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Left-right check").unit("px")
               .help("Reject a pixel when left and right disparities differ by more than this; -1 = off.")
               .range(-1, 16));
-        v(&RefineParams::subpixel, Spec<bool>("refine.subpixel").label("Subpixel")
+        v(&RefineParams::subpixel, Spec<bool>("refine.subpixel").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Subpixel")
               .help("Refine disparities to 1/16 px with a parabola through the three costs around the minimum."));
-        v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").label("Texture threshold")
+        v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Texture threshold")
               .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
               .range(0, 1000000));
-        v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").label("Match left border")
+        v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Match left border")
               .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
     }
 };
@@ -138,22 +138,22 @@ struct BmParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&BmParams::blockSize, Spec<int>("bm.block_size").label("BM window").unit("px")
+        v(&BmParams::blockSize, Spec<int>("bm.block_size").appliesWhen("stereo.algorithm", {"bm"}).label("BM window").unit("px")
               .help("Side of StereoBM's square matching window.").range(5, 51).odd());
-        v(&BmParams::prefilterType, Spec<BmPrefilter>("bm.prefilter_type").label("BM prefilter")
+        v(&BmParams::prefilterType, Spec<BmPrefilter>("bm.prefilter_type").appliesWhen("stereo.algorithm", {"bm"}).label("BM prefilter")
               .help("StereoBM image prefilter: normalized response or horizontal Sobel.")
               .choices({{"normalized_response", BmPrefilter::NormalizedResponse}, {"xsobel", BmPrefilter::XSobel}}));
-        v(&BmParams::prefilterSize, Spec<int>("bm.prefilter_size").label("BM prefilter size").unit("px")
+        v(&BmParams::prefilterSize, Spec<int>("bm.prefilter_size").appliesWhen("stereo.algorithm", {"bm"}).label("BM prefilter size").unit("px")
               .help("Window of the normalized-response prefilter.").range(5, 255).odd());
-        v(&BmParams::prefilterCap, Spec<int>("bm.prefilter_cap").label("BM prefilter cap")
+        v(&BmParams::prefilterCap, Spec<int>("bm.prefilter_cap").appliesWhen("stereo.algorithm", {"bm"}).label("BM prefilter cap")
               .help("Clamp of the prefiltered intensities.").range(1, 63));
-        v(&BmParams::textureThreshold, Spec<int>("bm.texture_threshold").label("BM texture threshold")
+        v(&BmParams::textureThreshold, Spec<int>("bm.texture_threshold").appliesWhen("stereo.algorithm", {"bm"}).label("BM texture threshold")
               .help("Windows whose summed prefiltered texture is below this are invalid.").range(0, 10000));
-        v(&BmParams::uniquenessRatio, Spec<int>("bm.uniqueness_ratio").label("BM uniqueness").unit("%")
+        v(&BmParams::uniquenessRatio, Spec<int>("bm.uniqueness_ratio").appliesWhen("stereo.algorithm", {"bm"}).label("BM uniqueness").unit("%")
               .help("Best cost must beat the second best by this margin.").range(0, 100));
-        v(&BmParams::speckleWindow, Spec<int>("bm.speckle_window").label("BM speckle window").unit("px")
+        v(&BmParams::speckleWindow, Spec<int>("bm.speckle_window").appliesWhen("stereo.algorithm", {"bm"}).label("BM speckle window").unit("px")
               .help("Largest disparity blob treated as speckle noise and removed; 0 disables.").range(0, 1000));
-        v(&BmParams::speckleRange, Spec<int>("bm.speckle_range").label("BM speckle range").unit("px")
+        v(&BmParams::speckleRange, Spec<int>("bm.speckle_range").appliesWhen("stereo.algorithm", {"bm"}).label("BM speckle range").unit("px")
               .help("Disparity variation allowed within one connected blob.").range(0, 64));
         v(&BmParams::disp12MaxDiff, Spec<int>("bm.disp12_max_diff").label("BM left-right check").unit("px")
               .help("Largest left-right disparity difference; -1 disables the check.").range(-1, 64));
@@ -177,22 +177,22 @@ struct SgbmParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&SgbmParams::blockSize, Spec<int>("sgbm.block_size").label("SGBM window").unit("px")
+        v(&SgbmParams::blockSize, Spec<int>("sgbm.block_size").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM window").unit("px")
               .help("Side of SGBM's matching block.").range(1, 11).odd());
         v(&SgbmParams::p1, Spec<int>("sgbm.p1").label("SGBM P1")
               .help("Penalty for a disparity change of 1 between neighbours; 0 picks 8*block^2.").range(0, 10000));
         v(&SgbmParams::p2, Spec<int>("sgbm.p2").label("SGBM P2")
               .help("Penalty for larger disparity jumps; 0 picks 32*block^2. Must exceed P1.").range(0, 40000));
-        v(&SgbmParams::mode, Spec<SgbmMode>("sgbm.mode").label("SGBM mode")
+        v(&SgbmParams::mode, Spec<SgbmMode>("sgbm.mode").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM mode")
               .help("Path count: 5-direction sgbm, full 8-direction hh, fast sgbm_3way, or hh4.")
               .choices({{"sgbm", SgbmMode::Sgbm}, {"hh", SgbmMode::Hh}, {"sgbm_3way", SgbmMode::Sgbm3Way}, {"hh4", SgbmMode::Hh4}}));
-        v(&SgbmParams::prefilterCap, Spec<int>("sgbm.prefilter_cap").label("SGBM prefilter cap")
+        v(&SgbmParams::prefilterCap, Spec<int>("sgbm.prefilter_cap").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM prefilter cap")
               .help("Clamp of the x-derivative prefilter.").range(1, 255));
-        v(&SgbmParams::uniquenessRatio, Spec<int>("sgbm.uniqueness_ratio").label("SGBM uniqueness").unit("%")
+        v(&SgbmParams::uniquenessRatio, Spec<int>("sgbm.uniqueness_ratio").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM uniqueness").unit("%")
               .help("Best cost must beat the second best by this margin.").range(0, 100));
-        v(&SgbmParams::speckleWindow, Spec<int>("sgbm.speckle_window").label("SGBM speckle window").unit("px")
+        v(&SgbmParams::speckleWindow, Spec<int>("sgbm.speckle_window").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM speckle window").unit("px")
               .help("Largest disparity blob treated as speckle noise and removed; 0 disables.").range(0, 1000));
-        v(&SgbmParams::speckleRange, Spec<int>("sgbm.speckle_range").label("SGBM speckle range").unit("px")
+        v(&SgbmParams::speckleRange, Spec<int>("sgbm.speckle_range").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM speckle range").unit("px")
               .help("Disparity variation allowed within one connected blob.").range(0, 64));
         v(&SgbmParams::disp12MaxDiff, Spec<int>("sgbm.disp12_max_diff").label("SGBM left-right check").unit("px")
               .help("Largest left-right disparity difference; -1 disables the check.").range(-1, 64));
@@ -212,7 +212,7 @@ struct SgmParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&SgmParams::paths, Spec<SgmPaths>("sgm.paths").label("SGM paths")
+        v(&SgmParams::paths, Spec<SgmPaths>("sgm.paths").appliesWhen("stereo.algorithm", {"sgm"}).label("SGM paths")
               .help("Aggregation directions: 5 in one top-down pass (left, right, and the three from above; no cost volume), "
                     "4 (left, right, up, down) or 8 (all, in a top-down and a bottom-up pass over a stored sum).")
               .choices({{"4", SgmPaths::Four}, {"5", SgmPaths::Five}, {"8", SgmPaths::Eight}})

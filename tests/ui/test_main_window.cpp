@@ -173,6 +173,27 @@ private Q_SLOTS:
         }
     }
 
+    // Issue 17: the SAD window looked active while census was selected, and the manual speed while telemetry won.
+    void keysThatDoNothingAreGreyedWithTheReason() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        openAndShow(window);  // the sample clip has telemetry: its speed overrides the manual one
+        if (QTest::currentTestFailed()) return;
+        ui::ParameterPanel* panel = window.parameterPanel();
+        ui::ParameterRow* sad = panel->row("sad.window");
+        QVERIFY(sad->inactive());
+        QVERIFY(!sad->slider()->isEnabled());
+        QVERIFY(sad->toolTip().contains("now stereo.algorithm census"));
+        QVERIFY(!panel->row("census.window")->inactive());
+        QTRY_VERIFY_WITH_TIMEOUT(panel->row("threshold.manual_speed_mps")->inactive(), 10000);
+        QVERIFY(panel->row("threshold.manual_speed_mps")->toolTip().contains("telemetry"));
+        config::PipelineConfig next = engine.config();
+        next.stereo.algorithm = stereo::Algorithm::Sad;
+        QVERIFY(window.applyChange(next, "test"));
+        QVERIFY(!sad->inactive());
+        QVERIFY(panel->row("census.window")->inactive());
+    }
+
     void nominalCalibrationIsShownAndNotExported() {
         // A pair without calibration: a persistent warning says the depths are nominal, and no bundle is made of
         // it; the same pair with its calibration (parallax --calibration) clears the warning.

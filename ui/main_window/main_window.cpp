@@ -581,6 +581,8 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_lastShownMs = now;
     const auto* runner = m_engine.runner();
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
+    m_panel->setRuntimeReason("threshold.manual_speed_mps",
+                              r->speedFromTelemetry ? QString("the clip's telemetry gives the speed (%1 m/s)").arg(r->speedMps, 0, 'f', 1) : QString());
     m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));

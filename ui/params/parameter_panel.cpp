@@ -205,6 +205,16 @@ int ParameterRow::sliderPositionOf(const param::Value& value) const {
     return a;
 }
 
+void ParameterRow::setInactive(const QString& reason) {
+    if (reason == m_inactiveReason) return;
+    m_inactiveReason = reason;
+    const QString tip = QString::fromStdString(m_entry.info.key + ": " + m_entry.info.help);
+    setToolTip(reason.isEmpty() ? tip : "Does nothing now: " + reason + "\n" + tip);
+    m_label->setEnabled(reason.isEmpty());
+    if (m_editor) m_editor->setEnabled(reason.isEmpty());
+    if (m_slider) m_slider->setEnabled(reason.isEmpty());
+}
+
 void ParameterRow::show(const param::Value& value, bool modified) {
     m_updating = true;
     if (auto* box = qobject_cast<QCheckBox*>(m_editor)) box->setChecked(std::get<bool>(value));
@@ -266,7 +276,19 @@ void ParameterPanel::setConfig(const config::PipelineConfig& config) {
     for (const auto& [key, row] : m_rows) {
         const auto& e = row->entry();
         row->show(e.get(config), e.get(config) != e.get(m_reference));
+        // From the registry's appliesWhen, or what the running frames say (a telemetry speed overrides the manual one).
+        const auto reason = config::Registry::instance().inactiveReason(e, config);
+        const auto runtime = m_runtimeReasons.find(key);
+        row->setInactive(reason ? QString::fromStdString(*reason) : runtime != m_runtimeReasons.end() ? runtime->second : QString());
     }
+}
+
+void ParameterPanel::setRuntimeReason(const std::string& key, const QString& reason) {
+    const auto it = m_runtimeReasons.find(key);
+    if (reason.isEmpty() ? it == m_runtimeReasons.end() : (it != m_runtimeReasons.end() && it->second == reason)) return;
+    if (reason.isEmpty()) m_runtimeReasons.erase(key);
+    else m_runtimeReasons[key] = reason;
+    setConfig(m_config);
 }
 
 void ParameterPanel::setReference(const config::PipelineConfig& reference) {

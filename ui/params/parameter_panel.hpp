@@ -28,6 +28,8 @@ public:
     void setConfig(const config::PipelineConfig& config);
     /// Values the modified markers compare against.
     void setReference(const config::PipelineConfig& reference);
+    /// A key made void by what the running frames say, not by the config (empty reason: it applies again).
+    void setRuntimeReason(const std::string& key, const QString& reason);
     const config::PipelineConfig& config() const { return m_config; }
     /// The row of a registry key (tests, scripting); nullptr when unknown.
     ParameterRow* row(const std::string& key) const;
@@ -45,6 +47,7 @@ private:
     config::PipelineConfig m_reference;
     std::map<std::string, ParameterRow*> m_rows;
     std::map<std::string, QWidget*> m_groups;
+    std::map<std::string, QString> m_runtimeReasons;
     QLineEdit* m_search = nullptr;
 };
 
@@ -54,6 +57,9 @@ class ParameterRow : public QWidget {
 public:
     ParameterRow(const config::Entry& entry, QWidget* parent);
     void show(const param::Value& value, bool modified);
+    /// Greys the row while its key does nothing, with the reason first in the tooltip (empty: it applies).
+    void setInactive(const QString& reason);
+    bool inactive() const { return !m_inactiveReason.isEmpty(); }
     const config::Entry& entry() const { return m_entry; }
     /// Slider position range and the value at a position (registry steps, odd-only kept odd).
     int sliderPositions() const;
@@ -69,6 +75,7 @@ Q_SIGNALS:
 private:
     const config::Entry& m_entry;
     QLabel* m_label = nullptr;
+    QString m_inactiveReason;
     QWidget* m_editor = nullptr;  ///< spin box, check box or combo
     QSlider* m_slider = nullptr;
     bool m_updating = false;

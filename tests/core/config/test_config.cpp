@@ -57,6 +57,31 @@ TEST(Registry, EveryMetadataValueIsUsed) {
     EXPECT_EQ(policies, (std::set<param::Apply>{param::Apply::Live, param::Apply::OnRelease}));
 }
 
+// Issue 17: keys that do nothing in the current state are said to; the conditions name real keys and values.
+TEST(Registry, AppliesWhenNamesRealKeysAndSaysWhyAKeyDoesNothing) {
+    const auto& reg = Registry::instance();
+    for (const auto& e : reg.entries())
+        for (const auto& c : e.info.appliesWhen) {
+            const Entry* other = reg.find(c.key);
+            ASSERT_NE(other, nullptr) << e.info.key << " depends on unknown " << c.key;
+            for (const auto& v : c.values) {
+                PipelineConfig probe;
+                EXPECT_TRUE(reg.setFromText(probe, c.key + "=" + v)) << e.info.key << ": " << c.key << " has no value " << v;
+            }
+        }
+    PipelineConfig census;  // the default matcher
+    ASSERT_EQ(census.stereo.algorithm, stereo::Algorithm::Census);
+    const auto sad = reg.inactiveReason(*reg.find("sad.window"), census);
+    ASSERT_TRUE(sad);
+    EXPECT_EQ(*sad, "only with stereo.algorithm sad (now stereo.algorithm census)");
+    EXPECT_FALSE(reg.inactiveReason(*reg.find("census.window"), census));
+    PipelineConfig off = census;
+    off.guided.enabled = false;
+    EXPECT_TRUE(reg.inactiveReason(*reg.find("guided.epsilon"), off));
+    EXPECT_FALSE(reg.inactiveReason(*reg.find("guided.enabled"), off));
+    EXPECT_FALSE(reg.inactiveReason(*reg.find("stereo.num_disparities"), off));
+}
+
 TEST(Registry, GetAndSetReachTheStructFields) {
     PipelineConfig c;
     ASSERT_TRUE(Registry::instance().set(c, "stereo.num_disparities", param::Value{96LL}).isOk());

@@ -21,31 +21,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A clip of `frames` frames at 10 frames/s and a bundle for it, once per test binary.
+/// A 12-frame clip at 10 frames/s and a bundle for it, in the test's own folder (ctest runs the tests in parallel
+/// processes: a shared folder would be written by two at once).
 struct Bench {
     std::string clip, bundle;
 };
-const Bench& bench() {
-    static const Bench b = [] {
-        Bench out;
-        // Beside the tests' own scratch folders (each test's is wiped when it asks for it).
-        const std::string dir = (fs::path(test::scratchDir()).parent_path() / "flight_runtime_bench").string();
-        out.clip = dir + "/clip";
-        out.bundle = dir + "/bundle";
-        sim::SceneSpec spec;
-        spec.frames = 12;
-        EXPECT_TRUE(sim::writeClip(spec, out.clip).isOk());
-        config::PipelineConfig cfg;
-        EXPECT_TRUE(deploy::writeBundle(out.bundle, cfg, sim::calibrationOf(spec), "test").isOk());
-        return out;
-    }();
-    return b;
+Bench makeBench(const std::string& dir) {
+    Bench out{dir + "/clip", dir + "/bundle"};
+    sim::SceneSpec spec;
+    spec.frames = 12;
+    const Status clip = sim::writeClip(spec, out.clip);
+    EXPECT_TRUE(clip.isOk()) << clip.message();
+    const Status bundle = deploy::writeBundle(out.bundle, config::PipelineConfig{}, sim::calibrationOf(spec), "test");
+    EXPECT_TRUE(bundle.isOk()) << bundle.message();
+    return out;
 }
 
 }  // namespace
 
 TEST(Flight, AFlightControllerHearsEveryFrameAndItsRangeSensorIsUsed) {
-    const Bench& b = bench();
+    const Bench b = makeBench(test::scratchDir());
     const int port = test::freeLoopbackUdpPort();
     ASSERT_GT(port, 0);
     auto fc = mavlink::openListener("udp:127.0.0.1:" + std::to_string(port));  // the flight controller
@@ -111,7 +106,7 @@ TEST(Flight, AFlightControllerHearsEveryFrameAndItsRangeSensorIsUsed) {
 }
 
 TEST(Flight, StopEndsALoopingFlightAndJoinsItsThreads) {
-    const Bench& b = bench();
+    const Bench b = makeBench(test::scratchDir());
     flight::FlightSettings settings;
     settings.heads = {{b.bundle, "sample:" + b.clip}, {b.bundle, "sample:" + b.clip}};  // two heads, no link
     settings.loop = true;
@@ -136,8 +131,8 @@ TEST(Flight, StopEndsALoopingFlightAndJoinsItsThreads) {
 }
 
 TEST(Flight, AFlightThatCannotStartLeavesNothingBehind) {
-    const Bench& b = bench();
     const std::string scratch = test::scratchDir();
+    const Bench b = makeBench(scratch);
     const std::string record = scratch + "/never";
     flight::FlightSettings settings;
     settings.heads = {{b.bundle, "sample:" + b.clip}, {b.bundle, "seq:/nonexistent/a_*.png,/nonexistent/b_*.png"}};
