@@ -43,7 +43,7 @@ struct GroundParams {
                     "refits it robustly (holds on real roads and floors); hough is the design's Canny + leftmost edge + Hough "
                     "(the blur, Canny and Hough settings below apply to it only).")
               .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}));
-        v(&GroundParams::minRows, Spec<int>("ground.min_rows").appliesWhen("ground.enabled", {"true"}).label("Profile support").unit("rows")
+        v(&GroundParams::minRows, Spec<int>("ground.min_rows").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"densest"}).label("Profile support").unit("rows")
               .help("Image rows whose densest disparities must lie on the profile (within 1.5 px) for it to be accepted "
                     "(densest fit).").range(3, 4000));
         v(&GroundParams::blurSigma, Spec<double>("ground.blur_sigma").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("V-disparity blur").unit("px")
@@ -57,7 +57,7 @@ struct GroundParams {
         v(&GroundParams::minSlope, Spec<double>("ground.min_slope").appliesWhen("ground.enabled", {"true"}).label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
               .range(0.0, 10.0).step(0.005));
-        v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").appliesWhen("ground.enabled", {"true"}).label("Farthest perception").unit("m")
+        v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
               .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5));
         v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").appliesWhen("ground.enabled", {"true"}).label("Road judged by")
               .help("height: a pixel is road when its height above the fitted ground is within the road height plus the matching "

@@ -102,15 +102,18 @@ private Q_SLOTS:
         auto shownIs = [&](std::int64_t i) { return window.currentResult() && window.currentResult()->index == i; };
         window.activateWindow();  // window shortcuts need the active window
         QVERIFY(QTest::qWaitForWindowActive(&window));
-        QTest::keyClick(&window, Qt::Key_Right);
+        // What the user's key reaches first: the focus widget (a view at start, not an edit that would keep it).
+        auto focused = [&]() -> QWidget* { return QApplication::focusWidget() ? QApplication::focusWidget() : &window; };
+        QVERIFY2(!qobject_cast<QLineEdit*>(focused()), "an edit has the focus at start");
+        QTest::keyClick(focused(), Qt::Key_Right);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(2), 10000);
-        QTest::keyClick(&window, Qt::Key_End);
+        QTest::keyClick(focused(), Qt::Key_End);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(3), 10000);
-        QTest::keyClick(&window, Qt::Key_Home);
+        QTest::keyClick(focused(), Qt::Key_Home);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
-        QTest::keyClick(&window, Qt::Key_Right);
+        QTest::keyClick(focused(), Qt::Key_Right);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(1), 10000);
-        QTest::keyClick(&window, Qt::Key_Left);
+        QTest::keyClick(focused(), Qt::Key_Left);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
         // A focused parameter slider keeps its arrows: the parameter moves, the frame stays.
         ui::ParameterRow* row = window.parameterPanel()->row("guided.epsilon");
@@ -168,6 +171,7 @@ private Q_SLOTS:
             auto* topDown = window.findChild<QDockWidget*>("view.topdown");
             topDown->toggleViewAction()->trigger();  // hide
             QVERIFY(!topDown->isVisible());
+            QTest::qWait(50);  // an event-loop pass while hidden, as for a user
             topDown->toggleViewAction()->trigger();  // show again
             QTRY_VERIFY(!topDown->visibleRegion().isEmpty());
         }

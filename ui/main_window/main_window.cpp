@@ -89,6 +89,7 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     m_panel->setReference(m_loaded);
     resize(1500, 900);
     m_defaultLayout = saveState(kLayoutVersion);  // what View > Reset layout returns to
+    m_leftView->setFocus();  // not the parameter filter: the arrows, Home and End step the clip from the start
 }
 
 void MainWindow::saveLayout(QSettings& settings) const {
@@ -270,7 +271,7 @@ void MainWindow::buildActions() {
         view->addAction(d->toggleViewAction());
         // A view brought back from the menu comes to the front of its tabs, not hidden behind another.
         connect(d->toggleViewAction(), &QAction::triggered, d, [d](bool shown) {
-            if (shown) d->raise();
+            if (shown) QTimer::singleShot(0, d, [d] { d->raise(); });  // once its tab is back (the next layout pass)
         });
     }
     view->addSeparator();
@@ -582,7 +583,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     const auto* runner = m_engine.runner();
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
     m_panel->setRuntimeReason("threshold.manual_speed_mps",
-                              r->speedFromTelemetry ? QString("the clip's telemetry gives the speed (%1 m/s)").arg(r->speedMps, 0, 'f', 1) : QString());
+                              r->speedFromTelemetry ? QString("the clip's telemetry gives the speed") : QString());
     m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));

@@ -14,6 +14,7 @@ MessageLog::MessageLog(QWidget* parent) : QWidget(parent) {
     m_text->setReadOnly(true);
     m_text->setLineWrapMode(QPlainTextEdit::WidgetWidth);
     m_text->setPlaceholderText("Warnings and errors appear here, whole, as they come.");
+    m_text->setMaximumBlockCount(kMaxEntries * 4);  // an error every frame must not grow it without end
     layout->addWidget(m_text, 1);
     auto* clearButton = new QPushButton("Clear", this);
     connect(clearButton, &QPushButton::clicked, this, &MessageLog::clear);
@@ -24,6 +25,7 @@ void MessageLog::add(Severity severity, const QString& message) {
     const char* label = severity == Severity::Error ? "error" : severity == Severity::Warning ? "warning" : "info";
     const QString entry = QDateTime::currentDateTime().toString("HH:mm:ss") + "  " + label + ": " + message;
     m_entries << entry;
+    if (m_entries.size() > kMaxEntries) m_entries.removeFirst();
     m_text->appendPlainText(entry);
     if (severity != Severity::Info) Q_EMIT countChanged(++m_warningsAndErrors);
 }

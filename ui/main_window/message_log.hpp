@@ -14,6 +14,7 @@ class MessageLog : public QWidget {
 public:
     enum class Severity { Info, Warning, Error };
     explicit MessageLog(QWidget* parent = nullptr);
+    static constexpr int kMaxEntries = 1000;  ///< the oldest go first
 
     void add(Severity severity, const QString& message);
     void clear();

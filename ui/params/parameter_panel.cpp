@@ -56,8 +56,10 @@ public:
                 event->ignore();  // not claimed by the editor: the window's Undo/Redo shortcut fires
                 return true;
             }
-            // The arrows, Home and End step through the clip everywhere else; a focused editor keeps them.
-            switch (key->key()) {
+            // The arrows, Home and End step through the clip everywhere else; a focused number editor keeps them (a
+            // check box or a list has no use for them: there they step the clip too).
+            const bool numberEditor = qobject_cast<QAbstractSpinBox*>(watched) || qobject_cast<QAbstractSlider*>(watched);
+            if (numberEditor) switch (key->key()) {
                 case Qt::Key_Left:
                 case Qt::Key_Right:
                 case Qt::Key_Up:
@@ -209,7 +211,11 @@ void ParameterRow::setInactive(const QString& reason) {
     if (reason == m_inactiveReason) return;
     m_inactiveReason = reason;
     const QString tip = QString::fromStdString(m_entry.info.key + ": " + m_entry.info.help);
-    setToolTip(reason.isEmpty() ? tip : "Does nothing now: " + reason + "\n" + tip);
+    const QString shown = reason.isEmpty() ? tip : "Does nothing now: " + reason + "\n" + tip;
+    setToolTip(shown);
+    // A disabled editor still shows its own tooltip: it must say why too.
+    if (m_editor) m_editor->setToolTip(shown);
+    if (m_slider) m_slider->setToolTip(shown);
     m_label->setEnabled(reason.isEmpty());
     if (m_editor) m_editor->setEnabled(reason.isEmpty());
     if (m_slider) m_slider->setEnabled(reason.isEmpty());
@@ -288,7 +294,11 @@ void ParameterPanel::setRuntimeReason(const std::string& key, const QString& rea
     if (reason.isEmpty() ? it == m_runtimeReasons.end() : (it != m_runtimeReasons.end() && it->second == reason)) return;
     if (reason.isEmpty()) m_runtimeReasons.erase(key);
     else m_runtimeReasons[key] = reason;
-    setConfig(m_config);
+    // Only this row: refreshing every row would overwrite a number being typed into another spin box.
+    const auto row = m_rows.find(key);
+    if (row == m_rows.end()) return;
+    const auto configReason = config::Registry::instance().inactiveReason(row->second->entry(), m_config);
+    row->second->setInactive(configReason ? QString::fromStdString(*configReason) : reason);
 }
 
 void ParameterPanel::setReference(const config::PipelineConfig& reference) {

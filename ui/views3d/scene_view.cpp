@@ -117,6 +117,7 @@ struct SceneView::Scene {
     std::vector<cloud::ColoredPoint> points;
     std::int64_t cloudFrame = -1;
     std::uint64_t cloudGeneration = 0;  ///< the config generation of the result the cloud was built from
+    pipeline::FrameResultPtr cloudResult, buildingResult;  ///< the result itself: another source restarts generations
     int visibleSpheres = 0, regions = 0;
     double groundY = 0;
     QFutureWatcher<std::vector<cloud::ColoredPoint>> builder;
@@ -202,6 +203,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         sc.points = sc.builder.result();
         sc.cloudFrame = sc.buildingFrame;
         sc.cloudGeneration = sc.buildingGeneration;
+        sc.cloudResult = std::move(sc.buildingResult);
         vtkNew<vtkPoints> pts;
         vtkNew<vtkCellArray> verts;
         vtkNew<vtkUnsignedCharArray> colours;
@@ -287,7 +289,7 @@ void SceneView::refresh() {
         m_presetApplied = true;
     }
     // The same frame again after a parameter change is another cloud (it was left stale on a paused frame).
-    if (m_result->index != m_scene->cloudFrame || m_result->configGeneration != m_scene->cloudGeneration) requestCloud();
+    if (m_result != m_scene->cloudResult && m_result != m_scene->buildingResult) requestCloud();
     requestRender();
 }
 
@@ -306,6 +308,7 @@ void SceneView::requestCloud() {
     pipeline::FrameResultPtr r = m_result;
     m_scene->buildingFrame = r->index;
     m_scene->buildingGeneration = r->configGeneration;
+    m_scene->buildingResult = r;
     m_scene->builder.setFuture(QtConcurrent::run([r, options] { return cloud::buildCloud(r->points, r->rectifiedLeft, options); }));
 }
 
