@@ -1,13 +1,8 @@
 // parallax-cli fly: runs exported bundles on live (or recorded) sources, one stereo head each, and tells the flight
 // controller where the obstacles are over MAVLink; reads range sensors and speed back from it.
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
-#include <map>
 #include <mutex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 

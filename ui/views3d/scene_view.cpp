@@ -115,14 +115,13 @@ struct SceneView::Scene {
     std::vector<vtkSmartPointer<vtkActor>> spheres;
     std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> labels;
     std::vector<cloud::ColoredPoint> points;
-    std::int64_t cloudFrame = -1;
-    std::uint64_t cloudGeneration = 0;  ///< the config generation of the result the cloud was built from
-    pipeline::FrameResultPtr cloudResult, buildingResult;  ///< the result itself: another source restarts generations
+    /// The results the cloud shows and is being built from: the result itself, not its index or generation (the same
+    /// frame again after a parameter change is another cloud, and another source starts its generations again).
+    pipeline::FrameResultPtr cloudResult, buildingResult;
+    std::int64_t cloudFrame() const { return cloudResult ? cloudResult->index : -1; }
     int visibleSpheres = 0, regions = 0;
     double groundY = 0;
     QFutureWatcher<std::vector<cloud::ColoredPoint>> builder;
-    std::int64_t buildingFrame = -1;
-    std::uint64_t buildingGeneration = 0;
 
     void growSpheres(std::size_t n) {
         while (spheres.size() < n) {
@@ -201,8 +200,6 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     connect(&s.builder, &QFutureWatcher<std::vector<cloud::ColoredPoint>>::finished, this, [this] {
         Scene& sc = *m_scene;
         sc.points = sc.builder.result();
-        sc.cloudFrame = sc.buildingFrame;
-        sc.cloudGeneration = sc.buildingGeneration;
         sc.cloudResult = std::move(sc.buildingResult);
         vtkNew<vtkPoints> pts;
         vtkNew<vtkCellArray> verts;
@@ -224,7 +221,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         m_building = false;
         updateInfo();
         requestRender();
-        Q_EMIT cloudShown(sc.cloudFrame);
+        Q_EMIT cloudShown(sc.cloudFrame());
         if (m_cloudWanted) requestCloud();
     });
 }
@@ -306,8 +303,6 @@ void SceneView::requestCloud() {
     options.voxelLeafM = static_cast<float>(m_voxel->value());
     options.maxRangeM = static_cast<float>(m_farthestM * 1.5);
     pipeline::FrameResultPtr r = m_result;
-    m_scene->buildingFrame = r->index;
-    m_scene->buildingGeneration = r->configGeneration;
     m_scene->buildingResult = r;
     m_scene->builder.setFuture(QtConcurrent::run([r, options] { return cloud::buildCloud(r->points, r->rectifiedLeft, options); }));
 }
@@ -381,7 +376,7 @@ void SceneView::updateInfo() {
     m_info->setText(QString("frame %1: %2 cloud points (of frame %3), %4 obstacle sphere(s), %5 blocked region(s)%6")
                         .arg(m_result->index)
                         .arg(s.points.size())
-                        .arg(s.cloudFrame)
+                        .arg(s.cloudFrame())
                         .arg(s.visibleSpheres)
                         .arg(s.regions)
                         .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off")));
@@ -437,7 +432,7 @@ Status SceneView::saveCloud(const QString& path) const { return cloud::saveCloud
 std::size_t SceneView::cloudPointCount() const { return m_scene->points.size(); }
 int SceneView::sphereCount() const { return m_scene->visibleSpheres; }
 int SceneView::regionCount() const { return m_scene->regions; }
-std::int64_t SceneView::cloudFrame() const { return m_scene->cloudFrame; }
-std::uint64_t SceneView::cloudGeneration() const { return m_scene->cloudGeneration; }
+std::int64_t SceneView::cloudFrame() const { return m_scene->cloudFrame(); }
+std::uint64_t SceneView::cloudGeneration() const { return m_scene->cloudResult ? m_scene->cloudResult->configGeneration : 0; }
 
 }  // namespace parallax::ui
