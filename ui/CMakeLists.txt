@@ -4,6 +4,7 @@ add_library(parallax_ui STATIC
   views2d/mat_qimage.cpp views2d/mat_qimage.hpp
   views2d/image_view.cpp views2d/image_view.hpp
   views2d/stage_images.cpp views2d/stage_images.hpp
+  views2d/plot_axes.cpp views2d/plot_axes.hpp
   views2d/top_down_view.cpp views2d/top_down_view.hpp
   views2d/performance_view.cpp views2d/performance_view.hpp
   views2d/flight_link_view.cpp views2d/flight_link_view.hpp
@@ -12,13 +13,14 @@ add_library(parallax_ui STATIC
   views3d/scene_view.cpp views3d/scene_view.hpp
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
+  params/presets.cpp params/presets.hpp ${PROJECT_SOURCE_DIR}/resources/presets/presets.qrc
   tune/tune_panel.cpp tune/tune_panel.hpp
   main_window/main_window.cpp main_window/main_window.hpp main_window/file_actions.cpp
   main_window/message_log.cpp main_window/message_log.hpp)
 add_library(parallax::ui ALIAS parallax_ui)
-set_target_properties(parallax_ui PROPERTIES AUTOMOC ON)
+set_target_properties(parallax_ui PROPERTIES AUTOMOC ON AUTORCC ON)  # AUTORCC: the shipped presets
 target_include_directories(parallax_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(parallax_ui PUBLIC QT_NO_KEYWORDS)
+target_compile_definitions(parallax_ui PUBLIC QT_NO_KEYWORDS PRIVATE PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # Help's docs in a source build
 target_link_libraries(parallax_ui PUBLIC parallax::core Qt5::Widgets
   PRIVATE parallax_options opencv_imgproc parallax::cloud Qt5::Concurrent
           VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::RenderingFreeType VTK::RenderingAnnotation

@@ -20,11 +20,16 @@
 #include "main_window/main_window.hpp"
 #include "main_window/message_log.hpp"
 #include "params/parameter_panel.hpp"
+#include "params/presets.hpp"
+#include "config/config_io.hpp"
 #include "pipeline/clip_score.hpp"
 #include "sim/clip.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/compare_view.hpp"
 #include "views2d/image_view.hpp"
+#include "views2d/mat_qimage.hpp"
+#include "views2d/plot_axes.hpp"
+#include "views2d/stage_images.hpp"
 #include "views2d/flight_link_view.hpp"
 #include "flight/flight_messages.hpp"
 #include "views2d/timeline.hpp"
@@ -115,6 +120,11 @@ private Q_SLOTS:
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(1), 10000);
         QTest::keyClick(focused(), Qt::Key_Left);
         QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
+        // PgDn / PgUp: ten frames ahead or back, within the clip (4 frames here).
+        QTest::keyClick(focused(), Qt::Key_PageDown);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(3), 10000);
+        QTest::keyClick(focused(), Qt::Key_PageUp);
+        QTRY_VERIFY_WITH_TIMEOUT(shownIs(0), 10000);
         // A focused parameter slider keeps its arrows: the parameter moves, the frame stays.
         ui::ParameterRow* row = window.parameterPanel()->row("guided.epsilon");
         QVERIFY(row && row->slider());
@@ -128,12 +138,78 @@ private Q_SLOTS:
         QVERIFY(shownIs(0));
         // Help > Keyboard shortcuts lists what the actions say.
         const QString list = window.shortcutList().join("\n");
-        for (const char* expected : {"Space", "Right", "Home", "End", "Ctrl+Z", "Ctrl+B"})
+        for (const char* expected : {"Space", "Right", "Home", "End", "PgDown", "Ctrl+Z", "Ctrl+B"})
             QVERIFY2(list.contains(expected), expected);
+        // Help > First steps links into the documentation (the source tree's docs/ in this build).
+        const QString docs = ui::MainWindow::documentationDir();
+        QVERIFY2(QFileInfo::exists(docs + "/tuning.md"), qPrintable(docs));
+        const QString steps = ui::MainWindow::firstStepsHtml(docs);
+        QVERIFY(steps.contains(QUrl::fromLocalFile(docs + "/tuning.md").toString()));
+        QVERIFY(steps.contains("PgUp"));
+        QVERIFY(!ui::MainWindow::firstStepsHtml({}).contains("href"));  // nothing to link to: names only
         // Reset all says what it did.
         for (QAction* a : window.findChildren<QAction*>())
             if (a->text() == "Reset &all to defaults") a->trigger();
         QVERIFY(window.statusBar()->currentMessage().contains("reset"));
+    }
+
+    // Issue 17: presets. Shipped ones (resources/presets) and the user's own; applying one is one undo step and the
+    // modified markers then compare with it; a broken user preset changes nothing and is reported by file and line.
+    void presetsAreOneUndoStepAndTheReference() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        const QString userDir = QString(PARALLAX_UI_TEST_TMP) + "/presets";
+        QDir(userDir).removeRecursively();
+        window.presets() = ui::PresetLibrary(userDir);
+        openAndShow(window, 1);
+        if (QTest::currentTestFailed()) return;
+        QStringList shipped;
+        for (const ui::Preset& p : window.presets().list()) {
+            QVERIFY2(!p.description.isEmpty(), qPrintable(p.name));
+            const auto loaded = window.presets().load(p);
+            QVERIFY2(loaded.config, qPrintable(QString::fromStdString(loaded.report())));
+            QVERIFY2(config::crossCheck(*loaded.config).empty(), qPrintable(p.name));
+            if (p.shipped) shipped << p.name;
+        }
+        QCOMPARE(shipped, (QStringList{"accurate", "fast", "indoor", "road"}));
+
+        const int undoBefore = window.undoStack()->count();
+        QVERIFY(window.applyPreset("accurate"));
+        QCOMPARE(engine.config().stereo.algorithm, stereo::Algorithm::Sgm);
+        QCOMPARE(window.undoStack()->count(), undoBefore + 1);
+        QVERIFY(window.changesSinceLoaded().isEmpty());  // the preset is the reference now
+        auto modified = [&](const char* key) { return window.parameterPanel()->row(key)->findChild<QLabel*>()->text().endsWith(QString::fromUtf8("•")); };
+        QVERIFY(!modified("stereo.algorithm"));
+        QVERIFY(window.statusBar()->currentMessage().contains("preset accurate applied"));
+        window.undoStack()->undo();
+        QCOMPARE(engine.config().stereo.algorithm, stereo::Algorithm::Census);
+        QVERIFY(modified("stereo.algorithm"));  // differs from the preset, which is still the reference
+
+        // The user's own: saved, listed after the shipped ones, applied by name; names are checked.
+        config::PipelineConfig mine = engine.config();
+        mine.census.window = 5;
+        QVERIFY(window.applyChange(mine, "census.window = 5"));
+        QVERIFY(window.savePreset("my street", false));
+        QVERIFY(QFileInfo::exists(userDir + "/my street.yaml"));
+        QVERIFY(!window.savePreset("my street", false));  // not replaced without asking
+        QVERIFY(window.savePreset("my street", true));
+        QVERIFY(!window.savePreset("fast", true));          // a shipped name
+        QVERIFY(!window.savePreset("../escape", true));     // not a name
+        const auto list = window.presets().list();
+        QCOMPARE(list.back().name, QString("my street"));
+        QVERIFY(!list.back().shipped);
+        QVERIFY(window.applyPreset("road"));
+        QCOMPARE(engine.config().census.window, 9);
+        QVERIFY(window.applyPreset("my street"));
+        QCOMPARE(engine.config().census.window, 5);
+
+        // A broken user preset: nothing applied, the problem named by file and line.
+        { std::ofstream(userDir.toStdString() + "/broken.yaml") << "# broken\nschema_version: 1\ncensus:\n  window: 4\n"; }
+        const config::PipelineConfig before = engine.config();
+        QVERIFY(!window.applyPreset("broken"));
+        QVERIFY(config::Registry::instance().differences(before, engine.config()).empty());
+        QVERIFY2(window.messageLog()->entries().join("\n").contains("broken.yaml:4"), qPrintable(window.messageLog()->entries().join("\n")));
+        QVERIFY(!window.applyPreset("no such preset"));
     }
 
     // Issue 17: no reset layout, docks did not remember their place, a dock brought back stayed behind its tabs.
@@ -351,8 +427,19 @@ private Q_SLOTS:
         // U-disparity: one column per image column, stretched rows of the matcher's disparities.
         auto* udisp = qobject_cast<ui::ImageView*>(window.findChild<QDockWidget*>("view.udisparity")->widget());
         QVERIFY(udisp);
-        QCOMPARE(udisp->image().width(), r->disparity.disparity16.cols);
-        QVERIFY(udisp->image().height() >= r->disparity.numDisparities);
+        // Framed with axes: wider than the image's columns (tick numbers on the left) and taller than its disparities.
+        QVERIFY(udisp->image().width() > r->disparity.disparity16.cols);
+        QVERIFY(udisp->image().height() > r->disparity.numDisparities);
+        QCOMPARE(ui::niceTickStep(20, 5), 5.0);
+        QCOMPARE(ui::niceTickStep(7.3, 5), 2.0);
+        QCOMPARE(ui::niceTickStep(0.9, 4), 0.5);
+        // Sensor cones only for the sensors that gave a reading: a scene without range sensors shows none.
+        QVERIFY(!r->culling.empty());  // the sample carries an ultrasonic and a ToF track
+        const QImage plain = ui::toQImage(r->rectifiedLeft).convertToFormat(QImage::Format_RGB32);
+        QVERIFY(ui::withSensorCones(plain, *r, engine.config()) != plain);
+        pipeline::FrameResult noSensors = *r;
+        noSensors.culling.clear();
+        QCOMPARE(ui::withSensorCones(plain, noSensors, engine.config()), plain);
     }
 
     void threeDViewShowsCloudSpheresAndRegions() {
@@ -493,6 +580,24 @@ private Q_SLOTS:
         QCOMPARE(d.uri(), QString("sample:?calibration=/c.yaml"));
         // Every composed URI parses as the engine reads it.
         QVERIFY(capture::parseSourceUri(d.uri().toStdString()).isOk());
+        // The sequence page takes a timestamps file (instead of a frame rate).
+        d.pages()->setCurrentIndex(2);
+        QTest::keyClicks(d.field("seq.timestamps"), "/data/times.csv");
+        QCOMPARE(d.uri(), QString("seq:/data/l,/data/r?timestamps=/data/times.csv&calibration=/c.yaml"));
+        QVERIFY(capture::parseSourceUri(d.uri().toStdString()).isOk());
+
+        // Opened on the source in use, the dialog shows its page filled in, and the URI is left as it was.
+        const QString current = "seq:/k/I1_*.png,/k/I2_*.png?timestamps=/k/t.csv&calibration=/k/calib.txt";
+        ui::OpenSourceDialog again(current);
+        QCOMPARE(again.pages()->currentIndex(), 2);
+        QCOMPARE(again.field("seq.left")->text(), QString("/k/I1_*.png"));
+        QCOMPARE(again.field("seq.right")->text(), QString("/k/I2_*.png"));
+        QCOMPARE(again.field("seq.timestamps")->text(), QString("/k/t.csv"));
+        QCOMPARE(again.field("calibration")->text(), QString("/k/calib.txt"));
+        QCOMPARE(again.uri(), current);
+        ui::OpenSourceDialog pair("pair:/a.png,/b.png");
+        QCOMPARE(pair.pages()->currentIndex(), 1);
+        QCOMPARE(pair.field("pair.right")->text(), QString("/b.png"));
     }
 
     void openedSourcesBecomeRecentAndAMissingCameraIsAnError() {

@@ -1,6 +1,14 @@
 #include "main_window/main_window.hpp"
 
 #include <QDateTime>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QTextBrowser>
+#include <QVBoxLayout>
+#include <QDesktopServices>
+#include <QDir>
+#include <QLineEdit>
+#include <QUrl>
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QFileDialog>
@@ -58,6 +66,19 @@ private:
     config::PipelineConfig m_before, m_after;
     bool m_alreadyApplied = true;
 };
+
+namespace {
+/// Help > Documentation: the files shipped in the package's doc folder (and the source tree's docs/).
+const std::pair<const char*, const char*> kDocumentation[] = {
+    {"../README.md", "README: quick start and opening the public datasets"},
+    {"tuning.md", "Tuning: presets, the Tune dock, sweeps"},
+    {"parameters.md", "Every parameter"},
+    {"quality.md", "Quality: accuracy on real and synthetic scenes"},
+    {"benchmarks.md", "Benchmarks"},
+    {"drone.md", "The drone: bundles, fly, MAVLink"},
+    {"architecture.md", "Architecture"},
+};
+}  // namespace
 
 MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(parent), m_engine(engine) {
     setWindowTitle("Parallax");
@@ -266,6 +287,31 @@ void MainWindow::buildActions() {
             statusBar()->showMessage(QString("reset %1 key(s) to their defaults (Edit > Undo brings them back)").arg(changed), 8000);
     });
 
+    QMenu* presets = menuBar()->addMenu("&Presets");
+    presets->setToolTipsVisible(true);
+    connect(presets, &QMenu::aboutToShow, this, [this, presets] {
+        presets->clear();
+        for (const Preset& p : m_presets.list()) {
+            QAction* a = presets->addAction(p.shipped ? p.name : p.name + "  (yours)", this, [this, name = p.name] { applyPreset(name); });
+            a->setToolTip(p.description.isEmpty() ? p.path : p.description);
+            a->setStatusTip(a->toolTip());
+        }
+        presets->addSeparator();
+        presets->addAction("&Save current as preset...", this, [this] {
+            bool ok = false;
+            const QString name = QInputDialog::getText(this, "Save as preset", "Preset name:", QLineEdit::Normal, {}, &ok).trimmed();
+            if (!ok || name.isEmpty()) return;
+            const bool replace = m_presets.userPresetExists(name) &&
+                                 QMessageBox::question(this, "Save as preset", "Replace your preset '" + name + "'?") == QMessageBox::Yes;
+            if (m_presets.userPresetExists(name) && !replace) return;
+            savePreset(name, replace);
+        });
+        presets->addAction("Open the presets &folder", this, [this] {
+            QDir().mkpath(m_presets.userDir());
+            QDesktopServices::openUrl(QUrl::fromLocalFile(m_presets.userDir()));
+        });
+    });
+
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) {
         view->addAction(d->toggleViewAction());
@@ -289,6 +335,7 @@ void MainWindow::buildActions() {
     m_playAction->setCheckable(true);
     m_playAction->setChecked(true);
     m_playAction->setShortcut(Qt::Key_Space);
+    m_playAction->setToolTip("Play or pause (Space)");
     connect(m_playAction, &QAction::toggled, this, [this](bool playing) {
         m_playAction->setText(playing ? "Pause" : "Play");
         m_engine.setPlaying(playing);
@@ -318,6 +365,18 @@ void MainWindow::buildActions() {
     connect(last, &QAction::triggered, this, [this] {
         if (const qint64 n = seekableFrameCount(); n > 0) showFramePaused(n - 1);
     });
+    // PgUp / PgDn: ten frames back or ahead, paused (review a clip faster than frame by frame).
+    QAction* back10 = new QAction("Back 10 frames", this);
+    back10->setShortcut(Qt::Key_PageUp);
+    connect(back10, &QAction::triggered, this, [this] {
+        if (m_current && seekableFrameCount() > 0) showFramePaused(std::max<qint64>(0, m_current->index - 10));
+    });
+    QAction* ahead10 = new QAction("Ahead 10 frames", this);
+    ahead10->setShortcut(Qt::Key_PageDown);
+    connect(ahead10, &QAction::triggered, this, [this] {
+        if (const qint64 n = seekableFrameCount(); m_current && n > 0) showFramePaused(std::min<qint64>(n - 1, m_current->index + 10));
+    });
+    addActions({back10, ahead10});
     QAction* loop = bar->addAction("Loop");
     loop->setCheckable(true);
     loop->setChecked(true);
@@ -364,6 +423,19 @@ void MainWindow::buildActions() {
         box.setTextFormat(Qt::RichText);
         box.exec();
     }, QKeySequence::HelpContents);
+    help->addAction("&First steps", this, &MainWindow::showFirstSteps);
+    QMenu* docs = help->addMenu("&Documentation");
+    connect(docs, &QMenu::aboutToShow, this, [this, docs] {
+        docs->clear();
+        const QString dir = documentationDir();
+        if (dir.isEmpty()) {
+            docs->addAction("(not installed: see README.md and docs/ beside the source)")->setEnabled(false);
+            return;
+        }
+        for (const auto& [docFile, title] : kDocumentation)
+            if (QFileInfo::exists(dir + "/" + docFile))
+                docs->addAction(title, this, [path = dir + "/" + docFile] { QDesktopServices::openUrl(QUrl::fromLocalFile(path)); });
+    });
     help->addAction("&About Parallax", this, [this] {
         QMessageBox::about(this, "About Parallax",
                            QString("<b>Parallax %1</b><p>Stereo-vision obstacle detection for drones: tune it here, run it with "
@@ -371,6 +443,56 @@ void MainWindow::buildActions() {
                                    "<p>Documentation: README.md and docs/ beside the source, <tt>man parallax-cli</tt> where installed.</p>")
                                .arg(QApplication::applicationVersion()));
     });
+}
+
+QString MainWindow::documentationDir() {
+    // Installed: PREFIX/share/doc/parallax/docs beside PREFIX/bin; a build run from the source tree: its docs/.
+    const QString installed = QCoreApplication::applicationDirPath() + "/../share/doc/parallax/docs";
+    if (QFileInfo::exists(installed + "/tuning.md")) return QDir(installed).canonicalPath();
+#ifdef PARALLAX_SOURCE_DIR
+    if (QFileInfo::exists(PARALLAX_SOURCE_DIR "/docs/tuning.md")) return QStringLiteral(PARALLAX_SOURCE_DIR "/docs");
+#endif
+    return {};
+}
+
+void MainWindow::showFirstSteps() {
+    QDialog dialog(this);
+    dialog.setWindowTitle("First steps");
+    auto* text = new QTextBrowser(&dialog);
+    text->setOpenExternalLinks(false);
+    connect(text, &QTextBrowser::anchorClicked, this, [](const QUrl& url) { QDesktopServices::openUrl(url); });
+    text->setHtml(firstStepsHtml(documentationDir()));
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close, &dialog);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    auto* layout = new QVBoxLayout(&dialog);
+    layout->addWidget(text);
+    layout->addWidget(buttons);
+    dialog.resize(640, 560);
+    dialog.exec();
+}
+
+QString MainWindow::firstStepsHtml(const QString& docsDir) {
+    auto link = [&](const QString& file, const QString& title) {
+        return docsDir.isEmpty() || !QFileInfo::exists(docsDir + "/" + file)
+                   ? "<i>" + title + "</i> (docs/" + file + ")"
+                   : "<a href=\"" + QUrl::fromLocalFile(docsDir + "/" + file).toString() + "\">" + title + "</a>";
+    };
+    return "<h3>First steps with Parallax</h3><ol>"
+           "<li><b>Open a source</b> (File &gt; Open source, Ctrl+O): <tt>sample:</tt> is the bundled flight; a clip folder, an "
+           "image pair, a sequence with its calibration, a camera or a stream work the same. Without a calibration the "
+           "yellow label says depths are not metres.</li>"
+           "<li><b>Watch the stages</b>: Left (spheres and sensor cones), Disparity (colour legend in px and m), Threshold, "
+           "Obstacles, Classes, V- and U-disparity, Top-down (regions, waypoint and the 72 sectors), 3D. Hover a view for "
+           "disparity, depth and class under the mouse.</li>"
+           "<li><b>Review</b>: Space plays and pauses, Left/Right (or , and .) step, PgUp/PgDn jump 10 frames, Home/End go "
+           "to the ends; Ctrl+B bookmarks, Ctrl+Left/Right jump between events and bookmarks.</li>"
+           "<li><b>Tune</b>: every slider of the Parameters panel is a registry key (its tooltip says what it does and, when "
+           "greyed, why it does nothing now). Ctrl+Z undoes any change; the Presets menu starts from fast, accurate, road "
+           "or indoor settings, and saves your own. The Tune dock searches keys over a clip; A/B compare shows two configs.</li>"
+           "<li><b>Deploy</b>: File &gt; Save config writes YAML for <tt>parallax-cli run --config</tt>; File &gt; Export drone "
+           "bundle writes what <tt>parallax-cli fly --bundle</tt> flies.</li></ol>"
+           "<p>More: " + link("../README.md", "README") + ", " + link("tuning.md", "tuning") + ", " + link("parameters.md", "every parameter") +
+           ", " + link("quality.md", "quality on real data") + ", " + link("drone.md", "the drone") + ".</p>";
 }
 
 QStringList MainWindow::shortcutList() const {
@@ -458,6 +580,35 @@ bool MainWindow::loadConfig(const QString& path) {
     m_loaded = *loaded.config;
     m_panel->setReference(m_loaded);
     statusBar()->showMessage("loaded " + path, 5000);
+    return true;
+}
+
+bool MainWindow::applyPreset(const QString& name) {
+    const auto all = m_presets.list();
+    const auto preset = std::find_if(all.begin(), all.end(), [&](const Preset& p) { return p.name == name; });
+    if (preset == all.end()) {
+        showError("no preset named '" + name + "' (shipped ones and those in " + m_presets.userDir() + ")");
+        return false;
+    }
+    const auto loaded = m_presets.load(*preset);
+    if (!loaded.config) {
+        showError("Preset '" + name + "' not applied (the config in force stays):\n" + QString::fromStdString(loaded.report()));
+        return false;
+    }
+    if (!applyChange(*loaded.config, "preset " + name)) return false;
+    m_loaded = *loaded.config;  // the modified markers now say what differs from the preset
+    m_panel->setReference(m_loaded);
+    const auto keys = config::Registry::instance().differences(config::PipelineConfig{}, m_loaded).size();
+    statusBar()->showMessage(QString("preset %1 applied: %2 key(s) differ from the defaults (Edit > Undo returns)").arg(name).arg(keys), 8000);
+    return true;
+}
+
+bool MainWindow::savePreset(const QString& name, bool replace) {
+    if (Status s = m_presets.save(name, m_engine.config(), replace); !s) {
+        showError("save preset: " + QString::fromStdString(s.message()));
+        return false;
+    }
+    statusBar()->showMessage("preset " + name + " saved in " + m_presets.userDir() + " (Presets menu)", 8000);
     return true;
 }
 

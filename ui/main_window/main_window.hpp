@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "engine/engine_bridge.hpp"
+#include "params/presets.hpp"
 
 namespace parallax::ui {
 
@@ -59,7 +60,12 @@ public:
     Result<QStringList> compareWithBundle(const QString& dir) const;
     /// Applies a bundle's config (undoable); refusals are shown.
     bool applyBundle(const QString& dir);
-    /// Keys whose values differ from the loaded file (or the defaults when none was loaded).
+    /// Applies a preset by name (shipped or the user's) as one undo step; the modified markers then compare with it.
+    bool applyPreset(const QString& name);
+    /// Saves the config in force as the user preset `name` (replace: overwrite a user preset of that name).
+    bool savePreset(const QString& name, bool replace);
+    PresetLibrary& presets() { return m_presets; }
+    /// Keys whose values differ from the loaded file or preset (or the defaults when none was loaded).
     QStringList changesSinceLoaded() const;
     /// Brings the view dock named `name` ("3d" or "view.3d") to the front; false when there is none.
     bool raiseView(const QString& name);
@@ -95,6 +101,10 @@ public:
     /// Every shortcut of the window with what it does, as table rows (Help > Keyboard shortcuts).
     QStringList shortcutList() const;
     QSlider* frameSlider() const { return m_frameSlider; }
+    /// Help > First steps: what to do in the first minutes, with links into the documentation folder.
+    static QString firstStepsHtml(const QString& docsDir);
+    /// The shipped documentation (PREFIX/share/doc/parallax, or the source tree's docs/); empty when neither exists.
+    static QString documentationDir();
 
 Q_SIGNALS:
     void frameExportFinished(bool ok, QString message);
@@ -113,6 +123,7 @@ private Q_SLOTS:
 
 private:
     qint64 seekableFrameCount() const;  ///< 0 for a live source
+    void showFirstSteps();
     void buildViews();
     void buildActions();
     void updateSourceControls();
@@ -159,7 +170,8 @@ private:
     std::atomic<bool> m_closing{false};  ///< tells a running frame export to stop
     QFuture<void> m_export;
     QUndoStack m_undo;
-    config::PipelineConfig m_loaded;       ///< the last loaded file (defaults before any)
+    config::PipelineConfig m_loaded;       ///< the last loaded file or preset (defaults before any)
+    PresetLibrary m_presets;
     config::PipelineConfig m_beforeDrag;   ///< config in force when the current slider drag started
     bool m_dragging = false;
     pipeline::FrameResultPtr m_current;

@@ -16,6 +16,7 @@
 #include <QToolButton>
 #include <QTreeWidget>
 #include <QVBoxLayout>
+#include <map>
 
 namespace parallax::ui {
 
@@ -60,7 +61,45 @@ OpenSourceDialog::OpenSourceDialog(const QString& current, QWidget* parent) : QD
     connect(m_pages, &QTabWidget::currentChanged, this, [this] { compose(); });
     connect(m_calibration, &QLineEdit::textEdited, this, [this] { compose(); });
     refreshDevices();
+    prefill(current);
     resize(720, 460);
+}
+
+void OpenSourceDialog::prefill(const QString& current) {
+    // The page of the source in use with its fields filled, so a change (another calibration, a timestamps file) is
+    // an edit of what is open, not a new form. Other kinds keep the URI line only.
+    m_uri->setText(current);  // the device scan composed the clip page's URI over it
+    const int colon = current.indexOf(':');
+    if (colon < 0) return;
+    const QString scheme = current.left(colon);
+    const QString rest = current.mid(colon + 1);
+    const int question = rest.indexOf('?');
+    const QString where = question < 0 ? rest : rest.left(question);
+    QStringList paths = where.split(',');
+    std::map<QString, QString> options;
+    for (const QString& option : (question < 0 ? QString() : rest.mid(question + 1)).split('&', Qt::SkipEmptyParts))
+        options[option.section('=', 0, 0)] = option.section('=', 1);
+    auto set = [this](const char* name, const QString& value) {
+        if (QLineEdit* f = field(name)) f->setText(value);
+    };
+    const QSignalBlocker block(m_pages);  // not composed while filling: the URI line keeps the text as it is
+    if (scheme == "sample") {
+        set("clip.dir", where);
+        m_pages->setCurrentIndex(0);
+    } else if (scheme == "pair" && paths.size() == 2) {
+        set("pair.left", paths[0]);
+        set("pair.right", paths[1]);
+        m_pages->setCurrentIndex(1);
+    } else if (scheme == "seq" && paths.size() == 2) {
+        set("seq.left", paths[0]);
+        set("seq.right", paths[1]);
+        set("seq.timestamps", options["timestamps"]);
+        if (!options["fps"].isEmpty()) m_seqFps->setValue(options["fps"].toInt());
+        m_pages->setCurrentIndex(2);
+    } else {
+        return;
+    }
+    m_calibration->setText(options["calibration"]);
 }
 
 QString OpenSourceDialog::uri() const { return m_uri->text().trimmed(); }
@@ -113,6 +152,9 @@ QWidget* OpenSourceDialog::sequencePage() {
     auto* form = new QFormLayout(page);
     form->addRow("Left folder", pathField("seq.left", true, page)->parentWidget());
     form->addRow("Right folder", pathField("seq.right", true, page)->parentWidget());
+    QLineEdit* times = pathField("seq.timestamps", false, page, "Frame times (*.csv *.txt);;All files (*)");
+    times->setPlaceholderText("optional: a frame,time_s CSV (else the frame rate below gives the times)");
+    form->addRow("Timestamps", times->parentWidget());
     m_seqFps = new QSpinBox(page);
     m_seqFps->setRange(1, 240);
     m_seqFps->setValue(10);
@@ -264,7 +306,8 @@ void OpenSourceDialog::compose() {
         case 2:
             if (text("seq.left").isEmpty() || text("seq.right").isEmpty()) return;
             uri = "seq:" + text("seq.left") + "," + text("seq.right");
-            if (m_seqFps->value() != 10) options << QString("fps=%1").arg(m_seqFps->value());
+            if (!text("seq.timestamps").isEmpty()) options << "timestamps=" + text("seq.timestamps");
+            else if (m_seqFps->value() != 10) options << QString("fps=%1").arg(m_seqFps->value());
             break;
         case 3: {
             if (text("video.file").isEmpty()) return;

@@ -52,6 +52,7 @@ private:
     QWidget* recentPage();
     QLineEdit* pathField(const QString& name, bool directory, QWidget* page, const QString& filter = {});
     void compose();
+    void prefill(const QString& current);
     void showFormats();
 
     QTabWidget* m_pages = nullptr;

@@ -2,6 +2,9 @@
 
 #include <QPainter>
 #include <algorithm>
+#include <cmath>
+
+#include "views2d/plot_axes.hpp"
 
 namespace parallax::ui {
 
@@ -36,7 +39,10 @@ void PerformanceView::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.fillRect(rect(), QColor(24, 24, 28));
     p.setPen(QColor(220, 220, 220));
-    p.drawText(6, 16, m_summary.isEmpty() ? QString("no frames yet") : m_summary);
+    // The summary wraps onto as many lines as the width needs (a single line was clipped in a narrow dock).
+    const QRect header = p.fontMetrics().boundingRect(QRect(6, 4, width() - 12, height()), Qt::TextWordWrap,
+                                                      m_summary.isEmpty() ? QString("no frames yet") : m_summary);
+    p.drawText(header, Qt::TextWordWrap, m_summary.isEmpty() ? QString("no frames yet") : m_summary);
     if (m_history.empty()) return;
     double peak = 1.0;
     for (const auto& h : m_history) {
@@ -44,25 +50,41 @@ void PerformanceView::paintEvent(QPaintEvent*) {
         for (double v : h) sum += v;
         peak = std::max(peak, sum);
     }
-    const QRectF chart(6, 24, width() - 140, height() - 30);
+    // A y axis in ms with round ticks; the top is the next tick above the slowest frame shown.
+    const int legendW = 132, axisW = p.fontMetrics().horizontalAdvance("000 ms") + 8;
+    const QRectF chart(axisW, header.bottom() + 10, std::max(40, width() - legendW - axisW - 8), std::max(30, height() - header.bottom() - 30));
+    const double step = niceTickStep(peak, std::max(2, static_cast<int>(chart.height() / 28)));
+    const double top = std::ceil(peak / step) * step;
+    p.setPen(QColor(70, 70, 80));
+    for (double v = 0; v <= top + 1e-9; v += step) {
+        const double y = chart.bottom() - v / top * chart.height();
+        p.drawLine(QPointF(chart.left(), y), QPointF(chart.right(), y));
+    }
     const double barW = chart.width() / static_cast<double>(kHistory);
     for (std::size_t f = 0; f < m_history.size(); ++f) {
         double y = chart.bottom();
         for (std::size_t s = 0; s < m_history[f].size(); ++s) {
-            const double h = m_history[f][s] / peak * chart.height();
+            const double h = m_history[f][s] / top * chart.height();
             p.fillRect(QRectF(chart.left() + f * barW, y - h, std::max(1.0, barW), h), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
             y -= h;
         }
     }
-    p.setPen(QColor(160, 160, 160));
-    p.drawText(QPointF(chart.left() + 2, chart.top() + 12), QString("%1 ms").arg(peak, 0, 'f', 1));
+    p.setPen(QColor(180, 180, 180));
+    for (double v = 0; v <= top + 1e-9; v += step) {
+        const double y = chart.bottom() - v / top * chart.height();
+        const QString t = QString("%1 ms").arg(v, 0, 'f', step < 1 ? 1 : 0);
+        p.drawText(QPointF(chart.left() - 6 - p.fontMetrics().horizontalAdvance(t), y + p.fontMetrics().ascent() / 2.0 - 1), t);
+    }
+    p.drawLine(chart.bottomLeft(), chart.topLeft());
+    p.drawText(QPointF(chart.left(), chart.bottom() + p.fontMetrics().ascent() + 4),
+               QString("processing time per frame by stage, the last %1 frames (newest on the right)").arg(kHistory));
     // Legend with the newest frame's value per stage.
     const auto& last = m_history.back();
     for (std::size_t s = 0; s < m_stages.size(); ++s) {
-        const double y = 36 + 14.0 * static_cast<double>(s);
-        p.fillRect(QRectF(width() - 128, y - 9, 10, 10), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
+        const double y = chart.top() + 12 + 14.0 * static_cast<double>(s);
+        p.fillRect(QRectF(width() - legendW, y - 9, 10, 10), QColor::fromHsv(static_cast<int>(s * 41 % 360), 180, 230));
         p.setPen(QColor(220, 220, 220));
-        p.drawText(QPointF(width() - 114, y), QString("%1 %2").arg(name(m_stages[s])).arg(s < last.size() ? last[s] : 0.0, 0, 'f', 2));
+        p.drawText(QPointF(width() - legendW + 14, y), QString("%1 %2 ms").arg(name(m_stages[s])).arg(s < last.size() ? last[s] : 0.0, 0, 'f', 2));
     }
 }
 

@@ -8,6 +8,7 @@
 #include "ground/ground.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "views2d/mat_qimage.hpp"
+#include "views2d/plot_axes.hpp"
 
 namespace parallax::ui {
 
@@ -92,27 +93,22 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
     // Narrow (d_max + 1 columns for h rows): stretched sideways so the profile is visible; x scaled by k below.
     const int k = std::max(1, grey.rows / std::max(1, grey.cols));
     QImage image = toQImage(grey).convertToFormat(QImage::Format_RGB32).scaled(grey.cols * k, grey.rows, Qt::IgnoreAspectRatio, Qt::FastTransformation);
-    QPainter p(&image);
-    p.setRenderHint(QPainter::Antialiasing);
-    QFont f = p.font();
-    f.setPixelSize(std::max(8, image.width() / 24));
-    p.setFont(f);
+    QString caption;
+    QColor captionColour(0, 220, 0);
     if (r.roadProfile) {
         // disparity = s1 * row + s0: from the row where it is 0 to the bottom row.
-        p.setPen(QPen(QColor(0, 220, 0), 1));
+        QPainter p(&image);
+        p.setRenderHint(QPainter::Antialiasing);
+        p.setPen(QPen(QColor(0, 220, 0), std::max(1, image.height() / 240)));
         const double s1 = r.roadProfile->s1, s0 = r.roadProfile->s0;
         const double top = s1 > 0 ? std::max(0.0, -s0 / s1) : 0.0;
         p.drawLine(QPointF(k * (s1 * top + s0), top), QPointF(k * (s1 * (image.height() - 1) + s0), image.height() - 1));
-        p.drawText(QPointF(4, image.height() - 6), QString("road: d = %1 v %2 %3  (T_s %4)")
-                                                     .arg(s1, 0, 'f', 4)
-                                                     .arg(s0 < 0 ? "-" : "+")
-                                                     .arg(std::abs(s0), 0, 'f', 2)
-                                                     .arg(minSlope));
+        caption = QString("road: d = %1 v %2 %3 px  (T_s %4)").arg(s1, 0, 'f', 3).arg(s0 < 0 ? "-" : "+").arg(std::abs(s0), 0, 'f', 1).arg(minSlope);
     } else {
-        p.setPen(QColor(255, 80, 80));
-        p.drawText(QPointF(4, image.height() - 6), QString("no road profile (no line steeper than T_s = %1)").arg(minSlope));
+        caption = QString("no road profile (no line steeper than T_s = %1)").arg(minSlope);
+        captionColour = QColor(255, 80, 80);
     }
-    return image;
+    return framedPlot(image, {"disparity d (px)", 0, 1.0 / k}, {"image row v", 0, 1}, caption, captionColour);
 }
 
 QImage uDisparityImage(const pipeline::FrameResult& r) {
@@ -122,22 +118,16 @@ QImage uDisparityImage(const pipeline::FrameResult& r) {
     // Short (d_max + 1 rows for w columns): stretched downwards; row d is drawn at k d.
     const int k = std::max(1, grey.cols / std::max(1, 2 * grey.rows));
     QImage image = toQImage(grey).convertToFormat(QImage::Format_RGB32).scaled(grey.cols, grey.rows * k, Qt::IgnoreAspectRatio, Qt::FastTransformation);
-    QPainter p(&image);
-    QFont f = p.font();
-    f.setPixelSize(std::max(8, image.height() / 16));
-    p.setFont(f);
+    QString caption;
     // Nearer than the look-ahead distance = larger disparity than f B / look-ahead: below this line.
     if (r.lookaheadM > 0 && r.focalPx > 0 && r.baselineM > 0) {
         const double d = r.focalPx * r.baselineM / r.lookaheadM;
-        p.setPen(QPen(QColor(255, 80, 80), 1));
+        QPainter p(&image);
+        p.setPen(QPen(QColor(255, 80, 80), std::max(1, image.width() / 320)));
         p.drawLine(QPointF(0, k * d), QPointF(image.width(), k * d));
-        const QString label = QString("look-ahead %1 m = %2 px: nearer below").arg(r.lookaheadM, 0, 'f', 1).arg(d, 0, 'f', 1);
-        QRect box = p.fontMetrics().boundingRect(label).adjusted(-3, -1, 3, 1);
-        box.moveTopLeft({2, std::min(image.height() - box.height(), static_cast<int>(k * d) + 2)});
-        p.fillRect(box, QColor(0, 0, 0, 170));  // legible over bright bins
-        p.drawText(box, Qt::AlignCenter, label);
+        caption = QString("red line: look-ahead %1 m = %2 px; nearer is below it").arg(r.lookaheadM, 0, 'f', 1).arg(d, 0, 'f', 1);
     }
-    return image;
+    return framedPlot(image, {"image column u", 0, 1}, {"disparity d (px)", 0, 1.0 / k}, caption, QColor(255, 120, 120));
 }
 
 QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
@@ -153,16 +143,29 @@ QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const confi
     };
     const Cone cones[] = {{name(filter::RangeSensor::Ultrasonic), cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg, cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
                           {name(filter::RangeSensor::Tof), cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
+    QFont f = p.font();
+    f.setPixelSize(std::max(9, image.height() / 30));
+    p.setFont(f);
     for (const auto& c : cones) {
+        // Only a sensor that gave a reading for this frame (a scene without range sensors shows no cones).
+        const filter::CullReport* report = nullptr;
+        for (const auto& candidate : r.culling)
+            if (candidate.sensor == c.id) report = &candidate;
+        if (!report) continue;
         // Axis (yaw right, pitch up) projected, radius from the half-angle (a circle near the image centre).
         const double u = cx + r.focalPx * std::tan(c.yaw * M_PI / 180), v = cy - r.focalPx * std::tan(c.pitch * M_PI / 180);
         const double radius = r.focalPx * std::tan(c.cone * M_PI / 360);
-        QString reading;
-        for (const auto& report : r.culling)
-            if (report.sensor == c.id) reading = QString(" %1 m, %2").arg(report.distanceM, 0, 'f', 2).arg(name(report.status));
-        p.setPen(QPen(c.colour, 1, Qt::DashLine));
+        p.setPen(QPen(c.colour, std::max(1, image.width() / 480), Qt::DashLine));
+        p.setBrush(Qt::NoBrush);
         p.drawEllipse(QPointF(u, v), radius, radius);
-        p.drawText(QPointF(u - radius, v + radius + 12), QString(c.id) + reading);
+        // The label under the cone, kept whole inside the image on a dark box (legible over sky and ground).
+        const QString label = QString("%1 %2 m, %3").arg(c.id).arg(report->distanceM, 0, 'f', 2).arg(name(report->status));
+        QRect box = p.fontMetrics().boundingRect(label).adjusted(-3, -1, 3, 1);
+        box.moveTopLeft(QPoint(std::clamp(static_cast<int>(u - box.width() / 2.0), 0, std::max(0, image.width() - box.width())),
+                               std::clamp(static_cast<int>(v + radius + 3), 0, std::max(0, image.height() - box.height()))));
+        p.fillRect(box, QColor(0, 0, 0, 170));
+        p.setPen(c.colour);
+        p.drawText(box, Qt::AlignCenter, label);
     }
     return image;
 }

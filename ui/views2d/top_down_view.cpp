@@ -4,6 +4,8 @@
 #include <QPainterPath>
 #include <cmath>
 
+#include "views2d/plot_axes.hpp"
+
 namespace parallax::ui {
 
 TopDownView::TopDownView(QWidget* parent) : QWidget(parent) { setMinimumSize(200, 150); }
@@ -50,6 +52,16 @@ void TopDownView::paintEvent(QPaintEvent*) {
         if (v == ground::kSectorUnknown) p.fillPath(wedge, QColor(60, 60, 70, 120));
         else if (v > maxCm) p.strokePath(wedge, QPen(QColor(80, 160, 80, 120), 1));
         else p.fillPath(wedge, QColor(230, 120, 30, 110));
+    }
+    // Metre scale: range rings from the camera at a round step, each labelled on the forward axis.
+    const double ringStep = niceTickStep(zFar, 5);
+    p.setBrush(Qt::NoBrush);
+    for (double rM = ringStep; rM <= zFar * 1.05 + 1e-9; rM += ringStep) {
+        const QRectF ring(origin.x() - rM * scale, origin.y() - rM * scale, 2 * rM * scale, 2 * rM * scale);
+        p.setPen(QPen(QColor(110, 110, 120), 1, Qt::DotLine));
+        p.drawArc(ring, 0, 180 * 16);  // the half ahead of the camera
+        p.setPen(QColor(150, 150, 160));
+        p.drawText(map(0, rM) + QPointF(3, -2), QString("%1 m").arg(rM, 0, 'f', ringStep < 1 ? 1 : 0));
     }
     // Field of view rays.
     p.setPen(QPen(QColor(160, 160, 160), 1, Qt::DashLine));

@@ -1,5 +1,7 @@
 #include "views3d/scene_view.hpp"
 
+#include <algorithm>
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFutureWatcher>
@@ -350,12 +352,17 @@ void SceneView::drawOverlays(const pipeline::FrameResult& r) {
     shapes.moveInto(s.shapes);
     areas.moveInto(s.areas);
 
-    // Spheres: a pool of actors, the unused ones hidden.
+    // Spheres: a pool of actors, the unused ones hidden. Only the nearest few carry a label: dozens of labels at
+    // similar depths pile into one unreadable smear, and the nearest are the ones that matter for flying.
     s.growSpheres(r.obstacles.size());
+    std::vector<double> nearest;
+    for (const auto& o : r.obstacles) nearest.push_back(o.nearestM);
+    std::sort(nearest.begin(), nearest.end());
+    const double labelUpToM = nearest.empty() ? 0.0 : nearest[std::min(nearest.size(), kLabelledObstacles) - 1];
     for (std::size_t i = 0; i < s.spheres.size(); ++i) {
         const bool used = i < r.obstacles.size();
         s.spheres[i]->SetVisibility(used);
-        s.labels[i]->SetVisibility(used);
+        s.labels[i]->SetVisibility(used && r.obstacles[i].nearestM <= labelUpToM);
         if (!used) continue;
         const auto& o = r.obstacles[i];
         const QColor c = idColour(o.id);
@@ -373,13 +380,14 @@ void SceneView::drawOverlays(const pipeline::FrameResult& r) {
 void SceneView::updateInfo() {
     if (!m_result) return;
     const Scene& s = *m_scene;
-    m_info->setText(QString("frame %1: %2 cloud points (of frame %3), %4 obstacle sphere(s), %5 blocked region(s)%6")
+    m_info->setText(QString("frame %1: %2 cloud points (of frame %3), %4 obstacle sphere(s)%7, %5 blocked region(s)%6")
                         .arg(m_result->index)
                         .arg(s.points.size())
                         .arg(s.cloudFrame())
                         .arg(s.visibleSpheres)
                         .arg(s.regions)
-                        .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off")));
+                        .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off"))
+                        .arg(s.visibleSpheres > static_cast<int>(kLabelledObstacles) ? QString(" (the nearest %1 labelled)").arg(kLabelledObstacles) : QString()));
 }
 
 void SceneView::applyPreset(Preset preset) {

@@ -25,6 +25,7 @@ class SceneView : public QWidget {
     Q_OBJECT
 public:
     enum class Preset { Reset, TopDown, FollowCamera };
+    static constexpr std::size_t kLabelledObstacles = 8;  ///< labels on the nearest spheres only
 
     explicit SceneView(QWidget* parent = nullptr);
     ~SceneView() override;
