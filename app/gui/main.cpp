@@ -12,6 +12,9 @@
 int main(int argc, char** argv) {
     parallax::keepFrameBuffersInHeap();
     parallax::ui::prepareOpenGL();  // before the QApplication: the 3D view's GL context
+    // A 4K screen at 192 dpi gets twice the pixels per point, so text and controls keep their size.
+    QApplication::setAttribute(Qt::AA_EnableHighDpiScaling);
+    QApplication::setAttribute(Qt::AA_UseHighDpiPixmaps);
     QApplication app(argc, argv);
     QApplication::setOrganizationName("parallax");  // settings (recent sources) under ~/.config/parallax
     QApplication::setApplicationName("parallax");

@@ -40,6 +40,7 @@
 #include "capture/v4l2/device.hpp"
 #include <QComboBox>
 #include <QLineEdit>
+#include <QTabBar>
 #include <QTabWidget>
 
 using namespace parallax;
@@ -210,6 +211,40 @@ private Q_SLOTS:
         QVERIFY(config::Registry::instance().differences(before, engine.config()).empty());
         QVERIFY2(window.messageLog()->entries().join("\n").contains("broken.yaml:4"), qPrintable(window.messageLog()->entries().join("\n")));
         QVERIFY(!window.applyPreset("no such preset"));
+    }
+
+    // Issue 17: at 1500x900 the parameter panel's reset column was clipped behind a scroll bar, at 1024x700 it showed
+    // only labels and the dock tabs shrank to "Di...". From 1024x700 to 4K the window fits the screen, every parameter
+    // row shows its editor inside the panel, and the tab titles are whole.
+    void layoutFitsFromSmallScreensTo4K() {
+        for (const QSize screen : {QSize(1024, 700), QSize(1280, 720), QSize(1920, 1080), QSize(3840, 2160)}) {
+            ui::EngineBridge engine;
+            ui::MainWindow window(engine);
+            window.resize(screen);
+            openAndShow(window);
+            if (QTest::currentTestFailed()) return;
+            QTest::qWait(100);
+            const QString at = QString("at %1x%2").arg(screen.width()).arg(screen.height());
+            QVERIFY2(window.width() <= screen.width() && window.height() <= screen.height(),
+                     qPrintable(at + QString(": the window needs %1x%2").arg(window.minimumSizeHint().width()).arg(window.minimumSizeHint().height())));
+            ui::ParameterPanel* panel = window.parameterPanel();
+            // Every row fits the panel's width: no horizontal scroll bar hides the reset column.
+            for (const ui::ParameterRow* row : panel->findChildren<ui::ParameterRow*>()) {
+                const int right = row->mapTo(panel, QPoint(row->width(), 0)).x();
+                QVERIFY2(right <= panel->width(), qPrintable(at + QString(": %1 ends at %2 of %3").arg(QString::fromStdString(row->entry().info.key)).arg(right).arg(panel->width())));
+            }
+            for (const char* key : {"stereo.num_disparities", "refine.texture_threshold", "ground.farthest_m"}) {
+                QWidget* editor = panel->row(key)->editor();
+                QVERIFY2(editor->width() >= 80, qPrintable(at + ": " + key + "'s number has no room"));
+            }
+            for (const QTabBar* bar : window.findChildren<QTabBar*>()) {
+                if (!bar->isVisible()) continue;
+                for (int i = 0; i < bar->count(); ++i)
+                    QVERIFY2(bar->tabRect(i).width() >= bar->fontMetrics().horizontalAdvance(bar->tabText(i)),
+                             qPrintable(at + ": tab " + bar->tabText(i) + " is cut"));
+            }
+            QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + QString("/layout-%1x%2.png").arg(screen.width()).arg(screen.height())));
+        }
     }
 
     // Issue 17: no reset layout, docks did not remember their place, a dock brought back stayed behind its tabs.

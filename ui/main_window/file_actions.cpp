@@ -18,6 +18,8 @@
 #include "config/registry.hpp"
 #include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
+
+#include <QScrollArea>
 #include "pipeline/result_io.hpp"
 #include "views3d/scene_view.hpp"
 
@@ -121,7 +123,9 @@ bool MainWindow::saveSnapshot(const QString& viewName, const QString& path) {
     for (QDockWidget* d : findChildren<QDockWidget*>()) {
         if (d->objectName() != viewName) continue;
         // The 3D area is OpenGL: read VTK's own buffer (a widget grab shows it black).
-        QImage image = d->widget() == m_scene ? m_scene->snapshot() : d->widget()->grab().toImage();
+        QWidget* content = d->widget();
+        if (auto* scroll = qobject_cast<QScrollArea*>(content)) content = scroll->widget();  // the whole form, not the part in view
+        QImage image = content == m_scene ? m_scene->snapshot() : content->grab().toImage();
         if (image.isNull() || !image.save(path)) {
             showError("snapshot: cannot write " + path);
             return false;

@@ -1,6 +1,10 @@
 #include "main_window/main_window.hpp"
 
 #include <QDateTime>
+#include <QTabBar>
+#include <QScrollArea>
+#include <QGuiApplication>
+#include <QScreen>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QTextBrowser>
@@ -108,7 +112,9 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     connect(&m_engine, &EngineBridge::playingChanged, this, [this](bool playing) { m_playAction->setChecked(playing); });
     m_panel->setConfig(m_engine.config());
     m_panel->setReference(m_loaded);
-    resize(1500, 900);
+    // Fits the screen: the whole of a small one (1280x720: the docks get all there is), 90 % of a large one.
+    const QRect screen = QGuiApplication::primaryScreen() ? QGuiApplication::primaryScreen()->availableGeometry() : QRect(0, 0, 1500, 900);
+    resize(screen.width() < 1600 || screen.height() < 1000 ? screen.size() : screen.size() * 0.9);
     m_defaultLayout = saveState(kLayoutVersion);  // what View > Reset layout returns to
     m_leftView->setFocus();  // not the parameter filter: the arrows, Home and End step the clip from the start
 }
@@ -122,11 +128,34 @@ bool MainWindow::restoreLayout(const QSettings& settings) {
     const QByteArray geometry = settings.value("window/geometry").toByteArray(), state = settings.value("window/state").toByteArray();
     if (state.isEmpty()) return false;
     if (!geometry.isEmpty()) restoreGeometry(geometry);
-    return restoreState(state, kLayoutVersion);  // a layout of another version is ignored: the default stays
+    m_layoutRestored = restoreState(state, kLayoutVersion);  // a layout of another version is ignored: the default stays
+    return m_layoutRestored;
+}
+
+void MainWindow::sizeDocksToWindow() {
+    // Without a central widget Qt shares the width between the two dock areas by their hints, which gave the
+    // parameter panel half of a 4K screen and the left view half of what the right one got: the parameter column
+    // is wide enough for label, slider, number and reset, the views share the rest equally.
+    auto* params = findChild<QDockWidget*>("panel.parameters");
+    auto* left = findChild<QDockWidget*>("view.left");
+    auto* right = findChild<QDockWidget*>("view.right");
+    if (!params || !left || !right) return;
+    const int panel = std::clamp(width() / 4, 360, 560);
+    const int view = std::max(200, (width() - panel) / 2);
+    resizeDocks({params, left, right}, {panel, view, view}, Qt::Horizontal);
+}
+
+void MainWindow::showEvent(QShowEvent* e) {
+    QMainWindow::showEvent(e);
+    if (m_docksSized) return;
+    m_docksSized = true;
+    if (m_layoutRestored) return;  // the user's own layout stays as it was saved
+    sizeDocksToWindow();
 }
 
 void MainWindow::resetLayout() {
     restoreState(m_defaultLayout, kLayoutVersion);
+    sizeDocksToWindow();
     for (QDockWidget* d : findChildren<QDockWidget*>())
         if (d->objectName() == "view.left" || d->objectName() == "view.right" || d->objectName() == "view.disparity" ||
             d->objectName() == "view.obstacles" || d->objectName() == "panel.parameters")
@@ -153,10 +182,20 @@ void MainWindow::buildViews() {
     m_performance = new PerformanceView(this);
     m_flightLink = new FlightLinkView(this);
     m_scene = new SceneView(this);
-    auto dock = [this](QWidget* w, const QString& title, const QString& name) {
+    // Docks whose content is a form or a table (flight link, compare, tune) scroll inside a small dock instead of
+    // making the window wider than a 1024x700 screen (their forms need 350-1100 px).
+    auto dock = [this](QWidget* w, const QString& title, const QString& name, bool scrollable = false) {
         auto* d = new QDockWidget(title, this);
         d->setObjectName(name);
-        d->setWidget(w);
+        if (scrollable) {
+            auto* scroll = new QScrollArea(d);
+            scroll->setWidgetResizable(true);
+            scroll->setFrameShape(QFrame::NoFrame);
+            scroll->setWidget(w);
+            d->setWidget(scroll);
+        } else {
+            d->setWidget(w);
+        }
         return d;
     };
     QDockWidget* left = dock(m_leftView, "Left", "view.left");
@@ -169,7 +208,7 @@ void MainWindow::buildViews() {
     QDockWidget* udisp = dock(m_uDisparityView, "U-disparity", "view.udisparity");
     QDockWidget* topDown = dock(m_topDown, "Top-down / sectors", "view.topdown");
     QDockWidget* perf = dock(m_performance, "Performance", "view.performance");
-    QDockWidget* flightLink = dock(m_flightLink, "Flight link", "view.flightlink");
+    QDockWidget* flightLink = dock(m_flightLink, "Flight link", "view.flightlink", true);
     QDockWidget* scene = dock(m_scene, "3D", "view.3d");
     m_panel = new ParameterPanel(this);
     QDockWidget* params = dock(m_panel, "Parameters", "panel.parameters");
@@ -188,13 +227,13 @@ void MainWindow::buildViews() {
     for (QDockWidget* d : {left, right, disparity, obstacles}) d->raise();
     addDockWidget(Qt::RightDockWidgetArea, params);
     m_tune = new TunePanel(m_engine, [this](const config::PipelineConfig& c, const QString& what) { return applyChange(c, what); }, this);
-    QDockWidget* tuneDock = dock(m_tune, "Tune", "panel.tune");
+    QDockWidget* tuneDock = dock(m_tune, "Tune", "panel.tune", true);
     addDockWidget(Qt::RightDockWidgetArea, tuneDock);
     tabifyDockWidget(params, tuneDock);
     params->raise();
     m_compare = new CompareView(m_engine, [this]() -> qint64 { return m_current ? m_current->index : -1; }, this);
     m_compare->setSources([this] { return m_tune->bestConfig(); }, [this] { return configBeforeLastChange(); });
-    QDockWidget* compare = dock(m_compare, "A/B compare", "view.compare");
+    QDockWidget* compare = dock(m_compare, "A/B compare", "view.compare", true);
     tabifyDockWidget(obstacles, compare);
     m_messages = new MessageLog(this);
     QDockWidget* messages = dock(m_messages, "Messages", "view.messages");
@@ -205,10 +244,24 @@ void MainWindow::buildViews() {
     obstacles->raise();
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
+    keepTabTitlesWhole();
+    for (QDockWidget* d : findChildren<QDockWidget*>()) {
+        // A dock moved into other tabs gets a new tab bar: keep its titles whole too.
+        connect(d, &QDockWidget::dockLocationChanged, this, [this] { QTimer::singleShot(0, this, [this] { keepTabTitlesWhole(); }); });
+        connect(d, &QDockWidget::topLevelChanged, this, [this] { QTimer::singleShot(0, this, [this] { keepTabTitlesWhole(); }); });
+    }
     for (QDockWidget* d : findChildren<QDockWidget*>())
         connect(d, &QDockWidget::visibilityChanged, this, [this](bool visible) {
             if (visible) QTimer::singleShot(0, this, [this] { drawViews(); });  // after the tab switch took effect
         });
+}
+
+void MainWindow::keepTabTitlesWhole() {
+    // Qt elides dock tab titles to "Di..." when the area is narrow; whole titles with scroll arrows read better.
+    for (QTabBar* bar : findChildren<QTabBar*>(QString(), Qt::FindDirectChildrenOnly)) {
+        bar->setElideMode(Qt::ElideNone);
+        bar->setUsesScrollButtons(true);
+    }
 }
 
 void MainWindow::buildActions() {
@@ -393,7 +446,7 @@ void MainWindow::buildActions() {
         m_engine.setSpeed(t == "max" ? 0.0 : t.chopped(1).toDouble());
     });
     m_frameSlider = new QSlider(Qt::Horizontal, this);
-    m_frameSlider->setMinimumWidth(300);
+    m_frameSlider->setMinimumWidth(120);
     bar->addWidget(m_frameSlider);
     // A drag, a click on the track and a key on the slider all move the frame (the frame shown sets the value with
     // signals blocked, so only a person's change seeks).
@@ -404,6 +457,7 @@ void MainWindow::buildActions() {
     QToolBar* review = addToolBar("Timeline");
     review->setObjectName("timeline");
     m_timeline = new Timeline(this);
+    m_timeline->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);  // the whole width, like the seek slider
     review->addWidget(m_timeline);
     connect(m_timeline, &Timeline::seekRequested, this, [this](qint64 f) { showFramePaused(f); });
     QMenu* nav = menuBar()->addMenu("&Review");
@@ -745,12 +799,15 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     // (on the sample at 2 m/s the look-ahead is 2.7 m and the status bar said "0 obstacles" for most of the clip).
     QString ahead;
     if (r->regions) {
-        int blocked = 0;
+        int blocked = 0, unknown = 0;
         double nearest = INFINITY;
-        for (const auto& g : r->regions->grids)
+        for (const auto& g : r->regions->grids) {
             if (g.blocked) ++blocked, nearest = std::min(nearest, g.zM);
+            else if (!g.seen) ++unknown;  // unseen, or blocked but not confirmed over frames yet: never free
+        }
         ahead = blocked ? QString(", %1 of %2 grids blocked (nearest %3 m)").arg(blocked).arg(r->regions->grids.size()).arg(nearest, 0, 'f', 1)
                         : QString(", no grid blocked");
+        if (unknown > 0) ahead += QString(", %1 unknown").arg(unknown);
     }
     m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s) within it%7")
                               .arg(QString::fromStdString(r->matcherName))

@@ -111,6 +111,7 @@ Q_SIGNALS:
 
 protected:
     void closeEvent(QCloseEvent* e) override;
+    void showEvent(QShowEvent* e) override;
     void dragEnterEvent(QDragEnterEvent* e) override;
     void dropEvent(QDropEvent* e) override;
 
@@ -124,6 +125,8 @@ private Q_SLOTS:
 private:
     qint64 seekableFrameCount() const;  ///< 0 for a live source
     void showFirstSteps();
+    void keepTabTitlesWhole();
+    void sizeDocksToWindow();
     void buildViews();
     void buildActions();
     void updateSourceControls();
@@ -155,6 +158,8 @@ private:
     static constexpr int kLayoutVersion = 1;  ///< raise when the docks change: an old saved layout is then ignored
     QByteArray m_defaultLayout;
     bool m_rememberLayout = false;
+    bool m_layoutRestored = false;  ///< a saved layout was restored: the first show keeps its dock sizes
+    bool m_docksSized = false;
     MessageLog* m_messages = nullptr;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;

@@ -87,10 +87,13 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
     auto* layout = new QHBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     m_label = new QLabel(QString::fromStdString(info.label), this);
-    m_label->setMinimumWidth(150);
+    // Wraps instead of setting the panel's width: at 1024x700 long labels left no room for the editors.
+    m_label->setWordWrap(true);
+    m_label->setMinimumWidth(90);
+    m_label->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
     const QString tip = QString::fromStdString(info.key + ": " + info.help);
     setToolTip(tip);
-    layout->addWidget(m_label);
+    layout->addWidget(m_label, 2);  // a wide panel widens the label too (wrapped only when narrow)
     const QString unit = info.unit.empty() ? QString() : " " + QString::fromStdString(info.unit);
     switch (info.type) {
         case param::Type::Bool: {
@@ -99,24 +102,28 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
                 if (!m_updating) Q_EMIT edited(param::Value(on), true);
             });
             m_editor = box;
-            layout->addWidget(box, 1);
+            layout->addWidget(box, 3);
             break;
         }
         case param::Type::Enum: {
             auto* combo = new QComboBox(this);
             for (const auto& c : info.choices) combo->addItem(QString::fromStdString(c));
+            // Sized by a few characters, not by its longest choice ("normalized_response" widened the whole panel).
+            combo->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+            combo->setMinimumContentsLength(8);
             connect(combo, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
                 if (!m_updating && i >= 0) Q_EMIT edited(param::Value(m_entry.info.choices[static_cast<std::size_t>(i)]), true);
             });
             m_editor = combo;
-            layout->addWidget(combo, 1);
+            layout->addWidget(combo, 3);
             break;
         }
         case param::Type::Int:
         case param::Type::Double: {
             m_slider = new QSlider(Qt::Horizontal, this);
             m_slider->setRange(0, sliderPositions() - 1);
-            layout->addWidget(m_slider, 1);
+            m_slider->setMinimumWidth(60);  // still a usable slider in the narrowest panel
+            layout->addWidget(m_slider, 3);
             const auto [lo, hi] = sliderRange(info);
             if (info.type == param::Type::Int) {
                 auto* spin = new QSpinBox(this);
@@ -140,6 +147,7 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
                 m_editor = spin;
             }
             m_editor->setMinimumWidth(90);
+            m_editor->setMaximumWidth(130);  // a spin box sizes itself for its whole range (-1e6 .. 1e6 with 6 decimals)
             layout->addWidget(m_editor);
             connect(m_slider, &QSlider::valueChanged, this, [this](int pos) {
                 if (!m_updating) Q_EMIT edited(valueAtSlider(pos), !m_slider->isSliderDown());
@@ -246,6 +254,7 @@ ParameterPanel::ParameterPanel(QWidget* parent) : QWidget(parent) {
     connect(m_search, &QLineEdit::textChanged, this, &ParameterPanel::filter);
     auto* scroll = new QScrollArea(this);
     scroll->setWidgetResizable(true);
+    setMinimumWidth(340);  // a row's label (wrapped), slider, number and reset button stay visible
     auto* content = new QWidget(scroll);
     auto* column = new QVBoxLayout(content);
     const auto& registry = config::Registry::instance();

@@ -194,13 +194,15 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width) {
     p.setFont(f);
     p.setPen(QColor(220, 220, 220));
     const double fb = r.focalPx * r.baselineM;
-    for (int i = 0; i <= 4; ++i) {
-        const double disp = d.minDisparity + span * i / 4.0;
-        const int x = 10 + (barW - 1) * i / 4;
+    // As many ticks as fit: about 70 px per label pair (at 160 px five labels ran into each other).
+    const int ticks = std::clamp(barW / 70, 1, 4);
+    for (int i = 0; i <= ticks; ++i) {
+        const double disp = d.minDisparity + span * i / ticks;
+        const int x = 10 + (barW - 1) * i / ticks;
         p.drawLine(x, 12, x, 15);
         const QString px = QString("%1 px").arg(disp, 0, 'f', 0);
         const QString m = disp > 0 && fb > 0 ? QString("%1 m").arg(fb / disp, 0, 'f', disp > 0 && fb / disp < 10 ? 1 : 0) : QString("inf");
-        const int align = i == 0 ? 0 : i == 4 ? -1 : -2;  // keep the end labels inside
+        const int align = i == 0 ? 0 : i == ticks ? -1 : -2;  // keep the end labels inside
         auto place = [&](const QString& t, int y) {
             const int tw = p.fontMetrics().horizontalAdvance(t);
             p.drawText(align == 0 ? x : align == -1 ? x - tw : x - tw / 2, y, t);

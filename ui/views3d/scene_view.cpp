@@ -156,6 +156,8 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
         b->setText(text);
         b->setToolTip(tip);
         connect(b, &QToolButton::clicked, this, onClick);
+        b->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);  // with the explicit minimum: shrinks in a narrow dock
+        b->setMinimumWidth(40);
         bar->addWidget(b);
         return b;
     };
@@ -174,6 +176,10 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     m_voxel->setSuffix(" m voxel");
     m_voxel->setToolTip("Edge of the voxel the cloud is downsampled with (PCL VoxelGrid); 0 shows every point");
     bar->addWidget(m_voxel);
+    for (QWidget* w : {static_cast<QWidget*>(m_colorBy), static_cast<QWidget*>(m_voxel)}) {
+        w->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);
+        w->setMinimumWidth(60);
+    }
     bar->addStretch(1);
     layout->addLayout(bar);
     connect(m_colorBy, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { requestCloud(); });
@@ -187,6 +193,8 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     s.window->SetMultiSamples(0);
     s.renderer->SetUseFXAA(true);
     m_info = new QLabel("no frame yet", this);
+    m_info->setWordWrap(true);  // a long line would set the dock's (and the window's) minimum width
+    m_info->setMinimumHeight(2 * m_info->fontMetrics().height() + 2);  // two lines, not drawn under the GL view
     layout->addWidget(m_info);
 
     s.cloudActor = actorFor(s.cloud, false);
