@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_packages.sh BUILD_DIR SCRATCH: builds the Debian packages with CPack, unpacks them into a clean prefix,
 # and checks they work there: parallax-cli --version, a run on the installed sample clip (no generation:
-# HOME points to an empty folder), the man pages, the Slurm sweep scripts, and the desktop entry (desktop-file-validate).
+# HOME points to an empty folder), the man pages, the Slurm sweep scripts, the presets, the docs, and the desktop entry
+# (desktop-file-validate).
 set -euo pipefail
 build=$1 tmp=$2
 rm -rf "$tmp" && mkdir -p "$tmp" && cd "$tmp"
@@ -27,5 +28,11 @@ HOME="$tmp/home" XDG_CACHE_HOME="" root/usr/bin/parallax-cli run --source sample
 grep -q "root/usr/share/parallax/sample" run.txt || { cat run.txt; echo "FAIL: the installed sample must be used"; exit 1; }
 if grep -q "generating" run.txt; then echo "FAIL: the sample was generated instead of read from the package"; exit 1; fi
 [ "$(wc -l < out/obstacles.jsonl)" -eq 3 ] || { echo "FAIL: obstacles.jsonl"; exit 1; }
+# The shipped presets run as configs from where the engine package puts them; the docs Help opens are installed.
+for p in fast accurate road indoor; do
+  HOME="$tmp/home" root/usr/bin/parallax-cli run --source sample: --frames 2 --out "out-$p" \
+    --config "root/usr/share/parallax/presets/$p.yaml" > "run-$p.txt" 2>&1 || { cat "run-$p.txt"; echo "FAIL: the preset $p"; exit 1; }
+done
+[ -f root/usr/share/doc/parallax/README.md ] && [ -f root/usr/share/doc/parallax/docs/tuning.md ] || { echo "FAIL: the docs Help opens"; exit 1; }
 desktop-file-validate root/usr/share/applications/parallax.desktop
 echo "ok: packages install and run"

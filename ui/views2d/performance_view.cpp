@@ -51,7 +51,10 @@ void PerformanceView::paintEvent(QPaintEvent*) {
         peak = std::max(peak, sum);
     }
     // A y axis in ms with round ticks; the top is the next tick above the slowest frame shown.
-    const int legendW = 132, axisW = p.fontMetrics().horizontalAdvance("000 ms") + 8;
+    int legendW = 0;  // as wide as its longest entry
+    for (const auto stage : m_stages) legendW = std::max(legendW, p.fontMetrics().horizontalAdvance(QString("%1 00.00 ms").arg(name(stage))));
+    legendW += 24;
+    const int axisW = p.fontMetrics().horizontalAdvance("000 ms") + 8;
     const QRectF chart(axisW, header.bottom() + 10, std::max(40, width() - legendW - axisW - 8), std::max(30, height() - header.bottom() - 30));
     const double step = niceTickStep(peak, std::max(2, static_cast<int>(chart.height() / 28)));
     const double top = std::ceil(peak / step) * step;
@@ -77,7 +80,8 @@ void PerformanceView::paintEvent(QPaintEvent*) {
     }
     p.drawLine(chart.bottomLeft(), chart.topLeft());
     p.drawText(QPointF(chart.left(), chart.bottom() + p.fontMetrics().ascent() + 4),
-               QString("processing time per frame by stage, the last %1 frames (newest on the right)").arg(kHistory));
+               p.fontMetrics().elidedText(QString("processing time per frame by stage, the last %1 frames (newest on the right)").arg(kHistory),
+                                          Qt::ElideRight, static_cast<int>(chart.width())));
     // Legend with the newest frame's value per stage.
     const auto& last = m_history.back();
     for (std::size_t s = 0; s < m_stages.size(); ++s) {
