@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Takes the desk app's screenshots for docs/images under Xvfb: the bundled sample at a frame with detections, at
+# Takes the desk app's screenshots for docs/images under Xvfb: the bundled sample playing (a frame about 8 s in), at
 # each screen size given (default 1280x720 1920x1080 3840x2160), into docs/images/parallax-WIDTHxHEIGHT.png.
 # Usage: bash packaging/screenshots.sh [BUILD_DIR] [WxH ...]   (needs xvfb-run and ImageMagick's import)
 set -euo pipefail
@@ -15,7 +15,7 @@ for size in "${sizes[@]}"; do
   dpi=96
   [ "${size%%x*}" -ge 3000 ] && dpi=192  # a 4K monitor: twice the pixels per point (Qt scales by the screen's dpi)
   XDG_CONFIG_HOME="$settings" xvfb-run -a -s "-screen 0 ${size}x24 -dpi $dpi" bash -c "
-    '$build/bin/parallax' sample: --frame 39 --view 3d & app=\$!
+    '$build/bin/parallax' sample: --view 3d & app=\$!
     sleep 12
     import -window root '$out'
     kill \$app; wait \$app 2>/dev/null || true"

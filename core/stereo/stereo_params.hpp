@@ -57,7 +57,7 @@ struct SadParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&SadParams::window, Spec<int>("sad.window").appliesWhen("stereo.algorithm", {"sad"}).label("SAD window").unit("px")
+        v(&SadParams::window, Spec<int>("sad.window").appliesWhen("stereo.algorithm", {"sad"}).appliesWhen("mode.enabled", {"false"}).label("SAD window").unit("px")
               .help("Side of the square SAD window: larger means fewer outliers and blurrier edges; cost does not grow with it "
                     "(8-bit windows over 15 sum |L-R|/2, over 21 |L-R|/4, to stay in 16 bits).")
               .range(3, 31).odd());
@@ -88,7 +88,7 @@ struct ShdParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&ShdParams::window, Spec<int>("shd.window").appliesWhen("stereo.algorithm", {"census"}).label("SHD window").unit("px")
+        v(&ShdParams::window, Spec<int>("shd.window").appliesWhen("stereo.algorithm", {"census"}).appliesWhen("mode.enabled", {"false"}).label("SHD window").unit("px")
               .help("Side of the window over which census Hamming distances are summed; cost does not grow with it.")
               .range(3, 21).odd());
     }
@@ -138,7 +138,7 @@ struct BmParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&BmParams::blockSize, Spec<int>("bm.block_size").appliesWhen("stereo.algorithm", {"bm"}).label("BM window").unit("px")
+        v(&BmParams::blockSize, Spec<int>("bm.block_size").appliesWhen("stereo.algorithm", {"bm"}).appliesWhen("mode.enabled", {"false"}).label("BM window").unit("px")
               .help("Side of StereoBM's square matching window.").range(5, 51).odd());
         v(&BmParams::prefilterType, Spec<BmPrefilter>("bm.prefilter_type").appliesWhen("stereo.algorithm", {"bm"}).label("BM prefilter")
               .help("StereoBM image prefilter: normalized response or horizontal Sobel.")
@@ -177,7 +177,7 @@ struct SgbmParams {
     template <class V>
     static void describe(V&& v) {
         using param::Spec;
-        v(&SgbmParams::blockSize, Spec<int>("sgbm.block_size").appliesWhen("stereo.algorithm", {"sgbm"}).label("SGBM window").unit("px")
+        v(&SgbmParams::blockSize, Spec<int>("sgbm.block_size").appliesWhen("stereo.algorithm", {"sgbm"}).appliesWhen("mode.enabled", {"false"}).label("SGBM window").unit("px")
               .help("Side of SGBM's matching block.").range(1, 11).odd());
         v(&SgbmParams::p1, Spec<int>("sgbm.p1").label("SGBM P1")
               .help("Penalty for a disparity change of 1 between neighbours; 0 picks 8*block^2.").range(0, 10000));

@@ -475,6 +475,12 @@ private Q_SLOTS:
         pipeline::FrameResult noSensors = *r;
         noSensors.culling.clear();
         QCOMPARE(ui::withSensorCones(plain, noSensors, engine.config()), plain);
+        // The ground path's blocked grids along the left view's bottom (what lies beyond the look-ahead too).
+        QVERIFY(std::any_of(r->regions->grids.begin(), r->regions->grids.end(), [](const auto& g) { return g.blocked; }));
+        QVERIFY(ui::withBlockedGrids(plain, *r, engine.config().ground.farthestM) != plain);
+        pipeline::FrameResult noGround = *r;
+        noGround.regions.reset();
+        QCOMPARE(ui::withBlockedGrids(plain, noGround, engine.config().ground.farthestM), plain);
     }
 
     void threeDViewShowsCloudSpheresAndRegions() {

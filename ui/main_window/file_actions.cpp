@@ -7,10 +7,14 @@
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QHBoxLayout>
+#include <QDir>
 #include <QLineEdit>
 #include <QMessageBox>
+#include <QScrollArea>
 #include <QSpinBox>
 #include <QStatusBar>
+#include <QToolButton>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include <opencv2/core.hpp>
@@ -19,7 +23,6 @@
 #include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
 
-#include <QScrollArea>
 #include "pipeline/result_io.hpp"
 #include "views3d/scene_view.hpp"
 
@@ -105,12 +108,23 @@ void MainWindow::chooseFrameExport() {
     for (QSpinBox* s : {first, last}) s->setRange(0, lastFrame);
     first->setValue(m_current ? static_cast<int>(m_current->index) : 0);
     last->setValue(lastFrame);
-    auto* dir = new QLineEdit("export", &dialog);
+    auto* dir = new QLineEdit(QDir::current().absoluteFilePath("export"), &dialog);
+    dir->setObjectName("export.dir");
+    auto* browse = new QToolButton(&dialog);
+    browse->setText("...");
+    browse->setToolTip("Choose the folder the frames are written into");
+    connect(browse, &QToolButton::clicked, &dialog, [&dialog, dir] {
+        const QString chosen = QFileDialog::getExistingDirectory(&dialog, "Export processed frames into", dir->text());
+        if (!chosen.isEmpty()) dir->setText(chosen);
+    });
+    auto* dirRow = new QHBoxLayout;
+    dirRow->addWidget(dir, 1);
+    dirRow->addWidget(browse);
     auto* images = new QCheckBox("also every intermediate stage image", &dialog);
     images->setChecked(true);
     form->addRow("First frame", first);
     form->addRow("Last frame", last);
-    form->addRow("Into folder", dir);
+    form->addRow("Into folder", dirRow);
     form->addRow(images);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Save | QDialogButtonBox::Cancel, &dialog);
     form->addRow(buttons);

@@ -170,7 +170,7 @@ MainWindow::~MainWindow() {
 
 void MainWindow::buildViews() {
     // Views are docks, tabbed in four areas; any can be torn off, re-docked or closed (View menu brings it back).
-    m_leftView = new ImageView("Left (rectified): spheres, sensor cones", this);
+    m_leftView = new ImageView("Left (rectified): spheres, sensor cones, blocked grids (bottom, m)", this);
     m_rightView = new ImageView("Right (rectified)", this);
     m_disparityView = new ImageView("Disparity (filtered)", this);
     m_thresholdView = new ImageView("Threshold: nearer than the look-ahead distance", this);
@@ -760,7 +760,7 @@ void MainWindow::drawViews() {
     const config::PipelineConfig& cfg = m_engine.config();
     const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r.rectifiedLeft.rows / 16) : 0;
     if (m_leftView->isVisible())
-        m_leftView->setImage(withEpipolarLines(withSensorCones(withObstacles(toQImage(r.rectifiedLeft), r), r, cfg), epipolar));
+        m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(toQImage(r.rectifiedLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
     if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(toQImage(r.rectifiedRight), epipolar));
     if (m_disparityView->isVisible()) {
         m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));

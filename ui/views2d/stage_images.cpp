@@ -1,6 +1,7 @@
 #include "views2d/stage_images.hpp"
 
 #include <QPainter>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
@@ -54,6 +55,32 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
         p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
         p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
         p.drawText(QPointF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d - 2), QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1));
+    }
+    return image;
+}
+
+QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM) {
+    if (!r.regions || r.regions->grids.empty()) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    QFont f = p.font();
+    f.setPixelSize(std::max(8, image.height() / 28));
+    p.setFont(f);
+    const int band = p.fontMetrics().height() + 2;
+    for (const auto& g : r.regions->grids) {
+        const QRect cell(g.u1, image.height() - band, std::max(1, g.u2 - g.u1 - 1), band);
+        if (g.blocked) {
+            // Red near, yellow at the far edge z_f: the ground path's obstacles at any distance, not only the look-ahead's.
+            const double t = std::clamp(g.zM / std::max(1e-6, farthestM), 0.0, 1.0);
+            p.fillRect(cell, QColor::fromHsv(static_cast<int>(60 * t), 230, 230, 200));
+            const QString label = QString::number(g.zM, 'f', g.zM < 10 ? 1 : 0);
+            if (p.fontMetrics().horizontalAdvance(label) + 2 <= cell.width()) {
+                p.setPen(Qt::black);
+                p.drawText(cell, Qt::AlignCenter, label);
+            }
+        } else if (!g.seen) {
+            p.fillRect(cell, QBrush(QColor(150, 150, 150, 200), Qt::BDiagPattern));  // unknown: never free
+        }
     }
     return image;
 }

@@ -12,6 +12,9 @@ QColor idColour(int id);
 QImage labelImage(const pipeline::FrameResult& r);
 /// Sphere circles with id and nearest distance over an image of the left view's geometry.
 QImage withObstacles(QImage image, const pipeline::FrameResult& r);
+/// A band along the bottom of the left view: each grid the ground path reports blocked, coloured by its distance (red
+/// near, yellow at z_f) with the distance in metres; unknown grids hatched. Shows what lies beyond the look-ahead.
+QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM);
 /// Class map over the grey left view: road green, obstacle red, free as is.
 QImage classImage(const pipeline::FrameResult& r);
 /// V-disparity (log counts) with the fitted road line, or a note that none was found.

@@ -73,8 +73,17 @@ TEST(Registry, AppliesWhenNamesRealKeysAndSaysWhyAKeyDoesNothing) {
     ASSERT_EQ(census.stereo.algorithm, stereo::Algorithm::Census);
     const auto sad = reg.inactiveReason(*reg.find("sad.window"), census);
     ASSERT_TRUE(sad);
-    EXPECT_EQ(*sad, "only with stereo.algorithm sad (now stereo.algorithm census)");
+    EXPECT_EQ(*sad, "only with stereo.algorithm sad and mode.enabled false (now stereo.algorithm census)");
     EXPECT_FALSE(reg.inactiveReason(*reg.find("census.window"), census));
+    EXPECT_FALSE(reg.inactiveReason(*reg.find("shd.window"), census));
+    // With the speed-dependent mode the mode's two windows replace each matcher's own (pipeline.cpp, withWindow).
+    PipelineConfig switching = census;
+    switching.mode.enabled = true;
+    const auto shd = reg.inactiveReason(*reg.find("shd.window"), switching);
+    ASSERT_TRUE(shd);
+    EXPECT_EQ(*shd, "only with stereo.algorithm census and mode.enabled false (now mode.enabled true)");
+    EXPECT_TRUE(reg.inactiveReason(*reg.find("bm.block_size"), switching));
+    EXPECT_FALSE(reg.inactiveReason(*reg.find("census.window"), switching));  // the descriptor is not a mode window
     PipelineConfig off = census;
     off.guided.enabled = false;
     EXPECT_TRUE(reg.inactiveReason(*reg.find("guided.epsilon"), off));
