@@ -122,13 +122,52 @@ Table buildTable(const std::vector<pipeline::EvalRow>& rows) {
     return t;
 }
 
+/// The scenes with a calibration: the whole pipeline's classes and sectors against the truth derived from the
+/// ground truth (core/eval/derived_truth.hpp).
+Table buildTruthTable(const std::vector<pipeline::EvalRow>& rows) {
+    Table t;
+    t.header = {"scene", "matcher", "ground recall %", "ground precision %", "obstacle recall %", "obstacle precision %",
+                "sector median % z_f", "sector p95 % z_f", "free where blocked %", "sectors (sent unknown)", "camera height m"};
+    for (const auto& r : rows) {
+        if (!r.truth) continue;
+        const auto& c = r.truth->classes;
+        const auto& e = r.truth->sectors;
+        t.rows.push_back({r.scene, r.matcher, percent(c.groundRecall), percent(c.groundPrecision), percent(c.obstacleRecall),
+                          percent(c.obstaclePrecision), fixed(e.medianPct, 1), fixed(e.p95Pct, 1), percent(e.freeWhereBlocked),
+                          std::to_string(e.compared) + " (" + std::to_string(e.sentUnknown) + ")", fixed(r.truth->cameraHeightM, 2)});
+    }
+    return t;
+}
+
 std::string rowsJson(const std::vector<pipeline::EvalRow>& rows) {
     nlohmann::json a = nlohmann::json::array();
-    for (const auto& r : rows)
-        a.push_back({{"scene", r.scene}, {"group", r.group}, {"matcher", r.matcher}, {"min_disparity", r.minDisparity},
-                     {"num_disparities", r.numDisparities}, {"ms", r.ms}, {"metrics", nlohmann::json::parse(eval::toJson(r.metrics))}});
+    for (const auto& r : rows) {
+        nlohmann::json row = {{"scene", r.scene}, {"group", r.group}, {"matcher", r.matcher}, {"min_disparity", r.minDisparity},
+                              {"num_disparities", r.numDisparities}, {"ms", r.ms}, {"metrics", nlohmann::json::parse(eval::toJson(r.metrics))}};
+        if (r.truth) {
+            const auto& c = r.truth->classes;
+            const auto& e = r.truth->sectors;
+            row["derived_truth"] = {{"ground_recall", c.groundRecall}, {"ground_precision", c.groundPrecision},
+                                    {"obstacle_recall", c.obstacleRecall}, {"obstacle_precision", c.obstaclePrecision},
+                                    {"truth_road_px", c.truthRoad}, {"truth_obstacle_px", c.truthObstacle},
+                                    {"sector_error_median_pct", e.medianPct}, {"sector_error_p95_pct", e.p95Pct},
+                                    {"free_where_blocked", e.freeWhereBlocked}, {"sectors_compared", e.compared},
+                                    {"sectors_truth_blocked", e.truthBlocked}, {"sectors_sent_unknown", e.sentUnknown},
+                                    {"camera_height_m", r.truth->cameraHeightM}, {"plane_inliers", r.truth->planeInliers}};
+        }
+        a.push_back(std::move(row));
+    }
     return a.dump(2);
 }
+
+constexpr const char* kTruthExplanation =
+    "Scenes with a calibration also run through the whole pipeline (as the rectified pair they are, the scene's disparity\n"
+    "range) and are scored against truth derived from their ground-truth disparity: the ground plane fitted robustly\n"
+    "(RANSAC, then least squares) to the truth's points below the horizon, truth pixels within ground.road_height_m of it\n"
+    "road and above it obstacle (nearer than ground.farthest_m), the 72 sectors from those classes by the pipeline's own\n"
+    "region code. Recall and precision are over the pixels the truth classes; sector errors are |sent - truth| in % of\n"
+    "z_f over the sectors the truth knows (a sector sent unknown is counted, not scored); free where blocked: of the\n"
+    "truth's blocked sectors, the share sent free.\n\n";
 
 int evalCommand(const EvalOptions& o) {
     config::PipelineConfig cfg;
@@ -164,6 +203,8 @@ int evalCommand(const EvalOptions& o) {
     }
     const Table table = buildTable(rows);
     std::cout << table.text();
+    const Table truthTable = buildTruthTable(rows);
+    if (!truthTable.rows.empty()) std::cout << "\nobstacle classes and sectors against the truth derived from the ground truth:\n" << truthTable.text();
     if (!o.json.empty())
         if (int rc = writeReport(o.json, rowsJson(rows) + "\n"); rc != kExitOk) return rc;
     if (!o.markdown.empty()) {
@@ -174,6 +215,7 @@ int evalCommand(const EvalOptions& o) {
            << "ground truth but no output disparity. BMPRE/px: the design's BMPRE (delta 2 px) divided by the valid pixels.\n"
            << "AbsRel and d<1.25 on depth 1/d. ms: matching time of one pair on this machine (median of " << o.runs << ").\n\n"
            << table.markdown();
+        if (!truthTable.rows.empty()) md << "\n## Obstacle classes and sectors against derived truth\n\n" << kTruthExplanation << truthTable.markdown();
         if (int rc = writeReport(o.markdown, md.str()); rc != kExitOk) return rc;
     }
     return kExitOk;

@@ -1,6 +1,7 @@
 // parallax: the desktop tuning and review application. Set-up only; everything lives in ui/.
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QScreen>
 #include <QSettings>
 #include <iostream>
 
@@ -53,6 +54,9 @@ int main(int argc, char** argv) {
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());
     if (parser.isSet(tlogOption) && !window.openMavlinkRecording(parser.value(tlogOption)))
         std::cerr << "cannot show " << parser.value(tlogOption).toStdString() << "\n";
-    window.show();
+    // A small screen: maximized, so the title bar does not push the window past the screen's edge.
+    const QSize screen = window.screen() ? window.screen()->availableGeometry().size() : QSize(1920, 1080);
+    if (screen.width() < 1600 || screen.height() < 1000) window.showMaximized();
+    else window.show();
     return QApplication::exec();
 }

@@ -35,6 +35,7 @@ Result<Dataset> loadDataset(const std::string& path) {
             s.right = file("right");
             s.groundTruth = file("gt");
             if (n["mask"]) s.mask = file("mask");
+            if (n["calibration"]) s.calibration = file("calibration");
             s.scale = n["scale"] ? n["scale"].as<double>() : 0.0;
             s.minDisparity = n["min_disparity"] ? n["min_disparity"].as<int>() : 0;
             s.numDisparities = n["num_disparities"].as<int>();

@@ -12,6 +12,7 @@ struct Scene {
     std::string name;
     std::string group;  ///< e.g. "middlebury", "kitti": quality targets are stated per group
     std::string left, right, groundTruth, mask;  ///< absolute paths after loading
+    std::string calibration;  ///< optional: with it `eval` also scores the pipeline's classes and sectors (derived truth)
     double scale = 0;                            ///< ground-truth encoding, see readGroundTruth
     int minDisparity = 0;
     int numDisparities = 64;

@@ -80,7 +80,8 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
     return fit;
 }
 
-std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
+                                              double flattest) {
     // 8-bit V-disparity (counts scaled so the strongest bin is 255), blurred, then Canny.
     double maxCount = 0;
     cv::minMaxLoc(vdisp, nullptr, &maxCount);
@@ -108,7 +109,7 @@ std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Ma
         const double rho = l[0], theta = l[1], c = std::cos(theta), s = std::sin(theta);
         if (std::abs(c) < 1e-6) continue;
         const double s1 = -s / c, s0 = rho / c;
-        if (!(s1 > p.minSlope)) continue;
+        if (!(s1 > flattest)) continue;
         return refineOnDisparities({s1, s0}, disparity, valid);
     }
     return std::nullopt;
@@ -154,7 +155,8 @@ std::vector<RowPeak> densestPerRow(const cv::Mat& vdisp) {
 /// the heaviest line (votes summed over neighbouring bins) is refined on the disparities, and accepted when
 /// ground.min_rows rows have a peak on it and its disparity grows by 4 px or more over them (else the next one). The ground is where most pixels of most rows are, whatever the
 /// far edge looks like: a street's buildings or a room's far wall do not pull it off.
-std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
+                                                   double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
     if (maxD < 2 || rows < 4) return std::nullopt;
     const std::vector<RowPeak> peaks = densestPerRow(vdisp);
@@ -181,8 +183,9 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     cv::Mat summed;
     cv::boxFilter(votes, summed, -1, {5, 3}, {-1, -1}, false, cv::BORDER_CONSTANT);
     // The heaviest line may be a facade (nearly constant disparity over many rows, refitted flatter than T_s):
-    // then the next heaviest, away from it, is tried; a few candidates suffice.
-    constexpr int kCandidates = 6;
+    // then the next heaviest, away from it, is tried. On KITTI 000005 the first six were all the receding trees and
+    // facades (refused as flatter than the highest camera allows); sixteen reach the road.
+    constexpr int kCandidates = 16;
     constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
     for (int candidate = 0; candidate < kCandidates; ++candidate) {
         cv::Point best;
@@ -192,7 +195,7 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         summed(cv::Rect(best.x - 8, best.y - 8, 17, 17) & cv::Rect(0, 0, summed.cols, summed.rows)).setTo(0);
         const double s1 = slope[static_cast<std::size_t>(best.y)], bottom = best.x / kBinsPerPx;
         const RoadProfile fit = refineOnDisparities({s1, bottom - s1 * (rows - 1)}, disparity, valid);
-        if (!(fit.s1 > p.minSlope)) continue;
+        if (!(fit.s1 > flattest)) continue;
         // Support: rows with one of their peaks within 1.5 px of the refined line.
         int support = 0, lastRow = -1, firstRow = -1;
         for (const RowPeak& peak : peaks)
@@ -244,10 +247,16 @@ void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity
 
 }  // namespace
 
-std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p) {
+double flattestGroundSlope(const GroundParams& p, double baselineM) {
+    return baselineM > 0 && p.maxCameraHeightM > 0 ? std::max(p.minSlope, baselineM / p.maxCameraHeightM) : p.minSlope;
+}
+
+std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
+                                          double baselineM) {
+    const double flattest = flattestGroundSlope(p, baselineM);
     switch (p.profileFit) {
-        case ProfileFit::Densest: return fitByDensestDisparities(vdisp, disparity, valid, p);
-        case ProfileFit::Hough: return fitByLeftmostEdges(vdisp, disparity, valid, p);
+        case ProfileFit::Densest: return fitByDensestDisparities(vdisp, disparity, valid, p, flattest);
+        case ProfileFit::Hough: return fitByLeftmostEdges(vdisp, disparity, valid, p, flattest);
     }
     return std::nullopt;
 }

@@ -24,7 +24,12 @@ struct RoadProfile {
 };
 
 /// Finds the road profile (ground.profile_fit); nullopt when no line with slope above minSlope has enough support.
-std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p);
+/// With the baseline known, a line flatter than B / ground.max_camera_height_m is not the ground either (it would put
+/// the camera higher than that: a facade's or a row of trees' band).
+std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
+                                          double baselineM = 0);
+/// The flattest slope (px/row) a road profile may have: T_s, or B / ground.max_camera_height_m when steeper.
+double flattestGroundSlope(const GroundParams& p, double baselineM);
 
 /// Road-ness g in [0, 1] for a1 = 0..a1Count-1 px from the profile, sampled every 1/kA1Steps px (narrow
 /// baselines have ground lines that rise by a fraction of a pixel per row), and a2 = 0..height-1 rows

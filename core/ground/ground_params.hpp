@@ -26,6 +26,7 @@ struct GroundParams {
     int cannyHigh = 60;
     int houghVotes = 60;
     double minSlope = 0.02;
+    double maxCameraHeightM = 4.0;
     double farthestM = 20.0;
     GroundJudge judge = GroundJudge::Height;
     double roadHeightM = 0.25;
@@ -57,6 +58,12 @@ struct GroundParams {
         v(&GroundParams::minSlope, Spec<double>("ground.min_slope").appliesWhen("ground.enabled", {"true"}).label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
               .range(0.0, 10.0).step(0.005));
+        v(&GroundParams::maxCameraHeightM,
+          Spec<double>("ground.max_camera_height_m").appliesWhen("ground.enabled", {"true"}).label("Highest camera").unit("m")
+              .help("The camera is at most this high above the ground: a road profile flatter than B / this (the height it "
+                    "implies is B / slope) is a facade or trees, not the ground (on KITTI 000005 the densest line had "
+                    "0.035 px/row, 15 m; the road 0.31). Raise it to fly higher.")
+              .range(0.1, 1000.0).step(0.1));
         v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
               .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5));
         v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").appliesWhen("ground.enabled", {"true"}).label("Road judged by")

@@ -7,12 +7,34 @@
 #include "base/image_header.hpp"
 #include "config/registry.hpp"
 #include "eval/ground_truth.hpp"
+#include "pipeline/clip_score.hpp"
 #include "stereo/matcher.hpp"
 
 namespace parallax::pipeline {
 namespace {
 
 Result<cv::Mat> readGrey(const std::string& path) { return decodeImageFile(path, cv::IMREAD_GRAYSCALE); }
+
+Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat& groundTruth, config::PipelineConfig config) {
+    config.rectify.enabled = false;    // the pair is rectified: the truth's pixels are the images' own
+    config.stereo.minRangeM = 0;       // the scene's disparity range, as the disparity scores use
+    const ClipEntry clip{"pair:" + pair.left + "," + pair.right, 1.0, pair.calibration};
+    auto r = processClipFrame(clip, 0, config);
+    if (!r) return Status::error(pair.name + ": the pipeline on the pair: " + r.error());
+    if (!r->regions || r->classes.empty()) return Status::error(pair.name + ": the ground path is off (ground.enabled): nothing to score");
+    const ground::ViewGeometry view{groundTruth.cols, r->focalPx, r->baselineM, r->principalPx.x, config.ground.farthestM};
+    eval::TruthParams params;
+    params.roadBandM = config.ground.roadHeightM;
+    params.farthestM = config.ground.farthestM;
+    auto truth = eval::deriveTruth(groundTruth, view, r->principalPx.y, params, config.regions);
+    if (!truth) return Status::error(pair.name + ": " + truth.error());
+    TruthScores s;
+    s.classes = eval::scoreClasses(r->classes, truth->classes);
+    s.sectors = eval::sectorError(r->regions->sectorsCm, truth->regions.sectorsCm, truth->regions.maxDistanceCm);
+    s.cameraHeightM = truth->plane.offset;
+    s.planeInliers = truth->planeInliers;
+    return s;
+}
 
 }  // namespace
 
@@ -52,6 +74,11 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     row.numDisparities = config.stereo.numDisparities;
     row.ms = times[times.size() / 2];
     row.metrics = eval::evaluate(out.toFloat(), *gt, mask);
+    if (!pair.calibration.empty()) {
+        auto truth = scoreAgainstDerivedTruth(pair, *gt, config);
+        if (!truth) return truth.status();
+        row.truth = *truth;
+    }
     return row;
 }
 
@@ -65,7 +92,7 @@ Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const
             if (Status s = reg.set(c, "stereo.algorithm", param::Value{name}); !s) return s;
             c.stereo.minDisparity = scene.minDisparity;
             c.stereo.numDisparities = scene.numDisparities;
-            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale}, c, runs);
+            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration}, c, runs);
             if (!row) return row.status();
             rows.push_back(std::move(*row));
         }

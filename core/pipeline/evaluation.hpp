@@ -5,9 +5,18 @@
 
 #include "config/pipeline_config.hpp"
 #include "eval/dataset.hpp"
+#include "eval/derived_truth.hpp"
 #include "eval/metrics.hpp"
 
 namespace parallax::pipeline {
+
+/// The whole pipeline's classes and sectors against the truth derived from the ground-truth disparity.
+struct TruthScores {
+    eval::ClassScores classes;
+    eval::SectorError sectors;
+    double cameraHeightM = 0;  ///< the fitted ground plane's distance below the camera
+    int planeInliers = 0;
+};
 
 struct EvalRow {
     std::string scene;
@@ -16,15 +25,18 @@ struct EvalRow {
     int minDisparity = 0, numDisparities = 0;
     double ms = 0;  ///< matching time of this pair, median of the runs
     eval::Metrics metrics;
+    std::optional<TruthScores> truth;  ///< for scenes with a calibration (the manifest's `calibration:`)
 };
 
 struct EvalPair {
     std::string name, group, left, right, groundTruth, mask;
     double scale = 0;
+    std::string calibration;  ///< given: the whole pipeline is scored against the derived truth too
 };
 
 /// Matches one rectified pair with `config` (images read as grey) and scores it. `runs` > 1 repeats
-/// the matching for a steadier time.
+/// the matching for a steadier time. With a calibration, the pair also runs through the whole pipeline (as the
+/// rectified pair it is) and its classes and sectors are scored against the truth derived from the ground truth.
 Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs = 1);
 
 /// Every scene of a dataset with every matcher in `matchers` ("sad", "census", "bm", "sgbm"); each

@@ -92,11 +92,12 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
                 (void)config::Registry::instance().setCoerced(c, key, param::Value(static_cast<long long>(window)));
             return c.matcher();
         };
-        // What will match: the configured settings and, with mode switching, both windows' (the configured ones are
-        // checked too, as before). The disparity count follows the camera (stereo.min_range_m) once its rectified f B
-        // is known, and must fit the image with every one of them.
+        // What will match: the configured settings or, with mode switching, the slow and the fast window's (the
+        // matchers' own window keys then do nothing, and the panel greys them: they are not checked either). The
+        // disparity count follows the camera (stereo.min_range_m) once its rectified f B is known, and must fit the
+        // image with every one of them.
         std::vector<stereo::MatcherSettings> used{base};
-        if (cfg.mode.enabled) used = {base, withWindow(cfg.mode.slowWindow), withWindow(cfg.mode.fastWindow)};
+        if (cfg.mode.enabled) used = {withWindow(cfg.mode.slowWindow), withWindow(cfg.mode.fastWindow)};
         const double focalBaseline = next->rectifier.focalPx() * next->rectifier.baselineM();
         int count = std::numeric_limits<int>::max();
         for (const auto& s : used) count = std::min(count, stereo::searchedDisparities(s, calibration.imageSize, focalBaseline));
@@ -108,11 +109,11 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
         stereo::SharedPool pool = m_pool;
         rebuilt.threads = !pool || m_poolThreads != cfg.stereo.threads;
         if (rebuilt.threads) pool = std::make_shared<ThreadPool>(cfg.stereo.threads);
-        auto matcher = stereo::createMatcher(cfg.mode.enabled ? used[1] : used[0], pool);
+        auto matcher = stereo::createMatcher(used[0], pool);
         if (!matcher) return matcher.status();
         next->matcher = std::move(*matcher);
         if (cfg.mode.enabled) {
-            auto f = stereo::createMatcher(used[2], pool);
+            auto f = stereo::createMatcher(used[1], pool);
             if (!f) return f.status();
             next->fastMatcher = std::move(*f);
         }
@@ -286,7 +287,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
         r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
         timer.lap(Stage::VDisparity);
-        r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground);
+        r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground, r.baselineM);
         timer.lap(Stage::RoadProfile);
         const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
         if (cfg.ground.judge == ground::GroundJudge::Height) {

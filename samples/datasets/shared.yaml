@@ -1,5 +1,6 @@
 # The public scenes in ../shared/data (beside the checkout), for `parallax-cli eval --dataset`.
-# Encodings and ranges from each dataset's README. group: quality targets are stated per group.
+# Encodings and ranges from each dataset's README. group: quality targets are stated per group. calibration: the
+# whole pipeline's classes and sectors are scored against truth derived from the scene's ground truth too.
 root: ../../../shared/data
 scenes:
   - {name: tsukuba, group: middlebury, left: middlebury2001/tsukuba/im3.png, right: middlebury2001/tsukuba/im4.png,
@@ -13,4 +14,4 @@ scenes:
   - {name: aloe, group: middlebury, left: opencv_samples/aloe/aloeL.jpg, right: opencv_samples/aloe/aloeR.jpg,
      gt: opencv_samples/aloe/aloeGT.png, scale: 1, num_disparities: 224}
   - {name: kitti_000005, group: kitti, left: kitti2015/000005_10/stereo_left.png, right: kitti2015/000005_10/stereo_right.png,
-     gt: kitti2015/000005_10/gt_disparity.png, scale: 256, num_disparities: 128}
+     gt: kitti2015/000005_10/gt_disparity.png, scale: 256, num_disparities: 128, calibration: kitti2015/000005_10/Calib.txt}

@@ -196,6 +196,9 @@ private Q_SLOTS:
         QVERIFY(window.savePreset("my street", true));
         QVERIFY(!window.savePreset("fast", true));          // a shipped name
         QVERIFY(!window.savePreset("../escape", true));     // not a name
+        QVERIFY(!window.savePreset("Fast", true));          // a shipped name in another case
+        QVERIFY(!window.savePreset("road ", true));         // a trailing space would sit beside "road"
+        QVERIFY(!window.savePreset("x\n", true));
         const auto list = window.presets().list();
         QCOMPARE(list.back().name, QString("my street"));
         QVERIFY(!list.back().shipped);
@@ -636,6 +639,11 @@ private Q_SLOTS:
         QCOMPARE(again.field("seq.timestamps")->text(), QString("/k/t.csv"));
         QCOMPARE(again.field("calibration")->text(), QString("/k/calib.txt"));
         QCOMPARE(again.uri(), current);
+        // A frame rate given (its spin box must not compose another URI while filling), and a glob's '?' in a path.
+        const QString withRate = "seq:/l/*.png,/r/img_?.png?fps=20";
+        ui::OpenSourceDialog rate(withRate);
+        QCOMPARE(rate.uri(), withRate);
+        QCOMPARE(rate.field("seq.right")->text(), QString("/r/img_?.png"));
         ui::OpenSourceDialog pair("pair:/a.png,/b.png");
         QCOMPARE(pair.pages()->currentIndex(), 1);
         QCOMPARE(pair.field("pair.right")->text(), QString("/b.png"));

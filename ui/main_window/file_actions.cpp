@@ -6,9 +6,9 @@
 #include <QDialogButtonBox>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QDir>
 #include <QFormLayout>
 #include <QHBoxLayout>
-#include <QDir>
 #include <QLineEdit>
 #include <QMessageBox>
 #include <QScrollArea>

@@ -129,6 +129,7 @@ bool MainWindow::restoreLayout(const QSettings& settings) {
     if (state.isEmpty()) return false;
     if (!geometry.isEmpty()) restoreGeometry(geometry);
     m_layoutRestored = restoreState(state, kLayoutVersion);  // a layout of another version is ignored: the default stays
+    keepTabTitlesWhole();  // restoring makes new tab bars
     return m_layoutRestored;
 }
 
@@ -156,6 +157,7 @@ void MainWindow::showEvent(QShowEvent* e) {
 void MainWindow::resetLayout() {
     restoreState(m_defaultLayout, kLayoutVersion);
     sizeDocksToWindow();
+    keepTabTitlesWhole();  // restoring makes new tab bars
     for (QDockWidget* d : findChildren<QDockWidget*>())
         if (d->objectName() == "view.left" || d->objectName() == "view.right" || d->objectName() == "view.disparity" ||
             d->objectName() == "view.obstacles" || d->objectName() == "panel.parameters")
@@ -361,7 +363,7 @@ void MainWindow::buildActions() {
         });
         presets->addAction("Open the presets &folder", this, [this] {
             QDir().mkpath(m_presets.userDir());
-            QDesktopServices::openUrl(QUrl::fromLocalFile(m_presets.userDir()));
+            openDocument(QUrl::fromLocalFile(m_presets.userDir()));
         });
     });
 
@@ -488,7 +490,7 @@ void MainWindow::buildActions() {
         }
         for (const auto& [docFile, title] : kDocumentation)
             if (QFileInfo::exists(dir + "/" + docFile))
-                docs->addAction(title, this, [path = dir + "/" + docFile] { QDesktopServices::openUrl(QUrl::fromLocalFile(path)); });
+                docs->addAction(title, this, [this, path = dir + "/" + docFile] { openDocument(QUrl::fromLocalFile(path)); });
     });
     help->addAction("&About Parallax", this, [this] {
         QMessageBox::about(this, "About Parallax",
@@ -509,12 +511,16 @@ QString MainWindow::documentationDir() {
     return {};
 }
 
+void MainWindow::openDocument(const QUrl& url) {
+    if (!QDesktopServices::openUrl(url)) showError("cannot open " + url.toDisplayString() + ": no program on this desktop opens it");
+}
+
 void MainWindow::showFirstSteps() {
     QDialog dialog(this);
     dialog.setWindowTitle("First steps");
     auto* text = new QTextBrowser(&dialog);
-    text->setOpenExternalLinks(false);
-    connect(text, &QTextBrowser::anchorClicked, this, [](const QUrl& url) { QDesktopServices::openUrl(url); });
+    text->setOpenLinks(false);  // a link opens the document outside; the page itself stays
+    connect(text, &QTextBrowser::anchorClicked, this, [this](const QUrl& url) { openDocument(url); });
     text->setHtml(firstStepsHtml(documentationDir()));
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close, &dialog);
     connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);

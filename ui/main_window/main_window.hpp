@@ -9,6 +9,7 @@
 #include <QSettings>
 #include <QSlider>
 #include <QUndoStack>
+#include <QUrl>
 #include <QFuture>
 #include <atomic>
 #include <optional>
@@ -125,6 +126,7 @@ private Q_SLOTS:
 private:
     qint64 seekableFrameCount() const;  ///< 0 for a live source
     void showFirstSteps();
+    void openDocument(const QUrl& url);  ///< with the desktop's program; says so when none opens it
     void keepTabTitlesWhole();
     void sizeDocksToWindow();
     void buildViews();

@@ -41,7 +41,7 @@ std::vector<Preset> presetsIn(const QString& dir, bool shipped) {
 PresetLibrary::PresetLibrary(QString userDir) : m_userDir(std::move(userDir)) { registerShippedPresets(); }
 
 QString PresetLibrary::defaultUserDir() {
-    return QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) + "/presets";
+    return QStandardPaths::writableLocation(QStandardPaths::GenericConfigLocation) + "/parallax/presets";
 }
 
 std::vector<Preset> PresetLibrary::list() const {
@@ -66,11 +66,14 @@ config::LoadResult PresetLibrary::load(const Preset& preset) const {
 bool PresetLibrary::userPresetExists(const QString& name) const { return QFileInfo::exists(m_userDir + "/" + name + ".yaml"); }
 
 Status PresetLibrary::save(const QString& name, const config::PipelineConfig& config, bool replace) const {
-    static const QRegularExpression allowed("^[A-Za-z0-9_][A-Za-z0-9 _-]*$");
+    // Whole-string match (no trailing newline slips through), no leading or trailing space (" road" would sit beside
+    // "road"), and not a shipped name in any case ("Fast" beside "fast"; one file on a case-insensitive disk).
+    static const QRegularExpression allowed(QRegularExpression::anchoredPattern("[A-Za-z0-9_]([A-Za-z0-9 _-]*[A-Za-z0-9_-])?"));
     if (!allowed.match(name).hasMatch() || name.size() > 64)
-        return Status::error("preset name '" + name.toStdString() + "': use letters, digits, '-', '_' and spaces (at most 64)");
+        return Status::error("preset name '" + name.toStdString() + "': use letters, digits, '-', '_' and inner spaces (at most 64)");
     for (const Preset& p : presetsIn(":/presets", true))
-        if (p.name == name) return Status::error("preset name '" + name.toStdString() + "' is a shipped preset's; choose another");
+        if (p.name.compare(name, Qt::CaseInsensitive) == 0)
+            return Status::error("preset name '" + name.toStdString() + "' is a shipped preset's; choose another");
     if (userPresetExists(name) && !replace)
         return Status::error("a preset named '" + name.toStdString() + "' exists already in " + m_userDir.toStdString());
     if (!QDir().mkpath(m_userDir)) return Status::error("cannot create the presets folder " + m_userDir.toStdString());

@@ -22,7 +22,7 @@ class PresetLibrary {
 public:
     /// userDir: where the user's presets are kept (created on the first save).
     explicit PresetLibrary(QString userDir = defaultUserDir());
-    /// QStandardPaths' config folder for the app, then "presets" (~/.config/Parallax/presets on Linux).
+    /// The user's config folder, then parallax/presets (~/.config/parallax/presets on Linux).
     static QString defaultUserDir();
     const QString& userDir() const { return m_userDir; }
 
@@ -30,7 +30,7 @@ public:
     std::vector<Preset> list() const;
     /// The preset's config, strictly (a broken user file reports its problems with file:line:column).
     config::LoadResult load(const Preset& preset) const;
-    /// Saves `config` as the user preset `name` (letters, digits, '-', '_' and spaces; not a shipped name);
+    /// Saves `config` as the user preset `name` (letters, digits, '-', '_' and inner spaces; not a shipped name in any case);
     /// an existing user preset of that name is replaced only with `replace`. Written atomically.
     Status save(const QString& name, const config::PipelineConfig& config, bool replace) const;
     /// Whether a user preset of that name exists (the GUI asks before replacing it).

@@ -16,7 +16,8 @@
 #include <QToolButton>
 #include <QTreeWidget>
 #include <QVBoxLayout>
-#include <map>
+
+#include "capture/source_uri.hpp"
 
 namespace parallax::ui {
 
@@ -67,24 +68,22 @@ OpenSourceDialog::OpenSourceDialog(const QString& current, QWidget* parent) : QD
 
 void OpenSourceDialog::prefill(const QString& current) {
     // The page of the source in use with its fields filled, so a change (another calibration, a timestamps file) is
-    // an edit of what is open, not a new form. Other kinds keep the URI line only.
+    // an edit of what is open, not a new form. Parsed as the engine parses it (options after the last '?', so a
+    // glob's '?' stays in the path). Other kinds keep the URI line only.
     m_uri->setText(current);  // the device scan composed the clip page's URI over it
-    const int colon = current.indexOf(':');
-    if (colon < 0) return;
-    const QString scheme = current.left(colon);
-    const QString rest = current.mid(colon + 1);
-    const int question = rest.indexOf('?');
-    const QString where = question < 0 ? rest : rest.left(question);
-    QStringList paths = where.split(',');
-    std::map<QString, QString> options;
-    for (const QString& option : (question < 0 ? QString() : rest.mid(question + 1)).split('&', Qt::SkipEmptyParts))
-        options[option.section('=', 0, 0)] = option.section('=', 1);
+    const auto parsed = capture::parseSourceUri(current.toStdString());
+    if (!parsed) return;
+    const QString scheme = QString::fromStdString(parsed->scheme);
+    QStringList paths;
+    for (const auto& part : parsed->bodyParts()) paths << QString::fromStdString(part);
+    auto option = [&](const char* key) { return QString::fromStdString(parsed->option(key)); };
     auto set = [this](const char* name, const QString& value) {
         if (QLineEdit* f = field(name)) f->setText(value);
     };
-    const QSignalBlocker block(m_pages);  // not composed while filling: the URI line keeps the text as it is
+    // Not composed while filling (a tab switch or the frame rate would write another URI over the one in use).
+    const QSignalBlocker blockPages(m_pages), blockFps(m_seqFps);
     if (scheme == "sample") {
-        set("clip.dir", where);
+        set("clip.dir", QString::fromStdString(parsed->body));
         m_pages->setCurrentIndex(0);
     } else if (scheme == "pair" && paths.size() == 2) {
         set("pair.left", paths[0]);
@@ -93,13 +92,13 @@ void OpenSourceDialog::prefill(const QString& current) {
     } else if (scheme == "seq" && paths.size() == 2) {
         set("seq.left", paths[0]);
         set("seq.right", paths[1]);
-        set("seq.timestamps", options["timestamps"]);
-        if (!options["fps"].isEmpty()) m_seqFps->setValue(options["fps"].toInt());
+        set("seq.timestamps", option("timestamps"));
+        if (!option("fps").isEmpty()) m_seqFps->setValue(option("fps").toInt());
         m_pages->setCurrentIndex(2);
     } else {
         return;
     }
-    m_calibration->setText(options["calibration"]);
+    m_calibration->setText(option("calibration"));
 }
 
 QString OpenSourceDialog::uri() const { return m_uri->text().trimmed(); }

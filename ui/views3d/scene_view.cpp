@@ -1,6 +1,7 @@
 #include "views3d/scene_view.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -363,14 +364,17 @@ void SceneView::drawOverlays(const pipeline::FrameResult& r) {
     // Spheres: a pool of actors, the unused ones hidden. Only the nearest few carry a label: dozens of labels at
     // similar depths pile into one unreadable smear, and the nearest are the ones that matter for flying.
     s.growSpheres(r.obstacles.size());
-    std::vector<double> nearest;
-    for (const auto& o : r.obstacles) nearest.push_back(o.nearestM);
-    std::sort(nearest.begin(), nearest.end());
-    const double labelUpToM = nearest.empty() ? 0.0 : nearest[std::min(nearest.size(), kLabelledObstacles) - 1];
+    std::vector<std::size_t> byDistance(r.obstacles.size());
+    std::iota(byDistance.begin(), byDistance.end(), std::size_t{0});
+    const auto labelled = byDistance.begin() + static_cast<std::ptrdiff_t>(std::min(byDistance.size(), kLabelledObstacles));
+    std::partial_sort(byDistance.begin(), labelled, byDistance.end(),
+                      [&](std::size_t a, std::size_t b) { return r.obstacles[a].nearestM < r.obstacles[b].nearestM; });
+    std::vector<bool> hasLabel(r.obstacles.size(), false);
+    for (auto it = byDistance.begin(); it != labelled; ++it) hasLabel[*it] = true;
     for (std::size_t i = 0; i < s.spheres.size(); ++i) {
         const bool used = i < r.obstacles.size();
         s.spheres[i]->SetVisibility(used);
-        s.labels[i]->SetVisibility(used && r.obstacles[i].nearestM <= labelUpToM);
+        s.labels[i]->SetVisibility(used && hasLabel[i]);
         if (!used) continue;
         const auto& o = r.obstacles[i];
         const QColor c = idColour(o.id);

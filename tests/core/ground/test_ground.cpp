@@ -608,3 +608,27 @@ TEST(Regions, TheSameFrameAgainDoesNotConfirmItself) {
     confirm.apply(next, v, p, 1, 0.1);
     EXPECT_TRUE(next.grids[7].blocked);
 }
+
+// KITTI 000005: rows of trees and facades receding along the street outweighed the road in V-disparity, and the fit
+// took their band (0.035 px/row: a camera 15 m above the ground) for it. Knowing the baseline, a profile flatter than
+// B / ground.max_camera_height_m is refused and the road is found.
+TEST(RoadProfile, ABandFlatterThanTheHighestCameraIsNotTheGround) {
+    const int w = 400, h = 300;
+    const double b = 0.5, height = 1.6, v0 = 120;
+    cv::Mat d(h, w, CV_32F), valid(h, w, CV_8U, cv::Scalar(255));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double ground = b * (y - v0) / height;
+            const bool trees = x < 2 * w / 3;  // two thirds of every row: the band, growing 0.035 px per row
+            d.at<float>(y, x) = trees ? static_cast<float>(6 + 0.035 * y) : ground < 0.5 ? 6.0f : static_cast<float>(ground);
+        }
+    const cv::Mat v = ground::vDisparity(d, valid, 127);
+    const auto blind = ground::fitRoadProfile(v, d, valid, ground::GroundParams{});
+    ASSERT_TRUE(blind.has_value());
+    EXPECT_LT(blind->s1, 0.1);  // the band: what the fit took before it knew the camera
+    const auto profile = ground::fitRoadProfile(v, d, valid, ground::GroundParams{}, b);
+    ASSERT_TRUE(profile.has_value());
+    EXPECT_NEAR(profile->s1, b / height, 0.02 * b / height);
+    EXPECT_NEAR(ground::flattestGroundSlope(ground::GroundParams{}, b), b / 4.0, 1e-12);  // the default 4 m camera
+    EXPECT_DOUBLE_EQ(ground::flattestGroundSlope(ground::GroundParams{}, 0), ground::GroundParams{}.minSlope);
+}
