@@ -569,6 +569,41 @@ private Q_SLOTS:
         const int maskAfter = cv::countNonZero(after->obstacleMask);
         QVERIFY2(maskAfter > maskBefore, qPrintable(QString("%1 -> %2 pixels").arg(maskBefore).arg(maskAfter)));
         QTRY_COMPARE_WITH_TIMEOUT(white(window.thresholdView()->image()), maskAfter, 5000);  // and the view shows it
+        // Issue 17: obstacle colours changed on every recompute. Colours are by id, and the same frame recomputed
+        // keeps its obstacles' ids: an obstacle at the same place keeps its colour.
+        QVERIFY(!before->obstacles.empty());  // frame 3 is near the boxes
+        auto idNear = [](const pipeline::FrameResult& r, const cv::Point2d& at) {
+            for (const auto& o : r.obstacles)
+                if (std::hypot(o.center2d.x - at.x, o.center2d.y - at.y) < 10) return o.id;
+            return -1;
+        };
+        int matched = 0;
+        for (const auto& o : before->obstacles)
+            if (const int id = idNear(*after, o.center2d); id >= 0) {
+                ++matched;
+                QCOMPARE(ui::idColour(id), ui::idColour(o.id));
+            }
+        QVERIFY(matched > 0);
+    }
+
+    // Issue 17: the dock widths shifted while playing (a view's size followed what it showed).
+    void dockWidthsStayWhilePlaying() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        window.resize(1280, 720);
+        openAndShow(window);
+        if (QTest::currentTestFailed()) return;
+        QTest::qWait(300);
+        auto widths = [&] {
+            QList<int> w;
+            for (const char* name : {"view.left", "view.right", "view.disparity", "view.obstacles", "panel.parameters"})
+                w << window.findChild<QDockWidget*>(name)->width();
+            return w;
+        };
+        const QList<int> before = widths();
+        const auto shown = window.framesShown();
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= shown + 12, 15000);  // the 4-frame clip loops three times
+        QCOMPARE(widths(), before);
     }
 
     void disparityLegendAndEpipolarLines() {
