@@ -262,6 +262,11 @@ private Q_SLOTS:
             auto* perf = window.findChild<QDockWidget*>("view.performance");
             auto* params = window.findChild<QDockWidget*>("panel.parameters");
             QVERIFY(perf && params);
+            // A left view made wider than the default share: its width must survive the next start's first show.
+            auto* left = window.findChild<QDockWidget*>("view.left");
+            window.resizeDocks({left}, {left->width() + 150}, Qt::Horizontal);
+            QTest::qWait(50);
+            m_savedLeftWidth = left->width();
             params->hide();
             perf->setFloating(true);
             QSettings settings(file, QSettings::IniFormat);
@@ -278,6 +283,8 @@ private Q_SLOTS:
             auto* params = window.findChild<QDockWidget*>("panel.parameters");
             QVERIFY(!params->isVisible());
             QVERIFY(perf->isFloating());
+            QTest::qWait(50);
+            QCOMPARE(window.findChild<QDockWidget*>("view.left")->width(), m_savedLeftWidth);  // not resized to the default
             window.resetLayout();
             QTRY_VERIFY(params->isVisible());
             QVERIFY(!perf->isFloating());
@@ -1041,6 +1048,7 @@ private:
     }
 
     std::string m_dir;
+    int m_savedLeftWidth = 0;
 };
 
 int main(int argc, char** argv) {
