@@ -46,14 +46,14 @@ Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeo
     if (!(view.focalPx > 0) || !(view.baselineM > 0)) return Status::error("derived truth: the camera's f and B must be positive");
     const double fb = view.focalPx * view.baselineM;
     DerivedTruth truth;
-    truth.valid = cv::Mat(disparity.size(), CV_8U, cv::Scalar(0));
+    cv::Mat valid(disparity.size(), CV_8U, cv::Scalar(0));  // where the truth has a disparity
     cv::Mat points(disparity.size(), CV_64FC3, cv::Scalar::all(0));
     std::vector<cv::Vec3d> candidates;  // below the horizon and nearer than z_f: where the ground can be
     for (int v = 0; v < disparity.rows; ++v)
         for (int u = 0; u < disparity.cols; ++u) {
             const float d = disparity.at<float>(v, u);
             if (!std::isfinite(d) || d <= 0) continue;
-            truth.valid.at<std::uint8_t>(v, u) = 255;
+            valid.at<std::uint8_t>(v, u) = 255;
             const double z = fb / d;
             const cv::Vec3d p((u - view.cx) * z / view.focalPx, (v - cy) * z / view.focalPx, z);
             points.at<cv::Vec3d>(v, u) = p;
@@ -82,25 +82,20 @@ Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeo
     truth.planeInliers = static_cast<int>(inliers.size());
 
     truth.classes = cv::Mat(disparity.size(), CV_8U, cv::Scalar(kNoTruth));
-    cv::Mat regionClasses(disparity.size(), CV_8U, cv::Scalar(ground::kFree));
-    cv::Mat regionDisparity(disparity.size(), CV_32F, cv::Scalar(0));
     for (int v = 0; v < disparity.rows; ++v)
         for (int u = 0; u < disparity.cols; ++u) {
-            if (!truth.valid.at<std::uint8_t>(v, u)) continue;
+            if (!valid.at<std::uint8_t>(v, u)) continue;
             const cv::Vec3d& p = points.at<cv::Vec3d>(v, u);
-            std::uint8_t c = ground::kFree;
-            if (p[2] <= params.farthestM) {
-                const double h = truth.plane.heightOf(p);
-                // Below the band is the ground too (a dip, a LiDAR return through a gap): never an obstacle.
-                c = h > params.roadBandM ? ground::kObstacle : ground::kRoad;
-            }
-            truth.classes.at<std::uint8_t>(v, u) = c;
-            regionClasses.at<std::uint8_t>(v, u) = c;
-            regionDisparity.at<float>(v, u) = disparity.at<float>(v, u);
-            truth.roadPixels += c == ground::kRoad;
-            truth.obstaclePixels += c == ground::kObstacle;
+            // Below the band is the ground too (a dip, a LiDAR return through a gap): never an obstacle.
+            truth.classes.at<std::uint8_t>(v, u) = p[2] > params.farthestM                        ? ground::kFree
+                                                   : truth.plane.heightOf(p) > params.roadBandM ? ground::kObstacle
+                                                                                                : ground::kRoad;
         }
-    truth.regions = ground::buildRegions(regionClasses, regionDisparity, view, regionParams, 0, truth.valid);
+    // The regions read free where the truth has nothing, and only the truth's disparities.
+    cv::Mat regionClasses = truth.classes.clone(), regionDisparity(disparity.size(), CV_32F, cv::Scalar(0));
+    regionClasses.setTo(ground::kFree, ~valid);
+    disparity.copyTo(regionDisparity, valid);
+    truth.regions = ground::buildRegions(regionClasses, regionDisparity, view, regionParams, 0, valid);
     return truth;
 }
 

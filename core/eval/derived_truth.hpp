@@ -32,9 +32,7 @@ struct DerivedTruth {
     GroundPlane plane;
     int planeInliers = 0;
     cv::Mat classes;  ///< CV_8U: ground::kRoad, kObstacle, kFree (beyond z_f); kNoTruth where the truth has no disparity
-    cv::Mat valid;    ///< CV_8U, 255 where the truth has a disparity
     ground::Regions regions;  ///< from the truth's classes and disparity: the sectors a perfect pipeline would send
-    int roadPixels = 0, obstaclePixels = 0;
 };
 inline constexpr std::uint8_t kNoTruth = 255;
 

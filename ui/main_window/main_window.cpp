@@ -30,6 +30,7 @@
 
 #include "config/config_io.hpp"
 #include "deploy/bundle.hpp"
+#include "ground/ground.hpp"
 #include "params/parameter_panel.hpp"
 #include "sources/open_source_dialog.hpp"
 #include "tune/tune_panel.hpp"
@@ -356,10 +357,9 @@ void MainWindow::buildActions() {
             bool ok = false;
             const QString name = QInputDialog::getText(this, "Save as preset", "Preset name:", QLineEdit::Normal, {}, &ok).trimmed();
             if (!ok || name.isEmpty()) return;
-            const bool replace = m_presets.userPresetExists(name) &&
-                                 QMessageBox::question(this, "Save as preset", "Replace your preset '" + name + "'?") == QMessageBox::Yes;
-            if (m_presets.userPresetExists(name) && !replace) return;
-            savePreset(name, replace);
+            const bool exists = m_presets.userPresetExists(name);
+            if (exists && QMessageBox::question(this, "Save as preset", "Replace your preset '" + name + "'?") != QMessageBox::Yes) return;
+            savePreset(name, exists);
         });
         presets->addAction("Open the presets &folder", this, [this] {
             QDir().mkpath(m_presets.userDir());
@@ -636,9 +636,7 @@ bool MainWindow::loadConfig(const QString& path) {
         showError("Config not applied (the previous one stays in force):\n" + QString::fromStdString(loaded.report()));
         return false;
     }
-    if (!applyChange(*loaded.config, "load " + QFileInfo(path).fileName())) return false;
-    m_loaded = *loaded.config;
-    m_panel->setReference(m_loaded);
+    if (!applyAsReference(*loaded.config, "load " + QFileInfo(path).fileName())) return false;
     statusBar()->showMessage("loaded " + path, 5000);
     return true;
 }
@@ -655,9 +653,7 @@ bool MainWindow::applyPreset(const QString& name) {
         showError("Preset '" + name + "' not applied (the config in force stays):\n" + QString::fromStdString(loaded.report()));
         return false;
     }
-    if (!applyChange(*loaded.config, "preset " + name)) return false;
-    m_loaded = *loaded.config;  // the modified markers now say what differs from the preset
-    m_panel->setReference(m_loaded);
+    if (!applyAsReference(*loaded.config, "preset " + name)) return false;
     const auto keys = config::Registry::instance().differences(config::PipelineConfig{}, m_loaded).size();
     statusBar()->showMessage(QString("preset %1 applied: %2 key(s) differ from the defaults (Edit > Undo returns)").arg(name).arg(keys), 8000);
     return true;
@@ -669,6 +665,13 @@ bool MainWindow::savePreset(const QString& name, bool replace) {
         return false;
     }
     statusBar()->showMessage("preset " + name + " saved in " + m_presets.userDir() + " (Presets menu)", 8000);
+    return true;
+}
+
+bool MainWindow::applyAsReference(const config::PipelineConfig& cfg, const QString& what) {
+    if (!applyChange(cfg, what)) return false;
+    m_loaded = cfg;  // the modified markers now say what differs from this file or preset
+    m_panel->setReference(m_loaded);
     return true;
 }
 
@@ -775,7 +778,7 @@ void MainWindow::drawViews() {
     if (m_thresholdView->isVisible()) m_thresholdView->setImage(toQImage(r.obstacleMask));
     if (m_obstacleView->isVisible()) m_obstacleView->setImage(withObstacles(labelImage(r), r));
     if (m_classView->isVisible()) m_classView->setImage(classImage(r));
-    if (m_vDisparityView->isVisible()) m_vDisparityView->setImage(vDisparityImage(r, cfg.ground.minSlope));
+    if (m_vDisparityView->isVisible()) m_vDisparityView->setImage(vDisparityImage(r, ground::flattestGroundSlope(cfg.ground, r.baselineM)));
     if (m_uDisparityView->isVisible()) m_uDisparityView->setImage(uDisparityImage(r));
     m_topDown->setResult(m_current, cfg.ground.farthestM);  // cheap: draws in its paint event
     m_scene->setResult(m_current, cfg.ground.farthestM);   // draws only while shown

@@ -139,6 +139,8 @@ private:
     void onPanelChange(const config::PipelineConfig& next, const QString& key, bool final);
     friend class ConfigChangeCommand;
     bool applyQuietly(const config::PipelineConfig& cfg);
+    /// applyChange, then the config is the reference of the modified markers (a loaded file, a preset).
+    bool applyAsReference(const config::PipelineConfig& cfg, const QString& what);
 
     EngineBridge& m_engine;
     ImageView* m_leftView = nullptr;

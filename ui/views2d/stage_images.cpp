@@ -114,7 +114,7 @@ cv::Mat logCountImage(const cv::Mat& counts) {
 }
 }  // namespace
 
-QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
+QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope) {
     if (r.vDisparity.empty()) return {};
     const cv::Mat grey = logCountImage(r.vDisparity);
     // Narrow (d_max + 1 columns for h rows): stretched sideways so the profile is visible; x scaled by k below.
@@ -130,9 +130,9 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope) {
         const double s1 = r.roadProfile->s1, s0 = r.roadProfile->s0;
         const double top = s1 > 0 ? std::max(0.0, -s0 / s1) : 0.0;
         p.drawLine(QPointF(k * (s1 * top + s0), top), QPointF(k * (s1 * (image.height() - 1) + s0), image.height() - 1));
-        caption = QString("road: d = %1 v %2 %3 px  (T_s %4)").arg(s1, 0, 'f', 3).arg(s0 < 0 ? "-" : "+").arg(std::abs(s0), 0, 'f', 1).arg(minSlope);
+        caption = QString("road: d = %1 v %2 %3 px  (flattest %4)").arg(s1, 0, 'f', 3).arg(s0 < 0 ? "-" : "+").arg(std::abs(s0), 0, 'f', 1).arg(flattestSlope, 0, 'f', 3);
     } else {
-        caption = QString("no road profile (no line steeper than T_s = %1)").arg(minSlope);
+        caption = QString("no road profile (no line steeper than %1 px/row)").arg(flattestSlope, 0, 'f', 3);
         captionColour = QColor(255, 80, 80);
     }
     return framedPlot(image, {"disparity d (px)", 0, 1.0 / k}, {"image row v", 0, 1}, caption, captionColour);

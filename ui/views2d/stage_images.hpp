@@ -17,8 +17,9 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r);
 QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM);
 /// Class map over the grey left view: road green, obstacle red, free as is.
 QImage classImage(const pipeline::FrameResult& r);
-/// V-disparity (log counts) with the fitted road line, or a note that none was found.
-QImage vDisparityImage(const pipeline::FrameResult& r, double minSlope);
+/// V-disparity (log counts) with the fitted road line, or a note that none was found; flattestSlope is the bound the
+/// fit used (ground::flattestGroundSlope: T_s, or B / the highest camera).
+QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope);
 /// U-disparity (log counts per image column and disparity, near at the bottom) with the look-ahead
 /// distance's disparity as a line: obstacles are the bright horizontal segments below it.
 QImage uDisparityImage(const pipeline::FrameResult& r);

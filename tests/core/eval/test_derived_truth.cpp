@@ -1,6 +1,8 @@
 // Truth derived from a ground-truth disparity: a level ground seen from 1.5 m and a box 8 m ahead, built by hand.
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+
 #include "eval/derived_truth.hpp"
 #include "ground/ground.hpp"
 
@@ -31,7 +33,7 @@ TEST(DerivedTruth, FitsTheGroundAndClassesTheBoxAsObstacle) {
     EXPECT_EQ(truth->classes.at<std::uint8_t>(200, 60), ground::kRoad);
     EXPECT_EQ(truth->classes.at<std::uint8_t>(170, 160), ground::kObstacle);  // the box, 0.6 m above the ground
     EXPECT_EQ(truth->classes.at<std::uint8_t>(50, 60), eval::kNoTruth);      // the sky has no truth
-    EXPECT_GT(truth->obstaclePixels, 1000);
+    EXPECT_GT(cv::countNonZero(truth->classes == ground::kObstacle), 1000);
     // The sectors ahead hold the box's distance; the truth's own classes score perfectly.
     const auto& sectors = truth->regions.sectorsCm;
     ASSERT_NE(sectors[0], ground::kSectorUnknown);
