@@ -17,7 +17,7 @@ namespace parallax::cli {
 namespace {
 
 struct EvalOptions {
-    std::string left, right, gt, mask, config, dataset, json, markdown;
+    std::string left, right, gt, mask, config, dataset, root, json, markdown;
     double scale = 0;
     bool scaleGiven = false;
     std::vector<std::string> sets;
@@ -165,7 +165,8 @@ constexpr const char* kTruthExplanation =
     "range) and are scored against truth derived from their ground-truth disparity: the ground plane fitted robustly\n"
     "(RANSAC, then least squares) to the truth's points below the horizon, truth pixels within ground.road_height_m of it\n"
     "road and above it obstacle (nearer than ground.farthest_m), the 72 sectors from those classes by the pipeline's own\n"
-    "region code. Recall and precision are over the pixels the truth classes; sector errors are |sent - truth| in % of\n"
+    "region code (a scene with 'classes', a rendered clip, gives its classes per pixel instead of the height test).\n"
+    "Recall and precision are over the pixels the truth classes; sector errors are |sent - truth| in % of\n"
     "z_f over the sectors the truth knows (a sector sent unknown is counted, not scored); free where blocked: of the\n"
     "truth's blocked sectors, the share sent free.\n\n";
 
@@ -177,7 +178,7 @@ int evalCommand(const EvalOptions& o) {
 
     std::vector<pipeline::EvalRow> rows;
     if (!o.dataset.empty()) {
-        auto ds = eval::loadDataset(o.dataset);
+        auto ds = eval::loadDataset(o.dataset, o.root);
         if (!ds) return fail(ds.error());
         const std::string list = o.matchers.empty() ? "sad,census,sgm,bm,sgbm" : o.matchers;
         auto r = pipeline::evaluateDataset(*ds, cfg, text::split(list, ','), o.runs);
@@ -233,6 +234,8 @@ Handler addEvalCommand(CLI::App& app) {
         ->each([o](const std::string&) { o->scaleGiven = true; });
     cmd->add_option("--mask", o->mask, "Non-occlusion mask (non-zero = evaluated)");
     cmd->add_option("--dataset", o->dataset, "Dataset manifest (YAML), e.g. samples/datasets/shared.yaml");
+    cmd->add_option("--root", o->root, "Folder the manifest's paths are relative to, instead of its 'root' (e.g. where "
+                                       "the clips of samples/datasets/sim.yaml were generated)");
     cmd->add_option("--matchers", o->matchers, "Comma-separated matchers (default for --dataset: sad,census,sgm,bm,sgbm)");
     cmd->add_option("--config", o->config, "YAML config");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");

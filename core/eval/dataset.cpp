@@ -12,7 +12,7 @@
 namespace parallax::eval {
 namespace fs = std::filesystem;
 
-Result<Dataset> loadDataset(const std::string& path) {
+Result<Dataset> loadDataset(const std::string& path, const std::string& rootOverride) {
     auto text = readTextFile(path, "dataset manifest");
     if (!text) return Status::error(text.error() + " (cannot open dataset manifest)");
     auto loaded = yaml::loadSingleDocument(*text, path);
@@ -21,7 +21,8 @@ Result<Dataset> loadDataset(const std::string& path) {
     if (!root.IsMap()) return Status::error(path + ": a dataset manifest is a YAML mapping with 'scenes'");
     Dataset ds;
     const fs::path base = fs::path(path).parent_path();
-    ds.root = fs::weakly_canonical(base / (root["root"] ? root["root"].as<std::string>() : std::string("."))).string();
+    ds.root = !rootOverride.empty() ? fs::weakly_canonical(fs::path(rootOverride)).string()
+                                    : fs::weakly_canonical(base / (root["root"] ? root["root"].as<std::string>() : std::string("."))).string();
     const YAML::Node scenes = root["scenes"];
     if (!scenes || !scenes.IsSequence() || scenes.size() == 0) return Status::error(path + ": needs a non-empty 'scenes' list");
     for (const auto& n : scenes) {
@@ -36,6 +37,8 @@ Result<Dataset> loadDataset(const std::string& path) {
             s.groundTruth = file("gt");
             if (n["mask"]) s.mask = file("mask");
             if (n["calibration"]) s.calibration = file("calibration");
+            if (n["classes"]) s.classes = file("classes");
+            if (!s.classes.empty() && s.calibration.empty()) return Status::error(where + ": classes are scored with a calibration: add 'calibration'");
             s.scale = n["scale"] ? n["scale"].as<double>() : 0.0;
             s.minDisparity = n["min_disparity"] ? n["min_disparity"].as<int>() : 0;
             s.numDisparities = n["num_disparities"].as<int>();

@@ -13,6 +13,7 @@ struct Scene {
     std::string group;  ///< e.g. "middlebury", "kitti": quality targets are stated per group
     std::string left, right, groundTruth, mask;  ///< absolute paths after loading
     std::string calibration;  ///< optional: with it `eval` also scores the pipeline's classes and sectors (derived truth)
+    std::string classes;      ///< optional, with a calibration: per-pixel truth classes (a rendered clip's classes/NNNNNN.png)
     double scale = 0;                            ///< ground-truth encoding, see readGroundTruth
     int minDisparity = 0;
     int numDisparities = 64;
@@ -23,6 +24,7 @@ struct Dataset {
     std::vector<Scene> scenes;
 };
 
-Result<Dataset> loadDataset(const std::string& manifestPath);
+/// rootOverride, when not empty, replaces the manifest's `root` (the same scenes in another folder).
+Result<Dataset> loadDataset(const std::string& manifestPath, const std::string& rootOverride = {});
 
 }  // namespace parallax::eval

@@ -41,8 +41,10 @@ GroundPlane refine(const std::vector<cv::Vec3d>& points) {
 }  // namespace
 
 Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeometry& view, double cy, const TruthParams& params,
-                                 const ground::RegionParams& regionParams) {
+                                 const ground::RegionParams& regionParams, const cv::Mat& knownClasses) {
     if (disparity.empty() || disparity.type() != CV_32F) return Status::error("derived truth: the disparity must be CV_32F");
+    if (!knownClasses.empty() && (knownClasses.type() != CV_8U || knownClasses.size() != disparity.size()))
+        return Status::error("derived truth: the known classes must be 8-bit and the size of the disparity");
     if (!(view.focalPx > 0) || !(view.baselineM > 0)) return Status::error("derived truth: the camera's f and B must be positive");
     const double fb = view.focalPx * view.baselineM;
     DerivedTruth truth;
@@ -57,7 +59,8 @@ Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeo
             const double z = fb / d;
             const cv::Vec3d p((u - view.cx) * z / view.focalPx, (v - cy) * z / view.focalPx, z);
             points.at<cv::Vec3d>(v, u) = p;
-            if (v > cy && z <= params.farthestM) candidates.push_back(p);
+            const bool knownGround = knownClasses.empty() || knownClasses.at<std::uint8_t>(v, u) == ground::kRoad;
+            if (v > cy && z <= params.farthestM && knownGround) candidates.push_back(p);
         }
     if (candidates.size() < 50) return Status::error("derived truth: " + std::to_string(candidates.size()) + " truth points below the horizon (50 needed)");
 
@@ -87,9 +90,9 @@ Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeo
             if (!valid.at<std::uint8_t>(v, u)) continue;
             const cv::Vec3d& p = points.at<cv::Vec3d>(v, u);
             // Below the band is the ground too (a dip, a LiDAR return through a gap): never an obstacle.
-            truth.classes.at<std::uint8_t>(v, u) = p[2] > params.farthestM                        ? ground::kFree
-                                                   : truth.plane.heightOf(p) > params.roadBandM ? ground::kObstacle
-                                                                                                : ground::kRoad;
+            const bool above = knownClasses.empty() ? truth.plane.heightOf(p) > params.roadBandM
+                                                    : knownClasses.at<std::uint8_t>(v, u) == ground::kObstacle;
+            truth.classes.at<std::uint8_t>(v, u) = p[2] > params.farthestM ? ground::kFree : above ? ground::kObstacle : ground::kRoad;
         }
     // The regions read free where the truth has nothing, and only the truth's disparities.
     cv::Mat regionClasses = truth.classes.clone(), regionDisparity(disparity.size(), CV_32F, cv::Scalar(0));

@@ -37,9 +37,12 @@ struct DerivedTruth {
 inline constexpr std::uint8_t kNoTruth = 255;
 
 /// The fit on the truth's points nearer than z_f (disparity CV_32F, px, non-finite or <= 0 = unknown); an error when
-/// fewer than 50 points or no plane within maxTiltDeg of level is found.
+/// fewer than 50 points or no plane within maxTiltDeg of level is found. knownClasses (CV_8U, ground::kRoad and
+/// kObstacle, e.g. a rendered clip's classes/NNNNNN.png), when given, replaces the height test: a kerb or a pavement
+/// is ground there although it stands above the plane; the plane is still fitted, to the pixels they call ground
+/// (it gives the camera height).
 Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeometry& view, double cy, const TruthParams& params,
-                                 const ground::RegionParams& regionParams);
+                                 const ground::RegionParams& regionParams, const cv::Mat& knownClasses = {});
 
 /// The pipeline's classes against the truth's, over the pixels the truth classes road or obstacle.
 struct ClassScores {

@@ -35,6 +35,8 @@ Result<std::vector<std::vector<eval::TrueObstacle>>> readTruth(const std::string
             const auto index = j.at("frame").get<std::size_t>();
             if (index >= frames.size()) frames.resize(index + 1);
             for (const auto& o : j.at("obstacles")) {
+                // Walls, facades and pavements (generator version 4) are no spheres: only objects are scored.
+                if (o.value("role", std::string("object")) != "object") continue;
                 eval::TrueObstacle t;
                 t.id = o.at("id").get<int>();
                 const auto c = o.at("center_m");

@@ -26,7 +26,15 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
     eval::TruthParams params;
     params.roadBandM = config.ground.roadHeightM;
     params.farthestM = config.ground.farthestM;
-    auto truth = eval::deriveTruth(groundTruth, view, r->principalPx.y, params, config.regions);
+    cv::Mat knownClasses;
+    if (!pair.classes.empty()) {
+        auto c = decodeImageFile(pair.classes, cv::IMREAD_UNCHANGED);
+        if (!c) return c.status();
+        if (c->type() != CV_8UC1 || c->size() != groundTruth.size())
+            return Status::error(pair.classes + ": truth classes must be an 8-bit grey image the size of the ground truth");
+        knownClasses = *c;
+    }
+    auto truth = eval::deriveTruth(groundTruth, view, r->principalPx.y, params, config.regions, knownClasses);
     if (!truth) return Status::error(pair.name + ": " + truth.error());
     TruthScores s;
     s.classes = eval::scoreClasses(r->classes, truth->classes);
@@ -92,7 +100,7 @@ Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const
             if (Status s = reg.set(c, "stereo.algorithm", param::Value{name}); !s) return s;
             c.stereo.minDisparity = scene.minDisparity;
             c.stereo.numDisparities = scene.numDisparities;
-            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration}, c, runs);
+            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration, scene.classes}, c, runs);
             if (!row) return row.status();
             rows.push_back(std::move(*row));
         }

@@ -32,6 +32,7 @@ struct EvalPair {
     std::string name, group, left, right, groundTruth, mask;
     double scale = 0;
     std::string calibration;  ///< given: the whole pipeline is scored against the derived truth too
+    std::string classes;      ///< given (with a calibration): the truth's classes come from this file, not the plane
 };
 
 /// Matches one rectified pair with `config` (images read as grey) and scores it. `runs` > 1 repeats

@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,10 +27,13 @@ namespace {
 std::string frameName(int i, const char* ext) { return text::frameStem(i) + "." + ext; }
 
 json specJson(const SceneSpec& s) {
+    const CameraEffects& c = s.camera;
     return {{"width", s.width},         {"height", s.height},       {"focal_px", s.focalPx},
             {"baseline_m", s.baselineM}, {"camera_height_m", s.cameraHeightM}, {"speed_mps", s.speedMps},
             {"fps", s.fps},             {"frames", s.frames},       {"seed", s.seed},
-            {"ground", s.ground}};
+            {"ground", s.ground},       {"scene", sceneKindName(s.scene)},
+            {"camera", {{"noise_sigma", c.noiseSigma}, {"right_gain", c.rightGain}, {"right_offset", c.rightOffset},
+                        {"vignetting", c.vignetting}, {"exposure_s", c.exposureS}, {"pitch_deg", c.pitchDeg}, {"roll_deg", c.rollDeg}}}};
 }
 
 }  // namespace
@@ -44,12 +48,18 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         return Status::error("sample: image size must be between 16x16 and 4096x4096");
     if (spec.frames < 1 || spec.frames > 100000) return Status::error("sample: frames must be 1..100000");
     if (!(spec.fps > 0) || !(spec.speedMps >= 0) || !(spec.speedMps <= 50)) return Status::error("sample: fps must be > 0 and speed 0..50 m/s");
+    const CameraEffects& fx = spec.camera;
+    if (!(fx.noiseSigma >= 0 && fx.noiseSigma <= 50) || !(fx.rightGain >= 0.25 && fx.rightGain <= 4) || !(std::abs(fx.rightOffset) <= 100) ||
+        !(fx.vignetting >= 0 && fx.vignetting <= 0.9) || !(fx.exposureS >= 0 && fx.exposureS <= 0.5) || !(std::abs(fx.pitchDeg) <= 45) ||
+        !(std::abs(fx.rollDeg) <= 45))
+        return Status::error("sample: camera effects out of range (noise 0..50 grey levels, right gain 0.25..4, offset -100..100, "
+                             "vignetting 0..0.9, exposure 0..0.5 s, pitch and roll -45..45 deg)");
     if (dir.empty()) return Status::error("sample: --out is empty (give the folder to write the clip into)");
     std::error_code ec;
     // A folder that holds anything but an earlier sample clip is the user's: refused, untouched.
     if (fs::exists(dir, ec)) {
         if (!fs::is_directory(dir, ec)) return Status::error(dir + ": exists and is not a folder; nothing was written");
-        static const std::set<std::string> kClipEntries = {"left", "right", "disparity", "calibration.yaml", "clip.json",
+        static const std::set<std::string> kClipEntries = {"left", "right", "disparity", "classes", "calibration.yaml", "clip.json",
                                                            "ground_truth.jsonl", "telemetry.csv", "range.csv"};
         bool any = false, isClip = fs::exists(fs::path(dir) / "clip.json") || fs::is_directory(fs::path(dir) / "disparity");
         for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -60,7 +70,7 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         }
         if (any && !isClip) return Status::error(dir + ": not empty and not a sample clip; choose a new folder (nothing was written)");
     }
-    for (const char* sub : {"left", "right", "disparity"}) {
+    for (const char* sub : {"left", "right", "disparity", "classes"}) {
         fs::create_directories(fs::path(dir) / sub, ec);
         if (ec) return Status::error(dir + ": cannot create folder: " + ec.message());
     }
@@ -78,11 +88,13 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         if (!cv::imwrite((fs::path(dir) / "left" / name).string(), r.left) || !cv::imwrite((fs::path(dir) / "right" / name).string(), r.right))
             return Status::error(dir + ": cannot write frame " + name);
         if (Status s = writePfm((fs::path(dir) / "disparity" / frameName(i, "pfm")).string(), r.disparity); !s) return s;
-        const cv::Vec3d cam = cameraPosition(spec, i / spec.fps);
+        if (!cv::imwrite((fs::path(dir) / "classes" / name).string(), r.truthClass)) return Status::error(dir + ": cannot write classes/" + name);
+        const CameraPose pose = cameraPose(spec, i / spec.fps);
         json obstacles = json::array();
         for (const auto& o : scene.obstacles) {
-            const cv::Vec3d c = o.center - cam;  // left rectified camera frame
-            json entry{{"id", o.id}, {"kind", kindName(o.kind)}, {"center_m", {c[0], c[1], c[2]}}, {"radius_m", o.boundingRadius()}};
+            const cv::Vec3d c = pose.toCamera(o.center);  // left rectified camera frame
+            json entry{{"id", o.id},          {"kind", kindName(o.kind)},       {"role", roleName(o.role)},
+                       {"center_m", {c[0], c[1], c[2]}}, {"radius_m", o.boundingRadius()}};
             const Silhouette seen = silhouetteOf(r, o.id, spec);
             entry["pixels"] = seen.pixels;
             if (seen.pixels > 0) {
@@ -93,7 +105,8 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
             }
             obstacles.push_back(std::move(entry));
         }
-        gt << json{{"frame", i}, {"time_s", i / spec.fps}, {"obstacles", obstacles}}.dump() << "\n";
+        gt << json{{"frame", i}, {"time_s", i / spec.fps}, {"pitch_deg", pose.pitchDeg}, {"roll_deg", pose.rollDeg}, {"obstacles", obstacles}}.dump()
+           << "\n";
         if (progress) progress(i + 1, spec.frames);
     }
 
@@ -117,7 +130,7 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         std::stable_sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.t < b.t; });
         for (const auto& s : samples)
             rng << s.t << "," << s.sensor->id << ","
-                << coneRange(scene, cameraPosition(spec, s.t), s.sensor->coneDeg, s.sensor->maxRangeM) << "\n";
+                << coneRange(scene, cameraPose(spec, s.t), s.sensor->coneDeg, s.sensor->maxRangeM) << "\n";
         if (!rng) return Status::error(dir + ": cannot write range.csv");
     }
     json sensors = json::array();
@@ -125,6 +138,7 @@ Status writeClip(const SceneSpec& spec, const std::string& dir, const Progress& 
         sensors.push_back({{"id", s.id}, {"cone_deg", s.coneDeg}, {"max_range_m", s.maxRangeM}, {"rate_hz", s.rateHz},
                            {"direction", {0, 0, 1}}, {"note", "reports max_range_m when nothing is nearer"}});
     json meta = {{"generator", "parallax-sim"}, {"generator_version", kGeneratorVersion}, {"spec", specJson(spec)},
+                 {"classes", {{"0", "sky"}, {"1", "ground"}, {"2", "obstacle"}}},
                  {"range_sensors", sensors}, {"obstacle_count", scene.obstacles.size()}};
     std::ofstream(fs::path(dir) / "clip.json") << meta.dump(2) << "\n";
     return Status::ok();

@@ -2,8 +2,10 @@
 /// Writing a synthetic clip to disk in the layout `sample:DIR` reads:
 ///   left/NNNNNN.png right/NNNNNN.png      rectified views (8-bit BGR)
 ///   disparity/NNNNNN.pfm                   exact left-view disparity (px; 0 for sky)
+///   classes/NNNNNN.png                     per-pixel truth classes of the left view: 0 sky, 1 ground, 2 obstacle
 ///   calibration.yaml                       OpenCV-style calibration (already rectified)
-///   ground_truth.jsonl                     {"frame": i, "obstacles": [{"id", "center_m", "radius_m", "kind", "pixels",
+///   ground_truth.jsonl                     {"frame": i, "time_s", "pitch_deg", "roll_deg",
+///                                          "obstacles": [{"id", "center_m", "radius_m", "kind", "role", "pixels",
 ///                                          and when seen: "bbox", "truncated", "nearest_m", "farthest_m"}]}
 ///   telemetry.csv                          time_s,speed_mps
 ///   range.csv                              time_s,sensor_id,distance_m (ultrasonic 15 deg, tof 25 deg)
@@ -17,7 +19,7 @@
 namespace parallax::sim {
 
 /// Bumped whenever the renderer's output changes, so cached clips are regenerated.
-inline constexpr int kGeneratorVersion = 3;
+inline constexpr int kGeneratorVersion = 4;
 
 struct RangeSensorSpec {
     std::string id;

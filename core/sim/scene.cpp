@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
+#include <vector>
 
 namespace parallax::sim {
 namespace {
@@ -123,22 +124,26 @@ bool hitBox(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit&
     return true;
 }
 
-bool hitPole(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
-    // Vertical cylinder (axis along y) between center.y -/+ half height.
-    const double r = o.halfSize[0];
-    const double dx = orig[0] - o.center[0], dz = orig[2] - o.center[2];
-    const double a = dir[0] * dir[0] + dir[2] * dir[2];
+/// Cylinder along world axis `axis` (pole: y, wire: x), its radius the half size across it, its length the one along it.
+bool hitCylinder(const Obstacle& o, int axis, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
+    const int i = axis == 0 ? 1 : 0, k = 2;  // the two axes across the cylinder
+    const double r = o.halfSize[i];
+    const double di = orig[i] - o.center[i], dk = orig[k] - o.center[k];
+    const double a = dir[i] * dir[i] + dir[k] * dir[k];
     if (a < 1e-12) return false;
-    const double b = dx * dir[0] + dz * dir[2], c = dx * dx + dz * dz - r * r;
+    const double b = di * dir[i] + dk * dir[k], c = di * di + dk * dk - r * r;
     const double disc = b * b - a * c;
     if (disc < 0) return false;
     const double t = (-b - std::sqrt(disc)) / a;
     if (t <= 1e-6 || t >= best.t) return false;
-    const double y = orig[1] + t * dir[1];
-    if (std::abs(y - o.center[1]) > o.halfSize[1]) return false;
+    const double along = orig[axis] + t * dir[axis];
+    if (std::abs(along - o.center[axis]) > o.halfSize[axis]) return false;
     best.t = t;
     best.id = o.id;
-    best.normal = cv::normalize(cv::Vec3d(dx + t * dir[0], 0, dz + t * dir[2]));
+    cv::Vec3d n(0, 0, 0);
+    n[i] = di + t * dir[i];
+    n[k] = dk + t * dir[k];
+    best.normal = cv::normalize(n);
     return true;
 }
 
@@ -157,7 +162,8 @@ Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
         switch (o.kind) {
             case ObstacleKind::Sphere: hitSphere(o, orig, dir, best); break;
             case ObstacleKind::Box: hitBox(o, orig, dir, best); break;
-            case ObstacleKind::Pole: hitPole(o, orig, dir, best); break;
+            case ObstacleKind::Pole: hitCylinder(o, 1, orig, dir, best); break;
+            case ObstacleKind::Wire: hitCylinder(o, 0, orig, dir, best); break;
         }
     }
     return best;
@@ -180,16 +186,31 @@ cv::Vec3d shade(const Scene& scene, const Hit& h, const cv::Vec3d& orig, const c
     if (h.id == 0) {
         const double t = texture(cv::Vec3d(p[0], 0.0, p[2]), 1.3, 11);
         const double fine = texture(cv::Vec3d(p[0], 0.0, p[2]), 7.0, 23);
-        const double v = (0.25 + 0.55 * t + 0.2 * fine) * lambert;
-        return {v * 0.55, v * 0.75, v * 0.6};  // greenish grass/soil
+        switch (scene.spec.scene) {
+            case SceneKind::Field: {
+                const double v = (0.25 + 0.55 * t + 0.2 * fine) * lambert;
+                return {v * 0.55, v * 0.75, v * 0.6};  // greenish grass/soil
+            }
+            case SceneKind::Street: {  // asphalt: dark, fine grain, little large-scale structure
+                const double v = (0.18 + 0.12 * t + 0.22 * fine) * lambert;
+                return {v * 1.0, v * 0.97, v * 0.95};
+            }
+            case SceneKind::Room: {  // wooden floor: planks along z
+                const double plank = texture(cv::Vec3d(p[0] * 6.0, 0.0, p[2] * 0.4), 1.0, 31);
+                const double v = (0.3 + 0.25 * plank + 0.15 * fine + 0.1 * t) * lambert;
+                return {v * 0.45, v * 0.62, v * 0.85};
+            }
+        }
     }
     const Obstacle& o = scene.obstacles[static_cast<std::size_t>(h.id - 1)];
     const double t = texture(p, 3.0, 100u + static_cast<std::uint32_t>(o.id) * 7u);
-    const double v = (0.3 + 0.7 * t) * o.albedo * lambert;
+    const double v = (o.textureBase + o.textureAmplitude * t) * o.albedo * lambert;
+    if (o.role != SurfaceRole::Object) return {v * 0.92, v * 0.95, v * 1.0};  // concrete, plaster, paving
     switch (o.kind) {
         case ObstacleKind::Sphere: return {v * 0.6, v * 0.7, v * 1.1};
         case ObstacleKind::Box: return {v * 0.7, v * 0.9, v * 1.0};
         case ObstacleKind::Pole: return {v * 0.9, v * 0.9, v * 0.9};
+        case ObstacleKind::Wire: return {v * 0.35, v * 0.35, v * 0.4};
     }
     return {v, v, v};
 }
@@ -201,18 +222,121 @@ const char* kindName(ObstacleKind k) {
         case ObstacleKind::Sphere: return "sphere";
         case ObstacleKind::Box: return "box";
         case ObstacleKind::Pole: return "pole";
+        case ObstacleKind::Wire: return "wire";
     }
     return "?";
 }
 
-double Obstacle::boundingRadius() const { return kind == ObstacleKind::Box || kind == ObstacleKind::Pole ? cv::norm(halfSize) : halfSize[0]; }
+const char* roleName(SurfaceRole r) {
+    switch (r) {
+        case SurfaceRole::Object: return "object";
+        case SurfaceRole::Structure: return "structure";
+        case SurfaceRole::Ground: return "ground";
+    }
+    return "?";
+}
 
-Scene makeScene(const SceneSpec& spec) {
-    Scene scene;
-    scene.spec = spec;
-    Rng rng(spec.seed);
-    const double travel = spec.speedMps * spec.frames / std::max(spec.fps, 1e-6);
-    const double zNear = travel + 1.5;  // the camera never reaches an obstacle within the clip
+const char* sceneKindName(SceneKind k) {
+    switch (k) {
+        case SceneKind::Field: return "field";
+        case SceneKind::Street: return "street";
+        case SceneKind::Room: return "room";
+    }
+    return "?";
+}
+
+std::optional<SceneKind> sceneKindFromName(std::string_view name) {
+    for (SceneKind k : kSceneKinds)
+        if (name == sceneKindName(k)) return k;
+    return std::nullopt;
+}
+
+CameraEffects CameraEffects::realistic() {
+    CameraEffects e;
+    e.noiseSigma = 2.0;
+    e.rightGain = 1.08;
+    e.rightOffset = -4.0;
+    e.vignetting = 0.35;
+    e.exposureS = 0.008;
+    e.pitchDeg = 4.0;
+    e.rollDeg = 3.0;
+    return e;
+}
+
+double Obstacle::boundingRadius() const { return kind == ObstacleKind::Sphere ? halfSize[0] : cv::norm(halfSize); }
+
+namespace {
+
+/// How far the camera flies in the clip, and where the nearest obstacle may stand: never reached within the clip.
+double nearestObstacleZ(const SceneSpec& spec) { return spec.speedMps * spec.frames / std::max(spec.fps, 1e-6) + 1.5; }
+
+void add(Scene& scene, ObstacleKind kind, SurfaceRole role, cv::Vec3d center, cv::Vec3d halfSize, double albedo) {
+    Obstacle o;
+    o.id = static_cast<int>(scene.obstacles.size()) + 1;
+    o.kind = kind;
+    o.role = role;
+    o.center = center;
+    o.halfSize = halfSize;
+    o.albedo = albedo;
+    scene.obstacles.push_back(o);
+}
+
+/// A low-texture surface (plaster, painted wall): brightness varies by +-6 %.
+void makeLowTexture(Obstacle& o) {
+    o.textureBase = 0.82;
+    o.textureAmplitude = 0.12;
+}
+
+/// A lane 7 m wide between 12 cm kerbs and 3 m pavements, facades 6.5 m to each side, cars parked along both
+/// kerbs with gaps, lamp posts on the pavements, a power line across at 3 m and a road-works fence panel on the
+/// lane that the clip ends 2.4-3.2 m before.
+void buildStreet(Scene& scene, Rng& rng) {
+    const SceneSpec& spec = scene.spec;
+    const double h = spec.cameraHeightM, zNear = nearestObstacleZ(spec);
+    const double zEnd = zNear + 70.0, zStart = -5.0, half = (zEnd - zStart) / 2, mid = (zEnd + zStart) / 2;
+    add(scene, ObstacleKind::Box, SurfaceRole::Object, {rng.uniform(-0.4, 0.4), h - 1.0, zNear + rng.uniform(0.8, 1.6)},
+        {1.2, 1.0, 0.05}, 0.85);  // a road-works fence panel on the flight path
+    for (double side : {-1.0, 1.0}) {
+        add(scene, ObstacleKind::Box, SurfaceRole::Ground, {side * 5.0, h - 0.06, mid}, {1.5, 0.06, half}, 0.75);      // pavement
+        add(scene, ObstacleKind::Box, SurfaceRole::Structure, {side * 7.0, h - 6.0, mid}, {0.5, 6.0, half}, 0.7);      // facade
+        for (double z = zStart + rng.uniform(0.0, 4.0); z < zEnd; z += rng.uniform(14.0, 18.0))                      // lamp posts
+            add(scene, ObstacleKind::Pole, SurfaceRole::Object, {side * 4.0, h - 2.5, z}, {0.07, 2.5, 0.07}, 0.6);
+        for (double z = zStart + rng.uniform(0.0, 3.0); z < zEnd; z += 4.6 + rng.uniform(0.4, 5.0)) {              // parked cars
+            if (rng.uniform(0.0, 1.0) < 0.5) continue;  // a free parking place
+            const double carHalfHeight = rng.uniform(0.7, 0.8);
+            add(scene, ObstacleKind::Box, SurfaceRole::Object, {side * 2.5, h - carHalfHeight, z + 2.2}, {0.9, carHalfHeight, 2.2},
+                rng.uniform(0.4, 0.95));
+        }
+    }
+    add(scene, ObstacleKind::Wire, SurfaceRole::Object, {0.0, h - 3.0, zNear + rng.uniform(4.0, 9.0)}, {7.0, 0.015, 0.015}, 0.5);
+}
+
+/// A room 6 m wide and 2.8 m high with plaster walls and ceiling, the far wall about 4 m beyond the last frame,
+/// a mattress on the floor, a table, a ball, a thin floor lamp and a wardrobe on the flight path.
+void buildRoom(Scene& scene, Rng& rng) {
+    const SceneSpec& spec = scene.spec;
+    const double h = spec.cameraHeightM, zNear = nearestObstacleZ(spec);
+    const double zFar = zNear + 4.0, zBack = -2.0, halfLength = (zFar - zBack) / 2 + 0.2, mid = (zFar + zBack) / 2;
+    constexpr double kHalfWidth = 3.0, kHeight = 2.8, kWall = 0.1;
+    add(scene, ObstacleKind::Box, SurfaceRole::Object, {rng.uniform(-0.3, 0.3), h - 0.9, zNear + rng.uniform(0.8, 1.6)},
+        {0.45, 0.9, 0.3}, 0.7);  // the wardrobe on the flight path
+    add(scene, ObstacleKind::Box, SurfaceRole::Structure, {-kHalfWidth - kWall, h - kHeight / 2, mid}, {kWall, kHeight / 2, halfLength}, 0.9);
+    add(scene, ObstacleKind::Box, SurfaceRole::Structure, {kHalfWidth + kWall, h - kHeight / 2, mid}, {kWall, kHeight / 2, halfLength}, 0.9);
+    add(scene, ObstacleKind::Box, SurfaceRole::Structure, {0.0, h - kHeight / 2, zFar + kWall}, {kHalfWidth + 2 * kWall, kHeight / 2, kWall}, 0.85);
+    add(scene, ObstacleKind::Box, SurfaceRole::Structure, {0.0, h - kHeight - kWall, mid}, {kHalfWidth + 2 * kWall, kWall, halfLength}, 0.95);
+    for (std::size_t i = 1; i < scene.obstacles.size(); ++i) makeLowTexture(scene.obstacles[i]);
+    const double span = zNear - 1.0;  // the objects stand between the start and the end of the flight, off the path
+    add(scene, ObstacleKind::Box, SurfaceRole::Object, {-2.0, h - 0.12, rng.uniform(2.0, 2.0 + span)}, {0.75, 0.12, 1.0}, 0.8);  // mattress
+    add(scene, ObstacleKind::Box, SurfaceRole::Object, {2.1, h - 0.38, rng.uniform(2.0, 2.0 + span)}, {0.5, 0.38, 0.7}, 0.6);   // table
+    add(scene, ObstacleKind::Sphere, SurfaceRole::Object, {rng.uniform(-1.0, -0.7), h - 0.3, rng.uniform(3.0, 3.0 + span)}, {0.3, 0.3, 0.3},
+        0.9);  // ball
+    add(scene, ObstacleKind::Pole, SurfaceRole::Object, {rng.uniform(0.9, 1.2), h - 0.8, rng.uniform(3.0, 3.0 + span)}, {0.025, 0.8, 0.025},
+        0.5);  // floor lamp
+}
+
+void buildField(Scene& scene, Rng& rng) {
+    const SceneSpec& spec = scene.spec;
+    const double zNear = nearestObstacleZ(spec);
     const int count = 4 + static_cast<int>(rng.next() % 3);
     const double h = spec.cameraHeightM;
     for (int i = 0; i < count; ++i) {
@@ -247,56 +371,114 @@ Scene makeScene(const SceneSpec& spec) {
             }
         }
     }
+}
+
+}  // namespace
+
+Scene makeScene(const SceneSpec& spec) {
+    Scene scene;
+    scene.spec = spec;
+    Rng rng(spec.seed);
+    switch (spec.scene) {
+        case SceneKind::Field: buildField(scene, rng); break;
+        case SceneKind::Street: buildStreet(scene, rng); break;
+        case SceneKind::Room: buildRoom(scene, rng); break;
+    }
     return scene;
 }
 
 cv::Vec3d cameraPosition(const SceneSpec& spec, double t) { return {0.0, 0.0, spec.speedMps * t}; }
 
+cv::Vec3d CameraPose::toCamera(const cv::Vec3d& world) const { return rotation.t() * (world - position); }
+
+CameraPose cameraPose(const SceneSpec& spec, double t) {
+    CameraPose pose;
+    pose.position = cameraPosition(spec, t);
+    // An amplitude of 0 gives exactly 0 (not -0 where the sine is negative: the ground truth would print "-0.0").
+    pose.pitchDeg = spec.camera.pitchDeg == 0 ? 0.0 : spec.camera.pitchDeg * std::sin(2 * CV_PI * 0.4 * t);
+    pose.rollDeg = spec.camera.rollDeg == 0 ? 0.0 : spec.camera.rollDeg * std::sin(2 * CV_PI * 0.27 * t + 1.0);
+    if (pose.pitchDeg == 0 && pose.rollDeg == 0) return pose;  // exactly level: the ideal camera's rays stay bit for bit as they were
+    // Pitch about x (nose down tips the optical axis towards +y, the ground), after roll about the optical axis.
+    const double pitch = pose.pitchDeg * CV_PI / 180.0, roll = pose.rollDeg * CV_PI / 180.0;
+    const double cp = std::cos(pitch), sp = std::sin(pitch), cr = std::cos(roll), sr = std::sin(roll);
+    const cv::Matx33d rx(1, 0, 0, 0, cp, sp, 0, -sp, cp);
+    const cv::Matx33d rz(cr, -sr, 0, sr, cr, 0, 0, 0, 1);
+    pose.rotation = rx * rz;
+    return pose;
+}
+
+namespace {
+
+/// Standard normal deviate from a pixel's hash (Box-Muller): the same noise on every machine.
+double gaussian(int x, int y, int z, std::uint32_t salt) {
+    const double u1 = (hash3(x, y, z, salt) + 0.5) * (1.0 / 4294967296.0);
+    const double u2 = (hash3(x, y, z, salt + 0x51ed27u) + 0.5) * (1.0 / 4294967296.0);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * CV_PI * u2);
+}
+
+}  // namespace
+
 RenderedPair renderFrame(const Scene& scene, int frameIndex) {
     const SceneSpec& s = scene.spec;
+    const CameraEffects& fx = s.camera;
     const double t = frameIndex / s.fps;
-    const cv::Vec3d camLeft = cameraPosition(s, t);
-    const cv::Vec3d camRight = camLeft + cv::Vec3d(s.baselineM, 0, 0);
     const auto principal = principalPoint(s);  // not a structured binding: clang 14 cannot capture those in lambdas
     const double cx = principal.x, cy = principal.y;
+    // Motion blur: the shutter integrates poses across the exposure; ground truth is the pose at its middle.
+    const int exposures = fx.exposureS > 0 ? 5 : 1;
+    std::vector<CameraPose> poses;
+    for (int k = 0; k < exposures; ++k)
+        poses.push_back(cameraPose(s, exposures == 1 ? t : t + fx.exposureS * (k / (exposures - 1.0) - 0.5)));
+    const CameraPose& truthPose = poses[exposures / 2];  // the middle of the exposure: exactly t
+    const double cornerRadius2 = cx * cx + cy * cy;
     RenderedPair out;
     out.left.create(s.height, s.width, CV_8UC3);
     out.right.create(s.height, s.width, CV_8UC3);
     out.disparity.create(s.height, s.width, CV_32FC1);
     out.depth.create(s.height, s.width, CV_32FC1);
     out.objectId.create(s.height, s.width, CV_32SC1);
+    out.truthClass.create(s.height, s.width, CV_8UC1);
     // 2x2 supersampling for the images (less aliasing on the distant ground); ground truth at the pixel centre.
     constexpr double kOffsets[4][2] = {{-0.25, -0.25}, {0.25, -0.25}, {-0.25, 0.25}, {0.25, 0.25}};
-    auto toByte = [](double v) {
-        const double srgb = std::pow(std::clamp(v, 0.0, 1.0), 1.0 / 2.2);
-        return static_cast<std::uint8_t>(std::lround(srgb * 255.0));
-    };
     cv::parallel_for_(cv::Range(0, s.height), [&](const cv::Range& rows) {
         for (int v = rows.start; v < rows.end; ++v) {
             for (int u = 0; u < s.width; ++u) {
+                const double vignette = 1.0 - fx.vignetting * ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / cornerRadius2;
                 for (int view = 0; view < 2; ++view) {
-                    const cv::Vec3d& orig = view == 0 ? camLeft : camRight;
                     cv::Vec3d colour(0, 0, 0);
-                    for (const auto& o : kOffsets) {
-                        const cv::Vec3d dir((u + o[0] - cx) / s.focalPx, (v + o[1] - cy) / s.focalPx, 1.0);
-                        colour += shade(scene, trace(scene, orig, dir), orig, dir) * 0.25;
+                    for (const CameraPose& pose : poses) {
+                        const cv::Vec3d orig = view == 0 ? pose.position : pose.position + pose.rotation * cv::Vec3d(s.baselineM, 0, 0);
+                        for (const auto& o : kOffsets) {
+                            const cv::Vec3d dir = pose.rotation * cv::Vec3d((u + o[0] - cx) / s.focalPx, (v + o[1] - cy) / s.focalPx, 1.0);
+                            colour += shade(scene, trace(scene, orig, dir), orig, dir) * (0.25 / exposures);
+                        }
                     }
-                    cv::Mat& img = view == 0 ? out.left : out.right;
-                    img.at<cv::Vec3b>(v, u) = {toByte(colour[0]), toByte(colour[1]), toByte(colour[2])};
+                    // Vignetting and the right view's gain act on light; noise and black level on the grey levels.
+                    if (fx.vignetting != 0) colour *= vignette;
+                    if (view == 1 && fx.rightGain != 1.0) colour *= fx.rightGain;
+                    cv::Vec3b& px = (view == 0 ? out.left : out.right).at<cv::Vec3b>(v, u);
+                    for (int c = 0; c < 3; ++c) {
+                        double level = std::pow(std::clamp(colour[c], 0.0, 1.0), 1.0 / 2.2) * 255.0;
+                        if (view == 1) level += fx.rightOffset;
+                        if (fx.noiseSigma > 0) level += fx.noiseSigma * gaussian(u, v, frameIndex * 2 + view, 7919u + static_cast<std::uint32_t>(c));
+                        px[c] = static_cast<std::uint8_t>(std::lround(std::clamp(level, 0.0, 255.0)));
+                    }
                 }
-                const cv::Vec3d dir((u - cx) / s.focalPx, (v - cy) / s.focalPx, 1.0);
-                const Hit h = trace(scene, camLeft, dir);
-                const double z = h.t * dir[2];
+                const cv::Vec3d dirCamera((u - cx) / s.focalPx, (v - cy) / s.focalPx, 1.0);
+                const Hit h = trace(scene, truthPose.position, truthPose.rotation * dirCamera);
+                const double z = h.t * dirCamera[2];  // the rotation keeps the length: t is in units of the camera-frame ray
                 out.depth.at<float>(v, u) = h.id < 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(z);
                 out.disparity.at<float>(v, u) = h.id < 0 ? 0.f : static_cast<float>(s.focalPx * s.baselineM / z);
                 out.objectId.at<int>(v, u) = h.id;
+                const bool groundLike = h.id == 0 || (h.id > 0 && scene.obstacles[static_cast<std::size_t>(h.id - 1)].role == SurfaceRole::Ground);
+                out.truthClass.at<std::uint8_t>(v, u) = h.id < 0 ? kTruthSky : groundLike ? kTruthGround : kTruthObstacle;
             }
         }
     });
     return out;
 }
 
-double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, double maxRange) {
+double coneRange(const Scene& scene, const CameraPose& pose, double coneDeg, double maxRange) {
     const double half = coneDeg * CV_PI / 360.0;
     double best = maxRange;
     constexpr int kRings = 8, kPerRing = 24;
@@ -305,12 +487,18 @@ double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, do
         const int n = ring == 0 ? 1 : kPerRing;
         for (int k = 0; k < n; ++k) {
             const double phi = 2 * CV_PI * k / n;
-            const cv::Vec3d dir(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
-            const Hit h = trace(scene, origin, dir);
+            const cv::Vec3d dir = pose.rotation * cv::Vec3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+            const Hit h = trace(scene, pose.position, dir);
             if (h.id >= 0) best = std::min(best, h.t);  // dir is unit length: t is the distance
         }
     }
     return best;
+}
+
+double coneRange(const Scene& scene, const cv::Vec3d& origin, double coneDeg, double maxRange) {
+    CameraPose level;
+    level.position = origin;
+    return coneRange(scene, level, coneDeg, maxRange);
 }
 
 cv::Point2d principalPoint(const SceneSpec& spec) { return {(spec.width - 1) / 2.0, (spec.height - 1) / 2.0}; }

@@ -101,6 +101,8 @@ struct RefineParams {
     bool subpixel = true;
     int textureThreshold = 0;
     bool partialLeftBorder = true;
+    int speckleWindow = 0;
+    int speckleRange = 1;
 
     template <class V>
     static void describe(V&& v) {
@@ -118,6 +120,14 @@ struct RefineParams {
               .range(0, 1000000));
         v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Match left border")
               .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
+        v(&RefineParams::speckleWindow, Spec<int>("refine.speckle_window").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Speckle size").unit("px")
+              .help("Invalidate islands of disparity of at most this many pixels whose values stay within refine.speckle_range of "
+                    "each other but differ more from every neighbour: mismatches in sensor noise, sky and low-texture walls; 0 = off. "
+                    "In whole px, unlike bm.speckle_range (1/16 px, as StereoBM takes it).")
+              .range(0, 100000));
+        v(&RefineParams::speckleRange, Spec<int>("refine.speckle_range").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Speckle range").unit("px")
+              .help("Neighbouring disparities that differ by at most this belong to one island (refine.speckle_window).")
+              .range(1, 64));
     }
 };
 

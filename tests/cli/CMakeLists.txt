@@ -1,7 +1,7 @@
 # Smoke tests of each parallax-cli subcommand, good and bad input, through a real process.
 set(CLI_SMOKE ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh)
 foreach(case version params params_markdown_current sample_and_run run_bad_config run_bad_set run_bad_source
-             info devices calibrate calibrate_bad eval_pair eval_dataset bench run_obstacles run_regions export_and_fly fly_pacing mavlink_listen fly_two_cameras score tune sweep run_broken_source run_ground_truth
+             info devices calibrate calibrate_bad eval_pair eval_dataset eval_sim_classes bench run_obstacles run_regions export_and_fly fly_pacing mavlink_listen fly_two_cameras score tune sweep run_broken_source run_ground_truth
              record_and_replay exit_codes export_safety fly_broken_gst run_output_folder hostile_inputs)
   add_test(NAME cli.${case}
            COMMAND bash ${CLI_SMOKE} ${case} $<TARGET_FILE:parallax-cli> ${CMAKE_CURRENT_BINARY_DIR}/tmp/${case}

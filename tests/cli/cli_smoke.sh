@@ -49,7 +49,21 @@ case "$case_name" in
     head -c 2 out/000000_disparity.pfm | grep -q "Pf" || fail "disparity.pfm is not a PFM"
     "$cli" params --yaml > cfg.yaml
     run_expect 0 "$cli" run --source sample:clip --config cfg.yaml --out out2 --frames 1
-    expect_in "processed 1 frame " out.txt ;;
+    expect_in "processed 1 frame " out.txt
+    # The harder scenes and a real camera's effects: truth classes per frame, the spec in clip.json.
+    run_expect 0 "$cli" sample --out street --scene street --realistic --noise 3 --frames 2 --width 160 --height 120
+    expect_in "(street, 160x120" out.txt
+    expect_in "real camera" out.txt
+    [ -s street/classes/000001.png ] || fail "no classes/000001.png"
+    expect_in '"scene": "street"' street/clip.json
+    expect_in '"noise_sigma": 3.0' street/clip.json
+    expect_in '"role":"structure"' street/ground_truth.jsonl
+    run_expect 0 "$cli" run --source sample:street --out street_out
+    expect_in "processed 2 frames" out.txt
+    run_expect 2 "$cli" sample --out bad --scene forest
+    run_expect 2 "$cli" sample --out bad --noise 80
+    expect_in "--noise" out.txt
+    [ ! -e bad ] || fail "a refused sample must write nothing" ;;
   run_bad_config)
     "$cli" sample --out clip --frames 1 --width 64 --height 48 >/dev/null
     printf 'schema_version: 1\nstereo:\n  num_disparitis: 64\n  algorithm: sgbm\nbm:\n  block_size: 8\n' > bad.yaml
@@ -127,6 +141,18 @@ case "$case_name" in
     run_expect 0 "$cli" eval --dataset "$src/samples/datasets/shared.yaml" --matchers census --markdown q.md
     expect_in "mean middlebury" out.txt
     expect_in "| tsukuba | census |" q.md ;;
+  eval_sim_classes)
+    # A rendered clip's per-pixel classes as the truth of the class and sector scores, its folder given by --root.
+    "$cli" sample --scene street --out clips/street --frames 16 >/dev/null
+    printf 'root: nowhere\nscenes:\n  - {name: street2, group: sim, left: street/left/000002.png, right: street/right/000002.png,\n     gt: street/disparity/000002.pfm, num_disparities: 48, calibration: street/calibration.yaml, classes: street/classes/000002.png}\n' > sim.yaml
+    run_expect 0 "$cli" eval --dataset sim.yaml --root clips --matchers census --json sim.json
+    expect_in "obstacle classes and sectors" out.txt
+    expect_in '"ground_recall"' sim.json
+    run_expect 1 "$cli" eval --dataset sim.yaml --matchers census
+    expect_in "nowhere/street/left/000002.png" out.txt
+    cp clips/street/left/000002.png clips/street/classes/000002.png  # a colour image is not a class map
+    run_expect 1 "$cli" eval --dataset sim.yaml --root clips --matchers census
+    expect_in "classes/000002.png: truth classes must be an 8-bit grey image" out.txt ;;
   bench)
     run_expect 0 "$cli" bench --resolutions 96x64 --windows 5 --ranges 16 --matchers sad,census,bm,sgbm --runs 1 --csv b.csv --markdown b.md
     [ "$(head -1 b.csv)" = "matcher,width,height,window,num_disparities,threads,ms_median,fps,mpd_per_s" ] || fail "CSV header changed"

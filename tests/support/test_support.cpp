@@ -59,15 +59,29 @@ std::string scratchDir() {
     return dir.string();
 }
 
-NearestSurface nearestObstacle(const cv::Mat& disparity, const cv::Mat& objectId, int u1, int u2, double minDisparity) {
+namespace {
+
+/// The largest disparity at or above minDisparity, and the count, of the pixels in columns [u1, u2) that `counts`.
+template <class Counts>
+NearestSurface nearestWhere(const cv::Mat& disparity, int u1, int u2, double minDisparity, Counts counts) {
     NearestSurface out;
     for (int y = 0; y < disparity.rows; ++y)
         for (int x = std::max(0, u1); x < std::min(disparity.cols, u2); ++x)
-            if (objectId.at<int>(y, x) > 0 && disparity.at<float>(y, x) >= minDisparity) {
+            if (counts(y, x) && disparity.at<float>(y, x) >= minDisparity) {
                 out.disparity = std::max(out.disparity, disparity.at<float>(y, x));
                 ++out.pixels;
             }
     return out;
+}
+
+}  // namespace
+
+NearestSurface nearestObstacle(const cv::Mat& disparity, const cv::Mat& objectId, int u1, int u2, double minDisparity) {
+    return nearestWhere(disparity, u1, u2, minDisparity, [&](int y, int x) { return objectId.at<int>(y, x) > 0; });
+}
+
+NearestSurface nearestOfClass(const cv::Mat& disparity, const cv::Mat& truthClass, int truthClassValue, int u1, int u2, double minDisparity) {
+    return nearestWhere(disparity, u1, u2, minDisparity, [&](int y, int x) { return truthClass.at<std::uint8_t>(y, x) == truthClassValue; });
 }
 
 }  // namespace parallax::test

@@ -22,6 +22,8 @@ struct NearestSurface {
     int pixels = 0;
 };
 NearestSurface nearestObstacle(const cv::Mat& disparity, const cv::Mat& objectId, int u1, int u2, double minDisparity);
+/// The same over the pixels of one truth class (CV_8U, a rendered frame's truthClass), e.g. sim::kTruthObstacle.
+NearestSurface nearestOfClass(const cv::Mat& disparity, const cv::Mat& truthClass, int truthClassValue, int u1, int u2, double minDisparity);
 
 }  // namespace parallax::test
 

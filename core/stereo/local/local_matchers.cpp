@@ -3,6 +3,7 @@
 // the thread pool and hands each band to the SIMD kernels in local_kernels_hwy.cpp.
 #include <algorithm>
 #include <opencv2/core.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "base/thread_pool.hpp"
@@ -80,6 +81,10 @@ public:
         out.disparity16.create(left.size(), CV_16S);
         job.disparity = out.disparity16.ptr<std::int16_t>(0);
         matchAll(job, left);
+        // Small islands unlike their surroundings are mismatches (noise in the sky or on a plain wall matches by
+        // chance, and the left-right check lets some through); real surfaces are larger than the window.
+        if (m_refine.speckleWindow > 0)
+            cv::filterSpeckles(out.disparity16, kInvalidDisparity, m_refine.speckleWindow, m_refine.speckleRange * kDisparityScale, m_speckleBuffer);
         out.valid = out.disparity16 != kInvalidDisparity;
         return Status::ok();
     }
@@ -114,6 +119,7 @@ protected:
 
     StereoParams m_stereo;
     RefineParams m_refine;
+    cv::Mat m_speckleBuffer;  ///< cv::filterSpeckles' work area, kept between frames
     SharedPool m_poolHolder;  ///< the pipeline's shared pool, or one of its own
     ThreadPool& m_pool;
 };

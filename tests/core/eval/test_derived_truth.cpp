@@ -90,3 +90,24 @@ TEST(DerivedTruth, RefusesTooLittleTruthOrNoLevelGround) {
     const auto tilted = eval::deriveTruth(wall, view(), kCy, {}, {});
     EXPECT_FALSE(tilted.isOk());
 }
+
+TEST(DerivedTruth, KnownClassesReplaceTheHeightTest) {
+    // A pavement 0.4 m above the ground over columns [0, 60): by height it is obstacle, by the renderer's classes
+    // ground; the box stays obstacle either way.
+    cv::Mat d = scene();
+    const double pavement = 0.4;
+    for (int v = static_cast<int>(kCy) + 2; v < kH; ++v) d(cv::Range(v, v + 1), cv::Range(0, 60)).setTo(kB * (v - kCy) / (kHeight - pavement));
+    const auto byHeight = eval::deriveTruth(d, view(), kCy, {}, {});
+    ASSERT_TRUE(byHeight.isOk()) << byHeight.error();
+    EXPECT_EQ(byHeight->classes.at<std::uint8_t>(200, 30), ground::kObstacle);
+    cv::Mat known(d.size(), CV_8U, cv::Scalar(ground::kRoad));
+    const int top = static_cast<int>(kCy + kF * (kHeight - 1.0) / kBoxZ), bottom = static_cast<int>(kCy + kF * kHeight / kBoxZ);
+    known(cv::Range(top, bottom), cv::Range(kBoxU1, kBoxU2)).setTo(ground::kObstacle);
+    const auto byClasses = eval::deriveTruth(d, view(), kCy, {}, {}, known);
+    ASSERT_TRUE(byClasses.isOk()) << byClasses.error();
+    EXPECT_EQ(byClasses->classes.at<std::uint8_t>(200, 30), ground::kRoad);
+    EXPECT_EQ(byClasses->classes.at<std::uint8_t>(170, 160), ground::kObstacle);
+    EXPECT_EQ(byClasses->classes.at<std::uint8_t>(50, 60), eval::kNoTruth);  // classes do not make truth where no disparity is
+    EXPECT_NEAR(byClasses->regions.sectorsCm[0], 100 * kBoxZ, 30);
+    EXPECT_FALSE(eval::deriveTruth(d, view(), kCy, {}, {}, cv::Mat(10, 10, CV_8U, cv::Scalar(1))).isOk()) << "a size mismatch is refused";
+}

@@ -171,6 +171,23 @@ TEST(Dataset, BadManifestsNameTheProblem) {
     EXPECT_NE(eval::loadDataset(dir + "/m.yaml").error().find("m.yaml:2: scene needs"), std::string::npos);
     std::ofstream(dir + "/e.yaml") << "root: .\n";
     EXPECT_NE(eval::loadDataset(dir + "/e.yaml").error().find("non-empty 'scenes'"), std::string::npos);
+    std::ofstream(dir + "/c.yaml") << "scenes:\n  - {name: a, left: l.png, right: r.png, gt: d.pfm, num_disparities: 16, classes: c.png}\n";
+    EXPECT_NE(eval::loadDataset(dir + "/c.yaml").error().find("c.yaml:2: classes are scored with a calibration"), std::string::npos);
+}
+
+TEST(Dataset, TheSimManifestTakesItsClipsFromAnotherRoot) {
+    const std::string manifest = std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/sim.yaml";
+    auto ds = eval::loadDataset(manifest, "/somewhere/clips");
+    ASSERT_TRUE(ds.isOk()) << ds.error();
+    ASSERT_EQ(ds->scenes.size(), 6u);
+    EXPECT_EQ(ds->root, "/somewhere/clips");
+    EXPECT_EQ(ds->scenes[3].name, "street_real");
+    EXPECT_EQ(ds->scenes[3].classes, "/somewhere/clips/street-real/classes/000020.png");
+    EXPECT_EQ(ds->scenes[3].calibration, "/somewhere/clips/street-real/calibration.yaml");
+    EXPECT_EQ(ds->scenes[3].numDisparities, 48);
+    auto beside = eval::loadDataset(manifest);
+    ASSERT_TRUE(beside.isOk());
+    EXPECT_EQ(beside->root, std::filesystem::weakly_canonical(std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/clips").string());
 }
 
 // ---- obstacle-level scores (eval/obstacle_score.hpp), on hand-built frames ----

@@ -1,9 +1,12 @@
 #pragma once
-// The sample scene's frames in memory and its calibration, for the engine and pipeline tests.
+// The sample scene's frames in memory and its calibration, for the engine and pipeline tests; how a pipeline's
+// classes compare with a rendered frame's truth classes.
 #include <vector>
 
 #include "base/frame.hpp"
 #include "calib/calibration.hpp"
+#include "ground/ground.hpp"
+#include "pipeline/pipeline.hpp"
 #include "sim/clip.hpp"
 #include "sim/scene.hpp"
 
@@ -20,6 +23,26 @@ inline std::vector<StereoFrame> renderedFrames(int n) {
     }
     return frames;
 }
+
+/// Of the true ground pixels with a valid disparity nearer than ground.farthest_m (disparity >= tOf), how many the
+/// pipeline classed road; of the true obstacle pixels, how many obstacle; summed over the frames added.
+struct ClassShares {
+    double ground = 0, groundRoad = 0, obstacle = 0, obstacleObstacle = 0;
+    void add(const sim::RenderedPair& truth, const pipeline::FrameResult& result, double tOf) {
+        for (int y = 0; y < truth.disparity.rows; ++y)
+            for (int x = 0; x < truth.disparity.cols; ++x) {
+                if (!(truth.disparity.at<float>(y, x) >= tOf) || !result.disparity.valid.at<std::uint8_t>(y, x)) continue;
+                const int c = result.classes.at<std::uint8_t>(y, x);
+                switch (truth.truthClass.at<std::uint8_t>(y, x)) {
+                    case sim::kTruthGround: ++ground, groundRoad += c == ground::kRoad; break;
+                    case sim::kTruthObstacle: ++obstacle, obstacleObstacle += c == ground::kObstacle; break;
+                    default: break;
+                }
+            }
+    }
+    double groundAsRoad() const { return ground > 0 ? groundRoad / ground : 0; }
+    double obstacleAsObstacle() const { return obstacle > 0 ? obstacleObstacle / obstacle : 0; }
+};
 
 inline calib::StereoCalibration sampleCalibration() { return sim::calibrationOf(sim::SceneSpec{}); }
 

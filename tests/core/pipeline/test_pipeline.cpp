@@ -145,11 +145,26 @@ TEST(Sources, UncalibratedInputGetsANominalCalibration) {
     EXPECT_FALSE(withCalib->calibrationIsNominal);
 }
 
-TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
-    // Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
+namespace {
+
+/// How the sphere model did on every frame where the matcher sees an obstacle whole.
+struct SphereErrors {
+    int checked = 0;
+    int missed = 0;              ///< obstacles in view with no sphere reported
+    double worstCentre = 0;      ///< largest centre error / distance
+    double radiusLow = 0;        ///< most negative (radius - truth) / truth
+    double radiusHigh = 0;       ///< most positive
+    /// Largest (reported nearest surface - true nearest point) / true nearest point: > 0 is the sphere farther than
+    /// the object, the unsafe direction. The reported surface is the centre's distance less the radius.
+    double surfaceFarther = -1;
+};
+
+/// Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
+SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
     sim::Scene scene;
     scene.spec.ground = false;
     scene.spec.frames = 30;
+    scene.spec.camera = camera;
     auto add = [&](sim::ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
         sim::Obstacle o;
         o.id = static_cast<int>(scene.obstacles.size()) + 1;
@@ -161,33 +176,35 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
     add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
     const auto& sp = scene.spec;
-    const auto calibration = sim::calibrationOf(sp);
     config::PipelineConfig cfg;
     cfg.threshold.minM = 12.0;  // look far enough ahead to see both whole
     cfg.threshold.maxM = 12.0;
     cfg.stereo.numDisparities = 48;
     if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {
         auto r = config::applyOverrides(cfg, text::split(extra, ' '));
-        ASSERT_TRUE(r.isOk()) << r.error();
+        EXPECT_TRUE(r.isOk()) << r.error();
     }
+    SphereErrors e;
     pipeline::Pipeline p;
-    ASSERT_TRUE(p.configure(cfg, calibration).isOk());
-    int checked = 0;
-    double worstRadius = 0;
+    if (!p.configure(cfg, sim::calibrationOf(sp)).isOk()) {
+        ADD_FAILURE() << "configure";
+        return e;
+    }
     for (int f = 0; f < sp.frames; f += 2) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);
-        StereoFrame frame{r.left, r.right, f / sp.fps, f};
-        auto result = p.process(frame);
-        ASSERT_TRUE(result.isOk()) << result.error();
+        auto result = p.process({r.left, r.right, f / sp.fps, f});
+        if (!result.isOk()) {
+            ADD_FAILURE() << result.error();
+            return e;
+        }
         EXPECT_DOUBLE_EQ(result->lookaheadM, 12.0);
-        const cv::Vec3d cam = sim::cameraPosition(sp, f / sp.fps);
+        const sim::CameraPose pose = sim::cameraPose(sp, f / sp.fps);
         for (const auto& o : scene.obstacles) {
-            const cv::Vec3d truth = o.center - cam;
+            const cv::Vec3d truth = pose.toCamera(o.center);
             const double distance = cv::norm(truth);
             const obstacle::Obstacle* best = nullptr;
             for (const auto& g : result->obstacles)
                 if (!best || cv::norm(g.centerM - truth) < cv::norm(best->centerM - truth)) best = &g;
-            ASSERT_NE(best, nullptr) << "frame " << f << ": obstacle " << o.id << " not detected";
             // Judged only where the matcher sees the whole object: its true silhouette clear of the rows and
             // columns the windows cannot cover, and on the left no nearer the edge than its own disparity (a
             // left-reference matcher has no right-image column to compare there).
@@ -196,21 +213,65 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
             const bool whole = seen.pixels > 0 && seen.bbox.x >= seen.maxDisparityPx + guard && seen.bbox.y >= guard &&
                                seen.bbox.br().x <= sp.width - guard && seen.bbox.br().y <= sp.height - guard;
             if (!whole || distance > 10.0) continue;
-            EXPECT_LE(cv::norm(best->centerM - truth) / distance, 0.05) << "frame " << f << " " << sim::kindName(o.kind);
-            // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it
-            // measures against the image edges and ignores stray outline pixels (obstacle.radius_quantile):
-            // measured 2.2-10 m, sphere +3..+19 %, box -16..-1 %, centres within 2.7 % (docs/benchmarks.md).
-            // Target: centre within 5 %, radius within 20 %.
+            ++e.checked;
+            // Reported means a sphere near it: not the other obstacle's, not a speck's far away.
+            if (!best || cv::norm(best->centerM - truth) > 0.25 * distance) {
+                ++e.missed;
+                continue;
+            }
+            e.worstCentre = std::max(e.worstCentre, cv::norm(best->centerM - truth) / distance);
             const double radiusError = (best->radiusM - o.boundingRadius()) / o.boundingRadius();
-            EXPECT_GE(radiusError, -0.20) << "frame " << f << " " << sim::kindName(o.kind);
-            EXPECT_LE(radiusError, 0.20) << "frame " << f << " " << sim::kindName(o.kind);
-            worstRadius = std::max(worstRadius, radiusError);
-
-            ++checked;
+            e.radiusLow = std::min(e.radiusLow, radiusError);
+            e.radiusHigh = std::max(e.radiusHigh, radiusError);
+            const double surface = cv::norm(best->centerM) - best->radiusM;
+            e.surfaceFarther = std::max(e.surfaceFarther, (surface - seen.nearestM) / seen.nearestM);
         }
     }
-    EXPECT_GT(checked, 10);
-    RecordProperty("worst_radius_overestimate", std::to_string(worstRadius));
+    testing::Test::RecordProperty("checked", e.checked);
+    testing::Test::RecordProperty("worst_centre_error", std::to_string(e.worstCentre));
+    testing::Test::RecordProperty("radius_error_range", std::to_string(e.radiusLow) + " .. " + std::to_string(e.radiusHigh));
+    testing::Test::RecordProperty("worst_surface_farther", std::to_string(e.surfaceFarther));
+    std::printf("spheres: %d checked, %d missed, centre within %.3f, radius %+.3f .. %+.3f, surface farther at most %+.3f\n", e.checked,
+                e.missed, e.worstCentre, e.radiusLow, e.radiusHigh, e.surfaceFarther);
+    return e;
+}
+
+/// The issue's targets: every obstacle seen whole is reported, centre within 5 %, radius within 20 %.
+void expectSphereTargets(const SphereErrors& e) {
+    EXPECT_GT(e.checked, 10);
+    EXPECT_EQ(e.missed, 0);
+    EXPECT_LE(e.worstCentre, 0.05);
+    EXPECT_GE(e.radiusLow, -0.20);
+    EXPECT_LE(e.radiusHigh, 0.20);
+}
+
+}  // namespace
+
+TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
+    // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it measures
+    // against the image edges and ignores stray outline pixels (obstacle.radius_quantile): measured 2.2-10 m,
+    // radii -18..+20 %, centres within 2.9 % (docs/quality.md, "Harder synthetic scenes").
+    expectSphereTargets(measureSpheresThroughTheMatcher(sim::CameraEffects{}));
+}
+
+TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithASwayingCamera) {
+    sim::CameraEffects sway;
+    sway.pitchDeg = 4.0;
+    sway.rollDeg = 3.0;
+    expectSphereTargets(measureSpheresThroughTheMatcher(sway));
+}
+
+TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithARealCamera) {
+    // Sensor noise, the right view 8 % brighter with another black level, vignetting, 8 ms of motion blur and
+    // the attitude sway together (sim::CameraEffects::realistic).
+    // Measured (docs/quality.md, "Harder synthetic scenes"): centres within 9.3 %, radii -42..+15 %: the targets are
+    // not met with a real camera (noise alone: centre 16 %, radius -74 %; the gain mismatch alone: radius +81 %).
+    // What must hold: every obstacle seen whole is reported, and its sphere's near surface is never more than 5 %
+    // farther than the object's nearest point (measured -0.5 %).
+    const SphereErrors e = measureSpheresThroughTheMatcher(sim::CameraEffects::realistic());
+    EXPECT_GT(e.checked, 10);
+    EXPECT_EQ(e.missed, 0);
+    EXPECT_LE(e.surfaceFarther, 0.05);
 }
 
 using test::renderedFrames;
@@ -363,7 +424,8 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
     const double s1 = sp.baselineM / sp.cameraHeightM, s0 = -s1 * (sp.height - 1) / 2.0;
-    double groundRoad = 0, ground = 0, obstacleObstacle = 0, obstacle = 0, worstRegionError = 0, worstEdgeError = 0;
+    test::ClassShares shares;
+    double worstRegionError = 0, worstEdgeError = 0;
     int regionsChecked = 0;
     for (int f : {10, 20, 30}) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);
@@ -373,19 +435,7 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
         EXPECT_NEAR(result->roadProfile->s1, s1, 0.02 * s1) << "frame " << f;
         EXPECT_NEAR(result->roadProfile->s0, s0, 0.02 * std::abs(s0)) << "frame " << f;
         const double tOf = sp.focalPx * sp.baselineM / cfg.ground.farthestM;
-        for (int y = 0; y < r.disparity.rows; ++y)
-            for (int x = 0; x < r.disparity.cols; ++x) {
-                if (!(r.disparity.at<float>(y, x) >= tOf) || !result->disparity.valid.at<std::uint8_t>(y, x)) continue;
-                const int id = r.objectId.at<int>(y, x);
-                const int c = result->classes.at<std::uint8_t>(y, x);
-                if (id == 0) {
-                    ++ground;
-                    groundRoad += c == ground::kRoad;
-                } else if (id > 0) {
-                    ++obstacle;
-                    obstacleObstacle += c == ground::kObstacle;
-                }
-            }
+        shares.add(r, *result, tOf);
         // Region front distances against the nearest true obstacle surface of each well-covered grid.
         ASSERT_TRUE(result->regions.has_value());
         // A grid next to a nearer object's outline (within twice the matching window) is skipped for the 5 %
@@ -409,12 +459,12 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
             ++regionsChecked;
         }
     }
-    RecordProperty("ground_as_road", std::to_string(groundRoad / ground));
-    RecordProperty("obstacle_as_obstacle", std::to_string(obstacleObstacle / obstacle));
+    RecordProperty("ground_as_road", std::to_string(shares.groundAsRoad()));
+    RecordProperty("obstacle_as_obstacle", std::to_string(shares.obstacleAsObstacle()));
     // Measured baseline (census defaults, frames 10/20/30): 92.7 % of ground pixels road, 95.0 % of obstacle pixels
     // obstacle; the issue's 95 % for ground is not reached through the matcher yet (exact disparity: 97 %).
-    EXPECT_GE(groundRoad / ground, 0.92);
-    EXPECT_GE(obstacleObstacle / obstacle, 0.94);
+    EXPECT_GE(shares.groundAsRoad(), 0.92);
+    EXPECT_GE(shares.obstacleAsObstacle(), 0.94);
     RecordProperty("worst_region_distance_error", std::to_string(worstRegionError));
     RecordProperty("worst_edge_region_error", std::to_string(worstEdgeError));
     EXPECT_GE(regionsChecked, 3);
@@ -546,3 +596,121 @@ TEST(Pipeline, ALoopOrSeekRestartsTheObstacleIds) {
     ASSERT_GT(seen, 2u) << "the clip must show obstacles for the check to mean something";
     EXPECT_EQ(first, second);
 }
+
+namespace {
+
+/// The ground path of one scene through the real matcher, judged against the renderer's per-pixel classes.
+struct GroundPathScore {
+    double groundAsRoad = 0;        ///< share of true ground pixels (valid, within ground.farthest_m) classed road
+    double obstacleAsObstacle = 0;  ///< ... of true obstacle pixels classed obstacle
+    int framesWithProfile = 0;
+    int grids = 0;                  ///< grids well covered by a true obstacle (>= 200 pixels)
+    int gridsBlocked = 0;
+    double worstFarther = 0;        ///< largest (reported - truth) / truth of a blocked grid's front distance
+};
+
+GroundPathScore scoreGroundPath(const sim::Scene& scene, const config::PipelineConfig& cfg, const std::vector<int>& frames) {
+    const auto& sp = scene.spec;
+    pipeline::Pipeline p;
+    GroundPathScore score;
+    if (!p.configure(cfg, sim::calibrationOf(sp)).isOk()) return score;
+    const double tOf = sp.focalPx * sp.baselineM / cfg.ground.farthestM;
+    test::ClassShares shares;
+    for (int f : frames) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        auto result = p.process({r.left, r.right, f / sp.fps, f});
+        if (!result.isOk()) return score;
+        score.framesWithProfile += result->roadProfile.has_value();
+        shares.add(r, *result, tOf);
+        if (!result->regions) continue;
+        // The grids are judged on obstacles at flight level: from the ground up to 1 m above the camera (the room's
+        // ceiling and the street's power line are higher: the engine may report them, the test does not require
+        // it), and where a window can match: not the rows it cannot cover at the top and bottom, nor the left band
+        // without a right-image column at the largest disparity, nor the right border's columns.
+        const int guard = std::max(cfg.census.window, cfg.shd.window) / 2 + 1;
+        const int left = std::min(r.truthClass.cols, result->disparity.minDisparity + result->disparity.numDisparities + guard);
+        const sim::CameraPose pose = sim::cameraPose(sp, f / sp.fps);
+        const cv::Point2d pp = sim::principalPoint(sp);
+        cv::Mat atFlightLevel = cv::Mat::zeros(r.truthClass.size(), CV_8UC1);
+        for (int y = guard; y < r.truthClass.rows - guard; ++y)
+            for (int x = left; x < r.truthClass.cols - guard; ++x) {
+                const double z = r.depth.at<float>(y, x);
+                const cv::Vec3d world = pose.position + pose.rotation * cv::Vec3d(z * (x - pp.x) / sp.focalPx, z * (y - pp.y) / sp.focalPx, z);
+                if (world[1] >= -1.0) atFlightLevel.at<std::uint8_t>(y, x) = r.truthClass.at<std::uint8_t>(y, x);
+            }
+        for (const auto& g : result->regions->grids) {
+            const auto inGrid = test::nearestOfClass(r.disparity, atFlightLevel, sim::kTruthObstacle, g.u1, g.u2, tOf);
+            if (inGrid.pixels < 200) continue;
+            ++score.grids;
+            if (!g.blocked) {
+                if (std::getenv("PARALLAX_DEBUG_GRIDS")) std::printf("frame %d grid %d-%d %s, truth %d px\n", f, g.u1, g.u2, g.seen ? "free" : "unknown", inGrid.pixels);
+                continue;
+            }
+            ++score.gridsBlocked;
+            const double truth = sp.focalPx * sp.baselineM / inGrid.disparity;
+            score.worstFarther = std::max(score.worstFarther, (g.zM - truth) / truth);
+            if (std::getenv("PARALLAX_DEBUG_GRIDS")) std::printf("frame %d grid %d-%d truth %.2f reported %.2f\n", f, g.u1, g.u2, truth, g.zM);
+        }
+    }
+    score.groundAsRoad = shares.groundAsRoad();
+    score.obstacleAsObstacle = shares.obstacleAsObstacle();
+    return score;
+}
+
+}  // namespace
+
+/// The harder scenes (issue 14): a street and a room, each with the ideal and with a real camera (noise, gain
+/// mismatch, vignetting, motion blur, pitch and roll sway), at the defaults.
+class GroundPathOnHarderScenes : public testing::TestWithParam<std::tuple<sim::SceneKind, bool>> {};
+
+namespace {
+
+/// What each case must reach: the measured baseline less about 3 points (docs/quality.md, "Harder synthetic
+/// scenes"). The issue's target, 95 % of the ground classed road, is not reached on these scenes yet, and in the
+/// real-camera room one grid in 52 is reported free in front of the low-texture far wall (its noise matches as
+/// specks smaller than regions.min_size_m): both are recorded there as open.
+struct HarderSceneFloor {
+    double groundAsRoad, obstacleAsObstacle, blockedShare, farther;
+};
+HarderSceneFloor floorOf(sim::SceneKind kind, bool realistic) {
+    if (kind == sim::SceneKind::Street) return realistic ? HarderSceneFloor{0.47, 0.87, 1.0, 0.10} : HarderSceneFloor{0.68, 0.93, 1.0, 0.08};
+    return realistic ? HarderSceneFloor{0.74, 0.58, 0.95, 0.16} : HarderSceneFloor{0.71, 0.93, 1.0, 0.06};
+}
+
+}  // namespace
+
+TEST_P(GroundPathOnHarderScenes, ClassesAndRegionsHold) {
+    const auto [kind, realistic] = GetParam();
+    sim::SceneSpec spec;
+    spec.scene = kind;
+    if (realistic) spec.camera = sim::CameraEffects::realistic();
+    const sim::Scene scene = sim::makeScene(spec);
+    config::PipelineConfig cfg;
+    cfg.regions.confirmFrames = 1;  // each frame judged on its own
+    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {
+        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
+        ASSERT_TRUE(r.isOk()) << r.error();
+    }
+    const GroundPathScore s = scoreGroundPath(scene, cfg, {5, 15, 25, 35});
+    RecordProperty("ground_as_road", std::to_string(s.groundAsRoad));
+    RecordProperty("obstacle_as_obstacle", std::to_string(s.obstacleAsObstacle));
+    RecordProperty("frames_with_profile", s.framesWithProfile);
+    RecordProperty("grids_blocked", std::to_string(s.gridsBlocked) + "/" + std::to_string(s.grids));
+    RecordProperty("worst_farther", std::to_string(s.worstFarther));
+    std::printf("%s %s: ground as road %.3f, obstacle as obstacle %.3f, profile %d/4, grids blocked %d/%d, worst farther %.3f\n",
+                sim::sceneKindName(kind), realistic ? "real" : "ideal", s.groundAsRoad, s.obstacleAsObstacle, s.framesWithProfile,
+                s.gridsBlocked, s.grids, s.worstFarther);
+    const HarderSceneFloor floor = floorOf(kind, realistic);
+    EXPECT_EQ(s.framesWithProfile, 4) << "the road profile is found in every frame";
+    EXPECT_GE(s.groundAsRoad, floor.groundAsRoad);
+    EXPECT_GE(s.obstacleAsObstacle, floor.obstacleAsObstacle);
+    EXPECT_GE(s.grids, 40);
+    EXPECT_GE(s.gridsBlocked, floor.blockedShare * s.grids);
+    EXPECT_LE(s.worstFarther, floor.farther) << "a blocked grid's front distance, against the nearest obstacle at flight level";
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, GroundPathOnHarderScenes,
+                         testing::Combine(testing::Values(sim::SceneKind::Street, sim::SceneKind::Room), testing::Bool()),
+                         [](const auto& param) {
+                             return std::string(sim::sceneKindName(std::get<0>(param.param))) + (std::get<1>(param.param) ? "Real" : "Ideal");
+                         });

@@ -212,3 +212,177 @@ TEST(SimClip, RefusesAbsurdSpecs) {
     spec.width = 100000;
     EXPECT_FALSE(writeClip(spec, test::scratchDir()).isOk());
 }
+
+namespace {
+
+/// Mean of one channel over a rectangle, as double.
+double meanOf(const cv::Mat& bgr, const cv::Rect& r) { return cv::mean(bgr(r))[1]; }
+
+}  // namespace
+
+TEST(SimCamera, IdealByDefaultAndEachEffectDoesWhatItSays) {
+    SceneSpec ideal;
+    const Scene idealScene = makeScene(ideal);
+    const RenderedPair base = renderFrame(idealScene, 4);
+
+    SceneSpec noisy = ideal;
+    noisy.camera.noiseSigma = 2.0;
+    const RenderedPair n1 = renderFrame(makeScene(noisy), 4), n2 = renderFrame(makeScene(noisy), 4);
+    EXPECT_EQ(cv::norm(n1.left, n2.left, cv::NORM_INF), 0.0) << "noise is deterministic";
+    cv::Mat diff;
+    cv::subtract(n1.left, base.left, diff, cv::noArray(), CV_32F);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(diff.reshape(1), mean, stddev);
+    EXPECT_NEAR(mean[0], 0.0, 0.1);
+    EXPECT_NEAR(stddev[0], 2.0, 0.2);  // rounding adds 1/12 grey level^2 of variance
+    EXPECT_GT(cv::norm(n1.left, n1.right, cv::NORM_L1), 0.0);
+    cv::Mat leftNoise, rightNoise;
+    cv::subtract(n1.right, base.right, rightNoise, cv::noArray(), CV_32F);
+    EXPECT_LT(std::abs(diff.reshape(1).dot(rightNoise.reshape(1))) / diff.total() / 3, 0.4) << "independent per view";
+
+    SceneSpec mismatched = ideal;
+    mismatched.camera.rightGain = 1.08;
+    mismatched.camera.rightOffset = -4.0;
+    const RenderedPair m = renderFrame(makeScene(mismatched), 4);
+    EXPECT_EQ(cv::norm(m.left, base.left, cv::NORM_INF), 0.0) << "the left view is the reference";
+    // A linear gain g scales sRGB levels by g^(1/2.2); then the offset. Judged where nothing clips (the ground).
+    const cv::Rect ground(0, ideal.height * 3 / 4, ideal.width, ideal.height / 4);
+    EXPECT_NEAR(meanOf(m.right, ground), meanOf(base.right, ground) * std::pow(1.08, 1 / 2.2) - 4.0, 0.6);
+
+    SceneSpec vignetted = ideal;
+    vignetted.camera.vignetting = 0.35;
+    const RenderedPair vg = renderFrame(makeScene(vignetted), 4);
+    const auto linear = [](double level) { return std::pow(level / 255.0, 2.2); };
+    const int cx = ideal.width / 2, cy = ideal.height / 2;
+    EXPECT_NEAR(linear(vg.left.at<cv::Vec3b>(cy, cx)[1]), linear(base.left.at<cv::Vec3b>(cy, cx)[1]), 0.01) << "no loss at the centre";
+    const cv::Vec3b cornerIdeal = base.left.at<cv::Vec3b>(ideal.height - 1, 0), corner = vg.left.at<cv::Vec3b>(ideal.height - 1, 0);
+    EXPECT_NEAR(linear(corner[1]) / linear(cornerIdeal[1]), 0.65, 0.03) << "35 % lost in the corner";
+    EXPECT_EQ(cv::norm(vg.disparity, base.disparity, cv::NORM_INF), 0.0) << "effects leave the truth alone";
+
+    SceneSpec blurred = ideal;
+    blurred.camera.exposureS = 0.05;
+    blurred.speedMps = 10;
+    const RenderedPair b = renderFrame(makeScene(blurred), 4);
+    SceneSpec fast = blurred;
+    fast.camera.exposureS = 0;
+    const RenderedPair sharp = renderFrame(makeScene(fast), 4);
+    EXPECT_EQ(cv::norm(b.disparity, sharp.disparity, cv::NORM_INF), 0.0) << "truth at the middle of the exposure";
+    cv::Mat gradBlur, gradSharp, grey;
+    cv::cvtColor(b.left, grey, cv::COLOR_BGR2GRAY);
+    cv::Laplacian(grey, gradBlur, CV_32F);
+    cv::cvtColor(sharp.left, grey, cv::COLOR_BGR2GRAY);
+    cv::Laplacian(grey, gradSharp, CV_32F);
+    EXPECT_LT(cv::norm(gradBlur, cv::NORM_L1), 0.95 * cv::norm(gradSharp, cv::NORM_L1)) << "motion blur removes detail";
+    // The exposure is centred on the frame's time: the blurred view is nearer the sharp one at t than at t + T/2
+    // (the same scene at 4x the frame rate: frame 17 is 0.425 s, frame 4 at 10 frames/s is 0.4 s).
+    SceneSpec later = fast;
+    later.fps *= 4;
+    later.frames *= 4;
+    const RenderedPair atEnd = renderFrame(makeScene(later), 17);
+    EXPECT_LT(cv::norm(b.left, sharp.left, cv::NORM_L1), cv::norm(b.left, atEnd.left, cv::NORM_L1));
+}
+
+TEST(SimCamera, PitchAndRollTiltTheWorldAndTheTruthStaysInTheCameraFrame) {
+    SceneSpec spec;
+    spec.camera.pitchDeg = 4.0;
+    spec.camera.rollDeg = 3.0;
+    const Scene scene = makeScene(spec);
+    const int frame = 6;
+    const RenderedPair r = renderFrame(scene, frame);
+    const CameraPose pose = cameraPose(spec, frame / spec.fps);
+    ASSERT_GT(std::abs(pose.pitchDeg), 1.0);
+    ASSERT_GT(std::abs(pose.rollDeg), 1.0);
+    // The ground plane, world y = h, is n . X = h - n . 0 in the camera frame with n = R^T (0, 1, 0).
+    const cv::Vec3d n = pose.rotation.t() * cv::Vec3d(0, 1, 0);
+    const double offset = spec.cameraHeightM - pose.position[1];
+    const auto [cx, cy] = principalPoint(spec);
+    int groundPixels = 0;
+    for (int v = 0; v < r.depth.rows; v += 3)
+        for (int u = 0; u < r.depth.cols; u += 3) {
+            if (r.objectId.at<int>(v, u) != 0) continue;
+            const double z = r.depth.at<float>(v, u);
+            const cv::Vec3d x(z * (u - cx) / spec.focalPx, z * (v - cy) / spec.focalPx, z);
+            EXPECT_NEAR(n.dot(x), offset, 2e-4 * z) << u << "," << v;
+            ++groundPixels;
+        }
+    EXPECT_GT(groundPixels, 500);
+    // An obstacle's centre in the camera frame projects onto that obstacle.
+    int projected = 0;
+    for (const auto& o : scene.obstacles) {
+        if (o.kind != ObstacleKind::Sphere) continue;
+        const cv::Vec3d c = pose.toCamera(o.center);
+        const int u = static_cast<int>(std::lround(spec.focalPx * c[0] / c[2] + cx)), v = static_cast<int>(std::lround(spec.focalPx * c[1] / c[2] + cy));
+        if (u < 0 || v < 0 || u >= spec.width || v >= spec.height) continue;
+        EXPECT_EQ(r.objectId.at<int>(v, u), o.id);
+        ++projected;
+    }
+    EXPECT_GT(projected, 0);
+    // The pair stays rectified: the truth disparity warps the right view onto the left one along rows.
+    cv::Mat l, rr;
+    cv::cvtColor(r.left, l, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(r.right, rr, cv::COLOR_BGR2GRAY);
+    double err = 0;
+    int count = 0;
+    for (int v = 0; v < l.rows; ++v)
+        for (int u = 40; u < l.cols; ++u) {
+            const float xr = static_cast<float>(u) - r.disparity.at<float>(v, u);
+            if (r.objectId.at<int>(v, u) < 0 || xr < 1 || xr >= static_cast<float>(l.cols - 2)) continue;
+            const int x0 = static_cast<int>(std::floor(xr));
+            const float a = xr - static_cast<float>(x0);
+            err += std::abs((1 - a) * rr.at<std::uint8_t>(v, x0) + a * rr.at<std::uint8_t>(v, x0 + 1) - l.at<std::uint8_t>(v, u));
+            ++count;
+        }
+    ASSERT_GT(count, 1000);
+    EXPECT_LT(err / count, 3.0);
+}
+
+TEST(SimScenes, StreetAndRoomHoldTheirSurfacesAndTruthClasses) {
+    for (SceneKind kind : {SceneKind::Street, SceneKind::Room}) {
+        SceneSpec spec;
+        spec.scene = kind;
+        const Scene scene = makeScene(spec);
+        ASSERT_EQ(scene.spec.scene, kind);
+        EXPECT_EQ(sceneKindFromName(sceneKindName(kind)), kind);
+        const RenderedPair r = renderFrame(scene, 0);
+        int sky = 0, groundPlane = 0, groundSurface = 0, structure = 0, object = 0;
+        for (int v = 0; v < r.objectId.rows; ++v)
+            for (int u = 0; u < r.objectId.cols; ++u) {
+                const int id = r.objectId.at<int>(v, u);
+                const int c = r.truthClass.at<std::uint8_t>(v, u);
+                if (id < 0) {
+                    ++sky;
+                    EXPECT_EQ(c, kTruthSky);
+                    continue;
+                }
+                if (id == 0) {
+                    ++groundPlane;
+                    EXPECT_EQ(c, kTruthGround);
+                    continue;
+                }
+                const SurfaceRole role = scene.obstacles[static_cast<std::size_t>(id - 1)].role;
+                EXPECT_EQ(c, role == SurfaceRole::Ground ? kTruthGround : kTruthObstacle) << sceneKindName(kind);
+                groundSurface += role == SurfaceRole::Ground;
+                structure += role == SurfaceRole::Structure;
+                object += role == SurfaceRole::Object;
+            }
+        const int total = spec.width * spec.height;
+        EXPECT_GT(groundPlane, total / 10) << sceneKindName(kind);
+        EXPECT_GT(structure, total / 20) << sceneKindName(kind);
+        EXPECT_GT(object, total / 100) << sceneKindName(kind);
+        if (kind == SceneKind::Street) {
+            EXPECT_GT(sky, total / 20) << "the street is open above";
+            EXPECT_GT(groundSurface, total / 100) << "pavements";
+            const auto wire = std::find_if(scene.obstacles.begin(), scene.obstacles.end(), [](const Obstacle& o) { return o.kind == ObstacleKind::Wire; });
+            ASSERT_NE(wire, scene.obstacles.end());
+            // 3 cm thick: under a pixel far away (the image shows it, pixel-centre truth may not), a line of pixels near.
+            EXPECT_GT(silhouetteOf(renderFrame(scene, spec.frames - 1), wire->id, spec).pixels, 100) << "the power line is in view";
+        } else {
+            EXPECT_EQ(sky, 0) << "a closed room";
+        }
+        // The flight path is blocked by the nearest object at the end of the clip, about 2 m ahead.
+        const RenderedPair last = renderFrame(scene, spec.frames - 1);
+        const float centre = last.depth.at<float>(spec.height / 2, spec.width / 2);
+        EXPECT_GT(centre, 1.0f) << sceneKindName(kind);
+        EXPECT_LT(centre, 3.5f) << sceneKindName(kind);
+    }
+}

@@ -191,3 +191,36 @@ TEST(LocalMatchers, EverySimdTargetMatchesReference) {
     }
     ASSERT_TRUE(stereo::local::restrictTarget(""));
 }
+
+TEST(LocalMatchers, SpeckleFilterRemovesSmallIslandsAndKeepsSurfaces) {
+    // A textured plane at disparity 6 with two patches of their own texture at disparity 20: one 9x9 (an island
+    // as noise or a plain wall makes), one 48x48 (a surface). refine.speckle_window 200 removes the first only.
+    auto [l, r] = shiftedPair({200, 120}, 6, 3);
+    cv::RNG rng(9);
+    auto paste = [&](cv::Rect at) {
+        cv::Mat patch(at.size(), CV_8UC1);
+        rng.fill(patch, cv::RNG::UNIFORM, 0, 256);
+        cv::GaussianBlur(patch, patch, {3, 3}, 0.8);
+        patch.copyTo(l(at));
+        patch.copyTo(r(at - cv::Point(20, 0)));
+    };
+    const cv::Rect island(60, 20, 9, 9), surface(120, 50, 48, 48);
+    paste(island);
+    paste(surface);
+    auto atTwenty = [](const cv::Mat& d16, cv::Rect area) {
+        cv::Mat m = (d16(area) >= 19 * stereo::kDisparityScale) & (d16(area) <= 21 * stereo::kDisparityScale);
+        return cv::countNonZero(m);
+    };
+    stereo::RefineParams refine;  // the defaults: left-right check 1 px, subpixel
+    const ReferenceSettings off{ReferenceCost::Census, 5, 5, 0, 32, refine};
+    const cv::Mat plain = runFast(l, r, off);
+    ASSERT_GT(atTwenty(plain, island), 20) << "the island matches at its own disparity";
+    ASSERT_GT(atTwenty(plain, surface), 1500);
+    refine.speckleWindow = 200;
+    refine.speckleRange = 1;
+    const cv::Mat filtered = runFast(l, r, ReferenceSettings{ReferenceCost::Census, 5, 5, 0, 32, refine});
+    EXPECT_EQ(atTwenty(filtered, island), 0) << "an island under 200 px is invalid";
+    EXPECT_EQ(atTwenty(filtered, surface), atTwenty(plain, surface)) << "a surface stays whole";
+    const cv::Rect background(0, 0, 50, 120);
+    EXPECT_EQ(cv::countNonZero(filtered(background) != stereo::kInvalidDisparity), cv::countNonZero(plain(background) != stereo::kInvalidDisparity));
+}
