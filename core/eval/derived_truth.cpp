@@ -98,7 +98,11 @@ Result<DerivedTruth> deriveTruth(const cv::Mat& disparity, const ground::ViewGeo
     cv::Mat regionClasses = truth.classes.clone(), regionDisparity(disparity.size(), CV_32F, cv::Scalar(0));
     regionClasses.setTo(ground::kFree, ~valid);
     disparity.copyTo(regionDisparity, valid);
-    truth.regions = ground::buildRegions(regionClasses, regionDisparity, view, regionParams, 0, valid);
+    // The same flight level as the pipeline's, from the plane's horizon: the row where the camera's central column
+    // looks along the plane (n . ((v - cy) / f, 1) = 0 in y and z); exact disparities, so no noise.
+    const cv::Vec3d& n = truth.plane.normal;
+    const auto level = std::abs(n[1]) > 1e-9 ? ground::flightLevelAt(cy - view.focalPx * n[2] / n[1], cy, view.focalPx, 0.0) : std::nullopt;
+    truth.regions = ground::buildRegions(regionClasses, regionDisparity, view, regionParams, 0, valid, level);
     return truth;
 }
 

@@ -9,6 +9,8 @@ struct RegionParams {
     int grids = 16;
     int minAreaPx = 40;
     double minSizeM = 0.1;
+    bool flightBand = true;
+    double clearanceAboveM = 1.0;
     int confirmFrames = 2;
     int confirmWindow = 3;
     double marginM = 0.3;
@@ -32,6 +34,18 @@ struct RegionParams {
               .help("Obstacle-class components whose larger side (width or height, in metres at their depth) is below this are "
                     "ignored: specks on a floor or a road; a thin pole or wire is long and stays.")
               .range(0.0, 10.0).step(0.01));
+        v(&RegionParams::flightBand, Spec<bool>("regions.flight_band").label("Flight level only")
+              .help("The grids, waypoint and 72 sectors describe the drone's flight level (OBSTACLE_DISTANCE is a horizontal "
+                    "scan): obstacle pixels higher than regions.clearance_above_m above the camera (a ceiling, branches, a "
+                    "bridge) are left out. Heights are measured from the horizon of the fitted road profile, so they follow "
+                    "the drone's pitch; without a profile in a frame every obstacle pixel counts. The spheres and the 3D "
+                    "points keep everything."));
+        v(&RegionParams::clearanceAboveM, Spec<double>("regions.clearance_above_m").appliesWhen("regions.flight_band", {"true"})
+              .label("Clearance above").unit("m")
+              .help("How far above the camera an obstacle still counts for the flight level: the drone's height above its "
+                    "camera plus a margin. A point counts while its height, computed with its disparity plus "
+                    "ground.disparity_noise_px, is at most this (noise keeps far points in).")
+              .range(0.0, 100.0).step(0.05));
         v(&RegionParams::confirmFrames, Spec<int>("sectors.confirm_frames").label("Confirmation frames")
               .help("k: a grid is reported blocked (regions, waypoint, sectors) once it was blocked in k of the last n frames, at "
                     "the nearest of those distances; until then it is unknown (never free). An obstacle seen in one frame only never "

@@ -27,7 +27,33 @@ float percentile95(std::vector<float>& values) {
     return values[static_cast<std::size_t>(k)];
 }
 
+/// Clears the obstacle pixels above the flight level; returns how many.
+int clearAboveFlightLevel(cv::Mat& obstacles, const cv::Mat& disparity, double baselineM, const FlightLevel& level, double clearanceM) {
+    int cleared = 0;
+    for (int y = 0; y < obstacles.rows; ++y) {
+        if (!(level.horizonRow > y)) continue;  // at or below the horizon: at the flight level or under it
+        std::uint8_t* o = obstacles.ptr<std::uint8_t>(y);
+        const float* d = disparity.ptr<float>(y);
+        for (int x = 0; x < obstacles.cols; ++x)
+            if (o[x] && aboveFlightLevel(level, clearanceM, baselineM, y, d[x])) {
+                o[x] = 0;
+                ++cleared;
+            }
+    }
+    return cleared;
+}
+
 }  // namespace
+
+std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double focalPx, double disparityNoisePx) {
+    if (!(focalPx > 0) || !(std::abs(horizonRow - cy) <= focalPx)) return std::nullopt;  // tan 45 deg = 1; NaN fails too
+    return FlightLevel{horizonRow, disparityNoisePx};
+}
+
+std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx) {
+    if (!(s1 > 0)) return std::nullopt;
+    return flightLevelAt(-s0 / s1, cy, focalPx, disparityNoisePx);
+}
 
 std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
     std::vector<std::pair<int, int>> out;
@@ -41,7 +67,7 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
 }
 
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
-                     int spreadPx, const cv::Mat& valid) {
+                     int spreadPx, const cv::Mat& valid, const std::optional<FlightLevel>& level) {
     Regions out;
     out.maxDistanceCm = sectorMaxDistanceCm(view.farthestM);
     out.fovLeftDeg = bearingDeg(0, view);
@@ -54,6 +80,11 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
     // Obstacle components, then their disparities bucketed per (grid, component).
     cv::Mat labels, stats, centroids;
     cv::Mat obstacles = classes == kObstacle;
+    if (params.flightBand && level) {
+        out.flightLevel = level;
+        out.clearanceAboveM = params.clearanceAboveM;
+        out.aboveFlightLevelPx = clearAboveFlightLevel(obstacles, disparity, view.baselineM, *level, params.clearanceAboveM);
+    }
     if (spreadPx > 0) cv::erode(obstacles, obstacles, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
     const int n = cv::connectedComponentsWithStats(obstacles, labels, stats, centroids, 8, CV_32S);
     std::vector<int> compact(static_cast<std::size_t>(n), -1);

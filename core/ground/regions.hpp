@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,21 @@ inline std::uint16_t sectorMaxDistanceCm(double farthestM) {
 /// One blocked sector's distance in cm, saturated to [0, maxCm]: a NaN or negative range is 0 (touching).
 std::uint16_t sectorDistanceCm(double metres, std::uint16_t maxCm);
 
+/// Where the flight level is in this frame: the horizon row (where the ground's disparity reaches 0, from the road
+/// profile or the ground plane) and the matching noise the heights allow for.
+struct FlightLevel {
+    double horizonRow = 0;
+    double disparityNoisePx = 0;
+};
+
+/// A pixel at row y with disparity d is (y_h - y) B / d above the camera; it is above the flight level when that
+/// height, with d raised by the matching noise (far points stay in), exceeds the clearance. A disparity or
+/// baseline that is not a positive number is never above (never drop what cannot be placed).
+inline bool aboveFlightLevel(const FlightLevel& level, double clearanceM, double baselineM, int row, float disparity) {
+    const double rise = (level.horizonRow - row) * baselineM;  // height above the camera times d
+    return rise > 0 && disparity > 0 && rise > clearanceM * (disparity + level.disparityNoisePx);
+}
+
 struct Regions {
     std::vector<GridRegion> grids;
     Waypoint waypoint;
@@ -70,7 +86,17 @@ struct Regions {
     std::uint16_t maxDistanceCm = 0;  ///< z_f in cm; "nothing seen" sectors hold maxDistanceCm + 1
     double fovLeftDeg = 0, fovRightDeg = 0;  ///< bearings of the image's left and right edges
     std::string note;                        ///< why the grids are uneven, when they are
+    std::optional<FlightLevel> flightLevel;  ///< the flight level regions.flight_band applied, when it applied one
+    double clearanceAboveM = 0;              ///< with the clearance it applied
+    int aboveFlightLevelPx = 0;              ///< obstacle pixels it left out
 };
+
+/// The flight level of a road profile d = s0 + s1 y: its horizon row is -s0 / s1. None when the profile has no
+/// horizon (s1 not positive) or puts it more than 45 deg of pitch from the principal row cy (not a ground a flying
+/// camera sees; heights from it would be wrong, and wrong on the unsafe side as often as not).
+std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx);
+/// The same for a horizon row already known (a fitted ground plane's).
+std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double focalPx, double disparityNoisePx);
 
 /// Grid column ranges: width / grids each; when grids does not divide width the image counts as padded on
 /// the right to the next multiple, so every grid has the same nominal width and the last is cut short.
@@ -80,8 +106,9 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids);
 /// spreadPx: how far the matcher's window spreads a near object's disparity sideways over the background;
 /// the obstacle class is eroded by it horizontally first, so a near object does not claim its neighbour grid.
 /// valid (CV_8U, non-zero = the disparity is valid), when given, decides which grids are seen.
+/// level, when given and regions.flight_band is on: obstacle pixels above the flight level are left out first.
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
-                     int spreadPx = 0, const cv::Mat& valid = {});
+                     int spreadPx = 0, const cv::Mat& valid = {}, const std::optional<FlightLevel>& level = {});
 
 /// Trapezoids, margins, waypoint and sectors of grids whose u1, u2, zM, blocked and seen are set.
 void completeRegions(Regions& regions, const ViewGeometry& view, const RegionParams& params);

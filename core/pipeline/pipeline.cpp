@@ -299,7 +299,10 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         if (cfg.ground.removeRoadFromThreshold) r.obstacleMask.setTo(0, r.classes == ground::kRoad);
         timer.lap(Stage::Classify);
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
-        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid);
+        const auto level = r.roadProfile ? ground::flightLevelOf(r.roadProfile->s0, r.roadProfile->s1, r.principalPx.y, r.focalPx,
+                                                                 cfg.ground.disparityNoisePx)
+                                         : std::nullopt;
+        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid, level);
         if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, r.index, r.timestampS);
         timer.lap(Stage::Regions);
     }

@@ -28,8 +28,10 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                        {"center_px", {o.center2d.x, o.center2d.y}},
                        {"radius_px", o.radius2d}});
     }
-    nlohmann::json regions = nlohmann::json::array(), sectors = nullptr, waypoint = nullptr;
+    nlohmann::json regions = nlohmann::json::array(), sectors = nullptr, waypoint = nullptr, flightLevel = nullptr;
     if (r.regions) {
+        if (r.regions->flightLevel)
+            flightLevel = {{"horizon_row", r.regions->flightLevel->horizonRow}, {"above_px", r.regions->aboveFlightLevelPx}};
         auto corners = [](const ground::Trapezoid& t) {
             return nlohmann::json::array({{t.frontLeft.x, t.frontLeft.y}, {t.frontRight.x, t.frontRight.y}, {t.rearRight.x, t.rearRight.y},
                                           {t.rearLeft.x, t.rearLeft.y}});
@@ -52,6 +54,7 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                           {"input_rejections", r.inputRejections},
                           {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}} : nlohmann::json(nullptr)},
                           {"regions", regions},
+                          {"flight_level", flightLevel},
                           {"sectors_cm", sectors},
                           {"waypoint", waypoint},
                           {"obstacles", obs}}

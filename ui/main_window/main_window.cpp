@@ -178,7 +178,7 @@ void MainWindow::buildViews() {
     m_disparityView = new ImageView("Disparity (filtered)", this);
     m_thresholdView = new ImageView("Threshold: nearer than the look-ahead distance", this);
     m_obstacleView = new ImageView("Obstacles (connected components)", this);
-    m_classView = new ImageView("Classes: road green, obstacle red", this);
+    m_classView = new ImageView("Classes: road green, obstacle red, above the flight level violet (dashed: its horizon)", this);
     m_vDisparityView = new ImageView("V-disparity and road profile", this);
     m_uDisparityView = new ImageView("U-disparity: columns x disparity, look-ahead line", this);
     m_topDown = new TopDownView(this);

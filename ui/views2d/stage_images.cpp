@@ -88,14 +88,25 @@ QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double far
 QImage classImage(const pipeline::FrameResult& r) {
     QImage base = toQImage(r.leftGray).convertToFormat(QImage::Format_RGB32);
     if (r.classes.empty()) return base;
+    // Obstacle pixels above the flight level (regions.flight_band) in violet: seen, but left out of the sectors.
+    const auto& level = r.regions ? r.regions->flightLevel : std::nullopt;
+    const cv::Mat disparity = level ? r.disparity.toFloat() : cv::Mat();
     for (int y = 0; y < base.height(); ++y) {
         auto* line = reinterpret_cast<QRgb*>(base.scanLine(y));
         const std::uint8_t* c = r.classes.ptr<std::uint8_t>(y);
+        const float* d = level ? disparity.ptr<float>(y) : nullptr;
         for (int x = 0; x < base.width(); ++x) {
             const int g = qGray(line[x]);
             if (c[x] == ground::kRoad) line[x] = qRgb(g / 2, 128 + g / 2, g / 2);
+            else if (c[x] == ground::kObstacle && d && ground::aboveFlightLevel(*level, r.regions->clearanceAboveM, r.baselineM, y, d[x]))
+                line[x] = qRgb(96 + g / 3, g / 3, 128 + g / 2);
             else if (c[x] == ground::kObstacle) line[x] = qRgb(128 + g / 2, g / 3, g / 3);
         }
+    }
+    if (level && level->horizonRow >= 0 && level->horizonRow < base.height()) {
+        QPainter p(&base);
+        p.setPen(QPen(QColor(200, 120, 255), std::max(1, base.height() / 240), Qt::DashLine));
+        p.drawLine(QPointF(0, level->horizonRow), QPointF(base.width(), level->horizonRow));
     }
     return base;
 }

@@ -15,7 +15,8 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r);
 /// A band along the bottom of the left view: each grid the ground path reports blocked, coloured by its distance (red
 /// near, yellow at z_f) with the distance in metres; unknown grids hatched. Shows what lies beyond the look-ahead.
 QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM);
-/// Class map over the grey left view: road green, obstacle red, free as is.
+/// Class map over the grey left view: road green, obstacle red, obstacle above the flight level violet (left out of
+/// the sectors by regions.flight_band, its horizon dashed), free as is.
 QImage classImage(const pipeline::FrameResult& r);
 /// V-disparity (log counts) with the fitted road line, or a note that none was found; flattestSlope is the bound the
 /// fit used (ground::flattestGroundSlope: T_s, or B / the highest camera).

@@ -547,6 +547,78 @@ TEST(Regions, ComponentsSmallerThanThePhysicalSizeDoNotBlock) {
     EXPECT_EQ(brokenBlocked, 2);
 }
 
+TEST(Regions, ObstaclesAboveTheFlightLevelDoNotBlock) {
+    // A level camera (horizon on row 120), f B = 33.6 px m. A ceiling band over rows 0-40 at 4 m (d = 8.4 px) is
+    // 1.1-1.7 m above the camera: left out at the default 1 m clearance, so every grid is free; a pillar at the same
+    // depth from row 0 to 200 still blocks (its rows below ~46 are within the flight level).
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    const ground::FlightLevel level{120.0, 0.5};
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(8.4f));
+    classes(cv::Rect(0, 0, 320, 41)).setTo(ground::kObstacle);
+    const ground::RegionParams p;
+    auto blockedGrids = [](const ground::Regions& r) {
+        int n = 0;
+        for (const auto& g : r.grids) n += g.blocked;
+        return n;
+    };
+    const auto ceiling = ground::buildRegions(classes, disparity, v, p, 0, {}, level);
+    EXPECT_EQ(blockedGrids(ceiling), 0);
+    EXPECT_EQ(ceiling.aboveFlightLevelPx, 320 * 41);
+    ASSERT_TRUE(ceiling.flightLevel);
+    EXPECT_EQ(ceiling.flightLevel->horizonRow, 120.0);
+    EXPECT_FALSE(ceiling.waypoint.rotate);
+    // Without a level (no road profile in the frame), or with the band off, the ceiling blocks every grid.
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p)), 16);
+    EXPECT_FALSE(ground::buildRegions(classes, disparity, v, p).flightLevel);
+    ground::RegionParams off = p;
+    off.flightBand = false;
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, off, 0, {}, level)), 16);
+    // A higher clearance takes the ceiling's lower rows back in.
+    ground::RegionParams high = p;
+    high.clearanceAboveM = 1.5;
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, high, 0, {}, level)), 16);
+
+    classes(cv::Rect(200, 0, 10, 201)).setTo(ground::kObstacle);
+    const auto pillar = ground::buildRegions(classes, disparity, v, p, 0, {}, level);
+    EXPECT_EQ(blockedGrids(pillar), 1);
+    EXPECT_NEAR(pillar.grids[10].zM, 4.0, 0.01);
+    // A broken (negative) baseline cannot place a pixel: nothing is left out.
+    ground::ViewGeometry broken = v;
+    broken.baselineM = -0.12;
+    EXPECT_EQ(ground::buildRegions(classes, disparity, broken, p, 0, {}, level).aboveFlightLevelPx, 0);
+}
+
+TEST(Regions, MatchingNoiseKeepsFarPointsAtTheFlightLevel) {
+    // At 15 m (d = 2.24 px) rows 90-100 are 1.18-1.61 m above the camera by their disparity alone; raised by 0.5 px
+    // of matching noise rows 98-100 come out under 1 m and stay in (a far height is uncertain: never drop it on a
+    // guess). With no noise allowed the whole block is left out.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(2.24f));
+    classes(cv::Rect(60, 90, 20, 11)).setTo(ground::kObstacle);
+    const ground::RegionParams p;
+    const auto noisy = ground::buildRegions(classes, disparity, v, p, 0, {}, ground::FlightLevel{120.0, 0.5});
+    EXPECT_EQ(noisy.aboveFlightLevelPx, 20 * 8);
+    EXPECT_TRUE(noisy.grids[3].blocked);
+    const auto exact = ground::buildRegions(classes, disparity, v, p, 0, {}, ground::FlightLevel{120.0, 0.0});
+    EXPECT_EQ(exact.aboveFlightLevelPx, 20 * 11);
+    EXPECT_FALSE(exact.grids[3].blocked);
+}
+
+TEST(Regions, TheFlightLevelComesFromAPlausibleHorizon) {
+    // d = s0 + s1 v reaches 0 on row -s0 / s1; a profile without a horizon, or one more than 45 deg of pitch from
+    // the principal row, gives no flight level (every obstacle pixel then counts).
+    const auto level = ground::flightLevelOf(-60.0, 0.5, 120.0, 280.0, 0.5);
+    ASSERT_TRUE(level);
+    EXPECT_DOUBLE_EQ(level->horizonRow, 120.0);
+    EXPECT_DOUBLE_EQ(level->disparityNoisePx, 0.5);
+    EXPECT_FALSE(ground::flightLevelOf(-60.0, 0.0, 120.0, 280.0, 0.5));
+    EXPECT_FALSE(ground::flightLevelOf(-60.0, -0.5, 120.0, 280.0, 0.5));
+    EXPECT_FALSE(ground::flightLevelOf(-250.0, 0.5, 120.0, 280.0, 0.5));  // horizon on row 500: 380 px below cy
+    EXPECT_TRUE(ground::flightLevelOf(50.0, 0.5, 120.0, 280.0, 0.5));     // row -100: 220 px above cy, under f
+    EXPECT_FALSE(ground::flightLevelOf(100.0, 0.5, 120.0, 280.0, 0.5));   // row -200: 320 px above cy, over f
+    EXPECT_FALSE(ground::flightLevelAt(std::nan(""), 120.0, 280.0, 0.5));
+}
+
 TEST(Regions, KOfNConfirmationHoldsBackOneFrameSpecksButNotRealObstacles) {
     // sectors.confirm_frames 2 of sectors.confirm_window 3: an obstacle seen in one frame only is unknown for
     // that frame (never free, never a distance); one seen in consecutive frames is blocked from its second frame
