@@ -38,17 +38,36 @@ cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
 
 namespace {
 
-/// Refines a profile on the disparities themselves: per row, the median disparity of the pixels near the line
-/// (robust to an obstacle standing in the row), then a least-squares line through those weighted by their
-/// counts; twice, the second time in a narrower band. Removes the vote quantisation (and the Hough fit's
-/// half-line offset of the leftmost edge).
-RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const cv::Mat& valid) {
-    // Per-row median from a histogram of 1/32 px bins over the band (cheaper than sorting the row).
+/// How refineOnDisparities reads a row's ground disparity from the pixels near the line.
+enum class RowEstimate {
+    Median,    ///< the median of the band (the design's refinement)
+    Farthest,  ///< the farthest dense 0.5 px cluster of the band, then rows of another surface weigh nothing
+};
+
+/// Refines a profile on the disparities themselves: per row, an estimate from the pixels near the line (robust to
+/// an obstacle standing in the row), then a line through those weighted by their counts; twice, the second time in
+/// a narrower band. Removes the vote quantisation (and the Hough fit's half-line offset of the leftmost edge).
+///
+/// RowEstimate::Farthest is for the densest fit. A row's rays hit the ground at one depth unless something nearer
+/// stands in the way, so the ground is the farthest surface of its row: the estimate is the median of the farthest
+/// 0.5 px cluster that holds at least 30 % of the band's densest one (a kerb or a pavement beside the road does
+/// not lift the road). And where the ground ends (a room's far wall, a street's facades) the band's rows hold only
+/// the wall: a Tukey-weighted line (rows more than kTukeyPx off it weigh nothing) keeps them from tilting the
+/// ground towards the wall's constant disparity, which least squares did (in the sim room a start at 0.087 px/row
+/// refitted to 0.064; the floor's is 0.080).
+RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const cv::Mat& valid, RowEstimate estimate) {
+    // Per-row estimates from a histogram of 1/32 px bins over the band (cheaper than sorting the row).
     constexpr float kBinsPerPx = 32.0f;
-    std::vector<int> histogram;
+    constexpr int kClusterBins = 16;    // 0.5 px
+    constexpr double kTukeyPx = 0.6;    // about the matching noise plus the rows' 1/32 px steps
+    struct RowPoint {
+        double row, disparity, weight;
+    };
+    std::vector<int> histogram, window;
+    std::vector<RowPoint> points;
     for (const double band : {2.0, 1.0}) {
         histogram.assign(static_cast<std::size_t>(2 * band * kBinsPerPx) + 1, 0);
-        double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+        points.clear();
         for (int y = 0; y < disparity.rows; y += 2) {  // every other row: plenty for two parameters, half the time
             const double expected = fit.s1 * y + fit.s0;
             if (expected < 1) continue;
@@ -63,19 +82,55 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
                     ++count;
                 }
             if (count < 3) continue;
-            int bin = 0;
-            for (int seen = histogram[0]; 2 * seen <= count; seen += histogram[static_cast<std::size_t>(++bin)]) {}
-            const double w = count, median = lo + bin / kBinsPerPx;
-            sw += w;
-            sy += w * y;
-            sx += w * median;
-            syy += w * y * y;
-            sxy += w * y * median;
+            int first = 0, end = static_cast<int>(histogram.size());
+            if (estimate == RowEstimate::Farthest) {
+                // Counts of every 0.5 px window; the first (farthest) one holding 30 % of the densest, climbed to
+                // its local maximum.
+                const int windows = static_cast<int>(histogram.size()) - kClusterBins + 1;
+                window.assign(static_cast<std::size_t>(windows), 0);
+                int sum = 0, densest = 0;
+                for (int i = 0; i < static_cast<int>(histogram.size()); ++i) {
+                    sum += histogram[static_cast<std::size_t>(i)] - (i >= kClusterBins ? histogram[static_cast<std::size_t>(i - kClusterBins)] : 0);
+                    if (i + 1 < kClusterBins) continue;
+                    window[static_cast<std::size_t>(i + 1 - kClusterBins)] = sum;
+                    densest = std::max(densest, sum);
+                }
+                const int needed = std::max(3, (3 * densest + 9) / 10);
+                int i = 0;
+                while (i < windows && window[static_cast<std::size_t>(i)] < needed) ++i;
+                while (i + 1 < windows && window[static_cast<std::size_t>(i + 1)] >= window[static_cast<std::size_t>(i)]) ++i;
+                if (i >= windows) continue;
+                first = i;
+                end = i + kClusterBins;
+                count = window[static_cast<std::size_t>(i)];
+            }
+            int bin = first;
+            for (int seen = histogram[static_cast<std::size_t>(first)]; 2 * seen <= count && bin + 1 < end;
+                 seen += histogram[static_cast<std::size_t>(++bin)]) {}
+            points.push_back({static_cast<double>(y), lo + bin / kBinsPerPx, static_cast<double>(count)});
         }
-        const double det = sw * syy - sy * sy;
-        if (sw < 10 || std::abs(det) < 1e-9) break;
-        const double r1 = (sw * sxy - sy * sx) / det;
-        fit = {r1, (sx - r1 * sy) / sw};
+        // Weighted least squares; with the farthest estimate, Tukey reweighting from the current line.
+        const int passes = estimate == RowEstimate::Farthest ? 5 : 1;
+        for (int pass = 0; pass < passes; ++pass) {
+            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+            for (const RowPoint& q : points) {
+                double w = q.weight;
+                if (estimate == RowEstimate::Farthest) {
+                    const double r = (q.disparity - (fit.s1 * q.row + fit.s0)) / kTukeyPx;
+                    if (!(std::abs(r) < 1)) continue;
+                    w *= (1 - r * r) * (1 - r * r);
+                }
+                sw += w;
+                sy += w * q.row;
+                sx += w * q.disparity;
+                syy += w * q.row * q.row;
+                sxy += w * q.row * q.disparity;
+            }
+            const double det = sw * syy - sy * sy;
+            if (sw < 10 || std::abs(det) < 1e-9) return fit;
+            const double r1 = (sw * sxy - sy * sx) / det;
+            fit = {r1, (sx - r1 * sy) / sw};
+        }
     }
     return fit;
 }
@@ -110,7 +165,7 @@ std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Ma
         if (std::abs(c) < 1e-6) continue;
         const double s1 = -s / c, s0 = rho / c;
         if (!(s1 > flattest)) continue;
-        return refineOnDisparities({s1, s0}, disparity, valid);
+        return refineOnDisparities({s1, s0}, disparity, valid, RowEstimate::Median);
     }
     return std::nullopt;
 }
@@ -150,11 +205,54 @@ std::vector<RowPeak> densestPerRow(const cv::Mat& vdisp) {
     return peaks;
 }
 
-/// The densest-disparity fit: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0
-/// through them, with s1 on a geometric scale from T_s and the line's disparity at the bottom row in 0.5 px bins;
-/// the heaviest line (votes summed over neighbouring bins) is refined on the disparities, and accepted when
-/// ground.min_rows rows have a peak on it and its disparity grows by 4 px or more over them (else the next one). The ground is where most pixels of most rows are, whatever the
-/// far edge looks like: a street's buildings or a room's far wall do not pull it off.
+/// The ground seen nearest, from the lowest quarter of the rows with peaks (at least ground.min_rows of them):
+/// a least-median-of-squares line through each row's densest disparity, over every pair of rows 4 or more apart.
+/// A forward camera sees the ground nearest at the bottom of the image, whatever stands farther off: where walls or
+/// facades hold most of the image (a room, a street) the whole-image votes follow them, and this line does not.
+/// None when no pair rises (a wall or an obstacle fills the bottom rows).
+std::optional<RoadProfile> nearestGroundLine(const std::vector<RowPeak>& peaks, int minRows) {
+    std::vector<cv::Point2d> points;  // (row, densest disparity), rows ascending
+    for (std::size_t i = 0; i < peaks.size();) {
+        RowPeak densest = peaks[i];
+        for (; i < peaks.size() && peaks[i].row == densest.row; ++i)
+            if (peaks[i].weight > densest.weight) densest = peaks[i];
+        points.emplace_back(densest.row, densest.disparity);
+    }
+    const std::size_t keep = std::max(static_cast<std::size_t>(std::max(minRows, 2)), points.size() / 4);
+    if (points.size() > keep) points.erase(points.begin(), points.end() - static_cast<std::ptrdiff_t>(keep));
+    // At most 64 rows (evenly spaced): the pairs grow with the square, and 64 rows fix a line well enough to refine.
+    constexpr std::size_t kMaxPoints = 64;
+    if (points.size() > kMaxPoints) {
+        std::vector<cv::Point2d> spaced;
+        for (std::size_t k = 0; k < kMaxPoints; ++k) spaced.push_back(points[k * points.size() / kMaxPoints]);
+        points.swap(spaced);
+    }
+    std::optional<RoadProfile> best;
+    double bestMedian = std::numeric_limits<double>::infinity();
+    std::vector<double> residuals(points.size());
+    const auto middle = residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2);
+    for (std::size_t i = 0; i < points.size(); ++i)
+        for (std::size_t j = i + 1; j < points.size(); ++j) {
+            if (points[j].x - points[i].x < 4) continue;
+            const double s1 = (points[j].y - points[i].y) / (points[j].x - points[i].x);
+            if (!(s1 > 0)) continue;
+            const double s0 = points[i].y - s1 * points[i].x;
+            for (std::size_t k = 0; k < points.size(); ++k) residuals[k] = std::abs(points[k].y - (s1 * points[k].x + s0));
+            std::nth_element(residuals.begin(), middle, residuals.end());
+            if (*middle < bestMedian) {
+                bestMedian = *middle;
+                best = RoadProfile{s1, s0};
+            }
+        }
+    return best;
+}
+
+/// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
+/// lines of the whole image: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0 through
+/// them, with s1 on a geometric scale from T_s and the line's disparity at the bottom row in 0.5 px bins (votes
+/// summed over neighbouring bins). Each is refined on the disparities (the farthest surface of each row) and
+/// accepted when it is steeper than the highest camera allows, ground.min_rows rows have a peak on it and its
+/// disparity grows by 4 px or more over them; else the next one.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -187,14 +285,25 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     // facades (refused as flatter than the highest camera allows); sixteen reach the road.
     constexpr int kCandidates = 16;
     constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
-    for (int candidate = 0; candidate < kCandidates; ++candidate) {
-        cv::Point best;
-        double bestVotes = 0;
-        cv::minMaxLoc(summed, nullptr, &bestVotes, nullptr, &best);
-        if (!(bestVotes > 0)) return std::nullopt;
-        summed(cv::Rect(best.x - 8, best.y - 8, 17, 17) & cv::Rect(0, 0, summed.cols, summed.rows)).setTo(0);
-        const double s1 = slope[static_cast<std::size_t>(best.y)], bottom = best.x / kBinsPerPx;
-        const RoadProfile fit = refineOnDisparities({s1, bottom - s1 * (rows - 1)}, disparity, valid);
+    // The nearest ground's line is tried first (candidate -1), then the heaviest lines of the whole image.
+    const std::optional<RoadProfile> nearest = nearestGroundLine(peaks, p.minRows);
+    for (int candidate = nearest ? -1 : 0; candidate < kCandidates; ++candidate) {
+        RoadProfile start;
+        if (candidate < 0) {
+            start = *nearest;
+        } else {
+            cv::Point best;
+            double bestVotes = 0;
+            cv::minMaxLoc(summed, nullptr, &bestVotes, nullptr, &best);
+            if (!(bestVotes > 0)) return std::nullopt;
+            summed(cv::Rect(best.x - 8, best.y - 8, 17, 17) & cv::Rect(0, 0, summed.cols, summed.rows)).setTo(0);
+            const double s1 = slope[static_cast<std::size_t>(best.y)], bottom = best.x / kBinsPerPx;
+            start = {s1, bottom - s1 * (rows - 1)};
+        }
+        // The nearest ground's line is refined on each row's farthest surface; the whole image's lines keep the
+        // median: started from a wall's or an object's line, the farthest surface can lead onto an object's
+        // underside (in RoadProfile.NoGroundGivesNoRoadClass one object ended 89 % road).
+        const RoadProfile fit = refineOnDisparities(start, disparity, valid, candidate < 0 ? RowEstimate::Farthest : RowEstimate::Median);
         if (!(fit.s1 > flattest)) continue;
         // Support: rows with one of their peaks within 1.5 px of the refined line.
         int support = 0, lastRow = -1, firstRow = -1;
