@@ -40,9 +40,10 @@ struct GroundParams {
         v(&GroundParams::removeRoadFromThreshold, Spec<bool>("ground.remove_road").appliesWhen("ground.enabled", {"true"}).label("Ignore the road")
               .help("Remove road-class pixels from the sphere path's threshold mask, so a low-flying drone stops reporting the ground."));
         v(&GroundParams::profileFit, Spec<ProfileFit>("ground.profile_fit").appliesWhen("ground.enabled", {"true"}).label("Profile fit")
-              .help("How the road profile is found in V-disparity: densest votes each row's densest disparities for a line and "
-                    "refits it robustly (holds on real roads and floors); hough is the design's Canny + leftmost edge + Hough "
-                    "(the blur, Canny and Hough settings below apply to it only).")
+              .help("How the road profile is found in V-disparity: densest starts from the line through the bottom rows' "
+                    "densest disparities (the ground seen nearest), then from the lines most rows vote for, and refits each "
+                    "robustly (holds on real roads and floors, beside walls and facades); hough is the design's Canny + "
+                    "leftmost edge + Hough (the blur, Canny and Hough settings below apply to it only).")
               .choices({{"densest", ProfileFit::Densest}, {"hough", ProfileFit::Hough}}));
         v(&GroundParams::minRows, Spec<int>("ground.min_rows").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"densest"}).label("Profile support").unit("rows")
               .help("Image rows whose densest disparities must lie on the profile (within 1.5 px) for it to be accepted "
