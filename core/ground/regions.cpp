@@ -43,6 +43,44 @@ int clearAboveFlightLevel(cv::Mat& obstacles, const cv::Mat& disparity, double b
     return cleared;
 }
 
+/// Where a grid's ground, seen from the bottom of the image, goes on unmatched: the depth of the ground in the
+/// lowest row of the first run of kHiddenRows rows that are mostly unmatched (and hold no obstacle) above a row where
+/// the ground was seen. Every ray below the horizon meets the ground at the profile's depth for its row unless
+/// something nearer is in the way, so an unmatched row above seen ground hides something at most that far: a plain
+/// wall standing on it, or ground too plain to match (then the grid is blocked short of what it could be, on the
+/// safe side). Only rows whose ground is within tOf (nearer than z_f) are judged; none when the run is not found.
+std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& valid, const FlightLevel& level, double tOf,
+                                        double fB, int u1, int u2) {
+    constexpr int kHiddenRows = 4;
+    constexpr double kGroundShare = 0.2, kUnmatchedShare = 0.5, kObstacleShare = 0.05;
+    const int width = u2 - u1;
+    if (width <= 0 || !(level.groundSlope > 0)) return std::nullopt;
+    bool groundSeen = false;
+    int run = 0, runStart = -1;
+    for (int y = classes.rows - 1; y >= 0; --y) {
+        const double groundDisparity = level.groundSlope * (y - level.horizonRow);
+        if (!(groundDisparity >= tOf)) break;  // the ground of this row and above is beyond z_f (or above the horizon)
+        const std::uint8_t* c = classes.ptr<std::uint8_t>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        int road = 0, obstacle = 0, unmatched = 0;
+        for (int x = u1; x < u2; ++x) {
+            if (!m[x]) ++unmatched;
+            else if (c[x] == kRoad) ++road;
+            else if (c[x] == kObstacle) ++obstacle;
+        }
+        if (road >= kGroundShare * width) {
+            groundSeen = true;
+            run = 0;
+        } else if (groundSeen && unmatched >= kUnmatchedShare * width && obstacle <= kObstacleShare * width) {
+            if (run++ == 0) runStart = y;
+            if (run >= kHiddenRows) return fB / (level.groundSlope * (runStart - level.horizonRow));
+        } else {
+            run = 0;
+        }
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double focalPx, double disparityNoisePx) {
@@ -52,7 +90,9 @@ std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double fo
 
 std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx) {
     if (!(s1 > 0)) return std::nullopt;
-    return flightLevelAt(-s0 / s1, cy, focalPx, disparityNoisePx);
+    auto level = flightLevelAt(-s0 / s1, cy, focalPx, disparityNoisePx);
+    if (level) level->groundSlope = s1;
+    return level;
 }
 
 std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
@@ -146,6 +186,15 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         if (!valid.empty()) {
             const cv::Mat strip = valid.colRange(region.u1, region.u2);
             region.seen = static_cast<double>(cv::countNonZero(strip)) >= kMinSeenFraction * static_cast<double>(strip.total());
+        }
+        if (params.hiddenGroundBlocks && level && region.seen && !valid.empty()) {
+            const double fB = view.focalPx * view.baselineM, tOf = fB / zFar;
+            const auto hidden = hiddenGroundDepth(classes, valid, *level, tOf, fB, region.u1, region.u2);
+            if (hidden && *hidden < region.zM) {
+                region.zM = std::max(0.0, *hidden);
+                region.blocked = true;
+                region.groundHidden = true;
+            }
         }
         out.grids.push_back(region);
     }

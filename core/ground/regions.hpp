@@ -32,6 +32,8 @@ struct GridRegion {
     /// Enough of the grid has a disparity to call it free when nothing blocks it (kMinSeenFraction); an unseen
     /// grid (the matcher's unmatched border, a blind spot) is unknown, never free.
     bool seen = true;
+    /// Blocked where its ground, seen up to zM, goes on unmatched (regions.hidden_ground_blocks), not by an obstacle.
+    bool groundHidden = false;
     Trapezoid area;        ///< from the obstacle to z_f along the grid's lines of sight
     Trapezoid margin;      ///< the same dilated by the safety margin
 };
@@ -69,6 +71,7 @@ std::uint16_t sectorDistanceCm(double metres, std::uint16_t maxCm);
 struct FlightLevel {
     double horizonRow = 0;
     double disparityNoisePx = 0;
+    double groundSlope = 0;  ///< the road profile's s1 (px of disparity per row), 0 when only the horizon is known
 };
 
 /// A pixel at row y with disparity d is (y_h - y) B / d above the camera; it is above the flight level when that

@@ -37,7 +37,7 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                                           {t.rearLeft.x, t.rearLeft.y}});
         };
         for (const auto& g : r.regions->grids)
-            regions.push_back({{"u1", g.u1}, {"u2", g.u2}, {"z_m", g.zM}, {"blocked", g.blocked}, {"seen", g.seen}, {"trapezoid", corners(g.area)},
+            regions.push_back({{"u1", g.u1}, {"u2", g.u2}, {"z_m", g.zM}, {"blocked", g.blocked}, {"seen", g.seen}, {"ground_hidden", g.groundHidden}, {"trapezoid", corners(g.area)},
                                {"margin", corners(g.margin)}});
         sectors = r.regions->sectorsCm;
         const auto& w = r.regions->waypoint;

@@ -547,6 +547,50 @@ TEST(Regions, ComponentsSmallerThanThePhysicalSizeDoNotBlock) {
     EXPECT_EQ(brokenBlocked, 2);
 }
 
+TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
+    // A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor
+    // is seen (road, matched) from the bottom row up to row 170 (d = 4.04 px, 8.3 m); above it, in columns 100-199,
+    // a plain wall that does not match. With regions.hidden_ground_blocks the grids in front of it are blocked at
+    // the depth of the floor where it ends (row 169, 8.5 m); without it, or where the rows above the floor are
+    // matched, they are free.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    ground::FlightLevel level{120.0, 0.5};
+    level.groundSlope = 0.08;
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), valid(240, 320, CV_8U, cv::Scalar(0));
+    cv::Mat disparity(240, 320, CV_32F, cv::Scalar(0.0f));
+    for (int y = 170; y < 240; ++y) disparity.row(y).setTo(0.08f * (y - 120));
+    classes(cv::Rect(0, 170, 320, 70)).setTo(ground::kRoad);
+    valid(cv::Rect(0, 170, 320, 70)).setTo(255);
+    valid(cv::Rect(0, 0, 100, 170)).setTo(255);   // matched (free: beyond z_f) left of the wall
+    valid(cv::Rect(200, 0, 120, 170)).setTo(255); // and right of it
+    ground::RegionParams p;
+    const auto off = ground::buildRegions(classes, disparity, v, p, 0, valid, level);
+    for (const auto& g : off.grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+    p.hiddenGroundBlocks = true;
+    const auto on = ground::buildRegions(classes, disparity, v, p, 0, valid, level);
+    for (const auto& g : on.grids) {
+        const bool inFront = g.u1 >= 100 && g.u2 <= 200;
+        EXPECT_EQ(g.blocked, inFront) << "columns " << g.u1;
+        EXPECT_EQ(g.groundHidden, inFront) << "columns " << g.u1;
+        if (inFront) {
+            EXPECT_NEAR(g.zM, 33.6 / (0.08 * 49), 1e-6);
+        }
+    }
+    // With the wall matched, the matcher's unmatched bottom rows are below the seen ground, not above it: they
+    // hide nothing.
+    cv::Mat border = valid.clone(), borderClasses = classes.clone();
+    border(cv::Rect(100, 0, 100, 170)).setTo(255);
+    border(cv::Rect(0, 230, 320, 10)).setTo(0);
+    borderClasses(cv::Rect(0, 230, 320, 10)).setTo(ground::kFree);
+    for (const auto& g : ground::buildRegions(borderClasses, disparity, v, p, 0, border, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+    // A drone high above its ground (none of the rows' ground within z_f: a slope of 0.01 puts row 239 at 28 m)
+    // sees no ground to judge, and without the profile's slope nothing is judged either.
+    level.groundSlope = 0.01;
+    for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+    level.groundSlope = 0;
+    for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+}
+
 TEST(Regions, ObstaclesAboveTheFlightLevelDoNotBlock) {
     // A level camera (horizon on row 120), f B = 33.6 px m. A ceiling band over rows 0-40 at 4 m (d = 8.4 px) is
     // 1.1-1.7 m above the camera: left out at the default 1 m clearance, so every grid is free; a pillar at the same
