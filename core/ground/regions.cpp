@@ -54,7 +54,8 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
     constexpr int kHiddenRows = 4;
     constexpr double kGroundShare = 0.2, kUnmatchedShare = 0.5, kObstacleShare = 0.05;
     const int width = u2 - u1;
-    if (width <= 0 || !(level.groundSlope > 0)) return std::nullopt;
+    // A depth that cannot be computed (no slope, a broken f B) judges nothing here; obstacles still block as ever.
+    if (width <= 0 || !(level.groundSlope > 0) || !(fB > 0) || !(tOf > 0)) return std::nullopt;
     bool groundSeen = false;
     int run = 0, runStart = -1;
     for (int y = classes.rows - 1; y >= 0; --y) {
@@ -275,6 +276,7 @@ void GridConfirmation::apply(Regions& regions, const ViewGeometry& view, const R
         g.zM = g.blocked ? nearest : view.farthestM;
         // Blocked now but not confirmed yet: unknown, never free (the waypoint avoids it, the sector says "no data").
         if (blockedNow && !g.blocked) g.seen = false;
+        g.groundHidden = g.groundHidden && g.blocked;  // this frame's reason, kept only while the grid is reported blocked
     }
     completeRegions(regions, view, params);
 }
