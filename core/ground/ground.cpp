@@ -112,19 +112,32 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
         // Weighted least squares; with the farthest estimate, Tukey reweighting from the current line.
         const int passes = estimate == RowEstimate::Farthest ? 5 : 1;
         for (int pass = 0; pass < passes; ++pass) {
-            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+            // Both sums at once: where no row lies within kTukeyPx of the line (a noisy wide-range road, a start
+            // off by more than that), the plain weighted line is used for this pass instead of keeping the start.
+            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0, pw = 0, py = 0, px = 0, pyy = 0, pxy = 0;
             for (const RowPoint& q : points) {
-                double w = q.weight;
-                if (estimate == RowEstimate::Farthest) {
-                    const double r = (q.disparity - (fit.s1 * q.row + fit.s0)) / kTukeyPx;
-                    if (!(std::abs(r) < 1)) continue;
-                    w *= (1 - r * r) * (1 - r * r);
-                }
-                sw += w;
-                sy += w * q.row;
-                sx += w * q.disparity;
-                syy += w * q.row * q.row;
-                sxy += w * q.row * q.disparity;
+                const double w = q.weight;
+                pw += w;
+                py += w * q.row;
+                px += w * q.disparity;
+                pyy += w * q.row * q.row;
+                pxy += w * q.row * q.disparity;
+                if (estimate != RowEstimate::Farthest) continue;
+                const double r = (q.disparity - (fit.s1 * q.row + fit.s0)) / kTukeyPx;
+                if (!(std::abs(r) < 1)) continue;
+                const double t = w * (1 - r * r) * (1 - r * r);
+                sw += t;
+                sy += t * q.row;
+                sx += t * q.disparity;
+                syy += t * q.row * q.row;
+                sxy += t * q.row * q.disparity;
+            }
+            if (estimate != RowEstimate::Farthest || sw < 10) {
+                sw = pw;
+                sy = py;
+                sx = px;
+                syy = pyy;
+                sxy = pxy;
             }
             const double det = sw * syy - sy * sy;
             if (sw < 10 || std::abs(det) < 1e-9) return fit;
