@@ -38,6 +38,18 @@ cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
 
 namespace {
 
+/// Weighted sums for a least-squares line d = s1 y + s0.
+struct LineSums {
+    double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+    void add(double w, double y, double d) {
+        sw += w;
+        sy += w * y;
+        sx += w * d;
+        syy += w * y * y;
+        sxy += w * y * d;
+    }
+};
+
 /// How refineOnDisparities reads a row's ground disparity from the pixels near the line.
 enum class RowEstimate {
     Median,    ///< the median of the band (the design's refinement)
@@ -109,36 +121,20 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
                  seen += histogram[static_cast<std::size_t>(++bin)]) {}
             points.push_back({static_cast<double>(y), lo + bin / kBinsPerPx, static_cast<double>(count)});
         }
-        // Weighted least squares; with the farthest estimate, Tukey reweighting from the current line.
+        // Weighted least squares; with the farthest estimate, Tukey reweighting from the current line. Where no row
+        // lies within kTukeyPx of the line (a noisy wide-range road, a start off by more than that), the plain
+        // weighted line is used for that pass instead of keeping the start.
         const int passes = estimate == RowEstimate::Farthest ? 5 : 1;
         for (int pass = 0; pass < passes; ++pass) {
-            // Both sums at once: where no row lies within kTukeyPx of the line (a noisy wide-range road, a start
-            // off by more than that), the plain weighted line is used for this pass instead of keeping the start.
-            double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0, pw = 0, py = 0, px = 0, pyy = 0, pxy = 0;
+            LineSums plain, tukey;
             for (const RowPoint& q : points) {
-                const double w = q.weight;
-                pw += w;
-                py += w * q.row;
-                px += w * q.disparity;
-                pyy += w * q.row * q.row;
-                pxy += w * q.row * q.disparity;
+                plain.add(q.weight, q.row, q.disparity);
                 if (estimate != RowEstimate::Farthest) continue;
                 const double r = (q.disparity - (fit.s1 * q.row + fit.s0)) / kTukeyPx;
-                if (!(std::abs(r) < 1)) continue;
-                const double t = w * (1 - r * r) * (1 - r * r);
-                sw += t;
-                sy += t * q.row;
-                sx += t * q.disparity;
-                syy += t * q.row * q.row;
-                sxy += t * q.row * q.disparity;
+                if (std::abs(r) < 1) tukey.add(q.weight * (1 - r * r) * (1 - r * r), q.row, q.disparity);
             }
-            if (estimate != RowEstimate::Farthest || sw < 10) {
-                sw = pw;
-                sy = py;
-                sx = px;
-                syy = pyy;
-                sxy = pxy;
-            }
+            const LineSums& used = estimate == RowEstimate::Farthest && tukey.sw >= 10 ? tukey : plain;
+            const double sw = used.sw, sy = used.sy, sx = used.sx, syy = used.syy, sxy = used.sxy;
             const double det = sw * syy - sy * sy;
             if (sw < 10 || std::abs(det) < 1e-9) return fit;
             const double r1 = (sw * sxy - sy * sx) / det;

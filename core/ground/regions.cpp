@@ -167,7 +167,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             }
         }
 
-    const double zFar = view.farthestM;
+    const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
     for (std::size_t g = 0; g < columns.size(); ++g) {
         GridRegion region;
         region.u1 = columns[g].first;
@@ -189,7 +189,6 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             region.seen = static_cast<double>(cv::countNonZero(strip)) >= kMinSeenFraction * static_cast<double>(strip.total());
         }
         if (params.hiddenGroundBlocks && level && region.seen && !valid.empty()) {
-            const double fB = view.focalPx * view.baselineM, tOf = fB / zFar;
             const auto hidden = hiddenGroundDepth(classes, valid, *level, tOf, fB, region.u1, region.u2);
             if (hidden && *hidden < region.zM) {
                 region.zM = std::max(0.0, *hidden);
