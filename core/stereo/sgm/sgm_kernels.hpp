@@ -85,6 +85,10 @@ inline int effectiveP2(const SgmJob& j, int from, int to) {
     return p2 > j.p1 ? p2 : j.p1;
 }
 
+/// Whether every path value fits a byte: L_r(p, k) <= C(p, k) + P2 <= census bits + P2. Then the kernel
+/// aggregates in 8-bit lanes (exact, same result as 16 bits) and otherwise in 16-bit lanes.
+inline bool pathValuesFitInByte(const SgmJob& j) { return j.censusBits + j.p2 <= 255; }
+
 /// Computes the rows of job.band with the best SIMD target of this CPU.
 void matchBand(const SgmJob& job);
 

@@ -1,7 +1,9 @@
 // SIMD kernel of the semi-global matcher (definition in sgm_kernels.hpp), compiled once per Highway target and
 // picked at run time. Layout: every array is [x][k] with the disparity index k contiguous, so each path update
-// is a handful of 16-bit vector operations per block of disparities:
+// is a handful of vector operations per block of disparities:
 //   L = C + min(prev[k], prev[k-1] + P1, prev[k+1] + P1, minPrev + P2') - minPrev
+// Path values and costs live in bytes where they fit (pathValuesFitInByte: census bits + P2 <= 255, exact, twice
+// the lanes and half the memory traffic of 16 bits), else in 16-bit lanes; the sums over the paths are 16-bit.
 // Memory: the costs are recomputed from the census planes for each row (one row of W x Dp, never a volume),
 // the paths from above keep two rows each, the horizontal paths one pixel; only the two-pass path sets (4, 8)
 // store the top-down sum of their output rows for the bottom-up pass. Values stay far below 2^16: a path
@@ -16,6 +18,8 @@
 #include <hwy/highway.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -28,17 +32,41 @@ namespace parallax::stereo::sgm {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+/// The smallest lane of a vector of 16-bit values. On x86 the vector is halved down to 128 bits for SSE4's
+/// phminposuw: Highway 1.0's own reduction goes through 32-bit lanes and took a quarter of the path updates.
+template <class V>
+HWY_INLINE std::uint16_t minLane(V v) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+#if HWY_TARGET <= HWY_AVX3
+    const hn::Full256<std::uint16_t> d256;
+    const auto v256 = hn::Min(hn::LowerHalf(d256, v), hn::UpperHalf(d256, v));
+#else
+    const auto v256 = v;
+#endif
+    const hn::Full128<std::uint16_t> d128;
+    return hn::GetLane(hn::MinOfLanes(d128, hn::Min(hn::LowerHalf(d128, v256), hn::UpperHalf(d128, v256))));
+#else
+    return hn::GetLane(hn::MinOfLanes(hn::ScalableTag<std::uint16_t>(), v));
+#endif
+}
+
+/// One band's aggregation with path values and costs of type T (std::uint8_t where pathValuesFitInByte, else
+/// std::uint16_t); sums, minima and the winner search are 16-bit either way.
+template <class T>
 class BandAggregator {
 public:
+    using DT = hn::ScalableTag<T>;
     using D16 = hn::ScalableTag<std::uint16_t>;
+    static constexpr bool kBytes = sizeof(T) == 1;
+    static constexpr T kMaxT = std::numeric_limits<T>::max();
     static constexpr std::uint16_t kMax = std::numeric_limits<std::uint16_t>::max();
     static constexpr int kEntryPad = 8;  ///< elements before and after each pixel's path values (at least 1)
 
     explicit BandAggregator(const SgmJob& job) : m_job(job), m_set(pathSet(job.paths)) {
-        const D16 d;
-        m_lanes = static_cast<int>(hn::Lanes(d));
+        m_lanesT = static_cast<int>(hn::Lanes(DT()));
+        m_lanes = static_cast<int>(hn::Lanes(D16()));
         m_D = job.numDisparities;
-        m_Dp = (m_D + m_lanes - 1) / m_lanes * m_lanes;
+        m_Dp = (m_D + m_lanesT - 1) / m_lanesT * m_lanesT;  // a whole number of T and of 16-bit vectors
         // [kEntryPad of kMax][Dp path values][kEntryPad of kMax]: the loads at k - 1 and k + 1 stay in the entry. The
         // pads are kept short: these rows are most of the matcher's memory traffic.
         m_entry = m_Dp + 2 * kEntryPad;
@@ -52,10 +80,10 @@ public:
         m_sum.assign(W * m_Dp, 0);
         for (int v = 0; v < 3; ++v)
             for (int row = 0; row < 2; ++row) {
-                m_vertical[v][row].assign(W * m_entry, kMax);
+                m_vertical[v][row].assign(W * m_entry, kMaxT);
                 m_verticalMin[v][row].assign(W, 0);
             }
-        for (auto& h : m_horizontal) h.assign(2 * static_cast<std::size_t>(m_entry), kMax);
+        for (auto& h : m_horizontal) h.assign(2 * static_cast<std::size_t>(m_entry), kMaxT);
         if (m_set.bottomUp) m_stored.assign(static_cast<std::size_t>(r1 - r0) * W * m_Dp, 0);
         const int rc = job.censusRadius, dmax = job.minDisparity + m_D - 1;
         m_xe = job.width - 1 - rc + std::min(0, job.minDisparity);
@@ -63,6 +91,7 @@ public:
         m_rightBestCost.assign(W + 2 * local::kReversedPad + m_Dp, kMax);
         m_rightBestK.assign(m_rightBestCost.size(), 0);
         m_best.resize(W);
+        for (int step = 0; step < 256; ++step) m_p2OfStep[static_cast<std::size_t>(step)] = effectiveP2(job, step, 0);
     }
 
     void run() {
@@ -77,38 +106,56 @@ private:
         bool unique = true;
     };
 
+    /// The 16-bit costs of disparities k .. k + m_lanes - 1 of one pixel (census at `left`, the reversed right row
+    /// at `right`); `worst` outside [lo, hi).
+    template <class V>
+    HWY_INLINE V costs16(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, int k, V lo, V hi, V worst) const {
+        const D16 d;
+        auto cost = hn::Zero(d);
+        for (int p = 0; p < m_job.censusWords; ++p) {
+            const auto l = hn::Set(d, left[p * m_job.planeSize]);
+            cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, hn::LoadU(d, right + p * planeStride + k))));
+        }
+        const auto idx = hn::Iota(d, static_cast<std::uint16_t>(k));
+        return hn::IfThenElse(hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi)), cost, worst);
+    }
+
     /// Costs of row y for every x and k (the worst, censusBits, where either census is undefined).
     void computeCosts(int y) {
         const SgmJob& j = m_job;
         const D16 d;
+        const DT dt;
         const int rc = j.censusRadius;
         const auto worst = hn::Set(d, static_cast<std::uint16_t>(j.censusBits));
+        const auto worstT = hn::Set(dt, static_cast<T>(j.censusBits));
         const bool rowValid = y >= rc && y < j.height - rc;
         const std::size_t planeStride = static_cast<std::size_t>(j.height) * j.reversedStride;
-        const auto step = hn::Set(d, static_cast<std::uint16_t>(m_lanes));
         for (int x = 0; x < j.width; ++x) {
-            std::uint16_t* c = m_cost.data() + static_cast<std::size_t>(x) * m_Dp;
+            T* c = m_cost.data() + static_cast<std::size_t>(x) * m_Dp;
             // Right pixel x - minD - k must lie in [rc, width - 1 - rc]: k in [kLo, kHi).
             const int kLo = std::max(0, x - j.minDisparity - (j.width - 1 - rc));
             const int kHi = std::min(m_D, x - j.minDisparity - rc + 1);
             if (!rowValid || x < rc || x >= j.width - rc || kLo >= kHi) {
-                for (int k = 0; k < m_Dp; k += m_lanes) hn::StoreU(worst, d, c + k);
+                for (int k = 0; k < m_Dp; k += m_lanesT) hn::StoreU(worstT, dt, c + k);
                 continue;
             }
             const std::uint16_t* left = j.censusLeft + static_cast<std::size_t>(y) * j.width + x;
             const std::uint16_t* right = j.reversedRight + static_cast<std::size_t>(y) * j.reversedStride +
                                          static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + local::kReversedPad);
             const auto lo = hn::Set(d, static_cast<std::uint16_t>(kLo)), hi = hn::Set(d, static_cast<std::uint16_t>(kHi));
-            auto idx = hn::Iota(d, 0);
-            for (int k = 0; k < m_Dp; k += m_lanes) {
-                auto cost = hn::Zero(d);
-                for (int p = 0; p < j.censusWords; ++p) {
-                    const auto l = hn::Set(d, left[p * j.planeSize]);
-                    cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, hn::LoadU(d, right + p * planeStride + k))));
+            for (int k = 0; k < m_Dp; k += m_lanesT) {
+                if constexpr (kBytes) {
+#if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
+                    // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
+                    const hn::RebindToSigned<D16> di;
+                    const hn::Half<DT> dh;
+                    const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16(left, right, planeStride, k, lo, hi, worst)));
+                    const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16(left, right, planeStride, k + m_lanes, lo, hi, worst)));
+                    hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
+#endif
+                } else {
+                    hn::StoreU(costs16(left, right, planeStride, k, lo, hi, worst), d, c + k);
                 }
-                const auto inside = hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi));
-                hn::StoreU(hn::IfThenElse(inside, cost, worst), d, c + k);
-                idx = hn::Add(idx, step);
             }
         }
     }
@@ -116,10 +163,10 @@ private:
     /// One path's step into a pixel: its predecessor's entry (k = 0; null where the path starts) and minimum, the
     /// P2 of that step, and where the new entry and its minimum go.
     struct Link {
-        const std::uint16_t* prev;
+        const T* prev;
         std::uint16_t minPrev;
         int p2;
-        std::uint16_t* out;
+        T* out;
         std::uint16_t* minOut;
     };
     static constexpr int kMaxLinks = 4;  ///< the three from above (or below) and the one from the left
@@ -127,43 +174,58 @@ private:
     /// One path's step into a pixel in one pass over k: writes L (lanes past D hold kMax) and sets the sum to it or
     /// adds it (`addToSum`). Returns min_k L. (One pass per path: a fused pass over all paths of a pixel measured no
     /// faster, and would need an array of vectors, which SVE does not allow.)
-    HWY_INLINE std::uint16_t step(const std::uint16_t* cost, const Link& l, std::uint16_t* sum, bool addToSum) const {
+    /// In bytes every value is exact: min_j L <= census bits, so minPrev + P2' <= 255, and the saturated
+    /// predecessor terms only ever lose to that jump.
+    HWY_INLINE std::uint16_t step(const T* cost, const Link& l, std::uint16_t* sum, bool addToSum) const {
+        const DT dt;
         const D16 d;
-        const auto vP1 = hn::Set(d, static_cast<std::uint16_t>(m_job.p1));
-        const auto big = hn::Set(d, kMax);
-        const auto jump = hn::Set(d, static_cast<std::uint16_t>(l.minPrev + l.p2));
-        const auto vMinPrev = hn::Set(d, l.minPrev);
-        auto vmin = big;
-        for (int k = 0; k < m_Dp; k += m_lanes) {
-            auto L = hn::LoadU(d, cost + k);
+        const auto vP1 = hn::Set(dt, static_cast<T>(m_job.p1));
+        const auto big = hn::Set(dt, kMaxT);
+        const auto jump = hn::Set(dt, static_cast<T>(l.minPrev + l.p2));
+        const auto vMinPrev = hn::Set(dt, static_cast<T>(l.minPrev));
+        auto vmin = hn::Set(d, kMax);
+        for (int k = 0; k < m_Dp; k += m_lanesT) {
+            auto L = hn::LoadU(dt, cost + k);
             if (l.prev) {
-                const auto same = hn::LoadU(d, l.prev + k);
-                const auto below = hn::SaturatedAdd(hn::LoadU(d, l.prev + k - 1), vP1);
-                const auto above = hn::SaturatedAdd(hn::LoadU(d, l.prev + k + 1), vP1);
+                const auto same = hn::LoadU(dt, l.prev + k);
+                const auto below = hn::SaturatedAdd(hn::LoadU(dt, l.prev + k - 1), vP1);
+                const auto above = hn::SaturatedAdd(hn::LoadU(dt, l.prev + k + 1), vP1);
                 const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
                 L = hn::Add(L, hn::Sub(m, vMinPrev));
             }
-            if (k + m_lanes > m_D) L = hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(m_D - k)), L, big);
-            hn::StoreU(L, d, l.out + k);
-            vmin = hn::Min(vmin, L);
-            hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
+            if (k + m_lanesT > m_D) L = hn::IfThenElse(hn::FirstN(dt, static_cast<std::size_t>(m_D - k)), L, big);
+            hn::StoreU(L, dt, l.out + k);
+            if constexpr (kBytes) {
+#if HWY_TARGET != HWY_SCALAR
+                // Widened to 16 bits for the sum (lanes past D hold 255 there, never searched).
+                const hn::Half<DT> dh;
+                const auto lower = hn::PromoteTo(d, hn::LowerHalf(dh, L)), upper = hn::PromoteTo(d, hn::UpperHalf(dh, L));
+                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), lower) : lower, d, sum + k);
+                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k + m_lanes), upper) : upper, d, sum + k + m_lanes);
+                vmin = hn::Min(vmin, hn::Min(lower, upper));
+#endif
+            } else {
+                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
+                vmin = hn::Min(vmin, L);
+            }
         }
-        return hn::GetLane(hn::MinOfLanes(d, vmin));
+        return minLane(vmin);
     }
 
     /// The steps of up to kMaxLinks paths into one pixel; the first sets the sum unless `addToSum`.
-    HWY_INLINE void steps(const std::uint16_t* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
+    HWY_INLINE void steps(const T* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
         for (int i = 0; i < n; ++i) *links[i].minOut = step(cost, links[i], sum, addToSum || i > 0);
     }
 
     int guide(int x, int y) const { return m_job.guide[static_cast<std::size_t>(y) * m_job.guideStride + x]; }
     int p2Between(int xq, int yq, int x, int y) const {
-        return m_job.p2Adaptive ? effectiveP2(m_job, guide(xq, yq), guide(x, y)) : m_job.p2;
+        return m_job.p2Adaptive ? m_p2OfStep[static_cast<std::size_t>(std::abs(guide(xq, yq) - guide(x, y)))] : m_job.p2;
     }
 
     /// Aggregates row y along the directions in `dirs`, the vertical ones from row y - dy (dy = +1 top-down,
-    /// -1 bottom-up) when `hasPrevRow`, into m_sum: the vertical paths and the one from the left in one pass over
-    /// x (left to right), the one from the right in a second pass.
+    /// -1 bottom-up) when `hasPrevRow`, into m_sum, in one pass over the row: step i goes into pixel i along the
+    /// vertical paths and the one from the left, and into pixel W - 1 - i along the one from the right. (The two
+    /// horizontal paths are chains from pixel to pixel; interleaved, each hides the other's latency.)
     void aggregateRow(int y, int dy, unsigned dirs, bool hasPrevRow) {
         const SgmJob& j = m_job;
         const int W = j.width;
@@ -173,8 +235,11 @@ private:
         const int prevSlot = m_flip ^ 1;
         std::uint16_t leftMin = 0;
         Link links[kMaxLinks];
-        const bool fromLeft = (dirs & kFromLeft) != 0;
+        const bool fromLeft = (dirs & kFromLeft) != 0, fromRight = (dirs & kFromRight) != 0;
+        const bool forward = (dirs & ~kFromRight) != 0;
+        std::uint16_t rightMin = 0;
         for (int x = 0; x < W; ++x) {
+            const int xr = W - 1 - x;  // where the path from the right steps in
             int n = 0;
             for (int v = 0; v < 3; ++v) {
                 if (!(dirs & vertical[v])) continue;
@@ -190,16 +255,15 @@ private:
                 links[n++] = {x > 0 ? m_horizontal[0].data() + static_cast<std::size_t>((x - 1) & 1) * m_entry + kEntryPad : nullptr, leftMin,
                               x > 0 ? p2Between(x - 1, y, x, y) : 0,
                               m_horizontal[0].data() + static_cast<std::size_t>(x & 1) * m_entry + kEntryPad, &leftMin};
-            steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, links, n, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, false);
-        }
-        if (dirs & kFromRight) {
-            std::uint16_t rightMin = 0;
-            for (int x = W - 1; x >= 0; --x) {
-                const Link l{x < W - 1 ? m_horizontal[1].data() + static_cast<std::size_t>((x + 1) & 1) * m_entry + kEntryPad : nullptr, rightMin,
-                             x < W - 1 ? p2Between(x + 1, y, x, y) : 0,
-                             m_horizontal[1].data() + static_cast<std::size_t>(x & 1) * m_entry + kEntryPad, &rightMin};
-                steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, &l, 1, m_sum.data() + static_cast<std::size_t>(x) * m_Dp, true);
-            }
+            // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step xr.
+            steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, links, n, m_sum.data() + static_cast<std::size_t>(x) * m_Dp,
+                  fromRight && xr < x);
+            if (!fromRight) continue;
+            const Link l{xr < W - 1 ? m_horizontal[1].data() + static_cast<std::size_t>((xr + 1) & 1) * m_entry + kEntryPad : nullptr, rightMin,
+                         xr < W - 1 ? p2Between(xr + 1, y, xr, y) : 0,
+                         m_horizontal[1].data() + static_cast<std::size_t>(xr & 1) * m_entry + kEntryPad, &rightMin};
+            steps(m_cost.data() + static_cast<std::size_t>(xr) * m_Dp, &l, 1, m_sum.data() + static_cast<std::size_t>(xr) * m_Dp,
+                  forward && xr <= x);
         }
         m_flip ^= 1;
     }
@@ -268,8 +332,8 @@ private:
                 }
                 idx = hn::Add(idx, step);
             }
-            const std::uint16_t m = hn::GetLane(hn::MinOfLanes(d, vmin));
-            const int k = hn::GetLane(hn::MinOfLanes(d, hn::IfThenElse(hn::Eq(vmin, hn::Set(d, m)), vidx, big)));
+            const std::uint16_t m = minLane(vmin);
+            const int k = minLane(hn::IfThenElse(hn::Eq(vmin, hn::Set(d, m)), vidx, big));
             Best& b = m_best[static_cast<std::size_t>(x)];
             b.k = k;
             b.c0 = m;
@@ -288,7 +352,7 @@ private:
                     second = hn::Min(second, hn::IfThenElse(keep, v, big));
                     ix = hn::Add(ix, step);
                 }
-                const std::uint16_t sb = hn::GetLane(hn::MinOfLanes(d, second));
+                const std::uint16_t sb = minLane(second);
                 b.unique = sb == kMax || passesUniqueness(sb, m, j.uniqueness);
             }
         }
@@ -310,17 +374,29 @@ private:
 
     const SgmJob& m_job;
     PathSet m_set;
-    int m_lanes = 0, m_D = 0, m_Dp = 0, m_entry = 0;
+    int m_lanesT = 0;  ///< lanes of a vector of path values
+    int m_lanes = 0;   ///< lanes of a vector of 16-bit sums
+    int m_D = 0, m_Dp = 0, m_entry = 0;
     int m_r0 = 0, m_r1 = 0, m_top = 0, m_bottom = 0, m_xs = 0, m_xe = 0;
     int m_flip = 0;  ///< which of the two vertical rows is the current one
-    std::vector<std::uint16_t> m_cost, m_sum, m_stored;
-    std::vector<std::uint16_t> m_vertical[3][2], m_verticalMin[3][2];
-    std::vector<std::uint16_t> m_horizontal[2];
+    std::vector<T> m_cost;
+    std::vector<std::uint16_t> m_sum, m_stored;
+    std::vector<T> m_vertical[3][2];
+    std::vector<std::uint16_t> m_verticalMin[3][2];
+    std::vector<T> m_horizontal[2];
     std::vector<std::uint16_t> m_rightBestCost, m_rightBestK;
     std::vector<Best> m_best;
+    std::array<int, 256> m_p2OfStep{};  ///< effectiveP2 by |I(p) - I(q)| (a division per step otherwise)
 };
 
-void MatchBandImpl(const SgmJob& job) { BandAggregator(job).run(); }
+void MatchBandImpl(const SgmJob& job) {
+#if HWY_TARGET == HWY_SCALAR
+    BandAggregator<std::uint16_t>(job).run();  // one lane of each width: nothing to gain from bytes
+#else
+    if (pathValuesFitInByte(job)) BandAggregator<std::uint8_t>(job).run();
+    else BandAggregator<std::uint16_t>(job).run();
+#endif
+}
 
 }  // namespace HWY_NAMESPACE
 }  // namespace parallax::stereo::sgm
@@ -350,11 +426,12 @@ std::pair<int, int> bandRows(int height, int band) {
 }
 
 std::size_t bandMemoryBytes(const SgmJob& job) {
-    const std::size_t lanes = 32;  // u16 lanes of the widest target (AVX-512) bound the padding
+    const std::size_t value = pathValuesFitInByte(job) ? 1 : 2;  // bytes of a path value and a cost
+    const std::size_t lanes = 64 / value;  // lanes of the widest target (AVX-512) bound the padding
     const std::size_t W = static_cast<std::size_t>(job.width), Dp = (static_cast<std::size_t>(job.numDisparities) + lanes - 1) / lanes * lanes;
     const auto [r0, r1] = bandRows(job.height, job.band);
-    std::size_t bytes = 2 * W * Dp * 2                  // costs and sums of one row
-                        + 6 * W * (Dp + 16) * 2         // two rows of each path from above (or below), 8-element pads
+    std::size_t bytes = W * Dp * (value + 2)            // costs and sums of one row
+                        + 6 * W * (Dp + 16) * value     // two rows of each path from above (or below), 8-element pads
                         + 2 * (W + 2 * local::kReversedPad + Dp) * 2;
     if (pathSet(job.paths).bottomUp) bytes += static_cast<std::size_t>(r1 - r0) * W * Dp * 2;
     return bytes;
