@@ -160,110 +160,103 @@ private:
         }
     }
 
-    /// One path's step into a pixel: its predecessor's entry (k = 0; null where the path starts) and minimum, the
-    /// P2 of that step, and where the new entry and its minimum go.
-    struct Link {
-        const T* prev;
-        std::uint16_t minPrev;
-        int p2;
-        T* out;
-        std::uint16_t* minOut;
-    };
-    static constexpr int kMaxLinks = 4;  ///< the three from above (or below) and the one from the left
-
-    /// One path's step into a pixel in one pass over k: writes L (lanes past D hold kMax) and sets the sum to it or
-    /// adds it (`addToSum`). Returns min_k L. (One pass per path: a fused pass over all paths of a pixel measured no
-    /// faster, and would need an array of vectors, which SVE does not allow.)
-    /// In bytes every value is exact: min_j L <= census bits, so minPrev + P2' <= 255, and the saturated
-    /// predecessor terms only ever lose to that jump.
-    HWY_INLINE std::uint16_t step(const T* cost, const Link& l, std::uint16_t* sum, bool addToSum) const {
+    /// One path's step into a pixel in one pass over k: from its predecessor's entry `prev` (k = 0) with minimum
+    /// `minPrev` and the step's P2 (kLinked; otherwise the path starts here, L = C), writes L to `out` (lanes past
+    /// D hold the maximum) and sets the sum to it or adds it (kAdd). Returns min_k L. In bytes every value is
+    /// exact: min_j L <= census bits, so minPrev + P2' <= 255, and the saturated predecessor terms only ever lose
+    /// to that jump. (One pass per path: a fused pass over all paths of a pixel measured no faster in 16 bits.)
+    template <bool kLinked, bool kAdd>
+    HWY_INLINE std::uint16_t stepInto(const T* cost, const T* prev, std::uint16_t minPrev, int p2, T* out, std::uint16_t* sum) const {
         const DT dt;
         const D16 d;
         const auto vP1 = hn::Set(dt, static_cast<T>(m_job.p1));
-        const auto big = hn::Set(dt, kMaxT);
-        const auto jump = hn::Set(dt, static_cast<T>(l.minPrev + l.p2));
-        const auto vMinPrev = hn::Set(dt, static_cast<T>(l.minPrev));
+        const auto jump = hn::Set(dt, static_cast<T>(minPrev + p2));
+        const auto vMinPrev = hn::Set(dt, static_cast<T>(minPrev));
         auto vmin = hn::Set(d, kMax);
         for (int k = 0; k < m_Dp; k += m_lanesT) {
             auto L = hn::LoadU(dt, cost + k);
-            if (l.prev) {
-                const auto same = hn::LoadU(dt, l.prev + k);
-                const auto below = hn::SaturatedAdd(hn::LoadU(dt, l.prev + k - 1), vP1);
-                const auto above = hn::SaturatedAdd(hn::LoadU(dt, l.prev + k + 1), vP1);
+            if constexpr (kLinked) {
+                const auto same = hn::LoadU(dt, prev + k);
+                const auto below = hn::SaturatedAdd(hn::LoadU(dt, prev + k - 1), vP1);
+                const auto above = hn::SaturatedAdd(hn::LoadU(dt, prev + k + 1), vP1);
                 const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
                 L = hn::Add(L, hn::Sub(m, vMinPrev));
             }
-            if (k + m_lanesT > m_D) L = hn::IfThenElse(hn::FirstN(dt, static_cast<std::size_t>(m_D - k)), L, big);
-            hn::StoreU(L, dt, l.out + k);
+            if (m_D % m_lanesT != 0 && k + m_lanesT > m_D) L = hn::IfThenElse(hn::FirstN(dt, static_cast<std::size_t>(m_D - k)), L, hn::Set(dt, kMaxT));
+            hn::StoreU(L, dt, out + k);
             if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR
                 // Widened to 16 bits for the sum (lanes past D hold 255 there, never searched).
                 const hn::Half<DT> dh;
-                const auto lower = hn::PromoteTo(d, hn::LowerHalf(dh, L)), upper = hn::PromoteTo(d, hn::UpperHalf(dh, L));
-                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), lower) : lower, d, sum + k);
-                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k + m_lanes), upper) : upper, d, sum + k + m_lanes);
+                auto lower = hn::PromoteTo(d, hn::LowerHalf(dh, L)), upper = hn::PromoteTo(d, hn::UpperHalf(dh, L));
                 vmin = hn::Min(vmin, hn::Min(lower, upper));
+                if constexpr (kAdd) {
+                    lower = hn::Add(hn::LoadU(d, sum + k), lower);
+                    upper = hn::Add(hn::LoadU(d, sum + k + m_lanes), upper);
+                }
+                hn::StoreU(lower, d, sum + k);
+                hn::StoreU(upper, d, sum + k + m_lanes);
 #endif
             } else {
-                hn::StoreU(addToSum ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
+                hn::StoreU(kAdd ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
                 vmin = hn::Min(vmin, L);
             }
         }
         return minLane(vmin);
     }
 
-    /// The steps of up to kMaxLinks paths into one pixel; the first sets the sum unless `addToSum`.
-    HWY_INLINE void steps(const T* cost, const Link* links, int n, std::uint16_t* sum, bool addToSum) const {
-        for (int i = 0; i < n; ++i) *links[i].minOut = step(cost, links[i], sum, addToSum || i > 0);
+    /// stepInto with the start of a path (prev == null) and the first path into the sum picked at run time.
+    HWY_INLINE std::uint16_t step(const T* cost, const T* prev, std::uint16_t minPrev, int p2, T* out, std::uint16_t* sum, bool add) const {
+        if (prev) return add ? stepInto<true, true>(cost, prev, minPrev, p2, out, sum) : stepInto<true, false>(cost, prev, minPrev, p2, out, sum);
+        return add ? stepInto<false, true>(cost, prev, 0, 0, out, sum) : stepInto<false, false>(cost, prev, 0, 0, out, sum);
     }
 
-    int guide(int x, int y) const { return m_job.guide[static_cast<std::size_t>(y) * m_job.guideStride + x]; }
-    int p2Between(int xq, int yq, int x, int y) const {
-        return m_job.p2Adaptive ? m_p2OfStep[static_cast<std::size_t>(std::abs(guide(xq, yq) - guide(x, y)))] : m_job.p2;
+    const std::uint8_t* guideRow(int y) const { return m_job.guide + static_cast<std::size_t>(y) * m_job.guideStride; }
+    int p2Between(int from, int to) const {
+        return m_job.p2Adaptive ? m_p2OfStep[static_cast<std::size_t>(std::abs(from - to))] : m_job.p2;
     }
+    T* entry(std::vector<T>& row, int x) const { return row.data() + static_cast<std::size_t>(x) * m_entry + kEntryPad; }
 
     /// Aggregates row y along the directions in `dirs`, the vertical ones from row y - dy (dy = +1 top-down,
-    /// -1 bottom-up) when `hasPrevRow`, into m_sum, in one pass over the row: step i goes into pixel i along the
-    /// vertical paths and the one from the left, and into pixel W - 1 - i along the one from the right. (The two
+    /// -1 bottom-up) when `hasPrevRow`, into m_sum, in one pass over the row: step x goes into pixel x along the
+    /// vertical paths and the one from the left, and into pixel W - 1 - x along the one from the right. (The two
     /// horizontal paths are chains from pixel to pixel; interleaved, each hides the other's latency.)
     void aggregateRow(int y, int dy, unsigned dirs, bool hasPrevRow) {
-        const SgmJob& j = m_job;
-        const int W = j.width;
+        const int W = m_job.width;
         const unsigned vertical[3] = {dy > 0 ? kFromTopLeft : kFromBottomLeft, dy > 0 ? kFromTop : kFromBottom,
                                       dy > 0 ? kFromTopRight : kFromBottomRight};
-        const int dxOf[3] = {-1, 0, 1};
+        int active[3], nVertical = 0;
+        for (int v = 0; v < 3; ++v)
+            if (dirs & vertical[v]) active[nVertical++] = v;
         const int prevSlot = m_flip ^ 1;
-        std::uint16_t leftMin = 0;
-        Link links[kMaxLinks];
         const bool fromLeft = (dirs & kFromLeft) != 0, fromRight = (dirs & kFromRight) != 0;
         const bool forward = (dirs & ~kFromRight) != 0;
-        std::uint16_t rightMin = 0;
+        const std::uint8_t* g = guideRow(y);
+        const std::uint8_t* gq = hasPrevRow ? guideRow(y - dy) : g;
+        std::uint16_t leftMin = 0, rightMin = 0;
         for (int x = 0; x < W; ++x) {
-            const int xr = W - 1 - x;  // where the path from the right steps in
-            int n = 0;
-            for (int v = 0; v < 3; ++v) {
-                if (!(dirs & vertical[v])) continue;
-                const int xq = x + dxOf[v];
+            const T* cost = m_cost.data() + static_cast<std::size_t>(x) * m_Dp;
+            std::uint16_t* sum = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
+            // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step W - 1 - x.
+            bool add = fromRight && W - 1 - x < x;
+            for (int a = 0; a < nVertical; ++a) {
+                const int v = active[a], xq = x + v - 1;
                 const bool linked = hasPrevRow && xq >= 0 && xq < W;
-                links[n++] = {linked ? m_vertical[v][prevSlot].data() + static_cast<std::size_t>(xq) * m_entry + kEntryPad : nullptr,
+                std::uint16_t& minOut = m_verticalMin[v][m_flip][static_cast<std::size_t>(x)];
+                minOut = step(cost, linked ? entry(m_vertical[v][prevSlot], xq) : nullptr,
                               linked ? m_verticalMin[v][prevSlot][static_cast<std::size_t>(xq)] : std::uint16_t{0},
-                              linked ? p2Between(xq, y - dy, x, y) : 0,
-                              m_vertical[v][m_flip].data() + static_cast<std::size_t>(x) * m_entry + kEntryPad,
-                              &m_verticalMin[v][m_flip][static_cast<std::size_t>(x)]};
+                              linked ? p2Between(gq[xq], g[x]) : 0, entry(m_vertical[v][m_flip], x), sum, add);
+                add = true;
             }
-            if (fromLeft)
-                links[n++] = {x > 0 ? m_horizontal[0].data() + static_cast<std::size_t>((x - 1) & 1) * m_entry + kEntryPad : nullptr, leftMin,
-                              x > 0 ? p2Between(x - 1, y, x, y) : 0,
-                              m_horizontal[0].data() + static_cast<std::size_t>(x & 1) * m_entry + kEntryPad, &leftMin};
-            // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step xr.
-            steps(m_cost.data() + static_cast<std::size_t>(x) * m_Dp, links, n, m_sum.data() + static_cast<std::size_t>(x) * m_Dp,
-                  fromRight && xr < x);
+            if (fromLeft) {
+                leftMin = step(cost, x > 0 ? entry(m_horizontal[0], (x - 1) & 1) : nullptr, leftMin, x > 0 ? p2Between(g[x - 1], g[x]) : 0,
+                               entry(m_horizontal[0], x & 1), sum, add);
+            }
             if (!fromRight) continue;
-            const Link l{xr < W - 1 ? m_horizontal[1].data() + static_cast<std::size_t>((xr + 1) & 1) * m_entry + kEntryPad : nullptr, rightMin,
-                         xr < W - 1 ? p2Between(xr + 1, y, xr, y) : 0,
-                         m_horizontal[1].data() + static_cast<std::size_t>(xr & 1) * m_entry + kEntryPad, &rightMin};
-            steps(m_cost.data() + static_cast<std::size_t>(xr) * m_Dp, &l, 1, m_sum.data() + static_cast<std::size_t>(xr) * m_Dp,
-                  forward && xr <= x);
+            const int xr = W - 1 - x;
+            rightMin = step(m_cost.data() + static_cast<std::size_t>(xr) * m_Dp, xr < W - 1 ? entry(m_horizontal[1], (xr + 1) & 1) : nullptr, rightMin,
+                            xr < W - 1 ? p2Between(g[xr + 1], g[xr]) : 0, entry(m_horizontal[1], xr & 1),
+                            m_sum.data() + static_cast<std::size_t>(xr) * m_Dp, forward && xr <= x);
         }
         m_flip ^= 1;
     }
