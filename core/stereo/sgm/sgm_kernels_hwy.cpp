@@ -91,6 +91,8 @@ public:
         m_rightBestCost.assign(W + 2 * local::kReversedPad + m_Dp, kMax);
         m_rightBestK.assign(m_rightBestCost.size(), 0);
         m_best.resize(W);
+        m_worstCosts.assign(static_cast<std::size_t>(m_Dp), kMaxT);
+        std::fill(m_worstCosts.begin(), m_worstCosts.begin() + m_D, static_cast<T>(job.censusBits));
         for (int step = 0; step < 256; ++step) m_p2OfStep[static_cast<std::size_t>(step)] = effectiveP2(job, step, 0);
     }
 
@@ -107,7 +109,7 @@ private:
     };
 
     /// The 16-bit costs of disparities k .. k + m_lanes - 1 of one pixel (census at `left`, the reversed right row
-    /// at `right`); `worst` outside [lo, hi).
+    /// at `right`); `worst` outside [lo, hi), the maximum of T past D.
     template <class V>
     HWY_INLINE V costs16(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, int k, V lo, V hi, V worst) const {
         const D16 d;
@@ -117,17 +119,17 @@ private:
             cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, hn::LoadU(d, right + p * planeStride + k))));
         }
         const auto idx = hn::Iota(d, static_cast<std::uint16_t>(k));
-        return hn::IfThenElse(hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi)), cost, worst);
+        cost = hn::IfThenElse(hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi)), cost, worst);
+        return hn::IfThenElse(hn::Lt(idx, hn::Set(d, static_cast<std::uint16_t>(m_D))), cost, hn::Set(d, static_cast<std::uint16_t>(kMaxT)));
     }
 
-    /// Costs of row y for every x and k (the worst, censusBits, where either census is undefined).
+    /// Costs of row y for every x and k (the worst, censusBits, where either census is undefined; the maximum of T
+    /// past D, so that the saturating path arithmetic keeps the maximum there without a mask).
     void computeCosts(int y) {
         const SgmJob& j = m_job;
         const D16 d;
-        const DT dt;
         const int rc = j.censusRadius;
         const auto worst = hn::Set(d, static_cast<std::uint16_t>(j.censusBits));
-        const auto worstT = hn::Set(dt, static_cast<T>(j.censusBits));
         const bool rowValid = y >= rc && y < j.height - rc;
         const std::size_t planeStride = static_cast<std::size_t>(j.height) * j.reversedStride;
         for (int x = 0; x < j.width; ++x) {
@@ -136,7 +138,7 @@ private:
             const int kLo = std::max(0, x - j.minDisparity - (j.width - 1 - rc));
             const int kHi = std::min(m_D, x - j.minDisparity - rc + 1);
             if (!rowValid || x < rc || x >= j.width - rc || kLo >= kHi) {
-                for (int k = 0; k < m_Dp; k += m_lanesT) hn::StoreU(worstT, dt, c + k);
+                std::copy(m_worstCosts.begin(), m_worstCosts.end(), c);
                 continue;
             }
             const std::uint16_t* left = j.censusLeft + static_cast<std::size_t>(y) * j.width + x;
@@ -147,6 +149,7 @@ private:
                 if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
                     // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
+                    const DT dt;
                     const hn::RebindToSigned<D16> di;
                     const hn::Half<DT> dh;
                     const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16(left, right, planeStride, k, lo, hi, worst)));
@@ -158,6 +161,107 @@ private:
                 }
             }
         }
+    }
+
+    /// L of one block of disparities from the costs and the predecessor's entry at the block.
+    template <class V>
+    static HWY_INLINE V pathValues(V cost, const T* prev, V vP1, V jump, V vMinPrev) {
+        const DT dt;
+        const auto same = hn::LoadU(dt, prev);
+        const auto below = hn::SaturatedAdd(hn::LoadU(dt, prev - 1), vP1);
+        const auto above = hn::SaturatedAdd(hn::LoadU(dt, prev + 1), vP1);
+        const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
+        return hn::SaturatedAdd(cost, hn::Sub(m, vMinPrev));  // exact below D; keeps the maximum past D
+    }
+
+    /// min_k of a vector of path values.
+    template <class V>
+    static HWY_INLINE std::uint16_t minValue(V v) {
+        if constexpr (kBytes) {
+#if HWY_TARGET != HWY_SCALAR
+            return minLane(hn::Min(lo(v), hi(v)));
+#endif
+        } else {
+            return minLane(v);
+        }
+    }
+
+#if HWY_TARGET != HWY_SCALAR
+    /// The lower and upper halves of a vector of byte path values, widened to 16 bits.
+    template <class V>
+    static HWY_INLINE auto lo(V v) { return hn::PromoteTo(D16(), hn::LowerHalf(hn::Half<DT>(), v)); }
+    template <class V>
+    static HWY_INLINE auto hi(V v) { return hn::PromoteTo(D16(), hn::UpperHalf(hn::Half<DT>(), v)); }
+#endif
+
+    /// The 16-bit sum of four blocks of path values, plus `base` (kAdd), stored at `sum`.
+    template <bool kAdd, class V>
+    HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum) const {
+        const D16 d;
+        if constexpr (kBytes) {
+#if HWY_TARGET != HWY_SCALAR
+            auto lower = hn::Add(hn::Add(lo(a), lo(b)), hn::Add(lo(c), lo(e)));
+            auto upper = hn::Add(hn::Add(hi(a), hi(b)), hn::Add(hi(c), hi(e)));
+            if constexpr (kAdd) {
+                lower = hn::Add(lower, hn::LoadU(d, sum));
+                upper = hn::Add(upper, hn::LoadU(d, sum + m_lanes));
+            }
+            hn::StoreU(lower, d, sum);
+            hn::StoreU(upper, d, sum + m_lanes);
+#endif
+        } else {
+            auto total = hn::Add(hn::Add(a, b), hn::Add(c, e));
+            if constexpr (kAdd) total = hn::Add(total, hn::LoadU(d, sum));
+            hn::StoreU(total, d, sum);
+        }
+    }
+
+    /// The steps of the three paths from above and the one from the left into an inner pixel x (all linked) in one
+    /// pass over k: the cost is loaded once and the four values are summed in registers.
+    template <bool kAdd>
+    HWY_INLINE void fourSteps(int x, int prevSlot, const std::uint8_t* g, const std::uint8_t* gq, std::uint16_t& leftMin) {
+        const DT dt;
+        const std::size_t xs = static_cast<std::size_t>(x);
+        const T* cost = m_cost.data() + xs * m_Dp;
+        std::uint16_t* sum = m_sum.data() + xs * m_Dp;
+        const T* p0 = entry(m_vertical[0][prevSlot], x - 1);
+        const T* p1 = entry(m_vertical[1][prevSlot], x);
+        const T* p2 = entry(m_vertical[2][prevSlot], x + 1);
+        const T* p3 = entry(m_horizontal[0], (x - 1) & 1);
+        T* o0 = entry(m_vertical[0][m_flip], x);
+        T* o1 = entry(m_vertical[1][m_flip], x);
+        T* o2 = entry(m_vertical[2][m_flip], x);
+        T* o3 = entry(m_horizontal[0], x & 1);
+        const std::uint16_t m0 = m_verticalMin[0][prevSlot][xs - 1], m1 = m_verticalMin[1][prevSlot][xs],
+                            m2 = m_verticalMin[2][prevSlot][xs + 1], m3 = leftMin;
+        const auto vP1 = hn::Set(dt, static_cast<T>(m_job.p1));
+        const auto j0 = hn::Set(dt, static_cast<T>(m0 + p2Between(gq[x - 1], g[x])));
+        const auto j1 = hn::Set(dt, static_cast<T>(m1 + p2Between(gq[x], g[x])));
+        const auto j2 = hn::Set(dt, static_cast<T>(m2 + p2Between(gq[x + 1], g[x])));
+        const auto j3 = hn::Set(dt, static_cast<T>(m3 + p2Between(g[x - 1], g[x])));
+        const auto v0 = hn::Set(dt, static_cast<T>(m0)), v1 = hn::Set(dt, static_cast<T>(m1));
+        const auto v2 = hn::Set(dt, static_cast<T>(m2)), v3 = hn::Set(dt, static_cast<T>(m3));
+        auto min0 = hn::Set(dt, kMaxT), min1 = min0, min2 = min0, min3 = min0;
+        for (int k = 0; k < m_Dp; k += m_lanesT) {
+            const auto c = hn::LoadU(dt, cost + k);
+            const auto L0 = pathValues(c, p0 + k, vP1, j0, v0);
+            const auto L1 = pathValues(c, p1 + k, vP1, j1, v1);
+            const auto L2 = pathValues(c, p2 + k, vP1, j2, v2);
+            const auto L3 = pathValues(c, p3 + k, vP1, j3, v3);
+            hn::StoreU(L0, dt, o0 + k);
+            hn::StoreU(L1, dt, o1 + k);
+            hn::StoreU(L2, dt, o2 + k);
+            hn::StoreU(L3, dt, o3 + k);
+            min0 = hn::Min(min0, L0);
+            min1 = hn::Min(min1, L1);
+            min2 = hn::Min(min2, L2);
+            min3 = hn::Min(min3, L3);
+            storeSum<kAdd>(L0, L1, L2, L3, sum + k);
+        }
+        m_verticalMin[0][m_flip][xs] = minValue(min0);
+        m_verticalMin[1][m_flip][xs] = minValue(min1);
+        m_verticalMin[2][m_flip][xs] = minValue(min2);
+        leftMin = minValue(min3);
     }
 
     /// One path's step into a pixel in one pass over k: from its predecessor's entry `prev` (k = 0) with minimum
@@ -175,20 +279,12 @@ private:
         auto vmin = hn::Set(d, kMax);
         for (int k = 0; k < m_Dp; k += m_lanesT) {
             auto L = hn::LoadU(dt, cost + k);
-            if constexpr (kLinked) {
-                const auto same = hn::LoadU(dt, prev + k);
-                const auto below = hn::SaturatedAdd(hn::LoadU(dt, prev + k - 1), vP1);
-                const auto above = hn::SaturatedAdd(hn::LoadU(dt, prev + k + 1), vP1);
-                const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
-                L = hn::Add(L, hn::Sub(m, vMinPrev));
-            }
-            if (m_D % m_lanesT != 0 && k + m_lanesT > m_D) L = hn::IfThenElse(hn::FirstN(dt, static_cast<std::size_t>(m_D - k)), L, hn::Set(dt, kMaxT));
+            if constexpr (kLinked) L = pathValues(L, prev + k, vP1, jump, vMinPrev);
             hn::StoreU(L, dt, out + k);
             if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR
                 // Widened to 16 bits for the sum (lanes past D hold 255 there, never searched).
-                const hn::Half<DT> dh;
-                auto lower = hn::PromoteTo(d, hn::LowerHalf(dh, L)), upper = hn::PromoteTo(d, hn::UpperHalf(dh, L));
+                auto lower = lo(L), upper = hi(L);
                 vmin = hn::Min(vmin, hn::Min(lower, upper));
                 if constexpr (kAdd) {
                     lower = hn::Add(hn::LoadU(d, sum + k), lower);
@@ -233,12 +329,17 @@ private:
         const bool forward = (dirs & ~kFromRight) != 0;
         const std::uint8_t* g = guideRow(y);
         const std::uint8_t* gq = hasPrevRow ? guideRow(y - dy) : g;
+        const bool fourAtOnce = nVertical == 3 && fromLeft && hasPrevRow;
         std::uint16_t leftMin = 0, rightMin = 0;
         for (int x = 0; x < W; ++x) {
             const T* cost = m_cost.data() + static_cast<std::size_t>(x) * m_Dp;
             std::uint16_t* sum = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
             // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step W - 1 - x.
             bool add = fromRight && W - 1 - x < x;
+            if (fourAtOnce && x > 0 && x < W - 1) {
+                if (add) fourSteps<true>(x, prevSlot, g, gq, leftMin);
+                else fourSteps<false>(x, prevSlot, g, gq, leftMin);
+            } else {
             for (int a = 0; a < nVertical; ++a) {
                 const int v = active[a], xq = x + v - 1;
                 const bool linked = hasPrevRow && xq >= 0 && xq < W;
@@ -251,6 +352,7 @@ private:
             if (fromLeft) {
                 leftMin = step(cost, x > 0 ? entry(m_horizontal[0], (x - 1) & 1) : nullptr, leftMin, x > 0 ? p2Between(g[x - 1], g[x]) : 0,
                                entry(m_horizontal[0], x & 1), sum, add);
+            }
             }
             if (!fromRight) continue;
             const int xr = W - 1 - x;
@@ -372,7 +474,7 @@ private:
     int m_D = 0, m_Dp = 0, m_entry = 0;
     int m_r0 = 0, m_r1 = 0, m_top = 0, m_bottom = 0, m_xs = 0, m_xe = 0;
     int m_flip = 0;  ///< which of the two vertical rows is the current one
-    std::vector<T> m_cost;
+    std::vector<T> m_cost, m_worstCosts;
     std::vector<std::uint16_t> m_sum, m_stored;
     std::vector<T> m_vertical[3][2];
     std::vector<std::uint16_t> m_verticalMin[3][2];
