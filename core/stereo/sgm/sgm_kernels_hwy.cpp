@@ -194,14 +194,18 @@ private:
     static HWY_INLINE auto hi(V v) { return hn::PromoteTo(D16(), hn::UpperHalf(hn::Half<DT>(), v)); }
 #endif
 
-    /// The 16-bit sum of four blocks of path values, plus `base` (kAdd), stored at `sum`.
-    template <bool kAdd, class V>
+    /// The 16-bit sum of three or four (kFour) blocks of path values, plus what `sum` holds (kAdd), stored at `sum`.
+    template <bool kAdd, bool kFour, class V>
     HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum) const {
         const D16 d;
         if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR
-            auto lower = hn::Add(hn::Add(lo(a), lo(b)), hn::Add(lo(c), lo(e)));
-            auto upper = hn::Add(hn::Add(hi(a), hi(b)), hn::Add(hi(c), hi(e)));
+            auto lower = hn::Add(hn::Add(lo(a), lo(b)), lo(c));
+            auto upper = hn::Add(hn::Add(hi(a), hi(b)), hi(c));
+            if constexpr (kFour) {
+                lower = hn::Add(lower, lo(e));
+                upper = hn::Add(upper, hi(e));
+            }
             if constexpr (kAdd) {
                 lower = hn::Add(lower, hn::LoadU(d, sum));
                 upper = hn::Add(upper, hn::LoadU(d, sum + m_lanes));
@@ -210,16 +214,17 @@ private:
             hn::StoreU(upper, d, sum + m_lanes);
 #endif
         } else {
-            auto total = hn::Add(hn::Add(a, b), hn::Add(c, e));
+            auto total = hn::Add(hn::Add(a, b), c);
+            if constexpr (kFour) total = hn::Add(total, e);
             if constexpr (kAdd) total = hn::Add(total, hn::LoadU(d, sum));
             hn::StoreU(total, d, sum);
         }
     }
 
-    /// The steps of the three paths from above and the one from the left into an inner pixel x (all linked) in one
-    /// pass over k: the cost is loaded once and the four values are summed in registers.
-    template <bool kAdd>
-    HWY_INLINE void fourSteps(int x, int prevSlot, const std::uint8_t* g, const std::uint8_t* gq, std::uint16_t& leftMin) {
+    /// The steps of the three vertical paths and (kWithLeft) the one from the left into an inner pixel x (all
+    /// linked) in one pass over k: the cost is loaded once and the values are summed in registers.
+    template <bool kAdd, bool kWithLeft>
+    HWY_INLINE void jointSteps(int x, int prevSlot, const std::uint8_t* g, const std::uint8_t* gq, std::uint16_t& leftMin) {
         const DT dt;
         const std::size_t xs = static_cast<std::size_t>(x);
         const T* cost = m_cost.data() + xs * m_Dp;
@@ -227,7 +232,7 @@ private:
         const T* p0 = entry(m_vertical[0][prevSlot], x - 1);
         const T* p1 = entry(m_vertical[1][prevSlot], x);
         const T* p2 = entry(m_vertical[2][prevSlot], x + 1);
-        const T* p3 = entry(m_horizontal[0], (x - 1) & 1);
+        const T* p3 = entry(m_horizontal[0], (x - 1) & 1);  // (only read kWithLeft)
         T* o0 = entry(m_vertical[0][m_flip], x);
         T* o1 = entry(m_vertical[1][m_flip], x);
         T* o2 = entry(m_vertical[2][m_flip], x);
@@ -238,7 +243,7 @@ private:
         const auto j0 = hn::Set(dt, static_cast<T>(m0 + p2Between(gq[x - 1], g[x])));
         const auto j1 = hn::Set(dt, static_cast<T>(m1 + p2Between(gq[x], g[x])));
         const auto j2 = hn::Set(dt, static_cast<T>(m2 + p2Between(gq[x + 1], g[x])));
-        const auto j3 = hn::Set(dt, static_cast<T>(m3 + p2Between(g[x - 1], g[x])));
+        const auto j3 = hn::Set(dt, static_cast<T>(m3 + (kWithLeft ? p2Between(g[x - 1], g[x]) : 0)));
         const auto v0 = hn::Set(dt, static_cast<T>(m0)), v1 = hn::Set(dt, static_cast<T>(m1));
         const auto v2 = hn::Set(dt, static_cast<T>(m2)), v3 = hn::Set(dt, static_cast<T>(m3));
         auto min0 = hn::Set(dt, kMaxT), min1 = min0, min2 = min0, min3 = min0;
@@ -247,21 +252,21 @@ private:
             const auto L0 = pathValues(c, p0 + k, vP1, j0, v0);
             const auto L1 = pathValues(c, p1 + k, vP1, j1, v1);
             const auto L2 = pathValues(c, p2 + k, vP1, j2, v2);
-            const auto L3 = pathValues(c, p3 + k, vP1, j3, v3);
+            const auto L3 = kWithLeft ? pathValues(c, p3 + k, vP1, j3, v3) : c;
             hn::StoreU(L0, dt, o0 + k);
             hn::StoreU(L1, dt, o1 + k);
             hn::StoreU(L2, dt, o2 + k);
-            hn::StoreU(L3, dt, o3 + k);
+            if constexpr (kWithLeft) hn::StoreU(L3, dt, o3 + k);
             min0 = hn::Min(min0, L0);
             min1 = hn::Min(min1, L1);
             min2 = hn::Min(min2, L2);
-            min3 = hn::Min(min3, L3);
-            storeSum<kAdd>(L0, L1, L2, L3, sum + k);
+            if constexpr (kWithLeft) min3 = hn::Min(min3, L3);
+            storeSum<kAdd, kWithLeft>(L0, L1, L2, L3, sum + k);
         }
         m_verticalMin[0][m_flip][xs] = minValue(min0);
         m_verticalMin[1][m_flip][xs] = minValue(min1);
         m_verticalMin[2][m_flip][xs] = minValue(min2);
-        leftMin = minValue(min3);
+        if constexpr (kWithLeft) leftMin = minValue(min3);
     }
 
     /// One path's step into a pixel in one pass over k: from its predecessor's entry `prev` (k = 0) with minimum
@@ -329,16 +334,21 @@ private:
         const bool forward = (dirs & ~kFromRight) != 0;
         const std::uint8_t* g = guideRow(y);
         const std::uint8_t* gq = hasPrevRow ? guideRow(y - dy) : g;
-        const bool fourAtOnce = nVertical == 3 && fromLeft && hasPrevRow;
+        const bool joint = nVertical == 3 && hasPrevRow;
         std::uint16_t leftMin = 0, rightMin = 0;
         for (int x = 0; x < W; ++x) {
             const T* cost = m_cost.data() + static_cast<std::size_t>(x) * m_Dp;
             std::uint16_t* sum = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
             // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step W - 1 - x.
             bool add = fromRight && W - 1 - x < x;
-            if (fourAtOnce && x > 0 && x < W - 1) {
-                if (add) fourSteps<true>(x, prevSlot, g, gq, leftMin);
-                else fourSteps<false>(x, prevSlot, g, gq, leftMin);
+            if (joint && x > 0 && x < W - 1) {
+                if (fromLeft) {
+                    if (add) jointSteps<true, true>(x, prevSlot, g, gq, leftMin);
+                    else jointSteps<false, true>(x, prevSlot, g, gq, leftMin);
+                } else {
+                    if (add) jointSteps<true, false>(x, prevSlot, g, gq, leftMin);
+                    else jointSteps<false, false>(x, prevSlot, g, gq, leftMin);
+                }
             } else {
             for (int a = 0; a < nVertical; ++a) {
                 const int v = active[a], xq = x + v - 1;
