@@ -44,7 +44,8 @@ HWY_INLINE std::uint16_t minLane(V v) {
     const auto v256 = v;
 #endif
     const hn::Full128<std::uint16_t> d128;
-    return hn::GetLane(hn::MinOfLanes(d128, hn::Min(hn::LowerHalf(d128, v256), hn::UpperHalf(d128, v256))));
+    const auto v128 = hn::Min(hn::LowerHalf(d128, v256), hn::UpperHalf(d128, v256));
+    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(v128.raw)));  // (Highway broadcasts it first)
 #else
     return hn::GetLane(hn::MinOfLanes(hn::ScalableTag<std::uint16_t>(), v));
 #endif
@@ -109,18 +110,58 @@ private:
     };
 
     /// The 16-bit costs of disparities k .. k + m_lanes - 1 of one pixel (census at `left`, the reversed right row
-    /// at `right`); `worst` outside [lo, hi), the maximum of T past D.
-    template <class V>
+    /// at `right`); `worst` outside [lo, hi) unless kAllInside (all of 0 .. D - 1 inside), the maximum of T past D.
+    template <bool kAllInside, class V>
     HWY_INLINE V costs16(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, int k, V lo, V hi, V worst) const {
+        return masked<kAllInside>(popcounts(left, right + k, planeStride), k, lo, hi, worst);
+    }
+
+    /// Hamming distances of one pixel's census to the right row's at `right` (one vector of disparities).
+    HWY_INLINE hn::Vec<D16> popcounts(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride) const {
         const D16 d;
-        auto cost = hn::Zero(d);
-        for (int p = 0; p < m_job.censusWords; ++p) {
-            const auto l = hn::Set(d, left[p * m_job.planeSize]);
-            cost = hn::Add(cost, hn::PopulationCount(hn::Xor(l, hn::LoadU(d, right + p * planeStride + k))));
+        auto even = hn::Zero(d), odd = hn::Zero(d);  // two chains of adds
+        int p = 0;
+        for (; p + 1 < m_job.censusWords; p += 2) {
+            even = hn::Add(even, hn::PopulationCount(hn::Xor(hn::Set(d, left[p * m_job.planeSize]), hn::LoadU(d, right + p * planeStride))));
+            odd = hn::Add(odd, hn::PopulationCount(hn::Xor(hn::Set(d, left[(p + 1) * m_job.planeSize]), hn::LoadU(d, right + (p + 1) * planeStride))));
         }
-        const auto idx = hn::Iota(d, static_cast<std::uint16_t>(k));
-        cost = hn::IfThenElse(hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi)), cost, worst);
-        return hn::IfThenElse(hn::Lt(idx, hn::Set(d, static_cast<std::uint16_t>(m_D))), cost, hn::Set(d, static_cast<std::uint16_t>(kMaxT)));
+        if (p < m_job.censusWords)
+            even = hn::Add(even, hn::PopulationCount(hn::Xor(hn::Set(d, left[p * m_job.planeSize]), hn::LoadU(d, right + p * planeStride))));
+        return hn::Add(even, odd);
+    }
+
+    template <bool kAllInside, class V>
+    HWY_INLINE V masked(V cost, int k, V lo, V hi, V worst) const {
+        const D16 d;
+        if (!kAllInside || k + m_lanes > m_D) {
+            const auto idx = hn::Iota(d, static_cast<std::uint16_t>(k));
+            if (!kAllInside) cost = hn::IfThenElse(hn::And(hn::Not(hn::Lt(idx, lo)), hn::Lt(idx, hi)), cost, worst);
+            cost = hn::IfThenElse(hn::Lt(idx, hn::Set(d, static_cast<std::uint16_t>(m_D))), cost, hn::Set(d, static_cast<std::uint16_t>(kMaxT)));
+        }
+        return cost;
+    }
+
+    /// One pixel's costs, every disparity block (see costs16).
+    template <bool kAllInside, class V>
+    HWY_INLINE void storeCosts(T* c, const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, V lo, V hi, V worst) const {
+        const D16 d;
+        const int Dp = m_Dp, lanesT = m_lanesT;  // (as in jointSteps)
+        [[maybe_unused]] const int lanes = m_lanes;
+        for (int k = 0; k < Dp; k += lanesT) {
+            if constexpr (kBytes) {
+#if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
+                // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
+                const DT dt;
+                const hn::RebindToSigned<D16> di;
+                const hn::Half<DT> dh;
+                const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)));
+                const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k + lanes, lo, hi, worst)));
+                hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
+#endif
+            } else {
+                hn::StoreU(costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst), d, c + k);
+            }
+        }
     }
 
     /// Costs of row y for every x and k (the worst, censusBits, where either census is undefined; the maximum of T
@@ -145,21 +186,8 @@ private:
             const std::uint16_t* right = j.reversedRight + static_cast<std::size_t>(y) * j.reversedStride +
                                          static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + local::kReversedPad);
             const auto lo = hn::Set(d, static_cast<std::uint16_t>(kLo)), hi = hn::Set(d, static_cast<std::uint16_t>(kHi));
-            for (int k = 0; k < m_Dp; k += m_lanesT) {
-                if constexpr (kBytes) {
-#if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
-                    // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
-                    const DT dt;
-                    const hn::RebindToSigned<D16> di;
-                    const hn::Half<DT> dh;
-                    const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16(left, right, planeStride, k, lo, hi, worst)));
-                    const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16(left, right, planeStride, k + m_lanes, lo, hi, worst)));
-                    hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
-#endif
-                } else {
-                    hn::StoreU(costs16(left, right, planeStride, k, lo, hi, worst), d, c + k);
-                }
-            }
+            if (kLo == 0 && kHi == m_D) storeCosts<true>(c, left, right, planeStride, lo, hi, worst);
+            else storeCosts<false>(c, left, right, planeStride, lo, hi, worst);
         }
     }
 
@@ -196,7 +224,7 @@ private:
 
     /// The 16-bit sum of three or four (kFour) blocks of path values, plus what `sum` holds (kAdd), stored at `sum`.
     template <bool kAdd, bool kFour, class V>
-    HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum) const {
+    static HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum, int lanes) {
         const D16 d;
         if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR
@@ -208,10 +236,12 @@ private:
             }
             if constexpr (kAdd) {
                 lower = hn::Add(lower, hn::LoadU(d, sum));
-                upper = hn::Add(upper, hn::LoadU(d, sum + m_lanes));
+                upper = hn::Add(upper, hn::LoadU(d, sum + lanes));
             }
             hn::StoreU(lower, d, sum);
-            hn::StoreU(upper, d, sum + m_lanes);
+            hn::StoreU(upper, d, sum + lanes);
+#else
+            (void)lanes;
 #endif
         } else {
             auto total = hn::Add(hn::Add(a, b), c);
@@ -247,7 +277,9 @@ private:
         const auto v0 = hn::Set(dt, static_cast<T>(m0)), v1 = hn::Set(dt, static_cast<T>(m1));
         const auto v2 = hn::Set(dt, static_cast<T>(m2)), v3 = hn::Set(dt, static_cast<T>(m3));
         auto min0 = hn::Set(dt, kMaxT), min1 = min0, min2 = min0, min3 = min0;
-        for (int k = 0; k < m_Dp; k += m_lanesT) {
+        // Locals: the byte stores below may alias the members, which would be reloaded after each one.
+        const int Dp = m_Dp, lanesT = m_lanesT, lanes = m_lanes;
+        for (int k = 0; k < Dp; k += lanesT) {
             const auto c = hn::LoadU(dt, cost + k);
             const auto L0 = pathValues(c, p0 + k, vP1, j0, v0);
             const auto L1 = pathValues(c, p1 + k, vP1, j1, v1);
@@ -261,7 +293,7 @@ private:
             min1 = hn::Min(min1, L1);
             min2 = hn::Min(min2, L2);
             if constexpr (kWithLeft) min3 = hn::Min(min3, L3);
-            storeSum<kAdd, kWithLeft>(L0, L1, L2, L3, sum + k);
+            storeSum<kAdd, kWithLeft>(L0, L1, L2, L3, sum + k, lanes);
         }
         m_verticalMin[0][m_flip][xs] = minValue(min0);
         m_verticalMin[1][m_flip][xs] = minValue(min1);
@@ -282,7 +314,9 @@ private:
         const auto jump = hn::Set(dt, static_cast<T>(minPrev + p2));
         const auto vMinPrev = hn::Set(dt, static_cast<T>(minPrev));
         auto vmin = hn::Set(d, kMax);
-        for (int k = 0; k < m_Dp; k += m_lanesT) {
+        const int Dp = m_Dp, lanesT = m_lanesT;  // (as in jointSteps)
+        [[maybe_unused]] const int lanes = m_lanes;
+        for (int k = 0; k < Dp; k += lanesT) {
             auto L = hn::LoadU(dt, cost + k);
             if constexpr (kLinked) L = pathValues(L, prev + k, vP1, jump, vMinPrev);
             hn::StoreU(L, dt, out + k);
@@ -293,10 +327,10 @@ private:
                 vmin = hn::Min(vmin, hn::Min(lower, upper));
                 if constexpr (kAdd) {
                     lower = hn::Add(hn::LoadU(d, sum + k), lower);
-                    upper = hn::Add(hn::LoadU(d, sum + k + m_lanes), upper);
+                    upper = hn::Add(hn::LoadU(d, sum + k + lanes), upper);
                 }
                 hn::StoreU(lower, d, sum + k);
-                hn::StoreU(upper, d, sum + k + m_lanes);
+                hn::StoreU(upper, d, sum + k + lanes);
 #endif
             } else {
                 hn::StoreU(kAdd ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
@@ -417,7 +451,7 @@ private:
         const auto big = hn::Set(d, kMax);
         const auto step = hn::Set(d, static_cast<std::uint16_t>(m_lanes));
         for (int x = m_xs; x <= m_xe; ++x) {
-            const std::uint16_t* s = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
+            std::uint16_t* s = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
             const int limit = searchLimit(x);
             const std::size_t rbOffset = static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + local::kReversedPad);
             std::uint16_t* rb = m_rightBestCost.data() + rbOffset;
@@ -446,16 +480,13 @@ private:
             b.cp = k + 1 < limit ? s[k + 1] : m;
             b.unique = true;
             if (j.uniqueness > 0) {
-                // Second best outside k - 1 .. k + 1.
+                // Second best outside k - 1 .. k + 1: the minimum once those are overwritten (the sums of this
+                // pixel are not read again).
+                for (int kk = std::max(0, k - 1); kk <= std::min(limit - 1, k + 1); ++kk) s[kk] = kMax;
                 auto second = big;
-                auto ix = hn::Iota(d, 0);
-                const auto nearLo = hn::Set(d, static_cast<std::uint16_t>(std::max(0, k - 1)));
-                const auto nearHi = hn::Set(d, static_cast<std::uint16_t>(k + 2));
                 for (int kk = 0; kk < limit; kk += m_lanes) {
                     const auto v = hn::LoadU(d, s + kk);
-                    const auto keep = hn::And(hn::Or(hn::Lt(ix, nearLo), hn::Not(hn::Lt(ix, nearHi))), hn::Lt(ix, hn::Set(d, static_cast<std::uint16_t>(limit))));
-                    second = hn::Min(second, hn::IfThenElse(keep, v, big));
-                    ix = hn::Add(ix, step);
+                    second = hn::Min(second, kk + m_lanes <= limit ? v : hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(limit - kk)), v, big));
                 }
                 const std::uint16_t sb = minLane(second);
                 b.unique = sb == kMax || passesUniqueness(sb, m, j.uniqueness);
