@@ -216,7 +216,9 @@ enum class SgmPaths { Four, Five, Eight };
 struct SgmParams {
     SgmPaths paths = SgmPaths::Eight;
     int p1 = 20;   ///< measured on tsukuba, venus and KITTI 000005 (docs/quality.md): 10/120 left 5-30 % more bad pixels
-    int p2 = 300;
+    /// 175 = 255 - 80: with census 9x9 every path value fits a byte (sgm::pathValuesFitInByte), 15-20 % faster than
+    /// 16-bit lanes; against 300, bad-2 on the shared scenes 16.5 -> 16.7 % (docs/benchmarks.md).
+    int p2 = 175;
     bool p2Adaptive = true;
 
     template <class V>
@@ -232,7 +234,8 @@ struct SgmParams {
               .range(1, 255));
         v(&SgmParams::p2, Spec<int>("sgm.p2").label("SGM P2").unit("bits")
               .help("Penalty for a larger disparity jump on a path, in census bits: must exceed sgm.p1. Higher fills more, "
-                    "blurs depth edges more.")
+                    "blurs depth edges more. Up to 255 minus the census bits (175 with census 9x9) the matcher runs in "
+                    "byte lanes, faster; above, in 16-bit lanes.")
               .range(2, 4000));
         v(&SgmParams::p2Adaptive, Spec<bool>("sgm.p2_adaptive").label("Adaptive P2")
               .help("Lower P2 across intensity edges (P2 * 16 / (16 + |dI|), never below P1), so depth jumps follow the image's edges."));

@@ -87,12 +87,30 @@ TEST(Sgm, BandsAcrossTallImagesSixteenBitAndThreadCounts) {
     EXPECT_EQ(stereo::sgm::bandCount(263), 3);
 }
 
+TEST(Sgm, PathValuesUseBytesExactlyWhereTheyFit) {
+    stereo::sgm::SgmJob job;
+    job.censusBits = 80;  // census 9x9
+    job.p2 = 175;
+    EXPECT_TRUE(stereo::sgm::pathValuesFitInByte(job));
+    job.p2 = 176;
+    EXPECT_FALSE(stereo::sgm::pathValuesFitInByte(job));
+    // Both sides of the boundary, where a byte lane would first overflow, against the reference (16 bits there).
+    const auto [l, r] = shiftedPair({75, 41}, 7, 13);
+    for (int p2 : {175, 176})
+        for (int paths : {5, 8}) {
+            const SgmReferenceSettings s{9, -2, 29, paths, 20, p2, false, kAll};
+            EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census 9, P2 " + std::to_string(p2)), 0);
+        }
+}
+
 TEST(Sgm, EverySimdTargetMatchesReference) {
     const auto targets = stereo::local::availableTargets();
     ASSERT_FALSE(targets.empty());
     const auto [l, r] = shiftedPair({67, 49}, 5, 11);
+    // Byte lanes (census bits + P2 <= 255) and 16-bit lanes (the last two).
     const SgmReferenceSettings settings[] = {{7, 0, 19, 5, 10, 120, true, kAll}, {9, -3, 35, 8, 7, 150, false, kAll},
-                                             {5, 0, 64, 4, 10, 120, true, kNone}};
+                                             {5, 0, 64, 4, 10, 120, true, kNone}, {9, 0, 70, 5, 20, 300, true, kAll},
+                                             {11, -5, 37, 8, 20, 200, false, kAll}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const auto& s : settings)
