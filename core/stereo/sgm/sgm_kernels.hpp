@@ -42,7 +42,7 @@ struct PathSet {
 PathSet pathSet(int paths);
 
 inline constexpr int kBandRows = 120;
-inline constexpr int kOverlapRows = 24;
+inline constexpr int kOverlapRows = 16;
 /// Bands of output rows: ceil(height / kBandRows) of them, band b covering [height * b / n, height * (b + 1) / n).
 int bandCount(int height);
 std::pair<int, int> bandRows(int height, int band);
