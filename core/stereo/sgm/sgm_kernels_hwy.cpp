@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <array>
+#include <type_traits>
 #include <cstdlib>
 #include <limits>
 #include <vector>
@@ -51,14 +52,24 @@ HWY_INLINE std::uint16_t minLane(V v) {
 #endif
 }
 
+/// Byte path vectors: on AVX-512 half width (256 bits, as many lanes as a 512-bit vector of 16-bit sums), so one
+/// instruction widens them for the sums and disparities pad to 32, not 64 (80 -> 96, not 128). Elsewhere full
+/// width, widened in two halves: a half-width vector on a 128- or 256-bit target would halve every step's lanes.
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+inline constexpr bool kHalfWidthBytes = true;
+#else
+inline constexpr bool kHalfWidthBytes = false;
+#endif
+
 /// One band's aggregation with path values and costs of type T (std::uint8_t where pathValuesFitInByte, else
 /// std::uint16_t); sums, minima and the winner search are 16-bit either way.
 template <class T>
 class BandAggregator {
 public:
-    using DT = hn::ScalableTag<T>;
     using D16 = hn::ScalableTag<std::uint16_t>;
+    using DT = std::conditional_t<sizeof(T) == 1 && kHalfWidthBytes, hn::Rebind<std::uint8_t, D16>, hn::ScalableTag<T>>;
     static constexpr bool kBytes = sizeof(T) == 1;
+    static constexpr bool kSplit = kBytes && !kHalfWidthBytes;  ///< byte vectors widen to 16 bits in two halves
     static constexpr T kMaxT = std::numeric_limits<T>::max();
     static constexpr std::uint16_t kMax = std::numeric_limits<std::uint16_t>::max();
     static constexpr int kEntryPad = 8;  ///< elements before and after each pixel's path values (at least 1)
@@ -153,10 +164,14 @@ private:
                 // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
                 const DT dt;
                 const hn::RebindToSigned<D16> di;
-                const hn::Half<DT> dh;
-                const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)));
-                const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k + lanes, lo, hi, worst)));
-                hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
+                if constexpr (kSplit) {
+                    const hn::Half<DT> dh;
+                    const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)));
+                    const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k + lanes, lo, hi, worst)));
+                    hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
+                } else {
+                    hn::StoreU(hn::DemoteTo(dt, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst))), dt, c + k);
+                }
 #endif
             } else {
                 hn::StoreU(costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst), d, c + k);
@@ -207,7 +222,8 @@ private:
     static HWY_INLINE std::uint16_t minValue(V v) {
         if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR
-            return minLane(hn::Min(lo(v), hi(v)));
+            if constexpr (kSplit) return minLane(hn::Min(lo(v), hi(v)));
+            else return minLane(hn::PromoteTo(D16(), v));
 #endif
         } else {
             return minLane(v);
@@ -226,7 +242,15 @@ private:
     template <bool kAdd, bool kFour, class V>
     static HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum, int lanes) {
         const D16 d;
-        if constexpr (kBytes) {
+        if constexpr (kBytes && !kSplit) {
+#if HWY_TARGET != HWY_SCALAR
+            auto total = hn::Add(hn::Add(hn::PromoteTo(d, a), hn::PromoteTo(d, b)), hn::PromoteTo(d, c));
+            if constexpr (kFour) total = hn::Add(total, hn::PromoteTo(d, e));
+            if constexpr (kAdd) total = hn::Add(total, hn::LoadU(d, sum));
+            hn::StoreU(total, d, sum);
+            (void)lanes;
+#endif
+        } else if constexpr (kSplit) {
 #if HWY_TARGET != HWY_SCALAR
             auto lower = hn::Add(hn::Add(lo(a), lo(b)), lo(c));
             auto upper = hn::Add(hn::Add(hi(a), hi(b)), hi(c));
@@ -320,9 +344,16 @@ private:
             auto L = hn::LoadU(dt, cost + k);
             if constexpr (kLinked) L = pathValues(L, prev + k, vP1, jump, vMinPrev);
             hn::StoreU(L, dt, out + k);
-            if constexpr (kBytes) {
+            if constexpr (kBytes && !kSplit) {
 #if HWY_TARGET != HWY_SCALAR
                 // Widened to 16 bits for the sum (lanes past D hold 255 there, never searched).
+                auto wide = hn::PromoteTo(d, L);
+                vmin = hn::Min(vmin, wide);
+                if constexpr (kAdd) wide = hn::Add(hn::LoadU(d, sum + k), wide);
+                hn::StoreU(wide, d, sum + k);
+#endif
+            } else if constexpr (kSplit) {
+#if HWY_TARGET != HWY_SCALAR
                 auto lower = lo(L), upper = hi(L);
                 vmin = hn::Min(vmin, hn::Min(lower, upper));
                 if constexpr (kAdd) {
