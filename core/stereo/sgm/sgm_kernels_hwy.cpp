@@ -61,6 +61,12 @@ inline constexpr bool kHalfWidthBytes = true;
 inline constexpr bool kHalfWidthBytes = false;
 #endif
 
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+/// 16-bit costs (at most 255) to bytes in one AVX-512BW vpmovwb; Highway 1.0's DemoteTo packs and permutes lanes,
+/// which held up the cost stores.
+HWY_INLINE hn::Vec256<std::uint8_t> narrowCosts(hn::Vec512<std::uint16_t> v) { return hn::Vec256<std::uint8_t>{_mm512_cvtepi16_epi8(v.raw)}; }
+#endif
+
 /// One band's aggregation with path values and costs of type T (std::uint8_t where pathValuesFitInByte, else
 /// std::uint16_t); sums, minima and the winner search are 16-bit either way.
 template <class T>
@@ -170,7 +176,9 @@ private:
                     const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k + lanes, lo, hi, worst)));
                     hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
                 } else {
-                    hn::StoreU(hn::DemoteTo(dt, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst))), dt, c + k);
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3  // (the targets of half-width byte vectors)
+                    hn::StoreU(narrowCosts(costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)), dt, c + k);
+#endif
                 }
 #endif
             } else {
@@ -210,10 +218,9 @@ private:
     template <class V>
     static HWY_INLINE V pathValues(V cost, const T* prev, V vP1, V jump, V vMinPrev) {
         const DT dt;
-        const auto same = hn::LoadU(dt, prev);
-        const auto below = hn::SaturatedAdd(hn::LoadU(dt, prev - 1), vP1);
-        const auto above = hn::SaturatedAdd(hn::LoadU(dt, prev + 1), vP1);
-        const auto m = hn::Min(hn::Min(same, jump), hn::Min(below, above));
+        // min(L[k-1] + P1, L[k+1] + P1) as min(L[k-1], L[k+1]) + P1: one add fewer (saturation keeps the order).
+        const auto neighbours = hn::SaturatedAdd(hn::Min(hn::LoadU(dt, prev - 1), hn::LoadU(dt, prev + 1)), vP1);
+        const auto m = hn::Min(hn::Min(hn::LoadU(dt, prev), jump), neighbours);
         return hn::SaturatedAdd(cost, hn::Sub(m, vMinPrev));  // exact below D; keeps the maximum past D
     }
 
