@@ -449,7 +449,8 @@ private:
         const std::size_t rowLen = static_cast<std::size_t>(m_job.width) * m_Dp;
         for (int y = m_top; y < m_r1; ++y) {
             computeCosts(y);
-            aggregateRow(y, +1, m_set.topDown, y > m_top);
+            // Rows above the band only start its vertical paths: the horizontal ones would reach no sum used.
+            aggregateRow(y, +1, y < m_r0 ? m_set.topDown & ~(kFromLeft | kFromRight) : m_set.topDown, y > m_top);
             if (y < m_r0) continue;
             if (m_set.bottomUp) std::copy(m_sum.begin(), m_sum.end(), m_stored.begin() + static_cast<std::ptrdiff_t>((y - m_r0) * rowLen));
             else decideRow(y);
