@@ -144,6 +144,65 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
     return fit;
 }
 
+/// The roll term of a profile line: the ground as a plane in disparity space, d = s1 y + s0 + s2 (x - x0), with
+/// the line's slope kept and its offset and s2 refitted. A rolled camera sees the ground's disparity rise across each
+/// row (EuRoC V1_01: 2 px from the left edge to the right; the rendered clips' 3 degree sway: 1.2 px), which a line
+/// in V-disparity holds only as a blur: the near end of a row stood above the line as obstacle. Tukey-weighted least
+/// squares on every 4th column of every other row within a band of the current plane (1.5 px, then three times
+/// 1 px). The slope stays the line's: refitted too, it followed the feet of walls, whose disparity is constant down
+/// a column (the rendered room's floor went from 0.076 to 0.072 px/row against its true 0.080). The roll term is
+/// kept only where it is one a ground can have: rolled less than 30 degrees (|s2| <= 0.6 s1).
+RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid) {
+    RoadProfile fit = line;
+    fit.x0 = 0.5 * (disparity.cols - 1);
+    // The pixels, read once: u = x - x0, the line's disparity in their row and theirs less it.
+    struct Sample {
+        float u, lineAtRow, residual;
+    };
+    std::vector<Sample> samples;
+    samples.reserve(static_cast<std::size_t>(disparity.rows / 2 + 1) * static_cast<std::size_t>(disparity.cols / 4 + 1));
+    for (int y = 0; y < disparity.rows; y += 2) {
+        const double lineAtRow = line.s1 * y + line.s0;
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        for (int x = 0; x < disparity.cols; x += 4)
+            if (m[x]) samples.push_back({static_cast<float>(x - fit.x0), static_cast<float>(lineAtRow), static_cast<float>(d[x] - lineAtRow)});
+    }
+    double offset = 0;  // the plane's disparity less the line's at u = 0
+    for (const double band : {4.0, 3.0, 2.0, 1.5, 1.0, 1.0}) {
+        double sw = 0, su = 0, suu = 0, sr = 0, sur = 0;  // weighted sums of u and of the residual r
+        for (const Sample& q : samples) {
+            if (q.lineAtRow + offset < 1) continue;  // above the horizon
+            const double e = (q.residual - offset - fit.s2 * q.u) / band;
+            if (!(std::abs(e) < 1)) continue;
+            const double w = (1 - e * e) * (1 - e * e);
+            sw += w;
+            su += w * q.u;
+            suu += w * q.u * q.u;
+            sr += w * q.residual;
+            sur += w * q.u * q.residual;
+        }
+        const double det = sw * suu - su * su;
+        if (sw < 50 || !(det > 0)) return line;
+        const double s2 = (sw * sur - su * sr) / det;
+        offset = (sr - s2 * su) / sw;
+        if (!std::isfinite(s2) || !std::isfinite(offset)) return line;
+        fit.s2 = s2;
+    }
+    fit.s0 = line.s0 + offset;
+    if (std::abs(fit.s2) > 0.6 * fit.s1) return line;
+    // A roll the ground shows brings more of it within 1 px of the plane than of the line (EuRoC 1.27-1.30x, Karlsruhe
+    // 1.14-1.41x, the rendered 3 degree sway 1.00-1.10x); a tilt fitted to whatever a spurious line lay on (a groundless
+    // scene's obstacles: 0.92-0.99x) does not.
+    std::size_t onLine = 0, onPlane = 0;
+    for (const Sample& q : samples) {
+        onLine += std::abs(q.residual) < 1.0f;
+        onPlane += std::abs(q.residual - offset - fit.s2 * q.u) < 1.0;
+    }
+    if (onPlane < onLine) return line;
+    return fit;
+}
+
 std::optional<RoadProfile> fitByLeftmostEdges(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                               double flattest) {
     // 8-bit V-disparity (counts scaled so the strongest bin is 255), blurred, then Canny.
@@ -372,11 +431,13 @@ double flattestGroundSlope(const GroundParams& p, double baselineM) {
 std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                           double baselineM) {
     const double flattest = flattestGroundSlope(p, baselineM);
+    std::optional<RoadProfile> fit;
     switch (p.profileFit) {
-        case ProfileFit::Densest: return fitByDensestDisparities(vdisp, disparity, valid, p, flattest);
-        case ProfileFit::Hough: return fitByLeftmostEdges(vdisp, disparity, valid, p, flattest);
+        case ProfileFit::Densest: fit = fitByDensestDisparities(vdisp, disparity, valid, p, flattest); break;
+        case ProfileFit::Hough: fit = fitByLeftmostEdges(vdisp, disparity, valid, p, flattest); break;
     }
-    return std::nullopt;
+    if (fit && p.fitRoll) *fit = fitRollingGround(*fit, disparity, valid);
+    return fit;
 }
 
 double FuzzyRoadTable::membership(double a, int k, int sets, double max) {
@@ -449,7 +510,9 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
         const float* d = disparity.ptr<float>(y);
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         std::uint8_t* c = classes.ptr<std::uint8_t>(y);
-        const float line = profile ? static_cast<float>(profile->s1 * y + profile->s0) : 0.0f;
+        // The profile's disparity at column 0 of this row, then s2 more per column (the roll term).
+        const float line0 = profile ? static_cast<float>(profile->at(y, 0)) : 0.0f;
+        const float roll = profile ? static_cast<float>(profile->s2) : 0.0f;
         const float tOfF = static_cast<float>(tOf);
         // Per row a float lookup: g(a1) for a1 in 1/kA1Steps px steps; road when it exceeds T_road.
         const float* g = table.table().ptr<float>(h - 1 - y);  // a2 = rows above the bottom row
@@ -458,6 +521,7 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
         for (int x = 0; x < disparity.cols; ++x) {
             if (!m[x] || !(d[x] >= tOfF)) continue;  // invalid or beyond z_f: free
             if (profile) {
+                const float line = line0 + roll * static_cast<float>(x);
                 const int i = std::min(last, static_cast<int>(std::abs(d[x] - line) * FuzzyRoadTable::kA1Steps + 0.5f));
                 if (g[i] > road) {
                     c[x] = kRoad;
@@ -474,13 +538,15 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
                          double tOf, const GroundParams& p) {
     cv::Mat classes(disparity.size(), CV_8U, cv::Scalar(kFree));
     const float tOfF = static_cast<float>(tOf);
-    // Height above the ground of pixel (y, d): at depth Z = f B / d the ground is in row y_g = (d - s0) / s1, and
+    // Height above the ground of pixel (y, x, d): at depth Z = f B / d the ground is in row
+    // y_g = (d - s0 - s2 (x - x0)) / s1 (the roll term shifts it along the row), and
     // a row is Z / f = B / d metres there, so h = (y_g - y) B / d. Road when |h| <= road height + noise, the noise
     // term being the height a disparity error of sigma px makes: (B / s1) sigma / d. Multiplied through by d
     // (> 0), no division per pixel: |(y_g - y) B| <= road height d + (B / s1) sigma.
     const bool haveProfile = profile && profile->s1 > 0;
     const float invSlope = haveProfile ? static_cast<float>(1.0 / profile->s1) : 0.0f;
-    const float s0 = haveProfile ? static_cast<float>(profile->s0) : 0.0f;
+    const float s0 = haveProfile ? static_cast<float>(profile->at(0, 0)) : 0.0f;  // the ground's disparity at row 0, column 0
+    const float roll = haveProfile ? static_cast<float>(profile->s2) : 0.0f;
     const float b = static_cast<float>(baselineM), roadHeight = static_cast<float>(p.roadHeightM);
     const float noise = haveProfile ? static_cast<float>(baselineM / profile->s1 * p.disparityNoisePx) : 0.0f;
     for (int y = 0; y < disparity.rows; ++y) {
@@ -491,7 +557,7 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
         for (int x = 0; x < disparity.cols; ++x) {
             if (!m[x] || !(d[x] >= tOfF) || !(d[x] > 0)) continue;  // invalid or beyond z_f: free
             if (haveProfile) {
-                const float groundRow = (d[x] - s0) * invSlope;
+                const float groundRow = (d[x] - s0 - roll * static_cast<float>(x)) * invSlope;
                 if (std::abs((groundRow - row) * b) <= roadHeight * d[x] + noise) {
                     c[x] = kRoad;
                     continue;
@@ -504,9 +570,9 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
     return classes;
 }
 
-double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM) {
+double heightAboveGround(const RoadProfile& profile, double row, double column, double disparity, double baselineM) {
     if (!(disparity > 0) || !(profile.s1 > 0)) return std::numeric_limits<double>::quiet_NaN();
-    return ((disparity - profile.s0) / profile.s1 - row) * baselineM / disparity;
+    return ((disparity - profile.at(0, column)) / profile.s1 - row) * baselineM / disparity;
 }
 
 }  // namespace parallax::ground

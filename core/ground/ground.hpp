@@ -18,9 +18,15 @@ cv::Mat vDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
 /// Column histogram (for display): rows = disparity 0..maxDisparity, columns = image columns.
 cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDisparity);
 
-/// The ground line in V-disparity: disparity = s1 * row + s0.
+/// The ground in disparity space: disparity = s1 * row + s0 + s2 * (column - x0). s1 and s0 are the line in
+/// V-disparity; s2 is the roll term (a camera rolled by phi tilts the ground's disparity across each row, s2 about
+/// -s1 tan phi), 0 where it was not fitted (ground.fit_roll) or the camera is level, x0 the column it is measured
+/// from (the image's middle).
 struct RoadProfile {
     double s1 = 0, s0 = 0;
+    double s2 = 0, x0 = 0;
+    /// The ground's disparity at (row, column).
+    double at(double row, double column) const { return s1 * row + s0 + s2 * (column - x0); }
 };
 
 /// Finds the road profile (ground.profile_fit); nullopt when no line with slope above minSlope has enough support.
@@ -69,8 +75,8 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
 cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
                          double tOf, const GroundParams& p);
 
-/// Height in metres of the point seen at (row, disparity) above the ground the profile describes (negative: below);
-/// NaN for a disparity that is not positive or a profile that does not rise.
-double heightAboveGround(const RoadProfile& profile, double row, double disparity, double baselineM);
+/// Height in metres of the point seen at (row, column, disparity) above the ground the profile describes (negative:
+/// below); NaN for a disparity that is not positive or a profile that does not rise.
+double heightAboveGround(const RoadProfile& profile, double row, double column, double disparity, double baselineM);
 
 }  // namespace parallax::ground

@@ -26,6 +26,7 @@ struct GroundParams {
     int cannyHigh = 60;
     int houghVotes = 60;
     double minSlope = 0.02;
+    bool fitRoll = true;
     double maxCameraHeightM = 4.0;
     double farthestM = 20.0;
     GroundJudge judge = GroundJudge::Height;
@@ -56,6 +57,9 @@ struct GroundParams {
               .help("Upper hysteresis threshold of the Canny edges on the V-disparity image.").range(1, 255));
         v(&GroundParams::houghVotes, Spec<int>("ground.hough_votes").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("Hough votes")
               .help("Edge points a line needs in the Hough transform to be a road-profile candidate.").range(2, 10000));
+        v(&GroundParams::fitRoll, Spec<bool>("ground.fit_roll").appliesWhen("ground.enabled", {"true"}).label("Fit camera roll")
+              .help("Refit the road profile as a plane in disparity space (disparity = s1 row + s0 + s2 column), so a rolled "
+                    "camera's ground, whose disparity rises across each row, is classed road from one edge to the other."));
         v(&GroundParams::minSlope, Spec<double>("ground.min_slope").appliesWhen("ground.enabled", {"true"}).label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
               .range(0.0, 10.0).step(0.005));

@@ -198,7 +198,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
                 const auto* d16 = r->disparity.disparity16.ptr<std::int16_t>(y);
                 const auto* ok = r->disparity.valid.ptr<std::uint8_t>(y);
                 for (int x = 0; x < r->classes.cols; x += 2)
-                    if (cls[x] == 1 && ok[x]) residual.add(std::abs(d16[x] / 16.0 - (r->roadProfile->s1 * y + r->roadProfile->s0)));
+                    if (cls[x] == 1 && ok[x]) residual.add(std::abs(d16[x] / 16.0 - r->roadProfile->at(y, x)));
             }
             if (residual.count() > 0) roadResidual.add(residual.median());
         }

@@ -134,7 +134,7 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope) {
     QString caption;
     QColor captionColour(0, 220, 0);
     if (r.roadProfile) {
-        // disparity = s1 * row + s0: from the row where it is 0 to the bottom row.
+        // disparity = s1 * row + s0 (in the middle column x0): from the row where it is 0 to the bottom row.
         QPainter p(&image);
         p.setRenderHint(QPainter::Antialiasing);
         p.setPen(QPen(QColor(0, 220, 0), std::max(1, image.height() / 240)));
@@ -142,6 +142,9 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope) {
         const double top = s1 > 0 ? std::max(0.0, -s0 / s1) : 0.0;
         p.drawLine(QPointF(k * (s1 * top + s0), top), QPointF(k * (s1 * (image.height() - 1) + s0), image.height() - 1));
         caption = QString("road: d = %1 v %2 %3 px  (flattest %4)").arg(s1, 0, 'f', 3).arg(s0 < 0 ? "-" : "+").arg(std::abs(s0), 0, 'f', 1).arg(flattestSlope, 0, 'f', 3);
+        // The roll term as the disparity it adds from the left edge to the right.
+        if (r.roadProfile->s2 != 0)
+            caption += QString("  roll %1%2 px across").arg(r.roadProfile->s2 < 0 ? "-" : "+").arg(std::abs(r.roadProfile->s2) * (r.classes.cols - 1), 0, 'f', 2);
     } else {
         caption = QString("no road profile (no line steeper than %1 px/row)").arg(flattestSlope, 0, 'f', 3);
         captionColour = QColor(255, 80, 80);

@@ -214,6 +214,58 @@ TEST(RoadProfile, DensestFitHoldsUnderFacadesAndNoiseAndFollowsPitch) {
     }
 }
 
+TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
+    // The street's ground seen by a camera rolled about 7 degrees: its disparity rises by s2 per column across
+    // each row (2 px from one edge of a row to the other at 400 px), the facade stays as it was.
+    const int w = 400, h = 300;
+    const double b = 0.5, height = 1.6, v0 = 120, s1 = b / height, s2 = -0.04, x0 = 0.5 * (w - 1);
+    cv::Mat d(h, w, CV_32F), valid(h, w, CV_8U, cv::Scalar(255)), isGround(h, w, CV_8U, cv::Scalar(0));
+    cv::RNG rng(11);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double ground = s1 * (y - v0) + s2 * (x - x0);
+            const bool facade = y < v0 + 8 || (x < w / 3 && y < v0 + 30);
+            float value = facade || ground < 0.5 ? 8.0f : static_cast<float>(ground);
+            if (rng.uniform(0.0, 1.0) < 0.1) value = static_cast<float>(rng.uniform(0.5, 120.0));
+            else if (!facade && ground >= 0.5) isGround.at<std::uint8_t>(y, x) = 255;
+            d.at<float>(y, x) = value;
+        }
+    const auto shareRoad = [&](const std::optional<ground::RoadProfile>& profile) {
+        const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, 500 * b / 20.0, ground::GroundParams{});
+        int n = 0, road = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (isGround.at<std::uint8_t>(y, x) && d.at<float>(y, x) >= 500 * b / 20.0) {
+                    ++n;
+                    road += classes.at<std::uint8_t>(y, x) == ground::kRoad;
+                }
+        return static_cast<double>(road) / n;
+    };
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
+    ASSERT_TRUE(profile.has_value());
+    EXPECT_NEAR(profile->s2, s2, 0.1 * std::abs(s2));
+    EXPECT_NEAR(profile->s1, s1, 0.02 * s1);
+    EXPECT_NEAR(profile->at(v0, x0), 0.0, 0.5);  // the horizon in the middle column
+    EXPECT_GE(shareRoad(profile), 0.97);
+    // The line alone (ground.fit_roll off) leaves s2 at 0, and the row ends of the ground off it.
+    ground::GroundParams level;
+    level.fitRoll = false;
+    const auto line = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, level);
+    ASSERT_TRUE(line.has_value());
+    EXPECT_EQ(line->s2, 0.0);
+    EXPECT_LT(shareRoad(line), shareRoad(profile) - 0.05);
+    RecordProperty("ground_as_road_with_roll", std::to_string(shareRoad(profile)));
+    RecordProperty("ground_as_road_line_only", std::to_string(shareRoad(line)));
+}
+
+TEST(RoadProfile, ALevelCameraGetsNoRoll) {
+    cv::Mat d, valid;
+    street(d, valid, 120);
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
+    ASSERT_TRUE(profile.has_value());
+    EXPECT_LT(std::abs(profile->s2) * (d.cols - 1), 0.1);  // less than 0.1 px across the image
+}
+
 TEST(RoadProfile, TooFewSupportingRowsGiveNoProfile) {
     cv::Mat d, valid;
     street(d, valid, 120);
@@ -237,7 +289,7 @@ TEST(Classify, HeightBandIsInMetresNearAndFar) {
             const int row = static_cast<int>(std::lround(120 + f * (1.6 - above) / z));
             d.at<float>(row, column) = static_cast<float>(disparity);
             valid.at<std::uint8_t>(row, column) = 255;
-            EXPECT_NEAR(ground::heightAboveGround(profile, row, disparity, b), above, 0.02 * z);
+            EXPECT_NEAR(ground::heightAboveGround(profile, row, 0.0, disparity, b), above, 0.02 * z);
             ++column;
         }
     const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{});
