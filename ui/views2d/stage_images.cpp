@@ -144,7 +144,7 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope) {
         caption = QString("road: d = %1 v %2 %3 px  (flattest %4)").arg(s1, 0, 'f', 3).arg(s0 < 0 ? "-" : "+").arg(std::abs(s0), 0, 'f', 1).arg(flattestSlope, 0, 'f', 3);
         // The roll term as the disparity it adds from the left edge to the right.
         if (r.roadProfile->s2 != 0)
-            caption += QString("  roll %1%2 px across").arg(r.roadProfile->s2 < 0 ? "-" : "+").arg(std::abs(r.roadProfile->s2) * (r.classes.cols - 1), 0, 'f', 2);
+            caption += QString("  roll %1%2 px").arg(r.roadProfile->s2 < 0 ? "-" : "+").arg(std::abs(r.roadProfile->s2) * (r.classes.cols - 1), 0, 'f', 2);
     } else {
         caption = QString("no road profile (no line steeper than %1 px/row)").arg(flattestSlope, 0, 'f', 3);
         captionColour = QColor(255, 80, 80);
