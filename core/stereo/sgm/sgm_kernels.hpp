@@ -3,7 +3,7 @@
 /// NEON). Plain data in, plain data out; stereo/local/local_matchers.cpp prepares the census planes, the
 /// guide image and the threads.
 ///
-/// Definition (the test reference, tests/core/stereo/reference_sgm.cpp, implements exactly this):
+/// Definition (the test reference, referenceSgm in tests/core/stereo/reference_matcher.cpp, implements exactly this):
 ///  - matching cost C(x, y, k) = Hamming distance of the census strings of left (x, y) and right
 ///    (x - minDisparity - k, y); where either census is undefined (within the census radius of a border, or
 ///    the right pixel outside the image) C = the census bit count (the worst match);

@@ -167,7 +167,7 @@ private:
         for (int k = 0; k < Dp; k += lanesT) {
             if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
-                // Costs are at most 120 (census 11x11): the saturating narrowing is exact.
+                // Costs are at most 120 (census 11x11), 255 past D: the narrowing is exact.
                 const DT dt;
                 const hn::RebindToSigned<D16> di;
                 if constexpr (kSplit) {

@@ -9,6 +9,7 @@
 
 #include "stereo/disparity.hpp"
 #include "stereo/matcher.hpp"
+#include "stereo/sgm/sgm_kernels.hpp"
 
 namespace parallax::test {
 namespace {
@@ -169,10 +170,12 @@ cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferen
         topDown.insert(topDown.end(), {{1, 1}, {0, 1}, {-1, 1}});
         if (s.paths == 8) bottomUp = {{1, -1}, {0, -1}, {-1, -1}};
     }
-    const int bands = std::max(1, (h + 119) / 120);  // sgm::bandCount: kBandRows 120, kOverlapRows 24
+    // The bands of the definition (sgm_kernels.hpp): ceil(h / kBandRows), paths starting kOverlapRows outside.
+    constexpr int kBandRows = stereo::sgm::kBandRows, kOverlap = stereo::sgm::kOverlapRows;
+    const int bands = std::max(1, (h + kBandRows - 1) / kBandRows);
     for (int band = 0; band < bands; ++band) {
         const int r0 = h * band / bands, r1 = h * (band + 1) / bands;
-        const int top = std::max(0, r0 - 24), bottom = bottomUp.empty() ? r1 - 1 : std::min(h - 1, r1 - 1 + 24);
+        const int top = std::max(0, r0 - kOverlap), bottom = bottomUp.empty() ? r1 - 1 : std::min(h - 1, r1 - 1 + kOverlap);
         std::vector<long long> S(static_cast<std::size_t>(r1 - r0) * w * D, 0);
         // One path direction over rows [first, last] (in its order), the textbook recurrence, into S.
         auto aggregate = [&](const Dir& r) {

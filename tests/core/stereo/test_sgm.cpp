@@ -103,6 +103,26 @@ TEST(Sgm, PathValuesUseBytesExactlyWhereTheyFit) {
         }
 }
 
+TEST(Sgm, BandPathsStartExactlyTheOverlapOutsideTheBand) {
+    // 263 rows: bands [0, 87), [87, 175), [175, 263). Around each boundary the images are flat from kOverlapRows
+    // above it to 20 rows below: a band's paths from above start in the flat rows and carry nothing, the textured
+    // rows just above (which a longer overlap would reach) must not count; the paths from below of the band above
+    // start in the flat rows too. A kernel whose paths started anywhere else differs from the reference there.
+    auto [l, r] = shiftedPair({53, 263}, 4, 9);
+    for (const int boundary : {87, 175}) {
+        l.rowRange(boundary - stereo::sgm::kOverlapRows, boundary + 20).setTo(128);
+        r.rowRange(boundary - stereo::sgm::kOverlapRows, boundary + 20).setTo(128);
+    }
+    ASSERT_EQ(stereo::sgm::bandRows(263, 1).first, 87);
+    ASSERT_EQ(stereo::sgm::bandRows(263, 2).first, 175);
+    for (int paths : {5, 8}) {
+        const SgmReferenceSettings s{7, 0, 12, paths, 10, 120, false, kNone};
+        const cv::Mat one = runSgm(l, r, s, 1);
+        EXPECT_EQ(differences(one, test::referenceSgm(l, r, s), "flat rows at the band boundaries, " + std::to_string(paths) + " paths"), 0);
+        EXPECT_EQ(differences(runSgm(l, r, s, 3), one, "3 threads"), 0);
+    }
+}
+
 TEST(Sgm, EverySimdTargetMatchesReference) {
     const auto targets = stereo::local::availableTargets();
     ASSERT_FALSE(targets.empty());
