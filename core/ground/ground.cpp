@@ -147,32 +147,76 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
 /// The roll term of a profile line: the ground as a plane in disparity space, d = s1 y + s0 + s2 (x - x0), with
 /// the line's slope kept and its offset and s2 refitted. A rolled camera sees the ground's disparity rise across each
 /// row (EuRoC V1_01: 2 px from the left edge to the right; the rendered clips' 3 degree sway: 1.2 px), which a line
-/// in V-disparity holds only as a blur: the near end of a row stood above the line as obstacle. Tukey-weighted least
-/// squares on every 4th column of every other row within a band of the current plane (1.5 px, then three times
-/// 1 px). The slope stays the line's: refitted too, it followed the feet of walls, whose disparity is constant down
-/// a column (the rendered room's floor went from 0.076 to 0.072 px/row against its true 0.080). The roll term is
-/// kept only where it is one a ground can have: rolled less than 30 degrees (|s2| <= 0.6 s1).
-RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid) {
+/// in V-disparity holds only as a blur: the near end of a row stood above the line as obstacle.
+///
+/// The start: in each of 8 column strips the ground's offset from the line, the densest 0.5 px of the strip's
+/// residuals d - (s1 y + s0) within the largest roll's reach (an upright surface keeps its disparity down a column
+/// while the line's grows, so its residuals spread out; the ground's stay together), and a Theil-Sen line through
+/// the strips' offsets. Then Tukey-weighted least squares within 1.5, then 1 px of the plane, on every 4th column of
+/// every other row. The slope stays the line's: refitted too, it followed the feet of walls (the rendered room's
+/// floor went from 0.076 to 0.072 px/row against its true 0.080).
+///
+/// A wrong roll would class the foot of a wall road, and road leaves the obstacle mask and the sectors; so the
+/// plane replaces the line only when it is a ground a camera can see: rolled at most ground.max_roll_deg
+/// (|s2| <= s1 tan), its ground spread across the image (a weighted standard deviation of the column of at least
+/// a sixth of the width, a fifth of the weight on each side of x0), about where the line was in the middle column,
+/// and bringing more of the ground within 1 px of it than the line did in each half of the image (neither side lost
+/// to pay for the other) and 2 % more in all.
+RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, double maxRollDeg) {
     RoadProfile fit = line;
     fit.x0 = 0.5 * (disparity.cols - 1);
-    // The pixels, read once: u = x - x0, the line's disparity in their row and theirs less it.
+    const double maxRoll = line.s1 * std::tan(std::clamp(maxRollDeg, 0.0, 45.0) * CV_PI / 180.0);
+    if (!(maxRoll > 0)) return line;
+    // The pixels below the line's horizon, read once: u = x - x0 and their disparity less the line's in their row.
     struct Sample {
-        float u, lineAtRow, residual;
+        float u, residual;
     };
     std::vector<Sample> samples;
     samples.reserve(static_cast<std::size_t>(disparity.rows / 2 + 1) * static_cast<std::size_t>(disparity.cols / 4 + 1));
     for (int y = 0; y < disparity.rows; y += 2) {
         const double lineAtRow = line.s1 * y + line.s0;
+        if (lineAtRow < 1) continue;
         const float* d = disparity.ptr<float>(y);
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         for (int x = 0; x < disparity.cols; x += 4)
-            if (m[x]) samples.push_back({static_cast<float>(x - fit.x0), static_cast<float>(lineAtRow), static_cast<float>(d[x] - lineAtRow)});
+            if (m[x]) samples.push_back({static_cast<float>(x - fit.x0), static_cast<float>(d[x] - lineAtRow)});
     }
-    double offset = 0;  // the plane's disparity less the line's at u = 0
-    for (const double band : {4.0, 3.0, 2.0, 1.5, 1.0, 1.0}) {
-        double sw = 0, su = 0, suu = 0, sr = 0, sur = 0;  // weighted sums of u and of the residual r
+    // The strips' offsets: histograms of residuals in 1/8 px bins over the reach, the densest 0.5 px window.
+    constexpr int kStrips = 8, kBinsPerPx = 8, kWindowBins = 4;
+    const double reach = maxRoll * fit.x0 + 1.0;
+    const int bins = static_cast<int>(2 * reach * kBinsPerPx) + 1;
+    std::vector<int> histogram(static_cast<std::size_t>(kStrips * bins), 0);
+    const double stripWidth = disparity.cols / static_cast<double>(kStrips);
+    for (const Sample& q : samples) {
+        if (!(std::abs(q.residual) < reach)) continue;
+        const int strip = std::min(kStrips - 1, static_cast<int>((q.u + fit.x0) / stripWidth));
+        ++histogram[static_cast<std::size_t>(strip * bins + static_cast<int>((q.residual + reach) * kBinsPerPx))];
+    }
+    std::vector<cv::Point2d> offsets;  // (strip centre u, offset)
+    for (int strip = 0; strip < kStrips; ++strip) {
+        const int* h = histogram.data() + static_cast<std::size_t>(strip * bins);
+        int best = 0, bestAt = -1, sum = 0;
+        for (int b = 0; b < bins; ++b) {
+            sum += h[b] - (b >= kWindowBins ? h[b - kWindowBins] : 0);
+            if (b + 1 >= kWindowBins && sum > best) best = sum, bestAt = b + 1 - kWindowBins;
+        }
+        if (best < 20) continue;  // too little of the strip near the line to say
+        offsets.emplace_back((strip + 0.5) * stripWidth - fit.x0, (bestAt + 0.5 * kWindowBins) / kBinsPerPx - reach);
+    }
+    if (offsets.size() < 4) return line;
+    std::vector<double> slopes, intercepts;
+    for (std::size_t a = 0; a < offsets.size(); ++a)
+        for (std::size_t b = a + 1; b < offsets.size(); ++b) slopes.push_back((offsets[b].y - offsets[a].y) / (offsets[b].x - offsets[a].x));
+    std::nth_element(slopes.begin(), slopes.begin() + static_cast<std::ptrdiff_t>(slopes.size() / 2), slopes.end());
+    fit.s2 = std::clamp(slopes[slopes.size() / 2], -maxRoll, maxRoll);
+    for (const cv::Point2d& o : offsets) intercepts.push_back(o.y - fit.s2 * o.x);
+    std::nth_element(intercepts.begin(), intercepts.begin() + static_cast<std::ptrdiff_t>(intercepts.size() / 2), intercepts.end());
+    double offset = intercepts[intercepts.size() / 2];  // the plane's disparity less the line's at u = 0
+    double sw = 0, su = 0, suu = 0, left = 0;
+    for (const double band : {1.5, 1.0, 1.0}) {
+        double sr = 0, sur = 0;  // with sw, su, suu: weighted sums of u and of the residual r
+        sw = su = suu = left = 0;
         for (const Sample& q : samples) {
-            if (q.lineAtRow + offset < 1) continue;  // above the horizon
             const double e = (q.residual - offset - fit.s2 * q.u) / band;
             if (!(std::abs(e) < 1)) continue;
             const double w = (1 - e * e) * (1 - e * e);
@@ -181,25 +225,31 @@ RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, 
             suu += w * q.u * q.u;
             sr += w * q.residual;
             sur += w * q.u * q.residual;
+            if (q.u < 0) left += w;
         }
         const double det = sw * suu - su * su;
         if (sw < 50 || !(det > 0)) return line;
         const double s2 = (sw * sur - su * sr) / det;
         offset = (sr - s2 * su) / sw;
         if (!std::isfinite(s2) || !std::isfinite(offset)) return line;
-        fit.s2 = s2;
+        fit.s2 = std::clamp(s2, -maxRoll, maxRoll);
     }
     fit.s0 = line.s0 + offset;
-    if (std::abs(fit.s2) > 0.6 * fit.s1) return line;
-    // A roll the ground shows brings more of it within 1 px of the plane than of the line (EuRoC 1.27-1.30x, Karlsruhe
-    // 1.14-1.41x, the rendered 3 degree sway 1.00-1.10x); a tilt fitted to whatever a spurious line lay on (a groundless
-    // scene's obstacles: 0.92-0.99x) does not.
-    std::size_t onLine = 0, onPlane = 0;
+    const double spread2 = suu / sw - (su / sw) * (su / sw), sixth = disparity.cols / 6.0;
+    if (std::abs(fit.s2) >= maxRoll || spread2 < sixth * sixth || left < 0.2 * sw || left > 0.8 * sw) return line;
+    // The plane tilts the line's ground about the middle column; it does not move it. The line may lie below the middle
+    // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0, not above it:
+    // a spurious line's plane moved 0.7-2.3 px down onto whatever was there (a groundless scene's obstacles), a real
+    // roll's 0-0.44 px up.
+    if (offset < -0.5 || offset > std::abs(fit.s2) * fit.x0 + 0.5) return line;
+    std::size_t onLine[2] = {0, 0}, onPlane[2] = {0, 0};  // within 1 px, left and right of x0
     for (const Sample& q : samples) {
-        onLine += std::abs(q.residual) < 1.0f;
-        onPlane += std::abs(q.residual - offset - fit.s2 * q.u) < 1.0;
+        const int side = q.u < 0 ? 0 : 1;
+        onLine[side] += std::abs(q.residual) < 1.0f;
+        onPlane[side] += std::abs(q.residual - offset - fit.s2 * q.u) < 1.0;
     }
-    if (onPlane < onLine) return line;
+    if (onPlane[0] < onLine[0] || onPlane[1] < onLine[1] || onPlane[0] + onPlane[1] < 1.02 * static_cast<double>(onLine[0] + onLine[1]))
+        return line;
     return fit;
 }
 
@@ -436,7 +486,7 @@ std::optional<RoadProfile> fitRoadProfile(const cv::Mat& vdisp, const cv::Mat& d
         case ProfileFit::Densest: fit = fitByDensestDisparities(vdisp, disparity, valid, p, flattest); break;
         case ProfileFit::Hough: fit = fitByLeftmostEdges(vdisp, disparity, valid, p, flattest); break;
     }
-    if (fit && p.fitRoll) *fit = fitRollingGround(*fit, disparity, valid);
+    if (fit && p.fitRoll) *fit = fitRollingGround(*fit, disparity, valid, p.maxRollDeg);
     return fit;
 }
 

@@ -18,10 +18,10 @@ cv::Mat vDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
 /// Column histogram (for display): rows = disparity 0..maxDisparity, columns = image columns.
 cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDisparity);
 
-/// The ground in disparity space: disparity = s1 * row + s0 + s2 * (column - x0). s1 and s0 are the line in
-/// V-disparity; s2 is the roll term (a camera rolled by phi tilts the ground's disparity across each row, s2 about
-/// -s1 tan phi), 0 where it was not fitted (ground.fit_roll) or the camera is level, x0 the column it is measured
-/// from (the image's middle).
+/// The ground in disparity space: disparity = s1 * row + s0 + s2 * (column - x0). s1 * row + s0 is the line in
+/// V-disparity of column x0 (with the roll fitted, s0 is the plane's, not the V-disparity fit's); s2 is the roll
+/// term (a camera rolled by phi tilts the ground's disparity across each row, s2 about -s1 tan phi), 0 where it was
+/// not fitted (ground.fit_roll) or the camera is level; x0 the column it is measured from (the image's middle).
 struct RoadProfile {
     double s1 = 0, s0 = 0;
     double s2 = 0, x0 = 0;

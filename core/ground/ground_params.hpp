@@ -27,6 +27,7 @@ struct GroundParams {
     int houghVotes = 60;
     double minSlope = 0.02;
     bool fitRoll = true;
+    double maxRollDeg = 10.0;
     double maxCameraHeightM = 4.0;
     double farthestM = 20.0;
     GroundJudge judge = GroundJudge::Height;
@@ -58,8 +59,14 @@ struct GroundParams {
         v(&GroundParams::houghVotes, Spec<int>("ground.hough_votes").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.profile_fit", {"hough"}).label("Hough votes")
               .help("Edge points a line needs in the Hough transform to be a road-profile candidate.").range(2, 10000));
         v(&GroundParams::fitRoll, Spec<bool>("ground.fit_roll").appliesWhen("ground.enabled", {"true"}).label("Fit camera roll")
-              .help("Refit the road profile as a plane in disparity space (disparity = s1 row + s0 + s2 column), so a rolled "
-                    "camera's ground, whose disparity rises across each row, is classed road from one edge to the other."));
+              .help("Refit the road profile as a plane in disparity space (disparity = s1 row + s0 + s2 (column - the middle "
+                    "column)), so a rolled camera's ground, whose disparity rises across each row, is classed road from one edge "
+                    "to the other. Kept only where it fits more of the ground than the line on both sides of the image."));
+        v(&GroundParams::maxRollDeg, Spec<double>("ground.max_roll_deg").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.fit_roll", {"true"})
+              .label("Largest camera roll").unit("deg")
+              .help("The largest roll of the camera about its axis the ground fit accepts; a tilt beyond it is taken for "
+                    "something else than the ground (the foot of a wall) and the profile stays level.")
+              .range(0.0, 45.0).step(0.5));
         v(&GroundParams::minSlope, Spec<double>("ground.min_slope").appliesWhen("ground.enabled", {"true"}).label("Minimum profile slope").unit("px/row")
               .help("T_s: the road profile must grow by at least this much disparity per image row (top-left to bottom-right).")
               .range(0.0, 10.0).step(0.005));

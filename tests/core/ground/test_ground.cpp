@@ -258,6 +258,47 @@ TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
     RecordProperty("ground_as_road_line_only", std::to_string(shareRoad(line)));
 }
 
+TEST(RoadProfile, AWallBesideALevelGroundTiltsNothing) {
+    // A level camera, the ground below the horizon at row 120 and, right of the middle, a wall along the flight
+    // path 2 m to the side: its disparity B (x - cx) / X grows across the columns and stays constant up each one
+    // (a plane in disparity space of the roll term's form), from its foot on the ground up to the top. The roll
+    // fit must not take the wall for a rolled ground, and no wall pixel above the judge's band may be called road.
+    const int w = 400, h = 300;
+    const double b = 0.5, height = 1.6, v0 = 120, s1 = b / height, cx = 0.5 * (w - 1), wallX = 2.0;
+    cv::Mat d(h, w, CV_32F), valid(h, w, CV_8U, cv::Scalar(255)), aboveFoot(h, w, CV_8U, cv::Scalar(0));
+    cv::RNG rng(5);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double ground = s1 * (y - v0), wall = x > cx ? b * (x - cx) / wallX : 0;
+            const double foot = v0 + wall / s1;  // the row where the ground has the wall's disparity
+            float value = ground < 0.5 ? 4.0f : static_cast<float>(ground);
+            if (wall >= 0.5 && y < foot) {
+                value = static_cast<float>(wall);
+                // Higher above its foot than the height judge's band (road height + the height 0.5 px of disparity
+                // noise makes at this depth) and 5 cm more.
+                if ((foot - y) * b / wall > 0.25 + (b / s1) * 0.5 / wall + 0.05) aboveFoot.at<std::uint8_t>(y, x) = 255;
+            }
+            if (rng.uniform(0.0, 1.0) < 0.05) {  // salt noise (not judged)
+                value = static_cast<float>(rng.uniform(0.5, 120.0));
+                aboveFoot.at<std::uint8_t>(y, x) = 0;
+            }
+            d.at<float>(y, x) = value;
+        }
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
+    ASSERT_TRUE(profile.has_value());
+    EXPECT_LT(std::abs(profile->s2) * (w - 1), 0.2);  // under 0.2 px across the image
+    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, 500 * b / 20.0, ground::GroundParams{});
+    int wallPixels = 0, wallRoad = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (aboveFoot.at<std::uint8_t>(y, x) && d.at<float>(y, x) >= 500 * b / 20.0) {
+                ++wallPixels;
+                wallRoad += classes.at<std::uint8_t>(y, x) == ground::kRoad;
+            }
+    ASSERT_GT(wallPixels, 1000);
+    EXPECT_EQ(wallRoad, 0);
+}
+
 TEST(RoadProfile, ALevelCameraGetsNoRoll) {
     cv::Mat d, valid;
     street(d, valid, 120);
