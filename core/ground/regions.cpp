@@ -30,12 +30,13 @@ float percentile95(std::vector<float>& values) {
 /// Clears the obstacle pixels above the flight level; returns how many.
 int clearAboveFlightLevel(cv::Mat& obstacles, const cv::Mat& disparity, double baselineM, const FlightLevel& level, double clearanceM) {
     int cleared = 0;
+    const double highest = std::max(level.horizonAt(0), level.horizonAt(obstacles.cols - 1));  // the horizon's lowest row index
     for (int y = 0; y < obstacles.rows; ++y) {
-        if (!(level.horizonRow > y)) continue;  // at or below the horizon: at the flight level or under it
+        if (!(highest > y)) continue;  // at or below the horizon everywhere: at the flight level or under it
         std::uint8_t* o = obstacles.ptr<std::uint8_t>(y);
         const float* d = disparity.ptr<float>(y);
         for (int x = 0; x < obstacles.cols; ++x)
-            if (o[x] && aboveFlightLevel(level, clearanceM, baselineM, y, d[x])) {
+            if (o[x] && aboveFlightLevel(level, clearanceM, baselineM, y, x, d[x])) {
                 o[x] = 0;
                 ++cleared;
             }
@@ -58,8 +59,9 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
     if (width <= 0 || !(level.groundSlope > 0) || !(fB > 0) || !(tOf > 0)) return std::nullopt;
     bool groundSeen = false;
     int run = 0, runStart = -1;
+    const double horizon = level.horizonAt(0.5 * (u1 + u2 - 1));  // in the grid's middle column
     for (int y = classes.rows - 1; y >= 0; --y) {
-        const double groundDisparity = level.groundSlope * (y - level.horizonRow);
+        const double groundDisparity = level.groundSlope * (y - horizon);
         if (!(groundDisparity >= tOf)) break;  // the ground of this row and above is beyond z_f (or above the horizon)
         const std::uint8_t* c = classes.ptr<std::uint8_t>(y);
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
@@ -74,7 +76,7 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
             run = 0;
         } else if (groundSeen && unmatched >= kUnmatchedShare * width && obstacle <= kObstacleShare * width) {
             if (run++ == 0) runStart = y;
-            if (run >= kHiddenRows) return fB / (level.groundSlope * (runStart - level.horizonRow));
+            if (run >= kHiddenRows) return fB / (level.groundSlope * (runStart - horizon));
         } else {
             run = 0;
         }
@@ -89,10 +91,14 @@ std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double fo
     return FlightLevel{horizonRow, disparityNoisePx};
 }
 
-std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx) {
+std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx, double s2, double x0) {
     if (!(s1 > 0)) return std::nullopt;
     auto level = flightLevelAt(-s0 / s1, cy, focalPx, disparityNoisePx);
-    if (level) level->groundSlope = s1;
+    if (level) {
+        level->groundSlope = s1;
+        level->horizonSlope = std::isfinite(s2) ? -s2 / s1 : 0.0;
+        level->horizonColumn = x0;
+    }
     return level;
 }
 

@@ -69,16 +69,19 @@ std::uint16_t sectorDistanceCm(double metres, std::uint16_t maxCm);
 /// Where the flight level is in this frame: the horizon row (where the ground's disparity reaches 0, from the road
 /// profile or the ground plane) and the matching noise the heights allow for.
 struct FlightLevel {
-    double horizonRow = 0;
+    double horizonRow = 0;  ///< in column horizonColumn
     double disparityNoisePx = 0;
     double groundSlope = 0;  ///< the road profile's s1 (px of disparity per row), 0 when only the horizon is known
+    double horizonSlope = 0;   ///< rows per column: a rolled camera's horizon, -s2 / s1 of the road profile
+    double horizonColumn = 0;  ///< the column horizonRow is in (the road profile's x0)
+    double horizonAt(double column) const { return horizonRow + horizonSlope * (column - horizonColumn); }
 };
 
-/// A pixel at row y with disparity d is (y_h - y) B / d above the camera; it is above the flight level when that
-/// height, with d raised by the matching noise (far points stay in), exceeds the clearance. A disparity or
+/// A pixel at (row y, column x) with disparity d is (y_h(x) - y) B / d above the camera; it is above the flight level
+/// when that height, with d raised by the matching noise (far points stay in), exceeds the clearance. A disparity or
 /// baseline that is not a positive number is never above (never drop what cannot be placed).
-inline bool aboveFlightLevel(const FlightLevel& level, double clearanceM, double baselineM, int row, float disparity) {
-    const double rise = (level.horizonRow - row) * baselineM;  // height above the camera times d
+inline bool aboveFlightLevel(const FlightLevel& level, double clearanceM, double baselineM, int row, int column, float disparity) {
+    const double rise = (level.horizonAt(column) - row) * baselineM;  // height above the camera times d
     return rise > 0 && disparity > 0 && rise > clearanceM * (disparity + level.disparityNoisePx);
 }
 
@@ -97,7 +100,9 @@ struct Regions {
 /// The flight level of a road profile d = s0 + s1 y: its horizon row is -s0 / s1. None when the profile has no
 /// horizon (s1 not positive) or puts it more than 45 deg of pitch from the principal row cy (not a ground a flying
 /// camera sees; heights from it would be wrong, and wrong on the unsafe side as often as not).
-std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx);
+/// With a roll term (the profile's s2, from column x0) the horizon tilts: -s2 / s1 rows per column.
+std::optional<FlightLevel> flightLevelOf(double s0, double s1, double cy, double focalPx, double disparityNoisePx, double s2 = 0,
+                                         double x0 = 0);
 /// The same for a horizon row already known (a fitted ground plane's).
 std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double focalPx, double disparityNoisePx);
 

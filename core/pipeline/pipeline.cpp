@@ -300,7 +300,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         timer.lap(Stage::Classify);
         const ground::ViewGeometry view{disparity.cols, r.focalPx, r.baselineM, r.principalPx.x, cfg.ground.farthestM};
         const auto level = r.roadProfile ? ground::flightLevelOf(r.roadProfile->s0, r.roadProfile->s1, r.principalPx.y, r.focalPx,
-                                                                 cfg.ground.disparityNoisePx)
+                                                                 cfg.ground.disparityNoisePx, r.roadProfile->s2, r.roadProfile->x0)
                                          : std::nullopt;
         r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid, level);
         if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, r.index, r.timestampS);

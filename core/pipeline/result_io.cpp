@@ -31,7 +31,8 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
     nlohmann::json regions = nlohmann::json::array(), sectors = nullptr, waypoint = nullptr, flightLevel = nullptr;
     if (r.regions) {
         if (r.regions->flightLevel)
-            flightLevel = {{"horizon_row", r.regions->flightLevel->horizonRow}, {"above_px", r.regions->aboveFlightLevelPx}};
+            flightLevel = {{"horizon_row", r.regions->flightLevel->horizonRow}, {"horizon_slope", r.regions->flightLevel->horizonSlope},
+                           {"above_px", r.regions->aboveFlightLevelPx}};
         auto corners = [](const ground::Trapezoid& t) {
             return nlohmann::json::array({{t.frontLeft.x, t.frontLeft.y}, {t.frontRight.x, t.frontRight.y}, {t.rearRight.x, t.rearRight.y},
                                           {t.rearLeft.x, t.rearLeft.y}});

@@ -98,15 +98,16 @@ QImage classImage(const pipeline::FrameResult& r) {
         for (int x = 0; x < base.width(); ++x) {
             const int g = qGray(line[x]);
             if (c[x] == ground::kRoad) line[x] = qRgb(g / 2, 128 + g / 2, g / 2);
-            else if (c[x] == ground::kObstacle && d && ground::aboveFlightLevel(*level, r.regions->clearanceAboveM, r.baselineM, y, d[x]))
+            else if (c[x] == ground::kObstacle && d && ground::aboveFlightLevel(*level, r.regions->clearanceAboveM, r.baselineM, y, x, d[x]))
                 line[x] = qRgb(96 + g / 3, g / 3, 128 + g / 2);
             else if (c[x] == ground::kObstacle) line[x] = qRgb(128 + g / 2, g / 3, g / 3);
         }
     }
-    if (level && level->horizonRow >= 0 && level->horizonRow < base.height()) {
+    const double leftRow = level ? level->horizonAt(0) : -1, rightRow = level ? level->horizonAt(base.width() - 1) : -1;
+    if (level && std::max(leftRow, rightRow) >= 0 && std::min(leftRow, rightRow) < base.height()) {
         QPainter p(&base);
         p.setPen(QPen(QColor(200, 120, 255), std::max(1, base.height() / 240), Qt::DashLine));
-        p.drawLine(QPointF(0, level->horizonRow), QPointF(base.width(), level->horizonRow));
+        p.drawLine(QPointF(0, leftRow), QPointF(base.width() - 1, rightRow));  // tilted by the camera's roll
     }
     return base;
 }

@@ -725,6 +725,29 @@ TEST(Regions, ObstaclesAboveTheFlightLevelDoNotBlock) {
     EXPECT_EQ(ground::buildRegions(classes, disparity, broken, p, 0, {}, level).aboveFlightLevelPx, 0);
 }
 
+TEST(Regions, TheFlightLevelFollowsARolledHorizon) {
+    // The road profile of a rolled camera: s1 0.08, s2 -0.008 px per column from x0 159.5, horizon row 120 there,
+    // so the horizon runs from row 104 at the left edge to row 136 at the right (0.1 rows per column). A band of
+    // obstacle at 10 m (d = 3.36 px) over rows 96-100: on the right it is 1.2-1.4 m above the camera (left out at
+    // 1 m), on the left 0.1-0.3 m (it stays and blocks); with a level horizon at row 120 all of it would stay.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    const auto rolled = ground::flightLevelOf(-0.08 * 120, 0.08, 120.0, 280.0, 0.5, -0.008, 159.5);
+    ASSERT_TRUE(rolled);
+    EXPECT_NEAR(rolled->horizonAt(0), 104.05, 1e-9);
+    EXPECT_NEAR(rolled->horizonAt(319), 135.95, 1e-9);
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), disparity(240, 320, CV_32F, cv::Scalar(3.36f));
+    classes(cv::Rect(0, 96, 320, 5)).setTo(ground::kObstacle);
+    ground::RegionParams p;
+    p.minSizeM = 0;
+    const auto r = ground::buildRegions(classes, disparity, v, p, 0, {}, rolled);
+    EXPECT_TRUE(r.grids.front().blocked);
+    EXPECT_FALSE(r.grids.back().blocked);
+    EXPECT_GT(r.aboveFlightLevelPx, 0);
+    EXPECT_LT(r.aboveFlightLevelPx, 320 * 5);
+    const auto level = ground::flightLevelOf(-0.08 * 120, 0.08, 120.0, 280.0, 0.5);
+    EXPECT_EQ(ground::buildRegions(classes, disparity, v, p, 0, {}, level).aboveFlightLevelPx, 0);
+}
+
 TEST(Regions, MatchingNoiseKeepsFarPointsAtTheFlightLevel) {
     // At 15 m (d = 2.24 px) rows 90-100 are 1.18-1.61 m above the camera by their disparity alone; raised by 0.5 px
     // of matching noise rows 98-100 come out under 1 m and stay in (a far height is uncertain: never drop it on a
