@@ -214,6 +214,25 @@ TEST(RoadProfile, DensestFitHoldsUnderFacadesAndNoiseAndFollowsPitch) {
     }
 }
 
+namespace {
+
+/// Of the pixels set in `judged` and nearer than z_f (disparity at least tOf), how many there are and how many the
+/// height judge calls road.
+std::pair<int, int> roadAmong(const cv::Mat& judged, const cv::Mat& d, const cv::Mat& valid, const std::optional<ground::RoadProfile>& profile,
+                              double baselineM, double tOf) {
+    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, baselineM, tOf, ground::GroundParams{});
+    int n = 0, road = 0;
+    for (int y = 0; y < d.rows; ++y)
+        for (int x = 0; x < d.cols; ++x)
+            if (judged.at<std::uint8_t>(y, x) && d.at<float>(y, x) >= tOf) {
+                ++n;
+                road += classes.at<std::uint8_t>(y, x) == ground::kRoad;
+            }
+    return {n, road};
+}
+
+}  // namespace
+
 TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
     // The street's ground seen by a camera rolled about 7 degrees: its disparity rises by s2 per column across
     // each row (2 px from one edge of a row to the other at 400 px), the facade stays as it was.
@@ -231,14 +250,7 @@ TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
             d.at<float>(y, x) = value;
         }
     const auto shareRoad = [&](const std::optional<ground::RoadProfile>& profile) {
-        const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, 500 * b / 20.0, ground::GroundParams{});
-        int n = 0, road = 0;
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                if (isGround.at<std::uint8_t>(y, x) && d.at<float>(y, x) >= 500 * b / 20.0) {
-                    ++n;
-                    road += classes.at<std::uint8_t>(y, x) == ground::kRoad;
-                }
+        const auto [n, road] = roadAmong(isGround, d, valid, profile, b, 500 * b / 20.0);
         return static_cast<double>(road) / n;
     };
     const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
@@ -287,14 +299,7 @@ TEST(RoadProfile, AWallBesideALevelGroundTiltsNothing) {
     const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 127), d, valid, ground::GroundParams{});
     ASSERT_TRUE(profile.has_value());
     EXPECT_LT(std::abs(profile->s2) * (w - 1), 0.2);  // under 0.2 px across the image
-    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, 500 * b / 20.0, ground::GroundParams{});
-    int wallPixels = 0, wallRoad = 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            if (aboveFoot.at<std::uint8_t>(y, x) && d.at<float>(y, x) >= 500 * b / 20.0) {
-                ++wallPixels;
-                wallRoad += classes.at<std::uint8_t>(y, x) == ground::kRoad;
-            }
+    const auto [wallPixels, wallRoad] = roadAmong(aboveFoot, d, valid, profile, b, 500 * b / 20.0);
     ASSERT_GT(wallPixels, 1000);
     EXPECT_EQ(wallRoad, 0);
 }
