@@ -165,7 +165,10 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
 RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, double maxRollDeg) {
     RoadProfile fit = line;
     fit.x0 = 0.5 * (disparity.cols - 1);
-    const double maxRoll = line.s1 * std::tan(std::clamp(maxRollDeg, 0.0, 45.0) * CV_PI / 180.0);
+    // tan rounded to 1e-9: libm's last bit may differ between the desk's x86 and the drone's ARM (FMA or not), and
+    // the drone must compute what the desk does (the reach below places samples in histogram bins).
+    const double tanMax = std::round(std::tan(std::clamp(maxRollDeg, 0.0, 45.0) * CV_PI / 180.0) * 1e9) / 1e9;
+    const double maxRoll = line.s1 * tanMax;
     if (!(maxRoll > 0)) return line;
     // The pixels below the line's horizon, read once: u = x - x0 and their disparity less the line's in their row.
     struct Sample {
