@@ -245,23 +245,21 @@ private:
     static HWY_INLINE auto hi(V v) { return hn::PromoteTo(D16(), hn::UpperHalf(hn::Half<DT>(), v)); }
 #endif
 
-    /// The 16-bit sum of three or four (kFour) blocks of path values, plus what `sum` holds (kAdd), stored at `sum`.
-    template <bool kAdd, bool kFour, class V>
+    /// The 16-bit sum of kCount (1, 3 or 4) blocks of path values a, b, c, e (the first kCount of them), plus what
+    /// `sum` holds (kAdd), stored at `sum` (`lanes`: a vector of sums).
+    template <bool kAdd, int kCount, class V>
     static HWY_INLINE void storeSum(V a, V b, V c, V e, std::uint16_t* sum, int lanes) {
+        static_assert(kCount == 1 || kCount == 3 || kCount == 4);
         const D16 d;
-        if constexpr (kBytes && !kSplit) {
+        if constexpr (kSplit) {
 #if HWY_TARGET != HWY_SCALAR
-            auto total = hn::Add(hn::Add(hn::PromoteTo(d, a), hn::PromoteTo(d, b)), hn::PromoteTo(d, c));
-            if constexpr (kFour) total = hn::Add(total, hn::PromoteTo(d, e));
-            if constexpr (kAdd) total = hn::Add(total, hn::LoadU(d, sum));
-            hn::StoreU(total, d, sum);
-            (void)lanes;
-#endif
-        } else if constexpr (kSplit) {
-#if HWY_TARGET != HWY_SCALAR
-            auto lower = hn::Add(hn::Add(lo(a), lo(b)), lo(c));
-            auto upper = hn::Add(hn::Add(hi(a), hi(b)), hi(c));
-            if constexpr (kFour) {
+            // Byte vectors as wide as the sums': each widens into a lower and an upper vector of sums.
+            auto lower = lo(a), upper = hi(a);
+            if constexpr (kCount >= 3) {
+                lower = hn::Add(hn::Add(lower, lo(b)), lo(c));
+                upper = hn::Add(hn::Add(upper, hi(b)), hi(c));
+            }
+            if constexpr (kCount == 4) {
                 lower = hn::Add(lower, lo(e));
                 upper = hn::Add(upper, hi(e));
             }
@@ -271,15 +269,23 @@ private:
             }
             hn::StoreU(lower, d, sum);
             hn::StoreU(upper, d, sum + lanes);
-#else
-            (void)lanes;
 #endif
         } else {
-            auto total = hn::Add(hn::Add(a, b), c);
-            if constexpr (kFour) total = hn::Add(total, e);
+            // One vector of sums per block: half-width bytes widened, or the 16-bit values themselves.
+            auto total = wide(a);
+            if constexpr (kCount >= 3) total = hn::Add(hn::Add(total, wide(b)), wide(c));
+            if constexpr (kCount == 4) total = hn::Add(total, wide(e));
             if constexpr (kAdd) total = hn::Add(total, hn::LoadU(d, sum));
             hn::StoreU(total, d, sum);
         }
+        (void)lanes;
+    }
+
+    /// Path values as 16-bit sums where a vector of them is as wide in lanes (half-width bytes, or 16 bits).
+    template <class V>
+    static HWY_INLINE auto wide(V v) {
+        if constexpr (kBytes) return hn::PromoteTo(D16(), v);
+        else return v;
     }
 
     /// The steps of the three vertical paths and (kWithLeft) the one from the left into an inner pixel x (all
@@ -324,7 +330,7 @@ private:
             min1 = hn::Min(min1, L1);
             min2 = hn::Min(min2, L2);
             if constexpr (kWithLeft) min3 = hn::Min(min3, L3);
-            storeSum<kAdd, kWithLeft>(L0, L1, L2, L3, sum + k, lanes);
+            storeSum<kAdd, kWithLeft ? 4 : 3>(L0, L1, L2, L3, sum + k, lanes);
         }
         m_verticalMin[0][m_flip][xs] = minValue(min0);
         m_verticalMin[1][m_flip][xs] = minValue(min1);
@@ -336,46 +342,24 @@ private:
     /// `minPrev` and the step's P2 (kLinked; otherwise the path starts here, L = C), writes L to `out` (lanes past
     /// D hold the maximum) and sets the sum to it or adds it (kAdd). Returns min_k L. In bytes every value is
     /// exact: min_j L <= census bits, so minPrev + P2' <= 255, and the saturated predecessor terms only ever lose
-    /// to that jump. (One pass per path: a fused pass over all paths of a pixel measured no faster in 16 bits.)
+    /// to that jump. (For the path from the right and the pixels jointSteps does not take: the row's ends, the first
+    /// row, the 4-path set.)
     template <bool kLinked, bool kAdd>
     HWY_INLINE std::uint16_t stepInto(const T* cost, const T* prev, std::uint16_t minPrev, int p2, T* out, std::uint16_t* sum) const {
         const DT dt;
-        const D16 d;
         const auto vP1 = hn::Set(dt, static_cast<T>(m_job.p1));
         const auto jump = hn::Set(dt, static_cast<T>(minPrev + p2));
         const auto vMinPrev = hn::Set(dt, static_cast<T>(minPrev));
-        auto vmin = hn::Set(d, kMax);
-        const int Dp = m_Dp, lanesT = m_lanesT;  // (as in jointSteps)
-        [[maybe_unused]] const int lanes = m_lanes;
+        auto vmin = hn::Set(dt, kMaxT);
+        const int Dp = m_Dp, lanesT = m_lanesT, lanes = m_lanes;  // (as in jointSteps)
         for (int k = 0; k < Dp; k += lanesT) {
             auto L = hn::LoadU(dt, cost + k);
             if constexpr (kLinked) L = pathValues(L, prev + k, vP1, jump, vMinPrev);
             hn::StoreU(L, dt, out + k);
-            if constexpr (kBytes && !kSplit) {
-#if HWY_TARGET != HWY_SCALAR
-                // Widened to 16 bits for the sum (lanes past D hold 255 there, never searched).
-                auto wide = hn::PromoteTo(d, L);
-                vmin = hn::Min(vmin, wide);
-                if constexpr (kAdd) wide = hn::Add(hn::LoadU(d, sum + k), wide);
-                hn::StoreU(wide, d, sum + k);
-#endif
-            } else if constexpr (kSplit) {
-#if HWY_TARGET != HWY_SCALAR
-                auto lower = lo(L), upper = hi(L);
-                vmin = hn::Min(vmin, hn::Min(lower, upper));
-                if constexpr (kAdd) {
-                    lower = hn::Add(hn::LoadU(d, sum + k), lower);
-                    upper = hn::Add(hn::LoadU(d, sum + k + lanes), upper);
-                }
-                hn::StoreU(lower, d, sum + k);
-                hn::StoreU(upper, d, sum + k + lanes);
-#endif
-            } else {
-                hn::StoreU(kAdd ? hn::Add(hn::LoadU(d, sum + k), L) : L, d, sum + k);
-                vmin = hn::Min(vmin, L);
-            }
+            vmin = hn::Min(vmin, L);
+            storeSum<kAdd, 1>(L, L, L, L, sum + k, lanes);
         }
-        return minLane(vmin);
+        return minValue(vmin);
     }
 
     /// stepInto with the start of a path (prev == null) and the first path into the sum picked at run time.
