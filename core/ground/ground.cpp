@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <opencv2/imgproc.hpp>
 
 namespace parallax::ground {
@@ -38,15 +39,22 @@ cv::Mat uDisparity(const cv::Mat& disparity, const cv::Mat& valid, int maxDispar
 
 namespace {
 
-/// Weighted sums for a least-squares line d = s1 y + s0.
+/// Weighted sums for a least-squares line d = slope t + intercept (t: a row for the profile, a column offset for
+/// its roll term).
 struct LineSums {
-    double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
-    void add(double w, double y, double d) {
+    double sw = 0, sy = 0, sx = 0, syy = 0, sxy = 0;  // w, w t, w d, w t^2, w t d
+    void add(double w, double t, double d) {
         sw += w;
-        sy += w * y;
+        sy += w * t;
         sx += w * d;
-        syy += w * y * y;
-        sxy += w * y * d;
+        syy += w * t * t;
+        sxy += w * t * d;
+    }
+    double det() const { return sw * syy - sy * sy; }
+    /// The line's slope and intercept; det() must not be 0.
+    std::pair<double, double> line() const {
+        const double slope = (sw * sxy - sy * sx) / det();
+        return {slope, (sx - slope * sy) / sw};
     }
 };
 
@@ -134,11 +142,9 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
                 if (std::abs(r) < 1) tukey.add(q.weight * (1 - r * r) * (1 - r * r), q.row, q.disparity);
             }
             const LineSums& used = estimate == RowEstimate::Farthest && tukey.sw >= 10 ? tukey : plain;
-            const double sw = used.sw, sy = used.sy, sx = used.sx, syy = used.syy, sxy = used.sxy;
-            const double det = sw * syy - sy * sy;
-            if (sw < 10 || std::abs(det) < 1e-9) return fit;
-            const double r1 = (sw * sxy - sy * sx) / det;
-            fit = {r1, (sx - r1 * sy) / sw};
+            if (used.sw < 10 || std::abs(used.det()) < 1e-9) return fit;
+            const auto [s1, s0] = used.line();
+            fit = {s1, s0};
         }
     }
     return fit;
@@ -215,30 +221,26 @@ RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, 
     for (const cv::Point2d& o : offsets) intercepts.push_back(o.y - fit.s2 * o.x);
     std::nth_element(intercepts.begin(), intercepts.begin() + static_cast<std::ptrdiff_t>(intercepts.size() / 2), intercepts.end());
     double offset = intercepts[intercepts.size() / 2];  // the plane's disparity less the line's at u = 0
-    double sw = 0, su = 0, suu = 0, left = 0;
+    LineSums sums;     // of the residual against u, Tukey-weighted
+    double left = 0;  // the weight left of x0
     for (const double band : {1.5, 1.0, 1.0}) {
-        double sr = 0, sur = 0;  // with sw, su, suu: weighted sums of u and of the residual r
-        sw = su = suu = left = 0;
+        sums = {};
+        left = 0;
         for (const Sample& q : samples) {
             const double e = (q.residual - offset - fit.s2 * q.u) / band;
             if (!(std::abs(e) < 1)) continue;
             const double w = (1 - e * e) * (1 - e * e);
-            sw += w;
-            su += w * q.u;
-            suu += w * q.u * q.u;
-            sr += w * q.residual;
-            sur += w * q.u * q.residual;
+            sums.add(w, q.u, q.residual);
             if (q.u < 0) left += w;
         }
-        const double det = sw * suu - su * su;
-        if (sw < 50 || !(det > 0)) return line;
-        const double s2 = (sw * sur - su * sr) / det;
-        offset = (sr - s2 * su) / sw;
+        if (sums.sw < 50 || !(sums.det() > 0)) return line;
+        const auto [s2, intercept] = sums.line();
+        offset = intercept;
         if (!std::isfinite(s2) || !std::isfinite(offset)) return line;
         fit.s2 = std::clamp(s2, -maxRoll, maxRoll);
     }
     fit.s0 = line.s0 + offset;
-    const double spread2 = suu / sw - (su / sw) * (su / sw), sixth = disparity.cols / 6.0;
+    const double sw = sums.sw, meanU = sums.sy / sw, spread2 = sums.syy / sw - meanU * meanU, sixth = disparity.cols / 6.0;
     if (std::abs(fit.s2) >= maxRoll || spread2 < sixth * sixth || left < 0.2 * sw || left > 0.8 * sw) return line;
     // The plane tilts the line's ground about the middle column; it does not move it. The line may lie below the middle
     // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0, not above it:
