@@ -1,6 +1,7 @@
 // parallax-cli eval: disparity accuracy against ground truth, one pair or a dataset manifest.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -17,7 +18,7 @@ namespace parallax::cli {
 namespace {
 
 struct EvalOptions {
-    std::string left, right, gt, mask, config, dataset, root, json, markdown;
+    std::string left, right, gt, mask, config, dataset, root, json, markdown, images;
     double scale = 0;
     bool scaleGiven = false;
     std::vector<std::string> sets;
@@ -176,19 +177,24 @@ int evalCommand(const EvalOptions& o) {
     if (o.scaleGiven && !(std::isfinite(o.scale) && o.scale >= 1e-6 && o.scale <= 1e6))
         return failUsage("--scale " + text::formatDouble(o.scale) + ": must be a positive number (disparity = value / scale)");
 
+    if (!o.images.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.images, ec);
+        if (ec || !std::filesystem::is_directory(o.images)) return fail("--images " + o.images + ": cannot create the folder (" + ec.message() + ")");
+    }
     std::vector<pipeline::EvalRow> rows;
     if (!o.dataset.empty()) {
         auto ds = eval::loadDataset(o.dataset, o.root);
         if (!ds) return fail(ds.error());
         const std::string list = o.matchers.empty() ? "sad,census,sgm,bm,sgbm" : o.matchers;
-        auto r = pipeline::evaluateDataset(*ds, cfg, text::split(list, ','), o.runs);
+        auto r = pipeline::evaluateDataset(*ds, cfg, text::split(list, ','), o.runs, o.images);
         if (!r) return fail(r.error());
         rows = std::move(*r);
     } else {
         if (o.left.empty() || o.right.empty() || o.gt.empty()) return failUsage("give --left, --right and --gt, or --dataset MANIFEST");
         const auto names = o.matchers.empty() ? std::vector<std::string>{} : text::split(o.matchers, ',');
         auto runOne = [&](const config::PipelineConfig& c) -> int {
-            auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scaleGiven ? o.scale : 0.0}, c, o.runs);
+            auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scaleGiven ? o.scale : 0.0}, c, o.runs, o.images);
             if (!r) return fail(r.error());
             rows.push_back(std::move(*r));
             return kExitOk;
@@ -242,6 +248,8 @@ Handler addEvalCommand(CLI::App& app) {
     cmd->add_option("--runs", o->runs, "Repeat matching for a steadier time")->check(CLI::Range(1, 100));
     cmd->add_option("--json", o->json, "Write every row as JSON to this file");
     cmd->add_option("--markdown", o->markdown, "Write the table as markdown (docs/quality.md)");
+    cmd->add_option("--images", o->images, "Write SCENE_MATCHER_disparity.png (false colour, black = none) and SCENE_MATCHER_error.png "
+                                           "(green within 2 px, red wrong, blue none, grey no truth) into this folder");
     return [o] { return evalCommand(*o); };
 }
 

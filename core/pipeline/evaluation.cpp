@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/image_header.hpp"
 #include "config/registry.hpp"
 #include "eval/ground_truth.hpp"
 #include "pipeline/clip_score.hpp"
+#include "stereo/disparity_colormap.hpp"
 #include "stereo/matcher.hpp"
 
 namespace parallax::pipeline {
@@ -46,7 +48,24 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
 
 }  // namespace
 
-Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs) {
+cv::Mat errorMap(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& leftGrey) {
+    cv::Mat out(groundTruth.size(), CV_8UC3);
+    for (int y = 0; y < out.rows; ++y) {
+        const float* d = disparity.ptr<float>(y);
+        const float* t = groundTruth.ptr<float>(y);
+        const std::uint8_t* g = leftGrey.ptr<std::uint8_t>(y);
+        auto* o = out.ptr<cv::Vec3b>(y);
+        for (int x = 0; x < out.cols; ++x) {
+            if (!std::isfinite(t[x])) o[x] = cv::Vec3b::all(static_cast<std::uint8_t>(g[x] / 3));
+            else if (!std::isfinite(d[x])) o[x] = {255, 64, 0};                                  // none: blue (BGR)
+            else if (std::abs(d[x] - t[x]) > eval::kBadThresholds[2]) o[x] = {0, 0, 255};        // wrong: red
+            else o[x] = {0, 160, 0};                                                              // right: green
+        }
+    }
+    return out;
+}
+
+Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs, const std::string& imagesDir) {
     auto left = readGrey(pair.left);
     if (!left) return left.status();
     auto right = readGrey(pair.right);
@@ -81,7 +100,13 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     row.minDisparity = config.stereo.minDisparity;
     row.numDisparities = config.stereo.numDisparities;
     row.ms = times[times.size() / 2];
-    row.metrics = eval::evaluate(out.toFloat(), *gt, mask);
+    const cv::Mat disparityPx = out.toFloat();
+    row.metrics = eval::evaluate(disparityPx, *gt, mask);
+    if (!imagesDir.empty()) {
+        const std::string base = imagesDir + "/" + pair.name + "_" + row.matcher;
+        if (!cv::imwrite(base + "_disparity.png", stereo::colorizeDisparity(out))) return Status::error(base + "_disparity.png: cannot write");
+        if (!cv::imwrite(base + "_error.png", errorMap(disparityPx, *gt, *left))) return Status::error(base + "_error.png: cannot write");
+    }
     if (!pair.calibration.empty()) {
         auto truth = scoreAgainstDerivedTruth(pair, *gt, config);
         if (!truth) return truth.status();
@@ -91,7 +116,7 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
 }
 
 Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const config::PipelineConfig& config,
-                                             const std::vector<std::string>& matchers, int runs) {
+                                             const std::vector<std::string>& matchers, int runs, const std::string& imagesDir) {
     std::vector<EvalRow> rows;
     for (const auto& scene : dataset.scenes) {
         for (const auto& name : matchers) {
@@ -100,7 +125,7 @@ Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const
             if (Status s = reg.set(c, "stereo.algorithm", param::Value{name}); !s) return s;
             c.stereo.minDisparity = scene.minDisparity;
             c.stereo.numDisparities = scene.numDisparities;
-            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration, scene.classes}, c, runs);
+            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration, scene.classes}, c, runs, imagesDir);
             if (!row) return row.status();
             rows.push_back(std::move(*row));
         }

@@ -30,6 +30,16 @@ inline int subpixelDisparity16(int d, long long cm, long long c0, long long cp) 
     return d16;
 }
 
+/// The left-right check's second chance (refine.lr_subpixel_neighbour): the disparity index next to the winner k on the
+/// side the subpixel refinement moved it to (d16 against the integer disparity d; k itself when it did not move). With
+/// it a pixel passes when the right view agrees at either of the two right pixels its refined disparity lies between,
+/// as StereoSGBM's disp12MaxDiff does.
+inline int subpixelNeighbour(int k, int d, int d16) {
+    if (d16 > d * kDisparityScale) return k + 1;
+    if (d16 < d * kDisparityScale) return k - 1;
+    return k;
+}
+
 struct DisparityMap {
     cv::Mat disparity16;  ///< CV_16S, 1/16 px; kInvalidDisparity where invalid
     cv::Mat valid;        ///< CV_8U, 255 where disparity16 is valid

@@ -115,6 +115,14 @@ case "$case_name" in
     grep -qE "^pair +census +0\+24" out.txt || { cat out.txt; fail "no census row"; }
     grep -qE "^pair +bm +0\+24" out.txt || { cat out.txt; fail "no bm row"; }
     grep -q '"bad_2"' e.json || fail "JSON lacks bad_2"
+    # --images: the error map agrees with the table (the sample's truth covers every pixel): green = within 2 px.
+    run_expect 0 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm \
+      --matchers census --set stereo.num_disparities=24 --images imgs
+    [ -s imgs/pair_census_disparity.png ] || fail "no disparity image"
+    right=$(convert imgs/pair_census_error.png -fill white -opaque "rgb(0,160,0)" -fill black +opaque white -format "%[fx:100*mean]" info:)
+    none=$(convert imgs/pair_census_error.png -fill white -opaque "rgb(0,64,255)" -fill black +opaque white -format "%[fx:100*mean]" info:)
+    awk -v r="$right" -v n="$none" '/^pair +census/ {ok = (r + $6 > 99.9 && r + $6 < 100.1 && n - $8 > -0.1 && n - $8 < 0.1)} END {exit !ok}' out.txt \
+      || { cat out.txt; fail "error map: $right % right, $none % none, unlike the table"; }
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/missing.pfm
     expect_in "clip/missing.pfm: no such ground-truth file" out.txt
     run_expect 2 "$cli" eval --left clip/left/000000.png

@@ -48,6 +48,7 @@ struct MatchJob {
     bool partialLeftBorder = false;
     int uniqueness = 0;       ///< percent; 0 = off
     int lrMaxDiff = -1;       ///< px; < 0 = off
+    bool lrSubpixelNeighbour = false;  ///< the left-right check also accepts agreement at subpixelNeighbour
     bool subpixel = false;
     const std::uint32_t* texture = nullptr;  ///< per-pixel window sum of |dI/dx| (stride = width), or null
     std::uint32_t textureThreshold = 0;

@@ -350,18 +350,18 @@ private:
             const Best& b = m_best[static_cast<std::size_t>(x)];
             bool valid = b.unique;
             if (valid && j.texture && j.texture[static_cast<std::size_t>(y) * j.width + x] < j.textureThreshold) valid = false;
-            if (valid && j.lrMaxDiff >= 0) {
-                const int xr = x - j.minDisparity - b.k;
-                const int kr = static_cast<int>(m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + kRevPad)]);
-                if (std::abs(kr - b.k) > j.lrMaxDiff) valid = false;
-            }
-            if (!valid) {
-                out[x] = kInvalidDisparity;
-                continue;
-            }
             const int d = j.minDisparity + b.k;
             const bool refine = j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1;
-            out[x] = static_cast<std::int16_t>(refine ? subpixelDisparity16(d, b.cm, b.c0, b.cp) : d * kDisparityScale);
+            const int d16 = refine ? subpixelDisparity16(d, b.cm, b.c0, b.cp) : d * kDisparityScale;
+            if (valid && j.lrMaxDiff >= 0) {
+                // Both indices lie within this pixel's searched range, so this row's winners saw their right pixels.
+                auto agrees = [&](int k) {
+                    const int xr = x - j.minDisparity - k;
+                    return std::abs(static_cast<int>(m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + kRevPad)]) - k) <= j.lrMaxDiff;
+                };
+                if (!agrees(b.k) && !(j.lrSubpixelNeighbour && agrees(subpixelNeighbour(b.k, d, d16)))) valid = false;
+            }
+            out[x] = valid ? static_cast<std::int16_t>(d16) : kInvalidDisparity;
         }
     }
 

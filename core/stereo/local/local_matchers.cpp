@@ -67,6 +67,7 @@ public:
         job.numDisparities = m_stereo.numDisparities;
         job.uniqueness = m_refine.uniqueness;
         job.lrMaxDiff = m_refine.lrCheck;
+        job.lrSubpixelNeighbour = m_refine.lrSubpixelNeighbour;
         job.subpixel = m_refine.subpixel;
         job.partialLeftBorder = m_refine.partialLeftBorder;
         if (Status s = prepare(left, right, job); !s) return s;
@@ -250,6 +251,7 @@ private:
         s.partialLeftBorder = job.partialLeftBorder;
         s.uniqueness = job.uniqueness;
         s.lrMaxDiff = job.lrMaxDiff;
+        s.lrSubpixelNeighbour = job.lrSubpixelNeighbour;
         s.subpixel = job.subpixel;
         s.texture = job.texture;
         s.textureThreshold = job.textureThreshold;

@@ -519,15 +519,18 @@ private:
             const Best& b = m_best[static_cast<std::size_t>(x)];
             bool valid = b.unique;
             if (valid && j.texture && j.texture[static_cast<std::size_t>(y) * j.width + x] < j.textureThreshold) valid = false;
-            if (valid && lr) {
-                const int xr = x - j.minDisparity - b.k;
-                const int kr = m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + local::kReversedPad)];
-                if (std::abs(kr - b.k) > j.lrMaxDiff) valid = false;
-            }
-            if (!valid) continue;
             const int dd = j.minDisparity + b.k;
             const bool refine = j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1;
-            out[x] = static_cast<std::int16_t>(refine ? subpixelDisparity16(dd, b.cm, b.c0, b.cp) : dd * kDisparityScale);
+            const int d16 = refine ? subpixelDisparity16(dd, b.cm, b.c0, b.cp) : dd * kDisparityScale;
+            if (valid && lr) {
+                // Both indices lie within this pixel's searched range, so this row's winners saw their right pixels.
+                auto agrees = [&](int k) {
+                    const int xr = x - j.minDisparity - k;
+                    return std::abs(m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + local::kReversedPad)] - k) <= j.lrMaxDiff;
+                };
+                if (!agrees(b.k) && !(j.lrSubpixelNeighbour && agrees(subpixelNeighbour(b.k, dd, d16)))) valid = false;
+            }
+            if (valid) out[x] = static_cast<std::int16_t>(d16);
         }
     }
 

@@ -80,9 +80,8 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
                 }
             if (texture < refine.textureThreshold) valid = false;
         }
-        if (refine.lrCheck >= 0 && std::abs(rightK[static_cast<std::size_t>(x - dmin - best)] - best) > refine.lrCheck) valid = false;
-        if (!valid) continue;
         double d = (dmin + best) * 16.0;
+        int towards = best;  // the other integer disparity the refined one lies towards
         if (refine.subpixel && best > 0 && best < n - 1) {
             const long long cm = c[best - 1], cp = c[best + 1], denom = cm + cp - 2 * c[best];
             if (denom > 0) {
@@ -90,8 +89,14 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
                 const long long num = 8 * (cm - cp);
                 const long long q = (std::llabs(num) * 2 + denom) / (2 * denom);
                 d += static_cast<double>(num < 0 ? -q : q);
+                if (q > 0) towards = num < 0 ? best - 1 : best + 1;
             }
         }
+        // Left-right: the right view's winner must agree at the winner's right pixel, or (lrSubpixelNeighbour) at the
+        // other of the two right pixels the refined disparity lies between.
+        auto agrees = [&](int k) { return std::abs(rightK[static_cast<std::size_t>(x - dmin - k)] - k) <= refine.lrCheck; };
+        if (refine.lrCheck >= 0 && !agrees(best) && !(refine.lrSubpixelNeighbour && agrees(towards))) valid = false;
+        if (!valid) continue;
         out.at<std::int16_t>(y, x) = static_cast<std::int16_t>(d);
     }
 }

@@ -61,7 +61,7 @@ TEST(LocalMatchers, SadMatchesReferenceForRangesAndRefinements) {
     const auto [l, r] = shiftedPair({77, 43}, 9, 2);
     const stereo::RefineParams refinements[] = {refineOff(), {15, -1, false, 0, false}, {0, 1, false, 0, false}, {0, -1, true, 0, false},
                                                 {0, -1, false, 300, false}, {10, 0, true, 150, false}, {0, -1, false, 0, true},
-                                                {10, 1, true, 0, true}};
+                                                {10, 1, true, 0, true}, {10, 1, true, 0, true, 0, 1, true}, {0, 0, true, 0, false, 0, 1, true}};
     const std::pair<int, int> ranges[] = {{0, 1}, {0, 2}, {0, 16}, {0, 17}, {-5, 20}, {3, 33}, {0, 40}};
     for (const auto& [dmin, nd] : ranges)
         for (const auto& refine : refinements) {
@@ -69,7 +69,8 @@ TEST(LocalMatchers, SadMatchesReferenceForRangesAndRefinements) {
             const std::string what = "sad range " + std::to_string(dmin) + "+" + std::to_string(nd) + " uniq " +
                                      std::to_string(refine.uniqueness) + " lr " + std::to_string(refine.lrCheck) + " sub " +
                                      std::to_string(refine.subpixel) + " tex " + std::to_string(refine.textureThreshold) +
-                                     " border " + std::to_string(refine.partialLeftBorder);
+                                     " border " + std::to_string(refine.partialLeftBorder) + " lr neighbour " +
+                                     std::to_string(refine.lrSubpixelNeighbour);
             EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), what), 0);
         }
 }
@@ -165,10 +166,11 @@ TEST(LocalMatchers, RealSceneMatchesReference) {
     const cv::Rect crop(100, 90, 121, 87);  // odd size, textured region
     l = l(crop).clone();
     r = r(crop).clone();
-    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census}) {
-        ReferenceSettings s{cost, 7, 5, 0, 16, {10, 1, true, 0}};
-        EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "tsukuba"), 0);
-    }
+    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census})
+        for (bool neighbour : {false, true}) {
+            ReferenceSettings s{cost, 7, 5, 0, 16, {10, 1, true, 0, false, 0, 1, neighbour}};
+            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "tsukuba"), 0);
+        }
 }
 
 TEST(LocalMatchers, EverySimdTargetMatchesReference) {
@@ -179,7 +181,8 @@ TEST(LocalMatchers, EverySimdTargetMatchesReference) {
     const auto [l16, r16] = shiftedPair({67, 49}, 5, 12, CV_16UC1, 4095);
     const ReferenceSettings settings[] = {{ReferenceCost::Sad, 5, 7, 0, 19, {10, 1, true, 40}},
                                           {ReferenceCost::Sad, 19, 7, -3, 11, {10, 1, true, 0}},
-                                          {ReferenceCost::Census, 9, 11, 0, 23, {10, 1, true, 0}}};
+                                          {ReferenceCost::Census, 9, 11, 0, 23, {10, 1, true, 0}},
+                                          {ReferenceCost::Census, 7, 9, -2, 21, {10, 1, true, 0, true, 0, 1, true}}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         EXPECT_EQ(stereo::local::activeTarget(), target);

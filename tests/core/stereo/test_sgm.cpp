@@ -41,6 +41,8 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
 
 const stereo::RefineParams kAll{10, 1, true, 0, false};
 const stereo::RefineParams kNone{0, -1, false, 0, false};
+/// kAll with the left-right check's second chance at the subpixel neighbour (refine.lr_subpixel_neighbour).
+const stereo::RefineParams kAllNeighbour{10, 1, true, 0, false, 0, 1, true};
 
 }  // namespace
 
@@ -64,6 +66,8 @@ TEST(Sgm, MatchesReferenceForWindowsRangesBordersAndRefinements) {
         {9, 2, 33, 4, 8, 90, false, {15, 0, true, 0, true}},      // partial left border, strict left-right check
         {11, 0, 7, 5, 10, 120, true, {0, 2, false, 60, false}},   // texture threshold
         {7, -8, 40, 8, 20, 200, false, {5, 1, true, 0, true}},
+        {7, -8, 40, 8, 20, 200, false, {5, 1, true, 0, true, 0, 1, true}},  // second chance at the subpixel neighbour
+        {5, 0, 21, 5, 10, 120, true, {0, 0, true, 0, false, 0, 1, true}},
     };
     for (const auto& s : cases)
         EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census " + std::to_string(s.censusWindow) + ", range " +
@@ -130,7 +134,8 @@ TEST(Sgm, EverySimdTargetMatchesReference) {
     // Byte lanes (census bits + P2 <= 255) and 16-bit lanes (the last two).
     const SgmReferenceSettings settings[] = {{7, 0, 19, 5, 10, 120, true, kAll}, {9, -3, 35, 8, 7, 150, false, kAll},
                                              {5, 0, 64, 4, 10, 120, true, kNone}, {9, 0, 70, 5, 20, 300, true, kAll},
-                                             {11, -5, 37, 8, 20, 200, false, kAll}};
+                                             {11, -5, 37, 8, 20, 200, false, kAll}, {7, 0, 19, 5, 10, 120, true, kAllNeighbour},
+                                             {9, 0, 70, 8, 20, 300, true, kAllNeighbour}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const auto& s : settings)
@@ -147,10 +152,11 @@ TEST(Sgm, RealSceneMatchesReference) {
     const cv::Rect crop(90, 80, 131, 97);
     l = l(crop).clone();
     r = r(crop).clone();
-    for (int paths : {5, 8}) {
-        const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, kAll};
-        EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "tsukuba"), 0);
-    }
+    for (int paths : {5, 8})
+        for (const auto& refine : {kAll, kAllNeighbour}) {
+            const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, refine};
+            EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "tsukuba"), 0);
+        }
 }
 
 // What the aggregation is for: a textureless stripe that the census/SHD window cannot match is filled by
