@@ -378,7 +378,8 @@ private:
     /// -1 bottom-up) when `hasPrevRow`, into m_sum, in one pass over the row: step x goes into pixel x along the
     /// vertical paths and the one from the left, and into pixel W - 1 - x along the one from the right. (The two
     /// horizontal paths are chains from pixel to pixel; interleaved, each hides the other's latency.)
-    void aggregateRow(int y, int dy, unsigned dirs, bool hasPrevRow) {
+    /// `search`: each pixel's winner is searched (searchPixel) as soon as its sum is final, while it is in the cache.
+    void aggregateRow(int y, int dy, unsigned dirs, bool hasPrevRow, bool search = false) {
         const int W = m_job.width;
         const unsigned vertical[3] = {dy > 0 ? kFromTopLeft : kFromBottomLeft, dy > 0 ? kFromTop : kFromBottom,
                                       dy > 0 ? kFromTopRight : kFromBottomRight};
@@ -397,6 +398,7 @@ private:
             std::uint16_t* sum = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
             // Whichever pass reaches a pixel first sets its sum: the one from the right was at x in step W - 1 - x.
             bool add = fromRight && W - 1 - x < x;
+            const bool forwardIsLast = forward && (!fromRight || add);
             if (joint && x > 0 && x < W - 1) {
                 if (fromLeft) {
                     if (add) jointSteps<true, true>(x, prevSlot, g, gq, leftMin);
@@ -420,11 +422,14 @@ private:
                                entry(m_horizontal[0], x & 1), sum, add);
             }
             }
+            if (search && forwardIsLast && x >= m_xs && x <= m_xe) searchPixel(x);
             if (!fromRight) continue;
             const int xr = W - 1 - x;
+            const bool rightIsLast = forward && xr <= x;
             rightMin = step(m_cost.data() + static_cast<std::size_t>(xr) * m_Dp, xr < W - 1 ? entry(m_horizontal[1], (xr + 1) & 1) : nullptr, rightMin,
                             xr < W - 1 ? p2Between(g[xr + 1], g[xr]) : 0, entry(m_horizontal[1], xr & 1),
-                            m_sum.data() + static_cast<std::size_t>(xr) * m_Dp, forward && xr <= x);
+                            m_sum.data() + static_cast<std::size_t>(xr) * m_Dp, rightIsLast);
+            if (search && rightIsLast && xr >= m_xs && xr <= m_xe) searchPixel(xr);
         }
         m_flip ^= 1;
     }
@@ -433,11 +438,14 @@ private:
         const std::size_t rowLen = static_cast<std::size_t>(m_job.width) * m_Dp;
         for (int y = m_top; y < m_r1; ++y) {
             computeCosts(y);
-            // Rows above the band only start its vertical paths: the horizontal ones would reach no sum used.
-            aggregateRow(y, +1, y < m_r0 ? m_set.topDown & ~(kFromLeft | kFromRight) : m_set.topDown, y > m_top);
-            if (y < m_r0) continue;
+            // Rows above the band only start its vertical paths: the horizontal ones would reach no sum used. Without
+            // a bottom-up pass the sums are final here, and each pixel's winner is searched as its sum is completed.
+            const bool output = y >= m_r0, search = output && !m_set.bottomUp;
+            if (search) beginRowSearch();
+            aggregateRow(y, +1, output ? m_set.topDown : m_set.topDown & ~(kFromLeft | kFromRight), y > m_top, search);
+            if (!output) continue;
             if (m_set.bottomUp) std::copy(m_sum.begin(), m_sum.end(), m_stored.begin() + static_cast<std::ptrdiff_t>((y - m_r0) * rowLen));
-            else decideRow(y);
+            else finishRow(y);
         }
     }
 
@@ -460,42 +468,55 @@ private:
 
     /// The winner of each pixel of row y from m_sum, then the refinements, into the output row.
     void decideRow(int y) {
+        beginRowSearch();
+        for (int x = m_xs; x <= m_xe; ++x) searchPixel(x);
+        finishRow(y);
+    }
+
+    /// Before a row's searchPixel calls: no right pixel has a best match yet.
+    void beginRowSearch() {
+        if (m_job.lrMaxDiff < 0) return;
+        std::fill(m_rightBestCost.begin(), m_rightBestCost.end(), kMax);
+        std::fill(m_rightBestK.begin(), m_rightBestK.end(), 0);
+    }
+
+    /// The winner of pixel x (m_xs <= x <= m_xe) from its final sums into m_best[x], and the pixel's bid for the right
+    /// view's best matches. Pixels may come in any order: on equal sums the right view keeps the smaller disparity.
+    HWY_INLINE void searchPixel(int x) {
         const SgmJob& j = m_job;
         const D16 d;
-        std::int16_t* out = j.disparity + static_cast<std::size_t>(y) * j.width;
-        std::fill(out, out + j.width, kInvalidDisparity);
-        const int rc = j.censusRadius;
-        if (y < rc || y >= j.height - rc || m_xs > m_xe) return;
         const bool lr = j.lrMaxDiff >= 0;
-        if (lr) {
-            std::fill(m_rightBestCost.begin(), m_rightBestCost.end(), kMax);
-            std::fill(m_rightBestK.begin(), m_rightBestK.end(), 0);
-        }
         const auto big = hn::Set(d, kMax);
         const auto step = hn::Set(d, static_cast<std::uint16_t>(m_lanes));
-        for (int x = m_xs; x <= m_xe; ++x) {
+        {
             std::uint16_t* s = m_sum.data() + static_cast<std::size_t>(x) * m_Dp;
             const int limit = searchLimit(x);
             const std::size_t rbOffset = static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + local::kReversedPad);
             std::uint16_t* rb = m_rightBestCost.data() + rbOffset;
             std::uint16_t* rbK = m_rightBestK.data() + rbOffset;
-            auto vmin = big, vidx = hn::Zero(d), idx = hn::Iota(d, 0);
+            auto vmin = big, idx = hn::Iota(d, 0);
             for (int k = 0; k < limit; k += m_lanes) {
                 const auto v = hn::LoadU(d, s + k);
                 const auto masked = k + m_lanes <= limit ? v : hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(limit - k)), v, big);
-                const auto lower = hn::Min(masked, vmin);
-                vidx = hn::IfThenElse(hn::Eq(lower, vmin), vidx, idx);  // ties: the earlier block keeps its index
-                vmin = lower;
+                vmin = hn::Min(masked, vmin);
                 if (lr) {
-                    const auto best = hn::LoadU(d, rb + k);
-                    const auto better = hn::Min(masked, best);
-                    hn::StoreU(better, d, rb + k);
-                    hn::StoreU(hn::IfThenElse(hn::Eq(better, best), hn::LoadU(d, rbK + k), idx), d, rbK + k);
+                    const auto best = hn::LoadU(d, rb + k), bestK = hn::LoadU(d, rbK + k);
+                    hn::StoreU(hn::Min(masked, best), d, rb + k);
+                    const auto kept = hn::IfThenElse(hn::Eq(masked, best), hn::Min(idx, bestK), bestK);
+                    hn::StoreU(hn::IfThenElse(hn::Lt(masked, best), idx, kept), d, rbK + k);
                 }
                 idx = hn::Add(idx, step);
             }
             const std::uint16_t m = minLane(vmin);
-            const int k = minLane(hn::IfThenElse(hn::Eq(vmin, hn::Set(d, m)), vidx, big));
+            // The first disparity with the minimum: a second look at the sums (in the cache), stopping at it.
+            int k = 0;
+            for (const auto vm = hn::Set(d, m);; k += m_lanes) {
+                const intptr_t at = hn::FindFirstTrue(d, hn::Eq(hn::LoadU(d, s + k), vm));
+                if (at >= 0) {
+                    k += static_cast<int>(at);
+                    break;
+                }
+            }
             Best& b = m_best[static_cast<std::size_t>(x)];
             b.k = k;
             b.c0 = m;
@@ -515,6 +536,16 @@ private:
                 b.unique = sb == kMax || passesUniqueness(sb, m, j.uniqueness);
             }
         }
+    }
+
+    /// The refinements of row y's winners (every searchPixel of the row done) into the output row.
+    void finishRow(int y) {
+        const SgmJob& j = m_job;
+        std::int16_t* out = j.disparity + static_cast<std::size_t>(y) * j.width;
+        std::fill(out, out + j.width, kInvalidDisparity);
+        const int rc = j.censusRadius;
+        if (y < rc || y >= j.height - rc || m_xs > m_xe) return;
+        const bool lr = j.lrMaxDiff >= 0;
         for (int x = m_xs; x <= m_xe; ++x) {
             const Best& b = m_best[static_cast<std::size_t>(x)];
             bool valid = b.unique;
