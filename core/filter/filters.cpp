@@ -70,13 +70,31 @@ void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid
     }
 }
 
-void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, cv::Mat& scratch) {
+void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, double minValidShare, cv::Mat& scratch,
+                   cv::Mat& count) {
     const cv::Mat element = cv::getStructuringElement(shape == KernelShape::Cross ? cv::MORPH_CROSS : cv::MORPH_RECT, {size, size});
-    disparity.setTo(0, valid == 0);
-    // Outside the image counts as far (0), like invalid pixels.
+    const cv::Mat invalid = valid == 0;
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    if (minValidShare >= 1.0) {
+        // Any hole makes the element far: holes are disparity 0 in the erosion itself (no count needed).
+        disparity.setTo(0, invalid);
+        cv::erode(disparity, scratch, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+        cv::dilate(scratch, disparity, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+        disparity.setTo(kInf, invalid);
+        return;
+    }
+    // Erosion over the valid pixels (holes +inf: no part of the minimum); outside the image counts as far (0).
+    disparity.setTo(kInf, invalid);
     cv::erode(disparity, scratch, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    // Far where the element holds too few valid pixels: specks among holes go, a dense surface with holes stays.
+    const cv::Mat ones = valid / 255;
+    if (shape == KernelShape::Square) cv::boxFilter(ones, count, CV_32F, {size, size}, {-1, -1}, false, cv::BORDER_CONSTANT);
+    else cv::filter2D(ones, count, CV_32F, [&] { cv::Mat e; element.convertTo(e, CV_32F); return e; }(), {-1, -1}, 0, cv::BORDER_CONSTANT);
+    const double needed = std::max(1.0, std::ceil(minValidShare * cv::countNonZero(element) - 1e-9));
+    scratch.setTo(0, count < needed - 0.5);
+    scratch.setTo(0, invalid);  // an invalid pixel spreads nothing in the dilation
     cv::dilate(scratch, disparity, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    disparity.setTo(std::numeric_limits<float>::infinity(), valid == 0);
+    disparity.setTo(kInf, invalid);
 }
 
 const char* name(RangeSensor sensor) { return sensor == RangeSensor::Ultrasonic ? "ultrasonic" : "tof"; }

@@ -17,9 +17,11 @@ namespace parallax::filter {
 /// guide: CV_8UC1 or CV_16UC1 (scaled to 0..1). Only valid pixels are written; O(1) per pixel in r.
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon);
 
-/// Opening (erosion then dilation, same element) of the disparity in place through one scratch buffer.
-/// Invalid pixels count as disparity 0 (far) and stay invalid.
-void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, cv::Mat& scratch);
+/// Opening (erosion then dilation, same element) of the disparity in place through scratch buffers. The erosion
+/// is the minimum over the element's valid pixels where at least minValidShare of its pixels are valid (outside the
+/// image counts as invalid), and 0 (far) elsewhere; the dilation spreads no invalid pixel. Invalid pixels stay invalid.
+void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, double minValidShare, cv::Mat& scratch,
+                   cv::Mat& count);
 
 /// The range sensors culling knows the geometry of (cull.ultrasonic_*, cull.tof_*).
 enum class RangeSensor { Ultrasonic, Tof };

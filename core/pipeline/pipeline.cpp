@@ -265,7 +265,8 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     cv::Mat disparity = r.rawDisparity.toFloat();
     cv::Mat valid = r.rawDisparity.valid.clone();
     if (cfg.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
-    if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, m_scratch);
+    if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, cfg.opening.minValidShare, m_scratch,
+                                                         m_openingCount);
     if (cfg.cull.enabled) {
         r.culling = filter::cullWithRangeSensors(disparity, valid, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
         for (const auto& c : r.culling) {

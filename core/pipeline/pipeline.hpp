@@ -104,7 +104,7 @@ private:
     ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
     bool m_singleFrameSource = false;
-    cv::Mat m_scratch;
+    cv::Mat m_scratch, m_openingCount;
 };
 
 }  // namespace parallax::pipeline

@@ -196,15 +196,15 @@ BENCHMARK(BM_GuidedFilter)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 
 static void BM_Opening(benchmark::State& state) {
     keepFrameBuffersInHeap();
-    cv::Mat disparity(480, 640, CV_32F), scratch;
+    cv::Mat disparity(480, 640, CV_32F), scratch, count;
     cv::RNG rng(3);
     rng.fill(disparity, cv::RNG::UNIFORM, 1.0f, 60.0f);
     const cv::Mat valid(480, 640, CV_8U, cv::Scalar(255));
     for (auto _ : state) {
         cv::Mat d = disparity.clone();
-        filter::openDisparity(d, valid, static_cast<int>(state.range(0)), filter::KernelShape::Square, scratch);
+        filter::openDisparity(d, valid, static_cast<int>(state.range(0)), filter::KernelShape::Square, state.range(1) / 100.0, scratch, count);
         benchmark::DoNotOptimize(d.data);
     }
 }
-BENCHMARK(BM_Opening)->Arg(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Opening)->Args({5, 100})->Args({5, 80})->Unit(benchmark::kMillisecond);  // size, opening.min_valid_share in %
 

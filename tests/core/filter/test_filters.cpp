@@ -106,13 +106,47 @@ TEST(GuidedFilter, KeepsAnEdgeOfTheGuideAndSmoothsNoise) {
     EXPECT_NEAR(out.at<float>(20, 31), 30, 1.5);
 }
 
+TEST(Opening, ADenseSurfaceWithScatteredHolesStaysASpeckAmongHolesGoes) {
+    // Left: a surface at disparity 20 with every 7th pixel a hole (what a dense matcher's left-right check leaves).
+    // Right: a 4x4 speck at disparity 40 in a region of holes (what a noisy matcher leaves in a plain sky).
+    cv::Mat d(40, 60, CV_32F, cv::Scalar(20.f)), valid(40, 60, CV_8U, cv::Scalar(255)), scratch, count;
+    for (int i = 0; i < 30 * 40; i += 7) valid.at<std::uint8_t>(i / 30, i % 30) = 0;
+    valid.colRange(30, 60).setTo(0);
+    valid(cv::Rect(44, 18, 4, 4)).setTo(255);
+    d(cv::Rect(44, 18, 4, 4)).setTo(40.f);
+    d.setTo(kInf, valid == 0);
+    auto keptOnSurface = [&](const cv::Mat& out) {
+        int kept = 0, validPixels = 0;
+        for (int y = 4; y < 36; ++y)
+            for (int x = 4; x < 26; ++x) {
+                if (!valid.at<std::uint8_t>(y, x)) continue;
+                ++validPixels;
+                kept += out.at<float>(y, x) == 20.f;
+            }
+        return static_cast<double>(kept) / validPixels;
+    };
+    cv::Mat any = d.clone(), most = d.clone();
+    filter::openDisparity(any, valid, 5, filter::KernelShape::Square, 1.0, scratch, count);
+    filter::openDisparity(most, valid, 5, filter::KernelShape::Square, 0.8, scratch, count);
+    EXPECT_LT(keptOnSurface(any), 0.2);   // every 5x5 element holds a hole: the surface is eaten
+    EXPECT_EQ(keptOnSurface(most), 1.0);  // 3-4 holes of 25: the surface stays, at its own disparity
+    EXPECT_EQ(most.at<float>(20, 46), 0.f);  // 16 valid pixels of 25: the speck goes
+    EXPECT_EQ(any.at<float>(20, 46), 0.f);
+    EXPECT_TRUE(std::isinf(most.at<float>(0, 0)));  // holes stay holes
+    cv::Mat cross = d.clone();
+    filter::openDisparity(cross, valid, 5, filter::KernelShape::Cross, 0.8, scratch, count);
+    EXPECT_GT(keptOnSurface(cross), 0.9);
+    EXPECT_EQ(cross.at<float>(20, 46), 0.f);
+}
+
 TEST(Opening, RemovesSmallBrightBlobsKeepsLargeOnes) {
     cv::Mat d(40, 40, CV_32F, cv::Scalar(5.f)), valid(40, 40, CV_8U, cv::Scalar(255)), scratch;
     d(cv::Rect(5, 5, 3, 3)).setTo(50.f);     // 3x3 outlier blob
     d(cv::Rect(20, 20, 12, 12)).setTo(20.f);  // a real 12x12 object
     valid(cv::Rect(0, 35, 40, 5)).setTo(0);
     d(cv::Rect(0, 35, 40, 5)).setTo(kInf);
-    filter::openDisparity(d, valid, 5, filter::KernelShape::Square, scratch);
+    cv::Mat count;
+    filter::openDisparity(d, valid, 5, filter::KernelShape::Square, 1.0, scratch, count);  // any hole makes the element far
     EXPECT_FLOAT_EQ(d.at<float>(6, 6), 5.f);    // blob gone
     EXPECT_FLOAT_EQ(d.at<float>(25, 25), 20.f);  // object kept
     EXPECT_FLOAT_EQ(d.at<float>(20, 20), 20.f);  // corners too: opening restores squares exactly
