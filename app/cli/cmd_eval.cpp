@@ -177,10 +177,15 @@ int evalCommand(const EvalOptions& o) {
     if (o.scaleGiven && !(std::isfinite(o.scale) && o.scale >= 1e-6 && o.scale <= 1e6))
         return failUsage("--scale " + text::formatDouble(o.scale) + ": must be a positive number (disparity = value / scale)");
 
+    if (o.dataset.empty() && (o.left.empty() || o.right.empty() || o.gt.empty())) return failUsage("give --left, --right and --gt, or --dataset MANIFEST");
     if (!o.images.empty()) {
+        // Made and tried before any matching, so that a folder it cannot write fails at once, not after the first scene.
         std::error_code ec;
         std::filesystem::create_directories(o.images, ec);
         if (ec || !std::filesystem::is_directory(o.images)) return fail("--images " + o.images + ": cannot create the folder (" + ec.message() + ")");
+        const std::string probe = o.images + "/.parallax-eval-probe";
+        if (!std::ofstream(probe)) return fail("--images " + o.images + ": cannot write into the folder");
+        std::filesystem::remove(probe, ec);
     }
     std::vector<pipeline::EvalRow> rows;
     if (!o.dataset.empty()) {
@@ -191,7 +196,6 @@ int evalCommand(const EvalOptions& o) {
         if (!r) return fail(r.error());
         rows = std::move(*r);
     } else {
-        if (o.left.empty() || o.right.empty() || o.gt.empty()) return failUsage("give --left, --right and --gt, or --dataset MANIFEST");
         const auto names = o.matchers.empty() ? std::vector<std::string>{} : text::split(o.matchers, ',');
         auto runOne = [&](const config::PipelineConfig& c) -> int {
             auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scaleGiven ? o.scale : 0.0}, c, o.runs, o.images);

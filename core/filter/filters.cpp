@@ -87,7 +87,7 @@ void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelSha
     disparity.setTo(kInf, invalid);
     cv::erode(disparity, scratch, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     // Far where the element holds too few valid pixels: specks among holes go, a dense surface with holes stays.
-    const cv::Mat ones = valid / 255;
+    const cv::Mat ones = (valid != 0) / 255;  // any non-zero mask value is valid, as `invalid` says
     if (shape == KernelShape::Square) cv::boxFilter(ones, count, CV_32F, {size, size}, {-1, -1}, false, cv::BORDER_CONSTANT);
     else cv::filter2D(ones, count, CV_32F, [&] { cv::Mat e; element.convertTo(e, CV_32F); return e; }(), {-1, -1}, 0, cv::BORDER_CONSTANT);
     const double needed = std::max(1.0, std::ceil(minValidShare * cv::countNonZero(element) - 1e-9));

@@ -18,8 +18,9 @@ namespace parallax::filter {
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon);
 
 /// Opening (erosion then dilation, same element) of the disparity in place through scratch buffers. The erosion
-/// is the minimum over the element's valid pixels where at least minValidShare of its pixels are valid (outside the
-/// image counts as invalid), and 0 (far) elsewhere; the dilation spreads no invalid pixel. Invalid pixels stay invalid.
+/// is the minimum over the element's valid pixels where at least minValidShare of its pixels are valid, and 0 (far)
+/// elsewhere; outside the image counts as far (0), so an element reaching past the edge erodes to 0, as before the
+/// share existed. The dilation spreads no invalid pixel. Invalid pixels stay invalid.
 void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, double minValidShare, cv::Mat& scratch,
                    cv::Mat& count);
 

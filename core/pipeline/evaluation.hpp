@@ -47,7 +47,7 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
 /// truth is unknown (the left image, dimmed), green within 2 px, red wrong by more, blue where the matcher gave none.
 cv::Mat errorMap(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& leftGrey);
 
-/// Every scene of a dataset with every matcher in `matchers` ("sad", "census", "bm", "sgbm"); each
+/// Every scene of a dataset with every matcher in `matchers` ("sad", "census", "sgm", "bm", "sgbm"); each
 /// scene's disparity range replaces stereo.min_disparity / stereo.num_disparities.
 Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const config::PipelineConfig& config,
                                              const std::vector<std::string>& matchers, int runs = 1,

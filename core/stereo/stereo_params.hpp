@@ -119,7 +119,7 @@ struct RefineParams {
               .help("The left-right check passes when the right view agrees at either of the two right pixels the subpixel disparity "
                     "lies between (as StereoSGBM's disp12MaxDiff), not only at the integer winner's: denser on textured scenes "
                     "(sgm tsukuba bad-2 8.6 -> 5.5 %), but on a noisy camera's plain background it lets through more mismatches "
-                    "(about 50 % more noise obstacles on the rendered real camera), hence off."));
+                    "(about 60 % more noise obstacles on the rendered real camera), hence off."));
         v(&RefineParams::subpixel, Spec<bool>("refine.subpixel").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Subpixel")
               .help("Refine disparities to 1/16 px with a parabola through the three costs around the minimum."));
         v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Texture threshold")

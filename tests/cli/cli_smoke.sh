@@ -123,6 +123,11 @@ case "$case_name" in
     none=$(convert imgs/pair_census_error.png -fill white -opaque "rgb(0,64,255)" -fill black +opaque white -format "%[fx:100*mean]" info:)
     awk -v r="$right" -v n="$none" '/^pair +census/ {ok = (r + $6 > 99.9 && r + $6 < 100.1 && n - $8 > -0.1 && n - $8 < 0.1)} END {exit !ok}' out.txt \
       || { cat out.txt; fail "error map: $right % right, $none % none, unlike the table"; }
+    touch notafolder
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --images notafolder
+    expect_in "--images notafolder: cannot create the folder" out.txt
+    run_expect 2 "$cli" eval --left clip/left/000000.png --images unused
+    [ ! -e unused ] || fail "a usage error left the --images folder behind"
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/missing.pfm
     expect_in "clip/missing.pfm: no such ground-truth file" out.txt
     run_expect 2 "$cli" eval --left clip/left/000000.png

@@ -440,7 +440,8 @@ private:
             computeCosts(y);
             // Rows above the band only start its vertical paths: the horizontal ones would reach no sum used. Without
             // a bottom-up pass the sums are final here, and each pixel's winner is searched as its sum is completed.
-            const bool output = y >= m_r0, search = output && !m_set.bottomUp;
+            const int rc = m_job.censusRadius;  // rows within the census radius of a border come out invalid
+            const bool output = y >= m_r0, search = output && !m_set.bottomUp && y >= rc && y < m_job.height - rc;
             if (search) beginRowSearch();
             aggregateRow(y, +1, output ? m_set.topDown : m_set.topDown & ~(kFromLeft | kFromRight), y > m_top, search);
             if (!output) continue;
@@ -468,8 +469,11 @@ private:
 
     /// The winner of each pixel of row y from m_sum, then the refinements, into the output row.
     void decideRow(int y) {
-        beginRowSearch();
-        for (int x = m_xs; x <= m_xe; ++x) searchPixel(x);
+        const int rc = m_job.censusRadius;
+        if (y >= rc && y < m_job.height - rc) {  // (other rows come out invalid)
+            beginRowSearch();
+            for (int x = m_xs; x <= m_xe; ++x) searchPixel(x);
+        }
         finishRow(y);
     }
 

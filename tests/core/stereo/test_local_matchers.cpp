@@ -166,11 +166,16 @@ TEST(LocalMatchers, RealSceneMatchesReference) {
     const cv::Rect crop(100, 90, 121, 87);  // odd size, textured region
     l = l(crop).clone();
     r = r(crop).clone();
-    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census})
+    for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census}) {
+        int validPixels[2] = {0, 0};
         for (bool neighbour : {false, true}) {
             ReferenceSettings s{cost, 7, 5, 0, 16, {10, 1, true, 0, false, 0, 1, neighbour}};
-            EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), "tsukuba"), 0);
+            const cv::Mat reference = test::referenceDisparity(l, r, s);
+            EXPECT_EQ(differences(runFast(l, r, s), reference, "tsukuba"), 0);
+            validPixels[neighbour] = cv::countNonZero(reference != stereo::kInvalidDisparity);
         }
+        EXPECT_GT(validPixels[1], validPixels[0]);  // the left-right check's second chance is exercised
+    }
 }
 
 TEST(LocalMatchers, EverySimdTargetMatchesReference) {

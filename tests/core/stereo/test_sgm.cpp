@@ -152,11 +152,16 @@ TEST(Sgm, RealSceneMatchesReference) {
     const cv::Rect crop(90, 80, 131, 97);
     l = l(crop).clone();
     r = r(crop).clone();
-    for (int paths : {5, 8})
+    for (int paths : {5, 8}) {
         for (const auto& refine : {kAll, kAllNeighbour}) {
             const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, refine};
             EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "tsukuba"), 0);
         }
+        // The second chance is exercised: on a real scene it keeps pixels the plain check rejects.
+        const cv::Mat with = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAllNeighbour});
+        const cv::Mat without = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAll});
+        EXPECT_GT(cv::countNonZero(with != stereo::kInvalidDisparity), cv::countNonZero(without != stereo::kInvalidDisparity));
+    }
 }
 
 // What the aggregation is for: a textureless stripe that the census/SHD window cannot match is filled by
