@@ -253,7 +253,9 @@ Handler addEvalCommand(CLI::App& app) {
     cmd->add_option("--json", o->json, "Write every row as JSON to this file");
     cmd->add_option("--markdown", o->markdown, "Write the table as markdown (docs/quality.md)");
     cmd->add_option("--images", o->images, "Write SCENE_MATCHER_disparity.png (false colour, black = none) and SCENE_MATCHER_error.png "
-                                           "(green within 2 px, red wrong, blue none, grey no truth) into this folder");
+                                           "(green within 2 px, red wrong, blue none, grey no truth) into this folder; with a calibration also "
+                                           "SCENE_MATCHER_classes.png (truth road: green road, yellow obstacle, blue unclassed; truth "
+                                           "obstacle: teal obstacle, red road, magenta unclassed)");
     return [o] { return evalCommand(*o); };
 }
 

@@ -17,7 +17,9 @@ namespace {
 
 Result<cv::Mat> readGrey(const std::string& path) { return decodeImageFile(path, cv::IMREAD_GRAYSCALE); }
 
-Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat& groundTruth, config::PipelineConfig config) {
+/// `imageBase` non-empty: also writes imageBase + "_classes.png" (eval::classErrorMap).
+Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat& groundTruth, config::PipelineConfig config,
+                                             const std::string& imageBase) {
     config.rectify.enabled = false;    // the pair is rectified: the truth's pixels are the images' own
     config.stereo.minRangeM = 0;       // the scene's disparity range, as the disparity scores use
     const ClipEntry clip{"pair:" + pair.left + "," + pair.right, 1.0, pair.calibration};
@@ -40,6 +42,8 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
     if (!truth) return Status::error(pair.name + ": " + truth.error());
     TruthScores s;
     s.classes = eval::scoreClasses(r->classes, truth->classes);
+    if (!imageBase.empty() && !cv::imwrite(imageBase + "_classes.png", eval::classErrorMap(r->classes, truth->classes, r->leftGray)))
+        return Status::error(imageBase + "_classes.png: cannot write");
     s.sectors = eval::sectorError(r->regions->sectorsCm, truth->regions.sectorsCm, truth->regions.maxDistanceCm);
     s.cameraHeightM = truth->plane.offset;
     s.planeInliers = truth->planeInliers;
@@ -102,13 +106,13 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     row.ms = times[times.size() / 2];
     const cv::Mat disparityPx = out.toFloat();
     row.metrics = eval::evaluate(disparityPx, *gt, mask);
+    const std::string base = imagesDir.empty() ? std::string{} : imagesDir + "/" + pair.name + "_" + row.matcher;
     if (!imagesDir.empty()) {
-        const std::string base = imagesDir + "/" + pair.name + "_" + row.matcher;
         if (!cv::imwrite(base + "_disparity.png", stereo::colorizeDisparity(out))) return Status::error(base + "_disparity.png: cannot write");
         if (!cv::imwrite(base + "_error.png", errorMap(disparityPx, *gt, *left))) return Status::error(base + "_error.png: cannot write");
     }
     if (!pair.calibration.empty()) {
-        auto truth = scoreAgainstDerivedTruth(pair, *gt, config);
+        auto truth = scoreAgainstDerivedTruth(pair, *gt, config, base);
         if (!truth) return truth.status();
         row.truth = *truth;
     }

@@ -39,7 +39,7 @@ struct EvalPair {
 /// the matching for a steadier time. With a calibration, the pair also runs through the whole pipeline (as the
 /// rectified pair it is) and its classes and sectors are scored against the truth derived from the ground truth.
 /// A non-empty `imagesDir` (an existing folder) receives SCENE_MATCHER_disparity.png and SCENE_MATCHER_error.png
-/// (errorMap), to see where a matcher fails.
+/// (errorMap), and with a calibration SCENE_MATCHER_classes.png (eval::classErrorMap), to see where a matcher fails.
 Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs = 1,
                              const std::string& imagesDir = {});
 

@@ -158,9 +158,15 @@ case "$case_name" in
     # A rendered clip's per-pixel classes as the truth of the class and sector scores, its folder given by --root.
     "$cli" sample --scene street --out clips/street --frames 16 >/dev/null
     printf 'root: nowhere\nscenes:\n  - {name: street2, group: sim, left: street/left/000002.png, right: street/right/000002.png,\n     gt: street/disparity/000002.pfm, num_disparities: 48, calibration: street/calibration.yaml, classes: street/classes/000002.png}\n' > sim.yaml
-    run_expect 0 "$cli" eval --dataset sim.yaml --root clips --matchers census --json sim.json
+    run_expect 0 "$cli" eval --dataset sim.yaml --root clips --matchers census --json sim.json --images imgs
     expect_in "obstacle classes and sectors" out.txt
     expect_in '"ground_recall"' sim.json
+    # The class map agrees with the scores: green (truth road classed road) over truth road is the ground recall.
+    roadRight=$(convert imgs/street2_census_classes.png -fill white -opaque "rgb(0,160,0)" -fill black +opaque white -format "%[fx:mean*w*h]" info:)
+    roadAll=$(convert imgs/street2_census_classes.png -fill white -opaque "rgb(0,160,0)" -opaque "rgb(255,200,0)" -opaque "rgb(0,64,255)" \
+      -fill black +opaque white -format "%[fx:mean*w*h]" info:)
+    python3 -c "import json, sys; r = json.load(open('sim.json'))[0]['derived_truth']['ground_recall']; sys.exit(abs($roadRight / $roadAll - r) > 1e-3)" \
+      || fail "class map: $roadRight of $roadAll truth road pixels green, unlike the ground recall"
     run_expect 1 "$cli" eval --dataset sim.yaml --matchers census
     expect_in "nowhere/street/left/000002.png" out.txt
     cp clips/street/left/000002.png clips/street/classes/000002.png  # a colour image is not a class map
