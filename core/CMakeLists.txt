@@ -67,7 +67,7 @@ parallax_core_library(sim
   PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 parallax_core_library(eval
-  SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp eval/obstacle_score.cpp eval/derived_truth.cpp
+  SOURCES eval/ground_truth.cpp eval/metrics.cpp eval/dataset.cpp eval/obstacle_score.cpp eval/derived_truth.cpp eval/score_images.cpp
   PUBLIC parallax::base parallax::ground opencv_core
   PRIVATE opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 

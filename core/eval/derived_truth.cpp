@@ -129,21 +129,6 @@ ClassScores scoreClasses(const cv::Mat& predicted, const cv::Mat& truth) {
     return s;
 }
 
-cv::Mat classErrorMap(const cv::Mat& predicted, const cv::Mat& truth, const cv::Mat& leftGrey) {
-    cv::Mat grey = leftGrey;
-    if (grey.depth() == CV_16U) leftGrey.convertTo(grey, CV_8U, 1.0 / 256);  // a 16-bit view, shown in its top 8 bits
-    cv::Mat out(truth.size(), CV_8UC3);
-    for (int v = 0; v < truth.rows; ++v)
-        for (int u = 0; u < truth.cols; ++u) {
-            const std::uint8_t t = truth.at<std::uint8_t>(v, u), p = predicted.at<std::uint8_t>(v, u);
-            cv::Vec3b& o = out.at<cv::Vec3b>(v, u);
-            if (t == ground::kRoad) o = p == ground::kRoad ? cv::Vec3b{0, 160, 0} : p == ground::kObstacle ? cv::Vec3b{0, 200, 255} : cv::Vec3b{255, 64, 0};
-            else if (t == ground::kObstacle) o = p == ground::kObstacle ? cv::Vec3b{160, 160, 0} : p == ground::kRoad ? cv::Vec3b{0, 0, 255} : cv::Vec3b{255, 0, 255};
-            else o = cv::Vec3b::all(static_cast<std::uint8_t>(grey.at<std::uint8_t>(v, u) / 3));
-        }
-    return out;
-}
-
 SectorError sectorError(const ground::SectorsCm& sent, const ground::SectorsCm& truth, std::uint16_t maxDistanceCm) {
     SectorError e;
     std::vector<double> errors;

@@ -52,11 +52,6 @@ struct ClassScores {
 };
 ClassScores scoreClasses(const cv::Mat& predicted, const cv::Mat& truth);
 
-/// The picture of scoreClasses (BGR, the size of the truth): over truth road, green where classed road, yellow where
-/// classed obstacle, blue where left unclassed; over truth obstacle, teal where classed obstacle, red where classed
-/// road (what the sectors would miss), magenta where left unclassed; elsewhere the left image, dimmed.
-cv::Mat classErrorMap(const cv::Mat& predicted, const cv::Mat& truth, const cv::Mat& leftGrey);
-
 /// The sectors sent against the truth's, over the sectors the truth knows (blocked or free). Errors are |sent - truth|
 /// in % of z_f (a free sector counts as z_f); a sector sent unknown is not an error (no data is never "free") but is
 /// counted. freeWhereBlocked: of the truth's blocked sectors, the share sent free: the error that lets a drone fly

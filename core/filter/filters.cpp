@@ -75,24 +75,26 @@ void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelSha
     const cv::Mat element = cv::getStructuringElement(shape == KernelShape::Cross ? cv::MORPH_CROSS : cv::MORPH_RECT, {size, size});
     const cv::Mat invalid = valid == 0;
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    if (minValidShare >= 1.0) {
-        // Any hole makes the element far: holes are disparity 0 in the erosion itself (no count needed).
-        disparity.setTo(0, invalid);
-        cv::erode(disparity, scratch, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-        cv::dilate(scratch, disparity, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-        disparity.setTo(kInf, invalid);
-        return;
-    }
-    // Erosion over the valid pixels (holes +inf: no part of the minimum); outside the image counts as far (0).
-    disparity.setTo(kInf, invalid);
+    // Share 1: any hole makes the element far, so holes are disparity 0 in the erosion itself and no count is needed.
+    // Below 1 holes are +inf (no part of the minimum) and the count of valid pixels decides. Either way outside the
+    // image counts as far (0).
+    const bool anyHoleIsFar = minValidShare >= 1.0;
+    disparity.setTo(anyHoleIsFar ? 0.f : kInf, invalid);
     cv::erode(disparity, scratch, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    // Far where the element holds too few valid pixels: specks among holes go, a dense surface with holes stays.
-    const cv::Mat ones = (valid != 0) / 255;  // any non-zero mask value is valid, as `invalid` says
-    if (shape == KernelShape::Square) cv::boxFilter(ones, count, CV_32F, {size, size}, {-1, -1}, false, cv::BORDER_CONSTANT);
-    else cv::filter2D(ones, count, CV_32F, [&] { cv::Mat e; element.convertTo(e, CV_32F); return e; }(), {-1, -1}, 0, cv::BORDER_CONSTANT);
-    const double needed = std::max(1.0, std::ceil(minValidShare * cv::countNonZero(element) - 1e-9));
-    scratch.setTo(0, count < needed - 0.5);
-    scratch.setTo(0, invalid);  // an invalid pixel spreads nothing in the dilation
+    if (!anyHoleIsFar) {
+        // Far where the element holds too few valid pixels: specks among holes go, a dense surface with holes stays.
+        const cv::Mat ones = (valid != 0) / 255;  // any non-zero mask value is valid, as `invalid` says
+        if (shape == KernelShape::Square) {
+            cv::boxFilter(ones, count, CV_32F, {size, size}, {-1, -1}, false, cv::BORDER_CONSTANT);
+        } else {
+            cv::Mat kernel;
+            element.convertTo(kernel, CV_32F);
+            cv::filter2D(ones, count, CV_32F, kernel, {-1, -1}, 0, cv::BORDER_CONSTANT);
+        }
+        const double needed = std::max(1.0, std::ceil(minValidShare * cv::countNonZero(element) - 1e-9));
+        scratch.setTo(0, count < needed - 0.5);
+        scratch.setTo(0, invalid);  // an invalid pixel spreads nothing in the dilation (with share 1 it eroded to 0)
+    }
     cv::dilate(scratch, disparity, element, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     disparity.setTo(kInf, invalid);
 }

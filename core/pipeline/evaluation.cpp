@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/image_header.hpp"
 #include "config/registry.hpp"
 #include "eval/ground_truth.hpp"
+#include "eval/score_images.hpp"
 #include "pipeline/clip_score.hpp"
 #include "stereo/disparity_colormap.hpp"
 #include "stereo/matcher.hpp"
@@ -17,7 +17,7 @@ namespace {
 
 Result<cv::Mat> readGrey(const std::string& path) { return decodeImageFile(path, cv::IMREAD_GRAYSCALE); }
 
-/// `imageBase` non-empty: also writes imageBase + "_classes.png" (eval::classErrorMap).
+/// `imageBase` non-empty: also writes imageBase + "_classes.png" (eval::classErrorImage).
 Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat& groundTruth, config::PipelineConfig config,
                                              const std::string& imageBase) {
     config.rectify.enabled = false;    // the pair is rectified: the truth's pixels are the images' own
@@ -42,7 +42,7 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
     if (!truth) return Status::error(pair.name + ": " + truth.error());
     TruthScores s;
     s.classes = eval::scoreClasses(r->classes, truth->classes);
-    if (!imageBase.empty() && !cv::imwrite(imageBase + "_classes.png", eval::classErrorMap(r->classes, truth->classes, r->leftGray)))
+    if (!imageBase.empty() && !cv::imwrite(imageBase + "_classes.png", eval::classErrorImage(r->classes, truth->classes, r->leftGray)))
         return Status::error(imageBase + "_classes.png: cannot write");
     s.sectors = eval::sectorError(r->regions->sectorsCm, truth->regions.sectorsCm, truth->regions.maxDistanceCm);
     s.cameraHeightM = truth->plane.offset;
@@ -51,23 +51,6 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
 }
 
 }  // namespace
-
-cv::Mat errorMap(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& leftGrey) {
-    cv::Mat out(groundTruth.size(), CV_8UC3);
-    for (int y = 0; y < out.rows; ++y) {
-        const float* d = disparity.ptr<float>(y);
-        const float* t = groundTruth.ptr<float>(y);
-        const std::uint8_t* g = leftGrey.ptr<std::uint8_t>(y);
-        auto* o = out.ptr<cv::Vec3b>(y);
-        for (int x = 0; x < out.cols; ++x) {
-            if (!std::isfinite(t[x])) o[x] = cv::Vec3b::all(static_cast<std::uint8_t>(g[x] / 3));
-            else if (!std::isfinite(d[x])) o[x] = {255, 64, 0};                                  // none: blue (BGR)
-            else if (std::abs(d[x] - t[x]) > eval::kBadThresholds[2]) o[x] = {0, 0, 255};        // wrong: red
-            else o[x] = {0, 160, 0};                                                              // right: green
-        }
-    }
-    return out;
-}
 
 Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs, const std::string& imagesDir) {
     auto left = readGrey(pair.left);
@@ -107,9 +90,9 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     const cv::Mat disparityPx = out.toFloat();
     row.metrics = eval::evaluate(disparityPx, *gt, mask);
     const std::string base = imagesDir.empty() ? std::string{} : imagesDir + "/" + pair.name + "_" + row.matcher;
-    if (!imagesDir.empty()) {
+    if (!base.empty()) {
         if (!cv::imwrite(base + "_disparity.png", stereo::colorizeDisparity(out))) return Status::error(base + "_disparity.png: cannot write");
-        if (!cv::imwrite(base + "_error.png", errorMap(disparityPx, *gt, *left))) return Status::error(base + "_error.png: cannot write");
+        if (!cv::imwrite(base + "_error.png", eval::disparityErrorImage(disparityPx, *gt, *left))) return Status::error(base + "_error.png: cannot write");
     }
     if (!pair.calibration.empty()) {
         auto truth = scoreAgainstDerivedTruth(pair, *gt, config, base);

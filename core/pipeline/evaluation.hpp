@@ -39,13 +39,9 @@ struct EvalPair {
 /// the matching for a steadier time. With a calibration, the pair also runs through the whole pipeline (as the
 /// rectified pair it is) and its classes and sectors are scored against the truth derived from the ground truth.
 /// A non-empty `imagesDir` (an existing folder) receives SCENE_MATCHER_disparity.png and SCENE_MATCHER_error.png
-/// (errorMap), and with a calibration SCENE_MATCHER_classes.png (eval::classErrorMap), to see where a matcher fails.
+/// (eval::disparityErrorImage), and with a calibration SCENE_MATCHER_classes.png (eval::classErrorImage), to see where a matcher fails.
 Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs = 1,
                              const std::string& imagesDir = {});
-
-/// The bad-2 picture of a disparity against its ground truth (both CV_32FC1 px, non-finite = none): grey where the
-/// truth is unknown (the left image, dimmed), green within 2 px, red wrong by more, blue where the matcher gave none.
-cv::Mat errorMap(const cv::Mat& disparity, const cv::Mat& groundTruth, const cv::Mat& leftGrey);
 
 /// Every scene of a dataset with every matcher in `matchers` ("sad", "census", "sgm", "bm", "sgbm"); each
 /// scene's disparity range replaces stereo.min_disparity / stereo.num_disparities.
