@@ -126,25 +126,29 @@ private:
         bool unique = true;
     };
 
-    /// The 16-bit costs of disparities k .. k + m_lanes - 1 of one pixel (census at `left`, the reversed right row
-    /// at `right`); `worst` outside [lo, hi) unless kAllInside (all of 0 .. D - 1 inside), the maximum of T past D.
-    template <bool kAllInside, class V>
-    HWY_INLINE V costs16(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, int k, V lo, V hi, V worst) const {
-        return masked<kAllInside>(popcounts(left, right + k, planeStride), k, lo, hi, worst);
-    }
-
-    /// Hamming distances of one pixel's census to the right row's at `right` (one vector of disparities).
-    HWY_INLINE hn::Vec<D16> popcounts(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride) const {
+    /// Hamming distances of one pixel's census (kWords words, each broadcast once for all of the pixel's
+    /// disparity blocks: at most 8, census 11x11) to the reversed right row's at `right` + k, for every block k.
+    /// `block(k, distances)` takes each block's vector. Sizeless SVE vectors cannot live in an array, hence the names.
+    template <int kWords, class Block>
+    HWY_INLINE void pixelDistances(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, const Block& block) const {
+        static_assert(kWords >= 1 && kWords <= 8);
         const D16 d;
-        auto even = hn::Zero(d), odd = hn::Zero(d);  // two chains of adds
-        int p = 0;
-        for (; p + 1 < m_job.censusWords; p += 2) {
-            even = hn::Add(even, hn::PopulationCount(hn::Xor(hn::Set(d, left[p * m_job.planeSize]), hn::LoadU(d, right + p * planeStride))));
-            odd = hn::Add(odd, hn::PopulationCount(hn::Xor(hn::Set(d, left[(p + 1) * m_job.planeSize]), hn::LoadU(d, right + (p + 1) * planeStride))));
+        const std::size_t ps = m_job.planeSize;
+        auto word = [&](int p) { return hn::Set(d, left[p < kWords ? p * ps : 0]); };
+        const auto w0 = word(0), w1 = word(1), w2 = word(2), w3 = word(3), w4 = word(4), w5 = word(5), w6 = word(6), w7 = word(7);
+        for (int k = 0; k < m_Dp; k += m_lanes) {
+            const std::uint16_t* r = right + k;
+            auto term = [&](auto w, int p) { return hn::PopulationCount(hn::Xor(w, hn::LoadU(d, r + p * planeStride))); };
+            auto even = term(w0, 0), odd = hn::Zero(d);  // two chains of adds
+            if constexpr (kWords > 1) odd = term(w1, 1);
+            if constexpr (kWords > 2) even = hn::Add(even, term(w2, 2));
+            if constexpr (kWords > 3) odd = hn::Add(odd, term(w3, 3));
+            if constexpr (kWords > 4) even = hn::Add(even, term(w4, 4));
+            if constexpr (kWords > 5) odd = hn::Add(odd, term(w5, 5));
+            if constexpr (kWords > 6) even = hn::Add(even, term(w6, 6));
+            if constexpr (kWords > 7) odd = hn::Add(odd, term(w7, 7));
+            block(k, hn::Add(even, odd));
         }
-        if (p < m_job.censusWords)
-            even = hn::Add(even, hn::PopulationCount(hn::Xor(hn::Set(d, left[p * m_job.planeSize]), hn::LoadU(d, right + p * planeStride))));
-        return hn::Add(even, odd);
     }
 
     template <bool kAllInside, class V>
@@ -158,38 +162,55 @@ private:
         return cost;
     }
 
-    /// One pixel's costs, every disparity block (see costs16).
-    template <bool kAllInside, class V>
+    /// One pixel's costs, every disparity block: `worst` outside [lo, hi) unless kAllInside (all of 0 .. D - 1
+    /// inside), the maximum of T past D.
+    template <int kWords, bool kAllInside, class V>
     HWY_INLINE void storeCosts(T* c, const std::uint16_t* left, const std::uint16_t* right, std::size_t planeStride, V lo, V hi, V worst) const {
-        const D16 d;
-        const int Dp = m_Dp, lanesT = m_lanesT;  // (as in jointSteps)
-        [[maybe_unused]] const int lanes = m_lanes;
-        for (int k = 0; k < Dp; k += lanesT) {
-            if constexpr (kBytes) {
+        if constexpr (kBytes) {
 #if HWY_TARGET != HWY_SCALAR  // (one lane: bytes are never used there)
-                // Costs are at most 120 (census 11x11), 255 past D: the narrowing is exact.
-                const DT dt;
+            // Costs are at most 120 (census 11x11), 255 past D: the narrowing is exact.
+            const DT dt;
+            if constexpr (kSplit) {
+                // Two 16-bit blocks make one byte block: the lower half waits for the upper.
+                const hn::Half<DT> dh;
                 const hn::RebindToSigned<D16> di;
-                if constexpr (kSplit) {
-                    const hn::Half<DT> dh;
-                    const auto lower = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)));
-                    const auto upper = hn::DemoteTo(dh, hn::BitCast(di, costs16<kAllInside>(left, right, planeStride, k + lanes, lo, hi, worst)));
-                    hn::StoreU(hn::Combine(dt, upper, lower), dt, c + k);
-                } else {
-#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3  // (the targets of half-width byte vectors)
-                    hn::StoreU(narrowCosts(costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst)), dt, c + k);
-#endif
-                }
-#endif
+                auto lower = hn::Zero(dh);
+                pixelDistances<kWords>(left, right, planeStride, [&](int k, auto distances) {
+                    const auto half = hn::DemoteTo(dh, hn::BitCast(di, masked<kAllInside>(distances, k, lo, hi, worst)));
+                    if ((k / m_lanes) % 2 == 0) lower = half;
+                    else hn::StoreU(hn::Combine(dt, half, lower), dt, c + k - m_lanes);
+                });
             } else {
-                hn::StoreU(costs16<kAllInside>(left, right, planeStride, k, lo, hi, worst), d, c + k);
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3  // (the targets of half-width byte vectors)
+                pixelDistances<kWords>(left, right, planeStride, [&](int k, auto distances) {
+                    hn::StoreU(narrowCosts(masked<kAllInside>(distances, k, lo, hi, worst)), dt, c + k);
+                });
+#endif
             }
+#endif
+        } else {
+            const D16 d;
+            pixelDistances<kWords>(left, right, planeStride, [&](int k, auto distances) {
+                hn::StoreU(masked<kAllInside>(distances, k, lo, hi, worst), d, c + k);
+            });
         }
     }
 
     /// Costs of row y for every x and k (the worst, censusBits, where either census is undefined; the maximum of T
     /// past D, so that the saturating path arithmetic keeps the maximum there without a mask).
     void computeCosts(int y) {
+        switch (m_job.censusWords) {  // the word counts of census windows 3, 5, 7, 9 and 11
+            case 1: return computeCostsOf<1>(y);
+            case 2: return computeCostsOf<2>(y);
+            case 3: return computeCostsOf<3>(y);
+            case 5: return computeCostsOf<5>(y);
+            case 8: return computeCostsOf<8>(y);
+            default: HWY_ASSERT(false);
+        }
+    }
+
+    template <int kWords>
+    void computeCostsOf(int y) {
         const SgmJob& j = m_job;
         const D16 d;
         const int rc = j.censusRadius;
@@ -209,8 +230,8 @@ private:
             const std::uint16_t* right = j.reversedRight + static_cast<std::size_t>(y) * j.reversedStride +
                                          static_cast<std::size_t>(j.width - 1 - x + j.minDisparity + local::kReversedPad);
             const auto lo = hn::Set(d, static_cast<std::uint16_t>(kLo)), hi = hn::Set(d, static_cast<std::uint16_t>(kHi));
-            if (kLo == 0 && kHi == m_D) storeCosts<true>(c, left, right, planeStride, lo, hi, worst);
-            else storeCosts<false>(c, left, right, planeStride, lo, hi, worst);
+            if (kLo == 0 && kHi == m_D) storeCosts<kWords, true>(c, left, right, planeStride, lo, hi, worst);
+            else storeCosts<kWords, false>(c, left, right, planeStride, lo, hi, worst);
         }
     }
 
