@@ -136,7 +136,8 @@ private:
         const std::size_t ps = m_job.planeSize;
         auto word = [&](int p) { return hn::Set(d, left[p < kWords ? p * ps : 0]); };
         const auto w0 = word(0), w1 = word(1), w2 = word(2), w3 = word(3), w4 = word(4), w5 = word(5), w6 = word(6), w7 = word(7);
-        for (int k = 0; k < m_Dp; k += m_lanes) {
+        const int Dp = m_Dp, lanes = m_lanes;  // (locals: the byte stores may alias the members)
+        for (int k = 0; k < Dp; k += lanes) {
             const std::uint16_t* r = right + k;
             auto term = [&](auto w, int p) { return hn::PopulationCount(hn::Xor(w, hn::LoadU(d, r + p * planeStride))); };
             auto even = term(w0, 0), odd = hn::Zero(d);  // two chains of adds
@@ -174,11 +175,12 @@ private:
                 // Two 16-bit blocks make one byte block: the lower half waits for the upper.
                 const hn::Half<DT> dh;
                 const hn::RebindToSigned<D16> di;
+                const int lanes = m_lanes;
                 auto lower = hn::Zero(dh);
                 pixelDistances<kWords>(left, right, planeStride, [&](int k, auto distances) {
                     const auto half = hn::DemoteTo(dh, hn::BitCast(di, masked<kAllInside>(distances, k, lo, hi, worst)));
-                    if ((k / m_lanes) % 2 == 0) lower = half;
-                    else hn::StoreU(hn::Combine(dt, half, lower), dt, c + k - m_lanes);
+                    if ((k / lanes) % 2 == 0) lower = half;
+                    else hn::StoreU(hn::Combine(dt, half, lower), dt, c + k - lanes);
                 });
             } else {
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3  // (the targets of half-width byte vectors)
