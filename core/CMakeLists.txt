@@ -37,9 +37,9 @@ parallax_core_library(stereo
 # Highway's foreach_target re-includes the kernel file by its path below core/.
 
 parallax_core_library(filter
-  SOURCES filter/filters.cpp
+  SOURCES filter/filters.cpp filter/guided_filter_hwy.cpp
   PUBLIC parallax::base opencv_core
-  PRIVATE opencv_imgproc)
+  PRIVATE opencv_imgproc hwy::hwy)
 
 parallax_core_library(obstacle
   SOURCES obstacle/obstacles.cpp

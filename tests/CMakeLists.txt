@@ -27,7 +27,7 @@ parallax_test(test_calib SOURCES core/calib/test_calibration.cpp
 parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax::calib nlohmann_json::nlohmann_json opencv_imgcodecs)
 parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/test_sgm.cpp core/stereo/reference_matcher.cpp
               LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
-parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::filter parallax::capture)
+parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::filter parallax::capture parallax::stereo)
 parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d opencv_imgproc)
 parallax_test(test_ground SOURCES core/ground/test_ground.cpp LIBS parallax::ground parallax::sim)
 parallax_test(test_eval SOURCES core/eval/test_eval.cpp core/eval/test_derived_truth.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <opencv2/core.hpp>
 
 #include "capture/sensor_tracks.hpp"
 #include "filter/filters.hpp"
+#include "stereo/local/local_kernels.hpp"
 #include "support/test_support.hpp"
 
 #include <fstream>
@@ -19,7 +21,9 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// Brute-force weighted guided filter (the definition), in double.
 cv::Mat referenceGuided(const cv::Mat& guide, const cv::Mat& disparity, const cv::Mat& valid, int r, double eps) {
     const int w = guide.cols, h = guide.rows;
-    auto I = [&](int x, int y) { return guide.at<std::uint8_t>(y, x) / 255.0; };
+    auto I = [&](int x, int y) {
+        return guide.depth() == CV_16U ? guide.at<std::uint16_t>(y, x) / 65535.0 : guide.at<std::uint8_t>(y, x) / 255.0;
+    };
     auto V = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && valid.at<std::uint8_t>(y, x) != 0; };
     cv::Mat A(h, w, CV_64F, cv::Scalar(0)), B(h, w, CV_64F, cv::Scalar(0)), has(h, w, CV_8U, cv::Scalar(0));
     for (int y = 0; y < h; ++y)
@@ -84,6 +88,70 @@ TEST(GuidedFilter, MatchesTheWeightedDefinitionAndIgnoresInvalidPixels) {
             }
         EXPECT_LT(worst, 2e-3) << "radius " << r;
     }
+}
+
+/// Largest |filtered - definition| over the valid pixels; invalid pixels must keep what they held.
+double worstAgainstTheDefinition(const cv::Mat& guide, const cv::Mat& disparity, const cv::Mat& valid, int r, double eps) {
+    cv::Mat fast = disparity.clone();
+    filter::guidedFilter(guide, fast, valid, r, eps);
+    const cv::Mat ref = referenceGuided(guide, disparity, valid, r, eps);
+    double worst = 0;
+    for (int y = 0; y < fast.rows; ++y)
+        for (int x = 0; x < fast.cols; ++x) {
+            if (!valid.at<std::uint8_t>(y, x)) {
+                EXPECT_EQ(std::memcmp(&fast.at<float>(y, x), &disparity.at<float>(y, x), sizeof(float)), 0) << "invalid pixel written";
+                continue;
+            }
+            worst = std::max(worst, static_cast<double>(std::abs(fast.at<float>(y, x) - ref.at<float>(y, x))));
+        }
+    return worst;
+}
+
+TEST(GuidedFilter, SixteenBitGuidesAndWindowsLargerThanTheImage) {
+    cv::RNG rng(17);
+    cv::Mat guide16(29, 41, CV_16U), disparity(29, 41, CV_32F), valid(29, 41, CV_8U, cv::Scalar(255));
+    rng.fill(guide16, cv::RNG::UNIFORM, 0, 65536);
+    rng.fill(disparity, cv::RNG::UNIFORM, 1, 90);
+    valid(cv::Rect(3, 4, 9, 20)).setTo(0);
+    disparity.setTo(kInf, valid == 0);
+    for (int r : {1, 3, 15}) EXPECT_LT(worstAgainstTheDefinition(guide16, disparity, valid, r, 0.001), 2e-3) << "16-bit, radius " << r;
+    // Images narrower and shorter than a window, down to one pixel; an image without a valid pixel is left as it is.
+    for (const cv::Size size : {cv::Size(5, 3), cv::Size(1, 1), cv::Size(2, 17), cv::Size(17, 2)}) {
+        cv::Mat g(size, CV_8U), d(size, CV_32F), v(size, CV_8U, cv::Scalar(255));
+        rng.fill(g, cv::RNG::UNIFORM, 0, 256);
+        rng.fill(d, cv::RNG::UNIFORM, 1, 30);
+        EXPECT_LT(worstAgainstTheDefinition(g, d, v, 4, 0.001), 2e-3) << size;
+        v.setTo(0);
+        EXPECT_EQ(worstAgainstTheDefinition(g, d, v, 4, 0.001), 0.0) << size;
+    }
+}
+
+TEST(GuidedFilter, EverySimdTargetGivesTheSameBits) {
+    // One arithmetic in one order on every target: the outputs are identical, not only close.
+    cv::RNG rng(23);
+    cv::Mat guide(43, 77, CV_8U), disparity(43, 77, CV_32F), valid(43, 77, CV_8U, cv::Scalar(255));
+    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(disparity, cv::RNG::UNIFORM, 0.5, 60);
+    for (int i = 0; i < 400; ++i) valid.at<std::uint8_t>(rng.uniform(0, 43), rng.uniform(0, 77)) = 0;
+    cv::Mat guide16;
+    guide.convertTo(guide16, CV_16U, 257.0);
+    const auto targets = stereo::local::availableTargets();
+    ASSERT_FALSE(targets.empty());
+    std::vector<cv::Mat> first;
+    for (const auto& target : targets) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;  // (dispatch is chosen process-wide)
+        std::vector<cv::Mat> outputs;
+        for (const cv::Mat* g : {&guide, &guide16})
+            for (int r : {1, 4, 15}) {
+                outputs.push_back(disparity.clone());
+                filter::guidedFilter(*g, outputs.back(), valid, r, 0.001);
+            }
+        if (first.empty()) first = outputs;
+        for (std::size_t i = 0; i < outputs.size(); ++i)
+            EXPECT_EQ(std::memcmp(outputs[i].data, first[i].data, outputs[i].total() * sizeof(float)), 0) << target << " case " << i;
+        RecordProperty("guided_target_" + target, "same bits as " + targets.front());
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
 }
 
 TEST(GuidedFilter, KeepsAnEdgeOfTheGuideAndSmoothsNoise) {
