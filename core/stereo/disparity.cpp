@@ -42,7 +42,10 @@ DisparityMap DisparityMap::fromFloat(const cv::Mat& disparity, const cv::Mat& va
         auto* ov = m.valid.ptr<std::uint8_t>(y);
         for (int x = 0; x < disparity.cols; ++x) {
             const bool ok = v[x] && std::isfinite(d[x]) && std::abs(d[x]) < 2000.f;
-            o[x] = ok ? static_cast<std::int16_t>(std::lround(d[x] * kDisparityScale)) : kInvalidDisparity;
+            // std::lround (half away from zero) without its libm call: the sum is exact in double and the
+            // conversion truncates towards zero, so this is floor(s + 1/2) above zero and ceil(s - 1/2) below.
+            const double scaled = static_cast<double>(d[x] * kDisparityScale);
+            o[x] = ok ? static_cast<std::int16_t>(static_cast<int>(scaled >= 0 ? scaled + 0.5 : scaled - 0.5)) : kInvalidDisparity;
             ov[x] = ok ? 255 : 0;
         }
     }

@@ -1,6 +1,9 @@
 // The fast SAD and census/SHD matchers against the plain reference, bit for bit.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -231,4 +234,25 @@ TEST(LocalMatchers, SpeckleFilterRemovesSmallIslandsAndKeepsSurfaces) {
     EXPECT_EQ(atTwenty(filtered, surface), atTwenty(plain, surface)) << "a surface stays whole";
     const cv::Rect background(0, 0, 50, 120);
     EXPECT_EQ(cv::countNonZero(filtered(background) != stereo::kInvalidDisparity), cv::countNonZero(plain(background) != stereo::kInvalidDisparity));
+}
+
+TEST(DisparityMap, FromFloatRoundsHalfAwayFromZeroAndRefusesWhatItCannotHold) {
+    // Every 1/32 px from -40 to 40 (the halves of the 1/16 px steps among them), the float just below and above a
+    // half, and the values the fixed point cannot hold: each as std::lround rounds it, or invalid.
+    std::vector<float> values;
+    for (int i = -1280; i <= 1280; ++i) values.push_back(static_cast<float>(i) / 32.f);
+    for (float half : {0.5f / 16, 2.5f / 16, -0.5f / 16, -7.5f / 16, 1999.5f / 16})
+        for (float v : {std::nextafter(half, 0.f), half, std::nextafter(half, 1e9f * half)}) values.push_back(v);
+    const float bad[] = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), std::nanf(""), 2000.f, -2500.f};
+    for (float v : bad) values.push_back(v);
+    cv::Mat d(1, static_cast<int>(values.size()), CV_32F, values.data()), valid(d.size(), CV_8U, cv::Scalar(255));
+    valid.at<std::uint8_t>(0, 3) = 0;
+    const stereo::DisparityMap m = stereo::DisparityMap::fromFloat(d, valid, 0, 64);
+    for (int x = 0; x < d.cols; ++x) {
+        const float v = values[static_cast<std::size_t>(x)];
+        const bool holdable = x != 3 && std::isfinite(v) && std::abs(v) < 2000.f;
+        const int expected = holdable ? static_cast<int>(std::lround(v * stereo::kDisparityScale)) : stereo::kInvalidDisparity;
+        EXPECT_EQ(m.disparity16.at<std::int16_t>(0, x), expected) << "value " << v;
+        EXPECT_EQ(m.valid.at<std::uint8_t>(0, x) != 0, holdable) << "value " << v;
+    }
 }
