@@ -14,7 +14,8 @@ namespace parallax::filter {
 
 /// Guided filter (He et al.) weighted by validity: pass 1 computes the per-window linear coefficients
 /// A and B from weighted box sums, pass 2 averages A and B over the windows and applies q = A I + B.
-/// guide: CV_8UC1 or CV_16UC1 (scaled to 0..1). Only valid pixels are written; O(1) per pixel in r.
+/// guide: CV_8UC1 or CV_16UC1 (scaled to 0..1). Only valid pixels holding a finite value take part and are written (the
+/// others keep their bits); O(1) per pixel in r. One pass over the image in Highway (guided_filter_hwy.cpp).
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon);
 
 /// Opening (erosion then dilation, same element) of the disparity in place through scratch buffers. The erosion

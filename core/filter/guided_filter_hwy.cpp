@@ -6,6 +6,9 @@
 // filter's definition has them; every later step is double, vectorised over x, with the prefix sums (a chain along
 // the row) in scalar code. The arithmetic and its order are the same on every target, so every target gives the
 // same bits.
+#ifndef HWY_WANT_AVX3_DL
+#define HWY_WANT_AVX3_DL  // (the targets of the matchers, so that a test restricting dispatch to one finds it here)
+#endif
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "filter/guided_filter_hwy.cpp"
 #include <hwy/foreach_target.h>  // must come before highway.h
@@ -50,15 +53,23 @@ HWY_INLINE hn::Vec<D> intensities(D d, const Pixel* g, std::size_t x, float scal
     return hn::Mul(hn::ConvertTo(d, hn::PromoteTo(di, hn::LoadU(dp, g + x))), hn::Set(d, scale));
 }
 
+/// The pixels x .. x + Lanes(d) - 1 the filter reads and writes: valid and finite (a NaN or inf marked valid would
+/// spread through the running sums to the rest of the image).
+template <class D>
+HWY_INLINE hn::Mask<D> usable(D d, const std::uint8_t* v, hn::Vec<D> value, std::size_t x) {
+    const hn::Rebind<std::uint8_t, D> d8;
+    const hn::Rebind<std::int32_t, D> di;
+    return hn::And(hn::RebindMask(d, hn::Ne(hn::PromoteTo(di, hn::LoadU(d8, v + x)), hn::Zero(di))), hn::IsFinite(value));
+}
+
 /// Pass 1's terms of pixels x .. x + Lanes(d) - 1 of row y, into the planes `out` (kTerms of them).
 template <class D, class Pixel>
 HWY_INLINE void termsAt(D d, const Pixel* g, const std::uint8_t* v, const float* disparity, std::size_t x, float scale, float* const* out) {
-    const hn::Rebind<std::uint8_t, D> d8;
-    const hn::Rebind<std::int32_t, D> di;
     const auto i = intensities(d, g, x, scale);
-    const auto ok = hn::RebindMask(d, hn::Ne(hn::PromoteTo(di, hn::LoadU(d8, v + x)), hn::Zero(di)));
+    const auto value = hn::LoadU(d, disparity + x);
+    const auto ok = usable(d, v, value, x);
     const auto w = hn::IfThenElseZero(ok, hn::Set(d, 1.0f));
-    const auto p = hn::IfThenElseZero(ok, hn::LoadU(d, disparity + x));  // invalid values (inf) must not enter the sums
+    const auto p = hn::IfThenElseZero(ok, value);  // invalid values (inf) must not enter the sums
     const auto wi = hn::Mul(w, i);
     hn::StoreU(w, d, out[0] + x);
     hn::StoreU(wi, d, out[1] + x);
@@ -173,16 +184,18 @@ void guidedRows(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, 
             forEachWindow(W, r, [&](auto d, std::size_t x, std::size_t lo, std::size_t hi) {
                 auto sum = [&](const double* p) { return hn::Sub(hn::LoadU(d, p + hi), hn::LoadU(d, p + lo)); };
                 // A = cov / (var + eps) with numerator and denominator times n^2, B = mean_p - A mean_I. A window
-                // without a valid pixel has every sum 0: with n taken as 1 it gets A = B = 0, and has = 0.
+                // without a valid pixel (n, a count, is exact) gets has = A = B = 0: n is taken as 1 for the
+                // divisions, whose results are then dropped (the other sums may hold rounding residues there).
                 const auto n = sum(pn), sI = sum(pI), sP = sum(pP), sII = sum(pII), sIP = sum(pIP);
                 const auto one = hn::Set(d, 1.0);
                 const auto m = hn::Max(n, one);
+                const auto any = hn::Gt(n, hn::Set(d, 0.5));
                 const auto num = hn::Sub(hn::Mul(m, sIP), hn::Mul(sI, sP));
                 const auto den = hn::Add(hn::Sub(hn::Mul(m, sII), hn::Mul(sI, sI)), hn::Mul(hn::Set(d, epsilon), hn::Mul(m, m)));
                 const auto a = hn::Div(num, den);
-                hn::StoreU(hn::Min(n, one), d, has + x);
-                hn::StoreU(a, d, A + x);
-                hn::StoreU(hn::Div(hn::Sub(sP, hn::Mul(a, sI)), m), d, B + x);
+                hn::StoreU(hn::IfThenElseZero(any, one), d, has + x);
+                hn::StoreU(hn::IfThenElseZero(any, a), d, A + x);
+                hn::StoreU(hn::IfThenElseZero(any, hn::Div(hn::Sub(sP, hn::Mul(a, sI)), m)), d, B + x);
             });
         }
         // Pass 2 for row y - r: A and B averaged over the windows (with a model) that cover each pixel, then
@@ -199,12 +212,10 @@ void guidedRows(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, 
         forEachWindow(W, r, [&](auto d, std::size_t x, std::size_t lo, std::size_t hi) {
             auto sum = [&](const double* p) { return hn::Sub(hn::LoadU(d, p + hi), hn::LoadU(d, p + lo)); };
             const hn::Rebind<float, decltype(d)> df;
-            const hn::Rebind<std::uint8_t, decltype(d)> d8;
-            const hn::Rebind<std::int32_t, decltype(d)> di;
             const auto i = hn::PromoteTo(d, hn::LoadU(df, intensity.data() + x));
             const auto value = hn::Div(hn::Add(hn::Mul(sum(pA), i), sum(pB)), hn::Max(sum(pHas), hn::Set(d, 1.0)));
-            const auto ok = hn::RebindMask(df, hn::Ne(hn::PromoteTo(di, hn::LoadU(d8, v + x)), hn::Zero(di)));
-            hn::StoreU(hn::IfThenElse(ok, hn::DemoteTo(df, value), hn::LoadU(df, q + x)), df, q + x);
+            // Only the usable pixels are stored to: the others keep what they hold, untouched.
+            hn::BlendedStore(hn::DemoteTo(df, value), usable(df, v, hn::LoadU(df, q + x), x), df, q + x);
         });
     }
 }
@@ -224,6 +235,8 @@ namespace parallax::filter {
 HWY_EXPORT(GuidedFilterImpl);
 
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon) {
+    CV_Assert(guide.channels() == 1 && (guide.depth() == CV_8U || guide.depth() == CV_16U) && disparity.type() == CV_32FC1 &&
+              valid.type() == CV_8UC1 && disparity.size() == guide.size() && valid.size() == guide.size() && radius >= 0);
     HWY_DYNAMIC_DISPATCH(GuidedFilterImpl)(guide, disparity, valid, radius, epsilon);
 }
 

@@ -223,6 +223,9 @@ public:
 
 private:
     Status prepare(const cv::Mat& left, const cv::Mat& right, local::MatchJob& job) override {
+        // The kernel is built for the census windows the registry allows (their 1, 2, 3, 5 or 8 words).
+        if (m_censusWindow < 3 || m_censusWindow > 11 || m_censusWindow % 2 == 0)
+            return Status::error("census.window " + std::to_string(m_censusWindow) + ": the semi-global matcher needs an odd window of 3 to 11");
         if (Status s = CensusMatcher::prepare(left, right, job); !s) return s;
         job.radius = job.censusRadius;  // no aggregation window: the texture threshold sums over the census window
         m_guide = left.depth() == CV_8U ? left : toGray8(left);

@@ -177,10 +177,12 @@ private:
                 const hn::RebindToSigned<D16> di;
                 const int lanes = m_lanes;
                 auto lower = hn::Zero(dh);
+                bool upper = false;  // the blocks alternate: lower half, upper half
                 pixelDistances<kWords>(left, right, planeStride, [&](int k, auto distances) {
                     const auto half = hn::DemoteTo(dh, hn::BitCast(di, masked<kAllInside>(distances, k, lo, hi, worst)));
-                    if ((k / lanes) % 2 == 0) lower = half;
-                    else hn::StoreU(hn::Combine(dt, half, lower), dt, c + k - lanes);
+                    if (upper) hn::StoreU(hn::Combine(dt, half, lower), dt, c + k - lanes);
+                    else lower = half;
+                    upper = !upper;
                 });
             } else {
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3  // (the targets of half-width byte vectors)
@@ -207,7 +209,7 @@ private:
             case 3: return computeCostsOf<3>(y);
             case 5: return computeCostsOf<5>(y);
             case 8: return computeCostsOf<8>(y);
-            default: HWY_ASSERT(false);
+            default: HWY_ASSERT(false);  // (SgmMatcher refuses other census windows before matching)
         }
     }
 

@@ -126,6 +126,28 @@ TEST(GuidedFilter, SixteenBitGuidesAndWindowsLargerThanTheImage) {
     }
 }
 
+TEST(GuidedFilter, ANonFiniteValueMarkedValidStaysAndSpreadsNowhere) {
+    cv::RNG rng(31);
+    cv::Mat guide(30, 40, CV_8U), disparity(30, 40, CV_32F), valid(30, 40, CV_8U, cv::Scalar(255));
+    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(disparity, cv::RNG::UNIFORM, 1, 30);
+    cv::Mat marked = disparity.clone();
+    marked.at<float>(10, 12) = std::nanf("");
+    marked.at<float>(20, 30) = kInf;
+    filter::guidedFilter(guide, marked, valid, 4, 0.001);
+    EXPECT_TRUE(std::isnan(marked.at<float>(10, 12)));
+    EXPECT_TRUE(std::isinf(marked.at<float>(20, 30)));
+    // Every other pixel is what the filter gives with those two pixels invalid.
+    cv::Mat without = disparity.clone(), holes = valid.clone();
+    holes.at<std::uint8_t>(10, 12) = holes.at<std::uint8_t>(20, 30) = 0;
+    filter::guidedFilter(guide, without, holes, 4, 0.001);
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x)
+            if (holes.at<std::uint8_t>(y, x)) {
+                ASSERT_EQ(marked.at<float>(y, x), without.at<float>(y, x)) << x << "," << y;
+            }
+}
+
 TEST(GuidedFilter, EverySimdTargetGivesTheSameBits) {
     // One arithmetic in one order on every target: the outputs are identical, not only close.
     cv::RNG rng(23);

@@ -135,7 +135,9 @@ TEST(Sgm, EverySimdTargetMatchesReference) {
     const SgmReferenceSettings settings[] = {{7, 0, 19, 5, 10, 120, true, kAll}, {9, -3, 35, 8, 7, 150, false, kAll},
                                              {5, 0, 64, 4, 10, 120, true, kNone}, {9, 0, 70, 5, 20, 300, true, kAll},
                                              {11, -5, 37, 8, 20, 200, false, kAll}, {7, 0, 19, 5, 10, 120, true, kAllNeighbour},
-                                             {9, 0, 70, 8, 20, 300, true, kAllNeighbour}};
+                                             {9, 0, 70, 8, 20, 300, true, kAllNeighbour},
+                                             // census 3 and 11 in bytes: the costs' fewest and most words
+                                             {3, 0, 16, 5, 10, 120, true, kAll}, {11, 0, 7, 5, 10, 120, true, kAll}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const auto& s : settings)
@@ -183,4 +185,19 @@ TEST(Sgm, FillsATexturelessStripeAtItsSurroundingsDisparity) {
         }
     EXPECT_GT(inStripe, 6 * 110 * 8 / 10);
     EXPECT_GT(right, inStripe * 9 / 10);
+}
+
+TEST(Sgm, RefusesACensusWindowItIsNotBuiltFor) {
+    // Set in code past the registry's range check: an error naming the key, not an abort in the kernel.
+    const auto [l, r] = shiftedPair({40, 30}, 3, 3);
+    stereo::StereoParams sp;
+    sp.algorithm = stereo::Algorithm::Sgm;
+    sp.numDisparities = 16;
+    for (int window : {1, 13}) {
+        const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{window, 1}, stereo::SgmParams{}, kAll);
+        stereo::DisparityMap out;
+        const Status st = m->compute(l, r, out);
+        ASSERT_FALSE(st.isOk()) << window;
+        EXPECT_NE(st.message().find("census.window " + std::to_string(window)), std::string::npos) << st.message();
+    }
 }
