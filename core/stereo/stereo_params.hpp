@@ -221,7 +221,9 @@ enum class SgmPaths { Four, Five, Eight };
 /// Parallax's semi-global matcher (stereo/sgm): Hirschmüller's path recurrence over census costs
 /// (census.window) with the refinements of `refine`.
 struct SgmParams {
-    SgmPaths paths = SgmPaths::Eight;
+    /// 5, as StereoSGBM's default mode: the whole path at 640x480 keeps 60 frames/s on two cores (8 paths: 42);
+    /// bad-2 on the shared scenes 17.4 % against 16.7 % with 8 (docs/quality.md). The accurate preset sets 8.
+    SgmPaths paths = SgmPaths::Five;
     int p1 = 20;   ///< measured on tsukuba, venus and KITTI 000005 (docs/quality.md): 10/120 left 5-30 % more bad pixels
     /// 175 = 255 - 80: with census 9x9 every path value fits a byte (sgm::pathValuesFitInByte), 15-20 % faster than
     /// 16-bit lanes; against 300, bad-2 on the shared scenes 16.5 -> 16.7 % (docs/benchmarks.md).
