@@ -78,22 +78,11 @@ HWY_INLINE void termsAt(D d, const Pixel* g, const std::uint8_t* v, const float*
     hn::StoreU(hn::Mul(i, p), d, out[4] + x);
 }
 
-/// Calls at(d, x) for every x of a row of `width`: full vectors, then one lane at a time for the rest.
-template <class At>
+/// Calls at(d, x) for every x of a row of `width` with lanes of T: full vectors, then one lane at a time for the rest.
+template <class T, class At>
 HWY_INLINE void forEachX(int width, const At& at) {
-    const hn::ScalableTag<float> d;
-    const hn::CappedTag<float, 1> d1;
-    const std::size_t n = hn::Lanes(d), w = static_cast<std::size_t>(width);
-    std::size_t x = 0;
-    for (; x + n <= w; x += n) at(d, x);
-    for (; x < w; ++x) at(d1, x);
-}
-
-/// As forEachX for doubles.
-template <class At>
-HWY_INLINE void forEachX64(int width, const At& at) {
-    const hn::ScalableTag<double> d;
-    const hn::CappedTag<double, 1> d1;
+    const hn::ScalableTag<T> d;
+    const hn::CappedTag<T, 1> d1;
     const std::size_t n = hn::Lanes(d), w = static_cast<std::size_t>(width);
     std::size_t x = 0;
     for (; x + n <= w; x += n) at(d, x);
@@ -107,7 +96,7 @@ HWY_INLINE void slideColumns(RowRing<T>& ring, int planes, double* col, int widt
         double* s = col + static_cast<std::size_t>(c) * static_cast<std::size_t>(width);
         const T* a = add >= 0 ? ring.plane(add, c) : nullptr;
         const T* b = sub >= 0 ? ring.plane(sub, c) : nullptr;
-        forEachX64(width, [&](auto d, std::size_t x) {
+        forEachX<double>(width, [&](auto d, std::size_t x) {
             auto sum = hn::LoadU(d, s + x);
             if constexpr (std::is_same_v<T, float>) {
                 const hn::Rebind<float, decltype(d)> df;
@@ -167,7 +156,7 @@ void guidedRows(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, 
         const Pixel* g = guide.ptr<Pixel>(y);
         const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
         const float* d = disparity.ptr<float>(y);
-        forEachX(W, [&](auto dt, std::size_t x) { termsAt(dt, g, v, d, x, scale, out); });
+        forEachX<float>(W, [&](auto dt, std::size_t x) { termsAt(dt, g, v, d, x, scale, out); });
     };
     for (int y = 0; y < r && y < H; ++y) {
         readTerms(y);
@@ -206,7 +195,7 @@ void guidedRows(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, 
         prefixSums<kModels>(col2.data(), prefix.data(), W);
         const double *pHas = prefix.data(), *pA = pHas + P, *pB = pA + P;
         const Pixel* g = guide.ptr<Pixel>(out);
-        forEachX(W, [&](auto dt, std::size_t x) { hn::StoreU(intensities(dt, g, x, scale), dt, intensity.data() + x); });
+        forEachX<float>(W, [&](auto dt, std::size_t x) { hn::StoreU(intensities(dt, g, x, scale), dt, intensity.data() + x); });
         const std::uint8_t* v = valid.ptr<std::uint8_t>(out);
         float* q = disparity.ptr<float>(out);
         forEachWindow(W, r, [&](auto d, std::size_t x, std::size_t lo, std::size_t hi) {

@@ -63,33 +63,6 @@ cv::Mat referenceGuided(const cv::Mat& guide, const cv::Mat& disparity, const cv
     return out;
 }
 
-}  // namespace
-
-TEST(GuidedFilter, MatchesTheWeightedDefinitionAndIgnoresInvalidPixels) {
-    cv::RNG rng(5);
-    cv::Mat guide(37, 53, CV_8U), disparity(37, 53, CV_32F), valid(37, 53, CV_8U, cv::Scalar(255));
-    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
-    rng.fill(disparity, cv::RNG::UNIFORM, 5, 40);
-    // A block of invalid pixels holding garbage: it must not change any valid output.
-    valid(cv::Rect(10, 8, 12, 9)).setTo(0);
-    disparity(cv::Rect(10, 8, 12, 9)).setTo(kInf);
-    for (int r : {1, 2, 4, 7}) {
-        cv::Mat fast = disparity.clone();
-        filter::guidedFilter(guide, fast, valid, r, 0.001);
-        const cv::Mat ref = referenceGuided(guide, disparity, valid, r, 0.001);
-        double worst = 0;
-        for (int y = 0; y < fast.rows; ++y)
-            for (int x = 0; x < fast.cols; ++x) {
-                if (!valid.at<std::uint8_t>(y, x)) {
-                    EXPECT_TRUE(std::isinf(fast.at<float>(y, x))) << "invalid pixel written at " << x << "," << y;
-                    continue;
-                }
-                worst = std::max(worst, static_cast<double>(std::abs(fast.at<float>(y, x) - ref.at<float>(y, x))));
-            }
-        EXPECT_LT(worst, 2e-3) << "radius " << r;
-    }
-}
-
 /// Largest |filtered - definition| over the valid pixels; invalid pixels must keep what they held.
 double worstAgainstTheDefinition(const cv::Mat& guide, const cv::Mat& disparity, const cv::Mat& valid, int r, double eps) {
     cv::Mat fast = disparity.clone();
@@ -105,6 +78,19 @@ double worstAgainstTheDefinition(const cv::Mat& guide, const cv::Mat& disparity,
             worst = std::max(worst, static_cast<double>(std::abs(fast.at<float>(y, x) - ref.at<float>(y, x))));
         }
     return worst;
+}
+
+}  // namespace
+
+TEST(GuidedFilter, MatchesTheWeightedDefinitionAndIgnoresInvalidPixels) {
+    cv::RNG rng(5);
+    cv::Mat guide(37, 53, CV_8U), disparity(37, 53, CV_32F), valid(37, 53, CV_8U, cv::Scalar(255));
+    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(disparity, cv::RNG::UNIFORM, 5, 40);
+    // A block of invalid pixels holding garbage: it must not change any valid output.
+    valid(cv::Rect(10, 8, 12, 9)).setTo(0);
+    disparity(cv::Rect(10, 8, 12, 9)).setTo(kInf);
+    for (int r : {1, 2, 4, 7}) EXPECT_LT(worstAgainstTheDefinition(guide, disparity, valid, r, 0.001), 2e-3) << "radius " << r;
 }
 
 TEST(GuidedFilter, SixteenBitGuidesAndWindowsLargerThanTheImage) {
