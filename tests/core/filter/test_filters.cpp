@@ -63,6 +63,17 @@ cv::Mat referenceGuided(const cv::Mat& guide, const cv::Mat& disparity, const cv
     return out;
 }
 
+/// A random guide (the whole range of its depth), a disparity uniform in [lo, hi) and every pixel valid.
+struct FilterCase {
+    cv::Mat guide, disparity, valid;
+};
+FilterCase randomCase(cv::RNG& rng, cv::Size size, int guideDepth, double lo, double hi) {
+    FilterCase c{cv::Mat(size, guideDepth), cv::Mat(size, CV_32F), cv::Mat(size, CV_8U, cv::Scalar(255))};
+    rng.fill(c.guide, cv::RNG::UNIFORM, 0, guideDepth == CV_16U ? 65536 : 256);
+    rng.fill(c.disparity, cv::RNG::UNIFORM, lo, hi);
+    return c;
+}
+
 /// Largest |filtered - definition| over the valid pixels; invalid pixels must keep what they held.
 double worstAgainstTheDefinition(const cv::Mat& guide, const cv::Mat& disparity, const cv::Mat& valid, int r, double eps) {
     cv::Mat fast = disparity.clone();
@@ -84,9 +95,7 @@ double worstAgainstTheDefinition(const cv::Mat& guide, const cv::Mat& disparity,
 
 TEST(GuidedFilter, MatchesTheWeightedDefinitionAndIgnoresInvalidPixels) {
     cv::RNG rng(5);
-    cv::Mat guide(37, 53, CV_8U), disparity(37, 53, CV_32F), valid(37, 53, CV_8U, cv::Scalar(255));
-    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
-    rng.fill(disparity, cv::RNG::UNIFORM, 5, 40);
+    auto [guide, disparity, valid] = randomCase(rng, {53, 37}, CV_8U, 5, 40);
     // A block of invalid pixels holding garbage: it must not change any valid output.
     valid(cv::Rect(10, 8, 12, 9)).setTo(0);
     disparity(cv::Rect(10, 8, 12, 9)).setTo(kInf);
@@ -95,17 +104,13 @@ TEST(GuidedFilter, MatchesTheWeightedDefinitionAndIgnoresInvalidPixels) {
 
 TEST(GuidedFilter, SixteenBitGuidesAndWindowsLargerThanTheImage) {
     cv::RNG rng(17);
-    cv::Mat guide16(29, 41, CV_16U), disparity(29, 41, CV_32F), valid(29, 41, CV_8U, cv::Scalar(255));
-    rng.fill(guide16, cv::RNG::UNIFORM, 0, 65536);
-    rng.fill(disparity, cv::RNG::UNIFORM, 1, 90);
+    auto [guide16, disparity, valid] = randomCase(rng, {41, 29}, CV_16U, 1, 90);
     valid(cv::Rect(3, 4, 9, 20)).setTo(0);
     disparity.setTo(kInf, valid == 0);
     for (int r : {1, 3, 15}) EXPECT_LT(worstAgainstTheDefinition(guide16, disparity, valid, r, 0.001), 2e-3) << "16-bit, radius " << r;
     // Images narrower and shorter than a window, down to one pixel; an image without a valid pixel is left as it is.
     for (const cv::Size size : {cv::Size(5, 3), cv::Size(1, 1), cv::Size(2, 17), cv::Size(17, 2)}) {
-        cv::Mat g(size, CV_8U), d(size, CV_32F), v(size, CV_8U, cv::Scalar(255));
-        rng.fill(g, cv::RNG::UNIFORM, 0, 256);
-        rng.fill(d, cv::RNG::UNIFORM, 1, 30);
+        auto [g, d, v] = randomCase(rng, size, CV_8U, 1, 30);
         EXPECT_LT(worstAgainstTheDefinition(g, d, v, 4, 0.001), 2e-3) << size;
         v.setTo(0);
         EXPECT_EQ(worstAgainstTheDefinition(g, d, v, 4, 0.001), 0.0) << size;
@@ -114,9 +119,7 @@ TEST(GuidedFilter, SixteenBitGuidesAndWindowsLargerThanTheImage) {
 
 TEST(GuidedFilter, ANonFiniteValueMarkedValidStaysAndSpreadsNowhere) {
     cv::RNG rng(31);
-    cv::Mat guide(30, 40, CV_8U), disparity(30, 40, CV_32F), valid(30, 40, CV_8U, cv::Scalar(255));
-    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
-    rng.fill(disparity, cv::RNG::UNIFORM, 1, 30);
+    const auto [guide, disparity, valid] = randomCase(rng, {40, 30}, CV_8U, 1, 30);
     cv::Mat marked = disparity.clone();
     marked.at<float>(10, 12) = std::nanf("");
     marked.at<float>(20, 30) = kInf;
@@ -137,9 +140,7 @@ TEST(GuidedFilter, ANonFiniteValueMarkedValidStaysAndSpreadsNowhere) {
 TEST(GuidedFilter, EverySimdTargetGivesTheSameBits) {
     // One arithmetic in one order on every target: the outputs are identical, not only close.
     cv::RNG rng(23);
-    cv::Mat guide(43, 77, CV_8U), disparity(43, 77, CV_32F), valid(43, 77, CV_8U, cv::Scalar(255));
-    rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
-    rng.fill(disparity, cv::RNG::UNIFORM, 0.5, 60);
+    auto [guide, disparity, valid] = randomCase(rng, {77, 43}, CV_8U, 0.5, 60);
     for (int i = 0; i < 400; ++i) valid.at<std::uint8_t>(rng.uniform(0, 43), rng.uniform(0, 77)) = 0;
     cv::Mat guide16;
     guide.convertTo(guide16, CV_16U, 257.0);
