@@ -382,9 +382,12 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     if (maxD < 2 || rows < 4) return std::nullopt;
     const std::vector<RowPeak> peaks = densestPerRow(vdisp);
     if (peaks.size() < static_cast<std::size_t>(p.minRows)) return std::nullopt;
-    // Slopes from T_s up to one that spans the whole disparity range in a tenth of the image.
+    // Slopes from half the flattest accepted one (or T_s) up to one that spans the whole disparity range in a tenth
+    // of the image. Flatter lines cannot refine into an accepted one (on KITTI 000005 the receding facades' lines,
+    // slopes 0.02-0.07 against 0.13, refined within 0.01 of their start), and they took the candidates: with sgm's
+    // subpixel unlocking the road fell to the seventeenth heaviest line and was lost.
     constexpr double kSlopeRatio = 1.02;
-    const double minSlope = std::max(p.minSlope, 1e-3), maxSlope = std::max(2 * minSlope, maxD / (0.1 * rows));
+    const double minSlope = std::max({p.minSlope, 0.5 * flattest, 1e-3}), maxSlope = std::max(2 * minSlope, maxD / (0.1 * rows));
     const int slopes = static_cast<int>(std::ceil(std::log(maxSlope / minSlope) / std::log(kSlopeRatio))) + 1;
     // The bottom row's ground disparity may lie beyond the searched range (the near ground of a wide baseline).
     constexpr double kBinsPerPx = 2.0;

@@ -47,3 +47,24 @@ TEST(Quality, CensusBeatsStereoBmOnMiddleburyAndHoldsItsBaseline) {
         EXPECT_LE(it.value().get<double>(), baseline[it.key()].get<double>() + 0.002) << it.key() << " got worse than its baseline";
     }
 }
+
+// KITTI 000005 through the whole path (derived truth, docs/quality.md): the road is found with our matchers. Its
+// profile was twice lost to the facades receding along the street (their flat lines filled the fit's candidates; the
+// last time after sgm's subpixel disparities sharpened them), and then no pixel is road. Measured: ground recall
+// census 44 %, sgm 39 %; obstacle precision 94 % both.
+TEST(Quality, TheKittiRoadIsFoundThroughTheWholePath) {
+    PARALLAX_REQUIRE_SHARED(data, "kitti2015/000005_10/Calib.txt");
+    auto ds = eval::loadDataset(std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/shared.yaml");
+    ASSERT_TRUE(ds.isOk()) << ds.error();
+    std::erase_if(ds->scenes, [](const eval::Scene& s) { return s.name != "kitti_000005"; });
+    ASSERT_EQ(ds->scenes.size(), 1u);
+    auto rows = pipeline::evaluateDataset(*ds, config::PipelineConfig{}, {"census", "sgm"});
+    ASSERT_TRUE(rows.isOk()) << rows.error();
+    ASSERT_EQ(rows->size(), 2u);
+    for (const auto& row : *rows) {
+        ASSERT_TRUE(row.truth.has_value()) << row.matcher;
+        EXPECT_GT(row.truth->classes.groundRecall, 0.3) << row.matcher;
+        EXPECT_GT(row.truth->classes.obstaclePrecision, 0.9) << row.matcher;
+        EXPECT_NEAR(row.truth->cameraHeightM, 1.62, 0.05);
+    }
+}
