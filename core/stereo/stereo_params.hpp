@@ -229,6 +229,9 @@ struct SgmParams {
     /// 16-bit lanes; against 300, bad-2 on the shared scenes 16.5 -> 16.7 % (docs/benchmarks.md).
     int p2 = 175;
     bool p2Adaptive = true;
+    /// 75: the ideal camera's sphere 6.9 -> 2.6 % centre error, its near surface 4.4 % -> 0.5 % behind; the shared
+    /// scenes' bad-1 18.2 -> 17.7 % (docs/quality.md, "Subpixel disparity from the sums").
+    int subpixelP1Share = 75;
 
     template <class V>
     static void describe(V&& v) {
@@ -248,6 +251,11 @@ struct SgmParams {
               .range(2, 4000));
         v(&SgmParams::p2Adaptive, Spec<bool>("sgm.p2_adaptive").label("Adaptive P2")
               .help("Lower P2 across intensity edges (P2 * 16 / (16 + |dI|), never below P1), so depth jumps follow the image's edges."));
+        v(&SgmParams::subpixelP1Share, Spec<int>("sgm.subpixel_p1_share").label("Subpixel P1 share").unit("%")
+              .help("Share of the P1 every path adds to the winner's two neighbouring disparities that is taken off them before "
+                    "the subpixel parabola. On a smooth surface the sums rise by paths * P1 on both sides, which pulls every "
+                    "disparity to a whole pixel (a sphere far away reads flat); 0 = the plain sums. Needs refine.subpixel.")
+              .range(0, 100));
     }
 };
 

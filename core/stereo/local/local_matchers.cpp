@@ -256,6 +256,7 @@ private:
         s.lrMaxDiff = job.lrMaxDiff;
         s.lrSubpixelNeighbour = job.lrSubpixelNeighbour;
         s.subpixel = job.subpixel;
+        s.subpixelPenalty = sgm::subpixelPenaltyOf(s.paths, s.p1, m_sgm.subpixelP1Share);
         s.texture = job.texture;
         s.textureThreshold = job.textureThreshold;
         s.disparity = job.disparity;

@@ -11,7 +11,9 @@
 ///    - min_j L_r(q, j) with q = p - r, and L_r(p, k) = C(p, k) where q lies outside the image or the band's rows.
 ///    P2' = P2, or with p2Adaptive max(P1, P2 * 16 / (16 + |I(p) - I(q)|)) on the 8-bit guide image;
 ///  - S(p, k) = sum over the paths of L_r(p, k); the disparity is the first minimum of S over the searched k,
-///    refined as the local matchers do (uniqueness, left-right check on S, subpixel parabola on S, texture).
+///    refined as the local matchers do (uniqueness, left-right check on S, texture), the subpixel parabola through
+///    S(p, k - 1) - t, S(p, k), S(p, k + 1) - t, each side at least S(p, k), with t = subpixelPenalty: on a smooth
+///    surface every path adds P1 to both neighbours of the winner, which locks the parabola to whole pixels;
 ///  - Rows are matched in bands fixed by the image height alone (bandCount), so the result does not depend on
 ///    the thread count: band b's paths start kOverlapRows above its first output row and, with bottom-up paths,
 ///    kOverlapRows below its last, where they have forgotten their start.
@@ -71,6 +73,9 @@ struct SgmJob {
     int lrMaxDiff = -1;  ///< px; < 0 = off
     bool lrSubpixelNeighbour = false;  ///< the left-right check also accepts agreement at subpixelNeighbour
     bool subpixel = false;
+    /// Taken off both neighbours of the winner's sum before the parabola (see the definition above): the share
+    /// sgm.subpixel_p1_share of paths * P1, subpixelPenaltyOf().
+    int subpixelPenalty = 0;
     const std::uint32_t* texture = nullptr;  ///< per-pixel window sum of |dI/dx| (stride = width), or null
     std::uint32_t textureThreshold = 0;
 
@@ -85,6 +90,9 @@ inline int effectiveP2(const SgmJob& j, int from, int to) {
     const int p2 = j.p2 * 16 / (16 + step);
     return p2 > j.p1 ? p2 : j.p1;
 }
+
+/// t of the definition: `sharePercent` % of the P1 that `paths` paths add to a winner's neighbours, rounded down.
+inline int subpixelPenaltyOf(int paths, int p1, int sharePercent) { return paths * p1 * sharePercent / 100; }
 
 /// Whether every path value fits a byte: L_r(p, k) <= C(p, k) + P2 <= census bits + P2. Then the kernel
 /// aggregates in 8-bit lanes (exact, same result as 16 bits) and otherwise in 16-bit lanes.

@@ -581,7 +581,8 @@ private:
             if (valid && j.texture && j.texture[static_cast<std::size_t>(y) * j.width + x] < j.textureThreshold) valid = false;
             const int dd = j.minDisparity + b.k;
             const bool refine = j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1;
-            const int d16 = refine ? subpixelDisparity16(dd, b.cm, b.c0, b.cp) : dd * kDisparityScale;
+            const int t = j.subpixelPenalty;
+            const int d16 = refine ? subpixelDisparity16(dd, std::max<int>(b.c0, b.cm - t), b.c0, std::max<int>(b.c0, b.cp - t)) : dd * kDisparityScale;
             if (valid && lr) {
                 // Both indices lie within this pixel's searched range, so this row's winners saw their right pixels.
                 auto agrees = [&](int k) {

@@ -45,9 +45,10 @@ struct RowGeometry {
 };
 
 /// The winners of row y from cost[x * D + k] and the refinements (uniqueness, texture, left-right, subpixel): the
-/// definition shared by the local matchers' and the semi-global matcher's references.
+/// definition shared by the local matchers' and the semi-global matcher's references. The parabola takes
+/// `subpixelPenalty` off both neighbours of the winner, never below the winner's cost (the semi-global matcher's).
 void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, const cv::Mat& left, const stereo::RefineParams& refine,
-               cv::Mat& out) {
+               cv::Mat& out, long long subpixelPenalty = 0) {
     const int w = g.width, D = g.D, dmin = g.dmin, r = g.textureRadius;
     // Right-view winner of each right pixel: first smallest cost over the left pixels that see it.
     std::vector<long long> rightCost(static_cast<std::size_t>(w), std::numeric_limits<long long>::max());
@@ -83,7 +84,8 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
         double d = (dmin + best) * 16.0;
         int towards = best;  // the other integer disparity the refined one lies towards
         if (refine.subpixel && best > 0 && best < n - 1) {
-            const long long cm = c[best - 1], cp = c[best + 1], denom = cm + cp - 2 * c[best];
+            const long long cm = std::max(c[best], c[best - 1] - subpixelPenalty), cp = std::max(c[best], c[best + 1] - subpixelPenalty);
+            const long long denom = cm + cp - 2 * c[best];
             if (denom > 0) {
                 // offset in 1/16 px = 8 (cm - cp) / denom, rounded half away from zero
                 const long long num = 8 * (cm - cp);
@@ -220,7 +222,7 @@ cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferen
             if (xs > xe) break;
             std::vector<long long> row(S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0) * w * D),
                                        S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0 + 1) * w * D));
-            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out);
+            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out, s.paths * s.p1 * s.subpixelP1Share / 100);
         }
     }
     return out;

@@ -32,6 +32,7 @@ struct SgmReferenceSettings {
     int p1 = 10, p2 = 120;
     bool p2Adaptive = true;
     stereo::RefineParams refine;
+    int subpixelP1Share = 0;  ///< sgm.subpixel_p1_share, %
 };
 cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferenceSettings& s);
 

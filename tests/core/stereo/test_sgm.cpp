@@ -31,6 +31,7 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     p.p1 = s.p1;
     p.p2 = s.p2;
     p.p2Adaptive = s.p2Adaptive;
+    p.subpixelP1Share = s.subpixelP1Share;
     const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, s.refine);
     stereo::DisparityMap out;
     const Status st = m->compute(l, r, out);
@@ -68,6 +69,8 @@ TEST(Sgm, MatchesReferenceForWindowsRangesBordersAndRefinements) {
         {7, -8, 40, 8, 20, 200, false, {5, 1, true, 0, true}},
         {7, -8, 40, 8, 20, 200, false, {5, 1, true, 0, true, 0, 1, true}},  // second chance at the subpixel neighbour
         {5, 0, 21, 5, 10, 120, true, {0, 0, true, 0, false, 0, 1, true}},
+        {7, -2, 19, 4, 13, 150, true, kAll, 37},    // subpixel P1 share: 4 * 13 * 37 / 100 rounds down
+        {9, 0, 23, 8, 20, 175, false, kAll, 100},
     };
     for (const auto& s : cases)
         EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census " + std::to_string(s.censusWindow) + ", range " +
@@ -137,7 +140,9 @@ TEST(Sgm, EverySimdTargetMatchesReference) {
                                              {11, -5, 37, 8, 20, 200, false, kAll}, {7, 0, 19, 5, 10, 120, true, kAllNeighbour},
                                              {9, 0, 70, 8, 20, 300, true, kAllNeighbour},
                                              // census 3 and 11 in bytes: the costs' fewest and most words
-                                             {3, 0, 16, 5, 10, 120, true, kAll}, {11, 0, 7, 5, 10, 120, true, kAll}};
+                                             {3, 0, 16, 5, 10, 120, true, kAll}, {11, 0, 7, 5, 10, 120, true, kAll},
+                                             // the subpixel parabola with part or all of the paths' P1 taken off
+                                             {7, 0, 19, 5, 10, 120, true, kAll, 75}, {9, 0, 70, 8, 20, 300, true, kAllNeighbour, 100}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const auto& s : settings)
@@ -163,6 +168,42 @@ TEST(Sgm, RealSceneMatchesReference) {
         const cv::Mat with = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAllNeighbour});
         const cv::Mat without = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAll});
         EXPECT_GT(cv::countNonZero(with != stereo::kInvalidDisparity), cv::countNonZero(without != stereo::kInvalidDisparity));
+    }
+}
+
+// Why the sums lose part of P1 before the parabola: on a surface between two whole disparities every path adds P1 to
+// both neighbours of the winner, and the plain parabola pulls the disparity to the whole pixel.
+TEST(Sgm, SubpixelP1ShareFollowsAShiftBetweenWholePixels) {
+    cv::RNG rng(21);
+    cv::Mat base(70, 220, CV_32F);
+    rng.fill(base, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(base, base, {0, 0}, 2.0);
+    for (double shift : {6.25, 6.5, 6.75}) {
+        // right(x) = base(x + shift), linearly interpolated: left (x, y) matches right (x - shift, y).
+        const cv::Mat move = (cv::Mat_<double>(2, 3) << 1, 0, -shift, 0, 1, 0);
+        cv::Mat l8, r8, moved;
+        cv::warpAffine(base, moved, move, base.size(), cv::INTER_LINEAR);
+        base(cv::Rect(0, 0, 200, 70)).convertTo(l8, CV_8U);
+        moved(cv::Rect(0, 0, 200, 70)).convertTo(r8, CV_8U);
+        double error[2] = {0, 0};
+        int counted[2] = {0, 0};
+        for (int i = 0; i < 2; ++i) {
+            const SgmReferenceSettings s{9, 0, 16, 5, 20, 175, true, kAll, i == 0 ? 0 : 75};
+            const cv::Mat d = runSgm(l8, r8, s);
+            for (int y = 10; y < 60; ++y)
+                for (int x = 30; x < 190; ++x)
+                    if (const int v = d.at<std::int16_t>(y, x); v != stereo::kInvalidDisparity) {
+                        error[i] += std::abs(v / 16.0 - shift);
+                        ++counted[i];
+                    }
+        }
+        ASSERT_GT(counted[0], 5000);
+        ASSERT_GT(counted[1], 5000);
+        const double plain = error[0] / counted[0], unlocked = error[1] / counted[1];
+        std::printf("shift %.2f px: mean error %.3f px plain, %.3f px with 75 %% of P1 off\n", shift, plain, unlocked);
+        // Measured: 0.139 -> 0.003 px at 6.5, 0.20 -> 0.16 px at the quarters (there the census costs' own shape
+        // pulls the parabola towards the whole pixel too).
+        EXPECT_LT(unlocked, (shift == 6.5 ? 0.2 : 0.9) * plain) << shift;
     }
 }
 
