@@ -461,10 +461,11 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     }
     RecordProperty("ground_as_road", std::to_string(shares.groundAsRoad()));
     RecordProperty("obstacle_as_obstacle", std::to_string(shares.obstacleAsObstacle()));
-    // Measured baseline (census defaults, frames 10/20/30): 92.7 % of ground pixels road, 95.0 % of obstacle pixels
-    // obstacle; the 95 % for ground is not reached through the matcher yet (exact disparity: 97 %).
-    EXPECT_GE(shares.groundAsRoad(), 0.92);
-    EXPECT_GE(shares.obstacleAsObstacle(), 0.94);
+    // The 95 % of ground pixels road. Measured (frames 10/20/30, 2026-12-24): census (the defaults) 97.9 % of
+    // ground pixels road and 97.9 % of obstacle pixels obstacle; sgm 95.5 / 96.4 % (8 paths 98.0 / 96.6 %). It was
+    // 92.7 / 95.0 % with census when the test was written.
+    EXPECT_GE(shares.groundAsRoad(), 0.95);
+    EXPECT_GE(shares.obstacleAsObstacle(), 0.95);
     RecordProperty("worst_region_distance_error", std::to_string(worstRegionError));
     RecordProperty("worst_edge_region_error", std::to_string(worstEdgeError));
     EXPECT_GE(regionsChecked, 3);
