@@ -333,7 +333,11 @@ std::vector<RowPeak> densestPerRow(const cv::Mat& vdisp) {
 /// A forward camera sees the ground nearest at the bottom of the image, whatever stands farther off: where walls or
 /// facades hold most of the image (a room, a street) the whole-image votes follow them, and this line does not.
 /// None when no pair rises (a wall or an obstacle fills the bottom rows).
-std::optional<RoadProfile> nearestGroundLine(const std::vector<RowPeak>& peaks, int minRows) {
+struct NearestGround {
+    RoadProfile line;
+    int fromRow = 0;  ///< the first of the rows it was fitted to
+};
+std::optional<NearestGround> nearestGroundLine(const std::vector<RowPeak>& peaks, int minRows) {
     std::vector<cv::Point2d> points;  // (row, densest disparity), rows ascending
     for (std::size_t i = 0; i < peaks.size();) {
         RowPeak densest = peaks[i];
@@ -343,6 +347,8 @@ std::optional<RoadProfile> nearestGroundLine(const std::vector<RowPeak>& peaks, 
     }
     const std::size_t keep = std::max(static_cast<std::size_t>(std::max(minRows, 2)), points.size() / 4);
     if (points.size() > keep) points.erase(points.begin(), points.end() - static_cast<std::ptrdiff_t>(keep));
+    if (points.empty()) return std::nullopt;
+    const int fromRow = static_cast<int>(points.front().x);
     // At most 64 rows (evenly spaced): the pairs grow with the square, and 64 rows fix a line well enough to refine.
     constexpr std::size_t kMaxPoints = 64;
     if (points.size() > kMaxPoints) {
@@ -367,7 +373,23 @@ std::optional<RoadProfile> nearestGroundLine(const std::vector<RowPeak>& peaks, 
                 best = RoadProfile{s1, s0};
             }
         }
-    return best;
+    if (!best) return std::nullopt;
+    return NearestGround{*best, fromRow};
+}
+
+/// The rows that support a line: those with one of their peaks within 1.5 px of it.
+struct Support {
+    int rows = 0, firstRow = -1, lastRow = -1;
+};
+Support supportOf(const std::vector<RowPeak>& peaks, const RoadProfile& line) {
+    Support s;
+    for (const RowPeak& peak : peaks)
+        if (peak.row != s.lastRow && std::abs(peak.disparity - (line.s1 * peak.row + line.s0)) <= 1.5) {
+            ++s.rows;
+            if (s.firstRow < 0) s.firstRow = peak.row;
+            s.lastRow = peak.row;
+        }
+    return s;
 }
 
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
@@ -412,11 +434,11 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     constexpr int kCandidates = 16;
     constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
     // The nearest ground's line is tried first (candidate -1), then the heaviest lines of the whole image.
-    const std::optional<RoadProfile> nearest = nearestGroundLine(peaks, p.minRows);
+    const std::optional<NearestGround> nearest = nearestGroundLine(peaks, p.minRows);
     for (int candidate = nearest ? -1 : 0; candidate < kCandidates; ++candidate) {
         RoadProfile start;
         if (candidate < 0) {
-            start = *nearest;
+            start = nearest->line;
         } else {
             cv::Point best;
             double bestVotes = 0;
@@ -429,17 +451,18 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         // The nearest ground's line is refined on each row's farthest surface; the whole image's lines keep the
         // median: started from a wall's or an object's line, the farthest surface can lead onto an object's
         // underside (in RoadProfile.NoGroundGivesNoRoadClass one object ended 89 % road).
-        const RoadProfile fit = refineOnDisparities(start, disparity, valid, candidate < 0 ? RowEstimate::Farthest : RowEstimate::Median);
+        RoadProfile fit = refineOnDisparities(start, disparity, valid, candidate < 0 ? RowEstimate::Farthest : RowEstimate::Median);
+        Support support = supportOf(peaks, fit);
+        // The nearest ground's line must still hold in the rows it came from: refined on each row's farthest surface it
+        // can leave them for something standing on the ground (Karlsruhe frame 5 with sgm: 0.353 px/row refined onto a
+        // car's underside at 0.237, supported on rows 128-168 of 391 only, and the waypoint said "rotate"). Then its
+        // start stands.
+        if (candidate < 0 && support.lastRow < nearest->fromRow) {
+            fit = start;
+            support = supportOf(peaks, start);
+        }
         if (!(fit.s1 > flattest)) continue;
-        // Support: rows with one of their peaks within 1.5 px of the refined line.
-        int support = 0, lastRow = -1, firstRow = -1;
-        for (const RowPeak& peak : peaks)
-            if (peak.row != lastRow && std::abs(peak.disparity - (fit.s1 * peak.row + fit.s0)) <= 1.5) {
-                ++support;
-                if (firstRow < 0) firstRow = peak.row;
-                lastRow = peak.row;
-            }
-        if (support < p.minRows || fit.s1 * (lastRow - firstRow) < kMinSpanPx) continue;
+        if (support.rows < p.minRows || fit.s1 * (support.lastRow - support.firstRow) < kMinSpanPx) continue;
         return fit;
     }
     return std::nullopt;

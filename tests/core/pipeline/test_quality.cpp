@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "pipeline/clip_score.hpp"
 #include "pipeline/evaluation.hpp"
 #include "support/test_support.hpp"
 
@@ -66,5 +67,25 @@ TEST(Quality, TheKittiRoadIsFoundThroughTheWholePath) {
         EXPECT_GT(row.truth->classes.groundRecall, 0.3) << row.matcher;
         EXPECT_GT(row.truth->classes.obstaclePrecision, 0.9) << row.matcher;
         EXPECT_NEAR(row.truth->cameraHeightM, 1.62, 0.05);
+    }
+}
+
+// Karlsruhe drive 0023 (issue 14: the road profile's slope within 10 % of B / h, about 0.357 px/row for its camera
+// 1.6 m above the road). Frame 5 with sgm: the nearest ground's line refined onto a car's underside (0.237 px/row),
+// and the waypoint said "rotate" on an open lane; a refined nearest-ground line no longer supported in the rows it
+// was fitted to is now refused for its start. Its neighbours and census are held too.
+TEST(Quality, TheKarlsruheRoadProfileHoldsFrameByFrame) {
+    PARALLAX_REQUIRE_SHARED(calib, "karlsruhe_sequences/2010_03_09_drive_0023_frames000-029/calib.txt");
+    const std::string dir = test::sharedFile("karlsruhe_sequences/2010_03_09_drive_0023_frames000-029");
+    for (const auto algorithm : {stereo::Algorithm::Census, stereo::Algorithm::Sgm}) {
+        config::PipelineConfig cfg;
+        cfg.stereo.algorithm = algorithm;
+        for (const char* frame : {"000004", "000005", "000006"}) {
+            const std::string pair = "pair:" + dir + "/I1_" + frame + ".png," + dir + "/I2_" + frame + ".png";
+            auto r = pipeline::processClipFrame({pair, 1.0, calib}, 0, cfg);
+            ASSERT_TRUE(r.isOk()) << r.error();
+            ASSERT_TRUE(r->roadProfile.has_value()) << frame;
+            EXPECT_NEAR(r->roadProfile->s1, 0.357, 0.1 * 0.357) << frame << (algorithm == stereo::Algorithm::Sgm ? " sgm" : " census");
+        }
     }
 }
