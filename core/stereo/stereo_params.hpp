@@ -232,6 +232,9 @@ struct SgmParams {
     /// 75: the ideal camera's sphere 6.9 -> 2.6 % centre error, its near surface 4.4 % -> 0.5 % behind; the shared
     /// scenes' bad-1 18.2 -> 17.7 % (docs/quality.md, "Subpixel disparity from the sums").
     int subpixelP1Share = 75;
+    /// true: the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and its derived
+    /// ground recall 38.7 -> 56.9 % (docs/quality.md, "The left-right check's right view").
+    bool lrFromWinners = true;
 
     template <class V>
     static void describe(V&& v) {
@@ -256,6 +259,11 @@ struct SgmParams {
                     "the subpixel parabola. On a smooth surface the sums rise by paths * P1 on both sides, which pulls every "
                     "disparity to a whole pixel (a sphere far away reads flat); 0 = the plain sums. Needs refine.subpixel.")
               .range(0, 100));
+        v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").label("Left-right from winners")
+              .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "
+                    "right view takes the disparity of the left pixel with the lowest winning sum among those whose winner "
+                    "lands on it, and a right pixel none lands on does not object (StereoSGBM's rule). Off: each right pixel's "
+                    "own best over every disparity (the local matchers' rule), which rejects more in weak texture."));
     }
 };
 

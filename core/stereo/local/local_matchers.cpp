@@ -255,6 +255,7 @@ private:
         s.uniqueness = job.uniqueness;
         s.lrMaxDiff = job.lrMaxDiff;
         s.lrSubpixelNeighbour = job.lrSubpixelNeighbour;
+        s.lrFromWinners = m_sgm.lrFromWinners;
         s.subpixel = job.subpixel;
         s.subpixelPenalty = sgm::subpixelPenaltyOf(s.paths, s.p1, m_sgm.subpixelP1Share);
         s.texture = job.texture;

@@ -14,6 +14,9 @@
 ///    refined as the local matchers do (uniqueness, left-right check on S, texture), the subpixel parabola through
 ///    S(p, k - 1) - t, S(p, k), S(p, k + 1) - t, each side at least S(p, k), with t = subpixelPenalty: on a smooth
 ///    surface every path adds P1 to both neighbours of the winner, which locks the parabola to whole pixels;
+///    the left-right check's right view is each right pixel's first smallest S over the left pixels that see it, or
+///    with lrFromWinners over the left pixels whose winner lands on it (StereoSGBM's rule), and a right pixel no
+///    winner lands on does not object;
 ///  - Rows are matched in bands fixed by the image height alone (bandCount), so the result does not depend on
 ///    the thread count: band b's paths start kOverlapRows above its first output row and, with bottom-up paths,
 ///    kOverlapRows below its last, where they have forgotten their start.
@@ -72,6 +75,7 @@ struct SgmJob {
     int uniqueness = 0;  ///< percent; 0 = off
     int lrMaxDiff = -1;  ///< px; < 0 = off
     bool lrSubpixelNeighbour = false;  ///< the left-right check also accepts agreement at subpixelNeighbour
+    bool lrFromWinners = false;        ///< sgm.lr_from_winners: the right view from the left pixels' winners only
     bool subpixel = false;
     /// Taken off both neighbours of the winner's sum before the parabola (see the definition above): the share
     /// sgm.subpixel_p1_share of paths * P1, subpixelPenaltyOf().

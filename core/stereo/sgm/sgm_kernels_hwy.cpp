@@ -528,7 +528,7 @@ private:
                 const auto v = hn::LoadU(d, s + k);
                 const auto masked = k + m_lanes <= limit ? v : hn::IfThenElse(hn::FirstN(d, static_cast<std::size_t>(limit - k)), v, big);
                 vmin = hn::Min(masked, vmin);
-                if (lr) {
+                if (lr && !j.lrFromWinners) {
                     const auto best = hn::LoadU(d, rb + k), bestK = hn::LoadU(d, rbK + k);
                     hn::StoreU(hn::Min(masked, best), d, rb + k);
                     const auto kept = hn::IfThenElse(hn::Eq(masked, best), hn::Min(idx, bestK), bestK);
@@ -545,6 +545,10 @@ private:
                     k += static_cast<int>(at);
                     break;
                 }
+            }
+            if (lr && j.lrFromWinners && (m < rb[k] || (m == rb[k] && k < rbK[k]))) {
+                rb[k] = m;
+                rbK[k] = static_cast<std::uint16_t>(k);
             }
             Best& b = m_best[static_cast<std::size_t>(x)];
             b.k = k;
@@ -584,10 +588,11 @@ private:
             const int t = j.subpixelPenalty;
             const int d16 = refine ? subpixelDisparity16(dd, std::max<int>(b.c0, b.cm - t), b.c0, std::max<int>(b.c0, b.cp - t)) : dd * kDisparityScale;
             if (valid && lr) {
-                // Both indices lie within this pixel's searched range, so this row's winners saw their right pixels.
+                // Both indices lie within this pixel's searched range, so every right pixel they name was seen; only
+                // with lrFromWinners may no winner have landed there (its cost still kMax), and then it does not object.
                 auto agrees = [&](int k) {
-                    const int xr = x - j.minDisparity - k;
-                    return std::abs(m_rightBestK[static_cast<std::size_t>(j.width - 1 - xr + local::kReversedPad)] - k) <= j.lrMaxDiff;
+                    const std::size_t at = static_cast<std::size_t>(j.width - 1 - (x - j.minDisparity - k) + local::kReversedPad);
+                    return m_rightBestCost[at] == kMax || std::abs(m_rightBestK[at] - k) <= j.lrMaxDiff;
                 };
                 if (!agrees(b.k) && !(j.lrSubpixelNeighbour && agrees(subpixelNeighbour(b.k, dd, d16)))) valid = false;
             }

@@ -44,17 +44,31 @@ struct RowGeometry {
     std::function<int(int)> limit;  ///< disparities searched at x
 };
 
+/// What only the semi-global matcher's definition adds to decideRow.
+struct SgmRowRules {
+    long long subpixelPenalty = 0;  ///< taken off both neighbours of the winner for the parabola, never below the winner's cost
+    bool rightFromWinners = false;  ///< sgm.lr_from_winners: the right view from the left pixels' winners only
+};
+
 /// The winners of row y from cost[x * D + k] and the refinements (uniqueness, texture, left-right, subpixel): the
-/// definition shared by the local matchers' and the semi-global matcher's references. The parabola takes
-/// `subpixelPenalty` off both neighbours of the winner, never below the winner's cost (the semi-global matcher's).
+/// definition shared by the local matchers' and the semi-global matcher's references.
 void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, const cv::Mat& left, const stereo::RefineParams& refine,
-               cv::Mat& out, long long subpixelPenalty = 0) {
+               cv::Mat& out, const SgmRowRules& sgm = {}) {
     const int w = g.width, D = g.D, dmin = g.dmin, r = g.textureRadius;
-    // Right-view winner of each right pixel: first smallest cost over the left pixels that see it.
+    // Each pixel's winner: the first smallest cost.
+    std::vector<int> winner(static_cast<std::size_t>(w), 0);
+    for (int x = g.xs; x <= g.xe; ++x) {
+        const long long* c = &cost[static_cast<std::size_t>(x) * D];
+        for (int k = 1; k < g.limit(x); ++k)
+            if (c[k] < c[winner[static_cast<std::size_t>(x)]]) winner[static_cast<std::size_t>(x)] = k;
+    }
+    // Right-view winner of each right pixel: the first smallest cost over the left pixels that see it (with
+    // rightFromWinners, over the left pixels whose winner lands on it); -1 where none does.
     std::vector<long long> rightCost(static_cast<std::size_t>(w), std::numeric_limits<long long>::max());
     std::vector<int> rightK(static_cast<std::size_t>(w), -1);
     for (int x = g.xs; x <= g.xe; ++x)
         for (int k = 0; k < g.limit(x); ++k) {
+            if (sgm.rightFromWinners && k != winner[static_cast<std::size_t>(x)]) continue;
             const int xr = x - dmin - k;
             const long long c = cost[static_cast<std::size_t>(x) * D + k];
             if (c < rightCost[static_cast<std::size_t>(xr)] || (c == rightCost[static_cast<std::size_t>(xr)] && k < rightK[static_cast<std::size_t>(xr)])) {
@@ -62,12 +76,11 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
                 rightK[static_cast<std::size_t>(xr)] = k;
             }
         }
+    const long long subpixelPenalty = sgm.subpixelPenalty;
     for (int x = g.xs; x <= g.xe; ++x) {
         const long long* c = &cost[static_cast<std::size_t>(x) * D];
         const int n = g.limit(x);
-        int best = 0;
-        for (int k = 1; k < n; ++k)
-            if (c[k] < c[best]) best = k;
+        const int best = winner[static_cast<std::size_t>(x)];
         bool valid = true;
         if (refine.uniqueness > 0)
             for (int k = 0; k < n; ++k)
@@ -95,8 +108,12 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
             }
         }
         // Left-right: the right view's winner must agree at the winner's right pixel, or (lrSubpixelNeighbour) at the
-        // other of the two right pixels the refined disparity lies between.
-        auto agrees = [&](int k) { return std::abs(rightK[static_cast<std::size_t>(x - dmin - k)] - k) <= refine.lrCheck; };
+        // other of the two right pixels the refined disparity lies between. A right pixel no winner landed on (only
+        // with rightFromWinners) does not object.
+        auto agrees = [&](int k) {
+            const int rk = rightK[static_cast<std::size_t>(x - dmin - k)];
+            return rk < 0 || std::abs(rk - k) <= refine.lrCheck;
+        };
         if (refine.lrCheck >= 0 && !agrees(best) && !(refine.lrSubpixelNeighbour && agrees(towards))) valid = false;
         if (!valid) continue;
         out.at<std::int16_t>(y, x) = static_cast<std::int16_t>(d);
@@ -222,7 +239,8 @@ cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferen
             if (xs > xe) break;
             std::vector<long long> row(S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0) * w * D),
                                        S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0 + 1) * w * D));
-            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out, s.paths * s.p1 * s.subpixelP1Share / 100);
+            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out,
+                      {s.paths * s.p1 * s.subpixelP1Share / 100, s.lrFromWinners});
         }
     }
     return out;

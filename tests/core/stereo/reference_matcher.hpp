@@ -33,6 +33,7 @@ struct SgmReferenceSettings {
     bool p2Adaptive = true;
     stereo::RefineParams refine;
     int subpixelP1Share = 0;  ///< sgm.subpixel_p1_share, %
+    bool lrFromWinners = false;  ///< sgm.lr_from_winners
 };
 cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferenceSettings& s);
 

@@ -32,6 +32,7 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     p.p2 = s.p2;
     p.p2Adaptive = s.p2Adaptive;
     p.subpixelP1Share = s.subpixelP1Share;
+    p.lrFromWinners = s.lrFromWinners;
     const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, s.refine);
     stereo::DisparityMap out;
     const Status st = m->compute(l, r, out);
@@ -71,6 +72,9 @@ TEST(Sgm, MatchesReferenceForWindowsRangesBordersAndRefinements) {
         {5, 0, 21, 5, 10, 120, true, {0, 0, true, 0, false, 0, 1, true}},
         {7, -2, 19, 4, 13, 150, true, kAll, 37},    // subpixel P1 share: 4 * 13 * 37 / 100 rounds down
         {9, 0, 23, 8, 20, 175, false, kAll, 100},
+        {5, -3, 13, 8, 10, 120, true, kAll, 0, true},  // right view from the winners
+        {7, 2, 21, 4, 13, 150, true, kAllNeighbour, 75, true},
+        {9, 2, 33, 5, 8, 90, false, {15, 0, true, 0, true}, 0, true},  // strict check, partial left border
     };
     for (const auto& s : cases)
         EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census " + std::to_string(s.censusWindow) + ", range " +
@@ -142,7 +146,9 @@ TEST(Sgm, EverySimdTargetMatchesReference) {
                                              // census 3 and 11 in bytes: the costs' fewest and most words
                                              {3, 0, 16, 5, 10, 120, true, kAll}, {11, 0, 7, 5, 10, 120, true, kAll},
                                              // the subpixel parabola with part or all of the paths' P1 taken off
-                                             {7, 0, 19, 5, 10, 120, true, kAll, 75}, {9, 0, 70, 8, 20, 300, true, kAllNeighbour, 100}};
+                                             {7, 0, 19, 5, 10, 120, true, kAll, 75}, {9, 0, 70, 8, 20, 300, true, kAllNeighbour, 100},
+                                             // the right view from the winners only (sgm.lr_from_winners)
+                                             {7, 0, 19, 5, 10, 120, true, kAll, 0, true}, {9, -3, 35, 8, 7, 150, false, kAllNeighbour, 75, true}};
     for (const auto& target : targets) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const auto& s : settings)
@@ -167,7 +173,15 @@ TEST(Sgm, RealSceneMatchesReference) {
         // The second chance is exercised: on a real scene it keeps pixels the plain check rejects.
         const cv::Mat with = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAllNeighbour});
         const cv::Mat without = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAll});
-        EXPECT_GT(cv::countNonZero(with != stereo::kInvalidDisparity), cv::countNonZero(without != stereo::kInvalidDisparity));
+        const auto validOf = [](const cv::Mat& d) { return cv::countNonZero(d != stereo::kInvalidDisparity); };
+        EXPECT_GT(validOf(with), validOf(without));
+        // So is the right view from the winners: it objects less than each right pixel's own best.
+        for (const auto& refine : {kAll, kAllNeighbour}) {
+            const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, refine, 75, true};
+            const cv::Mat fromWinners = test::referenceSgm(l, r, s);
+            EXPECT_EQ(differences(runSgm(l, r, s), fromWinners, "tsukuba, right view from the winners"), 0);
+            EXPECT_GT(validOf(fromWinners), validOf(test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, refine, 75})));
+        }
     }
 }
 
