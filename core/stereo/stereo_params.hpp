@@ -262,7 +262,7 @@ struct SgmParams {
         v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").label("Left-right from winners")
               .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "
                     "right view takes the disparity of the left pixel with the lowest winning sum among those whose winner "
-                    "lands on it, and a right pixel none lands on does not object (StereoSGBM's rule). Off: each right pixel's "
+                    "lands on it, and a right pixel none lands on does not object (after StereoSGBM's rule). Off: each right pixel's "
                     "own best over every disparity (the local matchers' rule), which rejects more in weak texture."));
     }
 };

@@ -15,8 +15,9 @@
 ///    S(p, k - 1) - t, S(p, k), S(p, k + 1) - t, each side at least S(p, k), with t = subpixelPenalty: on a smooth
 ///    surface every path adds P1 to both neighbours of the winner, which locks the parabola to whole pixels;
 ///    the left-right check's right view is each right pixel's first smallest S over the left pixels that see it, or
-///    with lrFromWinners over the left pixels whose winner lands on it (StereoSGBM's rule), and a right pixel no
-///    winner lands on does not object;
+///    with lrFromWinners over the left pixels whose winner lands on it (after StereoSGBM's rule; here every winner
+///    bids, also one that uniqueness or texture reject afterwards, and ties go to the smaller k), and a right pixel
+///    no winner lands on does not object;
 ///  - Rows are matched in bands fixed by the image height alone (bandCount), so the result does not depend on
 ///    the thread count: band b's paths start kOverlapRows above its first output row and, with bottom-up paths,
 ///    kOverlapRows below its last, where they have forgotten their start.

@@ -41,6 +41,27 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     return out.disparity16;
 }
 
+/// A textured plane at disparity 3 behind a textured rectangle at disparity 11: occlusions on the rectangle's left, right
+/// pixels that no left pixel's winner lands on, and disparities the left-right check must refuse.
+std::pair<cv::Mat, cv::Mat> occlusionPair(cv::Size size, int seed) {
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    cv::Mat back(size.height, size.width + 16, CV_32F), front(size.height, size.width + 16, CV_32F);
+    rng.fill(back, cv::RNG::UNIFORM, 0, 255);
+    rng.fill(front, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(back, back, {5, 5}, 1.2);
+    cv::GaussianBlur(front, front, {3, 3}, 0.8);
+    const cv::Rect rect(size.width / 3, size.height / 4, size.width / 3, size.height / 2);
+    cv::Mat l(size, CV_8U), r(size, CV_8U);
+    for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) {
+            // left (x, y) matches right (x - d, y): right(x) shows what the left saw at x + d
+            l.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(rect.contains({x, y}) ? front.at<float>(y, x) : back.at<float>(y, x));
+            const bool frontThere = rect.contains({x + 11, y});
+            r.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(frontThere ? front.at<float>(y, x + 11) : back.at<float>(y, x + 3));
+        }
+    return {l, r};
+}
+
 const stereo::RefineParams kAll{10, 1, true, 0, false};
 const stereo::RefineParams kNone{0, -1, false, 0, false};
 /// kAll with the left-right check's second chance at the subpixel neighbour (refine.lr_subpixel_neighbour).
@@ -156,6 +177,30 @@ TEST(Sgm, EverySimdTargetMatchesReference) {
         RecordProperty("sgm_target_" + target, "bit-exact");
     }
     ASSERT_TRUE(stereo::local::restrictTarget(""));
+}
+
+// The right view from the winners where it matters: occluded pixels, right pixels no winner lands on (they do not
+// object), a texture threshold and uniqueness rejecting winners that still bid; every target and path count.
+TEST(Sgm, RightViewFromTheWinnersAroundAnOcclusion) {
+    const auto [l, r] = occlusionPair({97, 61}, 17);
+    const stereo::RefineParams withTexture{10, 1, true, 40, false};
+    for (const auto& target : stereo::local::availableTargets()) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+        for (int paths : {4, 5, 8})
+            for (const auto& refine : {kAll, kAllNeighbour, withTexture}) {
+                const SgmReferenceSettings s{7, 0, 20, paths, 10, 120, true, refine, 75, true};
+                EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), target + " occlusion, " + std::to_string(paths) + " paths"), 0);
+            }
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+    // Observable: the winners' right view objects less than each right pixel's own best, and the check still refuses
+    // some pixels (the occluded strip left of the rectangle).
+    const auto validOf = [](const cv::Mat& d) { return cv::countNonZero(d != stereo::kInvalidDisparity); };
+    const cv::Mat winners = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, kAll, 75, true});
+    const cv::Mat own = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, kAll, 75, false});
+    const cv::Mat unchecked = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, {10, -1, true, 0, false}, 75, true});
+    EXPECT_GT(validOf(winners), validOf(own));
+    EXPECT_GT(validOf(unchecked), validOf(winners));
 }
 
 TEST(Sgm, RealSceneMatchesReference) {
