@@ -394,10 +394,10 @@ Support supportOf(const std::vector<RowPeak>& peaks, const RoadProfile& line) {
 
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
 /// lines of the whole image: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0 through
-/// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at the bottom row in 0.5 px bins (votes
-/// summed over neighbouring bins). Each is refined on the disparities (the farthest surface of each row) and
-/// accepted when it is steeper than the highest camera allows, ground.min_rows rows have a peak on it and its
-/// disparity grows by 4 px or more over them; else the next one.
+/// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at
+/// the bottom row in 0.5 px bins (votes summed over neighbouring bins). Each is refined on the disparities (the
+/// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
+/// have a peak on it and its disparity grows by 4 px or more over them; else the next one.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;

@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "stereo/disparity.hpp"
+
 namespace parallax::test {
 
 /// A textured pair with a known shift (plus noise), so matching is meaningful, at an odd size.
@@ -26,6 +28,9 @@ inline std::pair<cv::Mat, cv::Mat> shiftedPair(cv::Size size, int shift, int see
     r.convertTo(r2, type);
     return {l2, r2};
 }
+
+/// Pixels of a 1/16 px disparity image (CV_16S) that hold a disparity.
+inline int countValid(const cv::Mat& disparity16) { return cv::countNonZero(disparity16 != stereo::kInvalidDisparity); }
 
 /// Number of differing pixels; prints the first one.
 inline int differences(const cv::Mat& fast, const cv::Mat& ref, const std::string& what) {

@@ -15,6 +15,7 @@
 #include "support/test_support.hpp"
 
 using namespace parallax;
+using parallax::test::countValid;
 using parallax::test::differences;
 using parallax::test::shiftedPair;
 using parallax::test::ReferenceCost;
@@ -175,7 +176,7 @@ TEST(LocalMatchers, RealSceneMatchesReference) {
             ReferenceSettings s{cost, 7, 5, 0, 16, {10, 1, true, 0, false, 0, 1, neighbour}};
             const cv::Mat reference = test::referenceDisparity(l, r, s);
             EXPECT_EQ(differences(runFast(l, r, s), reference, "tsukuba"), 0);
-            validPixels[neighbour] = cv::countNonZero(reference != stereo::kInvalidDisparity);
+            validPixels[neighbour] = countValid(reference);
         }
         EXPECT_GT(validPixels[1], validPixels[0]);  // the left-right check's second chance is exercised
     }

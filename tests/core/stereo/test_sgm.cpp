@@ -15,6 +15,7 @@
 
 using namespace parallax;
 using parallax::test::SgmReferenceSettings;
+using parallax::test::countValid;
 using parallax::test::differences;
 using parallax::test::shiftedPair;
 
@@ -195,12 +196,11 @@ TEST(Sgm, RightViewFromTheWinnersAroundAnOcclusion) {
     ASSERT_TRUE(stereo::local::restrictTarget(""));
     // Observable: the winners' right view objects less than each right pixel's own best, and the check still refuses
     // some pixels (the occluded strip left of the rectangle).
-    const auto validOf = [](const cv::Mat& d) { return cv::countNonZero(d != stereo::kInvalidDisparity); };
     const cv::Mat winners = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, kAll, 75, true});
     const cv::Mat own = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, kAll, 75, false});
     const cv::Mat unchecked = test::referenceSgm(l, r, {7, 0, 20, 5, 10, 120, true, {10, -1, true, 0, false}, 75, true});
-    EXPECT_GT(validOf(winners), validOf(own));
-    EXPECT_GT(validOf(unchecked), validOf(winners));
+    EXPECT_GT(countValid(winners), countValid(own));
+    EXPECT_GT(countValid(unchecked), countValid(winners));
 }
 
 TEST(Sgm, RealSceneMatchesReference) {
@@ -218,14 +218,13 @@ TEST(Sgm, RealSceneMatchesReference) {
         // The second chance is exercised: on a real scene it keeps pixels the plain check rejects.
         const cv::Mat with = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAllNeighbour});
         const cv::Mat without = test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, kAll});
-        const auto validOf = [](const cv::Mat& d) { return cv::countNonZero(d != stereo::kInvalidDisparity); };
-        EXPECT_GT(validOf(with), validOf(without));
+        EXPECT_GT(countValid(with), countValid(without));
         // So is the right view from the winners: it objects less than each right pixel's own best.
         for (const auto& refine : {kAll, kAllNeighbour}) {
             const SgmReferenceSettings s{7, 0, 16, paths, 10, 120, true, refine, 75, true};
             const cv::Mat fromWinners = test::referenceSgm(l, r, s);
             EXPECT_EQ(differences(runSgm(l, r, s), fromWinners, "tsukuba, right view from the winners"), 0);
-            EXPECT_GT(validOf(fromWinners), validOf(test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, refine, 75})));
+            EXPECT_GT(countValid(fromWinners), countValid(test::referenceSgm(l, r, {7, 0, 16, paths, 10, 120, true, refine, 75})));
         }
     }
 }
