@@ -232,9 +232,10 @@ struct SgmParams {
     /// 75: the ideal camera's sphere 6.9 -> 2.6 % centre error, its near surface 4.4 % -> 0.5 % behind; the shared
     /// scenes' bad-1 18.2 -> 17.7 % (docs/quality.md, "Subpixel disparity from the sums").
     int subpixelP1Share = 75;
-    /// true: the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and its derived
-    /// ground recall 38.7 -> 56.9 % (docs/quality.md, "The left-right check's right view").
-    bool lrFromWinners = true;
+    /// Off by default: on, the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and
+    /// its derived ground recall 38.7 -> 56.9 %, but EuRoC V1_01's floor specks come back (1.1 -> 3.0 obstacles a frame,
+    /// the nearest 0.9 m; docs/quality.md, "The left-right check's right view").
+    bool lrFromWinners = false;
 
     template <class V>
     static void describe(V&& v) {
