@@ -621,14 +621,15 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
     const float tOfF = static_cast<float>(tOf);
     // Height above the ground of pixel (y, x, d): at depth Z = f B / d the ground is in row
     // y_g = (d - s0 - s2 (x - x0)) / s1 (the roll term shifts it along the row), and
-    // a row is Z / f = B / d metres there, so h = (y_g - y) B / d. Road when |h| <= road height + noise, the noise
-    // term being the height a disparity error of sigma px makes: (B / s1) sigma / d. Multiplied through by d
-    // (> 0), no division per pixel: |(y_g - y) B| <= road height d + (B / s1) sigma.
+    // a row is Z / f = B / d metres there, so h = (y_g - y) B / d. Road when -road below - noise <= h <= road height
+    // + noise, the noise term being the height a disparity error of sigma px makes: (B / s1) sigma / d. Multiplied
+    // through by d (> 0), no division per pixel: -(road below d + (B / s1) sigma) <= (y_g - y) B <= road height d +
+    // (B / s1) sigma.
     const bool haveProfile = profile && profile->s1 > 0;
     const float invSlope = haveProfile ? static_cast<float>(1.0 / profile->s1) : 0.0f;
     const float s0 = haveProfile ? static_cast<float>(profile->at(0, 0)) : 0.0f;  // the ground's disparity at row 0, column 0
     const float roll = haveProfile ? static_cast<float>(profile->s2) : 0.0f;
-    const float b = static_cast<float>(baselineM), roadHeight = static_cast<float>(p.roadHeightM);
+    const float b = static_cast<float>(baselineM), roadHeight = static_cast<float>(p.roadHeightM), roadBelow = static_cast<float>(p.roadBelowM);
     const float noise = haveProfile ? static_cast<float>(baselineM / profile->s1 * p.disparityNoisePx) : 0.0f;
     for (int y = 0; y < disparity.rows; ++y) {
         const float* d = disparity.ptr<float>(y);
@@ -639,7 +640,8 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
             if (!m[x] || !(d[x] >= tOfF) || !(d[x] > 0)) continue;  // invalid or beyond z_f: free
             if (haveProfile) {
                 const float groundRow = (d[x] - s0 - roll * static_cast<float>(x)) * invSlope;
-                if (std::abs((groundRow - row) * b) <= roadHeight * d[x] + noise) {
+                const float heightTimesD = (groundRow - row) * b;
+                if (heightTimesD <= roadHeight * d[x] + noise && -heightTimesD <= roadBelow * d[x] + noise) {
                     c[x] = kRoad;
                     continue;
                 }

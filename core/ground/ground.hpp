@@ -70,8 +70,9 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
                  const FuzzyParams& fuzzy, double tOf);
 
 /// Class per pixel by height above the fitted ground (ground.judge = height): free when the disparity is below
-/// T_of = f B / z_f (or invalid), road when |height| <= ground.road_height_m plus the height a disparity error of
-/// ground.disparity_noise_px makes at that depth, else obstacle; with no profile every seen pixel is obstacle.
+/// T_of = f B / z_f (or invalid), road when its height is within ground.road_height_m above and ground.road_below_m
+/// below the ground, each widened by the height a disparity error of ground.disparity_noise_px makes at that depth,
+/// else obstacle; with no profile every seen pixel is obstacle.
 cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
                          double tOf, const GroundParams& p);
 

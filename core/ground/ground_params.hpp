@@ -32,6 +32,7 @@ struct GroundParams {
     double farthestM = 20.0;
     GroundJudge judge = GroundJudge::Height;
     double roadHeightM = 0.25;
+    double roadBelowM = 0.5;
     double disparityNoisePx = 0.5;
 
     template <class V>
@@ -84,8 +85,14 @@ struct GroundParams {
                     "distance to the profile in px and its image row (fuzzy.* settings).")
               .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}));
         v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Road height").unit("m")
-              .help("Points up to this far above or below the fitted ground are road (kerbs, camber, a gentle slope); higher "
-                    "points are obstacles (height judgement).").range(0.01, 5.0).step(0.01));
+              .help("Points up to this far above the fitted ground are road (kerbs, camber, a gentle slope); higher "
+                    "points are obstacles (height judgement). Below the ground, ground.road_below_m applies.").range(0.01, 5.0).step(0.01));
+        v(&GroundParams::roadBelowM, Spec<double>("ground.road_below_m").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Road below").unit("m")
+              .help("Points up to this far below the fitted ground are road too; deeper ones stay obstacles. Nothing below "
+                    "the ground is in the way, and where the right camera's view of the floor is blocked (EuRoC's airframe) "
+                    "its mismatches read the floor farther, that is below itself. Deeper points stay obstacles because "
+                    "a profile fitted to something else than the ground (a car's underside) puts real obstacles below it.")
+              .range(0.0, 5.0).step(0.01));
         v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Disparity noise").unit("px")
               .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "
                     "metres, so far ground, whose height is uncertain, is not called obstacle (height judgement).")

@@ -346,6 +346,34 @@ TEST(Classify, HeightBandIsInMetresNearAndFar) {
     }
 }
 
+TEST(Classify, PointsBelowTheGroundAreRoadDownToRoadBelow) {
+    // Points 0.4 m and 0.8 m below the ground at 5 m and at 18 m (seen through a gap, or the mismatches of a floor the
+    // right camera cannot see): the first is road (ground.road_below_m 0.5), the second stays obstacle; with
+    // road_below_m 0 both are obstacle, as a point 0.4 m above the ground is at the defaults.
+    const ground::RoadProfile profile{0.5 / 1.6, -0.5 * 120 / 1.6};
+    const double f = 500, b = 0.5;
+    cv::Mat d(400, 6, CV_32F, cv::Scalar(0)), valid(400, 6, CV_8U, cv::Scalar(0));
+    std::vector<cv::Point> at;
+    for (const double z : {5.0, 18.0})
+        for (const double above : {-0.4, -0.8, 0.4}) {
+            const double disparity = f * b / z;
+            const int row = static_cast<int>(std::lround(120 + f * (1.6 - above) / z));
+            const cv::Point p(static_cast<int>(at.size()), row);
+            d.at<float>(p) = static_cast<float>(disparity);
+            valid.at<std::uint8_t>(p) = 255;
+            EXPECT_NEAR(ground::heightAboveGround(profile, row, 0.0, disparity, b), above, 0.02 * z);
+            at.push_back(p);
+        }
+    const cv::Mat classes = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{});
+    ground::GroundParams noneBelow;
+    noneBelow.roadBelowM = 0;
+    const cv::Mat strict = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, noneBelow);
+    for (std::size_t i = 0; i < at.size(); ++i) {
+        EXPECT_EQ(classes.at<std::uint8_t>(at[i]), i % 3 == 0 ? ground::kRoad : ground::kObstacle) << "point " << i;
+        EXPECT_EQ(strict.at<std::uint8_t>(at[i]), ground::kObstacle) << "point " << i;
+    }
+}
+
 TEST(Classify, AnObstacleKeepsItsFootWhereItStandsOnTheGround) {
     // A wall 1 m high standing on the ground at 8 m: its lowest rows are within the road band by height, but
     // they continue the wall's constant disparity, so they stay obstacle down to the ground; the ground in front
