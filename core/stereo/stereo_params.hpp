@@ -235,7 +235,7 @@ struct SgmParams {
     /// Off by default: on, the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and
     /// its derived ground recall 38.7 -> 56.9 %, but EuRoC V1_01's floor specks come back (1.1 -> 3.0 obstacles a frame,
     /// the nearest 0.9 m; docs/quality.md, "The left-right check's right view").
-    bool lrFromWinners = false;
+    bool lrFromWinners = true;
 
     template <class V>
     static void describe(V&& v) {
@@ -260,7 +260,7 @@ struct SgmParams {
                     "the subpixel parabola. On a smooth surface the sums rise by paths * P1 on both sides, which pulls every "
                     "disparity to a whole pixel (a sphere far away reads flat); 0 = the plain sums. Needs refine.subpixel.")
               .range(0, 100));
-        v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").label("Left-right from winners")
+        v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").appliesWhen("stereo.algorithm", {"sgm"}).label("Left-right from winners")
               .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "
                     "right view takes the disparity of the left pixel with the lowest winning sum among those whose winner "
                     "lands on it, and a right pixel none lands on does not object (after StereoSGBM's rule). Off: each right pixel's "

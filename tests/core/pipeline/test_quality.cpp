@@ -95,17 +95,17 @@ TEST(Quality, TheKarlsruheRoadProfileHoldsFrameByFrame) {
 // itself. They were obstacles a few tenths of a metre below the ground, 1.7 m ahead (with sgm.lr_from_winners in
 // almost every frame: that rule lets them through the left-right check). ground.road_below_m (0.5 m) keeps them road.
 // A floor speck is an obstacle wholly inside the image's bottom fifth, where this view holds only floor. Measured on
-// the frames below, before -> after: census 4 -> 0, sgm 2 -> 0, sgm with lr_from_winners 20 -> 1 (frame 0: a 37-pixel
-// speck 0.9 m below the floor, deeper than the band).
+// the frames below, before -> after: census 4 -> 0, sgm (lr_from_winners on) 20 -> 1 (frame 0: a 37-pixel speck 0.9 m
+// below the floor, deeper than the band), sgm with lr_from_winners off 2 -> 0.
 TEST(Quality, TheEurocFloorUnderTheAirframeMakesNoObstacles) {
     PARALLAX_REQUIRE_SHARED(mav, "euroc_mav/V1_01_easy_frames065-094/mav0/cam0/sensor.yaml");
     const std::string calib = mav + "," + test::sharedFile("euroc_mav/V1_01_easy_frames065-094/mav0/cam1/sensor.yaml");
     const std::string dir = test::sharedFile("euroc_mav/V1_01_easy_frames065-094/mav0");
     const std::string clip = "seq:" + dir + "/cam0/data," + dir + "/cam1/data";
-    config::PipelineConfig census, sgm, winners;
-    sgm.stereo.algorithm = winners.stereo.algorithm = stereo::Algorithm::Sgm;
-    winners.sgm.lrFromWinners = true;
-    const std::vector<std::pair<std::string, config::PipelineConfig>> configs = {{"census", census}, {"sgm", sgm}, {"sgm with lr_from_winners", winners}};
+    config::PipelineConfig census, sgm, ownBest;
+    sgm.stereo.algorithm = ownBest.stereo.algorithm = stereo::Algorithm::Sgm;
+    ownBest.sgm.lrFromWinners = false;
+    const std::vector<std::pair<std::string, config::PipelineConfig>> configs = {{"census", census}, {"sgm", sgm}, {"sgm without lr_from_winners", ownBest}};
     for (const auto& [name, cfg] : configs) {
         int specks = 0;
         for (const std::int64_t frame : {0, 1, 2, 3, 4, 5, 6, 23, 29}) {
@@ -114,6 +114,6 @@ TEST(Quality, TheEurocFloorUnderTheAirframeMakesNoObstacles) {
             ASSERT_TRUE(r->roadProfile.has_value()) << name << " frame " << frame;
             for (const auto& o : r->obstacles) specks += o.bbox.y >= r->leftGray.rows * 4 / 5;
         }
-        EXPECT_LE(specks, name == "census" || name == "sgm" ? 0 : 1) << name;
+        EXPECT_LE(specks, name == "sgm" ? 1 : 0) << name;
     }
 }
