@@ -104,6 +104,7 @@ struct RefineParams {
     int speckleWindow = 0;
     int speckleRange = 1;
     bool lrSubpixelNeighbour = false;
+    bool rejectClipped = true;  ///< (last, so the tests' positional initialisers keep their meaning)
 
     template <class V>
     static void describe(V&& v) {
@@ -125,6 +126,12 @@ struct RefineParams {
         v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Texture threshold")
               .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
               .range(0, 1000000));
+        v(&RefineParams::rejectClipped, Spec<bool>("refine.reject_clipped").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Reject clipped")
+              .help("Reject a pixel whose whole window is clipped: every pixel at the sensor's white level (over-exposed: a "
+                    "window onto daylight, a lamp) or at 0 (crushed black, the black outside a rectified view). Such a window "
+                    "holds nothing to match; sgm would fill it from its neighbours' paths (EuRoC V1_01's window: phantom "
+                    "obstacles 1.2-2.2 m ahead). The white level is 255 for 8-bit images, 2^bits - 1 for deeper ones (the "
+                    "bit depth judged from the pair's largest value)."));
         v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Match left border")
               .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
         v(&RefineParams::speckleWindow, Spec<int>("refine.speckle_window").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Speckle size").unit("px")

@@ -50,6 +50,23 @@ cv::Mat textureSums(const cv::Mat& grey, int radius) {
     return sums;
 }
 
+/// Marks invalid the pixels of `disparity` whose (2 radius + 1)^2 window of `grey` is all `white` or all 0
+/// (refine.reject_clipped). Only pixels with a disparity are judged; their windows lie inside the image.
+void rejectClippedWindows(const cv::Mat& grey, int radius, int white, cv::Mat& disparity) {
+    double darkest = 0, brightest = 0;
+    cv::minMaxLoc(grey, &darkest, &brightest);  // most frames have no clipped pixel at all: one pass, nothing to do
+    const cv::Mat element = cv::getStructuringElement(cv::MORPH_RECT, {2 * radius + 1, 2 * radius + 1});
+    cv::Mat extreme;
+    if (brightest >= white) {
+        cv::erode(grey, extreme, element, {-1, -1}, 1, cv::BORDER_REPLICATE);
+        disparity.setTo(kInvalidDisparity, extreme == white);
+    }
+    if (darkest <= 0) {
+        cv::dilate(grey, extreme, element, {-1, -1}, 1, cv::BORDER_REPLICATE);
+        disparity.setTo(kInvalidDisparity, extreme == 0);
+    }
+}
+
 class LocalMatcher : public Matcher {
 public:
     LocalMatcher(const StereoParams& stereo, const RefineParams& refine, SharedPool pool)
@@ -82,6 +99,7 @@ public:
         out.disparity16.create(left.size(), CV_16S);
         job.disparity = out.disparity16.ptr<std::int16_t>(0);
         matchAll(job, left);
+        if (m_refine.rejectClipped) rejectClippedWindows(left, job.radius, (1 << bitDepth(left, right)) - 1, out.disparity16);
         // Small islands unlike their surroundings are mismatches (noise in the sky or on a plain wall matches by
         // chance, and the left-right check lets some through); real surfaces are larger than the window.
         if (m_refine.speckleWindow > 0)

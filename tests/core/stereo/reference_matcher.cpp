@@ -16,6 +16,19 @@ namespace {
 
 int pixel(const cv::Mat& m, int x, int y) { return m.depth() == CV_8U ? m.at<std::uint8_t>(y, x) : m.at<std::uint16_t>(y, x); }
 
+/// 255 for 8-bit images; 2^bits - 1 for deeper ones, bits the fewest that hold the pair's largest value (as the
+/// matchers judge a 10-, 12- or 16-bit sensor).
+int whiteLevel(const cv::Mat& left, const cv::Mat& right) {
+    if (left.depth() == CV_8U) return 255;
+    int largest = 0;
+    for (const cv::Mat* m : {&left, &right})
+        for (int y = 0; y < m->rows; ++y)
+            for (int x = 0; x < m->cols; ++x) largest = std::max(largest, pixel(*m, x, y));
+    int bits = 1;
+    while (bits < 16 && largest >= (1 << bits)) ++bits;
+    return (1 << bits) - 1;
+}
+
 struct Census128 {
     std::uint64_t lo = 0, hi = 0;
 };
@@ -40,7 +53,8 @@ std::vector<Census128> census(const cv::Mat& img, int r) {
 /// Where and over which disparities a row's winners are chosen.
 struct RowGeometry {
     int width, D, dmin, xs, xe;
-    int textureRadius;
+    int textureRadius;  ///< also the window refine.reject_clipped judges
+    int white;          ///< the white level of refine.reject_clipped
     std::function<int(int)> limit;  ///< disparities searched at x
 };
 
@@ -93,6 +107,15 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
                     if (xx + 1 < w) texture += std::abs(pixel(left, xx + 1, yy) - pixel(left, xx, yy));
                 }
             if (texture < refine.textureThreshold) valid = false;
+        }
+        if (refine.rejectClipped) {
+            bool allWhite = true, allBlack = true;
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx) {
+                    allWhite &= pixel(left, x + dx, y + dy) == g.white;
+                    allBlack &= pixel(left, x + dx, y + dy) == 0;
+                }
+            if (allWhite || allBlack) valid = false;
         }
         double d = (dmin + best) * 16.0;
         int towards = best;  // the other integer disparity the refined one lies towards
@@ -149,6 +172,7 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
         return std::popcount(a.lo ^ b.lo) + std::popcount(a.hi ^ b.hi);
     };
     std::vector<long long> cost(static_cast<std::size_t>(w) * D);
+    const int white = whiteLevel(left, right);
     for (int y = margin; y <= h - 1 - margin; ++y) {
         for (int x = xs; x <= xe; ++x)
             for (int k = 0; k < limit(x); ++k) {
@@ -157,7 +181,7 @@ cv::Mat referenceDisparity(const cv::Mat& left, const cv::Mat& right, const Refe
                     for (int dx = -r; dx <= r; ++dx) sum += raw(x + dx, y + dy, dmin + k);
                 cost[static_cast<std::size_t>(x) * D + k] = sum;
             }
-        decideRow(cost, y, {w, D, dmin, xs, xe, r, limit}, left, s.refine, out);
+        decideRow(cost, y, {w, D, dmin, xs, xe, r, white, limit}, left, s.refine, out);
     }
     return out;
 }
@@ -168,6 +192,7 @@ cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferen
     const int xs = s.refine.partialLeftBorder ? rc + std::max(0, dmin) : rc + std::max(0, dmax), xe = w - 1 - rc + std::min(0, dmin);
     auto limit = [&](int x) { return std::min(D, x - rc - dmin + 1); };
     cv::Mat out(left.size(), CV_16S, cv::Scalar(stereo::kInvalidDisparity));
+    const int white = whiteLevel(left, right);
     const std::vector<Census128> cl = census(left, rc), cr = census(right, rc);
     const cv::Mat guide8 = left.depth() == CV_8U ? left : stereo::toGray8(left);
     // C(x, y, k): Hamming distance where both census strings exist, else the bit count.
@@ -239,7 +264,7 @@ cv::Mat referenceSgm(const cv::Mat& left, const cv::Mat& right, const SgmReferen
             if (xs > xe) break;
             std::vector<long long> row(S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0) * w * D),
                                        S.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y - r0 + 1) * w * D));
-            decideRow(row, y, {w, D, dmin, xs, xe, rc, limit}, left, s.refine, out,
+            decideRow(row, y, {w, D, dmin, xs, xe, rc, white, limit}, left, s.refine, out,
                       {s.paths * s.p1 * s.subpixelP1Share / 100, s.lrFromWinners});
         }
     }

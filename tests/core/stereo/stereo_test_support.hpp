@@ -29,6 +29,23 @@ inline std::pair<cv::Mat, cv::Mat> shiftedPair(cv::Size size, int shift, int see
     return {l2, r2};
 }
 
+/// shiftedPair with a patch clipped at `white` and one at 0 seen by both views (at the pair's shift), each larger than
+/// any window the tests use; `whiteCentre` and `blackCentre` are their centres in the left view.
+struct ClippedPair {
+    cv::Mat left, right;
+    cv::Point whiteCentre, blackCentre;
+};
+inline ClippedPair clippedPair(cv::Size size, int shift, int seed, int type = CV_8UC1, int maxValue = 255) {
+    auto [l, r] = shiftedPair(size, shift, seed, type, maxValue);
+    const cv::Size patch(size.width / 4, size.height / 3);
+    const cv::Point white(size.width / 2, size.height / 8), black(size.width / 2, size.height / 2 + size.height / 8);
+    for (const auto& [at, value] : {std::pair{white, maxValue}, std::pair{black, 0}}) {
+        l(cv::Rect(at, patch)).setTo(value);
+        r(cv::Rect(at - cv::Point(shift, 0), patch)).setTo(value);
+    }
+    return {l, r, white + cv::Point(patch.width / 2, patch.height / 2), black + cv::Point(patch.width / 2, patch.height / 2)};
+}
+
 /// Pixels of a 1/16 px disparity image (CV_16S) that hold a disparity.
 inline int countValid(const cv::Mat& disparity16) { return cv::countNonZero(disparity16 != stereo::kInvalidDisparity); }
 

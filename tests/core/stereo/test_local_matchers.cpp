@@ -99,6 +99,25 @@ TEST(LocalMatchers, SadOnTenAndSixteenBitInput) {
     }
 }
 
+// refine.reject_clipped: a window all at the white level (255, or 2^bits - 1 for a 10-bit sensor) or all 0 holds
+// nothing to match. Bit-exact on and off; on, the patches' centres are invalid, off, the matchers give them a disparity.
+TEST(LocalMatchers, ClippedWindowsAreRejected) {
+    for (const auto& [type, white] : {std::pair{CV_8UC1, 255}, std::pair{CV_16UC1, 1023}}) {
+        const auto p = test::clippedPair({73, 61}, 5, 12, type, white);
+        for (auto cost : {ReferenceCost::Sad, ReferenceCost::Census})
+            for (const bool reject : {true, false}) {
+                ReferenceSettings s{cost, 7, 5, 0, 16, {0, -1, true, 0, false}};
+                s.refine.rejectClipped = reject;
+                const cv::Mat fast = runFast(p.left, p.right, s);
+                const std::string what = std::string(cost == ReferenceCost::Sad ? "sad" : "census") + " white " + std::to_string(white) +
+                                         (reject ? " rejecting" : " keeping");
+                EXPECT_EQ(differences(fast, test::referenceDisparity(p.left, p.right, s), what), 0);
+                for (const cv::Point c : {p.whiteCentre, p.blackCentre})
+                    EXPECT_EQ(fast.at<std::int16_t>(c) == stereo::kInvalidDisparity, reject) << what << " at " << c.x << "," << c.y;
+            }
+    }
+}
+
 TEST(LocalMatchers, CensusMatchesReferenceForEveryWindowPair) {
     const auto [l, r] = shiftedPair({71, 57}, 4, 5);
     for (int cw = 3; cw <= 11; cw += 2)

@@ -203,6 +203,32 @@ TEST(Sgm, RightViewFromTheWinnersAroundAnOcclusion) {
     EXPECT_GT(countValid(unchecked), countValid(winners));
 }
 
+// refine.reject_clipped in the semi-global matcher: the patches' windows are rejected after aggregation (their
+// winners still bid for the right view); bit-exact with the reference on every target, on and off.
+TEST(Sgm, ClippedWindowsAreRejectedOnEveryTarget) {
+    const auto p = test::clippedPair({79, 63}, 6, 13);
+    for (const auto& target : stereo::local::availableTargets()) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+        for (const bool reject : {true, false})
+            for (const bool winners : {true, false}) {
+                stereo::RefineParams refine = kAll;
+                refine.rejectClipped = reject;
+                const SgmReferenceSettings s{7, 0, 16, 5, 10, 120, true, refine, 75, winners};
+                const cv::Mat fast = runSgm(p.left, p.right, s);
+                const std::string what = target + (reject ? " rejecting" : " keeping") + (winners ? ", winners" : "");
+                EXPECT_EQ(differences(fast, test::referenceSgm(p.left, p.right, s), what), 0);
+                if (!reject) continue;
+                for (const cv::Point c : {p.whiteCentre, p.blackCentre}) EXPECT_EQ(fast.at<std::int16_t>(c), stereo::kInvalidDisparity) << what;
+            }
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+    // Off, sgm fills the patches from their neighbours' paths.
+    stereo::RefineParams keep = kNone;
+    keep.rejectClipped = false;
+    const cv::Mat filled = runSgm(p.left, p.right, {7, 0, 16, 5, 10, 120, true, keep, 75, true});
+    for (const cv::Point c : {p.whiteCentre, p.blackCentre}) EXPECT_NE(filled.at<std::int16_t>(c), stereo::kInvalidDisparity);
+}
+
 TEST(Sgm, RealSceneMatchesReference) {
     PARALLAX_REQUIRE_SHARED(lp, "middlebury2001/tsukuba/im3.png");
     cv::Mat l = cv::imread(lp, cv::IMREAD_GRAYSCALE), r = cv::imread(test::sharedFile("middlebury2001/tsukuba/im4.png"), cv::IMREAD_GRAYSCALE);
