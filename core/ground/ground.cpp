@@ -629,7 +629,8 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
     const float invSlope = haveProfile ? static_cast<float>(1.0 / profile->s1) : 0.0f;
     const float s0 = haveProfile ? static_cast<float>(profile->at(0, 0)) : 0.0f;  // the ground's disparity at row 0, column 0
     const float roll = haveProfile ? static_cast<float>(profile->s2) : 0.0f;
-    const float b = static_cast<float>(baselineM), roadHeight = static_cast<float>(p.roadHeightM), roadBelow = static_cast<float>(p.roadBelowM);
+    const float b = static_cast<float>(baselineM);
+    const float roadHeight = static_cast<float>(p.roadHeightM), roadBelow = static_cast<float>(p.roadBelowM);
     const float noise = haveProfile ? static_cast<float>(baselineM / profile->s1 * p.disparityNoisePx) : 0.0f;
     for (int y = 0; y < disparity.rows; ++y) {
         const float* d = disparity.ptr<float>(y);

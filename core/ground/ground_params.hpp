@@ -12,7 +12,7 @@ enum class ProfileFit {
 
 /// How a pixel near the road profile is judged road or obstacle.
 enum class GroundJudge {
-    Height,  ///< its height above the fitted ground in metres, within ground.road_height_m plus matching noise
+    Height,  ///< its height above the fitted ground in metres, from -ground.road_below_m to ground.road_height_m plus noise
     Fuzzy,   ///< the design's fuzzy road-ness of its disparity distance to the profile (px) and its image row
 };
 
@@ -80,18 +80,23 @@ struct GroundParams {
         v(&GroundParams::farthestM, Spec<double>("ground.farthest_m").label("Farthest perception").unit("m")
               .help("z_f: beyond this distance pixels are obstacle-free (disparity below f B / z_f).").range(1.0, 500.0).step(0.5));
         v(&GroundParams::judge, Spec<GroundJudge>("ground.judge").appliesWhen("ground.enabled", {"true"}).label("Road judged by")
-              .help("height: a pixel is road when its height above the fitted ground is within the road height plus the matching "
-                    "noise at its depth (the same tolerance in metres near and far); fuzzy: the design's fuzzy road-ness of its "
+              .help("height: a pixel is road when its height above the fitted ground is within the road band (road height "
+                    "above, road below) plus the matching noise at its depth (the same tolerance in metres near and far); "
+                    "fuzzy: the design's fuzzy road-ness of its "
                     "distance to the profile in px and its image row (fuzzy.* settings).")
               .choices({{"height", GroundJudge::Height}, {"fuzzy", GroundJudge::Fuzzy}}));
         v(&GroundParams::roadHeightM, Spec<double>("ground.road_height_m").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Road height").unit("m")
               .help("Points up to this far above the fitted ground are road (kerbs, camber, a gentle slope); higher "
-                    "points are obstacles (height judgement). Below the ground, ground.road_below_m applies.").range(0.01, 5.0).step(0.01));
-        v(&GroundParams::roadBelowM, Spec<double>("ground.road_below_m").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Road below").unit("m")
-              .help("Points up to this far below the fitted ground are road too; deeper ones stay obstacles. Nothing below "
-                    "the ground is in the way, and where the right camera's view of the floor is blocked (EuRoC's airframe) "
-                    "its mismatches read the floor farther, that is below itself. Deeper points stay obstacles because "
-                    "a profile fitted to something else than the ground (a car's underside) puts real obstacles below it.")
+                    "points are obstacles (height judgement). Below the ground, ground.road_below_m applies.")
+              .range(0.01, 5.0).step(0.01));
+        v(&GroundParams::roadBelowM, Spec<double>("ground.road_below_m").appliesWhen("ground.enabled", {"true"})
+              .appliesWhen("ground.judge", {"height"}).label("Road below").unit("m")
+              .help("Points up to this far below the fitted ground are road too; deeper ones stay obstacles. Below the ground "
+                    "is nothing a flying drone can hit: what reads there is a view through a gap or a mismatch, such as the "
+                    "floor that the drone's own airframe hides from the right camera (EuRoC V1_01), which reads farther "
+                    "than the floor. Deeper points stay obstacles, because a profile fitted to something other than the "
+                    "ground (a car's underside) puts real obstacles below it. For a ground vehicle, for which a drop is "
+                    "in the way, set it to the road height or less.")
               .range(0.0, 5.0).step(0.01));
         v(&GroundParams::disparityNoisePx, Spec<double>("ground.disparity_noise_px").appliesWhen("ground.enabled", {"true"}).appliesWhen("ground.judge", {"height"}).label("Disparity noise").unit("px")
               .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "

@@ -104,7 +104,10 @@ struct RefineParams {
     int speckleWindow = 0;
     int speckleRange = 1;
     bool lrSubpixelNeighbour = false;
-    bool rejectClipped = true;  ///< (last, so the tests' positional initialisers keep their meaning)
+    /// Off by default: a rejected clipped patch is unmatched, and unmatched pixels can leave a grid free where sgm had
+    /// filled an over-exposed obstacle from its edges (docs/quality.md, "Clipped windows"). Last, so the tests'
+    /// positional initialisers keep their meaning.
+    bool rejectClipped = false;
 
     template <class V>
     static void describe(V&& v) {
@@ -126,12 +129,16 @@ struct RefineParams {
         v(&RefineParams::textureThreshold, Spec<int>("refine.texture_threshold").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Texture threshold")
               .help("Reject a pixel when the sum of |horizontal gradient| over its window is below this; 0 = off.")
               .range(0, 1000000));
-        v(&RefineParams::rejectClipped, Spec<bool>("refine.reject_clipped").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Reject clipped")
-              .help("Reject a pixel whose whole window is clipped: every pixel at the sensor's white level (over-exposed: a "
-                    "window onto daylight, a lamp) or at 0 (crushed black, the black outside a rectified view). Such a window "
-                    "holds nothing to match; sgm would fill it from its neighbours' paths (EuRoC V1_01's window: phantom "
-                    "obstacles 1.2-2.2 m ahead). The white level is 255 for 8-bit images, 2^bits - 1 for deeper ones (the "
-                    "bit depth judged from the pair's largest value)."));
+        v(&RefineParams::rejectClipped, Spec<bool>("refine.reject_clipped")
+              .appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Reject clipped")
+              .help("Reject a pixel whose whole window is clipped: every pixel at the white level (over-exposed: a window onto "
+                    "daylight, a lamp) or at 0 (crushed black, the black outside a rectified view). Such a window holds "
+                    "nothing to match; census gives it disparity 0 (far), sgm fills it from its neighbours' paths (EuRoC "
+                    "V1_01's window: phantom obstacles 1.2-2.2 m ahead). Off by default: rejected pixels are unmatched, and "
+                    "a grid with enough else seen reads free, where sgm had filled an over-exposed obstacle from its edges. "
+                    "The white level is 255 for 8-bit images and 2^bits - 1 for deeper ones, bits judged from the pair's "
+                    "largest value as the matchers scale them (data stored MSB-aligned, or a frame darker than its bit "
+                    "depth, is judged wrongly)."));
         v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Match left border")
               .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
         v(&RefineParams::speckleWindow, Spec<int>("refine.speckle_window").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Speckle size").unit("px")
@@ -239,9 +246,9 @@ struct SgmParams {
     /// 75: the ideal camera's sphere 6.9 -> 2.6 % centre error, its near surface 4.4 % -> 0.5 % behind; the shared
     /// scenes' bad-1 18.2 -> 17.7 % (docs/quality.md, "Subpixel disparity from the sums").
     int subpixelP1Share = 75;
-    /// Off by default: on, the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and
-    /// its derived ground recall 38.7 -> 56.9 %, but EuRoC V1_01's floor specks come back (1.1 -> 3.0 obstacles a frame,
-    /// the nearest 0.9 m; docs/quality.md, "The left-right check's right view").
+    /// The winners' rule: the real-camera sphere clip's centre error 17 -> 5.3 %, KITTI 000005 bad-2 30.0 -> 26.5 % and
+    /// its derived ground recall 41 -> 57 %. EuRoC V1_01's floor specks it let through (mismatches under the airframe)
+    /// are road since ground.road_below_m (docs/quality.md, "The left-right check's right view").
     bool lrFromWinners = true;
 
     template <class V>
@@ -267,7 +274,8 @@ struct SgmParams {
                     "the subpixel parabola. On a smooth surface the sums rise by paths * P1 on both sides, which pulls every "
                     "disparity to a whole pixel (a sphere far away reads flat); 0 = the plain sums. Needs refine.subpixel.")
               .range(0, 100));
-        v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").appliesWhen("stereo.algorithm", {"sgm"}).label("Left-right from winners")
+        v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").appliesWhen("stereo.algorithm", {"sgm"})
+              .label("Left-right from winners")
               .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "
                     "right view takes the disparity of the left pixel with the lowest winning sum among those whose winner "
                     "lands on it, and a right pixel none lands on does not object (after StereoSGBM's rule). Off: each right pixel's "

@@ -51,10 +51,13 @@ cv::Mat textureSums(const cv::Mat& grey, int radius) {
 }
 
 /// Marks invalid the pixels of `disparity` whose (2 radius + 1)^2 window of `grey` is all `white` or all 0
-/// (refine.reject_clipped). Only pixels with a disparity are judged; their windows lie inside the image.
+/// (refine.reject_clipped). Only pixels with a disparity are judged; their windows lie inside the image. The window is
+/// the matching window (census: the SHD window, not the reach of its census strings).
 void rejectClippedWindows(const cv::Mat& grey, int radius, int white, cv::Mat& disparity) {
     double darkest = 0, brightest = 0;
-    cv::minMaxLoc(grey, &darkest, &brightest);  // most frames have no clipped pixel at all: one pass, nothing to do
+    // One pass finds a frame with no pixel at either level (then nothing can be clipped); a rectified view's black
+    // corners or one specular highlight already need the morphology.
+    cv::minMaxLoc(grey, &darkest, &brightest);
     const cv::Mat element = cv::getStructuringElement(cv::MORPH_RECT, {2 * radius + 1, 2 * radius + 1});
     cv::Mat extreme;
     if (brightest >= white) {

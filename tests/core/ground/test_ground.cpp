@@ -140,7 +140,8 @@ TEST(RoadProfile, NoGroundGivesNoRoadClass) {
     const cv::Mat byHeight = ground::classifyByHeight(d, valid, densest, 0.12, tOf, ground::GroundParams{});
     const int seen = cv::countNonZero(valid & (d >= tOf));
     ASSERT_GT(seen, 1000);
-    // Measured: a profile is found and 144 of 6829 seen pixels (2.1 %, the lowest rows of obstacles) are road.
+    // Measured: a profile is found and 144 of 6829 seen pixels (2.1 %, the lowest rows of obstacles) are road, the same
+    // with ground.road_below_m 0.25 and 0.5 (0.75: 275; no limit below: 913).
     EXPECT_LE(cv::countNonZero(byHeight == ground::kRoad), seen * 3 / 100);
     ground::GroundParams design;
     design.profileFit = ground::ProfileFit::Hough;

@@ -105,7 +105,8 @@ TEST(Quality, TheEurocFloorUnderTheAirframeMakesNoObstacles) {
     config::PipelineConfig census, sgm, ownBest;
     sgm.stereo.algorithm = ownBest.stereo.algorithm = stereo::Algorithm::Sgm;
     ownBest.sgm.lrFromWinners = false;
-    const std::vector<std::pair<std::string, config::PipelineConfig>> configs = {{"census", census}, {"sgm", sgm}, {"sgm without lr_from_winners", ownBest}};
+    const std::vector<std::pair<std::string, config::PipelineConfig>> configs = {
+        {"census", census}, {"sgm", sgm}, {"sgm without lr_from_winners", ownBest}};
     for (const auto& [name, cfg] : configs) {
         int specks = 0;
         for (const std::int64_t frame : {0, 1, 2, 3, 4, 5, 6, 23, 29}) {

@@ -109,11 +109,12 @@ TEST(LocalMatchers, ClippedWindowsAreRejected) {
                 ReferenceSettings s{cost, 7, 5, 0, 16, {0, -1, true, 0, false}};
                 s.refine.rejectClipped = reject;
                 const cv::Mat fast = runFast(p.left, p.right, s);
-                const std::string what = std::string(cost == ReferenceCost::Sad ? "sad" : "census") + " white " + std::to_string(white) +
-                                         (reject ? " rejecting" : " keeping");
+                const std::string what = std::string(cost == ReferenceCost::Sad ? "sad" : "census") + " white " +
+                                         std::to_string(white) + (reject ? " rejecting" : " keeping");
                 EXPECT_EQ(differences(fast, test::referenceDisparity(p.left, p.right, s), what), 0);
                 for (const cv::Point c : {p.whiteCentre, p.blackCentre})
-                    EXPECT_EQ(fast.at<std::int16_t>(c) == stereo::kInvalidDisparity, reject) << what << " at " << c.x << "," << c.y;
+                    EXPECT_EQ(fast.at<std::int16_t>(c) == stereo::kInvalidDisparity, reject)
+                        << what << " at " << c.x << "," << c.y;
             }
     }
 }

@@ -207,26 +207,30 @@ TEST(Sgm, RightViewFromTheWinnersAroundAnOcclusion) {
 // winners still bid for the right view); bit-exact with the reference on every target, on and off.
 TEST(Sgm, ClippedWindowsAreRejectedOnEveryTarget) {
     const auto p = test::clippedPair({79, 63}, 6, 13);
+    const auto p16 = test::clippedPair({79, 63}, 6, 13, CV_16UC1, 4095);
     for (const auto& target : stereo::local::availableTargets()) {
         ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
         for (const bool reject : {true, false})
-            for (const bool winners : {true, false}) {
-                stereo::RefineParams refine = kAll;
-                refine.rejectClipped = reject;
-                const SgmReferenceSettings s{7, 0, 16, 5, 10, 120, true, refine, 75, winners};
-                const cv::Mat fast = runSgm(p.left, p.right, s);
-                const std::string what = target + (reject ? " rejecting" : " keeping") + (winners ? ", winners" : "");
-                EXPECT_EQ(differences(fast, test::referenceSgm(p.left, p.right, s), what), 0);
-                if (!reject) continue;
-                for (const cv::Point c : {p.whiteCentre, p.blackCentre}) EXPECT_EQ(fast.at<std::int16_t>(c), stereo::kInvalidDisparity) << what;
-            }
+            for (const bool winners : {true, false})
+                for (const auto* pair : {&p, &p16}) {
+                    stereo::RefineParams refine = kAll;
+                    refine.rejectClipped = reject;
+                    const SgmReferenceSettings s{7, 0, 16, 5, 10, 120, true, refine, 75, winners};
+                    const std::string what = target + (reject ? " rejecting" : " keeping") + (winners ? ", winners" : "") +
+                                             (pair == &p ? "" : ", 12-bit");
+                    const cv::Mat fast = runSgm(pair->left, pair->right, s);
+                    EXPECT_EQ(differences(fast, test::referenceSgm(pair->left, pair->right, s), what), 0);
+                }
     }
     ASSERT_TRUE(stereo::local::restrictTarget(""));
-    // Off, sgm fills the patches from their neighbours' paths.
-    stereo::RefineParams keep = kNone;
-    keep.rejectClipped = false;
-    const cv::Mat filled = runSgm(p.left, p.right, {7, 0, 16, 5, 10, 120, true, keep, 75, true});
-    for (const cv::Point c : {p.whiteCentre, p.blackCentre}) EXPECT_NE(filled.at<std::int16_t>(c), stereo::kInvalidDisparity);
+    // Observable with no other refinement: off, sgm fills the patches from their neighbours' paths; on, they are unmatched.
+    for (const bool reject : {false, true}) {
+        stereo::RefineParams refine = kNone;
+        refine.rejectClipped = reject;
+        const cv::Mat d = runSgm(p.left, p.right, {7, 0, 16, 5, 10, 120, true, refine, 75, true});
+        for (const cv::Point c : {p.whiteCentre, p.blackCentre})
+            EXPECT_EQ(d.at<std::int16_t>(c) == stereo::kInvalidDisparity, reject) << (reject ? "rejecting" : "keeping");
+    }
 }
 
 TEST(Sgm, RealSceneMatchesReference) {
