@@ -165,8 +165,9 @@ constexpr const char* kTruthExplanation =
     "Scenes with a calibration also run through the whole pipeline (as the rectified pair they are, the scene's disparity\n"
     "range) and are scored against truth derived from their ground-truth disparity: the ground plane fitted robustly\n"
     "(RANSAC, then least squares) to the truth's points below the horizon, truth pixels up to ground.road_height_m above it\n"
-    "(or anywhere below it) road and higher ones obstacle (nearer than ground.farthest_m), the 72 sectors from those classes by the pipeline's own\n"
-    "region code (a scene with 'classes', a rendered clip, gives its classes per pixel instead of the height test).\n"
+    "(or anywhere below it) road and higher ones obstacle (nearer than ground.farthest_m), the 72 sectors from those\n"
+    "classes by the pipeline's own region code (a scene with 'classes', a rendered clip, gives its classes per pixel\n"
+    "instead of the height test).\n"
     "Recall and precision are over the pixels the truth classes; sector errors are |sent - truth| in % of\n"
     "z_f over the sectors the truth knows (a sector sent unknown is counted, not scored); free where blocked: of the\n"
     "truth's blocked sectors, the share sent free.\n\n";
