@@ -25,7 +25,7 @@ parallax_core_library(capture
   PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio ${CMAKE_DL_LIBS})
 
 parallax_core_library(calib
-  SOURCES calib/calibration.cpp calib/dataset_calibrations.cpp calib/rectifier.cpp calib/calibrate.cpp
+  SOURCES calib/calibration.cpp calib/dataset_calibrations.cpp calib/rectifier.cpp calib/calibrate.cpp calib/self_mask.cpp
   PUBLIC parallax::base opencv_core
   PRIVATE opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp)
 

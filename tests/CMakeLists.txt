@@ -22,10 +22,10 @@ parallax_test(test_param SOURCES core/param/test_value.cpp core/param/test_strin
 parallax_test(test_config SOURCES core/config/test_config.cpp LIBS parallax::config)
 parallax_test(test_capture SOURCES core/capture/test_sources.cpp core/capture/test_v4l2.cpp
               LIBS parallax::capture opencv_imgcodecs opencv_videoio opencv_imgproc)
-parallax_test(test_calib SOURCES core/calib/test_calibration.cpp
+parallax_test(test_calib SOURCES core/calib/test_calibration.cpp core/calib/test_self_mask.cpp
               LIBS parallax::calib parallax::capture opencv_calib3d opencv_features2d opencv_imgcodecs opencv_imgproc)
 parallax_test(test_sim SOURCES core/sim/test_sim.cpp LIBS parallax::sim parallax::calib nlohmann_json::nlohmann_json opencv_imgcodecs)
-parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/test_sgm.cpp core/stereo/reference_matcher.cpp
+parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stereo/test_sgm.cpp core/stereo/test_self_occlusion.cpp core/stereo/reference_matcher.cpp
               LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
 parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::filter parallax::capture parallax::stereo)
 parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d opencv_imgproc)

@@ -11,7 +11,7 @@ namespace parallax::cli {
 namespace {
 
 struct ExportOptions {
-    std::string config, calibration, out, imageSize;
+    std::string config, calibration, out, imageSize, selfMask;
     std::vector<std::string> sets;
 };
 
@@ -31,6 +31,8 @@ int exportCommand(const ExportOptions& o) {
         if (!sample) return fail(sample.error());
         calibration = sample->calibration;
     }
+    if (!o.selfMask.empty())
+        if (Status s = pipeline::applySelfMaskFile(calibration, o.selfMask); !s) return fail(s.message());
     if (Status s = deploy::writeBundle(o.out, cfg, calibration, std::string("parallax-cli ") + PARALLAX_VERSION); !s) return fail(s.message());
     std::printf("bundle written to %s (config.yaml, calibration.yaml %dx%d, manifest.json with SHA-256 checksums)\n", o.out.c_str(),
                 calibration.imageSize.width, calibration.imageSize.height);
@@ -45,6 +47,7 @@ Handler addExportCommand(CLI::App& app) {
     cmd->add_option("--config", o->config, "YAML config file (default: the defaults)");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     cmd->add_option("--calibration", o->calibration, "Calibration file (default: the sample clip's)");
+    cmd->add_option("--self-mask", o->selfMask, "YAML of polygons where the vehicle's own parts are in view (self_mask_left, self_mask_right); written into the bundle's calibration.yaml");
     cmd->add_option("--image-size", o->imageSize, "WIDTHxHEIGHT, for a calibration file that gives no image size (KITTI)");
     cmd->add_option("--out", o->out, "Bundle folder to write: a new folder, or an earlier bundle (replaced atomically); anything else is refused")->required();
     return [o] { return exportCommand(*o); };

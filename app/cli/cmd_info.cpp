@@ -17,15 +17,17 @@ namespace parallax::cli {
 Handler addInfoCommand(CLI::App& app) {
     auto source = std::make_shared<std::string>();
     auto calibration = std::make_shared<std::string>();
+    auto selfMask = std::make_shared<std::string>();
     CLI::App* cmd = app.add_subcommand("info", "Show build information, or a source's size, rate and calibration");
     cmd->add_option("--source", *source, "Source URI to describe");
     cmd->add_option("--calibration", *calibration, "Calibration file (wins over the source's own)");
-    return [source, calibration] {
+    cmd->add_option("--self-mask", *selfMask, "YAML of polygons where the vehicle's own parts are in view (replaces the calibration's own)");
+    return [source, calibration, selfMask] {
         std::printf("parallax-cli %s\nOpenCV %s, %d CPU threads\nSIMD targets:", PARALLAX_VERSION, CV_VERSION, cv::getNumberOfCPUs());
         for (auto t : hwy::SupportedAndGeneratedTargets()) std::printf(" %s", hwy::TargetName(t));
         std::printf("\n");
         if (source->empty()) return kExitOk;
-        auto opened = pipeline::openAnySource(*source, *calibration);
+        auto opened = pipeline::openAnySource(*source, *calibration, {}, *selfMask);
         if (!opened) return fail(opened.error());
         const auto& i = opened->source->info();
         std::printf("source: %s\n  %s\n  view size %dx%d, %s, %.3g frames/s%s\n", i.uri.c_str(), i.description.c_str(), i.size.width,
@@ -36,6 +38,11 @@ Handler addInfoCommand(CLI::App& app) {
         std::printf("calibration: %s%s\n  rectified f = %.3f px, baseline = %.4f m, principal point (%.2f, %.2f)%s\n",
                     opened->calibration.origin.c_str(), opened->calibrationIsNominal ? " (nominal)" : "", r.focalPx(), r.baselineM(),
                     r.principalPoint().x, r.principalPoint().y, r.passThrough() ? ", input already rectified" : "");
+        const calib::SelfMask& mask = opened->calibration.selfMask;
+        if (!mask.empty())
+            std::printf("  self mask: left %zu polygon(s), %.1f %% of the view; right %zu polygon(s), %.1f %%\n", mask.left.size(),
+                        100 * calib::coveredShare(mask.left, opened->calibration.imageSize), mask.right.size(),
+                        100 * calib::coveredShare(mask.right, opened->calibration.imageSize));
         const stereo::MatcherSettings defaults = config::PipelineConfig{}.matcher();
         const double fB = r.focalPx() * r.baselineM();
         const int count = stereo::searchedDisparities(defaults, r.imageSize(), fB), dmax = defaults.stereo.minDisparity + count - 1;

@@ -35,6 +35,7 @@ struct RunOptions {
     std::string source;
     std::string config;
     std::string calibration;
+    std::string selfMask;
     std::vector<std::string> sets;
     std::string out;
     std::string recordMavlink;
@@ -150,7 +151,7 @@ int runCommand(const RunOptions& o) {
         if (done == 1) std::cerr << "generating the sample clip (first use) ...\n";
         (void)total;
         sampleBar.update(done);
-    });
+    }, o.selfMask);
     if (!opened) return fail(opened.error());
     auto& source = *opened->source;
     capture::SensorTracks tracks;
@@ -292,6 +293,7 @@ Handler addRunCommand(CLI::App& app) {
     cmd->add_option("--config", o->config, "YAML config file (strict: any problem and nothing is applied)");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable; coerced to the nearest valid value)");
     cmd->add_option("--calibration", o->calibration, "Calibration file (wins over the source's own)");
+    cmd->add_option("--self-mask", o->selfMask, "YAML of polygons where the vehicle's own parts are in view (self_mask_left, self_mask_right; raw image px): disparities that see them are dropped. Replaces the calibration's own");
     cmd->add_option("--out", o->out, "Output folder for NNNNNN_{left,right}.png and NNNNNN_disparity.{pfm,png}")->required();
     cmd->add_option("--frames", o->frames, "Stop after this many frames")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
     cmd->add_option("--start", o->start, "First frame to process (seekable sources)")->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
     QCommandLineOption calibrationOption("calibration", "Calibration file (wins over the source's own; as parallax-cli run --calibration)",
                                          "file");
     parser.addOption(calibrationOption);
+    QCommandLineOption selfMaskOption("self-mask", "YAML of polygons where the vehicle's own parts are in view (as parallax-cli run --self-mask)",
+                                      "file");
+    parser.addOption(selfMaskOption);
     QCommandLineOption frameOption("frame", "Open paused at this frame (seekable sources)", "index");
     parser.addOption(frameOption);
     QCommandLineOption viewOption("view", "Bring these views to the front (comma-separated dock names: 3d, topdown, classes, vdisparity, "
@@ -48,7 +51,7 @@ int main(int argc, char** argv) {
     window.restoreLayout(QSettings());  // the docks where they were when the app was last closed
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
     const QString source = parser.positionalArguments().value(0, "sample:");
-    if (!window.openSource(source, parser.value(calibrationOption))) std::cerr << "cannot open " << source.toStdString() << "\n";
+    if (!window.openSource(source, parser.value(calibrationOption), parser.value(selfMaskOption))) std::cerr << "cannot open " << source.toStdString() << "\n";
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     if (parser.isSet(viewOption))
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());

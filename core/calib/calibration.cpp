@@ -103,6 +103,29 @@ Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& 
     return c;
 }
 
+/// self_mask_left / self_mask_right of a FileStorage calibration: sequences of flat x, y sequences.
+Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask& mask) {
+    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+        const cv::FileNode n = fs[selfMaskKey(view)];
+        if (n.empty()) continue;
+        const std::string where = path + ": " + selfMaskKey(view);
+        if (!n.isSeq()) return Status::error(where + ": expected a list of polygons, each a list of x, y numbers");
+        std::vector<std::vector<double>> flat;
+        for (const cv::FileNode& polygon : n) {
+            if (!polygon.isSeq()) return Status::error(where + ": expected a list of polygons, each a list of x, y numbers");
+            flat.emplace_back();
+            for (const cv::FileNode& v : polygon) {
+                if (!v.isReal() && !v.isInt()) return Status::error(where + ": a coordinate is not a number");
+                flat.back().push_back(static_cast<double>(v));
+            }
+        }
+        auto polygons = polygonsFrom(flat, where);
+        if (!polygons) return polygons.status();
+        (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
+    }
+    return Status::ok();
+}
+
 Result<StereoCalibration> fromFileStorage(const std::string& path) {
     cv::FileStorage fs;
     try {
@@ -137,6 +160,7 @@ Result<StereoCalibration> fromFileStorage(const std::string& path) {
             if (!(f > 0) || !(b > 0)) return Status::error(path + ": focal_px and baseline_m must be positive");
             StereoCalibration r = rectifiedCalibration(c.imageSize, f, b, cx, cy);
             r.origin = path;
+            if (Status s = readSelfMask(fs, path, r.selfMask); !s) return s;
             return r;
         }
         auto mat = [&](const char* a, const char* b, cv::Mat& out) -> Status {
@@ -159,6 +183,7 @@ Result<StereoCalibration> fromFileStorage(const std::string& path) {
                                std::tuple{"R", (const char*)nullptr, &c.R}, std::tuple{"T", (const char*)nullptr, &c.T}})
             if (Status s = mat(a, b, *m); !s) return s;
         if (Status s = readSize(); !s) return s;
+        if (Status s = readSelfMask(fs, path, c.selfMask); !s) return s;
     } catch (const cv::Exception& e) {
         return Status::error(path + ": bad calibration value: " + e.what());
     }
@@ -205,7 +230,7 @@ Status StereoCalibration::check() const {
     if (!(baselineM() > 0)) return Status::error(origin + ": baseline T is zero");
     for (const auto& f : plausibility(*this))
         if (f.severity == Plausibility::Error) return Status::error(origin + ": " + f.message);
-    return Status::ok();
+    return checkSelfMask(selfMask, imageSize, origin);
 }
 
 std::vector<std::string> StereoCalibration::warnings() const {
@@ -396,6 +421,17 @@ Status saveCalibration(const StereoCalibration& c, const std::string& path) {
         if (!fs.isOpened()) return Status::error(path + ": cannot write calibration");
         fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
         fs << "K1" << c.K1 << "D1" << c.D1 << "K2" << c.K2 << "D2" << c.D2 << "R" << c.R << "T" << c.T;
+        for (CameraView view : {CameraView::Left, CameraView::Right}) {
+            const auto& polygons = view == CameraView::Left ? c.selfMask.left : c.selfMask.right;
+            if (polygons.empty()) continue;
+            fs << selfMaskKey(view) << "[";
+            for (const Polygon& p : polygons) {
+                fs << "[:";
+                for (const cv::Point2f& q : p) fs << static_cast<double>(q.x) << static_cast<double>(q.y);
+                fs << "]";
+            }
+            fs << "]";
+        }
         text = fs.releaseAndGetString();
     } catch (const cv::Exception& e) {
         return Status::error(path + ": cannot write calibration: " + e.what());

@@ -30,6 +30,17 @@ Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& par
         return Status::error(c.origin + ": rectification failed: " + e.what());
     }
     if (!cv::checkRange(next.m_Q)) return Status::error(c.origin + ": rectification produced a non-finite Q matrix");
+    // The self mask is drawn in the raw images and moves with them; nearest, so it stays a mask.
+    const auto rectifiedMask = [&](const std::vector<Polygon>& polygons, const cv::Mat& mapX, const cv::Mat& mapY) {
+        if (polygons.empty()) return cv::Mat();
+        cv::Mat raw = rasterise(polygons, c.imageSize);
+        if (next.m_passThrough) return raw;
+        cv::Mat out;
+        cv::remap(raw, out, mapX, mapY, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+        return out;
+    };
+    next.m_selfMaskLeft = rectifiedMask(c.selfMask.left, next.m_map1x, next.m_map1y);
+    next.m_selfMaskRight = rectifiedMask(c.selfMask.right, next.m_map2x, next.m_map2y);
     // Depth is f B / d: a rectified focal length or baseline that is not positive would turn every depth around.
     if (!(next.focalPx() > 0) || !(next.baselineM() > 0))
         return Status::error(c.origin + ": rectification gives focal length " + std::to_string(next.focalPx()) + " px and baseline " +

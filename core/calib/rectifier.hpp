@@ -28,6 +28,8 @@ public:
     /// Rectification maps (CV_32FC1: source x and y for each rectified pixel); empty in pass-through.
     const cv::Mat& mapX(int view) const { return view == 0 ? m_map1x : m_map2x; }
     const cv::Mat& mapY(int view) const { return view == 0 ? m_map1y : m_map2y; }
+    /// The calibration's self mask in the rectified views (CV_8U, 255 = the vehicle); empty where that view has none.
+    const cv::Mat& selfMask(int view) const { return view == 0 ? m_selfMaskLeft : m_selfMaskRight; }
     /// Rectified camera matrices (3x4 projections P1, P2) and rotations R1, R2.
     const cv::Mat& P(int view) const { return view == 0 ? m_P1 : m_P2; }
     const cv::Mat& Rrect(int view) const { return view == 0 ? m_R1 : m_R2; }
@@ -37,6 +39,7 @@ private:
     bool m_passThrough = false;
     cv::Mat m_map1x, m_map1y, m_map2x, m_map2y;
     cv::Mat m_R1, m_R2, m_P1, m_P2, m_Q;
+    cv::Mat m_selfMaskLeft, m_selfMaskRight;
 };
 
 }  // namespace parallax::calib

@@ -78,13 +78,15 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
         if (!c.IsMap() || !c["source"]) return Status::error(where + ": needs `source:`");
         for (const auto& kv : c) {
             const auto key = kv.first.as<std::string>();
-            if (key != "source" && key != "weight" && key != "calibration") return Status::error(where + ": unknown key `" + key + "`");
+            if (key != "source" && key != "weight" && key != "calibration" && key != "self_mask")
+                return Status::error(where + ": unknown key `" + key + "`");
         }
         ClipEntry e;
         try {
             e.source = c["source"].as<std::string>();
             if (c["weight"]) e.weight = c["weight"].as<double>();
             if (c["calibration"]) e.calibration = resolve(c["calibration"].as<std::string>());
+            if (c["self_mask"]) e.selfMask = resolve(c["self_mask"].as<std::string>());
         } catch (const YAML::Exception& ex) {
             return Status::error(where + ": " + ex.what());
         }
@@ -118,7 +120,7 @@ Status addLeftRightConsistency(const Snapshot& snapshot, const FrameResult& r, e
 
 Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig& config, const std::function<void(int, int)>& progress,
                             const config::PipelineConfig* truthConfig, bool withLeftRight, const std::function<bool()>& cancelled) {
-    auto opened = openAnySource(clip.source, clip.calibration);
+    auto opened = openAnySource(clip.source, clip.calibration, {}, clip.selfMask);
     if (!opened) return opened.status();
     auto tracks = !opened->clipDir.empty() ? capture::SensorTracks::fromClip(opened->clipDir) : Result<capture::SensorTracks>(capture::SensorTracks{});
     if (!tracks) return tracks.status();
@@ -254,7 +256,7 @@ Result<ClipScore> scoreClip(const ClipEntry& clip, const config::PipelineConfig&
 }
 
 Result<FrameResult> processClipFrame(const ClipEntry& clip, std::int64_t index, const config::PipelineConfig& config) {
-    auto opened = openAnySource(clip.source, clip.calibration);
+    auto opened = openAnySource(clip.source, clip.calibration, {}, clip.selfMask);
     if (!opened) return opened.status();
     if (index < 0 || (opened->source->info().frameCount > 0 && index >= opened->source->info().frameCount))
         return Status::error(clip.source + ": no frame " + std::to_string(index));

@@ -15,11 +15,13 @@
 
 namespace parallax::pipeline {
 
-/// One entry of a clips manifest (YAML: `clips: [{source, weight, calibration}]`, paths relative to the manifest).
+/// One entry of a clips manifest (YAML: `clips: [{source, weight, calibration, self_mask}]`, paths relative to the
+/// manifest).
 struct ClipEntry {
     std::string source;       ///< any source URI; sample:REL is resolved against the manifest's folder
     double weight = 1.0;
     std::string calibration;  ///< as --calibration; empty: the source's own
+    std::string selfMask;     ///< as --self-mask; empty: the calibration's own
 };
 Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path);
 

@@ -28,7 +28,7 @@ private:
 
 bool sameCalibration(const calib::StereoCalibration& a, const calib::StereoCalibration& b) {
     auto eq = [](const cv::Mat& x, const cv::Mat& y) { return x.size() == y.size() && (x.empty() || cv::norm(x, y, cv::NORM_INF) == 0); };
-    return a.imageSize == b.imageSize && eq(a.K1, b.K1) && eq(a.K2, b.K2) && eq(a.D1, b.D1) && eq(a.D2, b.D2) && eq(a.R, b.R) && eq(a.T, b.T);
+    return a.imageSize == b.imageSize && a.selfMask == b.selfMask && eq(a.K1, b.K1) && eq(a.K2, b.K2) && eq(a.D1, b.D1) && eq(a.D2, b.D2) && eq(a.R, b.R) && eq(a.T, b.T);
 }
 
 /// How far the matcher's window spreads a near object's disparity over its outline, in px.
@@ -252,6 +252,7 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     m.spreadPx = matchingSpreadPx(cfg, fast);
     if (Status s = matcher->compute(r.leftGray, r.rightGray, r.rawDisparity); !s) return Status::error(where + s.message());
     r.matcherName = matcher->name();
+    stereo::rejectSelfOccluded(r.rawDisparity, snap.rectifier.selfMask(0), snap.rectifier.selfMask(1));
     timer.lap(Stage::Match);
     return m;
 }

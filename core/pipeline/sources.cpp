@@ -13,7 +13,7 @@ namespace parallax::pipeline {
 namespace fs = std::filesystem;
 
 Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride,
-                                   const std::function<void(int, int)>& sampleProgress) {
+                                   const std::function<void(int, int)>& sampleProgress, const std::string& selfMaskPath) {
     auto parsed = capture::parseSourceUri(uri);
     if (!parsed) return parsed.status();
     OpenedSource out;
@@ -65,7 +65,17 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
         log::warning(uri + ": no calibration given; assuming rectified input, f = " + std::to_string(size.width) +
                      " px, B = 0.1 m (depths are nominal)");
     }
+    if (!selfMaskPath.empty())
+        if (Status s = applySelfMaskFile(out.calibration, selfMaskPath); !s) return s;
     return out;
+}
+
+Status applySelfMaskFile(calib::StereoCalibration& calibration, const std::string& path) {
+    auto mask = calib::loadSelfMask(path);
+    if (!mask) return mask.status();
+    if (Status s = calib::checkSelfMask(*mask, calibration.imageSize, path); !s) return s;
+    calibration.selfMask = std::move(*mask);
+    return Status::ok();
 }
 
 }  // namespace parallax::pipeline

@@ -52,6 +52,36 @@ DisparityMap DisparityMap::fromFloat(const cv::Mat& disparity, const cv::Mat& va
     return m;
 }
 
+int rejectSelfOccluded(DisparityMap& map, const cv::Mat& leftMask, const cv::Mat& rightMask) {
+    const cv::Size size = map.disparity16.size();
+    for (const cv::Mat* m : {&leftMask, &rightMask})
+        CV_Assert(m->empty() || (m->size() == size && m->type() == CV_8UC1));
+    if (leftMask.empty() && rightMask.empty()) return 0;
+    int dropped = 0;
+    for (int y = 0; y < size.height; ++y) {
+        auto* d = map.disparity16.ptr<std::int16_t>(y);
+        auto* v = map.valid.ptr<std::uint8_t>(y);
+        const std::uint8_t* left = leftMask.empty() ? nullptr : leftMask.ptr<std::uint8_t>(y);
+        const std::uint8_t* right = rightMask.empty() ? nullptr : rightMask.ptr<std::uint8_t>(y);
+        for (int x = 0; x < size.width; ++x) {
+            if (d[x] == kInvalidDisparity) continue;
+            bool occluded = left && left[x];
+            if (!occluded && right) {
+                // x - d to the nearest pixel, in 1/16 px: floor((16 x - d16 + 8) / 16).
+                const int xr16 = x * kDisparityScale - d[x] + kDisparityScale / 2;
+                const int xr = xr16 >= 0 ? xr16 / kDisparityScale : -1;
+                occluded = xr >= 0 && xr < size.width && right[xr];
+            }
+            if (occluded) {
+                d[x] = kInvalidDisparity;
+                v[x] = 0;
+                ++dropped;
+            }
+        }
+    }
+    return dropped;
+}
+
 int StereoParams::disparitiesFor(double focalBaselinePxM) const {
     int count = numDisparities;
     if (minRangeM > 0 && focalBaselinePxM > 0 && std::isfinite(focalBaselinePxM)) {

@@ -54,4 +54,9 @@ struct DisparityMap {
     static DisparityMap fromFloat(const cv::Mat& disparity, const cv::Mat& valid, int minDisparity, int numDisparities);
 };
 
+/// Drops the disparities that see the vehicle's own parts (calib/self_mask.hpp): a left pixel inside the left view's
+/// mask, and one whose match (x - d, to the nearest pixel) lies inside the right view's. Either mask may be empty;
+/// both are CV_8U of the map's size, non-zero = the vehicle. Returns the count dropped.
+int rejectSelfOccluded(DisparityMap& map, const cv::Mat& leftMask, const cv::Mat& rightMask);
+
 }  // namespace parallax::stereo

@@ -109,6 +109,7 @@ std::string planYaml(const SweepRequest& r, const std::vector<std::vector<std::s
     for (const auto& c : r.clips) {
         out << YAML::BeginMap << YAML::Key << "source" << YAML::Value << c.source << YAML::Key << "weight" << YAML::Value << c.weight;
         if (!c.calibration.empty()) out << YAML::Key << "calibration" << YAML::Value << c.calibration;
+        if (!c.selfMask.empty()) out << YAML::Key << "self_mask" << YAML::Value << c.selfMask;
         out << YAML::EndMap;
     }
     out << YAML::EndSeq;

@@ -232,7 +232,8 @@ std::string trialsTable(const std::string& signatureLine, const SearchSpace& spa
 
 std::string clipsContext(const std::vector<pipeline::ClipEntry>& clips) {
     std::string context;
-    for (const auto& clip : clips) context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + "\n";
+    for (const auto& clip : clips)
+        context += clip.source + " " + std::to_string(clip.weight) + " " + clip.calibration + (clip.selfMask.empty() ? "" : " " + clip.selfMask) + "\n";
     return context;
 }
 

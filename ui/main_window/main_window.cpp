@@ -582,13 +582,13 @@ void MainWindow::updateSourceControls() {
     m_timeline->setFrameCount(seekable ? r->sourceInfo().frameCount : 0);
 }
 
-bool MainWindow::openSource(const QString& uri, const QString& calibration) {
+bool MainWindow::openSource(const QString& uri, const QString& calibration, const QString& selfMask) {
     if (m_recordAction->isChecked()) {
         stopRecording();  // a recording belongs to one source
         const QSignalBlocker block(m_recordAction);
         m_recordAction->setChecked(false);
     }
-    if (Status s = m_engine.open(uri.toStdString(), calibration.toStdString()); !s) {
+    if (Status s = m_engine.open(uri.toStdString(), calibration.toStdString(), selfMask.toStdString()); !s) {
         showError(QString::fromStdString(s.message()));
         return false;
     }

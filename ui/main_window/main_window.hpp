@@ -38,7 +38,7 @@ public:
 
     /// Opens a source, with a calibration file that wins over the source's own when given; errors are shown whole
     /// and the current source keeps running. Returns success.
-    bool openSource(const QString& uri, const QString& calibration = {});
+    bool openSource(const QString& uri, const QString& calibration = {}, const QString& selfMask = {});
     /// The persistent warning shown while the calibration is nominal (empty when it is real).
     QString calibrationWarning() const;
     /// Loads a YAML config strictly; on any problem nothing is applied and the report is shown.

@@ -96,25 +96,39 @@ TEST(Quality, TheKarlsruheRoadProfileHoldsFrameByFrame) {
 // almost every frame: that rule lets them through the left-right check). ground.road_below_m (0.5 m) keeps them road.
 // A floor speck is an obstacle wholly inside the image's bottom fifth, where this view holds only floor. Measured on
 // the frames below, before -> after: census 4 -> 0, sgm (lr_from_winners on) 20 -> 1 (frame 0: a 37-pixel speck 0.9 m
-// below the floor, deeper than the band), sgm with lr_from_winners off 2 -> 0.
+// below the floor, deeper than the band), sgm with lr_from_winners off 2 -> 0. With the airframe's self mask
+// (samples/self-masks/euroc-mav.yaml) the disparities that see it are dropped: sgm 1 -> 0, and even with the opening
+// share 0.8, which lets sgm's road through on KITTI (17 specks in the 30 frames without the mask), none.
 TEST(Quality, TheEurocFloorUnderTheAirframeMakesNoObstacles) {
     PARALLAX_REQUIRE_SHARED(mav, "euroc_mav/V1_01_easy_frames065-094/mav0/cam0/sensor.yaml");
     const std::string calib = mav + "," + test::sharedFile("euroc_mav/V1_01_easy_frames065-094/mav0/cam1/sensor.yaml");
     const std::string dir = test::sharedFile("euroc_mav/V1_01_easy_frames065-094/mav0");
     const std::string clip = "seq:" + dir + "/cam0/data," + dir + "/cam1/data";
-    config::PipelineConfig census, sgm, ownBest;
-    sgm.stereo.algorithm = ownBest.stereo.algorithm = stereo::Algorithm::Sgm;
+    const std::string airframe = std::string(PARALLAX_SOURCE_DIR) + "/samples/self-masks/euroc-mav.yaml";
+    config::PipelineConfig census, sgm, ownBest, sgmOpenShare;
+    sgm.stereo.algorithm = ownBest.stereo.algorithm = sgmOpenShare.stereo.algorithm = stereo::Algorithm::Sgm;
     ownBest.sgm.lrFromWinners = false;
-    const std::vector<std::pair<std::string, config::PipelineConfig>> configs = {
-        {"census", census}, {"sgm", sgm}, {"sgm without lr_from_winners", ownBest}};
-    for (const auto& [name, cfg] : configs) {
+    sgmOpenShare.opening.minValidShare = 0.8;
+    struct Case {
+        std::string name;
+        config::PipelineConfig cfg;
+        std::string selfMask;
+        int allowed;
+    };
+    const std::vector<Case> cases = {{"census", census, "", 0},
+                                     {"sgm", sgm, "", 1},
+                                     {"sgm without lr_from_winners", ownBest, "", 0},
+                                     {"census, self mask", census, airframe, 0},
+                                     {"sgm, self mask", sgm, airframe, 0},
+                                     {"sgm, opening share 0.8, self mask", sgmOpenShare, airframe, 0}};
+    for (const auto& c : cases) {
         int specks = 0;
         for (const std::int64_t frame : {0, 1, 2, 3, 4, 5, 6, 23, 29}) {
-            auto r = pipeline::processClipFrame({clip, 1.0, calib}, frame, cfg);
+            auto r = pipeline::processClipFrame({clip, 1.0, calib, c.selfMask}, frame, c.cfg);
             ASSERT_TRUE(r.isOk()) << r.error();
-            ASSERT_TRUE(r->roadProfile.has_value()) << name << " frame " << frame;
+            ASSERT_TRUE(r->roadProfile.has_value()) << c.name << " frame " << frame;
             for (const auto& o : r->obstacles) specks += o.bbox.y >= r->leftGray.rows * 4 / 5;
         }
-        EXPECT_LE(specks, name == "sgm" ? 1 : 0) << name;
+        EXPECT_LE(specks, c.allowed) << c.name;
     }
 }

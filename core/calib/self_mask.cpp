@@ -1,0 +1,101 @@
+#include "calib/self_mask.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "base/text_file.hpp"
+#include "config/yaml_strict.hpp"
+
+namespace parallax::calib {
+
+const char* selfMaskKey(CameraView view) { return view == CameraView::Left ? "self_mask_left" : "self_mask_right"; }
+
+Result<std::vector<Polygon>> polygonsFrom(const std::vector<std::vector<double>>& flat, const std::string& where) {
+    std::vector<Polygon> out;
+    for (std::size_t i = 0; i < flat.size(); ++i) {
+        const auto& xy = flat[i];
+        const std::string which = where + " polygon " + std::to_string(i + 1);
+        if (xy.size() % 2 != 0) return Status::error(which + ": an odd count of numbers (" + std::to_string(xy.size()) + "); give x, y pairs");
+        if (xy.size() < 6) return Status::error(which + ": " + std::to_string(xy.size() / 2) + " points; a polygon needs at least 3");
+        Polygon p;
+        for (std::size_t k = 0; k < xy.size(); k += 2) {
+            if (!std::isfinite(xy[k]) || !std::isfinite(xy[k + 1])) return Status::error(which + ": a coordinate is not a finite number");
+            p.emplace_back(static_cast<float>(xy[k]), static_cast<float>(xy[k + 1]));
+        }
+        out.push_back(std::move(p));
+    }
+    return out;
+}
+
+Status checkSelfMask(const SelfMask& mask, cv::Size size, const std::string& origin) {
+    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+        const auto& polygons = view == CameraView::Left ? mask.left : mask.right;
+        for (std::size_t i = 0; i < polygons.size(); ++i)
+            for (const cv::Point2f& p : polygons[i])
+                if (!(p.x >= 0 && p.y >= 0 && p.x <= size.width && p.y <= size.height))
+                    return Status::error(origin + ": " + selfMaskKey(view) + " polygon " + std::to_string(i + 1) + " has the point (" +
+                                         std::to_string(p.x) + ", " + std::to_string(p.y) + ") outside the " + std::to_string(size.width) +
+                                         "x" + std::to_string(size.height) + " image");
+    }
+    return Status::ok();
+}
+
+Result<SelfMask> loadSelfMask(const std::string& path) {
+    auto text = readTextFile(path, "self mask");
+    if (!text) return text.status();
+    auto root = yaml::loadSingleDocument(*text, path);
+    if (!root) return root.status();
+    if (!root->IsMap()) return Status::error(path + ": not a self mask (expected self_mask_left and/or self_mask_right)");
+    SelfMask mask;
+    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+        const YAML::Node n = (*root)[selfMaskKey(view)];
+        if (!n) continue;
+        const std::string where = path + ": " + selfMaskKey(view);
+        std::vector<std::vector<double>> flat;
+        try {
+            if (!n.IsSequence()) return Status::error(where + ": expected a list of polygons, each a list of x, y numbers");
+            for (const auto& polygon : n) {
+                if (!polygon.IsSequence()) return Status::error(where + ": expected a list of polygons, each a list of x, y numbers");
+                flat.emplace_back();
+                for (const auto& v : polygon) flat.back().push_back(v.as<double>());
+            }
+        } catch (const YAML::Exception& e) {
+            return Status::error(where + ": not a number (line " + std::to_string(e.mark.line + 1) + ")");
+        }
+        auto polygons = polygonsFrom(flat, where);
+        if (!polygons) return polygons.status();
+        (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
+    }
+    for (auto it = root->begin(); it != root->end(); ++it) {
+        const std::string key = it->first.as<std::string>();
+        if (key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right))
+            return Status::error(path + ": unknown key '" + key + "' (a self mask holds self_mask_left and self_mask_right)");
+    }
+    if (mask.empty()) return Status::error(path + ": no polygon (give self_mask_left and/or self_mask_right)");
+    return mask;
+}
+
+cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size) {
+    cv::Mat out = cv::Mat::zeros(size, CV_8U);
+    // Eighth-pixel fixed point: cv::fillPoly takes integer points, and 3 fractional bits keep a drawn edge where it was.
+    constexpr int kShift = 3;
+    std::vector<std::vector<cv::Point>> fixed;
+    for (const Polygon& p : polygons) {
+        fixed.emplace_back();
+        for (const cv::Point2f& q : p) fixed.back().emplace_back(cvRound(q.x * (1 << kShift)), cvRound(q.y * (1 << kShift)));
+    }
+    if (!fixed.empty()) {
+        cv::fillPoly(out, fixed, cv::Scalar(255), cv::LINE_8, kShift);
+        cv::polylines(out, fixed, true, cv::Scalar(255), 1, cv::LINE_8, kShift);
+    }
+    return out;
+}
+
+double coveredShare(const std::vector<Polygon>& polygons, cv::Size size) {
+    if (size.area() == 0) return 0;
+    return static_cast<double>(cv::countNonZero(rasterise(polygons, size))) / size.area();
+}
+
+}  // namespace parallax::calib

@@ -1,0 +1,41 @@
+#pragma once
+/// The vehicle's own parts in the cameras' view (an airframe, a propeller guard, landing gear), as polygons in each
+/// camera's raw image (px). The right camera's matter most: a left pixel whose match lies behind them has no match, and
+/// a matcher gives it a wrong one (EuRoC's MAV: its white shell fills the bottom of cam1's view, and the left camera's
+/// floor there read 0.3-0.9 m below itself). The pipeline drops every disparity that sees the vehicle in either view
+/// (stereo::rejectSelfOccluded). Read from a calibration file's `self_mask_left` / `self_mask_right`, or from a file of
+/// its own (`--self-mask`), each a list of polygons written as flat x, y lists:
+///     self_mask_right: [[0, 467, 752, 369, 752, 480, 0, 480]]
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "base/status.hpp"
+
+namespace parallax::calib {
+
+using Polygon = std::vector<cv::Point2f>;
+
+struct SelfMask {
+    std::vector<Polygon> left, right;  ///< raw image px of cam0 / cam1
+    bool empty() const { return left.empty() && right.empty(); }
+    bool operator==(const SelfMask&) const = default;
+};
+
+enum class CameraView { Left, Right };
+const char* selfMaskKey(CameraView view);  ///< "self_mask_left", "self_mask_right"
+
+/// Polygons from their flat x, y lists; `where` names the file and key in the errors (an odd count, fewer than three
+/// points, a value that is not a finite number).
+Result<std::vector<Polygon>> polygonsFrom(const std::vector<std::vector<double>>& flat, const std::string& where);
+/// Every point within the image (0..width, 0..height): a polygon drawn for another camera is refused, not clipped.
+Status checkSelfMask(const SelfMask& mask, cv::Size imageSize, const std::string& origin);
+/// A YAML file holding self_mask_left and/or self_mask_right (at least one).
+Result<SelfMask> loadSelfMask(const std::string& path);
+/// CV_8U, 255 inside the polygons (their outlines included), 0 elsewhere.
+cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size);
+/// Share of the image's pixels inside the polygons (for `info`).
+double coveredShare(const std::vector<Polygon>& polygons, cv::Size size);
+
+}  // namespace parallax::calib
