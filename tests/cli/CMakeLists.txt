@@ -2,7 +2,7 @@
 set(CLI_SMOKE ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh)
 foreach(case version params params_markdown_current sample_and_run run_bad_config run_bad_set run_bad_source
              info devices calibrate calibrate_bad eval_pair eval_dataset eval_sim_classes bench run_obstacles run_regions export_and_fly fly_pacing mavlink_listen fly_two_cameras score tune sweep run_broken_source run_ground_truth
-             record_and_replay exit_codes export_safety fly_broken_gst run_output_folder hostile_inputs)
+             record_and_replay exit_codes export_safety fly_broken_gst run_output_folder hostile_inputs self_mask)
   add_test(NAME cli.${case}
            COMMAND bash ${CLI_SMOKE} ${case} $<TARGET_FILE:parallax-cli> ${CMAKE_CURRENT_BINARY_DIR}/tmp/${case}
                    ${PROJECT_SOURCE_DIR} ${PARALLAX_SHARED_DATA})

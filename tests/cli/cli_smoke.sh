@@ -267,6 +267,29 @@ PY
     wait "$pid" || { cat fly.err; fail "fly must exit 0 after SIGTERM"; }
     [ "$(grep -c 'reopening in' fly.err)" -ge 2 ] || { cat fly.err; fail "fly must report the failure and reopen, with back-off"; }
     grep -q "stopped by signal" fly.err || fail "no clean stop message" ;;
+  self_mask)
+    # The vehicle's own parts in view: info reports the mask, run drops what sees it, export carries it into the
+    # bundle's calibration.yaml for fly, and a polygon outside the image is refused by name (the bundle untouched).
+    "$cli" sample --out clip --frames 4 >/dev/null
+    printf 'self_mask_left:\n  - [0, 0, 320, 0, 320, 240, 0, 240]\n' > all.yaml
+    printf 'self_mask_right:\n  - [0, 200, 320, 180, 320, 240, 0, 240]\n' > bottom.yaml
+    run_expect 0 "$cli" info --source sample:clip --self-mask bottom.yaml
+    expect_in "self mask: left 0 polygon(s), 0.0 % of the view; right 1 polygon(s), 20.8 %" out.txt
+    run_expect 0 "$cli" run --source sample:clip --out plain
+    grep -q '"bbox"' plain/obstacles.jsonl || fail "the sample clip must have obstacles without a mask"
+    run_expect 0 "$cli" run --source sample:clip --self-mask all.yaml --out masked
+    [ "$(grep -c '"bbox"' masked/obstacles.jsonl)" -eq 0 ] || fail "a left mask over the whole view must leave no obstacle"
+    run_expect 0 "$cli" export --calibration clip/calibration.yaml --self-mask bottom.yaml --out bundle
+    expect_in "self_mask_right" bundle/calibration.yaml
+    run_expect 0 "$cli" fly --bundle bundle --source sample:clip --frames 2 --json -
+    printf 'self_mask_right:\n  - [0, 200, 330, 180, 320, 240]\n' > wide.yaml
+    cp bundle/calibration.yaml before.yaml
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --self-mask wide.yaml --out bundle
+    expect_in "wide.yaml: self_mask_right polygon 1 has the point (330" out.txt
+    cmp -s before.yaml bundle/calibration.yaml || fail "a refused export must leave the bundle as it was"
+    printf 'self_mask_right:\n  - [0, 200, 320]\n' > odd.yaml
+    run_expect 1 "$cli" run --source sample:clip --self-mask odd.yaml --out odd
+    expect_in "odd.yaml: self_mask_right polygon 1: an odd count" out.txt ;;
   fly_pacing)
     # A recording flies at its frame times: 40 frames at 10 frames/s span 3.9 s from the first message to the
     # last (4 s of clip), +-5 %; --no-pace runs them flat out. Each line is stamped as it arrives.
