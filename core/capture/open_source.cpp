@@ -28,13 +28,14 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
     SourceInfo info;
     info.uri = uriText;
     info.calibrationPath = u.option("calibration");
+    info.selfMaskPath = u.option("self_mask");
     // One file, or a EuRoC pair "CAM0.yaml,CAM1.yaml" (as --calibration takes it): each must exist.
     if (!info.calibrationPath.empty() && !std::filesystem::exists(info.calibrationPath))
         for (const std::string& part : text::split(info.calibrationPath, ','))
             if (!std::filesystem::exists(part)) return Status::error(uriText + ": calibration file " + part + " does not exist");
 
     if (u.scheme == "pair") {
-        if (Status s = u.checkOptions({"calibration"}); !s) return s;
+        if (Status s = u.checkOptions({"calibration", "self_mask"}); !s) return s;
         auto parts = twoParts(u, "pair:LEFT,RIGHT");
         if (!parts) return parts.status();
         info.description = "image pair";
@@ -43,7 +44,7 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "seq") {
-        if (Status s = u.checkOptions({"calibration", "fps", "timestamps"}); !s) return s;
+        if (Status s = u.checkOptions({"calibration", "self_mask", "fps", "timestamps"}); !s) return s;
         auto fps = u.number("fps", 10, 0.001, 10000);  // the arguments first, then the files
         if (!fps) return fps.status();
         auto parts = twoParts(u, "seq:LEFTDIR,RIGHTDIR or seq:LEFTGLOB,RIGHTGLOB");
@@ -61,7 +62,7 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "video") {
-        if (Status s = u.checkOptions({"calibration", "layout"}); !s) return s;
+        if (Status s = u.checkOptions({"calibration", "self_mask", "layout"}); !s) return s;
         const auto parts = u.bodyParts();
         Result<std::unique_ptr<VideoSource>> s = Status::error("video: expected video:PATH?layout=sbs|tb or video:LEFT,RIGHT");
         if (parts.size() == 2) {
@@ -75,7 +76,7 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
         return std::unique_ptr<StereoSource>(std::move(*s));
     }
     if (u.scheme == "gst") {
-        if (Status s = u.checkOptions({"calibration", "layout", "timeout_s"}); !s) return s;
+        if (Status s = u.checkOptions({"calibration", "self_mask", "layout", "timeout_s"}); !s) return s;
         auto layout = parseLayout(u.option("layout", "sbs"), "gst");
         if (!layout) return layout.status();
         auto timeoutS = u.number("timeout_s", 5, 0.1, 3600);

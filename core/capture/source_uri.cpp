@@ -94,7 +94,7 @@ std::string withPathsFrom(const std::string& uri, const std::string& baseDir) {
     }
     std::string query;
     for (const auto& [key, value] : parsed->options)
-        query += (query.empty() ? "?" : "&") + key + "=" + (key == "calibration" || key == "timestamps" ? resolve(value) : value);
+        query += (query.empty() ? "?" : "&") + key + "=" + (key == "calibration" || key == "timestamps" || key == "self_mask" ? resolve(value) : value);
     return scheme + ":" + body + query;
 }
 
@@ -112,7 +112,7 @@ std::string sourceUriHelp() {
            "  gst:PIPELINE                       GStreamer pipeline ending in appsink (?layout=sbs|tb)\n"
            "  sample:                            the bundled synthetic clip (generated on first use)\n"
            "  sample:DIR                         a clip made by 'parallax-cli sample --out DIR'\n"
-           "  Every source takes ?calibration=FILE.";
+           "  Every source takes ?calibration=FILE and ?self_mask=FILE (the vehicle's own parts in view).";
 }
 
 }  // namespace parallax::capture

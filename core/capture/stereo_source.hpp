@@ -18,6 +18,7 @@ struct SourceInfo {
     bool live = false;             ///< live sources may drop frames, files never do
     bool seekable = false;
     std::string calibrationPath;   ///< from ?calibration= or the clip; empty when none
+    std::string selfMaskPath;      ///< from ?self_mask= (calib/self_mask.hpp); empty when none
 };
 
 class StereoSource {

@@ -19,7 +19,7 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
     OpenedSource out;
     std::string resolved = uri;
     if (parsed->scheme == "sample") {
-        if (Status s = parsed->checkOptions({"calibration"}); !s) return s;
+        if (Status s = parsed->checkOptions({"calibration", "self_mask"}); !s) return s;
         std::string dir = parsed->body;
         if (dir.empty()) {
             auto d = sim::ensureDefaultSample(sampleProgress);
@@ -41,6 +41,7 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
                    "?calibration=" + calibration + "&fps=" + std::to_string(fps);
         // Recorded clips carry their frames' real times (live cameras are not evenly paced).
         if (fs::exists(fs::path(dir) / "frames.csv")) resolved += "&timestamps=" + (fs::path(dir) / "frames.csv").string();
+        if (const std::string mask = parsed->option("self_mask"); !mask.empty()) resolved += "&self_mask=" + mask;
     }
     auto source = capture::openSource(resolved);
     if (!source) return source.status();
@@ -65,8 +66,9 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
         log::warning(uri + ": no calibration given; assuming rectified input, f = " + std::to_string(size.width) +
                      " px, B = 0.1 m (depths are nominal)");
     }
-    if (!selfMaskPath.empty())
-        if (Status s = applySelfMaskFile(out.calibration, selfMaskPath); !s) return s;
+    const std::string maskPath = !selfMaskPath.empty() ? selfMaskPath : out.source->info().selfMaskPath;
+    if (!maskPath.empty())
+        if (Status s = applySelfMaskFile(out.calibration, maskPath); !s) return s;
     return out;
 }
 

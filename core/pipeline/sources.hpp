@@ -18,7 +18,7 @@ struct OpenedSource {
 
 /// `sample:` generates the bundled clip on first use; `sample:DIR` opens a generated clip.
 /// `calibrationOverride` (the CLI's --calibration) wins over ?calibration= and the clip's own. `selfMaskPath` (the
-/// CLI's --self-mask, calib/self_mask.hpp) replaces the calibration's self mask.
+/// CLI's --self-mask, calib/self_mask.hpp), else the URI's ?self_mask=, replaces the calibration's self mask.
 Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride = {},
                                    const std::function<void(int, int)>& sampleProgress = {}, const std::string& selfMaskPath = {});
 /// Replaces the calibration's self mask by the one in `path`, checked against the calibration's image size.

@@ -279,6 +279,10 @@ PY
     grep -q '"bbox"' plain/obstacles.jsonl || fail "the sample clip must have obstacles without a mask"
     run_expect 0 "$cli" run --source sample:clip --self-mask all.yaml --out masked
     [ "$(grep -c '"bbox"' masked/obstacles.jsonl)" -eq 0 ] || fail "a left mask over the whole view must leave no obstacle"
+    run_expect 0 "$cli" run --source "sample:clip?self_mask=all.yaml" --out uri_masked
+    [ "$(grep -c '"bbox"' uri_masked/obstacles.jsonl)" -eq 0 ] || fail "?self_mask= must apply the mask as --self-mask does"
+    run_expect 1 "$cli" run --source "seq:clip/left,clip/right?calibration=clip/calibration.yaml&self_mask=missing.yaml" --out none
+    expect_in "missing.yaml" out.txt
     run_expect 0 "$cli" export --calibration clip/calibration.yaml --self-mask bottom.yaml --out bundle
     expect_in "self_mask_right" bundle/calibration.yaml
     run_expect 0 "$cli" fly --bundle bundle --source sample:clip --frames 2 --json -

@@ -671,6 +671,11 @@ private Q_SLOTS:
         QTest::keyClicks(d.field("seq.timestamps"), "/data/times.csv");
         QCOMPARE(d.uri(), QString("seq:/data/l,/data/r?timestamps=/data/times.csv&calibration=/c.yaml"));
         QVERIFY(capture::parseSourceUri(d.uri().toStdString()).isOk());
+        // The vehicle's own parts in view (a self mask) travel in the URI too.
+        QTest::keyClicks(d.field("self_mask"), "/m.yaml");
+        QCOMPARE(d.uri(), QString("seq:/data/l,/data/r?timestamps=/data/times.csv&calibration=/c.yaml&self_mask=/m.yaml"));
+        ui::OpenSourceDialog masked(d.uri());
+        QCOMPARE(masked.field("self_mask")->text(), QString("/m.yaml"));
 
         // Opened on the source in use, the dialog shows its page filled in, and the URI is left as it was.
         const QString current = "seq:/k/I1_*.png,/k/I2_*.png?timestamps=/k/t.csv&calibration=/k/calib.txt";

@@ -598,6 +598,19 @@ bool MainWindow::openSource(const QString& uri, const QString& calibration, cons
     if (nominal)
         m_messages->add(MessageLog::Severity::Warning, uri + ": no calibration found; a nominal rectified camera is assumed, so depths, "
                                                            "spheres and sectors are not in metres (give ?calibration=FILE or --calibration FILE)");
+    if (m_engine.runner()) {
+        // The vehicle's own parts in view: say what is dropped, so an unmatched patch is not taken for a fault.
+        const calib::StereoCalibration& c = m_engine.runner()->calibration();
+        if (!c.selfMask.empty())
+            m_messages->add(MessageLog::Severity::Info,
+                            QString("%1: self mask in force: disparities that see the vehicle are dropped (left %2 polygon(s), %3 % of "
+                                    "the view; right %4, %5 %)")
+                                .arg(uri)
+                                .arg(c.selfMask.left.size())
+                                .arg(100 * calib::coveredShare(c.selfMask.left, c.imageSize), 0, 'f', 1)
+                                .arg(c.selfMask.right.size())
+                                .arg(100 * calib::coveredShare(c.selfMask.right, c.imageSize), 0, 'f', 1));
+    }
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
     updateSourceControls();

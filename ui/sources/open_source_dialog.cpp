@@ -49,6 +49,9 @@ OpenSourceDialog::OpenSourceDialog(const QString& current, QWidget* parent) : QD
     m_calibration->setPlaceholderText("optional: OpenCV/Kalibr YAML, KITTI/Karlsruhe/Middlebury calib.txt, or a EuRoC pair CAM0.yaml,CAM1.yaml "
                                       "(a clip's calibration.yaml is found by itself)");
     common->addRow("Calibration", m_calibration->parentWidget());
+    m_selfMask = pathField("self_mask", false, this, "Self mask (*.yaml *.yml);;All files (*)");
+    m_selfMask->setPlaceholderText("optional: YAML of polygons where the vehicle's own parts are in view (self_mask_left, self_mask_right)");
+    common->addRow("Self mask", m_selfMask->parentWidget());
     m_uri = new QLineEdit(current, this);
     m_uri->setObjectName("uri");
     m_uri->setToolTip("The source URI that will be opened; the same text works with parallax-cli --source");
@@ -61,6 +64,7 @@ OpenSourceDialog::OpenSourceDialog(const QString& current, QWidget* parent) : QD
 
     connect(m_pages, &QTabWidget::currentChanged, this, [this] { compose(); });
     connect(m_calibration, &QLineEdit::textEdited, this, [this] { compose(); });
+    connect(m_selfMask, &QLineEdit::textEdited, this, [this] { compose(); });
     refreshDevices();
     prefill(current);
     resize(720, 460);
@@ -99,6 +103,7 @@ void OpenSourceDialog::prefill(const QString& current) {
         return;
     }
     m_calibration->setText(option("calibration"));
+    m_selfMask->setText(option("self_mask"));
 }
 
 QString OpenSourceDialog::uri() const { return m_uri->text().trimmed(); }
@@ -341,6 +346,7 @@ void OpenSourceDialog::compose() {
         default: return;  // recent: the list item is the URI
     }
     if (!m_calibration->text().trimmed().isEmpty()) options << "calibration=" + m_calibration->text().trimmed();
+    if (!m_selfMask->text().trimmed().isEmpty()) options << "self_mask=" + m_selfMask->text().trimmed();
     if (!options.isEmpty()) uri += "?" + options.join("&");
     m_uri->setText(uri);
 }

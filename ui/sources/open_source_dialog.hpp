@@ -58,6 +58,7 @@ private:
     QTabWidget* m_pages = nullptr;
     QLineEdit* m_uri = nullptr;
     QLineEdit* m_calibration = nullptr;
+    QLineEdit* m_selfMask = nullptr;
     QSpinBox* m_seqFps = nullptr;
     QComboBox* m_videoLayout = nullptr;
     QTreeWidget* m_deviceTree = nullptr;

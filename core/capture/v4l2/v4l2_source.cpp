@@ -20,7 +20,7 @@ Result<std::vector<std::uint32_t>> preferredFormats(const std::string& name) {
 }  // namespace
 
 Result<std::unique_ptr<V4l2Source>> V4l2Source::open(const SourceUri& uri, SourceInfo info) {
-    if (Status s = uri.checkOptions({"layout", "width", "height", "fps", "format", "swap", "calibration", "timeout_ms"}); !s) return s;
+    if (Status s = uri.checkOptions({"layout", "width", "height", "fps", "format", "swap", "calibration", "self_mask", "timeout_ms"}); !s) return s;
     const auto devices = uri.bodyParts();
     if (devices.empty() || devices.size() > 2 || devices[0].empty())
         return Status::error("v4l2: expected v4l2:/dev/videoN or v4l2:/dev/videoA,/dev/videoB, got '" + uri.body + "'");
