@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/core.hpp>
+
 #include "stereo/stereo_params.hpp"
 
 namespace parallax::stereo {
@@ -61,8 +63,12 @@ int rejectSelfOccluded(DisparityMap& map, const cv::Mat& leftMask, const cv::Mat
     for (int y = 0; y < size.height; ++y) {
         auto* d = map.disparity16.ptr<std::int16_t>(y);
         auto* v = map.valid.ptr<std::uint8_t>(y);
-        const std::uint8_t* left = leftMask.empty() ? nullptr : leftMask.ptr<std::uint8_t>(y);
-        const std::uint8_t* right = rightMask.empty() ? nullptr : rightMask.ptr<std::uint8_t>(y);
+        // A row the masks do not touch is left alone (a vehicle is seldom in more than a band of rows).
+        const bool leftRow = !leftMask.empty() && cv::countNonZero(leftMask.row(y)) > 0;
+        const bool rightRow = !rightMask.empty() && cv::countNonZero(rightMask.row(y)) > 0;
+        if (!leftRow && !rightRow) continue;
+        const std::uint8_t* left = leftRow ? leftMask.ptr<std::uint8_t>(y) : nullptr;
+        const std::uint8_t* right = rightRow ? rightMask.ptr<std::uint8_t>(y) : nullptr;
         for (int x = 0; x < size.width; ++x) {
             if (d[x] == kInvalidDisparity) continue;
             bool occluded = left && left[x];

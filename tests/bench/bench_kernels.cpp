@@ -11,6 +11,7 @@
 #include "ground/ground.hpp"
 #include "ground/regions.hpp"
 #include "sim/scene.hpp"
+#include "stereo/disparity.hpp"
 #include "stereo/matcher.hpp"
 
 using namespace parallax;
@@ -208,3 +209,25 @@ static void BM_Opening(benchmark::State& state) {
 }
 BENCHMARK(BM_Opening)->Args({5, 100})->Args({5, 80})->Unit(benchmark::kMillisecond);  // size, opening.min_valid_share in %
 
+
+/// The self mask's drop (stereo::rejectSelfOccluded) on EuRoC's 752x480: a band of 10 % along the right view's
+/// bottom and a corner of the left's, every pixel valid (the worst case: each is looked up).
+static void BM_RejectSelfOccluded(benchmark::State& state) {
+    const cv::Size size(752, 480);
+    cv::Mat d(size, CV_32F);
+    cv::RNG rng(3);
+    rng.fill(d, cv::RNG::UNIFORM, 1.0, 60.0);
+    const stereo::DisparityMap input = stereo::DisparityMap::fromFloat(d, cv::Mat(size, CV_8U, cv::Scalar(255)), 0, 64);
+    cv::Mat left = cv::Mat::zeros(size, CV_8U), right = cv::Mat::zeros(size, CV_8U);
+    right(cv::Rect(0, 432, 752, 48)).setTo(255);
+    left(cv::Rect(700, 440, 52, 40)).setTo(255);
+    stereo::DisparityMap map;
+    for (auto _ : state) {
+        state.PauseTiming();
+        input.disparity16.copyTo(map.disparity16);
+        input.valid.copyTo(map.valid);
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(stereo::rejectSelfOccluded(map, left, right));
+    }
+}
+BENCHMARK(BM_RejectSelfOccluded)->Unit(benchmark::kMillisecond);
