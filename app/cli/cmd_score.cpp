@@ -97,7 +97,7 @@ Handler addScoreCommand(CLI::App& app) {
     auto o = std::make_shared<ScoreOptions>();
     CLI::App* cmd = app.add_subcommand("score", "Score a configuration on clips: obstacle recall/precision, sector misses against ground "
                                                 "truth, stability and density without it (docs/tuning.md)");
-    cmd->add_option("--clips", o->clips, "Clips manifest (YAML: clips: [{source, weight, calibration}])")->required();
+    cmd->add_option("--clips", o->clips, "Clips manifest (YAML: clips: [{source, weight, calibration, self_mask}])")->required();
     cmd->add_option("--config", o->config, "YAML config to score (default: the defaults)");
     cmd->add_option("--set", o->sets, "Override a parameter, key=value (repeatable)");
     cmd->add_option("--json", o->json, "Write the scores as JSON to FILE");

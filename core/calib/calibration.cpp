@@ -68,6 +68,10 @@ Result<YAML::Node> loadYaml(const std::string& path) { return yaml::loadSingleDo
 Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& path) {
     StereoCalibration c;
     c.origin = path;
+    for (CameraView view : {CameraView::Left, CameraView::Right})
+        if (root[selfMaskKey(view)])
+            return Status::error(path + ": " + selfMaskKey(view) + " is read only from an OpenCV calibration file; give the polygons with "
+                                 "--self-mask FILE (or ?self_mask=FILE)");
     cv::Mat K[2], D[2];
     for (int i = 0; i < 2; ++i) {
         const std::string cam = "cam" + std::to_string(i);
@@ -115,7 +119,8 @@ Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask
             if (!polygon.isSeq()) return Status::error(where + ": expected a list of polygons, each a list of x, y numbers");
             flat.emplace_back();
             for (const cv::FileNode& v : polygon) {
-                if (!v.isReal() && !v.isInt()) return Status::error(where + ": a coordinate is not a number");
+                if (!v.isReal() && !v.isInt())
+                    return Status::error(where + " polygon " + std::to_string(flat.size()) + ": a coordinate is not a number");
                 flat.back().push_back(static_cast<double>(v));
             }
         }
@@ -238,6 +243,13 @@ std::vector<std::string> StereoCalibration::warnings() const {
     if (!check()) return out;
     for (const auto& f : plausibility(*this))
         if (f.severity == Plausibility::Warning) out.push_back(origin + ": " + f.message);
+    // A vehicle fills a corner or a band of a view; a mask over most of one blinds the camera there without a word.
+    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+        const double share = coveredShare(view == CameraView::Left ? selfMask.left : selfMask.right, imageSize);
+        if (share > kSelfMaskWarningShare)
+            out.push_back(origin + ": " + selfMaskKey(view) + " covers " + std::to_string(static_cast<int>(std::lround(100 * share))) +
+                          " % of the view; nothing is matched there");
+    }
     return out;
 }
 
@@ -341,6 +353,10 @@ Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& 
         auto root = loadYaml(paths[i]);
         if (!root) return root.status();
         const YAML::Node& n = *root;
+        for (CameraView view : {CameraView::Left, CameraView::Right})
+            if (n[selfMaskKey(view)])
+                return Status::error(paths[i] + ": " + selfMaskKey(view) + " is read only from an OpenCV calibration file; give the polygons "
+                                     "with --self-mask FILE (or ?self_mask=FILE)");
         if (n["camera_model"] && n["camera_model"].as<std::string>() != "pinhole")
             return Status::error(paths[i] + ": camera_model must be pinhole");
         if (n["distortion_model"] && n["distortion_model"].as<std::string>() != "radial-tangential")

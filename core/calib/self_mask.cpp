@@ -69,7 +69,7 @@ Result<SelfMask> loadSelfMask(const std::string& path) {
         (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
     }
     for (auto it = root->begin(); it != root->end(); ++it) {
-        const std::string key = it->first.as<std::string>();
+        const std::string key = it->first.IsScalar() ? it->first.Scalar() : "(not a name, line " + std::to_string(it->first.Mark().line + 1) + ")";
         if (key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right))
             return Status::error(path + ": unknown key '" + key + "' (a self mask holds self_mask_left and self_mask_right)");
     }

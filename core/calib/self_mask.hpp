@@ -25,6 +25,8 @@ struct SelfMask {
 
 enum class CameraView { Left, Right };
 const char* selfMaskKey(CameraView view);  ///< "self_mask_left", "self_mask_right"
+/// A mask over more of a view than this is a calibration warning (`run` prints it, `export` and `fly` refuse it).
+inline constexpr double kSelfMaskWarningShare = 0.5;
 
 /// Polygons from their flat x, y lists; `where` names the file and key in the errors (an odd count, fewer than three
 /// points, a value that is not a finite number).

@@ -33,6 +33,9 @@ Result<std::unique_ptr<StereoSource>> openSource(const std::string& uriText) {
     if (!info.calibrationPath.empty() && !std::filesystem::exists(info.calibrationPath))
         for (const std::string& part : text::split(info.calibrationPath, ','))
             if (!std::filesystem::exists(part)) return Status::error(uriText + ": calibration file " + part + " does not exist");
+    // Checked before a camera or a pipeline starts, as the calibration is; read with the calibration afterwards.
+    if (!info.selfMaskPath.empty() && !std::filesystem::exists(info.selfMaskPath))
+        return Status::error(uriText + ": self mask file " + info.selfMaskPath + " does not exist");
 
     if (u.scheme == "pair") {
         if (Status s = u.checkOptions({"calibration", "self_mask"}); !s) return s;

@@ -98,6 +98,15 @@ std::string withPathsFrom(const std::string& uri, const std::string& baseDir) {
     return scheme + ":" + body + query;
 }
 
+std::string withOption(const std::string& uri, const std::string& key, const std::string& value) {
+    auto parsed = parseSourceUri(uri);
+    if (!parsed) return uri;
+    parsed->options[key] = value;
+    std::string query;
+    for (const auto& [k, v] : parsed->options) query += (query.empty() ? "?" : "&") + k + "=" + v;
+    return parsed->scheme + ":" + parsed->body + query;
+}
+
 std::string sourceUriHelp() {
     return "Source URIs:\n"
            "  pair:LEFT,RIGHT                    two image files (one frame)\n"

@@ -32,6 +32,8 @@ Result<SourceUri> parseSourceUri(const std::string& uri);
 /// Devices and GStreamer pipelines are left as they are; a URI that does not parse is returned unchanged (opening it
 /// reports the error).
 std::string withPathsFrom(const std::string& uri, const std::string& baseDir);
+/// The URI with option `key` set to `value` (replacing one given); a URI that does not parse is returned unchanged.
+std::string withOption(const std::string& uri, const std::string& key, const std::string& value);
 
 /// The schemes accepted by openSource and pipeline::openAnySource, with one line of help each.
 std::string sourceUriHelp();

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "capture/paced_source.hpp"
+#include "capture/source_uri.hpp"
 #include "flight/flight_messages.hpp"
 #include "mavlink/link.hpp"
 #include "pipeline/clip_recorder.hpp"
@@ -95,6 +96,10 @@ Result<std::unique_ptr<Flight>> Flight::prepare(const FlightSettings& settings, 
         head->index = i;
         head->bundlePath = settings.heads[i].bundlePath;
         head->sourceUri = settings.heads[i].sourceUri;
+        // The bundle's calibration is what flies; a mask on the source would be read, checked and then not used.
+        if (auto uri = capture::parseSourceUri(head->sourceUri); uri && !uri->option("self_mask").empty())
+            return Status::error(head->sourceUri + ": ?self_mask= is not used by fly; the bundle's calibration.yaml holds the self mask "
+                                 "(parallax-cli export --self-mask FILE)");
         auto bundle = deploy::readBundle(head->bundlePath);
         if (!bundle) return Status::error("bundle refused: " + bundle.error());
         head->bundle = std::move(*bundle);

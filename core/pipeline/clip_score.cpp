@@ -91,7 +91,8 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
             return Status::error(where + ": " + ex.what());
         }
         if (!(e.weight > 0) || !std::isfinite(e.weight)) return Status::error(where + ": weight must be a positive number");
-        // Relative paths are the manifest's: sample:flights/a, seq:l,r, pair:l,r, video:, ?calibration=, ?timestamps=.
+        // Relative paths are the manifest's: sample:flights/a, seq:l,r, pair:l,r, video:, ?calibration=, ?timestamps=,
+        // ?self_mask=.
         e.source = capture::withPathsFrom(e.source, base.string());
         out.push_back(std::move(e));
     }

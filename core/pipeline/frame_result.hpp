@@ -82,6 +82,7 @@ struct FrameResult {
     std::int64_t captureNs = 0;  ///< StereoFrame::captureNs: when the light was captured (steady clock); 0 = not known
     std::uint64_t configGeneration = 0;  ///< which config snapshot produced it
     cv::Mat rectifiedLeft, rectifiedRight;  ///< as the source delivered them, rectified
+    cv::Mat selfMaskLeft, selfMaskRight;    ///< the calibration's self mask in the rectified views (shared, not copied); empty: none
     cv::Mat leftGray, rightGray;            ///< inputs of the matcher: grey, 8 or 16 bit
     stereo::DisparityMap rawDisparity;  ///< as the matcher gave it
     stereo::DisparityMap disparity;     ///< after guided filter, opening and range culling

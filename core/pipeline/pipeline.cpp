@@ -208,6 +208,8 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     if (Status s = snap.rectifier.rectify(frame.left, frame.right, r.rectifiedLeft, r.rectifiedRight); !s)
         return Status::error(where + s.message());
     timer.lap(Stage::Rectify);
+    r.selfMaskLeft = snap.rectifier.selfMask(0);
+    r.selfMaskRight = snap.rectifier.selfMask(1);
     r.leftGray = stereo::toGray(r.rectifiedLeft);
     r.rightGray = stereo::toGray(r.rectifiedRight);
     timer.lap(Stage::Grey);
@@ -252,7 +254,7 @@ Result<MatchedFrame> Pipeline::match(const StereoFrame& frame, const SensorInput
     m.spreadPx = matchingSpreadPx(cfg, fast);
     if (Status s = matcher->compute(r.leftGray, r.rightGray, r.rawDisparity); !s) return Status::error(where + s.message());
     r.matcherName = matcher->name();
-    stereo::rejectSelfOccluded(r.rawDisparity, snap.rectifier.selfMask(0), snap.rectifier.selfMask(1));
+    stereo::rejectSelfOccluded(r.rawDisparity, r.selfMaskLeft, r.selfMaskRight);
     timer.lap(Stage::Match);
     return m;
 }

@@ -209,7 +209,6 @@ static void BM_Opening(benchmark::State& state) {
 }
 BENCHMARK(BM_Opening)->Args({5, 100})->Args({5, 80})->Unit(benchmark::kMillisecond);  // size, opening.min_valid_share in %
 
-
 /// The self mask's drop (stereo::rejectSelfOccluded) on EuRoC's 752x480: a band of 10 % along the right view's
 /// bottom and a corner of the left's, every pixel valid (the worst case: each is looked up).
 static void BM_RejectSelfOccluded(benchmark::State& state) {

@@ -286,6 +286,15 @@ PY
     run_expect 0 "$cli" export --calibration clip/calibration.yaml --self-mask bottom.yaml --out bundle
     expect_in "self_mask_right" bundle/calibration.yaml
     run_expect 0 "$cli" fly --bundle bundle --source sample:clip --frames 2 --json -
+    # fly flies the bundle's calibration: a mask on its source would be read and not used, so it is refused.
+    run_expect 1 "$cli" fly --bundle bundle --source "sample:clip?self_mask=bottom.yaml" --frames 1
+    expect_in "?self_mask= is not used by fly" out.txt
+    # A mask over most of a view blinds the camera: run warns, export refuses it for the drone.
+    run_expect 0 "$cli" run --source sample:clip --self-mask all.yaml --out warned --frames 1
+    expect_in "self_mask_left covers 100 % of the view" out.txt
+    run_expect 1 "$cli" export --calibration clip/calibration.yaml --self-mask all.yaml --out blind
+    expect_in "self_mask_left covers 100 % of the view" out.txt
+    [ ! -e blind ] || fail "a refused export must write nothing"
     printf 'self_mask_right:\n  - [0, 200, 330, 180, 320, 240]\n' > wide.yaml
     cp bundle/calibration.yaml before.yaml
     run_expect 1 "$cli" export --calibration clip/calibration.yaml --self-mask wide.yaml --out bundle

@@ -696,6 +696,37 @@ private Q_SLOTS:
         QCOMPARE(pair.field("pair.right")->text(), QString("/b.png"));
     }
 
+    void aSelfMaskIsHatchedOnTheViewsAndSaidInTheMessages() {
+        // The sample clip is 320x240; the mask covers its right view's bottom 40 rows.
+        const std::string mask = std::string(PARALLAX_UI_TEST_TMP) + "/self_mask.yaml";
+        std::ofstream(mask) << "self_mask_right:\n  - [0, 200, 320, 200, 320, 240, 0, 240]\n";
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir), {}, QString::fromStdString(mask)));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        window.showFramePaused(1);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 1, 10000);
+        QVERIFY(window.currentResult()->selfMaskLeft.empty());
+        QCOMPARE(cv::countNonZero(window.currentResult()->selfMaskRight), 320 * 40);  // rows 200-239, the outline included
+        QVERIFY(window.messageLog()->entries().join("\n").contains("self mask in force"));
+        // The mask goes into the URI, so Open recent and the Open source dialog reopen it with the mask.
+        QVERIFY(QString::fromStdString(engine.sourceUri()).endsWith("?self_mask=" + QString::fromStdString(mask)));
+        QCOMPARE(ui::RecentSources::list().value(0), QString::fromStdString(engine.sourceUri()));
+        window.raiseView("right");
+        QTRY_VERIFY_WITH_TIMEOUT(!window.rightView()->image().isNull(), 5000);
+        const QImage hatched = window.rightView()->image().convertToFormat(QImage::Format_RGB32);
+        window.selfMaskAction()->setChecked(false);
+        const QImage plain = window.rightView()->image().convertToFormat(QImage::Format_RGB32);
+        // Hatched only inside the mask: the rows above it are the camera image, the rows in it differ.
+        QVERIFY(hatched.pixel(100, 100) == plain.pixel(100, 100));
+        int changed = 0;
+        for (int x = 0; x < 320; ++x) changed += hatched.pixel(x, 220) != plain.pixel(x, 220);
+        QVERIFY2(changed > 300, qPrintable(QString("%1 of 320 pixels hatched").arg(changed)));
+        window.selfMaskAction()->setChecked(true);
+    }
+
     void openedSourcesBecomeRecentAndAMissingCameraIsAnError() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);

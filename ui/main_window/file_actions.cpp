@@ -177,6 +177,9 @@ Result<QStringList> MainWindow::compareWithBundle(const QString& dir) const {
             out << QString("calibration: the bundle's (%1x%2, baseline %3 m) differs from this source's (%4x%5, baseline %6 m)")
                        .arg(there.imageSize.width).arg(there.imageSize.height).arg(there.baselineM(), 0, 'f', 4)
                        .arg(here.imageSize.width).arg(here.imageSize.height).arg(here.baselineM(), 0, 'f', 4);
+        if (here.selfMask != there.selfMask)
+            out << QString("self mask: the bundle's (left %1, right %2 polygon(s)) differs from this source's (left %3, right %4)")
+                       .arg(there.selfMask.left.size()).arg(there.selfMask.right.size()).arg(here.selfMask.left.size()).arg(here.selfMask.right.size());
     }
     return out;
 }

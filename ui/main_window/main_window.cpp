@@ -28,6 +28,7 @@
 #include <QToolBar>
 #include <cmath>
 
+#include "capture/source_uri.hpp"
 #include "config/config_io.hpp"
 #include "deploy/bundle.hpp"
 #include "ground/ground.hpp"
@@ -383,6 +384,11 @@ void MainWindow::buildActions() {
     m_epipolarAction->setShortcut(QKeySequence("Ctrl+E"));
     m_epipolarAction->setToolTip("Rows in both rectified views: a point must lie on the same row in each");
     connect(m_epipolarAction, &QAction::toggled, this, [this] { drawViews(); });
+    m_selfMaskAction = view->addAction("&Self mask on left and right");
+    m_selfMaskAction->setCheckable(true);
+    m_selfMaskAction->setChecked(true);
+    m_selfMaskAction->setToolTip("Hatch the vehicle's own parts (--self-mask, ?self_mask=): their disparities are dropped");
+    connect(m_selfMaskAction, &QAction::toggled, this, [this] { drawViews(); });
 
     QToolBar* bar = addToolBar("Playback");
     bar->setObjectName("playback");
@@ -582,13 +588,19 @@ void MainWindow::updateSourceControls() {
     m_timeline->setFrameCount(seekable ? r->sourceInfo().frameCount : 0);
 }
 
-bool MainWindow::openSource(const QString& uri, const QString& calibration, const QString& selfMask) {
+bool MainWindow::openSource(const QString& uriIn, const QString& calibration, const QString& selfMask) {
+    // A calibration or self mask given beside the URI goes into it, so that what reopens it (Open recent, the Open
+    // source dialog, Export processed frames) opens the same.
+    std::string composed = uriIn.toStdString();
+    if (!calibration.isEmpty()) composed = capture::withOption(composed, "calibration", calibration.toStdString());
+    if (!selfMask.isEmpty()) composed = capture::withOption(composed, "self_mask", selfMask.toStdString());
+    const QString uri = QString::fromStdString(composed);
     if (m_recordAction->isChecked()) {
         stopRecording();  // a recording belongs to one source
         const QSignalBlocker block(m_recordAction);
         m_recordAction->setChecked(false);
     }
-    if (Status s = m_engine.open(uri.toStdString(), calibration.toStdString(), selfMask.toStdString()); !s) {
+    if (Status s = m_engine.open(composed); !s) {
         showError(QString::fromStdString(s.message()));
         return false;
     }
@@ -603,13 +615,12 @@ bool MainWindow::openSource(const QString& uri, const QString& calibration, cons
         const calib::StereoCalibration& c = m_engine.runner()->calibration();
         if (!c.selfMask.empty())
             m_messages->add(MessageLog::Severity::Info,
-                            QString("%1: self mask in force: disparities that see the vehicle are dropped (left %2 polygon(s), %3 % of "
-                                    "the view; right %4, %5 %)")
-                                .arg(uri)
-                                .arg(c.selfMask.left.size())
-                                .arg(100 * calib::coveredShare(c.selfMask.left, c.imageSize), 0, 'f', 1)
-                                .arg(c.selfMask.right.size())
-                                .arg(100 * calib::coveredShare(c.selfMask.right, c.imageSize), 0, 'f', 1));
+                            uri + QString(": self mask in force: disparities that see the vehicle are dropped (left %1 polygon(s), %2 % of "
+                                          "the view; right %3, %4 %)")
+                                      .arg(c.selfMask.left.size())
+                                      .arg(100 * calib::coveredShare(c.selfMask.left, c.imageSize), 0, 'f', 1)
+                                      .arg(c.selfMask.right.size())
+                                      .arg(100 * calib::coveredShare(c.selfMask.right, c.imageSize), 0, 'f', 1));
     }
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
@@ -781,9 +792,11 @@ void MainWindow::drawViews() {
     const pipeline::FrameResult& r = *m_current;
     const config::PipelineConfig& cfg = m_engine.config();
     const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r.rectifiedLeft.rows / 16) : 0;
+    const cv::Mat selfMaskLeft = m_selfMaskAction->isChecked() ? r.selfMaskLeft : cv::Mat();
+    const cv::Mat selfMaskRight = m_selfMaskAction->isChecked() ? r.selfMaskRight : cv::Mat();
     if (m_leftView->isVisible())
-        m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(toQImage(r.rectifiedLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
-    if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(toQImage(r.rectifiedRight), epipolar));
+        m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(withSelfMask(toQImage(r.rectifiedLeft), selfMaskLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
+    if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(withSelfMask(toQImage(r.rectifiedRight), selfMaskRight), epipolar));
     if (m_disparityView->isVisible()) {
         m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));
         m_disparityView->setLegend(disparityLegend(r, std::clamp(m_disparityView->width(), 160, 640)));

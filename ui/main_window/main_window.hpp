@@ -79,8 +79,10 @@ public:
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }
     ImageView* leftView() const { return m_leftView; }
+    ImageView* rightView() const { return m_rightView; }
     ImageView* thresholdView() const { return m_thresholdView; }
     QAction* epipolarAction() const { return m_epipolarAction; }
+    QAction* selfMaskAction() const { return m_selfMaskAction; }
     ParameterPanel* parameterPanel() const { return m_panel; }
     TunePanel* tunePanel() const { return m_tune; }
     CompareView* compareView() const { return m_compare; }
@@ -172,6 +174,7 @@ private:
     QAction* m_playAction = nullptr;
     QMenu* m_recentMenu = nullptr;
     QAction* m_epipolarAction = nullptr;
+    QAction* m_selfMaskAction = nullptr;
     QAction* m_recordAction = nullptr;
     QLabel* m_recLabel = nullptr;
     QLabel* m_calibrationLabel = nullptr;  ///< persistent, while the calibration is nominal

@@ -255,6 +255,23 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width) {
     return out;
 }
 
+QImage withSelfMask(QImage image, const cv::Mat& mask) {
+    if (image.isNull() || mask.empty() || mask.cols != image.width() || mask.rows != image.height()) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    // Diagonal hatching, so the camera image stays readable under it: the polygons are drawn to see what they cover.
+    for (int y = 0; y < mask.rows; ++y) {
+        const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+        auto* px = reinterpret_cast<QRgb*>(image.scanLine(y));
+        for (int x = 0; x < mask.cols; ++x) {
+            if (!m[x]) continue;
+            const bool line = (x + y) % 6 < 2;
+            const QColor c(px[x]);
+            px[x] = line ? qRgb(40, 120, 255) : qRgb(c.red() / 2, c.green() / 2, (c.blue() + 255) / 2);
+        }
+    }
+    return image;
+}
+
 QImage withEpipolarLines(QImage image, int spacing) {
     if (image.isNull() || spacing <= 0) return image;
     image = image.convertToFormat(QImage::Format_RGB32);

@@ -29,6 +29,9 @@ QImage uDisparityImage(const pipeline::FrameResult& r);
 QImage disparityLegend(const pipeline::FrameResult& r, int width);
 /// Horizontal lines every `spacing` rows: after rectification a point lies on the same row in both views.
 QImage withEpipolarLines(QImage image, int spacing);
+/// The vehicle's own parts (a rectified self mask, non-zero = the vehicle) hatched in blue; the image as it was when the
+/// mask is empty.
+QImage withSelfMask(QImage image, const cv::Mat& mask);
 /// Range-sensor cones (as circles of their half-angle) over the left view.
 QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
 

@@ -75,6 +75,15 @@ TEST(SourceUri, RelativePathsAreTakenFromAFolder) {
     EXPECT_EQ(withPathsFrom("seq:/abs/l,/abs/r?timestamps=t.csv", "/m"), "seq:/abs/l,/abs/r?timestamps=/m/t.csv");
     EXPECT_EQ(withPathsFrom("v4l2:/dev/video0?layout=sbs&calibration=c.yaml", "/m"), "v4l2:/dev/video0?calibration=/m/c.yaml&layout=sbs");
     EXPECT_EQ(withPathsFrom("gst:videotestsrc ! appsink", "/m"), "gst:videotestsrc ! appsink");
+    EXPECT_EQ(withPathsFrom("seq:l,r?self_mask=masks/mav.yaml", "/m"), "seq:/m/l,/m/r?self_mask=/m/masks/mav.yaml");
+}
+
+TEST(SourceUri, AnOptionIsSetOrReplaced) {
+    using capture::withOption;
+    EXPECT_EQ(withOption("sample:/c", "self_mask", "/m.yaml"), "sample:/c?self_mask=/m.yaml");
+    EXPECT_EQ(withOption("seq:l,r?fps=5&self_mask=old.yaml", "self_mask", "new.yaml"), "seq:l,r?fps=5&self_mask=new.yaml");
+    EXPECT_EQ(withOption("seq:l/*.png,r/img_?.png", "calibration", "c.yaml"), "seq:l/*.png,r/img_?.png?calibration=c.yaml");
+    EXPECT_EQ(withOption("no scheme", "calibration", "c.yaml"), "no scheme");  // unparsable: unchanged
 }
 
 TEST(SourceUri, ParsesSchemeBodyAndOptions) {
