@@ -32,6 +32,24 @@ TEST(Bundle, WritesAndReadsBackExactly) {
     EXPECT_TRUE(again.isOk()) << again.error();
 }
 
+// The vehicle's own parts in view travel to the drone inside calibration.yaml, and `fly` configures its pipeline from
+// the bundle's calibration as read here; a mask over most of a view is refused for the drone.
+TEST(Bundle, CarriesTheSelfMaskAndRefusesABlindingOne) {
+    const std::string scratch = test::scratchDir();
+    calib::StereoCalibration c = nominal();
+    c.selfMask.right = {{{0, 200}, {320, 180}, {320, 240}, {0, 240}}};
+    c.selfMask.left = {{{300, 240}, {320, 220}, {320, 240}}};
+    ASSERT_TRUE(deploy::writeBundle(scratch + "/masked", config::PipelineConfig{}, c, "test").isOk());
+    auto b = deploy::readBundle(scratch + "/masked");
+    ASSERT_TRUE(b.isOk()) << b.error();
+    EXPECT_EQ(b->calibration.selfMask, c.selfMask);
+    c.selfMask.left = {{{0, 0}, {320, 0}, {320, 200}, {0, 200}}};  // rows 0-200 with the outline: 84 % of the left view
+    const Status blind = deploy::writeBundle(scratch + "/blind", config::PipelineConfig{}, c, "test");
+    ASSERT_FALSE(blind.isOk());
+    EXPECT_NE(blind.message().find("self_mask_left covers 84 % of the view"), std::string::npos) << blind.message();
+    EXPECT_FALSE(std::filesystem::exists(scratch + "/blind"));
+}
+
 namespace {
 std::string slurp(const std::string& path) {
     std::ifstream in(path);
