@@ -36,6 +36,7 @@ int exportCommand(const ExportOptions& o) {
     if (Status s = deploy::writeBundle(o.out, cfg, calibration, std::string("parallax-cli ") + PARALLAX_VERSION); !s) return fail(s.message());
     std::printf("bundle written to %s (config.yaml, calibration.yaml %dx%d, manifest.json with SHA-256 checksums)\n", o.out.c_str(),
                 calibration.imageSize.width, calibration.imageSize.height);
+    if (!calibration.selfMask.empty()) std::printf("%s\n", calib::describeSelfMask(calibration.selfMask, calibration.imageSize).c_str());
     return kExitOk;
 }
 

@@ -26,7 +26,10 @@ Handler addInfoCommand(CLI::App& app) {
         std::printf("parallax-cli %s\nOpenCV %s, %d CPU threads\nSIMD targets:", PARALLAX_VERSION, CV_VERSION, cv::getNumberOfCPUs());
         for (auto t : hwy::SupportedAndGeneratedTargets()) std::printf(" %s", hwy::TargetName(t));
         std::printf("\n");
-        if (source->empty()) return kExitOk;
+        if (source->empty()) {
+            if (!calibration->empty() || !selfMask->empty()) return failUsage("--calibration and --self-mask describe a source: give --source too");
+            return kExitOk;
+        }
         auto opened = pipeline::openAnySource(*source, *calibration, {}, *selfMask);
         if (!opened) return fail(opened.error());
         const auto& i = opened->source->info();
@@ -39,10 +42,16 @@ Handler addInfoCommand(CLI::App& app) {
                     opened->calibration.origin.c_str(), opened->calibrationIsNominal ? " (nominal)" : "", r.focalPx(), r.baselineM(),
                     r.principalPoint().x, r.principalPoint().y, r.passThrough() ? ", input already rectified" : "");
         const calib::SelfMask& mask = opened->calibration.selfMask;
-        if (!mask.empty())
-            std::printf("  self mask: left %zu polygon(s), %.1f %% of the view; right %zu polygon(s), %.1f %%\n", mask.left.size(),
-                        100 * calib::coveredShare(mask.left, opened->calibration.imageSize), mask.right.size(),
-                        100 * calib::coveredShare(mask.right, opened->calibration.imageSize));
+        if (!mask.empty()) {
+            // The rectified share is what is dropped: a polygon outside the rectified crop (rectify.alpha) drops nothing.
+            auto rectifiedShare = [&](int view) {
+                const cv::Mat& m = r.selfMask(view);
+                return m.empty() ? 0.0 : 100.0 * cv::countNonZero(m) / static_cast<double>(m.total());
+            };
+            std::printf("  %s; in the rectified views left %.1f %%, right %.1f %%\n",
+                        calib::describeSelfMask(mask, opened->calibration.imageSize).c_str(), rectifiedShare(0), rectifiedShare(1));
+        }
+        for (const auto& w : opened->calibration.warnings()) std::printf("  warning: %s (export and fly refuse this calibration)\n", w.c_str());
         const stereo::MatcherSettings defaults = config::PipelineConfig{}.matcher();
         const double fB = r.focalPx() * r.baselineM();
         const int count = stereo::searchedDisparities(defaults, r.imageSize(), fB), dmax = defaults.stereo.minDisparity + count - 1;

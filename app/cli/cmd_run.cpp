@@ -165,6 +165,8 @@ int runCommand(const RunOptions& o) {
     pipeline::Pipeline pipe;
     if (Status s = pipe.configure(cfg, opened->calibration); !s) return fail(s.message());
     for (const auto& w : opened->calibration.warnings()) std::cerr << "warning: " << w << " (export and fly refuse this calibration)\n";
+    if (!opened->calibration.selfMask.empty())
+        std::cerr << calib::describeSelfMask(opened->calibration.selfMask, opened->calibration.imageSize) << ": dropping what sees it\n";
     if (o.start > 0)
         if (Status s = source.seek(o.start); !s) return fail(s.message());
 

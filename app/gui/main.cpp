@@ -8,6 +8,7 @@
 #include "base/allocator.hpp"
 #include "base/log.hpp"
 #include "main_window/main_window.hpp"
+#include "main_window/message_log.hpp"
 #include "views3d/scene_view.hpp"
 
 int main(int argc, char** argv) {
@@ -51,7 +52,12 @@ int main(int argc, char** argv) {
     window.restoreLayout(QSettings());  // the docks where they were when the app was last closed
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
     const QString source = parser.positionalArguments().value(0, "sample:");
-    if (!window.openSource(source, parser.value(calibrationOption), parser.value(selfMaskOption))) std::cerr << "cannot open " << source.toStdString() << "\n";
+    if (!window.openSource(source, parser.value(calibrationOption), parser.value(selfMaskOption))) {
+        // The reason is in the Messages dock: bring it to the front, so an empty window does not stand there unexplained.
+        const QStringList logged = window.messageLog()->entries();
+        std::cerr << "cannot open " << source.toStdString() << ": " << (logged.isEmpty() ? QString() : logged.last()).toStdString() << "\n";
+        window.raiseView("messages");
+    }
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     if (parser.isSet(viewOption))
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());

@@ -109,6 +109,10 @@ Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& 
 
 /// self_mask_left / self_mask_right of a FileStorage calibration: sequences of flat x, y sequences.
 Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask& mask) {
+    // Other keys of a calibration file are ignored, but a misspelt mask would fly without the mask.
+    for (const std::string& key : fs.root().keys())
+        if (key.rfind("self_mask", 0) == 0 && key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right))
+            return Status::error(path + ": unknown key '" + key + "' (a self mask is self_mask_left and self_mask_right)");
     for (CameraView view : {CameraView::Left, CameraView::Right}) {
         const cv::FileNode n = fs[selfMaskKey(view)];
         if (n.empty()) continue;
@@ -127,6 +131,7 @@ Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask
         auto polygons = polygonsFrom(flat, where);
         if (!polygons) return polygons.status();
         (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
+        mask.origin = path;
     }
     return Status::ok();
 }
@@ -247,8 +252,8 @@ std::vector<std::string> StereoCalibration::warnings() const {
     for (CameraView view : {CameraView::Left, CameraView::Right}) {
         const double share = coveredShare(view == CameraView::Left ? selfMask.left : selfMask.right, imageSize);
         if (share > kSelfMaskWarningShare)
-            out.push_back(origin + ": " + selfMaskKey(view) + " covers " + std::to_string(static_cast<int>(std::lround(100 * share))) +
-                          " % of the view; nothing is matched there");
+            out.push_back((selfMask.origin.empty() ? origin : selfMask.origin) + ": " + selfMaskKey(view) + " covers " +
+                          std::to_string(static_cast<int>(std::lround(100 * share))) + " % of the view; nothing is matched there");
     }
     return out;
 }

@@ -3,8 +3,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "base/strings.hpp"
 #include "base/text_file.hpp"
 #include "config/yaml_strict.hpp"
 
@@ -29,15 +31,20 @@ Result<std::vector<Polygon>> polygonsFrom(const std::vector<std::vector<double>>
     return out;
 }
 
-Status checkSelfMask(const SelfMask& mask, cv::Size size, const std::string& origin) {
+Status checkSelfMask(const SelfMask& mask, cv::Size size, const std::string& calibrationOrigin) {
+    const std::string& origin = mask.origin.empty() ? calibrationOrigin : mask.origin;
+    if (!mask.drawnFor.empty() && mask.drawnFor != size)
+        return Status::error(origin + ": drawn for " + std::to_string(mask.drawnFor.width) + "x" + std::to_string(mask.drawnFor.height) +
+                             " images, but the camera gives " + std::to_string(size.width) + "x" + std::to_string(size.height));
     for (CameraView view : {CameraView::Left, CameraView::Right}) {
         const auto& polygons = view == CameraView::Left ? mask.left : mask.right;
         for (std::size_t i = 0; i < polygons.size(); ++i)
             for (const cv::Point2f& p : polygons[i])
                 if (!(p.x >= 0 && p.y >= 0 && p.x <= size.width && p.y <= size.height))
                     return Status::error(origin + ": " + selfMaskKey(view) + " polygon " + std::to_string(i + 1) + " has the point (" +
-                                         std::to_string(p.x) + ", " + std::to_string(p.y) + ") outside the " + std::to_string(size.width) +
-                                         "x" + std::to_string(size.height) + " image");
+                                         text::formatDouble(p.x) + ", " + text::formatDouble(p.y) + ") outside the " +
+                                         std::to_string(size.width) + "x" + std::to_string(size.height) +
+                                         " image (drawn for another camera or resolution?)");
     }
     return Status::ok();
 }
@@ -45,10 +52,24 @@ Status checkSelfMask(const SelfMask& mask, cv::Size size, const std::string& ori
 Result<SelfMask> loadSelfMask(const std::string& path) {
     auto text = readTextFile(path, "self mask");
     if (!text) return text.status();
+    // An image mask (what some SDKs take) is the first thing people try: say what this one is instead of a YAML error.
+    if (text->find('\0') != std::string::npos || text->rfind("\x89PNG", 0) == 0)
+        return Status::error(path + ": an image or other binary file; a self mask is a YAML file of polygons (self_mask_left, "
+                             "self_mask_right: lists of x, y in raw image px)");
     auto root = yaml::loadSingleDocument(*text, path);
     if (!root) return root.status();
     if (!root->IsMap()) return Status::error(path + ": not a self mask (expected self_mask_left and/or self_mask_right)");
     SelfMask mask;
+    mask.origin = path;
+    if ((*root)["image_width"] || (*root)["image_height"]) {
+        try {
+            mask.drawnFor = {(*root)["image_width"].as<int>(), (*root)["image_height"].as<int>()};
+        } catch (const YAML::Exception&) {
+            return Status::error(path + ": image_width and image_height must both be given, as whole numbers of px");
+        }
+        if (mask.drawnFor.width <= 0 || mask.drawnFor.height <= 0)
+            return Status::error(path + ": image_width and image_height must be positive");
+    }
     for (CameraView view : {CameraView::Left, CameraView::Right}) {
         const YAML::Node n = (*root)[selfMaskKey(view)];
         if (!n) continue;
@@ -70,8 +91,9 @@ Result<SelfMask> loadSelfMask(const std::string& path) {
     }
     for (auto it = root->begin(); it != root->end(); ++it) {
         const std::string key = it->first.IsScalar() ? it->first.Scalar() : "(not a name, line " + std::to_string(it->first.Mark().line + 1) + ")";
-        if (key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right))
-            return Status::error(path + ": unknown key '" + key + "' (a self mask holds self_mask_left and self_mask_right)");
+        if (key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right) && key != "image_width" && key != "image_height")
+            return Status::error(path + ": unknown key '" + key + "' (a self mask holds self_mask_left, self_mask_right and optionally "
+                                 "image_width, image_height)");
     }
     if (mask.empty()) return Status::error(path + ": no polygon (give self_mask_left and/or self_mask_right)");
     return mask;
@@ -91,6 +113,17 @@ cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size) {
         cv::polylines(out, fixed, true, cv::Scalar(255), 1, cv::LINE_8, kShift);
     }
     return out;
+}
+
+std::string describeSelfMask(const SelfMask& mask, cv::Size size) {
+    auto share = [&](const std::vector<Polygon>& p) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.1f %%", 100 * coveredShare(p, size));
+        return std::string(buf);
+    };
+    return "self mask" + (mask.origin.empty() ? std::string() : " " + mask.origin) + ": left " + std::to_string(mask.left.size()) +
+           " polygon(s), " + share(mask.left) + " of the raw view; right " + std::to_string(mask.right.size()) + " polygon(s), " +
+           share(mask.right);
 }
 
 double coveredShare(const std::vector<Polygon>& polygons, cv::Size size) {

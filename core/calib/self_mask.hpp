@@ -19,8 +19,10 @@ using Polygon = std::vector<cv::Point2f>;
 
 struct SelfMask {
     std::vector<Polygon> left, right;  ///< raw image px of cam0 / cam1
+    std::string origin;                ///< the file it was read from, for messages (not part of its value)
+    cv::Size drawnFor;                 ///< image_width x image_height when the file gives them; empty: any size
     bool empty() const { return left.empty() && right.empty(); }
-    bool operator==(const SelfMask&) const = default;
+    bool operator==(const SelfMask& o) const { return left == o.left && right == o.right; }
 };
 
 enum class CameraView { Left, Right };
@@ -33,11 +35,15 @@ inline constexpr double kSelfMaskWarningShare = 0.5;
 Result<std::vector<Polygon>> polygonsFrom(const std::vector<std::vector<double>>& flat, const std::string& where);
 /// Every point within the image (0..width, 0..height): a polygon drawn for another camera is refused, not clipped.
 Status checkSelfMask(const SelfMask& mask, cv::Size imageSize, const std::string& origin);
-/// A YAML file holding self_mask_left and/or self_mask_right (at least one).
+/// A YAML file holding self_mask_left and/or self_mask_right (at least one), and optionally image_width and
+/// image_height: the size the polygons were drawn for (then checkSelfMask refuses a camera of another size).
 Result<SelfMask> loadSelfMask(const std::string& path);
 /// CV_8U, 255 inside the polygons (their outlines included), 0 elsewhere.
 cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size);
 /// Share of the image's pixels inside the polygons (for `info`).
 double coveredShare(const std::vector<Polygon>& polygons, cv::Size size);
+/// "self mask FILE: left 1 polygon(s), 0.7 % of the raw view; right 1 polygon(s), 9.9 %" (run, export, the bundle's
+/// summary, the desk app).
+std::string describeSelfMask(const SelfMask& mask, cv::Size size);
 
 }  // namespace parallax::calib

@@ -61,6 +61,7 @@ std::string bundleSummary(const config::PipelineConfig& config, const calib::Ste
         << "created by " << createdBy << "\n\n"
         << "camera: " << calibration.imageSize.width << "x" << calibration.imageSize.height << ", baseline "
         << std::fixed << std::setprecision(3) << calibration.baselineM() << " m, calibration: " << calibration.origin << "\n";
+    if (!calibration.selfMask.empty()) out << calib::describeSelfMask(calibration.selfMask, calibration.imageSize) << " (in calibration.yaml)\n";
     auto value = [&](const char* key) {
         const auto* e = registry.find(key);
         return e ? param::toText(e->get(config)) : std::string("?");

@@ -87,6 +87,7 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
             if (c["weight"]) e.weight = c["weight"].as<double>();
             if (c["calibration"]) e.calibration = resolve(c["calibration"].as<std::string>());
             if (c["self_mask"]) e.selfMask = resolve(c["self_mask"].as<std::string>());
+            if (!e.selfMask.empty() && !fs::exists(e.selfMask)) return Status::error(where + ": self_mask " + e.selfMask + " does not exist");
         } catch (const YAML::Exception& ex) {
             return Status::error(where + ": " + ex.what());
         }

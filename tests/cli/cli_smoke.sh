@@ -274,7 +274,9 @@ PY
     printf 'self_mask_left:\n  - [0, 0, 320, 0, 320, 240, 0, 240]\n' > all.yaml
     printf 'self_mask_right:\n  - [0, 200, 320, 180, 320, 240, 0, 240]\n' > bottom.yaml
     run_expect 0 "$cli" info --source sample:clip --self-mask bottom.yaml
-    expect_in "self mask: left 0 polygon(s), 0.0 % of the view; right 1 polygon(s), 20.8 %" out.txt
+    expect_in "self mask bottom.yaml: left 0 polygon(s), 0.0 % of the raw view; right 1 polygon(s), 20.8 %; in the rectified views left 0.0 %, right 20.8 %" out.txt
+    run_expect 2 "$cli" info --self-mask bottom.yaml
+    expect_in "give --source too" out.txt
     run_expect 0 "$cli" run --source sample:clip --out plain
     grep -q '"bbox"' plain/obstacles.jsonl || fail "the sample clip must have obstacles without a mask"
     run_expect 0 "$cli" run --source sample:clip --self-mask all.yaml --out masked

@@ -710,7 +710,7 @@ private Q_SLOTS:
         QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 1, 10000);
         QVERIFY(window.currentResult()->selfMaskLeft.empty());
         QCOMPARE(cv::countNonZero(window.currentResult()->selfMaskRight), 320 * 40);  // rows 200-239, the outline included
-        QVERIFY(window.messageLog()->entries().join("\n").contains("self mask in force"));
+        QVERIFY(window.messageLog()->entries().join("\n").contains("in force, disparities that see the vehicle are dropped"));
         // The mask goes into the URI, so Open recent and the Open source dialog reopen it with the mask.
         QVERIFY(QString::fromStdString(engine.sourceUri()).endsWith("?self_mask=" + QString::fromStdString(mask)));
         QCOMPARE(ui::RecentSources::list().value(0), QString::fromStdString(engine.sourceUri()));

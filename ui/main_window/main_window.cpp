@@ -614,13 +614,9 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
         // The vehicle's own parts in view: say what is dropped, so an unmatched patch is not taken for a fault.
         const calib::StereoCalibration& c = m_engine.runner()->calibration();
         if (!c.selfMask.empty())
-            m_messages->add(MessageLog::Severity::Info,
-                            uri + QString(": self mask in force: disparities that see the vehicle are dropped (left %1 polygon(s), %2 % of "
-                                          "the view; right %3, %4 %)")
-                                      .arg(c.selfMask.left.size())
-                                      .arg(100 * calib::coveredShare(c.selfMask.left, c.imageSize), 0, 'f', 1)
-                                      .arg(c.selfMask.right.size())
-                                      .arg(100 * calib::coveredShare(c.selfMask.right, c.imageSize), 0, 'f', 1));
+            m_messages->add(MessageLog::Severity::Info, uri + ": " + QString::fromStdString(calib::describeSelfMask(c.selfMask, c.imageSize)) +
+                                                            ": in force, disparities that see the vehicle are dropped");
+        for (const auto& w : c.warnings()) m_messages->add(MessageLog::Severity::Warning, QString::fromStdString(w) + " (export refuses it)");
     }
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);

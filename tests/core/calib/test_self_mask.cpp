@@ -65,6 +65,25 @@ TEST(SelfMask, BadFilesNameTheKeyAndThePolygon) {
     EXPECT_NE(s.message().find("outside the 640x480 image"), std::string::npos) << s.message();
 }
 
+TEST(SelfMask, TheSizeItWasDrawnForAndAnImageGivenInstead) {
+    const std::string sized = writeText("sized.yaml", "image_width: 752\nimage_height: 480\nself_mask_right: [[0, 470, 752, 400, 752, 480]]\n");
+    auto m = loadSelfMask(sized);
+    ASSERT_TRUE(m.isOk()) << m.error();
+    EXPECT_EQ(m->drawnFor, cv::Size(752, 480));
+    EXPECT_TRUE(checkSelfMask(*m, {752, 480}, "calib").isOk());
+    const Status other = checkSelfMask(*m, {1504, 960}, "calib");  // every point would fit: only the size tells
+    ASSERT_FALSE(other.isOk());
+    EXPECT_NE(other.message().find(sized + ": drawn for 752x480 images, but the camera gives 1504x960"), std::string::npos) << other.message();
+    auto half = loadSelfMask(writeText("half.yaml", "image_width: 752\nself_mask_right: [[0, 470, 752, 400, 752, 480]]\n"));
+    ASSERT_FALSE(half.isOk());
+    EXPECT_NE(half.error().find("image_width and image_height must both be given"), std::string::npos) << half.error();
+    const std::string png = test::scratchDir() + "/mask.png";
+    std::ofstream(png, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+    auto image = loadSelfMask(png);
+    ASSERT_FALSE(image.isOk());
+    EXPECT_NE(image.error().find("an image or other binary file; a self mask is a YAML file of polygons"), std::string::npos) << image.error();
+}
+
 TEST(SelfMask, RasterisesInsideAndOnTheOutline) {
     const cv::Mat m = rasterise({{{10, 20}, {19, 20}, {19, 29}, {10, 29}}}, {40, 40});
     EXPECT_EQ(cv::countNonZero(m), 100);  // a 10x10 square, its outline included
@@ -94,6 +113,27 @@ TEST(SelfMask, TravelsThroughTheCalibrationFileAndItsCheck) {
     EXPECT_NE(s.message().find("self_mask_right polygon 1"), std::string::npos) << s.message();
     const std::string path = test::scratchDir() + "/outside.yaml";
     EXPECT_FALSE(saveCalibration(c, path).isOk());
+    // A misspelt mask key in a calibration file would fly without the mask: refused by name.
+    c.selfMask.right[0][1] = {640, 400};
+    const std::string good = test::scratchDir() + "/masked.yaml";
+    ASSERT_TRUE(saveCalibration(c, good).isOk());
+    std::ofstream(good, std::ios::app) << "self_mask_lefft: [[0, 0, 1, 0, 1, 1]]\n";
+    auto typo = loadCalibration(good);
+    ASSERT_FALSE(typo.isOk());
+    EXPECT_NE(typo.error().find("unknown key 'self_mask_lefft'"), std::string::npos) << typo.error();
+}
+
+TEST(SelfMask, AMaskOverHalfAViewIsAWarningNamingTheMaskFile) {
+    StereoCalibration c = rectifiedCalibration({640, 480}, 500, 0.12, 319.5, 239.5);
+    c.origin = "rig.yaml";
+    c.selfMask.left = {{{0, 0}, {640, 0}, {640, 300}, {0, 300}}};
+    c.selfMask.origin = "airframe.yaml";
+    ASSERT_TRUE(c.check().isOk());
+    const auto w = c.warnings();
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("airframe.yaml: self_mask_left covers 63 % of the view"), std::string::npos) << w[0];
+    c.selfMask.left = {{{0, 0}, {640, 0}, {640, 200}, {0, 200}}};  // 42 %: a band of the view, as an airframe fills
+    EXPECT_TRUE(c.warnings().empty());
 }
 
 TEST(SelfMask, RectifiedWithTheView) {
