@@ -16,6 +16,7 @@
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QApplication>
 #include <QComboBox>
 #include <QInputDialog>
@@ -591,9 +592,15 @@ void MainWindow::updateSourceControls() {
 bool MainWindow::openSource(const QString& uriIn, const QString& calibration, const QString& selfMask) {
     // A calibration or self mask given beside the URI goes into it, so that what reopens it (Open recent, the Open
     // source dialog, Export processed frames) opens the same.
+    // Absolute, so that a recent source reopens from any folder (a EuRoC pair is two files).
+    auto absolute = [](const QString& paths) {
+        QStringList out;
+        for (const QString& p : paths.split(',')) out << QFileInfo(p).absoluteFilePath();
+        return out.join(',').toStdString();
+    };
     std::string composed = uriIn.toStdString();
-    if (!calibration.isEmpty()) composed = capture::withOption(composed, "calibration", calibration.toStdString());
-    if (!selfMask.isEmpty()) composed = capture::withOption(composed, "self_mask", selfMask.toStdString());
+    if (!calibration.isEmpty()) composed = capture::withOption(composed, "calibration", absolute(calibration));
+    if (!selfMask.isEmpty()) composed = capture::withOption(composed, "self_mask", absolute(selfMask));
     const QString uri = QString::fromStdString(composed);
     if (m_recordAction->isChecked()) {
         stopRecording();  // a recording belongs to one source
