@@ -13,8 +13,8 @@ EngineBridge::EngineBridge(QObject* parent) : QObject(parent) {
 
 EngineBridge::~EngineBridge() { m_runner.reset(); }
 
-Status EngineBridge::open(const std::string& uri, const std::string& calibration, const std::string& selfMask) {
-    auto opened = pipeline::openAnySource(uri, calibration, {}, selfMask);
+Status EngineBridge::open(const std::string& uri) {
+    auto opened = pipeline::openAnySource(uri);
     if (!opened) return opened.status();
     m_runner.reset();  // joins the old worker before the new one starts
     m_runner = std::make_unique<pipeline::Runner>(std::move(*opened), m_config, [this] {
@@ -23,8 +23,6 @@ Status EngineBridge::open(const std::string& uri, const std::string& calibration
             QMetaObject::invokeMethod(this, [this] { scheduleDelivery(); }, Qt::QueuedConnection);
     }, m_playback);  // a new source starts in the toolbar's state (it played while the button said Play)
     m_uri = uri;
-    m_calibration = calibration;
-    m_selfMask = selfMask;
     return Status::ok();
 }
 

@@ -18,16 +18,13 @@ public:
     explicit EngineBridge(QObject* parent = nullptr);
     ~EngineBridge() override;
 
-    /// Opens a source URI (sample:, seq:, v4l2:, ...); on failure the current source keeps running.
-    Status open(const std::string& uri, const std::string& calibration = {}, const std::string& selfMask = {});
+    /// Opens a source URI (sample:, seq:, v4l2:, ...; a calibration and a self mask travel in it as ?calibration= and
+    /// ?self_mask=); on failure the current source keeps running.
+    Status open(const std::string& uri);
     Status applyConfig(const config::PipelineConfig& config);
     const config::PipelineConfig& config() const { return m_config; }
     pipeline::Runner* runner() const { return m_runner.get(); }
     std::string sourceUri() const { return m_uri; }
-    /// The calibration file given with the source (empty: the source's own).
-    std::string calibrationPath() const { return m_calibration; }
-    /// The self mask file given with the source (empty: the calibration's own).
-    std::string selfMaskPath() const { return m_selfMask; }
 
     /// The playback state a newly opened source starts in, and the running one follows.
     const pipeline::Playback& playback() const { return m_playback; }
@@ -54,8 +51,6 @@ private:
     config::PipelineConfig m_config;
     pipeline::Playback m_playback;
     std::string m_uri;
-    std::string m_calibration;
-    std::string m_selfMask;
     std::atomic<bool> m_pending{false};
     QTimer m_coalesce;
     QElapsedTimer m_sinceDelivery;

@@ -231,7 +231,7 @@ bool TunePanel::start() {
             setMessage("A live source cannot be tuned: record it (File > Record raw stream) and tune the recording.", true);
             return false;
         }
-        clips.push_back({m_engine.sourceUri(), 1.0, m_engine.calibrationPath(), m_engine.selfMaskPath()});
+        clips.push_back({m_engine.sourceUri(), 1.0});  // its calibration and self mask are options of the URI
     } else {
         auto loaded = pipeline::loadClipManifest(m_manifest->text().trimmed().toStdString());
         if (!loaded) {

@@ -267,7 +267,7 @@ bool CompareView::clipOfEngine(pipeline::ClipEntry& clip, QString& why) const {
         why = "A live source cannot be compared frame by frame: record it and open the recording.";
         return false;
     }
-    clip = {m_engine.sourceUri(), 1.0, m_engine.calibrationPath(), m_engine.selfMaskPath()};
+    clip = {m_engine.sourceUri(), 1.0};  // its calibration and self mask are options of the URI
     return true;
 }
 
