@@ -65,13 +65,19 @@ Result<cv::Size> imageSizeFrom(const std::vector<double>& wh, const std::string&
 
 Result<YAML::Node> loadYaml(const std::string& path) { return yaml::loadSingleDocument(withoutOpenCvDirective(readText(path)), path); }
 
-Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& path) {
-    StereoCalibration c;
-    c.origin = path;
-    for (CameraView view : {CameraView::Left, CameraView::Right})
+/// Kalibr and EuRoC files hold no self mask: one written into them would be ignored, so it is refused.
+Status refuseSelfMaskKeys(const YAML::Node& root, const std::string& path) {
+    for (CameraView view : kCameraViews)
         if (root[selfMaskKey(view)])
             return Status::error(path + ": " + selfMaskKey(view) + " is read only from an OpenCV calibration file; give the polygons with "
                                  "--self-mask FILE (or ?self_mask=FILE)");
+    return Status::ok();
+}
+
+Result<StereoCalibration> fromKalibr(const YAML::Node& root, const std::string& path) {
+    StereoCalibration c;
+    c.origin = path;
+    if (Status s = refuseSelfMaskKeys(root, path); !s) return s;
     cv::Mat K[2], D[2];
     for (int i = 0; i < 2; ++i) {
         const std::string cam = "cam" + std::to_string(i);
@@ -113,7 +119,7 @@ Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask
     for (const std::string& key : fs.root().keys())
         if (key.rfind("self_mask", 0) == 0 && key != selfMaskKey(CameraView::Left) && key != selfMaskKey(CameraView::Right))
             return Status::error(path + ": unknown key '" + key + "' (a self mask is self_mask_left and self_mask_right)");
-    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+    for (CameraView view : kCameraViews) {
         const cv::FileNode n = fs[selfMaskKey(view)];
         if (n.empty()) continue;
         const std::string where = path + ": " + selfMaskKey(view);
@@ -130,7 +136,7 @@ Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask
         }
         auto polygons = polygonsFrom(flat, where);
         if (!polygons) return polygons.status();
-        (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
+        mask.of(view) = std::move(*polygons);
         mask.origin = path;
     }
     return Status::ok();
@@ -249,8 +255,8 @@ std::vector<std::string> StereoCalibration::warnings() const {
     for (const auto& f : plausibility(*this))
         if (f.severity == Plausibility::Warning) out.push_back(origin + ": " + f.message);
     // A vehicle fills a corner or a band of a view; a mask over most of one blinds the camera there without a word.
-    for (CameraView view : {CameraView::Left, CameraView::Right}) {
-        const double share = coveredShare(view == CameraView::Left ? selfMask.left : selfMask.right, imageSize);
+    for (CameraView view : kCameraViews) {
+        const double share = coveredShare(selfMask.of(view), imageSize);
         if (share > kSelfMaskWarningShare)
             out.push_back((selfMask.origin.empty() ? origin : selfMask.origin) + ": " + selfMaskKey(view) + " covers " +
                           std::to_string(static_cast<int>(std::lround(100 * share))) + " % of the view; nothing is matched there");
@@ -358,10 +364,7 @@ Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& 
         auto root = loadYaml(paths[i]);
         if (!root) return root.status();
         const YAML::Node& n = *root;
-        for (CameraView view : {CameraView::Left, CameraView::Right})
-            if (n[selfMaskKey(view)])
-                return Status::error(paths[i] + ": " + selfMaskKey(view) + " is read only from an OpenCV calibration file; give the polygons "
-                                     "with --self-mask FILE (or ?self_mask=FILE)");
+        if (Status s = refuseSelfMaskKeys(n, paths[i]); !s) return s;
         if (n["camera_model"] && n["camera_model"].as<std::string>() != "pinhole")
             return Status::error(paths[i] + ": camera_model must be pinhole");
         if (n["distortion_model"] && n["distortion_model"].as<std::string>() != "radial-tangential")
@@ -442,8 +445,8 @@ Status saveCalibration(const StereoCalibration& c, const std::string& path) {
         if (!fs.isOpened()) return Status::error(path + ": cannot write calibration");
         fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
         fs << "K1" << c.K1 << "D1" << c.D1 << "K2" << c.K2 << "D2" << c.D2 << "R" << c.R << "T" << c.T;
-        for (CameraView view : {CameraView::Left, CameraView::Right}) {
-            const auto& polygons = view == CameraView::Left ? c.selfMask.left : c.selfMask.right;
+        for (CameraView view : kCameraViews) {
+            const auto& polygons = c.selfMask.of(view);
             if (polygons.empty()) continue;
             fs << selfMaskKey(view) << "[";
             for (const Polygon& p : polygons) {

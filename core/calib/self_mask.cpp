@@ -36,8 +36,8 @@ Status checkSelfMask(const SelfMask& mask, cv::Size size, const std::string& cal
     if (!mask.drawnFor.empty() && mask.drawnFor != size)
         return Status::error(origin + ": drawn for " + std::to_string(mask.drawnFor.width) + "x" + std::to_string(mask.drawnFor.height) +
                              " images, but the camera gives " + std::to_string(size.width) + "x" + std::to_string(size.height));
-    for (CameraView view : {CameraView::Left, CameraView::Right}) {
-        const auto& polygons = view == CameraView::Left ? mask.left : mask.right;
+    for (CameraView view : kCameraViews) {
+        const auto& polygons = mask.of(view);
         for (std::size_t i = 0; i < polygons.size(); ++i)
             for (const cv::Point2f& p : polygons[i])
                 if (!(p.x >= 0 && p.y >= 0 && p.x <= size.width && p.y <= size.height))
@@ -70,7 +70,7 @@ Result<SelfMask> loadSelfMask(const std::string& path) {
         if (mask.drawnFor.width <= 0 || mask.drawnFor.height <= 0)
             return Status::error(path + ": image_width and image_height must be positive");
     }
-    for (CameraView view : {CameraView::Left, CameraView::Right}) {
+    for (CameraView view : kCameraViews) {
         const YAML::Node n = (*root)[selfMaskKey(view)];
         if (!n) continue;
         const std::string where = path + ": " + selfMaskKey(view);
@@ -87,7 +87,7 @@ Result<SelfMask> loadSelfMask(const std::string& path) {
         }
         auto polygons = polygonsFrom(flat, where);
         if (!polygons) return polygons.status();
-        (view == CameraView::Left ? mask.left : mask.right) = std::move(*polygons);
+        mask.of(view) = std::move(*polygons);
     }
     for (auto it = root->begin(); it != root->end(); ++it) {
         const std::string key = it->first.IsScalar() ? it->first.Scalar() : "(not a name, line " + std::to_string(it->first.Mark().line + 1) + ")";

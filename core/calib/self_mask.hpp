@@ -17,15 +17,19 @@ namespace parallax::calib {
 
 using Polygon = std::vector<cv::Point2f>;
 
+enum class CameraView { Left, Right };
+inline constexpr CameraView kCameraViews[] = {CameraView::Left, CameraView::Right};
+
 struct SelfMask {
     std::vector<Polygon> left, right;  ///< raw image px of cam0 / cam1
     std::string origin;                ///< the file it was read from, for messages (not part of its value)
     cv::Size drawnFor;                 ///< image_width x image_height when the file gives them; empty: any size
     bool empty() const { return left.empty() && right.empty(); }
     bool operator==(const SelfMask& o) const { return left == o.left && right == o.right; }
+    std::vector<Polygon>& of(CameraView view) { return view == CameraView::Left ? left : right; }
+    const std::vector<Polygon>& of(CameraView view) const { return view == CameraView::Left ? left : right; }
 };
 
-enum class CameraView { Left, Right };
 const char* selfMaskKey(CameraView view);  ///< "self_mask_left", "self_mask_right"
 /// A mask over more of a view than this is a calibration warning (`run` prints it, `export` and `fly` refuse it).
 inline constexpr double kSelfMaskWarningShare = 0.5;
