@@ -10,6 +10,12 @@ namespace parallax::capture {
 
 std::vector<std::string> SourceUri::bodyParts() const { return text::split(body, ','); }
 
+std::string SourceUri::text() const {
+    std::string query;
+    for (const auto& [key, value] : options) query += (query.empty() ? "?" : "&") + key + "=" + value;
+    return scheme + ":" + body + query;
+}
+
 std::string SourceUri::option(const std::string& key, const std::string& fallback) const {
     const auto it = options.find(key);
     return it == options.end() ? fallback : it->second;
@@ -86,25 +92,22 @@ std::string withPathsFrom(const std::string& uri, const std::string& baseDir) {
     auto resolve = [&](const std::string& p) {
         return p.empty() || std::filesystem::path(p).is_absolute() ? p : (std::filesystem::path(baseDir) / p).lexically_normal().string();
     };
-    std::string body = parsed->body;
     const std::string& scheme = parsed->scheme;
     if (scheme == "pair" || scheme == "seq" || scheme == "video" || scheme == "sample") {
-        body.clear();
+        std::string body;
         for (const auto& part : parsed->bodyParts()) body += (body.empty() ? "" : ",") + resolve(part);
+        parsed->body = body;
     }
-    std::string query;
-    for (const auto& [key, value] : parsed->options)
-        query += (query.empty() ? "?" : "&") + key + "=" + (key == "calibration" || key == "timestamps" || key == "self_mask" ? resolve(value) : value);
-    return scheme + ":" + body + query;
+    for (auto& [key, value] : parsed->options)
+        if (key == "calibration" || key == "timestamps" || key == "self_mask") value = resolve(value);
+    return parsed->text();
 }
 
 std::string withOption(const std::string& uri, const std::string& key, const std::string& value) {
     auto parsed = parseSourceUri(uri);
     if (!parsed) return uri;
     parsed->options[key] = value;
-    std::string query;
-    for (const auto& [k, v] : parsed->options) query += (query.empty() ? "?" : "&") + k + "=" + v;
-    return parsed->scheme + ":" + parsed->body + query;
+    return parsed->text();
 }
 
 std::string sourceUriHelp() {

@@ -15,6 +15,7 @@ struct SourceUri {
     std::map<std::string, std::string> options;
 
     std::vector<std::string> bodyParts() const;  ///< body split at ','
+    std::string text() const;                    ///< scheme:body?key=value&... (options in key order), as parseSourceUri reads it
     std::string option(const std::string& key, const std::string& fallback = {}) const;
     /// Fails when an option is present that is not in `known`, naming it and the accepted ones.
     Status checkOptions(const std::vector<std::string>& known) const;
