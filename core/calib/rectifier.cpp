@@ -1,5 +1,6 @@
 #include "calib/rectifier.hpp"
 
+#include <algorithm>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -9,6 +10,10 @@ Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& par
     if (Status s = c.check(); !s) return s;
     Rectifier next;
     next.m_size = c.imageSize;
+    next.m_K1 = c.K1.clone();
+    next.m_D1 = c.D1.clone();
+    next.m_K2 = c.K2.clone();
+    next.m_D2 = c.D2.clone();
     try {
         if (!params.enabled || c.isRectified()) {
             // Already rectified: Q follows directly from the shared camera matrix and the baseline.
@@ -47,6 +52,31 @@ Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& par
                              std::to_string(next.baselineM()) + " m; both must be positive");
     *this = std::move(next);
     return Status::ok();
+}
+
+cv::Point2f Rectifier::rawPixelOf(CameraView view, cv::Point2f rectified) const {
+    if (m_passThrough || !configured()) return rectified;
+    const int v = view == CameraView::Left ? 0 : 1;
+    const cv::Mat& mx = mapX(v);
+    const cv::Mat& my = mapY(v);
+    const float x = std::clamp(rectified.x, 0.0f, static_cast<float>(m_size.width - 1));
+    const float y = std::clamp(rectified.y, 0.0f, static_cast<float>(m_size.height - 1));
+    const int x0 = std::min(static_cast<int>(x), m_size.width - 2), y0 = std::min(static_cast<int>(y), m_size.height - 2);
+    const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+    auto at = [&](const cv::Mat& m) {
+        const float top = m.at<float>(y0, x0) * (1 - fx) + m.at<float>(y0, x0 + 1) * fx;
+        const float bottom = m.at<float>(y0 + 1, x0) * (1 - fx) + m.at<float>(y0 + 1, x0 + 1) * fx;
+        return top * (1 - fy) + bottom * fy;
+    };
+    return {at(mx), at(my)};
+}
+
+cv::Point2f Rectifier::rectifiedPixelOf(CameraView view, cv::Point2f raw) const {
+    if (m_passThrough || !configured()) return raw;
+    const bool left = view == CameraView::Left;
+    std::vector<cv::Point2f> in{raw}, out;
+    cv::undistortPoints(in, out, left ? m_K1 : m_K2, left ? m_D1 : m_D2, left ? m_R1 : m_R2, left ? m_P1 : m_P2);
+    return out[0];
 }
 
 Status Rectifier::rectify(const cv::Mat& left, const cv::Mat& right, cv::Mat& outLeft, cv::Mat& outRight) const {

@@ -30,6 +30,11 @@ public:
     const cv::Mat& mapY(int view) const { return view == 0 ? m_map1y : m_map2y; }
     /// The calibration's self mask in the rectified views (CV_8U, 255 = the vehicle); empty where that view has none.
     const cv::Mat& selfMask(int view) const { return view == 0 ? m_selfMaskLeft : m_selfMaskRight; }
+    /// Where a point of a rectified view comes from in its raw image: the maps, interpolated (the point is held inside
+    /// the view; the result can lie outside the raw image where the view shows its black border). Itself in pass-through.
+    cv::Point2f rawPixelOf(CameraView view, cv::Point2f rectified) const;
+    /// Where a raw image point lands in the rectified view (the maps' inverse, solved by cv::undistortPoints).
+    cv::Point2f rectifiedPixelOf(CameraView view, cv::Point2f raw) const;
     /// Rectified camera matrices (3x4 projections P1, P2) and rotations R1, R2.
     const cv::Mat& P(int view) const { return view == 0 ? m_P1 : m_P2; }
     const cv::Mat& Rrect(int view) const { return view == 0 ? m_R1 : m_R2; }
@@ -39,6 +44,7 @@ private:
     bool m_passThrough = false;
     cv::Mat m_map1x, m_map1y, m_map2x, m_map2y;
     cv::Mat m_R1, m_R2, m_P1, m_P2, m_Q;
+    cv::Mat m_K1, m_D1, m_K2, m_D2;  ///< the raw cameras, for rectifiedPixelOf
     cv::Mat m_selfMaskLeft, m_selfMaskRight;
 };
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "base/atomic_file.hpp"
 #include "base/strings.hpp"
 #include "base/text_file.hpp"
 #include "config/yaml_strict.hpp"
@@ -97,6 +98,33 @@ Result<SelfMask> loadSelfMask(const std::string& path) {
     }
     if (mask.empty()) return Status::error(path + ": no polygon (give self_mask_left and/or self_mask_right)");
     return mask;
+}
+
+std::string formatSelfMask(const SelfMask& mask, const std::string& comment) {
+    std::string out;
+    if (!comment.empty())
+        for (const std::string& line : text::split(comment, '\n')) out += "# " + line + "\n";
+    if (!mask.drawnFor.empty())
+        out += "image_width: " + std::to_string(mask.drawnFor.width) + "\nimage_height: " + std::to_string(mask.drawnFor.height) + "\n";
+    for (CameraView view : kCameraViews) {
+        if (mask.of(view).empty()) continue;
+        out += std::string(selfMaskKey(view)) + ":\n";
+        for (const Polygon& polygon : mask.of(view)) {
+            std::string xy;
+            char buf[48];
+            for (const cv::Point2f& q : polygon) {
+                std::snprintf(buf, sizeof buf, "%s%.2f, %.2f", xy.empty() ? "" : ", ", q.x, q.y);
+                xy += buf;
+            }
+            out += "  - [" + xy + "]\n";
+        }
+    }
+    return out;
+}
+
+Status saveSelfMask(const std::string& path, const SelfMask& mask, const std::string& comment) {
+    if (mask.empty()) return Status::error(path + ": not written: the self mask has no polygon");
+    return writeFileAtomically(path, formatSelfMask(mask, comment));
 }
 
 cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size) {

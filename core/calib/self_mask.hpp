@@ -42,6 +42,12 @@ Status checkSelfMask(const SelfMask& mask, cv::Size imageSize, const std::string
 /// A YAML file holding self_mask_left and/or self_mask_right (at least one), and optionally image_width and
 /// image_height: the size the polygons were drawn for (then checkSelfMask refuses a camera of another size).
 Result<SelfMask> loadSelfMask(const std::string& path);
+/// The mask as a file loadSelfMask reads back to the same polygons (coordinates to 1/100 px; image_width and
+/// image_height from `drawnFor` when given; a view without polygons has no key). `comment` heads it as # lines.
+std::string formatSelfMask(const SelfMask& mask, const std::string& comment = {});
+/// formatSelfMask, written atomically (a failed write leaves the old file). A mask without polygons is refused: no
+/// file could be read back from it.
+Status saveSelfMask(const std::string& path, const SelfMask& mask, const std::string& comment = {});
 /// CV_8U, 255 inside the polygons (their outlines included), 0 elsewhere.
 cv::Mat rasterise(const std::vector<Polygon>& polygons, cv::Size size);
 /// Share of the image's pixels inside the polygons (for `info`).

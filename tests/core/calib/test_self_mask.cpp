@@ -167,3 +167,60 @@ TEST(SelfMask, RectifiedWithTheView) {
     EXPECT_GT(checked, 5000);
     EXPECT_GT(cv::countNonZero(m), 640 * 60);
 }
+
+TEST(SelfMask, SavedAndReadBackTheSame) {
+    SelfMask mask;
+    mask.left = {{{600.25f, 480}, {640, 440.5f}, {640, 480}}};
+    mask.right = {{{0, 470}, {640, 400}, {640, 480}, {0, 480}}, {{10, 10}, {20, 10}, {20.75f, 20}}};
+    mask.drawnFor = {640, 480};
+    const std::string path = test::scratchDir() + "/saved-mask.yaml";
+    ASSERT_TRUE(saveSelfMask(path, mask, "drawn in a test\nsecond line").isOk());
+    auto back = loadSelfMask(path);
+    ASSERT_TRUE(back.isOk()) << back.error();
+    EXPECT_EQ(*back, mask);
+    EXPECT_EQ(back->drawnFor, cv::Size(640, 480));
+    EXPECT_EQ(back->origin, path);
+    // Only one view drawn: the other has no key, and the file still reads.
+    SelfMask rightOnly;
+    rightOnly.right = mask.right;
+    ASSERT_TRUE(saveSelfMask(path, rightOnly).isOk());
+    back = loadSelfMask(path);
+    ASSERT_TRUE(back.isOk()) << back.error();
+    EXPECT_EQ(*back, rightOnly);
+    EXPECT_TRUE(back->drawnFor.empty());
+    // Nothing to save: refused, and the file written before stays.
+    const Status refused = saveSelfMask(path, SelfMask{});
+    EXPECT_FALSE(refused.isOk());
+    EXPECT_NE(refused.message().find("no polygon"), std::string::npos) << refused.message();
+    back = loadSelfMask(path);
+    ASSERT_TRUE(back.isOk());
+    EXPECT_EQ(*back, rightOnly);
+}
+
+TEST(SelfMask, PointsMapBetweenTheRawAndTheRectifiedView) {
+    // The desk app draws a mask on the rectified view and stores it in raw px: both directions must agree with the
+    // maps the images are rectified with.
+    StereoCalibration rig = rectifiedCalibration({640, 480}, 500, 0.12, 319.5, 239.5);
+    Rectifier r;
+    ASSERT_TRUE(r.configure(rig, {}).isOk());
+    EXPECT_EQ(r.rawPixelOf(CameraView::Right, {12.5f, 400}), cv::Point2f(12.5f, 400));  // pass-through
+    EXPECT_EQ(r.rectifiedPixelOf(CameraView::Left, {3, 4}), cv::Point2f(3, 4));
+    rig.K2 = (cv::Mat_<double>(3, 3) << 498, 0, 318, 0, 499, 243, 0, 0, 1);
+    rig.D2 = (cv::Mat_<double>(1, 5) << -0.27, 0.08, -0.0008, 0.0004, 0);
+    cv::Rodrigues(cv::Vec3d(0.01, -0.02, 0.005), rig.R);
+    rig.T = (cv::Mat_<double>(3, 1) << -0.12, 0.002, -0.001);
+    ASSERT_TRUE(r.configure(rig, {}).isOk());
+    for (CameraView view : kCameraViews) {
+        const int v = view == CameraView::Left ? 0 : 1;
+        for (int y = 20; y < 470; y += 50)
+            for (int x = 20; x < 630; x += 50) {
+                const cv::Point2f raw = r.rawPixelOf(view, cv::Point2f(static_cast<float>(x), static_cast<float>(y)));
+                EXPECT_FLOAT_EQ(raw.x, r.mapX(v).at<float>(y, x));  // at a pixel: the map itself
+                EXPECT_FLOAT_EQ(raw.y, r.mapY(v).at<float>(y, x));
+                const cv::Point2f between = r.rawPixelOf(view, {x + 0.5f, y + 0.5f});
+                const cv::Point2f back = r.rectifiedPixelOf(view, between);
+                EXPECT_NEAR(back.x, x + 0.5, 0.02) << x << "," << y;
+                EXPECT_NEAR(back.y, y + 0.5, 0.02) << x << "," << y;
+            }
+    }
+}
