@@ -11,6 +11,7 @@ add_library(parallax_ui STATIC
   views2d/compare_view.cpp views2d/compare_view.hpp
   views2d/timeline.cpp views2d/timeline.hpp
   views3d/scene_view.cpp views3d/scene_view.hpp
+  calib/self_mask_editor.cpp calib/self_mask_editor.hpp
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp
   params/parameter_panel.cpp params/parameter_panel.hpp
   params/presets.cpp params/presets.hpp ${PROJECT_SOURCE_DIR}/resources/presets/presets.qrc

@@ -15,6 +15,7 @@
 #include <QSlider>
 #include <QSpinBox>
 
+#include "calib/self_mask_editor.hpp"
 #include "config/registry.hpp"
 #include "deploy/bundle.hpp"
 #include "main_window/main_window.hpp"
@@ -725,6 +726,74 @@ private Q_SLOTS:
         for (int x = 0; x < 320; ++x) changed += hatched.pixel(x, 220) != plain.pixel(x, 220);
         QVERIFY2(changed > 300, qPrintable(QString("%1 of 320 pixels hatched").arg(changed)));
         window.selfMaskAction()->setChecked(true);
+    }
+
+    void aSelfMaskIsDrawnOnTheViewsSavedAndApplied() {
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(!window.startDrawingSelfMask());  // nothing to draw on yet
+        QVERIFY(window.openSource(QString::fromStdString("sample:" + m_dir)));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() >= 2, 10000);
+        window.showFramePaused(1);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 1, 10000);
+        QVERIFY(window.startDrawingSelfMask());
+        ui::SelfMaskEditor* editor = window.selfMaskEditor();
+        ui::ImageView* right = window.rightView();
+        QTRY_VERIFY_WITH_TIMEOUT(right->isVisible() && !right->image().isNull(), 5000);
+        const QImage before = right->image().convertToFormat(QImage::Format_RGB32);
+        // A clicked widget position comes back as the image point it shows (the view scales the image).
+        const double pxPerWidget = 320.0 / right->width();
+        const QPointF corners[] = {{10, 200}, {300, 200}, {300, 235}, {10, 235}};
+        for (int i = 0; i < 3; ++i) QTest::mouseClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[i]));
+        QCOMPARE(editor->openPolygon(calib::CameraView::Right).size(), 3);
+        QTest::mouseDClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[3]));  // its press adds the 4th point
+        QCOMPARE(editor->closedPolygons(calib::CameraView::Right).size(), std::size_t{1});
+        const QPolygonF drawn = editor->closedPolygons(calib::CameraView::Right)[0];
+        QCOMPARE(drawn.size(), 4);
+        for (int i = 0; i < 4; ++i) {
+            QVERIFY2(std::abs(drawn[i].x() - corners[i].x()) <= std::max(1.0, pxPerWidget), qPrintable(QString::number(drawn[i].x())));
+            QVERIFY2(std::abs(drawn[i].y() - corners[i].y()) <= std::max(1.0, pxPerWidget), qPrintable(QString::number(drawn[i].y())));
+        }
+        QVERIFY(editor->openPolygon(calib::CameraView::Right).isEmpty());
+        // Drawn over the view: inside the polygon the picture changes, above it not.
+        QTRY_VERIFY_WITH_TIMEOUT(right->image().convertToFormat(QImage::Format_RGB32).pixel(150, 220) != before.pixel(150, 220), 5000);
+        QCOMPARE(right->image().convertToFormat(QImage::Format_RGB32).pixel(150, 100), before.pixel(150, 100));
+        // Two points do not make a polygon: Enter keeps them open and says why; Esc drops them.
+        ui::ImageView* left = window.leftView();
+        QTest::mouseClick(left, Qt::LeftButton, {}, left->widgetPointOf({5, 5}));
+        QTest::mouseClick(left, Qt::LeftButton, {}, left->widgetPointOf({50, 5}));
+        QTest::keyClick(left, Qt::Key_Return);
+        QVERIFY(editor->closedPolygons(calib::CameraView::Left).empty());
+        QVERIFY(editor->findChild<QLabel*>("note")->text().contains("at least 3"));
+        QTest::keyClick(left, Qt::Key_Backspace);
+        QCOMPARE(editor->openPolygon(calib::CameraView::Left).size(), 1);
+        QTest::keyClick(left, Qt::Key_Escape);
+        QVERIFY(editor->openPolygon(calib::CameraView::Left).isEmpty());
+        // A file that cannot be written is an error, and nothing is applied.
+        const QString unwritable = QString(PARALLAX_UI_TEST_TMP) + "/no-such-folder/mask.yaml";
+        QVERIFY(!editor->save(unwritable).isOk());
+        QVERIFY(!QFileInfo::exists(unwritable));
+        // Saved in raw px with the size it was drawn for, and applied by reopening the source on the same frame.
+        const QString path = QString(PARALLAX_UI_TEST_TMP) + "/drawn-mask.yaml";
+        QFile::remove(path);
+        QVERIFY(editor->save(path).isOk());
+        auto saved = calib::loadSelfMask(path.toStdString());
+        QVERIFY2(saved.isOk(), saved.isOk() ? "" : saved.error().c_str());
+        QCOMPARE(saved->drawnFor, cv::Size(320, 240));
+        QVERIFY(saved->left.empty());
+        QCOMPARE(saved->right.size(), std::size_t{1});
+        QVERIFY(window.applySelfMaskFile(path));
+        QVERIFY(QString::fromStdString(engine.sourceUri()).endsWith("?self_mask=" + path));
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && !window.currentResult()->selfMaskRight.empty(), 10000);
+        QCOMPARE(window.currentResult()->index, std::int64_t{1});
+        const cv::Mat expected = calib::rasterise(saved->right, {320, 240});
+        QCOMPARE(cv::countNonZero(window.currentResult()->selfMaskRight != expected), 0);
+        QVERIFY(cv::countNonZero(expected) > 280 * 30);
+        // The drawing goes on from the saved mask.
+        QCOMPARE(editor->closedPolygons(calib::CameraView::Right).size(), std::size_t{1});
+        QVERIFY(window.messageLog()->entries().join("\n").contains("in force, disparities that see the vehicle are dropped"));
     }
 
     void openedSourcesBecomeRecentAndAMissingCameraIsAnError() {

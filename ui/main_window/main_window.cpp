@@ -29,6 +29,7 @@
 #include <QToolBar>
 #include <cmath>
 
+#include "calib/self_mask_editor.hpp"
 #include "capture/source_uri.hpp"
 #include "config/config_io.hpp"
 #include "deploy/bundle.hpp"
@@ -247,6 +248,34 @@ void MainWindow::buildViews() {
         messages->setWindowTitle(n > 0 ? QString("Messages (%1)").arg(n) : QString("Messages"));
     });
     obstacles->raise();
+    m_maskEditor = new SelfMaskEditor(this);
+    m_maskDock = dock(m_maskEditor, "Self mask", "panel.selfmask", true);
+    addDockWidget(Qt::RightDockWidgetArea, m_maskDock);
+    tabifyDockWidget(params, m_maskDock);
+    m_maskDock->hide();  // Edit > Draw self mask shows it; clicks on the views draw only while it is shown
+    params->raise();
+    connect(m_maskEditor, &SelfMaskEditor::changed, this, [this] { drawViews(); });
+    connect(m_maskEditor, &SelfMaskEditor::saved, this, [this](const QString& path) { applySelfMaskFile(path); });
+    connect(m_maskDock, &QDockWidget::visibilityChanged, this, [this] { drawViews(); });
+    for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}}) {
+        connect(v, &ImageView::pressed, this, [this, view = view](QPointF p, Qt::MouseButton button) {
+            if (drawingSelfMask() && button == Qt::LeftButton) m_maskEditor->addPoint(view, p);
+        });
+        // A double click ends the polygon at its point: the press before it (from a real mouse) added that point
+        // already, else it is added now.
+        connect(v, &ImageView::doubleClicked, this, [this, view = view](QPointF p) {
+            if (!drawingSelfMask()) return;
+            const QPolygonF& open = m_maskEditor->openPolygon(view);
+            if (open.isEmpty() || QLineF(open.back(), p).length() > 0.5) m_maskEditor->addPoint(view, p);
+            m_maskEditor->closePolygon(view);
+        });
+        connect(v, &ImageView::keyPressed, this, [this, view = view](int key) {
+            if (!drawingSelfMask()) return;
+            if (key == Qt::Key_Return || key == Qt::Key_Enter) m_maskEditor->closePolygon(view);
+            else if (key == Qt::Key_Backspace) m_maskEditor->undo(view);
+            else if (key == Qt::Key_Escape) m_maskEditor->dropOpenPolygon(view);
+        });
+    }
     setCentralWidget(nullptr);
     connect(m_panel, &ParameterPanel::changeRequested, this, &MainWindow::onPanelChange);
     keepTabTitlesWhole();
@@ -333,6 +362,9 @@ void MainWindow::buildActions() {
     redo->setShortcut(QKeySequence::Redo);
     edit->addAction(undo);
     edit->addAction(redo);
+    edit->addSeparator();
+    edit->addAction("Draw &self mask...", this, [this] { startDrawingSelfMask(); })
+        ->setToolTip("Draw the vehicle's own parts on the left and right views and save them as a mask file");
     edit->addSeparator();
     edit->addAction("&Changes since loaded config...", this, [this] {
         const QStringList changes = changesSinceLoaded();
@@ -631,6 +663,39 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
     return true;
 }
 
+bool MainWindow::drawingSelfMask() const { return m_maskDock && m_maskDock->isVisible() && m_maskEditor->hasSource(); }
+
+bool MainWindow::startDrawingSelfMask() {
+    const pipeline::Runner* runner = m_engine.runner();
+    if (!runner) {
+        showError("Draw self mask: open a source first");
+        return false;
+    }
+    if (Status s = m_maskEditor->setSource(runner->calibration(), m_engine.config().rectify); !s) {
+        showError("Draw self mask: " + QString::fromStdString(s.message()));
+        return false;
+    }
+    m_maskDock->show();
+    m_maskDock->raise();
+    raiseView("left");
+    raiseView("right");
+    statusBar()->showMessage("Self mask: click on the left or right view to add points, double-click to close a polygon", 8000);
+    drawViews();
+    return true;
+}
+
+bool MainWindow::applySelfMaskFile(const QString& path) {
+    const std::string uri = capture::withOption(m_engine.sourceUri(), "self_mask", path.toStdString());
+    const qint64 frame = m_current ? m_current->index : -1;
+    const bool paused = !m_playAction->isChecked();
+    if (!openSource(QString::fromStdString(uri))) return false;
+    if (paused && frame >= 0 && frame < seekableFrameCount()) m_engine.seek(frame);  // keep reviewing the same frame
+    // The drawing goes on from what was saved, as the new source reads it.
+    if (m_engine.runner()) (void)m_maskEditor->setSource(m_engine.runner()->calibration(), m_engine.config().rectify);
+    statusBar()->showMessage("self mask saved to " + path + " and in force", 8000);
+    return true;
+}
+
 bool MainWindow::raiseView(const QString& name) {
     for (QDockWidget* d : findChildren<QDockWidget*>())
         if (d->objectName() == name || d->objectName() == "view." + name) {
@@ -800,6 +865,10 @@ void MainWindow::drawViews() {
     if (m_leftView->isVisible())
         m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(withSelfMask(toQImage(r.rectifiedLeft), selfMaskLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
     if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(withSelfMask(toQImage(r.rectifiedRight), selfMaskRight), epipolar));
+    if (drawingSelfMask()) {
+        for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}})
+            if (v->isVisible()) v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
+    }
     if (m_disparityView->isVisible()) {
         m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));
         m_disparityView->setLegend(disparityLegend(r, std::clamp(m_disparityView->width(), 160, 640)));

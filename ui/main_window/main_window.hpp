@@ -3,6 +3,7 @@
 /// (left with spheres and sensor cones, right, disparity, threshold, obstacle components, classes,
 /// V-disparity, top-down regions and sectors, performance), the registry-generated parameter panel with
 /// undo/redo, playback controls and pixel read-outs. It never processes images itself.
+#include <QDockWidget>
 #include <QLabel>
 #include <QMainWindow>
 #include <QMenu>
@@ -29,6 +30,7 @@ class Timeline;
 class TunePanel;
 class CompareView;
 class MessageLog;
+class SelfMaskEditor;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -83,6 +85,12 @@ public:
     ImageView* thresholdView() const { return m_thresholdView; }
     QAction* epipolarAction() const { return m_epipolarAction; }
     QAction* selfMaskAction() const { return m_selfMaskAction; }
+    /// Edit > Draw self mask: shows the Self mask panel, starting from the source's mask; clicks on the left and
+    /// right views then draw. False (and the reason shown) without a source.
+    bool startDrawingSelfMask();
+    SelfMaskEditor* selfMaskEditor() const { return m_maskEditor; }
+    /// Reopens the source with ?self_mask=path, on the frame shown when paused (the editor's Save and apply).
+    bool applySelfMaskFile(const QString& path);
     ParameterPanel* parameterPanel() const { return m_panel; }
     TunePanel* tunePanel() const { return m_tune; }
     CompareView* compareView() const { return m_compare; }
@@ -167,6 +175,9 @@ private:
     bool m_layoutRestored = false;  ///< a saved layout was restored: the first show keeps its dock sizes
     bool m_docksSized = false;
     MessageLog* m_messages = nullptr;
+    SelfMaskEditor* m_maskEditor = nullptr;
+    QDockWidget* m_maskDock = nullptr;
+    bool drawingSelfMask() const;
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;

@@ -1,7 +1,9 @@
 #include "views2d/image_view.hpp"
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <cmath>
 
 namespace parallax::ui {
 
@@ -54,5 +56,36 @@ void ImageView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void ImageView::leaveEvent(QEvent*) { Q_EMIT hovered({-1, -1}); }
+
+std::optional<QPointF> ImageView::imagePointAt(QPoint widgetPos) const {
+    const QRect r = imageRect();
+    if (r.isEmpty() || !r.contains(widgetPos)) return std::nullopt;
+    // Widget pixel centres onto image coordinates whose pixel centres are whole numbers.
+    return QPointF((widgetPos.x() - r.x() + 0.5) * m_image.width() / r.width() - 0.5,
+                   (widgetPos.y() - r.y() + 0.5) * m_image.height() / r.height() - 0.5);
+}
+
+QPoint ImageView::widgetPointOf(QPointF p) const {
+    const QRect r = imageRect();
+    if (r.isEmpty()) return {};
+    return QPoint(r.x() + static_cast<int>(std::floor((p.x() + 0.5) * r.width() / m_image.width())),
+                  r.y() + static_cast<int>(std::floor((p.y() + 0.5) * r.height() / m_image.height())));
+}
+
+void ImageView::mousePressEvent(QMouseEvent* e) {
+    if (const auto p = imagePointAt(e->pos())) Q_EMIT pressed(*p, e->button());
+    QWidget::mousePressEvent(e);
+}
+
+void ImageView::mouseDoubleClickEvent(QMouseEvent* e) {
+    // Not passed on: QWidget's default treats a double click as one more press.
+    if (const auto p = imagePointAt(e->pos()); p && e->button() == Qt::LeftButton) Q_EMIT doubleClicked(*p);
+    e->accept();
+}
+
+void ImageView::keyPressEvent(QKeyEvent* e) {
+    Q_EMIT keyPressed(e->key());
+    QWidget::keyPressEvent(e);
+}
 
 }  // namespace parallax::ui

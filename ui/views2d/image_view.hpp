@@ -3,6 +3,7 @@
 /// image pixel under the mouse so the window can show disparity and depth there.
 #include <QImage>
 #include <QWidget>
+#include <optional>
 
 namespace parallax::ui {
 
@@ -16,13 +17,25 @@ public:
     void setLegend(const QImage& legend);
     const QImage& legend() const { return m_legend; }
     QSize sizeHint() const override { return {480, 360}; }
+    /// The image point under a widget position (pixel centres at whole numbers); nullopt outside the image.
+    std::optional<QPointF> imagePointAt(QPoint widgetPos) const;
+    /// The widget position showing an image point (what a test clicks).
+    QPoint widgetPointOf(QPointF imagePoint) const;
 
 Q_SIGNALS:
     void hovered(QPoint imagePixel);  ///< (-1, -1) when the mouse leaves the image
+    /// A press or a double click on the image (not on the border around it).
+    void pressed(QPointF imagePoint, Qt::MouseButton button);
+    void doubleClicked(QPointF imagePoint);
+    /// A key pressed while the view has the focus (a click gives it the focus).
+    void keyPressed(int key);
 
 protected:
     void paintEvent(QPaintEvent*) override;
     void mouseMoveEvent(QMouseEvent* e) override;
+    void mousePressEvent(QMouseEvent* e) override;
+    void mouseDoubleClickEvent(QMouseEvent* e) override;
+    void keyPressEvent(QKeyEvent* e) override;
     void leaveEvent(QEvent*) override;
 
 private:

@@ -272,6 +272,28 @@ QImage withSelfMask(QImage image, const cv::Mat& mask) {
     return image;
 }
 
+QImage withDrawnPolygons(QImage image, const std::vector<QPolygonF>& closed, const QPolygonF& open) {
+    if (image.isNull() || (closed.empty() && open.isEmpty())) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    // Pixel centres are whole numbers in the drawing, half-pixel offsets in the painter's coordinates.
+    const QPointF centre(0.5, 0.5);
+    const double dot = std::max(1.5, image.width() / 320.0);
+    for (const QPolygonF& polygon : closed) {
+        p.setPen(QPen(QColor(255, 150, 0), 1));
+        p.setBrush(QColor(255, 150, 0, 70));
+        p.drawPolygon(polygon.translated(centre));
+    }
+    p.setBrush(Qt::NoBrush);
+    p.setPen(QPen(QColor(255, 230, 0), 1, Qt::DashLine));
+    if (open.size() > 1) p.drawPolyline(open.translated(centre));
+    p.setPen(Qt::NoPen);
+    p.setBrush(QColor(255, 230, 0));
+    for (const QPointF& q : open) p.drawEllipse(q + centre, dot, dot);
+    return image;
+}
+
 QImage withEpipolarLines(QImage image, int spacing) {
     if (image.isNull() || spacing <= 0) return image;
     image = image.convertToFormat(QImage::Format_RGB32);

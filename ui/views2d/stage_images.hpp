@@ -1,6 +1,8 @@
 #pragma once
 /// QImages of the pipeline's stages for the image views (drawing only; the data come from the FrameResult).
 #include <QImage>
+#include <QPolygonF>
+#include <vector>
 
 #include "config/pipeline_config.hpp"
 #include "pipeline/frame_result.hpp"
@@ -32,6 +34,9 @@ QImage withEpipolarLines(QImage image, int spacing);
 /// The vehicle's own parts (a rectified self mask, non-zero = the vehicle) hatched in blue; the image as it was when the
 /// mask is empty.
 QImage withSelfMask(QImage image, const cv::Mat& mask);
+/// A self mask being drawn (image px): closed polygons filled orange and outlined, the open one as a line through its
+/// points, each point a dot.
+QImage withDrawnPolygons(QImage image, const std::vector<QPolygonF>& closed, const QPolygonF& open);
 /// Range-sensor cones (as circles of their half-angle) over the left view.
 QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
 

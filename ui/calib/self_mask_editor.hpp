@@ -1,0 +1,69 @@
+#pragma once
+/// SelfMaskEditor: draws the vehicle's own parts (calib::SelfMask) on the left and right rectified views, and saves
+/// them as a mask file in raw image px, which the window then applies by reopening the source with ?self_mask=FILE.
+/// A click on a view adds a point to that view's open polygon; a double click, Enter or "Close polygon" closes it;
+/// Backspace or "Undo" takes back the last point (or, with no open polygon, the view's last polygon); Esc drops the
+/// open polygon. Points are kept in rectified px, as drawn, and only mapped to raw px when saved: each edge is cut
+/// into pieces of at most kEdgeStepPx first, so that the saved polygon follows the edge seen, bent by the lens.
+#include <QWidget>
+#include <array>
+#include <vector>
+
+#include "calib/calibration.hpp"
+#include "calib/rectifier.hpp"
+
+class QLabel;
+class QPushButton;
+
+namespace parallax::ui {
+
+class SelfMaskEditor : public QWidget {
+    Q_OBJECT
+public:
+    explicit SelfMaskEditor(QWidget* parent = nullptr);
+
+    /// Starts over from a source's calibration: its mask (raw px) becomes the drawing; its rectification maps points.
+    Status setSource(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify);
+    bool hasSource() const { return m_rectifier.configured(); }
+
+    void addPoint(calib::CameraView view, QPointF rectifiedPixel);
+    /// Closes the view's open polygon (at least 3 points; fewer are kept open and the reason shown).
+    bool closePolygon(calib::CameraView view);
+    void undo(calib::CameraView view);
+    void dropOpenPolygon(calib::CameraView view);
+    void clear(calib::CameraView view);
+    /// The view last drawn on: the keyboard's Enter, Backspace and Esc act on it.
+    calib::CameraView activeView() const { return m_active; }
+
+    /// In rectified px, for drawing over the views.
+    const std::vector<QPolygonF>& closedPolygons(calib::CameraView view) const { return m_closed[index(view)]; }
+    const QPolygonF& openPolygon(calib::CameraView view) const { return m_open[index(view)]; }
+    /// The closed polygons in raw px, as saved (open ones are not part of it).
+    calib::SelfMask mask() const;
+    /// Writes mask() (atomically, with the image size it was drawn for); on failure nothing is written.
+    Status save(const QString& path) const;
+
+    static constexpr double kEdgeStepPx = 8.0;
+
+Q_SIGNALS:
+    void changed();  ///< the drawing changed: redraw the views
+    /// "Save and apply" chose a file and wrote it: the window reopens the source with it.
+    void saved(QString path);
+
+private:
+    static int index(calib::CameraView view) { return view == calib::CameraView::Left ? 0 : 1; }
+    void chooseFileAndSave();
+    void updateSummary();
+
+    calib::Rectifier m_rectifier;
+    cv::Size m_imageSize;
+    std::string m_origin;  ///< the mask file the drawing started from, if any
+    std::array<std::vector<QPolygonF>, 2> m_closed;
+    std::array<QPolygonF, 2> m_open;
+    calib::CameraView m_active = calib::CameraView::Right;
+    QLabel* m_summary = nullptr;
+    QLabel* m_note = nullptr;
+    QPushButton* m_save = nullptr;
+};
+
+}  // namespace parallax::ui
