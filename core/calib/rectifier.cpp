@@ -75,7 +75,9 @@ cv::Point2f Rectifier::rectifiedPixelOf(CameraView view, cv::Point2f raw) const 
     if (m_passThrough || !configured()) return raw;
     const bool left = view == CameraView::Left;
     std::vector<cv::Point2f> in{raw}, out;
-    cv::undistortPoints(in, out, left ? m_K1 : m_K2, left ? m_D1 : m_D2, left ? m_R1 : m_R2, left ? m_P1 : m_P2);
+    // Iterated to convergence: OpenCV's default of 5 iterations is off by tenths of a pixel near a wide lens's corners.
+    cv::undistortPoints(in, out, left ? m_K1 : m_K2, left ? m_D1 : m_D2, left ? m_R1 : m_R2, left ? m_P1 : m_P2,
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-9));
     return out[0];
 }
 

@@ -796,6 +796,56 @@ private Q_SLOTS:
         QVERIFY(window.messageLog()->entries().join("\n").contains("in force, disparities that see the vehicle are dropped"));
     }
 
+    void aSelfMaskDrawnOnADistortedCameraCoversWhatWasDrawn() {
+        // EuRoC's cam1 (../shared/data; skipped when absent): radial distortion bends a straight rectified edge in the
+        // raw image, so the saved raw polygon must follow it. Drawn on the rectified right view, saved, applied: the
+        // rectified mask the pipeline drops must be the polygon drawn.
+        const std::string mav = std::string(PARALLAX_SHARED_DATA) + "/euroc_mav/V1_01_easy_frames065-094/mav0";
+        if (!std::filesystem::exists(mav + "/cam1/sensor.yaml")) QSKIP("shared data euroc_mav not found beside the checkout (../shared/data)");
+        const std::string uri = "seq:" + mav + "/cam0/data/*.png," + mav + "/cam1/data/*.png";
+        ui::EngineBridge engine;
+        ui::MainWindow window(engine);
+        QVERIFY(window.openSource(QString::fromStdString(uri), QString::fromStdString(mav + "/cam0/sensor.yaml," + mav + "/cam1/sensor.yaml")));
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.showFramePaused(3);
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && window.currentResult()->index == 3, 30000);
+        QVERIFY(window.startDrawingSelfMask());
+        ui::SelfMaskEditor* editor = window.selfMaskEditor();
+        // A wide band along the bottom, where cam1 sees the airframe: its long edges bend most in the raw image.
+        const QPointF drawn[] = {{20, 380}, {730, 330}, {730, 470}, {20, 470}};
+        for (const QPointF& p : drawn) editor->addPoint(calib::CameraView::Right, p);
+        QVERIFY(editor->closePolygon(calib::CameraView::Right));
+        QTest::qWait(200);
+        QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/self_mask_drawing.png"));
+        // Another crop moves the views; the drawing moves with them and stays on the same raw pixels.
+        const cv::Mat rawBefore = calib::rasterise(editor->mask().right, {752, 480});
+        const QPolygonF before = editor->closedPolygons(calib::CameraView::Right)[0];
+        config::PipelineConfig wider = engine.config();
+        wider.rectify.alpha = 0.6;
+        QVERIFY(window.applyChange(wider, "rectify.alpha"));
+        QTRY_VERIFY_WITH_TIMEOUT(editor->closedPolygons(calib::CameraView::Right)[0] != before, 10000);
+        const cv::Mat rawAfter = calib::rasterise(editor->mask().right, {752, 480});
+        QVERIFY2(cv::countNonZero(rawBefore != rawAfter) < 0.01 * cv::countNonZero(rawBefore),
+                 qPrintable(QString("%1 raw pixels differ").arg(cv::countNonZero(rawBefore != rawAfter))));
+        config::PipelineConfig cropped = wider;
+        cropped.rectify.alpha = 0.0;
+        QVERIFY(window.applyChange(cropped, "rectify.alpha"));
+        QTRY_VERIFY_WITH_TIMEOUT(QLineF(editor->closedPolygons(calib::CameraView::Right)[0][0], before[0]).length() < 0.05, 10000);
+        const QString path = QString(PARALLAX_UI_TEST_TMP) + "/euroc-drawn-mask.yaml";
+        QVERIFY(editor->save(path).isOk());
+        QVERIFY(window.applySelfMaskFile(path));
+        QTRY_VERIFY_WITH_TIMEOUT(window.currentResult() && !window.currentResult()->selfMaskRight.empty(), 30000);
+        std::vector<calib::Polygon> rectified{{}};
+        for (const QPointF& p : drawn) rectified[0].emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+        const cv::Mat want = calib::rasterise(rectified, {752, 480});
+        const cv::Mat got = window.currentResult()->selfMaskRight;
+        const double overlap = cv::countNonZero(want & got), joined = cv::countNonZero(want | got);
+        QVERIFY2(overlap / joined > 0.98, qPrintable(QString("IoU %1").arg(overlap / joined)));
+        QTest::qWait(200);
+        QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + "/self_mask_applied.png"));
+    }
+
     void openedSourcesBecomeRecentAndAMissingCameraIsAnError() {
         ui::EngineBridge engine;
         ui::MainWindow window(engine);

@@ -2,7 +2,7 @@
 
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QHBoxLayout>
+#include <QGridLayout>
 #include <QLabel>
 #include <QPushButton>
 #include <QVBoxLayout>
@@ -29,19 +29,18 @@ SelfMaskEditor::SelfMaskEditor(QWidget* parent) : QWidget(parent) {
     m_note->setObjectName("note");
     m_note->setWordWrap(true);
     layout->addWidget(m_note);
-    auto* row = new QHBoxLayout;
-    auto button = [&](const QString& text, const QString& tip, auto&& onClick) {
+    auto* grid = new QGridLayout;
+    auto button = [&](const QString& text, const QString& tip, int row, int column, auto&& onClick) {
         auto* b = new QPushButton(text, this);
         b->setToolTip(tip);
         connect(b, &QPushButton::clicked, this, onClick);
-        row->addWidget(b);
-        return b;
+        grid->addWidget(b, row, column);
     };
-    button("Close polygon", "Close the open polygon of the view last drawn on (Enter)", [this] { closePolygon(m_active); });
-    button("Undo", "Take back the last point, or the last polygon (Backspace)", [this] { undo(m_active); });
-    button("Clear left", "Remove every polygon of the left view", [this] { clear(CameraView::Left); });
-    button("Clear right", "Remove every polygon of the right view", [this] { clear(CameraView::Right); });
-    layout->addLayout(row);
+    button("Close polygon", "Close the open polygon of the view last drawn on (Enter)", 0, 0, [this] { closePolygon(m_active); });
+    button("Undo", "Take back the last point, or the last polygon (Backspace)", 0, 1, [this] { undo(m_active); });
+    button("Clear left", "Remove every polygon of the left view", 1, 0, [this] { clear(CameraView::Left); });
+    button("Clear right", "Remove every polygon of the right view", 1, 1, [this] { clear(CameraView::Right); });
+    layout->addLayout(grid);
     m_save = new QPushButton("Save and apply...", this);
     m_save->setToolTip("Write the polygons to a mask file (raw image px) and reopen the source with it (?self_mask=FILE)");
     connect(m_save, &QPushButton::clicked, this, &SelfMaskEditor::chooseFileAndSave);
@@ -54,6 +53,7 @@ Status SelfMaskEditor::setSource(const calib::StereoCalibration& calibration, co
     calib::Rectifier r;
     if (Status s = r.configure(calibration, rectify); !s) return s;
     m_rectifier = std::move(r);
+    m_rectify = rectify;
     m_imageSize = calibration.imageSize;
     m_origin = calibration.selfMask.origin;
     for (CameraView view : calib::kCameraViews) {
@@ -69,6 +69,28 @@ Status SelfMaskEditor::setSource(const calib::StereoCalibration& calibration, co
         }
     }
     m_note->clear();
+    updateSummary();
+    Q_EMIT changed();
+    return Status::ok();
+}
+
+Status SelfMaskEditor::setRectification(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify) {
+    if (!hasSource() || (rectify.enabled == m_rectify.enabled && rectify.alpha == m_rectify.alpha)) return Status::ok();
+    calib::Rectifier next;
+    if (Status s = next.configure(calibration, rectify); !s) return s;
+    for (CameraView view : calib::kCameraViews) {
+        auto carry = [&](QPolygonF& polygon) {
+            for (QPointF& p : polygon) {
+                const cv::Point2f raw = m_rectifier.rawPixelOf(view, cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())));
+                const cv::Point2f q = next.rectifiedPixelOf(view, raw);
+                p = QPointF(q.x, q.y);
+            }
+        };
+        for (QPolygonF& polygon : m_closed[index(view)]) carry(polygon);
+        carry(m_open[index(view)]);
+    }
+    m_rectifier = std::move(next);
+    m_rectify = rectify;
     updateSummary();
     Q_EMIT changed();
     return Status::ok();
@@ -100,6 +122,16 @@ bool SelfMaskEditor::closePolygon(CameraView view) {
     updateSummary();
     Q_EMIT changed();
     return true;
+}
+
+bool SelfMaskEditor::handleKey(CameraView view, int key) {
+    switch (key) {
+        case Qt::Key_Return:
+        case Qt::Key_Enter: closePolygon(view); return true;
+        case Qt::Key_Backspace: undo(view); return true;
+        case Qt::Key_Escape: dropOpenPolygon(view); return true;
+        default: return false;
+    }
 }
 
 void SelfMaskEditor::undo(CameraView view) {

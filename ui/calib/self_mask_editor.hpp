@@ -25,6 +25,9 @@ public:
     /// Starts over from a source's calibration: its mask (raw px) becomes the drawing; its rectification maps points.
     Status setSource(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify);
     bool hasSource() const { return m_rectifier.configured(); }
+    /// Another crop or rectification of the same cameras (rectify.*): the drawing is carried over through raw px, so
+    /// it stays on the parts it was drawn on. Nothing changes when the settings are the ones in use.
+    Status setRectification(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify);
 
     void addPoint(calib::CameraView view, QPointF rectifiedPixel);
     /// Closes the view's open polygon (at least 3 points; fewer are kept open and the reason shown).
@@ -32,8 +35,18 @@ public:
     void undo(calib::CameraView view);
     void dropOpenPolygon(calib::CameraView view);
     void clear(calib::CameraView view);
-    /// The view last drawn on: the keyboard's Enter, Backspace and Esc act on it.
-    calib::CameraView activeView() const { return m_active; }
+    /// The keys of a view with the focus while drawing (Help > Keyboard shortcuts lists them).
+    struct DrawingKey {
+        int key;
+        const char* name;
+        const char* does;
+    };
+    static constexpr DrawingKey kDrawingKeys[] = {{Qt::Key_Return, "Enter", "close the open polygon"},
+                                                  {Qt::Key_Enter, "Enter (keypad)", "close the open polygon"},
+                                                  {Qt::Key_Backspace, "Backspace", "take back the last point, or the last polygon"},
+                                                  {Qt::Key_Escape, "Esc", "drop the open polygon"}};
+    /// A key pressed on a view: false when it is none of kDrawingKeys.
+    bool handleKey(calib::CameraView view, int key);
 
     /// In rectified px, for drawing over the views.
     const std::vector<QPolygonF>& closedPolygons(calib::CameraView view) const { return m_closed[index(view)]; }
@@ -56,6 +69,7 @@ private:
     void updateSummary();
 
     calib::Rectifier m_rectifier;
+    calib::RectifyParams m_rectify;
     cv::Size m_imageSize;
     std::string m_origin;  ///< the mask file the drawing started from, if any
     std::array<std::vector<QPolygonF>, 2> m_closed;

@@ -270,10 +270,7 @@ void MainWindow::buildViews() {
             m_maskEditor->closePolygon(view);
         });
         connect(v, &ImageView::keyPressed, this, [this, view = view](int key) {
-            if (!drawingSelfMask()) return;
-            if (key == Qt::Key_Return || key == Qt::Key_Enter) m_maskEditor->closePolygon(view);
-            else if (key == Qt::Key_Backspace) m_maskEditor->undo(view);
-            else if (key == Qt::Key_Escape) m_maskEditor->dropOpenPolygon(view);
+            if (drawingSelfMask()) m_maskEditor->handleKey(view, key);
         });
     }
     setCentralWidget(nullptr);
@@ -603,6 +600,8 @@ QStringList MainWindow::shortcutList() const {
         for (const QKeySequence& k : a->shortcuts()) keys << k.toString(QKeySequence::NativeText);
         rows << "<tr><td>" + keys.join(", ").toHtmlEscaped() + "</td><td>&nbsp;&nbsp;" + QString(a->text()).remove('&').toHtmlEscaped() + "</td></tr>";
     }
+    for (const auto& k : SelfMaskEditor::kDrawingKeys)
+        rows << "<tr><td>" + QString(k.name).toHtmlEscaped() + "</td><td>&nbsp;&nbsp;" + QString("Self mask (on a view, while drawing): %1").arg(k.does).toHtmlEscaped() + "</td></tr>";
     rows.sort();
     return rows;
 }
@@ -657,13 +656,18 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
                                                             ": in force, disparities that see the vehicle are dropped");
         for (const auto& w : c.warnings()) m_messages->add(MessageLog::Severity::Warning, QString::fromStdString(w) + " (export refuses it)");
     }
+    // A drawing in progress belongs to the cameras it was drawn on: the new source's own mask is drawn from now on
+    // (after Save and apply, the mask just saved).
+    if (m_maskDock->isVisible()) restartMaskDrawing();
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
     updateSourceControls();
     return true;
 }
 
-bool MainWindow::drawingSelfMask() const { return m_maskDock && m_maskDock->isVisible() && m_maskEditor->hasSource(); }
+bool MainWindow::drawingSelfMask() const {
+    return m_maskDock && m_maskDock->isVisible() && m_maskEditor->hasSource() && m_maskSourceUri == m_engine.sourceUri();
+}
 
 bool MainWindow::startDrawingSelfMask() {
     const pipeline::Runner* runner = m_engine.runner();
@@ -671,10 +675,8 @@ bool MainWindow::startDrawingSelfMask() {
         showError("Draw self mask: open a source first");
         return false;
     }
-    if (Status s = m_maskEditor->setSource(runner->calibration(), m_engine.config().rectify); !s) {
-        showError("Draw self mask: " + QString::fromStdString(s.message()));
-        return false;
-    }
+    // The same source goes on with the drawing (hiding the panel loses nothing); another starts from its own mask.
+    if (m_maskSourceUri != m_engine.sourceUri() && !restartMaskDrawing()) return false;
     m_maskDock->show();
     m_maskDock->raise();
     raiseView("left");
@@ -684,14 +686,23 @@ bool MainWindow::startDrawingSelfMask() {
     return true;
 }
 
+bool MainWindow::restartMaskDrawing() {
+    const pipeline::Runner* runner = m_engine.runner();
+    if (!runner) return false;
+    if (Status s = m_maskEditor->setSource(runner->calibration(), m_engine.config().rectify); !s) {
+        showError("Draw self mask: " + QString::fromStdString(s.message()));
+        return false;
+    }
+    m_maskSourceUri = m_engine.sourceUri();
+    return true;
+}
+
 bool MainWindow::applySelfMaskFile(const QString& path) {
     const std::string uri = capture::withOption(m_engine.sourceUri(), "self_mask", path.toStdString());
     const qint64 frame = m_current ? m_current->index : -1;
     const bool paused = !m_playAction->isChecked();
     if (!openSource(QString::fromStdString(uri))) return false;
     if (paused && frame >= 0 && frame < seekableFrameCount()) m_engine.seek(frame);  // keep reviewing the same frame
-    // The drawing goes on from what was saved, as the new source reads it.
-    if (m_engine.runner()) (void)m_maskEditor->setSource(m_engine.runner()->calibration(), m_engine.config().rectify);
     statusBar()->showMessage("self mask saved to " + path + " and in force", 8000);
     return true;
 }
@@ -866,6 +877,9 @@ void MainWindow::drawViews() {
         m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(withSelfMask(toQImage(r.rectifiedLeft), selfMaskLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
     if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(withSelfMask(toQImage(r.rectifiedRight), selfMaskRight), epipolar));
     if (drawingSelfMask()) {
+        // rectify.* changed since the drawing started: it moves with the views (through raw px).
+        if (const auto* runner = m_engine.runner())
+            if (Status s = m_maskEditor->setRectification(runner->calibration(), cfg.rectify); !s) showError(QString::fromStdString(s.message()));
         for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}})
             if (v->isVisible()) v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
     }

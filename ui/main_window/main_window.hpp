@@ -177,7 +177,9 @@ private:
     MessageLog* m_messages = nullptr;
     SelfMaskEditor* m_maskEditor = nullptr;
     QDockWidget* m_maskDock = nullptr;
+    std::string m_maskSourceUri;  ///< the source the drawing belongs to
     bool drawingSelfMask() const;
+    bool restartMaskDrawing();  ///< the drawing starts over from the current source's mask
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;

@@ -212,15 +212,15 @@ TEST(SelfMask, PointsMapBetweenTheRawAndTheRectifiedView) {
     ASSERT_TRUE(r.configure(rig, {}).isOk());
     for (CameraView view : kCameraViews) {
         const int v = view == CameraView::Left ? 0 : 1;
-        for (int y = 20; y < 470; y += 50)
-            for (int x = 20; x < 630; x += 50) {
+        for (int y = 1; y < 478; y += 36)  // to the corners, where the lens bends most
+            for (int x = 1; x < 638; x += 49) {
                 const cv::Point2f raw = r.rawPixelOf(view, cv::Point2f(static_cast<float>(x), static_cast<float>(y)));
                 EXPECT_FLOAT_EQ(raw.x, r.mapX(v).at<float>(y, x));  // at a pixel: the map itself
                 EXPECT_FLOAT_EQ(raw.y, r.mapY(v).at<float>(y, x));
                 const cv::Point2f between = r.rawPixelOf(view, {x + 0.5f, y + 0.5f});
                 const cv::Point2f back = r.rectifiedPixelOf(view, between);
-                EXPECT_NEAR(back.x, x + 0.5, 0.02) << x << "," << y;
-                EXPECT_NEAR(back.y, y + 0.5, 0.02) << x << "," << y;
+                EXPECT_NEAR(back.x, x + 0.5, 0.01) << x << "," << y;
+                EXPECT_NEAR(back.y, y + 0.5, 0.01) << x << "," << y;
             }
     }
 }
