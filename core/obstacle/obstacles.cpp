@@ -106,6 +106,10 @@ T quantileOf(std::vector<T>& values, double q) {  // reorders values; q in [0, 1
     return values[static_cast<std::size_t>(k)];
 }
 
+/// The share of a component's members (by distance from its axis) that its outline's reach is taken from: 1 % of
+/// stray outline pixels trimmed.
+constexpr double kOutlineQuantile = 0.99;
+
 struct Sphere {
     cv::Vec3d center;
     double radius = 0;
@@ -165,18 +169,30 @@ Sphere fitSphere(const std::vector<cv::Point>& px, const cv::Rect& bbox, const c
 
     Sphere s;
     s.center = ray * (nearSurface + halfNarrow);
-    std::vector<double> reach;
-    reach.reserve(trusted.size());
+    std::vector<double> lateral, along;
+    lateral.reserve(trusted.size());
+    along.reserve(trusted.size());
     for (const auto& point : trusted) {
         const cv::Vec3d v = point - s.center;
-        const double along = v.dot(ray);
-        const double lateral2 = std::max(0.0, v.dot(v) - along * along);
-        const double clamped = std::clamp(along, -halfNarrow, halfNarrow);
-        reach.push_back(std::sqrt(lateral2 + clamped * clamped));
+        along.push_back(v.dot(ray));
+        lateral.push_back(std::sqrt(std::max(0.0, v.dot(v) - along.back() * along.back())));
     }
+    // How far a member may lie in front of (or behind) the centre, from the silhouette's shape: a box's corners reach
+    // beyond its inscribed circle and lie on its front face, half its depth in front of the centre; a sphere's rim is
+    // its inscribed circle and lies on its equator, level with the centre. Reach r beyond the inscribed half-extent h
+    // allows sqrt(r^2 - h^2) (h for a square, more is held at h; 0 for a disc). The depth a matcher reads at the rim
+    // cannot tell them apart: SGM reads a curved low-texture surface flat, its rim as near as its middle.
     // Only window matchers leave stray outline pixels (silhouetteMarginPx > 0); exact disparity keeps every corner.
-    s.radius = quantileOf(reach, silhouetteMarginPx > 0 ? params.radiusQuantile : 1.0);
+    const bool stray = silhouetteMarginPx > 0;
+    std::vector<double> byReach = lateral;
+    const double outline = quantileOf(byReach, stray ? kOutlineQuantile : 1.0) + marginBackM;
+    const double depthLimit = std::min(halfNarrow, std::sqrt(std::max(0.0, outline * outline - halfNarrow * halfNarrow)));
+    std::vector<double> reach(trusted.size());
+    for (std::size_t i = 0; i < trusted.size(); ++i) reach[i] = std::hypot(lateral[i], std::clamp(along[i], -depthLimit, depthLimit));
+    s.radius = quantileOf(reach, stray ? params.radiusQuantile : 1.0);
     s.radius = std::max(0.0, s.radius + marginBackM);
+    // The sphere holds the near surface: its centre is no more than one radius behind it.
+    s.center = ray * (nearSurface + std::min(halfNarrow, s.radius));
     return s;
 }
 

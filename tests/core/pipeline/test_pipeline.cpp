@@ -249,8 +249,9 @@ void expectSphereTargets(const SphereErrors& e) {
 
 TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it measures
-    // against the image edges and ignores stray outline pixels (obstacle.radius_quantile): measured 2.2-10 m,
-    // radii -18..+20 %, centres within 2.9 % (docs/quality.md, "Harder synthetic scenes").
+    // against the image edges and ignores stray outline pixels (obstacle.radius_quantile), and counts the depth in front
+    // of the centre only as far as the silhouette's corners call for: measured 2.2-10 m, census radii -19..+9 %,
+    // centres within 2.7 %; sgm -16..+18 %, 2.5 % (docs/quality.md, "The sphere's depth term from its silhouette").
     expectSphereTargets(measureSpheresThroughTheMatcher(sim::CameraEffects{}));
 }
 
