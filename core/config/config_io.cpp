@@ -91,6 +91,7 @@ public:
     }
 
     LoadResult finish() {
+        inheritKeys(m_config, m_seen);
         if (m_issues.empty()) {
             for (const auto& msg : crossCheck(m_config)) issue(YAML::Mark::null_mark(), msg);
         }

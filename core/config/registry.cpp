@@ -142,16 +142,29 @@ std::vector<std::string> Registry::differences(const PipelineConfig& a, const Pi
     return d;
 }
 
+void inheritKeys(PipelineConfig& config, const std::vector<std::string>& givenKeys) {
+    const Registry& reg = Registry::instance();
+    auto given = [&](const char* key) { return std::find(givenKeys.begin(), givenKeys.end(), key) != givenKeys.end(); };
+    for (const InheritedKey& k : kInheritedKeys) {
+        if (!given(k.from) || given(k.key)) continue;
+        const Entry* from = reg.find(k.from);
+        const Entry* to = reg.find(k.key);
+        if (from && to) to->set(config, from->get(config));  // same type and range (the tests hold it)
+    }
+}
+
 Result<std::vector<std::string>> applyOverrides(PipelineConfig& config, const std::vector<std::string>& assignments) {
     PipelineConfig candidate = config;
-    std::vector<std::string> notes;
+    std::vector<std::string> notes, keys;
     std::string errors;
     for (const auto& a : assignments) {
         auto r = Registry::instance().setFromText(candidate, a);
         if (!r) errors += (errors.empty() ? "" : "\n") + ("--set " + a + ": " + r.error());
         else if (!r->empty()) notes.push_back(*r);
+        keys.push_back(text::trim(a.substr(0, a.find('='))));
     }
     if (!errors.empty()) return Status::error(errors);
+    inheritKeys(candidate, keys);
     config = candidate;
     return notes;
 }

@@ -52,6 +52,17 @@ private:
     std::vector<Entry> m_entries;
 };
 
+/// A key that a matcher got for itself after configs had been written with the shared one: a config file, or a set
+/// of --set assignments, that gives `from` but not `key` sets `key` to the same value, so that what it meant holds.
+struct InheritedKey {
+    const char* key;
+    const char* from;
+};
+/// sgm.lr_check from refine.lr_check (before 2026-12-24 the semi-global matcher took the local matchers' check).
+inline constexpr InheritedKey kInheritedKeys[] = {{"sgm.lr_check", "refine.lr_check"}};
+/// Applies kInheritedKeys to `config`, given the keys a file or a set of assignments gave.
+void inheritKeys(PipelineConfig& config, const std::vector<std::string>& givenKeys);
+
 /// Applies every "key=value" in order to a copy of `config`; all or nothing.
 /// Returns the coercion notes, or every error found.
 Result<std::vector<std::string>> applyOverrides(PipelineConfig& config, const std::vector<std::string>& assignments);

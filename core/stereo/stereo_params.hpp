@@ -115,8 +115,8 @@ struct RefineParams {
         v(&RefineParams::uniqueness, Spec<int>("refine.uniqueness").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Uniqueness").unit("%")
               .help("Reject a pixel when a disparity beyond +-1 of the best costs less than best * 100 / (100 - this); 0 = off.")
               .range(0, 99));
-        v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Left-right check").unit("px")
-              .help("Reject a pixel when left and right disparities differ by more than this; -1 = off.")
+        v(&RefineParams::lrCheck, Spec<int>("refine.lr_check").appliesWhen("stereo.algorithm", {"sad", "census"}).label("Left-right check").unit("px")
+              .help("Reject a pixel when left and right disparities differ by more than this; -1 = off (sgm: sgm.lr_check).")
               .range(-1, 16));
         v(&RefineParams::lrSubpixelNeighbour, Spec<bool>("refine.lr_subpixel_neighbour").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"})
               .label("Left-right at subpixel neighbour")
@@ -250,6 +250,11 @@ struct SgmParams {
     /// its derived ground recall 41 -> 57 %. EuRoC V1_01's floor specks it let through (mismatches under the airframe)
     /// are road since ground.road_below_m (docs/quality.md, "The left-right check's right view").
     bool lrFromWinners = true;
+    /// 2, where the local matchers keep 1: the integer winners of aggregated sums step by one more on slanted and
+    /// weak-texture surfaces. Against 1: tsukuba bad-2 7.9 -> 5.8 % (below StereoSGBM's 6.5), the real-camera clips'
+    /// missed sector readings 8.0 -> 4.0 %, the rendered room's real-camera blocked grids 43 -> 52 of 52, KITTI 000005's
+    /// derived ground recall 57 -> 73 % (docs/quality.md, "sgm's own left-right check").
+    int lrCheck = 2;
 
     template <class V>
     static void describe(V&& v) {
@@ -274,6 +279,11 @@ struct SgmParams {
                     "the subpixel parabola. On a smooth surface the sums rise by paths * P1 on both sides, which pulls every "
                     "disparity to a whole pixel (a sphere far away reads flat); 0 = the plain sums. Needs refine.subpixel.")
               .range(0, 100));
+        v(&SgmParams::lrCheck, Spec<int>("sgm.lr_check").appliesWhen("stereo.algorithm", {"sgm"}).label("SGM left-right check").unit("px")
+              .help("Reject a pixel when its winner and the right view's differ by more than this; -1 = off. The local matchers "
+                    "have refine.lr_check; a config or --set that gives only refine.lr_check sets this too (as before sgm had "
+                    "its own).")
+              .range(-1, 16));
         v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").appliesWhen("stereo.algorithm", {"sgm"})
               .label("Left-right from winners")
               .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "

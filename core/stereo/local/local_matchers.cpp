@@ -274,7 +274,7 @@ private:
         s.p2Adaptive = m_sgm.p2Adaptive;
         s.partialLeftBorder = job.partialLeftBorder;
         s.uniqueness = job.uniqueness;
-        s.lrMaxDiff = job.lrMaxDiff;
+        s.lrMaxDiff = m_sgm.lrCheck;  // its own: refine.lr_check is the local matchers'
         s.lrSubpixelNeighbour = job.lrSubpixelNeighbour;
         s.lrFromWinners = m_sgm.lrFromWinners;
         s.subpixel = job.subpixel;

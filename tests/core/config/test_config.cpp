@@ -210,6 +210,44 @@ TEST(ConfigFile, PartialFileTakesDefaultsForTheRest) {
     EXPECT_EQ(r.config->stereo.numDisparities, stereo::StereoParams{}.numDisparities);
 }
 
+TEST(ConfigFile, AKeyAMatcherGotForItselfKeepsWhatOldFilesAndSetsMeant) {
+    // sgm.lr_check split from refine.lr_check: a file or --set that gives only the shared key still sets sgm's.
+    for (const InheritedKey& k : kInheritedKeys) {
+        const Entry* key = Registry::instance().find(k.key);
+        const Entry* from = Registry::instance().find(k.from);
+        ASSERT_TRUE(key && from) << k.key << " / " << k.from;
+        EXPECT_EQ(key->info.type, from->info.type) << k.key;
+        EXPECT_EQ(key->info.min, from->info.min) << k.key;
+        EXPECT_EQ(key->info.max, from->info.max) << k.key;
+    }
+    EXPECT_EQ(PipelineConfig{}.sgm.lrCheck, 2);
+    EXPECT_EQ(PipelineConfig{}.refine.lrCheck, 1);
+    LoadResult r = loadConfigText("schema_version: 1\nstereo:\n  algorithm: sgm\nrefine:\n  lr_check: -1\n", "old.yaml");
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_EQ(r.config->sgm.lrCheck, -1);  // an old file that turned the check off keeps it off
+    r = loadConfigText("schema_version: 1\nstereo:\n  algorithm: sgm\nrefine:\n  lr_check: 0\nsgm:\n  lr_check: 3\n", "new.yaml");
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_EQ(r.config->sgm.lrCheck, 3);  // each its own when both are given
+    EXPECT_EQ(r.config->refine.lrCheck, 0);
+    r = loadConfigText("schema_version: 1\nstereo:\n  algorithm: sgm\n", "partial.yaml");
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_EQ(r.config->sgm.lrCheck, 2);  // neither: the default
+    // A saved config holds both and reads back the same.
+    PipelineConfig saved;
+    saved.refine.lrCheck = 4;
+    saved.sgm.lrCheck = 0;
+    r = loadConfigText(configToYaml(saved), "saved.yaml");
+    ASSERT_TRUE(r.config.has_value()) << r.report();
+    EXPECT_EQ(r.config->sgm.lrCheck, 0);
+    EXPECT_EQ(r.config->refine.lrCheck, 4);
+    PipelineConfig c;
+    ASSERT_TRUE(applyOverrides(c, {"stereo.algorithm=sgm", "refine.lr_check=-1"}).isOk());
+    EXPECT_EQ(c.sgm.lrCheck, -1);
+    ASSERT_TRUE(applyOverrides(c, {"sgm.lr_check=3", "refine.lr_check=0"}).isOk());
+    EXPECT_EQ(c.sgm.lrCheck, 3);
+    EXPECT_EQ(c.refine.lrCheck, 0);
+}
+
 TEST(ConfigFile, MissingFileIsAnIssueNotACrash) {
     const LoadResult r = loadConfigFile("/nonexistent/parallax.yaml");
     ASSERT_FALSE(r.config.has_value());

@@ -34,6 +34,7 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     p.p2Adaptive = s.p2Adaptive;
     p.subpixelP1Share = s.subpixelP1Share;
     p.lrFromWinners = s.lrFromWinners;
+    p.lrCheck = s.refine.lrCheck;  // sgm.lr_check: the reference reads the tolerance from its refinements
     const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, s.refine);
     stereo::DisparityMap out;
     const Status st = m->compute(l, r, out);
@@ -97,6 +98,7 @@ TEST(Sgm, MatchesReferenceForWindowsRangesBordersAndRefinements) {
         {5, -3, 13, 8, 10, 120, true, kAll, 0, true},  // right view from the winners
         {7, 2, 21, 4, 13, 150, true, kAllNeighbour, 75, true},
         {9, 2, 33, 5, 8, 90, false, {15, 0, true, 0, true}, 0, true},  // strict check, partial left border
+        {7, -3, 22, 5, 20, 175, true, {0, 2, true, 0, false}, 75, true},  // the defaults' check: winners within 2
     };
     for (const auto& s : cases)
         EXPECT_EQ(differences(runSgm(l, r, s), test::referenceSgm(l, r, s), "census " + std::to_string(s.censusWindow) + ", range " +
