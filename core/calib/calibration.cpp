@@ -463,4 +463,11 @@ Status saveCalibration(const StereoCalibration& c, const std::string& path) {
     return writeFileAtomically(path, text);
 }
 
+bool sameCameras(const StereoCalibration& a, const StereoCalibration& b) {
+    auto eq = [](const cv::Mat& x, const cv::Mat& y) { return x.size() == y.size() && (x.empty() || cv::norm(x, y, cv::NORM_INF) == 0); };
+    return a.imageSize == b.imageSize && eq(a.K1, b.K1) && eq(a.K2, b.K2) && eq(a.D1, b.D1) && eq(a.D2, b.D2) && eq(a.R, b.R) && eq(a.T, b.T);
+}
+
+bool sameCalibration(const StereoCalibration& a, const StereoCalibration& b) { return sameCameras(a, b) && a.selfMask == b.selfMask; }
+
 }  // namespace parallax::calib

@@ -33,6 +33,11 @@ struct StereoCalibration {
     std::vector<std::string> warnings() const;
 };
 
+/// The same cameras: image size, camera matrices, distortion and pose, exactly (not the self mask, not the origin).
+bool sameCameras(const StereoCalibration& a, const StereoCalibration& b);
+/// sameCameras and the same self mask: the rectifier built from one serves the other.
+bool sameCalibration(const StereoCalibration& a, const StereoCalibration& b);
+
 /// Physical sense of a calibration that has the right shapes and finite numbers. Errors are what no horizontal
 /// stereo camera has (the right camera on the left, a baseline of 1e30 m, a focal length of 1e-300 px, a
 /// principal point far outside the image, a rotation that is not one); warnings what few have.

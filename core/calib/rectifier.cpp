@@ -55,7 +55,7 @@ Status Rectifier::configure(const StereoCalibration& c, const RectifyParams& par
 }
 
 cv::Point2f Rectifier::rawPixelOf(CameraView view, cv::Point2f rectified) const {
-    if (m_passThrough || !configured()) return rectified;
+    if (m_passThrough || !configured() || m_size.width < 2 || m_size.height < 2) return rectified;
     const int v = view == CameraView::Left ? 0 : 1;
     const cv::Mat& mx = mapX(v);
     const cv::Mat& my = mapY(v);

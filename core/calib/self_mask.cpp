@@ -109,13 +109,12 @@ std::string formatSelfMask(const SelfMask& mask, const std::string& comment) {
     for (CameraView view : kCameraViews) {
         if (mask.of(view).empty()) continue;
         out += std::string(selfMaskKey(view)) + ":\n";
+        // To 1/100 px, in any locale: printf's %f writes "600,25" where the desk app's Qt set a German LC_NUMERIC, which
+        // would read back as two numbers.
+        auto coordinate = [](float v) { return text::formatDouble(std::round(static_cast<double>(v) * 100) / 100); };
         for (const Polygon& polygon : mask.of(view)) {
             std::string xy;
-            char buf[48];
-            for (const cv::Point2f& q : polygon) {
-                std::snprintf(buf, sizeof buf, "%s%.2f, %.2f", xy.empty() ? "" : ", ", q.x, q.y);
-                xy += buf;
-            }
+            for (const cv::Point2f& q : polygon) xy += (xy.empty() ? "" : ", ") + coordinate(q.x) + ", " + coordinate(q.y);
             out += "  - [" + xy + "]\n";
         }
     }

@@ -121,13 +121,14 @@ struct Sphere {
 //  Centre: on the ray that bisects the angles the trusted members span (exact for a sphere, whose silhouette
 //  is a cone about the centre's ray; for boxes within a few percent), one narrower half-extent behind the
 //  near surface (exact for a sphere, whose nearest point is D - R; boxes and poles are about as deep as their
-//  narrower side). The angles are each point's x/z and y/z, its pixel's ray whatever its depth: the rim's
+//  narrower side), and no more than the radius behind it (the sphere holds the near surface). The angles are each point's x/z and y/z, its pixel's ray whatever its depth: the rim's
 //  depth noise, multiplied by the rim's distance from the optical axis, moved a 3D bounding box's middle
 //  sideways (0.13 m at 2.6 m). The near surface is the 5th percentile of the trusted depths, so neither
 //  stray pixels nor the window-mixed outline (ground in front of a box's foot) pull the centre forward.
 //  Radius: the trusted member at the radius quantile of their distances from the centre (1 = the farthest).
 //  Along the viewing ray a member cannot lie farther from the centre than the assumed depth (matching noise
-//  scatters depth far more than position), so that component is clamped.
+//  scatters depth far more than position), and no farther than the silhouette's shape allows (below), so that
+//  component is clamped.
 //  Both the half-extent and the radius get back the part of the eroded margin that was object.
 Sphere fitSphere(const std::vector<cv::Point>& px, const cv::Rect& bbox, const cv::Mat& points, const cv::Mat& depth,
                  const cv::Mat& core, const DetectParams& params, int silhouetteMarginPx, double focalPx, const cv::Mat& guide) {

@@ -26,11 +26,6 @@ private:
     std::chrono::steady_clock::time_point m_last = std::chrono::steady_clock::now();
 };
 
-bool sameCalibration(const calib::StereoCalibration& a, const calib::StereoCalibration& b) {
-    auto eq = [](const cv::Mat& x, const cv::Mat& y) { return x.size() == y.size() && (x.empty() || cv::norm(x, y, cv::NORM_INF) == 0); };
-    return a.imageSize == b.imageSize && a.selfMask == b.selfMask && eq(a.K1, b.K1) && eq(a.K2, b.K2) && eq(a.D1, b.D1) && eq(a.D2, b.D2) && eq(a.R, b.R) && eq(a.T, b.T);
-}
-
 /// How far the matcher's window spreads a near object's disparity over its outline, in px.
 int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
     if (c.mode.enabled) return (fastMode ? c.mode.fastWindow : c.mode.slowWindow) / 2;
@@ -69,7 +64,7 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
     const std::shared_ptr<const Snapshot> old = snapshot();
     auto next = std::make_shared<Snapshot>();
     Rebuilt rebuilt;
-    rebuilt.rectifier = !old || !sameCalibration(calibration, old->calibration) || !sameSection(cfg.rectify, old->config.rectify);
+    rebuilt.rectifier = !old || !calib::sameCalibration(calibration, old->calibration) || !sameSection(cfg.rectify, old->config.rectify);
     if (rebuilt.rectifier) {
         if (Status s = next->rectifier.configure(calibration, cfg.rectify); !s) return s;
     } else {

@@ -281,12 +281,12 @@ struct SgmParams {
               .range(0, 100));
         v(&SgmParams::lrCheck, Spec<int>("sgm.lr_check").appliesWhen("stereo.algorithm", {"sgm"}).label("SGM left-right check").unit("px")
               .help("Reject a pixel when its winner and the right view's differ by more than this; -1 = off. The local matchers "
-                    "have refine.lr_check; a config or --set that gives only refine.lr_check sets this too (as before sgm had "
-                    "its own).")
+                    "have refine.lr_check; a config file, --set, or a tune or sweep space that gives only refine.lr_check sets "
+                    "this too (as before sgm had its own). The desk app's panel sets each on its own.")
               .range(-1, 16));
         v(&SgmParams::lrFromWinners, Spec<bool>("sgm.lr_from_winners").appliesWhen("stereo.algorithm", {"sgm"})
               .label("Left-right from winners")
-              .help("The left-right check (refine.lr_check) compares each pixel with the right view's disparity there. On: the "
+              .help("The left-right check (sgm.lr_check) compares each pixel with the right view's disparity there. On: the "
                     "right view takes the disparity of the left pixel with the lowest winning sum among those whose winner "
                     "lands on it, and a right pixel none lands on does not object (after StereoSGBM's rule). Off: each right pixel's "
                     "own best over every disparity (the local matchers' rule), which rejects more in weak texture."));

@@ -49,8 +49,12 @@ double Dimension::unitOf(const param::Value& v) const {
 
 Result<config::PipelineConfig> SearchSpace::apply(const config::PipelineConfig& base, const std::vector<param::Value>& values) const {
     config::PipelineConfig c = base;
-    for (std::size_t i = 0; i < dimensions.size(); ++i)
+    std::vector<std::string> keys;
+    for (std::size_t i = 0; i < dimensions.size(); ++i) {
         if (Status s = config::Registry::instance().set(c, dimensions[i].key(), values.at(i)); !s) return s;
+        keys.push_back(dimensions[i].key());
+    }
+    config::inheritKeys(c, keys);  // a space over refine.lr_check tunes sgm's check too, as it did before sgm had its own
     return c;
 }
 

@@ -748,7 +748,10 @@ private Q_SLOTS:
         const QPointF corners[] = {{10, 200}, {300, 200}, {300, 235}, {10, 235}};
         for (int i = 0; i < 3; ++i) QTest::mouseClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[i]));
         QCOMPARE(editor->openPolygon(calib::CameraView::Right).size(), 3);
-        QTest::mouseDClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[3]));  // its press adds the 4th point
+        // A real mouse: a press, then the double click a pixel away; the 4th point once, and the polygon closed.
+        QTest::mouseClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[3]));
+        QVERIFY(editor->unsaved());
+        QTest::mouseDClick(right, Qt::LeftButton, {}, right->widgetPointOf(corners[3]) + QPoint(1, 0));
         QCOMPARE(editor->closedPolygons(calib::CameraView::Right).size(), std::size_t{1});
         const QPolygonF drawn = editor->closedPolygons(calib::CameraView::Right)[0];
         QCOMPARE(drawn.size(), 4);
@@ -760,8 +763,13 @@ private Q_SLOTS:
         // Drawn over the view: inside the polygon the picture changes, above it not.
         QTRY_VERIFY_WITH_TIMEOUT(right->image().convertToFormat(QImage::Format_RGB32).pixel(150, 220) != before.pixel(150, 220), 5000);
         QCOMPARE(right->image().convertToFormat(QImage::Format_RGB32).pixel(150, 100), before.pixel(150, 100));
-        // Two points do not make a polygon: Enter keeps them open and says why; Esc drops them.
+        // Two points do not make a polygon: Enter keeps them open and says why; Esc drops them. A press just outside
+        // the picture lands on its edge (a mask reaches the border).
         ui::ImageView* left = window.leftView();
+        QTest::mouseClick(left, Qt::LeftButton, {}, left->widgetPointOf({0, 5}) - QPoint(5, 0));
+        QCOMPARE(editor->openPolygon(calib::CameraView::Left).size(), 1);
+        QVERIFY2(editor->openPolygon(calib::CameraView::Left)[0].x() < 1.0, qPrintable(QString::number(editor->openPolygon(calib::CameraView::Left)[0].x())));
+        QTest::keyClick(left, Qt::Key_Backspace);
         QTest::mouseClick(left, Qt::LeftButton, {}, left->widgetPointOf({5, 5}));
         QTest::mouseClick(left, Qt::LeftButton, {}, left->widgetPointOf({50, 5}));
         QTest::keyClick(left, Qt::Key_Return);
@@ -771,10 +779,19 @@ private Q_SLOTS:
         QCOMPARE(editor->openPolygon(calib::CameraView::Left).size(), 1);
         QTest::keyClick(left, Qt::Key_Escape);
         QVERIFY(editor->openPolygon(calib::CameraView::Left).isEmpty());
-        // A file that cannot be written is an error, and nothing is applied.
+        // A file that cannot be written is an error; an existing file that is not a mask (a calibration chosen by
+        // mistake) is not replaced.
         const QString unwritable = QString(PARALLAX_UI_TEST_TMP) + "/no-such-folder/mask.yaml";
         QVERIFY(!editor->save(unwritable).isOk());
         QVERIFY(!QFileInfo::exists(unwritable));
+        const QString calibration = QString(PARALLAX_UI_TEST_TMP) + "/a-calibration.yaml";
+        const std::string calibrationText = "%YAML:1.0\nfocal_px: 280\nbaseline_m: 0.12\n";
+        std::ofstream(calibration.toStdString()) << calibrationText;
+        const Status refused = editor->save(calibration);
+        QVERIFY(!refused.isOk());
+        QVERIFY2(refused.message().find("not a self mask file") != std::string::npos, refused.message().c_str());
+        std::ifstream kept(calibration.toStdString());
+        QCOMPARE(std::string(std::istreambuf_iterator<char>(kept), {}), calibrationText);
         // Saved in raw px with the size it was drawn for, and applied by reopening the source on the same frame.
         const QString path = QString(PARALLAX_UI_TEST_TMP) + "/drawn-mask.yaml";
         QFile::remove(path);
@@ -791,8 +808,10 @@ private Q_SLOTS:
         const cv::Mat expected = calib::rasterise(saved->right, {320, 240});
         QCOMPARE(cv::countNonZero(window.currentResult()->selfMaskRight != expected), 0);
         QVERIFY(cv::countNonZero(expected) > 280 * 30);
-        // The drawing goes on from the saved mask.
+        // The same cameras: the drawing goes on, saved; the next save suggests that file.
         QCOMPARE(editor->closedPolygons(calib::CameraView::Right).size(), std::size_t{1});
+        QVERIFY(!editor->unsaved());
+        QVERIFY(editor->drawsFor(engine.runner()->calibration()));
         QVERIFY(window.messageLog()->entries().join("\n").contains("in force, disparities that see the vehicle are dropped"));
     }
 

@@ -54,8 +54,10 @@ Status SelfMaskEditor::setSource(const calib::StereoCalibration& calibration, co
     if (Status s = r.configure(calibration, rectify); !s) return s;
     m_rectifier = std::move(r);
     m_rectify = rectify;
+    m_calibration = calibration;
     m_imageSize = calibration.imageSize;
     m_origin = calibration.selfMask.origin;
+    m_unsaved = false;
     for (CameraView view : calib::kCameraViews) {
         m_closed[index(view)].clear();
         m_open[index(view)].clear();
@@ -103,8 +105,7 @@ void SelfMaskEditor::addPoint(CameraView view, QPointF p) {
     p.setY(std::clamp(p.y(), 0.0, static_cast<double>(m_imageSize.height - 1)));
     m_open[index(view)] << p;
     m_note->clear();
-    updateSummary();
-    Q_EMIT changed();
+    edited();
 }
 
 bool SelfMaskEditor::closePolygon(CameraView view) {
@@ -119,8 +120,7 @@ bool SelfMaskEditor::closePolygon(CameraView view) {
     m_closed[index(view)].push_back(open);
     open.clear();
     m_note->clear();
-    updateSummary();
-    Q_EMIT changed();
+    edited();
     return true;
 }
 
@@ -134,29 +134,38 @@ bool SelfMaskEditor::handleKey(CameraView view, int key) {
     }
 }
 
+void SelfMaskEditor::edited() {
+    m_unsaved = true;
+    updateSummary();
+    Q_EMIT changed();
+}
+
+void SelfMaskEditor::markSaved(const QString& path) {
+    m_origin = path.toStdString();
+    m_unsaved = false;
+    updateSummary();
+}
+
 void SelfMaskEditor::undo(CameraView view) {
     m_active = view;
     QPolygonF& open = m_open[index(view)];
     if (!open.isEmpty()) open.removeLast();
     else if (!m_closed[index(view)].empty()) m_closed[index(view)].pop_back();
     else return;
-    updateSummary();
-    Q_EMIT changed();
+    edited();
 }
 
 void SelfMaskEditor::dropOpenPolygon(CameraView view) {
     m_active = view;
     if (m_open[index(view)].isEmpty()) return;
     m_open[index(view)].clear();
-    updateSummary();
-    Q_EMIT changed();
+    edited();
 }
 
 void SelfMaskEditor::clear(CameraView view) {
     m_closed[index(view)].clear();
     m_open[index(view)].clear();
-    updateSummary();
-    Q_EMIT changed();
+    edited();
 }
 
 calib::SelfMask SelfMaskEditor::mask() const {
@@ -182,6 +191,10 @@ calib::SelfMask SelfMaskEditor::mask() const {
 }
 
 Status SelfMaskEditor::save(const QString& path) const {
+    // The file dialog asks before replacing a file, but not what the file is: a calibration chosen by mistake would go.
+    if (QFileInfo::exists(path) && !calib::loadSelfMask(path.toStdString()))
+        return Status::error(path.toStdString() + ": not replaced: it exists and is not a self mask file (a calibration or a config?); "
+                                                  "choose another name");
     const calib::SelfMask m = mask();
     const std::string comment = "Self mask drawn in parallax on the rectified views, saved in raw image px (left = cam0, right = "
                                 "cam1).\nUse it with --self-mask FILE or ?self_mask=FILE.";
@@ -189,7 +202,8 @@ Status SelfMaskEditor::save(const QString& path) const {
 }
 
 void SelfMaskEditor::chooseFileAndSave() {
-    // The file the drawing started from, when it is a mask file of its own (never a calibration that holds the keys).
+    // The file the drawing started from or was saved to, when it is a mask file of its own (never a calibration that
+    // holds the keys).
     const bool ownFile = !m_origin.empty() && calib::loadSelfMask(m_origin).isOk();
     const QString suggested = ownFile ? QString::fromStdString(m_origin) : QString("self-mask.yaml");
     const QString path = QFileDialog::getSaveFileName(this, "Save self mask", suggested, "Self mask (*.yaml *.yml)");

@@ -25,6 +25,12 @@ public:
     /// Starts over from a source's calibration: its mask (raw px) becomes the drawing; its rectification maps points.
     Status setSource(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify);
     bool hasSource() const { return m_rectifier.configured(); }
+    /// The drawing belongs to these cameras (another clip of the same rig keeps it; other cameras start over).
+    bool drawsFor(const calib::StereoCalibration& calibration) const { return hasSource() && calib::sameCameras(calibration, m_calibration); }
+    /// Changed since it started or was last saved.
+    bool unsaved() const { return m_unsaved; }
+    /// The drawing was saved to `path` (the window applied it): Save suggests that file next time.
+    void markSaved(const QString& path);
     /// Another crop or rectification of the same cameras (rectify.*): the drawing is carried over through raw px, so
     /// it stays on the parts it was drawn on. Nothing changes when the settings are the ones in use.
     Status setRectification(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify);
@@ -53,7 +59,8 @@ public:
     const QPolygonF& openPolygon(calib::CameraView view) const { return m_open[index(view)]; }
     /// The closed polygons in raw px, as saved (open ones are not part of it).
     calib::SelfMask mask() const;
-    /// Writes mask() (atomically, with the image size it was drawn for); on failure nothing is written.
+    /// Writes mask() (atomically, with the image size it was drawn for); on failure nothing is written. An existing
+    /// file that is not a self mask (a calibration, a config) is refused, not replaced.
     Status save(const QString& path) const;
 
     static constexpr double kEdgeStepPx = 8.0;
@@ -67,11 +74,14 @@ private:
     static int index(calib::CameraView view) { return view == calib::CameraView::Left ? 0 : 1; }
     void chooseFileAndSave();
     void updateSummary();
+    void edited();  ///< after every change of the drawing
 
+    calib::StereoCalibration m_calibration;
     calib::Rectifier m_rectifier;
     calib::RectifyParams m_rectify;
     cv::Size m_imageSize;
-    std::string m_origin;  ///< the mask file the drawing started from, if any
+    std::string m_origin;  ///< the mask file the drawing started from or was saved to, if any
+    bool m_unsaved = false;
     std::array<std::vector<QPolygonF>, 2> m_closed;
     std::array<QPolygonF, 2> m_open;
     calib::CameraView m_active = calib::CameraView::Right;

@@ -263,10 +263,11 @@ void MainWindow::buildViews() {
         });
         // A double click ends the polygon at its point: the press before it (from a real mouse) added that point
         // already, else it is added now.
-        connect(v, &ImageView::doubleClicked, this, [this, view = view](QPointF p) {
+        connect(v, &ImageView::doubleClicked, this, [this, v = v, view = view](QPointF p) {
             if (!drawingSelfMask()) return;
+            // Within a few screen pixels of the last point is the same point (a hand moves a little between clicks).
             const QPolygonF& open = m_maskEditor->openPolygon(view);
-            if (open.isEmpty() || QLineF(open.back(), p).length() > 0.5) m_maskEditor->addPoint(view, p);
+            if (open.isEmpty() || QLineF(open.back(), p).length() > 4 * v->imagePixelsPerWidgetPixel()) m_maskEditor->addPoint(view, p);
             m_maskEditor->closePolygon(view);
         });
         connect(v, &ImageView::keyPressed, this, [this, view = view](int key) {
@@ -656,9 +657,14 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
                                                             ": in force, disparities that see the vehicle are dropped");
         for (const auto& w : c.warnings()) m_messages->add(MessageLog::Severity::Warning, QString::fromStdString(w) + " (export refuses it)");
     }
-    // A drawing in progress belongs to the cameras it was drawn on: the new source's own mask is drawn from now on
-    // (after Save and apply, the mask just saved).
-    if (m_maskDock->isVisible()) restartMaskDrawing();
+    // A drawing in progress belongs to the cameras it was drawn on: another clip of the same rig keeps it, other
+    // cameras start from their own mask (said when the drawing was not saved).
+    if (m_maskDock->isVisible() && m_engine.runner() && !m_maskEditor->drawsFor(m_engine.runner()->calibration())) {
+        if (m_maskEditor->unsaved())
+            m_messages->add(MessageLog::Severity::Warning, "the self mask drawn for the previous cameras was not saved; " + uri +
+                                                               " has other cameras, so the drawing starts over from its mask");
+        restartMaskDrawing();
+    }
     setWindowTitle("Parallax - " + uri + (nominal ? " (nominal calibration)" : ""));
     RecentSources::add(uri);
     updateSourceControls();
@@ -666,7 +672,8 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
 }
 
 bool MainWindow::drawingSelfMask() const {
-    return m_maskDock && m_maskDock->isVisible() && m_maskEditor->hasSource() && m_maskSourceUri == m_engine.sourceUri();
+    const pipeline::Runner* runner = m_engine.runner();
+    return m_maskDock && m_maskDock->isVisible() && runner && m_maskEditor->drawsFor(runner->calibration());
 }
 
 bool MainWindow::startDrawingSelfMask() {
@@ -675,8 +682,8 @@ bool MainWindow::startDrawingSelfMask() {
         showError("Draw self mask: open a source first");
         return false;
     }
-    // The same source goes on with the drawing (hiding the panel loses nothing); another starts from its own mask.
-    if (m_maskSourceUri != m_engine.sourceUri() && !restartMaskDrawing()) return false;
+    // The same cameras go on with the drawing (hiding the panel loses nothing); others start from their own mask.
+    if (!m_maskEditor->drawsFor(runner->calibration()) && !restartMaskDrawing()) return false;
     m_maskDock->show();
     m_maskDock->raise();
     raiseView("left");
@@ -693,7 +700,6 @@ bool MainWindow::restartMaskDrawing() {
         showError("Draw self mask: " + QString::fromStdString(s.message()));
         return false;
     }
-    m_maskSourceUri = m_engine.sourceUri();
     return true;
 }
 
@@ -703,6 +709,7 @@ bool MainWindow::applySelfMaskFile(const QString& path) {
     const bool paused = !m_playAction->isChecked();
     if (!openSource(QString::fromStdString(uri))) return false;
     if (paused && frame >= 0 && frame < seekableFrameCount()) m_engine.seek(frame);  // keep reviewing the same frame
+    m_maskEditor->markSaved(path);  // the same cameras: the drawing, an open polygon too, goes on
     statusBar()->showMessage("self mask saved to " + path + " and in force", 8000);
     return true;
 }
@@ -878,8 +885,12 @@ void MainWindow::drawViews() {
     if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(withSelfMask(toQImage(r.rectifiedRight), selfMaskRight), epipolar));
     if (drawingSelfMask()) {
         // rectify.* changed since the drawing started: it moves with the views (through raw px).
-        if (const auto* runner = m_engine.runner())
-            if (Status s = m_maskEditor->setRectification(runner->calibration(), cfg.rectify); !s) showError(QString::fromStdString(s.message()));
+        if (const auto* runner = m_engine.runner()) {
+            const Status s = m_maskEditor->setRectification(runner->calibration(), cfg.rectify);
+            const QString error = s ? QString() : QString::fromStdString(s.message());
+            if (!error.isEmpty() && error != m_lastMaskError) showError("Self mask: " + error);
+            m_lastMaskError = error;
+        }
         for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}})
             if (v->isVisible()) v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
     }

@@ -177,9 +177,9 @@ private:
     MessageLog* m_messages = nullptr;
     SelfMaskEditor* m_maskEditor = nullptr;
     QDockWidget* m_maskDock = nullptr;
-    std::string m_maskSourceUri;  ///< the source the drawing belongs to
+    QString m_lastMaskError;  ///< said once, not on every redraw
     bool drawingSelfMask() const;
-    bool restartMaskDrawing();  ///< the drawing starts over from the current source's mask
+    bool restartMaskDrawing();  ///< the drawing starts over from the current source's cameras and mask
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
     QLabel* m_statsLabel = nullptr;

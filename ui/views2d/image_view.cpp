@@ -3,6 +3,7 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <algorithm>
 #include <cmath>
 
 namespace parallax::ui {
@@ -57,9 +58,16 @@ void ImageView::mouseMoveEvent(QMouseEvent* e) {
 
 void ImageView::leaveEvent(QEvent*) { Q_EMIT hovered({-1, -1}); }
 
-std::optional<QPointF> ImageView::imagePointAt(QPoint widgetPos) const {
+double ImageView::imagePixelsPerWidgetPixel() const {
     const QRect r = imageRect();
-    if (r.isEmpty() || !r.contains(widgetPos)) return std::nullopt;
+    return r.isEmpty() ? 1.0 : static_cast<double>(m_image.width()) / r.width();
+}
+
+std::optional<QPointF> ImageView::imagePointAt(QPoint widgetPos, int grabPx) const {
+    const QRect r = imageRect();
+    if (r.isEmpty() || !r.adjusted(-grabPx, -grabPx, grabPx, grabPx).contains(widgetPos)) return std::nullopt;
+    widgetPos.setX(std::clamp(widgetPos.x(), r.left(), r.right()));
+    widgetPos.setY(std::clamp(widgetPos.y(), r.top(), r.bottom()));
     // Widget pixel centres onto image coordinates whose pixel centres are whole numbers.
     return QPointF((widgetPos.x() - r.x() + 0.5) * m_image.width() / r.width() - 0.5,
                    (widgetPos.y() - r.y() + 0.5) * m_image.height() / r.height() - 0.5);
@@ -73,13 +81,13 @@ QPoint ImageView::widgetPointOf(QPointF p) const {
 }
 
 void ImageView::mousePressEvent(QMouseEvent* e) {
-    if (const auto p = imagePointAt(e->pos())) Q_EMIT pressed(*p, e->button());
+    if (const auto p = imagePointAt(e->pos(), kEdgeGrabPx)) Q_EMIT pressed(*p, e->button());
     QWidget::mousePressEvent(e);
 }
 
 void ImageView::mouseDoubleClickEvent(QMouseEvent* e) {
     // Not passed on: QWidget's default treats a double click as one more press.
-    if (const auto p = imagePointAt(e->pos()); p && e->button() == Qt::LeftButton) Q_EMIT doubleClicked(*p);
+    if (const auto p = imagePointAt(e->pos(), kEdgeGrabPx); p && e->button() == Qt::LeftButton) Q_EMIT doubleClicked(*p);
     e->accept();
 }
 

@@ -17,8 +17,11 @@ public:
     void setLegend(const QImage& legend);
     const QImage& legend() const { return m_legend; }
     QSize sizeHint() const override { return {480, 360}; }
-    /// The image point under a widget position (pixel centres at whole numbers); nullopt outside the image.
-    std::optional<QPointF> imagePointAt(QPoint widgetPos) const;
+    /// The image point under a widget position (pixel centres at whole numbers); nullopt outside the image. Within
+    /// `grabPx` widget pixels of the image a position is held at its edge (a mask must reach the border).
+    std::optional<QPointF> imagePointAt(QPoint widgetPos, int grabPx = 0) const;
+    /// How many image pixels one pixel on screen spans (the view scales the image to fit); 1 without an image.
+    double imagePixelsPerWidgetPixel() const;
     /// The widget position showing an image point (what a test clicks).
     QPoint widgetPointOf(QPointF imagePoint) const;
 
@@ -39,6 +42,7 @@ protected:
     void leaveEvent(QEvent*) override;
 
 private:
+    static constexpr int kEdgeGrabPx = 8;  ///< presses this close outside the image land on its edge
     QRect imageRect() const;
     QString m_caption;
     QImage m_image;

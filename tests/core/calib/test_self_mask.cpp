@@ -222,5 +222,9 @@ TEST(SelfMask, PointsMapBetweenTheRawAndTheRectifiedView) {
                 EXPECT_NEAR(back.x, x + 0.5, 0.01) << x << "," << y;
                 EXPECT_NEAR(back.y, y + 0.5, 0.01) << x << "," << y;
             }
+        // The last column and row are the maps' own values too (the interpolation's right and bottom neighbours end there).
+        const cv::Point2f corner = r.rawPixelOf(view, {639, 479});
+        EXPECT_FLOAT_EQ(corner.x, r.mapX(v).at<float>(479, 639));
+        EXPECT_FLOAT_EQ(corner.y, r.mapY(v).at<float>(479, 639));
     }
 }

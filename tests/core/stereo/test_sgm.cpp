@@ -34,8 +34,12 @@ cv::Mat runSgm(const cv::Mat& l, const cv::Mat& r, const SgmReferenceSettings& s
     p.p2Adaptive = s.p2Adaptive;
     p.subpixelP1Share = s.subpixelP1Share;
     p.lrFromWinners = s.lrFromWinners;
-    p.lrCheck = s.refine.lrCheck;  // sgm.lr_check: the reference reads the tolerance from its refinements
-    const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, s.refine);
+    // sgm.lr_check: the reference reads the tolerance from its refinements; the matcher must take it from its own key
+    // only, so the local matchers' refine.lr_check it is also given is set to another value.
+    p.lrCheck = s.refine.lrCheck;
+    stereo::RefineParams refine = s.refine;
+    refine.lrCheck = s.refine.lrCheck == 16 ? 0 : 16;
+    const auto m = stereo::createSgmMatcher(sp, stereo::CensusParams{s.censusWindow, 1}, p, refine);
     stereo::DisparityMap out;
     const Status st = m->compute(l, r, out);
     EXPECT_TRUE(st.isOk()) << st.message();

@@ -60,6 +60,23 @@ TEST(SearchSpace, KeysComeFromTheRegistry) {
     EXPECT_EQ(s.dimensions[3].choices.size(), 2u);  // a bool: both values
 }
 
+TEST(SearchSpace, ASpaceOverTheSharedLeftRightCheckTunesSgmsToo) {
+    // Spaces and sweeps written before sgm had its own sgm.lr_check varied refine.lr_check for sgm as well.
+    auto old = tune::searchSpaceOfKeys({"refine.lr_check"});
+    ASSERT_TRUE(old.isOk()) << old.error();
+    config::PipelineConfig base;
+    base.stereo.algorithm = stereo::Algorithm::Sgm;
+    auto c = old->apply(base, {param::Value(-1LL)});
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->refine.lrCheck, -1);
+    EXPECT_EQ(c->sgm.lrCheck, -1);
+    auto both = tune::searchSpaceOfKeys({"refine.lr_check", "sgm.lr_check"});
+    ASSERT_TRUE(both.isOk()) << both.error();
+    c = both->apply(base, {param::Value(-1LL), param::Value(3LL)});
+    ASSERT_TRUE(c.isOk()) << c.error();
+    EXPECT_EQ(c->sgm.lrCheck, 3);
+}
+
 TEST(SearchSpace, MistakesAreRefusedByKey) {
     auto refuse = [](const std::string& yaml, const std::string& expected) {
         auto s = tune::loadSearchSpace(writeFile("bad.yaml", yaml));
