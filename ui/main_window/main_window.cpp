@@ -171,6 +171,8 @@ void MainWindow::resetLayout() {
 
 MainWindow::~MainWindow() {
     m_closing = true;
+    // Closing hides the docks after this object is gone; the Self mask dock's hide must not redraw into it.
+    if (m_maskDock) m_maskDock->disconnect(this);
     m_export.waitForFinished();
 }
 
@@ -256,7 +258,7 @@ void MainWindow::buildViews() {
     params->raise();
     connect(m_maskEditor, &SelfMaskEditor::changed, this, [this] { drawViews(); });
     connect(m_maskEditor, &SelfMaskEditor::saved, this, [this](const QString& path) { applySelfMaskFile(path); });
-    connect(m_maskDock, &QDockWidget::visibilityChanged, this, [this] { drawViews(); });
+    connect(m_maskDock, &QDockWidget::visibilityChanged, this, [this] { drawViews(); });  // the drawing shown or not (disconnected in ~MainWindow)
     for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}}) {
         connect(v, &ImageView::pressed, this, [this, view = view](QPointF p, Qt::MouseButton button) {
             if (drawingSelfMask() && button == Qt::LeftButton) m_maskEditor->addPoint(view, p);

@@ -462,6 +462,8 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     }
     RecordProperty("ground_as_road", std::to_string(shares.groundAsRoad()));
     RecordProperty("obstacle_as_obstacle", std::to_string(shares.obstacleAsObstacle()));
+    RecordProperty("ground_recall", std::to_string(shares.groundRecall()));
+    RecordProperty("obstacle_recall", std::to_string(shares.obstacleRecall()));
     // The 95 % of ground pixels road. Measured (frames 10/20/30, 2026-12-24): census (the defaults) 97.9 % of
     // ground pixels road and 97.9 % of obstacle pixels obstacle; sgm 95.5 / 96.4 % (8 paths 98.0 / 96.6 %). It was
     // 92.7 / 95.0 % with census when the test was written.
@@ -605,6 +607,7 @@ namespace {
 struct GroundPathScore {
     double groundAsRoad = 0;        ///< share of true ground pixels (valid, within ground.farthest_m) classed road
     double obstacleAsObstacle = 0;  ///< ... of true obstacle pixels classed obstacle
+    double groundRecall = 0, obstacleRecall = 0;  ///< the same over every true pixel, matched or not
     int framesWithProfile = 0;
     int grids = 0;                  ///< grids well covered by a true obstacle (>= 200 pixels)
     int gridsBlocked = 0;
@@ -668,6 +671,8 @@ GroundPathScore scoreGroundPath(const sim::Scene& scene, const config::PipelineC
     }
     score.groundAsRoad = shares.groundAsRoad();
     score.obstacleAsObstacle = shares.obstacleAsObstacle();
+    score.groundRecall = shares.groundRecall();
+    score.obstacleRecall = shares.obstacleRecall();
     return score;
 }
 
@@ -711,9 +716,12 @@ TEST_P(GroundPathOnHarderScenes, ClassesAndRegionsHold) {
     RecordProperty("frames_with_profile", s.framesWithProfile);
     RecordProperty("grids_blocked", std::to_string(s.gridsBlocked) + "/" + std::to_string(s.grids));
     RecordProperty("worst_farther", std::to_string(s.worstFarther));
-    std::printf("%s %s: ground as road %.3f, obstacle as obstacle %.3f, profile %d/4, grids blocked %d/%d, worst farther %.3f\n",
-                sim::sceneKindName(kind), realistic ? "real" : "ideal", s.groundAsRoad, s.obstacleAsObstacle, s.framesWithProfile,
-                s.gridsBlocked, s.grids, s.worstFarther);
+    RecordProperty("ground_recall", std::to_string(s.groundRecall));
+    RecordProperty("obstacle_recall", std::to_string(s.obstacleRecall));
+    std::printf("%s %s: ground as road %.3f, obstacle as obstacle %.3f (over every true pixel: %.3f, %.3f), profile %d/4, grids blocked "
+                "%d/%d, worst farther %.3f\n",
+                sim::sceneKindName(kind), realistic ? "real" : "ideal", s.groundAsRoad, s.obstacleAsObstacle, s.groundRecall, s.obstacleRecall,
+                s.framesWithProfile, s.gridsBlocked, s.grids, s.worstFarther);
     const HarderSceneFloor floor = floorOf(kind, realistic);
     EXPECT_EQ(s.framesWithProfile, 4) << "the road profile is found in every frame";
     EXPECT_GE(s.groundAsRoad, floor.groundAsRoad);
