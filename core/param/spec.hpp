@@ -104,4 +104,13 @@ private:
     std::vector<T> m_choiceValues;
 };
 
+/// Two values of one params section are equal, field by field as its describe() lists them: generated from the
+/// registry's declarations, so a new key cannot be forgotten by a hand-written comparison.
+template <class Section>
+bool sameSection(const Section& a, const Section& b) {
+    bool same = true;
+    Section::describe([&](auto member, auto&&) { same = same && a.*member == b.*member; });
+    return same;
+}
+
 }  // namespace parallax::param

@@ -39,22 +39,13 @@ int matchingSpreadPx(const config::PipelineConfig& c, bool fastMode) {
     return 0;
 }
 
-/// Two values of one params section are equal, field by field as its describe() lists them: generated from the
-/// registry's declarations, so a new key cannot be forgotten by a hand-written comparison.
-template <class Section>
-bool sameSection(const Section& a, const Section& b) {
-    bool same = true;
-    Section::describe([&](auto member, auto&&) { same = same && a.*member == b.*member; });
-    return same;
-}
-
 /// The sections the matchers are built from: MatcherSettings, and mode's slow and fast windows.
 constexpr auto kMatcherSections = std::tuple{&config::PipelineConfig::stereo, &config::PipelineConfig::sad,  &config::PipelineConfig::census,
                                              &config::PipelineConfig::shd,    &config::PipelineConfig::refine, &config::PipelineConfig::bm,
                                              &config::PipelineConfig::sgbm,   &config::PipelineConfig::sgm,    &config::PipelineConfig::mode};
 
 bool sameMatcherSections(const config::PipelineConfig& a, const config::PipelineConfig& b) {
-    return std::apply([&](auto... section) { return (sameSection(a.*section, b.*section) && ...); }, kMatcherSections);
+    return std::apply([&](auto... section) { return (param::sameSection(a.*section, b.*section) && ...); }, kMatcherSections);
 }
 
 }  // namespace
@@ -64,7 +55,7 @@ Status Pipeline::configure(const config::PipelineConfig& cfg, const calib::Stere
     const std::shared_ptr<const Snapshot> old = snapshot();
     auto next = std::make_shared<Snapshot>();
     Rebuilt rebuilt;
-    rebuilt.rectifier = !old || !calib::sameCalibration(calibration, old->calibration) || !sameSection(cfg.rectify, old->config.rectify);
+    rebuilt.rectifier = !old || !calib::sameCalibration(calibration, old->calibration) || !param::sameSection(cfg.rectify, old->config.rectify);
     if (rebuilt.rectifier) {
         if (Status s = next->rectifier.configure(calibration, cfg.rectify); !s) return s;
     } else {

@@ -77,7 +77,7 @@ Status SelfMaskEditor::setSource(const calib::StereoCalibration& calibration, co
 }
 
 Status SelfMaskEditor::setRectification(const calib::StereoCalibration& calibration, const calib::RectifyParams& rectify) {
-    if (!hasSource() || (rectify.enabled == m_rectify.enabled && rectify.alpha == m_rectify.alpha)) return Status::ok();
+    if (!hasSource() || param::sameSection(rectify, m_rectify)) return Status::ok();
     calib::Rectifier next;
     if (Status s = next.configure(calibration, rectify); !s) return s;
     for (CameraView view : calib::kCameraViews) {

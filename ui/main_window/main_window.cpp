@@ -259,7 +259,7 @@ void MainWindow::buildViews() {
     connect(m_maskEditor, &SelfMaskEditor::changed, this, [this] { drawViews(); });
     connect(m_maskEditor, &SelfMaskEditor::saved, this, [this](const QString& path) { applySelfMaskFile(path); });
     connect(m_maskDock, &QDockWidget::visibilityChanged, this, [this] { drawViews(); });  // the drawing shown or not (disconnected in ~MainWindow)
-    for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}}) {
+    for (auto [v, view] : cameraViews()) {
         connect(v, &ImageView::pressed, this, [this, view = view](QPointF p, Qt::MouseButton button) {
             if (drawingSelfMask() && button == Qt::LeftButton) m_maskEditor->addPoint(view, p);
         });
@@ -673,6 +673,10 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
     return true;
 }
 
+std::array<std::pair<ImageView*, calib::CameraView>, 2> MainWindow::cameraViews() const {
+    return {{{m_leftView, calib::CameraView::Left}, {m_rightView, calib::CameraView::Right}}};
+}
+
 bool MainWindow::drawingSelfMask() const {
     const pipeline::Runner* runner = m_engine.runner();
     return m_maskDock && m_maskDock->isVisible() && runner && m_maskEditor->drawsFor(runner->calibration());
@@ -893,7 +897,7 @@ void MainWindow::drawViews() {
             if (!error.isEmpty() && error != m_lastMaskError) showError("Self mask: " + error);
             m_lastMaskError = error;
         }
-        for (auto [v, view] : {std::pair{m_leftView, calib::CameraView::Left}, std::pair{m_rightView, calib::CameraView::Right}})
+        for (auto [v, view] : cameraViews())
             if (v->isVisible()) v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
     }
     if (m_disparityView->isVisible()) {

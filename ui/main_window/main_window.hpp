@@ -4,6 +4,7 @@
 /// V-disparity, top-down regions and sectors, performance), the registry-generated parameter panel with
 /// undo/redo, playback controls and pixel read-outs. It never processes images itself.
 #include <QDockWidget>
+#include <array>
 #include <QLabel>
 #include <QMainWindow>
 #include <QMenu>
@@ -15,6 +16,7 @@
 #include <atomic>
 #include <optional>
 
+#include "calib/self_mask.hpp"
 #include "engine/engine_bridge.hpp"
 #include "params/presets.hpp"
 
@@ -179,6 +181,7 @@ private:
     QDockWidget* m_maskDock = nullptr;
     QString m_lastMaskError;  ///< said once, not on every redraw
     bool drawingSelfMask() const;
+    std::array<std::pair<ImageView*, calib::CameraView>, 2> cameraViews() const;  ///< the views a self mask is drawn on
     bool restartMaskDrawing();  ///< the drawing starts over from the current source's cameras and mask
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
