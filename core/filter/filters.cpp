@@ -78,6 +78,30 @@ std::optional<CullStatus> readingProblem(const RangeReading& r, double maxAgeS) 
     return std::nullopt;
 }
 
+cv::Rect coneFootprint(const cv::Vec3d& axis, double halfAngleRad, double focalPx, cv::Point2d principal, cv::Size size) {
+    const cv::Rect image({0, 0}, size);
+    // Directions on the cone's edge: cos(h) axis + sin(h) (cos(phi) e1 + sin(phi) e2), with e1, e2 across the axis.
+    const cv::Vec3d helper = std::abs(axis[1]) < 0.9 ? cv::Vec3d(0, 1, 0) : cv::Vec3d(1, 0, 0);
+    const cv::Vec3d e1 = cv::normalize(axis.cross(helper)), e2 = axis.cross(e1);
+    const double c = std::cos(halfAngleRad), sn = std::sin(halfAngleRad);
+    double xLo = HUGE_VAL, xHi = -HUGE_VAL, yLo = HUGE_VAL, yHi = -HUGE_VAL;
+    constexpr int kSteps = 720;  // the edge's image moves by under 0.01 px between samples for any cone within the image
+    for (int i = 0; i < kSteps; ++i) {
+        const double phi = 2 * CV_PI * i / kSteps;
+        const cv::Vec3d edge = c * axis + sn * (std::cos(phi) * e1 + std::sin(phi) * e2);
+        // An edge at or behind the image plane (a cone reaching 90 deg off the optical axis): its footprint is unbounded.
+        if (edge[2] < 1e-3) return image;
+        const double x = principal.x + focalPx * edge[0] / edge[2], y = principal.y + focalPx * edge[1] / edge[2];
+        xLo = std::min(xLo, x), xHi = std::max(xHi, x), yLo = std::min(yLo, y), yHi = std::max(yHi, y);
+    }
+    if (!(focalPx > 0) || !std::isfinite(xLo + xHi + yLo + yHi)) return image;
+    // The footprint is convex (an ellipse), so its edge's samples bound it; a pixel of margin covers what falls between.
+    const auto clampToInt = [](double v) { return static_cast<int>(std::clamp(v, -1e6, 1e6)); };
+    const cv::Rect bounds(cv::Point(clampToInt(std::floor(xLo)) - 1, clampToInt(std::floor(yLo)) - 1),
+                          cv::Point(clampToInt(std::ceil(xHi)) + 2, clampToInt(std::ceil(yHi)) + 2));
+    return bounds & image;
+}
+
 std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid, const std::vector<RangeReading>& readings,
                                              const CullParams& params, double focalPx, double baselineM, cv::Point2d principal) {
     std::vector<CullReport> reports;
@@ -101,10 +125,11 @@ std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid,
         const cv::Vec3d axis(std::sin(yaw) * std::cos(pitch), -std::sin(pitch), std::cos(yaw) * std::cos(pitch));
         const double cosHalf = std::cos(g.coneDeg * CV_PI / 360);
         const double limit = r.distanceM - params.toleranceM;
-        for (int y = 0; y < disparity.rows; ++y) {
+        const cv::Rect area = coneFootprint(axis, g.coneDeg * CV_PI / 360, focalPx, principal, disparity.size());
+        for (int y = area.y; y < area.y + area.height; ++y) {
             float* d = disparity.ptr<float>(y);
             std::uint8_t* v = valid.ptr<std::uint8_t>(y);
-            for (int x = 0; x < disparity.cols; ++x) {
+            for (int x = area.x; x < area.x + area.width; ++x) {
                 if (!v[x] || !(d[x] > 0)) continue;
                 const cv::Vec3d ray((x - principal.x) / focalPx, (y - principal.y) / focalPx, 1.0);
                 const double len = cv::norm(ray);

@@ -70,6 +70,11 @@ struct CullReport {
 /// the future, or it is older than maxAgeS. Culling reports the reason; the matcher mode ignores such readings.
 std::optional<CullStatus> readingProblem(const RangeReading& reading, double maxAgeS);
 
+/// The pixels a cone about `axis` (unit, camera frame) with that half-angle can cover, as a rectangle of the image: the
+/// bounding box of its footprint, with a pixel's margin; the whole image when the cone reaches the image plane's
+/// horizon. Culling tests only these pixels (at 640x480 a 25 deg cone covers 5 % of them).
+cv::Rect coneFootprint(const cv::Vec3d& axis, double halfAngleRad, double focalPx, cv::Point2d principal, cv::Size size);
+
 /// Invalidates valid pixels inside a sensor's cone whose distance (from disparity, f, B and the
 /// principal point) is below the reading minus the tolerance. Stale, out-of-range or absurd readings
 /// do nothing and say why.

@@ -209,6 +209,23 @@ static void BM_Opening(benchmark::State& state) {
 }
 BENCHMARK(BM_Opening)->Args({5, 100})->Args({5, 80})->Unit(benchmark::kMillisecond);  // size, opening.min_valid_share in %
 
+/// Range-sensor culling at 640x480 (f 320 px, B 0.12 m): an ultrasonic (15 deg) and a ToF (25 deg) reading, both
+/// applied, over a disparity whose every pixel is valid and farther than the readings (each is tested, none culled).
+static void BM_CullWithRangeSensors(benchmark::State& state) {
+    keepFrameBuffersInHeap();
+    cv::Mat disparity(480, 640, CV_32F);
+    cv::RNG rng(3);
+    rng.fill(disparity, cv::RNG::UNIFORM, 1.0f, 10.0f);  // 3.8 m and farther
+    const cv::Mat allValid(480, 640, CV_8U, cv::Scalar(255));
+    const std::vector<filter::RangeReading> readings = {{"ultrasonic", 2.0, 0.0}, {"tof", 2.5, 0.0}};
+    const filter::CullParams params;
+    for (auto _ : state) {
+        cv::Mat d = disparity.clone(), v = allValid.clone();
+        benchmark::DoNotOptimize(filter::cullWithRangeSensors(d, v, readings, params, 320.0, 0.12, {320.0, 240.0}));
+    }
+}
+BENCHMARK(BM_CullWithRangeSensors)->Unit(benchmark::kMillisecond);
+
 /// The self mask's drop (stereo::rejectSelfOccluded) on EuRoC's 752x480: a band of 10 % along the right view's
 /// bottom and a corner of the left's, every pixel valid (the worst case: each is looked up).
 static void BM_RejectSelfOccluded(benchmark::State& state) {

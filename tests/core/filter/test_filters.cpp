@@ -283,6 +283,43 @@ TEST(RangeCulling, RemovesNearOutliersInsideTheConeOnly) {
     EXPECT_EQ(cv::countNonZero(valid), 100 * 100 - 1);
 }
 
+TEST(RangeCulling, TestingOnlyTheConesFootprintCullsWhatEveryPixelsTestWould) {
+    // Culling visits only the footprint's rectangle (filter::coneFootprint); the definition tests every pixel. Random
+    // geometries, including cones that reach past the image's edge and ones that point away.
+    cv::RNG rng(11);
+    for (int trial = 0; trial < 60; ++trial) {
+        const cv::Size size(rng.uniform(40, 160), rng.uniform(30, 120));
+        const double f = rng.uniform(30.0, 200.0), b = 0.1;
+        const cv::Point2d c(rng.uniform(0.0, static_cast<double>(size.width)), rng.uniform(0.0, static_cast<double>(size.height)));
+        filter::CullParams p;
+        p.tofConeDeg = rng.uniform(1.0, 120.0);
+        p.tofYawDeg = trial % 10 == 9 ? 180.0 : rng.uniform(-60.0, 60.0);
+        p.tofPitchDeg = rng.uniform(-45.0, 45.0);
+        cv::Mat d(size, CV_32F), valid(size, CV_8U, cv::Scalar(255));
+        rng.fill(d, cv::RNG::UNIFORM, 0.5f, 30.f);  // 0.3 to 20 m: about a third nearer than the reading
+        valid.row(size.height / 2).setTo(0);
+        cv::Mat expectedValid = valid.clone();
+        const double yaw = p.tofYawDeg * CV_PI / 180, pitch = p.tofPitchDeg * CV_PI / 180;
+        const cv::Vec3d axis(std::sin(yaw) * std::cos(pitch), -std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+        const double cosHalf = std::cos(p.tofConeDeg * CV_PI / 360), reading = 3.0, limit = reading - p.toleranceM;
+        int expectedCulled = 0;
+        for (int y = 0; y < size.height; ++y)
+            for (int x = 0; x < size.width; ++x) {
+                const float v = d.at<float>(y, x);
+                if (!expectedValid.at<std::uint8_t>(y, x) || !(v > 0)) continue;
+                const cv::Vec3d ray((x - c.x) / f, (y - c.y) / f, 1.0);
+                const double len = cv::norm(ray);
+                if (ray.dot(axis) < cosHalf * len || len * f * b / v >= limit) continue;
+                expectedValid.at<std::uint8_t>(y, x) = 0;
+                ++expectedCulled;
+            }
+        const auto reports = filter::cullWithRangeSensors(d, valid, {{"tof", reading, 0.0}}, p, f, b, c);
+        ASSERT_EQ(reports.size(), 1u);
+        EXPECT_EQ(reports[0].culled, expectedCulled) << "trial " << trial;
+        EXPECT_EQ(cv::countNonZero(valid != expectedValid), 0) << "trial " << trial;
+    }
+}
+
 TEST(RangeCulling, NeverCullsATrueObstacleOrOnBadReadings) {
     const double f = 100, b = 0.1;
     cv::Mat d(60, 60, CV_32F, cv::Scalar(5.f)), valid(60, 60, CV_8U, cv::Scalar(255));  // everything at 2 m
