@@ -366,7 +366,14 @@ std::optional<NearestGround> nearestGroundLine(const std::vector<RowPeak>& peaks
             const double s1 = (points[j].y - points[i].y) / (points[j].x - points[i].x);
             if (!(s1 > 0)) continue;
             const double s0 = points[i].y - s1 * points[i].x;
-            for (std::size_t k = 0; k < points.size(); ++k) residuals[k] = std::abs(points[k].y - (s1 * points[k].x + s0));
+            // The median beats the best so far only when more than half the residuals lie below it: counting them
+            // first skips the selection for most pairs (the same line wins).
+            std::size_t below = 0;
+            for (std::size_t k = 0; k < points.size(); ++k) {
+                residuals[k] = std::abs(points[k].y - (s1 * points[k].x + s0));
+                below += residuals[k] < bestMedian;
+            }
+            if (below <= residuals.size() / 2) continue;
             std::nth_element(residuals.begin(), middle, residuals.end());
             if (*middle < bestMedian) {
                 bestMedian = *middle;
