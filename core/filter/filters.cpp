@@ -1,22 +1,10 @@
 #include "filter/filters.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace parallax::filter {
-
-void clampToRange(cv::Mat& disparity, const cv::Mat& valid, float lo, float hi) {
-    CV_Assert(disparity.type() == CV_32FC1 && valid.type() == CV_8UC1 && disparity.size() == valid.size() && lo <= hi);
-    for (int y = 0; y < disparity.rows; ++y) {
-        float* d = disparity.ptr<float>(y);
-        const std::uint8_t* v = valid.ptr<std::uint8_t>(y);
-        for (int x = 0; x < disparity.cols; ++x)
-            if (v[x] && std::isfinite(d[x])) d[x] = std::clamp(d[x], lo, hi);  // a non-finite value is no disparity to move
-    }
-}
 
 void openDisparity(cv::Mat& disparity, const cv::Mat& valid, int size, KernelShape shape, double minValidShare, cv::Mat& scratch,
                    cv::Mat& count) {

@@ -18,11 +18,6 @@ namespace parallax::filter {
 /// others keep their bits); O(1) per pixel in r. One pass over the image in Highway (guided_filter_hwy.cpp).
 void guidedFilter(const cv::Mat& guide, cv::Mat& disparity, const cv::Mat& valid, int radius, double epsilon);
 
-/// Clamps the valid pixels' disparities into [lo, hi] (the matcher's search range). The guided filter's linear model
-/// overshoots at strong guide edges: on the sample at 21 disparities it gave -0.56 px beside far pixels, a point behind
-/// the camera. Invalid pixels, and non-finite values, keep their bits.
-void clampToRange(cv::Mat& disparity, const cv::Mat& valid, float lo, float hi);
-
 /// Opening (erosion then dilation, same element) of the disparity in place through scratch buffers. The erosion
 /// is the minimum over the element's valid pixels where at least minValidShare of its pixels are valid, and 0 (far)
 /// elsewhere; outside the image counts as far (0), so an element reaching past the edge erodes to 0, as before the

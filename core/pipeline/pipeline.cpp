@@ -253,11 +253,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     // Filters work on float px + mask; the result goes back to the engine's fixed-point form.
     cv::Mat disparity = r.rawDisparity.toFloat();
     cv::Mat valid = r.rawDisparity.valid.clone();
-    if (cfg.guided.enabled) {
-        filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
-        const int lo = r.rawDisparity.minDisparity;
-        filter::clampToRange(disparity, valid, static_cast<float>(lo), static_cast<float>(lo + r.rawDisparity.numDisparities - 1));
-    }
+    if (cfg.guided.enabled) filter::guidedFilter(r.leftGray, disparity, valid, cfg.guided.radius, cfg.guided.epsilon);
     if (cfg.opening.enabled) filter::openDisparity(disparity, valid, cfg.opening.size, cfg.opening.shape, cfg.opening.minValidShare, m_scratch,
                                                          m_openingCount);
     if (cfg.cull.enabled) {

@@ -183,18 +183,6 @@ TEST(GuidedFilter, KeepsAnEdgeOfTheGuideAndSmoothsNoise) {
     EXPECT_NEAR(out.at<float>(20, 31), 30, 1.5);
 }
 
-TEST(ClampToRange, MovesOnlyValidFiniteDisparitiesIntoTheRange) {
-    cv::Mat d = (cv::Mat_<float>(1, 6) << -0.5f, 3.f, 20.5f, -7.f, std::numeric_limits<float>::infinity(), 0.f);
-    const cv::Mat valid = (cv::Mat_<std::uint8_t>(1, 6) << 255, 255, 255, 0, 255, 255);
-    filter::clampToRange(d, valid, 0.f, 20.f);
-    EXPECT_EQ(d.at<float>(0), 0.f);   // the guided filter's undershoot beside a far pixel
-    EXPECT_EQ(d.at<float>(1), 3.f);
-    EXPECT_EQ(d.at<float>(2), 20.f);  // an overshoot stays the nearest the matcher searched
-    EXPECT_EQ(d.at<float>(3), -7.f);  // invalid: untouched
-    EXPECT_TRUE(std::isinf(d.at<float>(4)));
-    EXPECT_EQ(d.at<float>(5), 0.f);
-}
-
 TEST(Opening, ADenseSurfaceWithScatteredHolesStaysASpeckAmongHolesGoes) {
     // Left: a surface at disparity 20 with every 7th pixel a hole (what a dense matcher's left-right check leaves).
     // Right: a 4x4 speck at disparity 40 in a region of holes (what a noisy matcher leaves in a plain sky).

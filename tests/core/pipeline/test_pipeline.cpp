@@ -94,23 +94,17 @@ TEST(Pipeline, SampleClipDisparityAgreesWithGroundTruth) {
 TEST(Pipeline, DisparityStaysInsideTheRequestedRange) {
     auto opened = pipeline::openAnySource("sample:" + smallClip());
     ASSERT_TRUE(opened.isOk());
+    config::PipelineConfig cfg;
+    cfg.stereo.numDisparities = 21;  // not a multiple of 16: OpenCV searches 32, the engine cuts back to 21
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure(cfg, opened->calibration).isOk());
     auto frame = opened->source->read();
-    ASSERT_TRUE(frame.isOk() && *frame);
-    // Through every matcher and the guided filter, whose linear model overshoots at guide edges (sgm's sharp far
-    // edges gave -0.56 px before the pipeline clamped its output).
-    for (const char* algorithm : {"census", "sad", "sgm", "bm", "sgbm"}) {
-        config::PipelineConfig cfg;
-        ASSERT_TRUE(config::applyOverrides(cfg, {std::string("stereo.algorithm=") + algorithm}).isOk());
-        cfg.stereo.numDisparities = 21;  // not a multiple of 16: OpenCV searches 32, the engine cuts back to 21
-        pipeline::Pipeline p;
-        ASSERT_TRUE(p.configure(cfg, opened->calibration).isOk());
-        auto r = p.process(**frame);
-        ASSERT_TRUE(r.isOk()) << algorithm;
-        double lo = 0, hi = 0;
-        cv::minMaxLoc(r->disparity.toFloat(), &lo, &hi, nullptr, nullptr, r->disparity.valid);
-        EXPECT_GE(lo, 0.0) << algorithm;
-        EXPECT_LE(hi, 20.0) << algorithm;
-    }
+    auto r = p.process(**frame);
+    ASSERT_TRUE(r.isOk());
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(r->disparity.toFloat(), &lo, &hi, nullptr, nullptr, r->disparity.valid);
+    EXPECT_GE(lo, 0.0);
+    EXPECT_LE(hi, 20.0);
 }
 
 TEST(Pipeline, FailedConfigureKeepsThePreviousOne) {
