@@ -104,7 +104,17 @@ Result<std::unique_ptr<Flight>> Flight::prepare(const FlightSettings& settings, 
         if (!bundle) return Status::error("bundle refused: " + bundle.error());
         head->bundle = std::move(*bundle);
         if (Status s = head->pipe.configure(head->bundle.config, head->bundle.calibration); !s) return Status::error(head->bundlePath + ": " + s.message());
-        auto opened = pipeline::openAnySource(head->sourceUri);
+        // The bundle's calibration is what flies. A ?calibration= on the source may name the same cameras; other
+        // cameras are refused, not silently replaced.
+        if (auto uri = capture::parseSourceUri(head->sourceUri); uri && !uri->option("calibration").empty()) {
+            const std::string path = uri->option("calibration");
+            auto c = calib::loadCalibration(path, head->bundle.calibration.imageSize);
+            if (!c) return Status::error(head->sourceUri + ": " + c.error());
+            if (!calib::sameCameras(*c, head->bundle.calibration))
+                return Status::error(head->sourceUri + ": ?calibration=" + path + " is not the bundle's calibration.yaml, which is what "
+                                     "flies; export a bundle with it (parallax-cli export --calibration " + path + ") or leave it off");
+        }
+        auto opened = pipeline::openSourceWith(head->sourceUri, head->bundle.calibration);
         if (!opened) return opened.status();
         if (const std::string why = head->sizeMismatch(*opened->source); !why.empty()) return Status::error(why);
         head->firstOpen = std::move(*opened);
@@ -204,7 +214,7 @@ void Flight::flyHeadUntilDone(Head& head, const FrameSent& onFrame) {
     bool firstUsed = false;
     const std::string prefix = m_heads.size() > 1 ? head.name() + ": " : "";
     while (!stopped()) {
-        auto opened = !firstUsed ? Result<pipeline::OpenedSource>(std::move(*head.firstOpen)) : pipeline::openAnySource(head.sourceUri);
+        auto opened = !firstUsed ? Result<pipeline::OpenedSource>(std::move(*head.firstOpen)) : pipeline::openSourceWith(head.sourceUri, head.bundle.calibration);
         firstUsed = true;
         if (!opened) {
             if (stopped()) break;  // a stop ended the open: a normal stop

@@ -12,11 +12,13 @@
 namespace parallax::pipeline {
 namespace fs = std::filesystem;
 
-Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride,
-                                   const std::function<void(int, int)>& sampleProgress, const std::string& selfMaskPath) {
+namespace {
+
+/// The source a URI names (a sample clip through its seq: form, with the clip's calibration and frame times as
+/// options), without looking up its calibration.
+Status openTheSource(const std::string& uri, const std::function<void(int, int)>& sampleProgress, OpenedSource& out) {
     auto parsed = capture::parseSourceUri(uri);
     if (!parsed) return parsed.status();
-    OpenedSource out;
     std::string resolved = uri;
     if (parsed->scheme == "sample") {
         if (Status s = parsed->checkOptions({"calibration", "self_mask"}); !s) return s;
@@ -46,6 +48,15 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
     auto source = capture::openSource(resolved);
     if (!source) return source.status();
     out.source = std::move(*source);
+    return Status::ok();
+}
+
+}  // namespace
+
+Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride,
+                                   const std::function<void(int, int)>& sampleProgress, const std::string& selfMaskPath) {
+    OpenedSource out;
+    if (Status s = openTheSource(uri, sampleProgress, out); !s) return s;
     const std::string calibPath = !calibrationOverride.empty() ? calibrationOverride : out.source->info().calibrationPath;
     if (!calibPath.empty()) {
         const cv::Size size = out.source->info().size;
@@ -69,6 +80,13 @@ Result<OpenedSource> openAnySource(const std::string& uri, const std::string& ca
     const std::string maskPath = !selfMaskPath.empty() ? selfMaskPath : out.source->info().selfMaskPath;
     if (!maskPath.empty())
         if (Status s = applySelfMaskFile(out.calibration, maskPath); !s) return s;
+    return out;
+}
+
+Result<OpenedSource> openSourceWith(const std::string& uri, const calib::StereoCalibration& calibration) {
+    OpenedSource out;
+    if (Status s = openTheSource(uri, {}, out); !s) return s;
+    out.calibration = calibration;
     return out;
 }
 

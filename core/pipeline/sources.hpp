@@ -21,6 +21,9 @@ struct OpenedSource {
 /// CLI's --self-mask, calib/self_mask.hpp), else the URI's ?self_mask=, replaces the calibration's self mask.
 Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride = {},
                                    const std::function<void(int, int)>& sampleProgress = {}, const std::string& selfMaskPath = {});
+/// The source alone, for a camera whose calibration comes from elsewhere (fly: the bundle's): the URI's, the clip's or
+/// a nominal one is neither read nor assumed (nor warned about); the result carries `calibration`.
+Result<OpenedSource> openSourceWith(const std::string& uri, const calib::StereoCalibration& calibration);
 /// Replaces the calibration's self mask by the one in `path`, checked against the calibration's image size.
 Status applySelfMaskFile(calib::StereoCalibration& calibration, const std::string& path);
 
