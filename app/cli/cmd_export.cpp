@@ -1,4 +1,5 @@
 // parallax-cli export: writes the drone bundle (config + calibration + manifest) that `fly` runs.
+#include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
@@ -30,6 +31,10 @@ int exportCommand(const ExportOptions& o) {
         auto sample = pipeline::openAnySource("sample:");  // the sample clip's calibration
         if (!sample) return fail(sample.error());
         calibration = sample->calibration;
+        // Documented, and scripts rely on it; but a bundle for a real drone wants its own cameras.
+        std::fprintf(stderr, "warning: no --calibration given: the bundle carries the synthetic sample clip's calibration (%dx%d, "
+                             "f = %.1f px, B = %.3f m), not a real camera's; give --calibration FILE for a drone\n",
+                     calibration.imageSize.width, calibration.imageSize.height, calibration.K1.at<double>(0, 0), calibration.baselineM());
     }
     if (!o.selfMask.empty())
         if (Status s = pipeline::applySelfMaskFile(calibration, o.selfMask); !s) return fail(s.message());

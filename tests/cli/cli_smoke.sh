@@ -640,6 +640,7 @@ PY
     run_expect 1 "$cli" export --out notes.txt
     [ "$(cat notes.txt)" = "a file" ] || fail "export touched the user's file"
     run_expect 0 "$cli" export --out out/
+    expect_in "warning: no --calibration given: the bundle carries the synthetic sample clip's calibration" out.txt
     run_expect 0 "$cli" export --out out
     [ "$(cat out.tmp/keep.txt)" = "mine" ] || fail "export deleted the sibling out.tmp"
     [ -f out/manifest.json ] || fail "no bundle written through the trailing slash"
