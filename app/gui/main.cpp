@@ -50,17 +50,26 @@ int main(int argc, char** argv) {
     parallax::ui::MainWindow window(engine);
     window.setRememberLayout(true);
     window.restoreLayout(QSettings());  // the docks where they were when the app was last closed
-    if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) std::cerr << "config not applied\n";
+    // A refused config or view is reported on stderr too, whole, and the Messages dock comes to the front: the window
+    // opening with the defaults must not look as if the file had been applied.
+    const auto lastMessage = [&] { return window.messageLog()->lastMessage().toStdString(); };
+    if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) {
+        std::cerr << parser.value(configOption).toStdString() << ": " << lastMessage() << "\n";
+        window.raiseView("messages");
+    }
     const QString source = parser.positionalArguments().value(0, "sample:");
     if (!window.openSource(source, parser.value(calibrationOption), parser.value(selfMaskOption))) {
         // The reason is in the Messages dock: bring it to the front, so an empty window does not stand there unexplained.
-        const QStringList logged = window.messageLog()->entries();
-        std::cerr << "cannot open " << source.toStdString() << ": " << (logged.isEmpty() ? QString() : logged.last()).toStdString() << "\n";
+        std::cerr << "cannot open " << source.toStdString() << ": " << lastMessage() << "\n";
         window.raiseView("messages");
     }
     if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
     if (parser.isSet(viewOption))
-        for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts)) window.raiseView(name.trimmed());
+        for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts))
+            if (!window.raiseView(name.trimmed())) {
+                std::cerr << "--view: " << lastMessage() << "\n";
+                window.raiseView("messages");
+            }
     if (parser.isSet(tlogOption) && !window.openMavlinkRecording(parser.value(tlogOption)))
         std::cerr << "cannot show " << parser.value(tlogOption).toStdString() << "\n";
     // A small screen: maximized, so the title bar does not push the window past the screen's edge.

@@ -921,6 +921,9 @@ private Q_SLOTS:
         QVERIFY(window.saveSnapshot("view.disparity", out + "/disparity.png"));
         QVERIFY(!QImage(out + "/disparity.png").isNull());
         QVERIFY(window.raiseView("3d"));
+        // A mistyped view is refused with the names that exist (parallax --view prints it on stderr).
+        QVERIFY(!window.raiseView("3D view"));
+        QVERIFY(window.messageLog()->lastMessage().startsWith("no view named 3D view (views: 3d, classes,"));
         QVERIFY(window.saveSnapshot("view.3d", out + "/3d.png"));
         QVERIFY(!window.saveSnapshot("view.nonexistent", out + "/x.png"));
         // A bundle re-imported: equal at first, then the one changed key, and applying it restores the value.

@@ -727,7 +727,10 @@ bool MainWindow::raiseView(const QString& name) {
             d->raise();
             return true;
         }
-    showError("no view named " + name);
+    QStringList names;
+    for (QDockWidget* d : findChildren<QDockWidget*>()) names << d->objectName().section('.', -1);
+    names.sort();
+    showError("no view named " + name + " (views: " + names.join(", ") + ")");
     return false;
 }
 

@@ -25,6 +25,7 @@ void MessageLog::add(Severity severity, const QString& message) {
     const char* label = severity == Severity::Error ? "error" : severity == Severity::Warning ? "warning" : "info";
     const QString entry = QDateTime::currentDateTime().toString("HH:mm:ss") + "  " + label + ": " + message;
     m_entries << entry;
+    m_lastMessage = message;
     if (m_entries.size() > kMaxEntries) m_entries.removeFirst();
     m_text->appendPlainText(entry);
     if (severity != Severity::Info) Q_EMIT countChanged(++m_warningsAndErrors);
@@ -32,6 +33,7 @@ void MessageLog::add(Severity severity, const QString& message) {
 
 void MessageLog::clear() {
     m_entries.clear();
+    m_lastMessage.clear();
     m_text->clear();
     m_warningsAndErrors = 0;
     Q_EMIT countChanged(0);

@@ -20,6 +20,8 @@ public:
     void clear();
     /// Everything kept, oldest first, one message per entry (multi-line messages stay whole).
     QStringList entries() const { return m_entries; }
+    /// The newest message as it was given (no time, no severity): what a terminal is told.
+    QString lastMessage() const { return m_lastMessage; }
     int warningsAndErrors() const { return m_warningsAndErrors; }
 
 Q_SIGNALS:
@@ -29,6 +31,7 @@ Q_SIGNALS:
 private:
     QPlainTextEdit* m_text = nullptr;
     QStringList m_entries;
+    QString m_lastMessage;
     int m_warningsAndErrors = 0;
 };
 
