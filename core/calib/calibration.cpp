@@ -142,10 +142,14 @@ Status readSelfMask(const cv::FileStorage& fs, const std::string& path, SelfMask
     return Status::ok();
 }
 
-Result<StereoCalibration> fromFileStorage(const std::string& path) {
+/// An OpenCV FileStorage calibration; `text`, when given, is the file's content to parse instead of the file (a plain
+/// YAML file given the header OpenCV's parser insists on).
+Result<StereoCalibration> fromFileStorage(const std::string& path, const std::string* text = nullptr) {
     cv::FileStorage fs;
     try {
-        if (!fs.open(path, cv::FileStorage::READ)) return Status::error(path + ": cannot read calibration (not OpenCV YAML/XML)");
+        const bool opened = text ? fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)
+                                 : fs.open(path, cv::FileStorage::READ);
+        if (!opened) return Status::error(path + ": cannot read calibration (not OpenCV YAML/XML)");
     } catch (const cv::Exception& e) {
         return Status::error(path + ": cannot parse calibration: " + e.what());
     }
@@ -409,6 +413,9 @@ Result<StereoCalibration> readCalibration(const std::string& path, cv::Size imag
         if (const auto format = detectDatasetFormat(content); format && !openCvStorage) {
             result = readDatasetCalibration(*format, content, path, imageSize);
         } else if (openCvStorage) {
+            // EuRoC's sensor.yaml is OpenCV YAML too, one camera of the pair.
+            if (content.find("\nT_BS:") != std::string::npos && content.find("\nK1:") == std::string::npos && content.find("\nM1:") == std::string::npos)
+                return Status::error(path + ": a single EuRoC sensor.yaml (one camera); give both as CAM0.yaml,CAM1.yaml");
             result = fromFileStorage(path);
         } else {
             auto root = loadYaml(path);
@@ -416,7 +423,15 @@ Result<StereoCalibration> readCalibration(const std::string& path, cv::Size imag
             if (!root->IsMap()) return Status::error(path + ": not a calibration (expected a YAML mapping at the top level)");
             if ((*root)["cam0"] && (*root)["cam1"]) result = fromKalibr(*root, path);
             else if ((*root)["T_BS"]) return Status::error(path + ": a single EuRoC sensor.yaml; give both as CAM0.yaml,CAM1.yaml");
-            else result = fromFileStorage(path);
+            else if ((*root)["schema_version"])
+                return Status::error(path + ": a Parallax config (schema_version), not a calibration; give it as --config");
+            else if (((*root)["self_mask_left"] || (*root)["self_mask_right"]) && !(*root)["K1"] && !(*root)["M1"] && !(*root)["focal_px"])
+                return Status::error(path + ": a self mask (self_mask_left/right), not a calibration; give it as --self-mask");
+            else {
+                // Plain YAML with a calibration's keys: OpenCV's parser wants its "%YAML:1.0" first line.
+                const std::string withHeader = "%YAML:1.0\n---\n" + content;
+                result = fromFileStorage(path, &withHeader);
+            }
         }
     }
     if (!result) return result;

@@ -138,6 +138,21 @@ TEST(Calibration, BadFilesNameTheProblem) {
     std::ofstream(dir + "/bigmatrix.yaml") << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
                                               "K1: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n   dt: d\n   data: [ 1. ]\n";
     EXPECT_NE(loadCalibration(dir + "/bigmatrix.yaml").error().find("K1 declares 100000x100000, not a calibration matrix"), std::string::npos);
+    // Plain YAML with a calibration's keys reads as OpenCV YAML would (OpenCV's parser wants a "%YAML:1.0" line);
+    // a config, a self mask or one EuRoC camera given as the calibration is named for what it is.
+    std::ofstream(dir + "/plain.yaml") << "focal_px: 721.5\nbaseline_m: 0.54\ncx: 609.6\ncy: 172.9\nimage_width: 1242\nimage_height: 375\n";
+    const auto plain = loadCalibration(dir + "/plain.yaml");
+    ASSERT_TRUE(plain.isOk()) << plain.error();
+    EXPECT_DOUBLE_EQ(plain->K1.at<double>(0, 0), 721.5);
+    EXPECT_DOUBLE_EQ(plain->baselineM(), 0.54);
+    EXPECT_EQ(plain->imageSize, cv::Size(1242, 375));
+    std::ofstream(dir + "/config.yaml") << "schema_version: 1\nstereo:\n  algorithm: sgm\n";
+    EXPECT_NE(loadCalibration(dir + "/config.yaml").error().find("a Parallax config (schema_version), not a calibration"), std::string::npos);
+    std::ofstream(dir + "/mask.yaml") << "self_mask_right:\n  - [0, 200, 320, 180, 320, 240, 0, 240]\n";
+    EXPECT_NE(loadCalibration(dir + "/mask.yaml").error().find("a self mask (self_mask_left/right), not a calibration"), std::string::npos);
+    std::ofstream(dir + "/sensor.yaml") << "%YAML:1.0\n---\nsensor_type: camera\nT_BS:\n  cols: 4\n  rows: 4\n"
+                                           "  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n";
+    EXPECT_NE(loadCalibration(dir + "/sensor.yaml").error().find("a single EuRoC sensor.yaml (one camera)"), std::string::npos);
     // Structures yaml-cpp did not expect come back as errors naming the file, not exceptions.
     std::ofstream(dir + "/list.yaml") << "- a\n- b\n";
     EXPECT_NE(loadCalibration(dir + "/list.yaml").error().find("list.yaml"), std::string::npos);
