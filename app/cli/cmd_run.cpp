@@ -271,10 +271,14 @@ int runCommand(const RunOptions& o) {
     std::printf("processed %lld frame%s from %s in %.2f s (%.1f frames/s; matcher %s, %.1f ms/frame matching)\n",
                 static_cast<long long>(done), done == 1 ? "" : "s", source.info().uri.c_str(), elapsed,
                 done / std::max(elapsed, 1e-9), matcher.c_str(), done ? matchMs / done : 0.0);
-    std::printf("results in %s: NNNNNN_left.png, NNNNNN_right.png (rectified), NNNNNN_disparity.pfm (px, inf = invalid), "
-                "NNNNNN_disparity.png (16-bit, px*16, 0 = invalid)\n",
-                std::filesystem::absolute(o.out).string().c_str());
-    std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
+    if (done == 0) {  // outputs are written from the first frame on: a folder that was there keeps what it held
+        std::printf("no frame processed: nothing written to %s\n", std::filesystem::absolute(o.out).string().c_str());
+    } else {
+        std::printf("results in %s: NNNNNN_left.png, NNNNNN_right.png (rectified), NNNNNN_disparity.pfm (px, inf = invalid), "
+                    "NNNNNN_disparity.png (16-bit, px*16, 0 = invalid)\n",
+                    std::filesystem::absolute(o.out).string().c_str());
+        std::printf("obstacles per frame in %s\n", obstaclesPath.c_str());
+    }
     if (recorder)
         std::printf("recorded %lld raw frames into %s (open it with --source sample:%s)\n", static_cast<long long>(recorder->framesWritten()),
                     o.recordClip.c_str(), o.recordClip.c_str());

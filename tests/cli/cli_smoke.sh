@@ -700,6 +700,12 @@ PY
     rm out/notes.txt
     run_expect 1 "$cli" run --source "seq:broken/left,broken/right?calibration=clip/calibration.yaml" --out out
     [ "$(wc -l < out/obstacles.jsonl)" -eq 3 ] || fail "a run that failed at its first frame must leave the earlier run's outputs"
+    # --frames 0 processes nothing and says so, rather than pointing at results it did not write.
+    run_expect 0 "$cli" run --source sample:clip --out none --frames 0
+    expect_in "no frame processed: nothing written to" out.txt
+    [ ! -e none ] || fail "--frames 0 made a folder"
+    run_expect 0 "$cli" run --source sample:clip --out out --frames 0
+    [ "$(wc -l < out/obstacles.jsonl)" -eq 3 ] || fail "--frames 0 must leave the earlier run's outputs"
     # Item 9: an image smaller than the matching window is refused, not "every sector free".
     convert -size 3x3 xc:gray tiny.png
     run_expect 1 "$cli" run --source pair:tiny.png,tiny.png --out tiny
