@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <unordered_map>
 
 #include <algorithm>
 #include <filesystem>
@@ -106,6 +107,9 @@ Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
     std::vector<double> times;
     std::string line;
     int lineNo = 0;
+    if (std::getline(in, line) && line.rfind("#timestamp", 0) == 0) return loadEurocTimestamps(csvPath, in);
+    in.clear();
+    in.seekg(0);
     while (std::getline(in, line)) {
         ++lineNo;
         if (lineNo == 1 && line.rfind("frame", 0) == 0) continue;  // header
@@ -121,6 +125,40 @@ Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
     }
     if (times.size() != m_left.size())
         return Status::error(csvPath + ": " + std::to_string(times.size()) + " timestamps for " + std::to_string(m_left.size()) + " image pairs");
+    m_times = std::move(times);
+    return Status::ok();
+}
+
+Status ImageSequenceSource::loadEurocTimestamps(const std::string& csvPath, std::istream& rows) {
+    // EuRoC's camN/data.csv: "timestamp [ns],filename" per image, of the whole recording; the images given may be
+    // a stretch of it. Each left image takes its file's row; times count from the file's first row.
+    std::unordered_map<std::string, long long> byFile;
+    long long first = 0;
+    bool haveFirst = false;
+    std::string line;
+    int lineNo = 1;
+    while (std::getline(rows, line)) {
+        ++lineNo;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) continue;
+        const auto fields = text::split(line, ',');
+        char* end = nullptr;
+        const long long ns = fields.size() == 2 ? std::strtoll(fields[0].c_str(), &end, 10) : 0;
+        if (fields.size() != 2 || end == fields[0].c_str() || *end != '\0' || ns < 0 || fields[1].empty())
+            return Status::error(csvPath + ":" + std::to_string(lineNo) + ": expected 'timestamp [ns],filename' (EuRoC), got '" + line + "'");
+        if (!haveFirst) first = ns, haveFirst = true;
+        byFile[text::trim(fields[1])] = ns;
+    }
+    std::vector<double> times;
+    for (const std::string& left : m_left) {
+        const std::string name = std::filesystem::path(left).filename().string();
+        const auto it = byFile.find(name);
+        if (it == byFile.end()) return Status::error(csvPath + ": no row for " + name + " (the left images must be the file's)");
+        const double t = static_cast<double>(it->second - first) * 1e-9;
+        if (!times.empty() && t < times.back())
+            return Status::error(csvPath + ": " + name + " is earlier than the image before it in the sequence");
+        times.push_back(t);
+    }
     m_times = std::move(times);
     return Status::ok();
 }

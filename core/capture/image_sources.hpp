@@ -1,5 +1,6 @@
 #pragma once
 /// Sources backed by image files: one pair, or two naturally sorted sequences.
+#include <istream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,7 +25,9 @@ public:
     const SourceInfo& info() const override { return m_info; }
     /// Frame times from a CSV `frame,time_s` (a recorded clip's frames.csv), one row per pair, instead of
     /// index / fps; errors name the file and line.
+    /// frame,time_s rows (what a recorded clip's frames.csv holds), or EuRoC's "#timestamp [ns],filename" data.csv.
     Status loadTimestamps(const std::string& csvPath);
+    Status loadEurocTimestamps(const std::string& csvPath, std::istream& rows);
 
 private:
     ImageSequenceSource() = default;

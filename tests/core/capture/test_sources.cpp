@@ -152,6 +152,31 @@ TEST(ImageSources, SequenceFoldersSortNaturallyAndSeek) {
     EXPECT_FALSE(s->seek(12).isOk());
 }
 
+TEST(ImageSources, EurocDataCsvGivesEachImageItsTime) {
+    // EuRoC's camN/data.csv lists the whole recording in ns; the images given are a stretch of it (img2..img3 here).
+    const std::string dir = test::scratchDir();
+    writeSequence(dir, 3);
+    fs::remove(dir + "/L/img1.png");
+    fs::remove(dir + "/R/img1.png");
+    std::ofstream(dir + "/data.csv") << "#timestamp [ns],filename\r\n1000000000,img1.png\r\n1050000000,img2.png\r\n"
+                                        "1100000000,img3.png\r\n1150000000,img4.png\r\n";
+    auto s = open("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/data.csv");
+    ASSERT_TRUE(s);
+    for (const double expected : {0.05, 0.1}) {
+        auto f = s->read();
+        ASSERT_TRUE(f.isOk() && f->has_value());
+        EXPECT_NEAR((*f)->timestampS, expected, 1e-12);  // from the file's first row, at EuRoC's 20 Hz
+    }
+    std::ofstream(dir + "/short.csv") << "#timestamp [ns],filename\n1050000000,img2.png\n";
+    auto missing = openSource("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/short.csv");
+    ASSERT_FALSE(missing.isOk());
+    EXPECT_NE(missing.error().find("short.csv: no row for img3.png"), std::string::npos) << missing.error();
+    std::ofstream(dir + "/bad.csv") << "#timestamp [ns],filename\n1050000000,img2.png\nsoon,img3.png\n";
+    auto bad = openSource("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/bad.csv");
+    ASSERT_FALSE(bad.isOk());
+    EXPECT_NE(bad.error().find("bad.csv:3: expected 'timestamp [ns],filename' (EuRoC)"), std::string::npos) << bad.error();
+}
+
 TEST(ImageSources, SequenceGlobs) {
     const std::string dir = test::scratchDir();
     writeSequence(dir, 3);
