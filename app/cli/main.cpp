@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <new>
@@ -9,6 +10,7 @@
 #include "base/atomic_file.hpp"
 #include "config/config_io.hpp"
 #include "base/log.hpp"
+#include "param/value.hpp"
 #include "capture/source_uri.hpp"
 #include "commands.hpp"
 
@@ -88,6 +90,17 @@ int main(int argc, char** argv) {
         for (CLI::App* sub : command->get_subcommands({})) refuseEmptyValues(sub);  // e.g. mavlink listen
     };
     for (CLI::App* sub : app.get_subcommands({})) refuseEmptyValues(sub);
+    // A mistyped subcommand: CLI11 would say only "A subcommand is required".
+    if (argc >= 2 && argv[1][0] != '-') {
+        std::vector<std::string> names;
+        for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+        if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+            const std::string near = param::nearest(argv[1], names);
+            std::cerr << "parallax-cli: unknown subcommand '" << argv[1] << "'" << (near.empty() ? "" : " (did you mean '" + near + "'?)")
+                      << "; see parallax-cli --help\n";
+            return cli::kExitUsage;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

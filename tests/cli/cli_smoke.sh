@@ -21,7 +21,10 @@ case "$case_name" in
     run_expect 0 "$cli" --help
     expect_in "sample:DIR" out.txt
     expect_in "v4l2:/dev/videoN" out.txt
-    run_expect 2 "$cli" frobnicate ;;
+    run_expect 2 "$cli" frobnicate
+    expect_in "unknown subcommand 'frobnicate'" out.txt
+    run_expect 2 "$cli" runn --source sample: --out x
+    expect_in "unknown subcommand 'runn' (did you mean 'run'?)" out.txt ;;
   params)
     run_expect 0 "$cli" params
     expect_in "stereo.num_disparities  int  default 64  [1 .. 256]  px" out.txt
