@@ -39,7 +39,8 @@ Handler addInfoCommand(CLI::App& app) {
         calib::Rectifier r;
         if (Status s = r.configure(opened->calibration, {}); !s) return fail(s.message());
         std::printf("calibration: %s%s\n  rectified f = %.3f px, baseline = %.4f m, principal point (%.2f, %.2f)%s\n",
-                    opened->calibration.origin.c_str(), opened->calibrationIsNominal ? " (nominal)" : "", r.focalPx(), r.baselineM(),
+                    opened->calibration.origin.c_str(),
+                    opened->calibrationIsNominal && opened->calibration.origin.rfind("nominal", 0) != 0 ? " (nominal)" : "", r.focalPx(), r.baselineM(),
                     r.principalPoint().x, r.principalPoint().y, r.passThrough() ? ", input already rectified" : "");
         const calib::SelfMask& mask = opened->calibration.selfMask;
         if (!mask.empty()) {
