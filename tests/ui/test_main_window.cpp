@@ -69,6 +69,8 @@ private Q_SLOTS:
         for (int y = 0; y < disparity.height(); y += 4)
             for (int x = 0; x < disparity.width(); x += 4) colours.insert(disparity.pixel(x, y));
         QVERIFY2(colours.size() > 20, qPrintable(QString("only %1 colours").arg(colours.size())));
+        // The search the frames ran, in px and metres, under the disparity count (the sample: f B = 33.6 px m).
+        QCOMPARE(window.parameterPanel()->row("stereo.num_disparities")->note(), QString("searching 0-63 px: 0.53 m and farther"));
         const QImage shot = window.grab().toImage();
         QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/main_window.png"));
     }

@@ -930,6 +930,12 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_performance->add(*r, m_fpsEstimate, runner ? runner->droppedResults() : 0);
     m_panel->setRuntimeReason("threshold.manual_speed_mps",
                               r->speedFromTelemetry ? QString("the clip's telemetry gives the speed") : QString());
+    // The search stereo.min_range_m made of the disparity count for this camera, in px and metres.
+    if (r->rawDisparity.numDisparities > 0 && r->focalPx > 0 && r->baselineM > 0) {
+        const int lo = r->rawDisparity.minDisparity, hi = lo + r->rawDisparity.numDisparities - 1;
+        const double nearestM = hi > 0 ? r->focalPx * r->baselineM / hi : 0;
+        m_panel->setRuntimeNote("stereo.num_disparities", QString("searching %1-%2 px: %3 m and farther").arg(lo).arg(hi).arg(nearestM, 0, 'f', 2));
+    }
     m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));

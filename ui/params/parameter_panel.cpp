@@ -239,8 +239,20 @@ void ParameterRow::show(const param::Value& value, bool modified) {
     QFont f = m_label->font();
     f.setBold(modified);
     m_label->setFont(f);
-    m_label->setText(QString::fromStdString(m_entry.info.label) + (modified ? " •" : ""));
+    m_modified = modified;
+    updateLabel();
     m_updating = false;
+}
+
+void ParameterRow::setNote(const QString& note) {
+    if (note == m_note) return;
+    m_note = note;
+    updateLabel();
+}
+
+void ParameterRow::updateLabel() {
+    // The modified marker stays last, where it is looked for.
+    m_label->setText(QString::fromStdString(m_entry.info.label) + (m_note.isEmpty() ? QString() : "\n(" + m_note + ")") + (m_modified ? " •" : ""));
 }
 
 ParameterPanel::ParameterPanel(QWidget* parent) : QWidget(parent) {
@@ -308,6 +320,10 @@ void ParameterPanel::setRuntimeReason(const std::string& key, const QString& rea
     if (row == m_rows.end()) return;
     const auto configReason = config::Registry::instance().inactiveReason(row->second->entry(), m_config);
     row->second->setInactive(configReason ? QString::fromStdString(*configReason) : reason);
+}
+
+void ParameterPanel::setRuntimeNote(const std::string& key, const QString& note) {
+    if (const auto row = m_rows.find(key); row != m_rows.end()) row->second->setNote(note);
 }
 
 void ParameterPanel::setReference(const config::PipelineConfig& reference) {

@@ -30,6 +30,9 @@ public:
     void setReference(const config::PipelineConfig& reference);
     /// A key made void by what the running frames say, not by the config (empty reason: it applies again).
     void setRuntimeReason(const std::string& key, const QString& reason);
+    /// What a key comes to in the running frames, shown under its label (empty: nothing): the disparities
+    /// stereo.min_range_m made the search for this camera.
+    void setRuntimeNote(const std::string& key, const QString& note);
     const config::PipelineConfig& config() const { return m_config; }
     /// The row of a registry key (tests, scripting); nullptr when unknown.
     ParameterRow* row(const std::string& key) const;
@@ -60,6 +63,9 @@ public:
     /// Greys the row while its key does nothing, with the reason first in the tooltip (empty: it applies).
     void setInactive(const QString& reason);
     bool inactive() const { return !m_inactiveReason.isEmpty(); }
+    /// A line under the label (ParameterPanel::setRuntimeNote); empty: none.
+    void setNote(const QString& note);
+    QString note() const { return m_note; }
     const config::Entry& entry() const { return m_entry; }
     /// Slider position range and the value at a position (registry steps, odd-only kept odd).
     int sliderPositions() const;
@@ -76,6 +82,9 @@ private:
     const config::Entry& m_entry;
     QLabel* m_label = nullptr;
     QString m_inactiveReason;
+    QString m_note;
+    bool m_modified = false;
+    void updateLabel();
     QWidget* m_editor = nullptr;  ///< spin box, check box or combo
     QSlider* m_slider = nullptr;
     bool m_updating = false;
