@@ -172,7 +172,7 @@ int benchCommand(const BenchOptions& o) {
     if (o.pipeline) return benchPipeline(o, base, sizes);
     const auto matcherNames = text::split(o.matchers, ',');
     for (const auto& m : matcherNames)
-        if (m != "sad" && m != "census" && m != "sgm" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "'");
+        if (m != "sad" && m != "census" && m != "sgm" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "' (sad, census, sgm, bm, sgbm)");
     if (!o.simd.empty() && !stereo::local::restrictTarget(o.simd)) {
         std::string list;
         for (const auto& t : stereo::local::availableTargets()) list += " " + t;

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/image_header.hpp"
+#include "base/log.hpp"
 #include "config/registry.hpp"
 #include "eval/ground_truth.hpp"
 #include "eval/score_images.hpp"
@@ -60,7 +63,9 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     if (left->size() != right->size()) return Status::error(pair.right + ": size differs from " + pair.left);
     auto gt = eval::readGroundTruth(pair.groundTruth, pair.scale);
     if (!gt) return gt.status();
-    if (gt->size() != left->size()) return Status::error(pair.groundTruth + ": ground truth size differs from the images");
+    if (gt->size() != left->size())
+        return Status::error(pair.groundTruth + ": ground truth is " + std::to_string(gt->cols) + "x" + std::to_string(gt->rows) +
+                             ", the images " + std::to_string(left->cols) + "x" + std::to_string(left->rows));
     cv::Mat mask;
     if (!pair.mask.empty()) {
         auto m = eval::readMask(pair.mask);
@@ -70,6 +75,16 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
                                  std::to_string(gt->cols) + "x" + std::to_string(gt->rows) + " (they must match)");
         mask = *m;
     }
+    // Ground truth the search cannot reach counts as bad: say so, and say when the scale looks wrong.
+    double truthMax = 0;
+    cv::minMaxLoc(*gt, nullptr, &truthMax, nullptr, nullptr, (*gt > 0) & (*gt < std::numeric_limits<float>::infinity()));
+    const int searchedMax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
+    if (truthMax >= left->cols)
+        log::warning(pair.groundTruth + ": the ground truth reaches " + std::to_string(static_cast<int>(truthMax)) +
+                     " px, more than the image is wide: is its scale right (KITTI's 16-bit PNGs: 256)?");
+    else if (truthMax > searchedMax + 1.0)  // a subpixel search reaches half a pixel past its last
+        log::warning(pair.groundTruth + ": the ground truth reaches " + std::to_string(static_cast<int>(std::ceil(truthMax))) +
+                     " px, the search only " + std::to_string(searchedMax) + " (pixels beyond count as bad; stereo.num_disparities)");
     auto matcher = stereo::createMatcher(config.matcher());
     if (!matcher) return matcher.status();
     stereo::DisparityMap out;

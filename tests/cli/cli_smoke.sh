@@ -147,6 +147,13 @@ case "$case_name" in
     convert clip/left/000000.png -colorspace gray gt.png
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt gt.png
     expect_in "gt.png: a PNG/PGM ground truth needs its scale" out.txt
+    # Truth the search cannot reach, or a scale that makes it wider than the image, is warned about.
+    run_expect 0 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm \
+      --matchers census --set stereo.num_disparities=4
+    expect_in "the ground truth reaches 14 px, the search only 3" out.txt
+    convert clip/left/000000.png -colorspace gray -depth 16 wide.png
+    run_expect 0 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt wide.png --scale 1 --matchers census
+    expect_in "more than the image is wide: is its scale right" out.txt
     # Item 6: reports are checked: an unwritable --json is an error naming it.
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --json /nonexistent/e.json
     expect_in "/nonexistent/e.json" out.txt
