@@ -361,6 +361,12 @@ private Q_SLOTS:
         QCOMPARE(engine.config().stereo.numDisparities, config::PipelineConfig{}.stereo.numDisparities);
         const std::int64_t before = window.framesShown();
         QTRY_VERIFY_WITH_TIMEOUT(window.framesShown() > before, 10000);  // still running
+        QVERIFY(window.playAction()->isChecked());
+        // With nothing open before, a refused source leaves nothing playing, and the button says so.
+        ui::EngineBridge fresh;
+        ui::MainWindow empty(fresh);
+        QVERIFY(!empty.openSource("seq:/nonexistent/a,/nonexistent/b"));
+        QVERIFY(!empty.playAction()->isChecked());
     }
 
     void parameterPanelIsTheRegistry() {

@@ -643,6 +643,10 @@ bool MainWindow::openSource(const QString& uriIn, const QString& calibration, co
     }
     if (Status s = m_engine.open(composed); !s) {
         showError(QString::fromStdString(s.message()));
+        if (!m_engine.runner()) {  // nothing plays: the button must not say Pause (a source that was open keeps playing)
+            const QSignalBlocker block(m_playAction);
+            m_playAction->setChecked(false);
+        }
         return false;
     }
     const bool nominal = m_engine.runner() && m_engine.runner()->calibrationIsNominal();
