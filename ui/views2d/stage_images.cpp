@@ -54,7 +54,15 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
     for (const auto& o : r.obstacles) {
         p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
         p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
-        p.drawText(QPointF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d - 2), QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1));
+        // Above the circle; below it where a near obstacle's circle leaves the image at the top; at its centre where it
+        // leaves at both. Always inside the image.
+        const QString label = QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1);
+        const QFontMetrics metrics = p.fontMetrics();
+        const double above = o.center2d.y - o.radius2d - 2, below = o.center2d.y + o.radius2d + 2 + metrics.ascent();
+        const double lowest = image.height() - 1.0 - metrics.descent();
+        const double baseline = above >= metrics.ascent() ? above : below <= lowest ? below : o.center2d.y;
+        const double x = std::clamp(o.center2d.x - o.radius2d, 0.0, std::max(0.0, image.width() - 1.0 - metrics.horizontalAdvance(label)));
+        p.drawText(QPointF(x, std::clamp(baseline, static_cast<double>(metrics.ascent()), std::max<double>(metrics.ascent(), lowest))), label);
     }
     return image;
 }
