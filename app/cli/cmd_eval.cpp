@@ -199,7 +199,8 @@ int evalCommand(const EvalOptions& o) {
     } else {
         const auto names = o.matchers.empty() ? std::vector<std::string>{} : text::split(o.matchers, ',');
         auto runOne = [&](const config::PipelineConfig& c) -> int {
-            auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scaleGiven ? o.scale : 0.0}, c, o.runs, o.images);
+            auto r = pipeline::evaluatePair({"pair", "pair", o.left, o.right, o.gt, o.mask, o.scaleGiven ? o.scale : 0.0}, c, o.runs, o.images,
+                                            rows.empty());  // the truth's range is warned about once
             if (!r) return fail(r.error());
             rows.push_back(std::move(*r));
             return kExitOk;

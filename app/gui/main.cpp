@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     // opening with the defaults must not look as if the file had been applied.
     const auto lastMessage = [&] { return window.messageLog()->lastMessage().toStdString(); };
     if (parser.isSet(configOption) && !window.loadConfig(parser.value(configOption))) {
-        std::cerr << parser.value(configOption).toStdString() << ": " << lastMessage() << "\n";
+        std::cerr << lastMessage() << "\n";  // its lines name the file, line and column
         window.raiseView("messages");
     }
     const QString source = parser.positionalArguments().value(0, "sample:");

@@ -149,7 +149,7 @@ Result<StereoCalibration> fromFileStorage(const std::string& path, const std::st
     try {
         const bool opened = text ? fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)
                                  : fs.open(path, cv::FileStorage::READ);
-        if (!opened) return Status::error(path + ": cannot read calibration (not OpenCV YAML/XML)");
+        if (!opened) return Status::error(path + (text ? ": cannot read calibration" : ": cannot read calibration (not OpenCV YAML/XML)"));
     } catch (const cv::Exception& e) {
         return Status::error(path + ": cannot parse calibration: " + e.what());
     }
@@ -400,6 +400,8 @@ Result<StereoCalibration> readEuroc(const std::string& cam0, const std::string& 
     return c;
 }
 
+constexpr const char* kSingleEurocFile = "a single EuRoC sensor.yaml (one camera); give both as CAM0.yaml,CAM1.yaml";
+
 Result<StereoCalibration> readCalibration(const std::string& path, cv::Size imageSize) {
     Result<StereoCalibration> result = Status::error(path + ": no calibration");
     const auto parts = text::split(path, ',');
@@ -414,22 +416,26 @@ Result<StereoCalibration> readCalibration(const std::string& path, cv::Size imag
             result = readDatasetCalibration(*format, content, path, imageSize);
         } else if (openCvStorage) {
             // EuRoC's sensor.yaml is OpenCV YAML too, one camera of the pair.
-            if (content.find("\nT_BS:") != std::string::npos && content.find("\nK1:") == std::string::npos && content.find("\nM1:") == std::string::npos)
-                return Status::error(path + ": a single EuRoC sensor.yaml (one camera); give both as CAM0.yaml,CAM1.yaml");
+            const auto has = [&](const char* key) { return content.find(std::string("\n") + key + ":") != std::string::npos; };
+            if (has("T_BS") && !has("K1") && !has("M1") && !has("focal_px")) return Status::error(path + ": " + kSingleEurocFile);
             result = fromFileStorage(path);
         } else {
             auto root = loadYaml(path);
             if (!root) return root.status();
             if (!root->IsMap()) return Status::error(path + ": not a calibration (expected a YAML mapping at the top level)");
             if ((*root)["cam0"] && (*root)["cam1"]) result = fromKalibr(*root, path);
-            else if ((*root)["T_BS"]) return Status::error(path + ": a single EuRoC sensor.yaml; give both as CAM0.yaml,CAM1.yaml");
+            else if ((*root)["T_BS"]) return Status::error(path + ": " + kSingleEurocFile);
             else if ((*root)["schema_version"])
                 return Status::error(path + ": a Parallax config (schema_version), not a calibration; give it as --config");
             else if (((*root)["self_mask_left"] || (*root)["self_mask_right"]) && !(*root)["K1"] && !(*root)["M1"] && !(*root)["focal_px"])
                 return Status::error(path + ": a self mask (self_mask_left/right), not a calibration; give it as --self-mask");
             else {
-                // Plain YAML with a calibration's keys: OpenCV's parser wants its "%YAML:1.0" first line.
-                const std::string withHeader = "%YAML:1.0\n---\n" + content;
+                // Plain YAML with a calibration's keys: OpenCV's parser wants its own "%YAML:1.0" first line, in place of
+                // a byte-order mark or another %YAML directive (a "---" after it is fine).
+                std::string body = content;
+                if (text::startsWith(body, "\xEF\xBB\xBF")) body.erase(0, 3);
+                if (text::startsWith(body, "%YAML")) body.erase(0, std::min(body.size(), body.find('\n')));
+                const std::string withHeader = "%YAML:1.0\n" + body;
                 result = fromFileStorage(path, &withHeader);
             }
         }

@@ -2,7 +2,9 @@
 
 #include <glob.h>
 
+#include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <fstream>
 #include <unordered_map>
@@ -131,10 +133,13 @@ Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
 
 Status ImageSequenceSource::loadEurocTimestamps(const std::string& csvPath, std::istream& rows) {
     // EuRoC's camN/data.csv: "timestamp [ns],filename" per image, of the whole recording; the images given may be
-    // a stretch of it. Each left image takes its file's row; times count from the file's first row.
-    std::unordered_map<std::string, long long> byFile;
-    long long first = 0;
-    bool haveFirst = false;
+    // a stretch of it. Each left image takes its file's row; times count from the file's earliest row.
+    struct Row {
+        long long ns;
+        int line;
+    };
+    std::unordered_map<std::string, Row> byFile;
+    long long earliest = std::numeric_limits<long long>::max();
     std::string line;
     int lineNo = 1;
     while (std::getline(rows, line)) {
@@ -142,19 +147,22 @@ Status ImageSequenceSource::loadEurocTimestamps(const std::string& csvPath, std:
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty()) continue;
         const auto fields = text::split(line, ',');
+        const std::string stamp = fields.size() == 2 ? text::trim(fields[0]) : std::string(), file = fields.size() == 2 ? text::trim(fields[1]) : std::string();
         char* end = nullptr;
-        const long long ns = fields.size() == 2 ? std::strtoll(fields[0].c_str(), &end, 10) : 0;
-        if (fields.size() != 2 || end == fields[0].c_str() || *end != '\0' || ns < 0 || fields[1].empty())
+        errno = 0;
+        const long long ns = std::strtoll(stamp.c_str(), &end, 10);
+        if (stamp.empty() || file.empty() || *end != '\0' || errno == ERANGE || ns < 0)
             return Status::error(csvPath + ":" + std::to_string(lineNo) + ": expected 'timestamp [ns],filename' (EuRoC), got '" + line + "'");
-        if (!haveFirst) first = ns, haveFirst = true;
-        byFile[text::trim(fields[1])] = ns;
+        if (const auto [it, added] = byFile.try_emplace(file, Row{ns, lineNo}); !added)
+            return Status::error(csvPath + ":" + std::to_string(lineNo) + ": " + file + " again (first on line " + std::to_string(it->second.line) + ")");
+        earliest = std::min(earliest, ns);
     }
     std::vector<double> times;
     for (const std::string& left : m_left) {
         const std::string name = std::filesystem::path(left).filename().string();
         const auto it = byFile.find(name);
         if (it == byFile.end()) return Status::error(csvPath + ": no row for " + name + " (the left images must be the file's)");
-        const double t = static_cast<double>(it->second - first) * 1e-9;
+        const double t = static_cast<double>(it->second.ns - earliest) * 1e-9;
         if (!times.empty() && t < times.back())
             return Status::error(csvPath + ": " + name + " is earlier than the image before it in the sequence");
         times.push_back(t);

@@ -23,14 +23,15 @@ public:
     Result<std::optional<StereoFrame>> read() override;
     Status seek(std::int64_t index) override;
     const SourceInfo& info() const override { return m_info; }
-    /// Frame times from a CSV `frame,time_s` (a recorded clip's frames.csv), one row per pair, instead of
-    /// index / fps; errors name the file and line.
-    /// frame,time_s rows (what a recorded clip's frames.csv holds), or EuRoC's "#timestamp [ns],filename" data.csv.
+    /// Frame times instead of index / fps, from a CSV `frame,time_s` (a recorded clip's frames.csv, one row per
+    /// pair) or EuRoC's `#timestamp [ns],filename` camN/data.csv (a row per left image, by its file name); errors
+    /// name the file and line.
     Status loadTimestamps(const std::string& csvPath);
-    Status loadEurocTimestamps(const std::string& csvPath, std::istream& rows);
 
 private:
     ImageSequenceSource() = default;
+    /// The EuRoC form, after its header line.
+    Status loadEurocTimestamps(const std::string& csvPath, std::istream& rows);
     std::vector<std::string> m_left, m_right;
     std::vector<double> m_times;  ///< empty: index / fps
     SourceInfo m_info;

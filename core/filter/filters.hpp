@@ -67,7 +67,8 @@ std::optional<CullStatus> readingProblem(const RangeReading& reading, double max
 
 /// The pixels a cone about `axis` (unit, camera frame) with that half-angle can cover, as a rectangle of the image: the
 /// bounding box of its footprint, with a pixel's margin; the whole image when the cone reaches the image plane's
-/// horizon. Culling tests only these pixels (at 640x480 a 25 deg cone covers 5 % of them).
+/// horizon, or is 180 deg or wider. Culling tests only these pixels (at 640x480 and f = 320 px the ToF's 25 deg cone
+/// visits under 7 % of them).
 cv::Rect coneFootprint(const cv::Vec3d& axis, double halfAngleRad, double focalPx, cv::Point2d principal, cv::Size size);
 
 /// Invalidates valid pixels inside a sensor's cone whose distance (from disparity, f, B and the

@@ -104,19 +104,18 @@ Result<std::unique_ptr<Flight>> Flight::prepare(const FlightSettings& settings, 
         if (!bundle) return Status::error("bundle refused: " + bundle.error());
         head->bundle = std::move(*bundle);
         if (Status s = head->pipe.configure(head->bundle.config, head->bundle.calibration); !s) return Status::error(head->bundlePath + ": " + s.message());
-        // The bundle's calibration is what flies. A ?calibration= on the source may name the same cameras; other
-        // cameras are refused, not silently replaced.
-        if (auto uri = capture::parseSourceUri(head->sourceUri); uri && !uri->option("calibration").empty()) {
-            const std::string path = uri->option("calibration");
-            auto c = calib::loadCalibration(path, head->bundle.calibration.imageSize);
-            if (!c) return Status::error(head->sourceUri + ": " + c.error());
-            if (!calib::sameCameras(*c, head->bundle.calibration))
-                return Status::error(head->sourceUri + ": ?calibration=" + path + " is not the bundle's calibration.yaml, which is what "
-                                     "flies; export a bundle with it (parallax-cli export --calibration " + path + ") or leave it off");
-        }
         auto opened = pipeline::openSourceWith(head->sourceUri, head->bundle.calibration);
         if (!opened) return opened.status();
         if (const std::string why = head->sizeMismatch(*opened->source); !why.empty()) return Status::error(why);
+        // The bundle's calibration is what flies. The source's own (a ?calibration=, a clip's calibration.yaml) may
+        // describe the same cameras; other cameras are refused, not silently replaced.
+        if (const std::string path = opened->source->info().calibrationPath; !path.empty()) {
+            auto c = calib::loadCalibration(path, head->bundle.calibration.imageSize);
+            if (!c) return Status::error(head->sourceUri + ": " + c.error());
+            if (!calib::sameCameras(*c, head->bundle.calibration))
+                return Status::error(head->sourceUri + ": its calibration " + path + " is not the bundle's calibration.yaml, which is what "
+                                     "flies; export a bundle with it (parallax-cli export --calibration " + path + ") or leave it off");
+        }
         head->firstOpen = std::move(*opened);
         head->sensors = std::make_unique<LiveSensors>(head->bundle.config.mavlink.sensorTimeoutS);
         f->m_heads.push_back(std::move(head));

@@ -55,7 +55,8 @@ Result<TruthScores> scoreAgainstDerivedTruth(const EvalPair& pair, const cv::Mat
 
 }  // namespace
 
-Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs, const std::string& imagesDir) {
+Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs, const std::string& imagesDir,
+                             bool warnAboutTruth) {
     auto left = readGrey(pair.left);
     if (!left) return left.status();
     auto right = readGrey(pair.right);
@@ -79,12 +80,15 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
     double truthMax = 0;
     cv::minMaxLoc(*gt, nullptr, &truthMax, nullptr, nullptr, (*gt > 0) & (*gt < std::numeric_limits<float>::infinity()));
     const int searchedMax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
-    if (truthMax >= left->cols)
-        log::warning(pair.groundTruth + ": the ground truth reaches " + std::to_string(static_cast<int>(truthMax)) +
+    // Once per scene, not once per matcher; a truth within a pixel of the search's end is a subpixel matter (venus's
+    // 19.75 px against 0-19) and no warning.
+    const auto wholePx = [](double v) { return std::to_string(static_cast<long long>(std::min(v, 1e15))); };  // no overflow
+    if (warnAboutTruth && truthMax >= left->cols)
+        log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::round(truthMax)) +
                      " px, more than the image is wide: is its scale right (KITTI's 16-bit PNGs: 256)?");
-    else if (truthMax > searchedMax + 1.0)  // a subpixel search reaches half a pixel past its last
-        log::warning(pair.groundTruth + ": the ground truth reaches " + std::to_string(static_cast<int>(std::ceil(truthMax))) +
-                     " px, the search only " + std::to_string(searchedMax) + " (pixels beyond count as bad; stereo.num_disparities)");
+    else if (warnAboutTruth && truthMax > searchedMax + 1.0)
+        log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::ceil(truthMax)) + " px, the search only " +
+                     std::to_string(searchedMax) + " (pixels beyond count as bad; stereo.num_disparities)");
     auto matcher = stereo::createMatcher(config.matcher());
     if (!matcher) return matcher.status();
     stereo::DisparityMap out;
@@ -127,7 +131,8 @@ Result<std::vector<EvalRow>> evaluateDataset(const eval::Dataset& dataset, const
             if (Status s = reg.set(c, "stereo.algorithm", param::Value{name}); !s) return s;
             c.stereo.minDisparity = scene.minDisparity;
             c.stereo.numDisparities = scene.numDisparities;
-            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration, scene.classes}, c, runs, imagesDir);
+            auto row = evaluatePair({scene.name, scene.group, scene.left, scene.right, scene.groundTruth, scene.mask, scene.scale, scene.calibration, scene.classes}, c, runs, imagesDir,
+                                    &name == &matchers.front());
             if (!row) return row.status();
             rows.push_back(std::move(*row));
         }

@@ -40,8 +40,10 @@ struct EvalPair {
 /// rectified pair it is) and its classes and sectors are scored against the truth derived from the ground truth.
 /// A non-empty `imagesDir` (an existing folder) receives SCENE_MATCHER_disparity.png and SCENE_MATCHER_error.png
 /// (eval::disparityErrorImage), and with a calibration SCENE_MATCHER_classes.png (eval::classErrorImage), to see where a matcher fails.
+/// `warnAboutTruth`: warn (log) when the ground truth reaches beyond the search or the image's width; a caller
+/// scoring one scene with several matchers asks once.
 Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig& config, int runs = 1,
-                             const std::string& imagesDir = {});
+                             const std::string& imagesDir = {}, bool warnAboutTruth = true);
 
 /// Every scene of a dataset with every matcher in `matchers` ("sad", "census", "sgm", "bm", "sgbm"); each
 /// scene's disparity range replaces stereo.min_disparity / stereo.num_disparities.

@@ -22,7 +22,9 @@ struct OpenedSource {
 Result<OpenedSource> openAnySource(const std::string& uri, const std::string& calibrationOverride = {},
                                    const std::function<void(int, int)>& sampleProgress = {}, const std::string& selfMaskPath = {});
 /// The source alone, for a camera whose calibration comes from elsewhere (fly: the bundle's): the URI's, the clip's or
-/// a nominal one is neither read nor assumed (nor warned about); the result carries `calibration`.
+/// a nominal one is neither read nor assumed (nor warned about); the result carries `calibration`. It neither applies
+/// a ?self_mask= nor checks the images' size against the calibration: the caller does what it needs (fly refuses both
+/// a ?self_mask= and another size, and compares the source's own calibration, info().calibrationPath, with its own).
 Result<OpenedSource> openSourceWith(const std::string& uri, const calib::StereoCalibration& calibration);
 /// Replaces the calibration's self mask by the one in `path`, checked against the calibration's image size.
 Status applySelfMaskFile(calib::StereoCalibration& calibration, const std::string& path);

@@ -259,7 +259,7 @@ PY
     if grep -q "nominal" out.txt; then cat out.txt; fail "fly flies the bundle's calibration: no nominal warning"; fi
     printf '%%YAML:1.0\n---\nfocal_px: 200\nbaseline_m: 0.2\ncx: 159.5\ncy: 119.5\nimage_width: 320\nimage_height: 240\n' > other.yaml
     run_expect 1 "$cli" fly --bundle bundle --source "seq:clip/left,clip/right?calibration=other.yaml" --frames 2
-    expect_in "?calibration=other.yaml is not the bundle's calibration.yaml" out.txt
+    expect_in "its calibration other.yaml is not the bundle's calibration.yaml" out.txt
     # Refusals name the reason: an altered file, a bundle for another image size.
     echo "# edited" >> bundle/config.yaml
     run_expect 1 "$cli" fly --bundle bundle --source sample:clip

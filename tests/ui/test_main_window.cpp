@@ -932,6 +932,10 @@ private Q_SLOTS:
         // A mistyped view is refused with the names that exist (parallax --view prints it on stderr).
         QVERIFY(!window.raiseView("3D view"));
         QVERIFY(window.messageLog()->lastMessage().startsWith("no view named 3D view (views: 3d, classes,"));
+        // Every name it lists is one raiseView takes.
+        const QString listed = window.messageLog()->lastMessage().section("(views: ", 1).chopped(1);
+        for (const QString& name : listed.split(", ")) QVERIFY2(window.raiseView(name), qPrintable(name));
+        QVERIFY(window.raiseView("3d"));
         QVERIFY(window.saveSnapshot("view.3d", out + "/3d.png"));
         QVERIFY(!window.saveSnapshot("view.nonexistent", out + "/x.png"));
         // A bundle re-imported: equal at first, then the one changed key, and applying it restores the value.

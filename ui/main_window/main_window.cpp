@@ -732,7 +732,10 @@ bool MainWindow::raiseView(const QString& name) {
             return true;
         }
     QStringList names;
-    for (QDockWidget* d : findChildren<QDockWidget*>()) names << d->objectName().section('.', -1);
+    for (QDockWidget* d : findChildren<QDockWidget*>()) {
+        const QString n = d->objectName();
+        names << (n.startsWith("view.") ? n.mid(5) : n);  // what raiseView takes: a view's short name, a panel's whole
+    }
     names.sort();
     showError("no view named " + name + " (views: " + names.join(", ") + ")");
     return false;
@@ -935,11 +938,10 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_panel->setRuntimeReason("threshold.manual_speed_mps",
                               r->speedFromTelemetry ? QString("the clip's telemetry gives the speed") : QString());
     // The search stereo.min_range_m made of the disparity count for this camera, in px and metres.
-    if (r->rawDisparity.numDisparities > 0 && r->focalPx > 0 && r->baselineM > 0) {
-        const int lo = r->rawDisparity.minDisparity, hi = lo + r->rawDisparity.numDisparities - 1;
-        const double nearestM = hi > 0 ? r->focalPx * r->baselineM / hi : 0;
-        m_panel->setRuntimeNote("stereo.num_disparities", QString("searching %1-%2 px: %3 m and farther").arg(lo).arg(hi).arg(nearestM, 0, 'f', 2));
-    }
+    const int lo = r->rawDisparity.minDisparity, hi = lo + r->rawDisparity.numDisparities - 1;
+    m_panel->setRuntimeNote("stereo.num_disparities", r->rawDisparity.numDisparities > 0 && hi > 0 && r->focalPx > 0 && r->baselineM > 0
+                                                          ? QString("searching %1-%2 px: %3 m and farther").arg(lo).arg(hi).arg(r->focalPx * r->baselineM / hi, 0, 'f', 2)
+                                                          : QString());
     m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
     m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));

@@ -146,6 +146,11 @@ TEST(Calibration, BadFilesNameTheProblem) {
     EXPECT_DOUBLE_EQ(plain->K1.at<double>(0, 0), 721.5);
     EXPECT_DOUBLE_EQ(plain->baselineM(), 0.54);
     EXPECT_EQ(plain->imageSize, cv::Size(1242, 375));
+    std::ofstream(dir + "/dashes.yaml") << "\xEF\xBB\xBF---\r\nfocal_px: 500\r\nbaseline_m: 0.1\r\ncx: 319.5\r\ncy: 239.5\r\n"
+                                           "image_width: 640\r\nimage_height: 480\r\n";
+    const auto dashes = loadCalibration(dir + "/dashes.yaml");  // a byte-order mark, a document start, CRLF lines
+    ASSERT_TRUE(dashes.isOk()) << dashes.error();
+    EXPECT_DOUBLE_EQ(dashes->K1.at<double>(0, 0), 500.0);
     std::ofstream(dir + "/config.yaml") << "schema_version: 1\nstereo:\n  algorithm: sgm\n";
     EXPECT_NE(loadCalibration(dir + "/config.yaml").error().find("a Parallax config (schema_version), not a calibration"), std::string::npos);
     std::ofstream(dir + "/mask.yaml") << "self_mask_right:\n  - [0, 200, 320, 180, 320, 240, 0, 240]\n";

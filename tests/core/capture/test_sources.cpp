@@ -175,6 +175,10 @@ TEST(ImageSources, EurocDataCsvGivesEachImageItsTime) {
     auto bad = openSource("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/bad.csv");
     ASSERT_FALSE(bad.isOk());
     EXPECT_NE(bad.error().find("bad.csv:3: expected 'timestamp [ns],filename' (EuRoC)"), std::string::npos) << bad.error();
+    std::ofstream(dir + "/twice.csv") << "#timestamp [ns],filename\n1050000000,img2.png\n1100000000, img3.png\n1150000000,img2.png\n";
+    auto twice = openSource("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/twice.csv");
+    ASSERT_FALSE(twice.isOk());
+    EXPECT_NE(twice.error().find("twice.csv:4: img2.png again (first on line 2)"), std::string::npos) << twice.error();
 }
 
 TEST(ImageSources, SequenceGlobs) {
