@@ -170,9 +170,12 @@ int benchCommand(const BenchOptions& o) {
         sizes.emplace_back(w, h);
     }
     if (o.pipeline) return benchPipeline(o, base, sizes);
+    const auto& registry = config::Registry::instance();
     const auto matcherNames = text::split(o.matchers, ',');
-    for (const auto& m : matcherNames)
-        if (m != "sad" && m != "census" && m != "sgm" && m != "bm" && m != "sgbm") return failUsage("--matchers: unknown matcher '" + m + "' (sad, census, sgm, bm, sgbm)");
+    for (const auto& m : matcherNames) {
+        config::PipelineConfig c = base;  // stereo.algorithm's choices are the matchers: its refusal lists them
+        if (Status s = registry.set(c, "stereo.algorithm", param::Value{m}); !s) return failUsage("--matchers: " + s.message());
+    }
     if (!o.simd.empty() && !stereo::local::restrictTarget(o.simd)) {
         std::string list;
         for (const auto& t : stereo::local::availableTargets()) list += " " + t;
@@ -180,7 +183,6 @@ int benchCommand(const BenchOptions& o) {
     }
     // Every value of the grid goes through the registry's validation before anything is timed: a window or a
     // range the matcher does not take is an error naming the key, not a timed and labelled point.
-    const auto& registry = config::Registry::instance();
     auto windowKey = [](const std::string& matcher) {
         return matcher == "sad"      ? "sad.window"
                : matcher == "census" ? "shd.window"

@@ -113,9 +113,9 @@ std::vector<CullReport> cullWithRangeSensors(cv::Mat& disparity, cv::Mat& valid,
         }
         const double yaw = g.yawDeg * CV_PI / 180, pitch = g.pitchDeg * CV_PI / 180;
         const cv::Vec3d axis(std::sin(yaw) * std::cos(pitch), -std::sin(pitch), std::cos(yaw) * std::cos(pitch));
-        const double cosHalf = std::cos(g.coneDeg * CV_PI / 360);
+        const double halfAngle = g.coneDeg * CV_PI / 360, cosHalf = std::cos(halfAngle);
         const double limit = r.distanceM - params.toleranceM;
-        const cv::Rect area = coneFootprint(axis, g.coneDeg * CV_PI / 360, focalPx, principal, disparity.size());
+        const cv::Rect area = coneFootprint(axis, halfAngle, focalPx, principal, disparity.size());
         for (int y = area.y; y < area.y + area.height; ++y) {
             float* d = disparity.ptr<float>(y);
             std::uint8_t* v = valid.ptr<std::uint8_t>(y);

@@ -76,19 +76,21 @@ Result<EvalRow> evaluatePair(const EvalPair& pair, const config::PipelineConfig&
                                  std::to_string(gt->cols) + "x" + std::to_string(gt->rows) + " (they must match)");
         mask = *m;
     }
-    // Ground truth the search cannot reach counts as bad: say so, and say when the scale looks wrong.
-    double truthMax = 0;
-    cv::minMaxLoc(*gt, nullptr, &truthMax, nullptr, nullptr, (*gt > 0) & (*gt < std::numeric_limits<float>::infinity()));
-    const int searchedMax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
-    // Once per scene, not once per matcher; a truth within a pixel of the search's end is a subpixel matter (venus's
-    // 19.75 px against 0-19) and no warning.
-    const auto wholePx = [](double v) { return std::to_string(static_cast<long long>(std::min(v, 1e15))); };  // no overflow
-    if (warnAboutTruth && truthMax >= left->cols)
-        log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::round(truthMax)) +
-                     " px, more than the image is wide: is its scale right (KITTI's 16-bit PNGs: 256)?");
-    else if (warnAboutTruth && truthMax > searchedMax + 1.0)
-        log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::ceil(truthMax)) + " px, the search only " +
-                     std::to_string(searchedMax) + " (pixels beyond count as bad; stereo.num_disparities)");
+    // Ground truth the search cannot reach counts as bad: say so, and say when the scale looks wrong. Once per scene,
+    // not once per matcher; a truth within a pixel of the search's end is a subpixel matter (venus's 19.75 px against
+    // 0-19) and no warning.
+    if (warnAboutTruth) {
+        double truthMax = 0;
+        cv::minMaxLoc(*gt, nullptr, &truthMax, nullptr, nullptr, (*gt > 0) & (*gt < std::numeric_limits<float>::infinity()));
+        const int searchedMax = config.stereo.minDisparity + config.stereo.numDisparities - 1;
+        const auto wholePx = [](double v) { return std::to_string(static_cast<long long>(std::min(v, 1e15))); };  // no overflow
+        if (truthMax >= left->cols)
+            log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::round(truthMax)) +
+                         " px, more than the image is wide: is its scale right (KITTI's 16-bit PNGs: 256)?");
+        else if (truthMax > searchedMax + 1.0)
+            log::warning(pair.groundTruth + ": the ground truth reaches " + wholePx(std::ceil(truthMax)) + " px, the search only " +
+                         std::to_string(searchedMax) + " (pixels beyond count as bad; stereo.num_disparities)");
+    }
     auto matcher = stereo::createMatcher(config.matcher());
     if (!matcher) return matcher.status();
     stereo::DisparityMap out;
