@@ -399,12 +399,21 @@ Support supportOf(const std::vector<RowPeak>& peaks, const RoadProfile& line) {
     return s;
 }
 
+/// The lowest row holding a surface's worth of matched pixels (not the matcher's border, nor a self mask); -1 if none.
+int lowestMatchedRow(const cv::Mat& valid) {
+    const int enough = std::max(8, valid.cols / 64);
+    for (int y = valid.rows - 1; y >= 0; --y)
+        if (cv::countNonZero(valid.row(y)) >= enough) return y;
+    return -1;
+}
+
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
 /// lines of the whole image: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0 through
 /// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at
 /// the bottom row in 0.5 px bins (votes summed over neighbouring bins). Each is refined on the disparities (the
 /// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
-/// have a peak on it and its disparity grows by 4 px or more over them; else the next one.
+/// have a peak on it, its disparity grows by 4 px or more over them and they reach the nearest rows the camera
+/// matched (within a tenth of the image); else the next one.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -442,6 +451,8 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
     // The nearest ground's line is tried first (candidate -1), then the heaviest lines of the whole image.
     const std::optional<NearestGround> nearest = nearestGroundLine(peaks, p.minRows);
+    constexpr double kNearestRowsShare = 0.1;  // of the image's rows: how far above the nearest matched row a support may end
+    const int lowestMatched = lowestMatchedRow(valid);
     for (int candidate = nearest ? -1 : 0; candidate < kCandidates; ++candidate) {
         RoadProfile start;
         if (candidate < 0) {
@@ -470,6 +481,12 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         }
         if (!(fit.s1 > flattest)) continue;
         if (support.rows < p.minRows || fit.s1 * (support.lastRow - support.firstRow) < kMinSpanPx) continue;
+        // A forward camera sees the ground nearest at the bottom of what it matched, or down to where the ground
+        // comes nearer than the search reaches. A line whose support ends well above that is not the ground: in the
+        // sphere tests' groundless scene the lines through the objects' lowest rows ended at rows 145-192 of 240,
+        // the sky matched below them; on every shared sequence and rendered clip the ground reaches within 8 rows.
+        const double searchedRow = (maxD - fit.s0) / fit.s1;
+        if (support.lastRow < std::min<double>(lowestMatched, searchedRow) - kNearestRowsShare * rows) continue;
         return fit;
     }
     return std::nullopt;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <opencv2/core.hpp>
 
 #include "ground/ground.hpp"
@@ -152,6 +153,39 @@ TEST(RoadProfile, NoGroundGivesNoRoadClass) {
     const cv::Mat classes = ground::classify(d, valid, profile, t, {}, 280 * 0.12 / 20.0);
     EXPECT_EQ(cv::countNonZero(classes == ground::kRoad), 0);
     EXPECT_GT(cv::countNonZero(classes == ground::kObstacle), 100);
+}
+
+TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
+    // The sphere tests' groundless scene (a sphere and a box floating at 7 and 9 m) as a matcher sees it: the sky
+    // below the objects matched too, far (0.2 px). Lines through the objects' lowest rows end far above that; a
+    // forward camera sees the ground nearest at the bottom of what it matched, so none of them is the ground.
+    sim::Scene scene;
+    scene.spec.ground = false;
+    for (const auto& [kind, centre, half] : {std::tuple{sim::ObstacleKind::Sphere, cv::Vec3d{0.3, -0.2, 7.0}, cv::Vec3d{0.5, 0.5, 0.5}},
+                                             std::tuple{sim::ObstacleKind::Box, cv::Vec3d{-1.6, 0.3, 9.0}, cv::Vec3d{0.4, 0.5, 0.4}}}) {
+        sim::Obstacle o;
+        o.id = static_cast<int>(scene.obstacles.size()) + 1;
+        o.kind = kind;
+        o.center = centre;
+        o.halfSize = half;
+        scene.obstacles.push_back(o);
+    }
+    int found = 0;
+    for (int f = 0; f < 30; f += 2) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        cv::Mat d = r.disparity.clone(), valid = r.disparity > 0;
+        ASSERT_GT(cv::countNonZero(valid), 1000);
+        d.setTo(0.2f, ~valid);
+        valid.setTo(255);
+        found += ground::fitRoadProfile(ground::vDisparity(d, valid, 47), d, valid, ground::GroundParams{}).has_value();
+    }
+    EXPECT_EQ(found, 0);
+    // Objects standing on a ground, the sky matched alike: the ground is found.
+    cv::Mat d, valid, ids;
+    exactFrame(true, d, valid, ids, scene);
+    d.setTo(0.2f, ~valid);
+    valid.setTo(255);
+    EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value());
 }
 
 TEST(Classify, GroundIsRoadAndObstaclesAreObstacles) {

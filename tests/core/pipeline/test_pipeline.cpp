@@ -8,6 +8,7 @@
 
 #include "base/pfm.hpp"
 #include "config/registry.hpp"
+#include "ground/ground.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "sim/clip.hpp"
@@ -157,6 +158,10 @@ struct SphereErrors {
     /// Largest (reported nearest surface - true nearest point) / true nearest point: > 0 is the sphere farther than
     /// the object, the unsafe direction. The reported surface is the centre's distance less the radius.
     double surfaceFarther = -1;
+    /// The scene has no ground: frames that still found a road profile, and the most pixels one frame classed road
+    /// (road leaves the sphere path's mask and the sectors, the unsafe direction).
+    int framesWithProfile = 0;
+    int mostRoadPixels = 0;
 };
 
 /// Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
@@ -198,6 +203,8 @@ SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
             return e;
         }
         EXPECT_DOUBLE_EQ(result->lookaheadM, 12.0);
+        e.framesWithProfile += result->roadProfile.has_value();
+        if (!result->classes.empty()) e.mostRoadPixels = std::max(e.mostRoadPixels, cv::countNonZero(result->classes == ground::kRoad));
         const sim::CameraPose pose = sim::cameraPose(sp, f / sp.fps);
         for (const auto& o : scene.obstacles) {
             const cv::Vec3d truth = pose.toCamera(o.center);
@@ -231,8 +238,11 @@ SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
     testing::Test::RecordProperty("worst_centre_error", std::to_string(e.worstCentre));
     testing::Test::RecordProperty("radius_error_range", std::to_string(e.radiusLow) + " .. " + std::to_string(e.radiusHigh));
     testing::Test::RecordProperty("worst_surface_farther", std::to_string(e.surfaceFarther));
-    std::printf("spheres: %d checked, %d missed, centre within %.3f, radius %+.3f .. %+.3f, surface farther at most %+.3f\n", e.checked,
-                e.missed, e.worstCentre, e.radiusLow, e.radiusHigh, e.surfaceFarther);
+    testing::Test::RecordProperty("frames_with_road_profile", e.framesWithProfile);
+    testing::Test::RecordProperty("most_road_pixels", e.mostRoadPixels);
+    std::printf("spheres: %d checked, %d missed, centre within %.3f, radius %+.3f .. %+.3f, surface farther at most %+.3f; groundless scene: "
+                "road profile in %d of 15 frames, at most %d pixels road\n",
+                e.checked, e.missed, e.worstCentre, e.radiusLow, e.radiusHigh, e.surfaceFarther, e.framesWithProfile, e.mostRoadPixels);
     return e;
 }
 
@@ -252,14 +262,20 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     // against the image edges and ignores stray outline pixels (obstacle.radius_quantile), and counts the depth in front
     // of the centre only as far as the silhouette's corners call for: measured 2.2-10 m, census radii -19..+9 %,
     // centres within 2.7 %; sgm -16..+18 %, 2.5 % (docs/quality.md, "The sphere's depth term from its silhouette").
-    expectSphereTargets(measureSpheresThroughTheMatcher(sim::CameraEffects{}));
+    const SphereErrors e = measureSpheresThroughTheMatcher(sim::CameraEffects{});
+    expectSphereTargets(e);
+    // No ground, so no road: the lines through the objects' lowest rows end far above the matched sky below them
+    // (before the fit required the ground's support to reach the nearest rows: 14 of 15 frames, up to 615 pixels road).
+    EXPECT_EQ(e.framesWithProfile, 0);
 }
 
 TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithASwayingCamera) {
     sim::CameraEffects sway;
     sway.pitchDeg = 4.0;
     sway.rollDeg = 3.0;
-    expectSphereTargets(measureSpheresThroughTheMatcher(sway));
+    const SphereErrors e = measureSpheresThroughTheMatcher(sway);
+    expectSphereTargets(e);
+    EXPECT_EQ(e.framesWithProfile, 0);  // before the nearest-rows rule: 14 of 15, up to 598 pixels road
 }
 
 TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithARealCamera) {
@@ -273,6 +289,8 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithARealCamera) {
     EXPECT_GT(e.checked, 10);
     EXPECT_EQ(e.missed, 0);
     EXPECT_LE(e.surfaceFarther, 0.05);
+    // Open: the noisy sky's matches give lines that reach the nearest rows (15 of 15 frames, up to 2638 pixels road;
+    // docs/quality.md, "A road profile where there is no ground").
 }
 
 using test::renderedFrames;
