@@ -157,6 +157,8 @@ int benchCommand(const BenchOptions& o) {
     defaults.sgbm.speckleWindow = 0;
     config::PipelineConfig base;
     if (int rc = loadSettings(o.config, o.sets, base, defaults); rc != kExitOk) return rc;
+    if (int rc = checkReportDestination("--csv", o.csv); rc != kExitOk) return rc;
+    if (int rc = checkReportDestination("--markdown", o.markdown); rc != kExitOk) return rc;
     base.stereo.threads = o.threads;
     auto windows = ints(o.windows, "windows");
     if (!windows) return failUsage(windows.error());

@@ -179,6 +179,8 @@ int evalCommand(const EvalOptions& o) {
         return failUsage("--scale " + text::formatDouble(o.scale) + ": must be a positive number (disparity = value / scale)");
 
     if (o.dataset.empty() && (o.left.empty() || o.right.empty() || o.gt.empty())) return failUsage("give --left, --right and --gt, or --dataset MANIFEST");
+    if (int rc = checkReportDestination("--json", o.json); rc != kExitOk) return rc;
+    if (int rc = checkReportDestination("--markdown", o.markdown); rc != kExitOk) return rc;
     if (!o.images.empty()) {
         // Made and tried before any matching, so that a folder it cannot write fails at once, not after the first scene.
         std::error_code ec;

@@ -66,6 +66,8 @@ std::string markdownTable(const std::vector<pipeline::ClipScore>& rows) {
 int scoreCommand(const ScoreOptions& o) {
     config::PipelineConfig cfg;
     if (int rc = loadSettings(o.config, o.sets, cfg); rc != kExitOk) return rc;
+    if (int rc = checkReportDestination("--json", o.json); rc != kExitOk) return rc;
+    if (int rc = checkReportDestination("--markdown", o.markdown); rc != kExitOk) return rc;
     auto clips = pipeline::loadClipManifest(o.clips);
     if (!clips) return fail(clips.error());
     std::vector<pipeline::ClipScore> rows;

@@ -46,5 +46,8 @@ int loadSettings(const std::string& configPath, const std::vector<std::string>& 
 /// Writes a report (--json, --csv, --markdown) atomically and says so on stderr; a failed write is an error
 /// (exit 1) that names the file, never a "wrote" with nothing written.
 int writeReport(const std::string& path, const std::string& text);
+/// Before the work a report waits for: `path` (given with `option`) is not a folder and its folder exists and is
+/// writable, so that a mistyped --json fails in a second, not after a long eval. Empty paths pass. kExitOk, or 1.
+int checkReportDestination(const std::string& option, const std::string& path);
 
 }  // namespace parallax::cli

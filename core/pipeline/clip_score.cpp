@@ -10,10 +10,13 @@
 
 #include "base/pfm.hpp"
 #include "base/percentiles.hpp"
+#include "base/text_file.hpp"
 #include "capture/sensor_tracks.hpp"
 #include "capture/source_uri.hpp"
+#include "config/yaml_strict.hpp"
 #include "eval/metrics.hpp"
 #include "eval/obstacle_score.hpp"
+#include "param/value.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 
@@ -61,26 +64,29 @@ double ratio(int num, int den) { return den > 0 ? static_cast<double>(num) / den
 }  // namespace
 
 Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::Exception& e) {
-        return Status::error(path + ": " + e.what());
-    }
-    const YAML::Node clips = root["clips"];
+    auto text = readTextFile(path, "clips manifest");
+    if (!text) return text.status();
+    auto loaded = yaml::loadSingleDocument(*text, path);
+    if (!loaded) return loaded.status();
+    const YAML::Node root = *loaded;
+    const YAML::Node clips = root.IsMap() ? root["clips"] : YAML::Node();
     if (!clips || !clips.IsSequence() || clips.size() == 0) return Status::error(path + ": expected a non-empty list `clips:`");
     const fs::path base = fs::absolute(fs::path(path)).parent_path();
     auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
     std::vector<ClipEntry> out;
     for (std::size_t i = 0; i < clips.size(); ++i) {
-        const std::string where = path + ": clips[" + std::to_string(i) + "]";
         const YAML::Node c = clips[i];
-        if (!c.IsMap() || !c["source"]) return Status::error(where + ": needs `source:`");
+        const std::string where = yaml::placeIn(path, c.Mark()) + ": clips[" + std::to_string(i) + "]";
+        if (!c.IsMap()) return Status::error(where + ": expected a mapping with `source:`");
         for (const auto& kv : c) {
             const auto key = kv.first.as<std::string>();
-            if (key != "source" && key != "weight" && key != "calibration" && key != "self_mask")
-                return Status::error(where + ": unknown key `" + key + "`");
+            if (key != "source" && key != "weight" && key != "calibration" && key != "self_mask") {
+                const std::string near = param::nearest(key, {"source", "weight", "calibration", "self_mask"});
+                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) + "]: unknown key `" + key + "`" +
+                                     (near.empty() ? "" : " (did you mean `" + near + "`?)"));
+            }
         }
+        if (!c["source"]) return Status::error(where + ": needs `source:`");
         ClipEntry e;
         try {
             e.source = c["source"].as<std::string>();

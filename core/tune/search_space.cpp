@@ -5,6 +5,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "base/text_file.hpp"
+#include "config/yaml_strict.hpp"
+
 namespace parallax::tune {
 namespace {
 Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& path);
@@ -88,13 +91,11 @@ std::string searchSpaceYaml(const SearchSpace& space) {
 }
 
 Result<SearchSpace> loadSearchSpace(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::Exception& e) {
-        return Status::error(path + ": " + e.what());
-    }
-    return searchSpaceFrom(root, path);
+    auto text = readTextFile(path, "search space");
+    if (!text) return text.status();
+    auto root = yaml::loadSingleDocument(*text, path);
+    if (!root) return root.status();
+    return searchSpaceFrom(*root, path);
 }
 
 Result<SearchSpace> searchSpaceOfKeys(const std::vector<std::string>& keys) {
@@ -106,13 +107,13 @@ Result<SearchSpace> searchSpaceOfKeys(const std::vector<std::string>& keys) {
 namespace {
 
 Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& path) {
-    const YAML::Node keys = root["keys"];
+    const YAML::Node keys = root.IsMap() ? root["keys"] : YAML::Node();
     if (!keys || !keys.IsMap() || keys.size() == 0) return Status::error(path + ": expected a non-empty map `keys:`");
     const config::Registry& registry = config::Registry::instance();
     SearchSpace space;
     for (const auto& kv : keys) {
         const std::string key = kv.first.as<std::string>();
-        const std::string where = path + ": " + key;
+        const std::string where = yaml::placeIn(path, kv.first.Mark()) + ": " + key;
         const config::Entry* entry = registry.find(key);
         if (!entry) {
             const std::string near = param::nearest(key, registry.keys());

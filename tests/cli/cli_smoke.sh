@@ -129,6 +129,12 @@ case "$case_name" in
     touch notafolder
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --images notafolder
     expect_in "--images notafolder: cannot create the folder" out.txt
+    # A report that cannot be written is refused before the work, not after it; nothing else is written.
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --json nodir/eval.json --images early
+    expect_in "--json nodir/eval.json: the folder nodir does not exist" out.txt
+    [ ! -e early ] || fail "a refused --json left the --images folder behind"
+    run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/disparity/000000.pfm --markdown clip
+    expect_in "--markdown clip: is a folder" out.txt
     run_expect 2 "$cli" eval --left clip/left/000000.png --images unused
     [ ! -e unused ] || fail "a usage error left the --images folder behind"
     run_expect 1 "$cli" eval --left clip/left/000000.png --right clip/right/000000.png --gt clip/missing.pfm
@@ -475,7 +481,7 @@ PY
     expect_in "empty.yaml: expected a non-empty list" out.txt
     printf 'clips:\n  - source: sample:clips/a\n    wieght: 2\n' > typo.yaml
     run_expect 1 "$cli" score --clips typo.yaml
-    expect_in "typo.yaml: clips[0]: unknown key \`wieght\`" out.txt
+    expect_in "typo.yaml:3:5: clips[0]: unknown key \`wieght\` (did you mean \`weight\`?)" out.txt
     printf 'clips:\n  - source: sample:clips/a\n    weight: -1\n' > weight.yaml
     run_expect 1 "$cli" score --clips weight.yaml
     expect_in "weight must be a positive number" out.txt
@@ -637,6 +643,10 @@ PY
     run_expect 2 "$cli" sample --out c2 --frames -5
     run_expect 2 "$cli" params --nosuchflag
     run_expect 2 "$cli" devices --nosuchflag
+    # A mistyped option is named, before any "is required" for the option it was meant to be.
+    run_expect 2 "$cli" run --sorce sample:clip --out o
+    expect_in "run: unknown option '--sorce' (did you mean '--source'?)" out.txt
+    [ ! -e o ] || fail "a mistyped option must not leave an output folder"
     # Runtime errors stay 1: a missing file, an unreadable bundle.
     run_expect 1 "$cli" fly --bundle nosuchbundle --source sample:clip
     run_expect 1 "$cli" run --source sample:clip --out o --config nosuch.yaml

@@ -83,12 +83,13 @@ TEST(SearchSpace, MistakesAreRefusedByKey) {
         ASSERT_FALSE(s) << yaml;
         EXPECT_NE(s.error().find(expected), std::string::npos) << s.error();
     };
-    refuse("keys:\n  census.windw: {}\n", "census.windw: no such parameter (did you mean census.window?)");
+    refuse("keys:\n  census.windw: {}\n", "bad.yaml:2:3: census.windw: no such parameter (did you mean census.window?)");
     refuse("keys:\n  census.window: {min: 11, max: 5}\n", "min must be below max");
     refuse("keys:\n  census.window: {min: 1, max: 99}\n", "leaves the registry's range");
     refuse("keys:\n  stereo.algorithm: [census, nosuch]\n", "stereo.algorithm");
     refuse("keys:\n  census.window: {low: 3}\n", "unknown field `low`");
     refuse("nothing: 1\n", "expected a non-empty map `keys:`");
+    refuse("keys:\n  census.window: {}\n  census.window: {}\n", "bad.yaml:3:3: key 'census.window' appears twice");
 }
 
 TEST(Tuner, DeterministicForASeedAndBetterThanTheBase) {
