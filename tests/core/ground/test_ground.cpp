@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <limits>
-#include <tuple>
 #include <opencv2/core.hpp>
 
 #include "ground/ground.hpp"
 #include "ground/regions.hpp"
 #include "sim/scene.hpp"
+#include "support/groundless_scene.hpp"
 #include "support/test_support.hpp"
 
 using namespace parallax;
@@ -159,17 +159,7 @@ TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
     // The sphere tests' groundless scene (a sphere and a box floating at 7 and 9 m) as a matcher sees it: the sky
     // below the objects matched too, far (0.2 px). Lines through the objects' lowest rows end far above that; a
     // forward camera sees the ground nearest at the bottom of what it matched, so none of them is the ground.
-    sim::Scene scene;
-    scene.spec.ground = false;
-    for (const auto& [kind, centre, half] : {std::tuple{sim::ObstacleKind::Sphere, cv::Vec3d{0.3, -0.2, 7.0}, cv::Vec3d{0.5, 0.5, 0.5}},
-                                             std::tuple{sim::ObstacleKind::Box, cv::Vec3d{-1.6, 0.3, 9.0}, cv::Vec3d{0.4, 0.5, 0.4}}}) {
-        sim::Obstacle o;
-        o.id = static_cast<int>(scene.obstacles.size()) + 1;
-        o.kind = kind;
-        o.center = centre;
-        o.halfSize = half;
-        scene.obstacles.push_back(o);
-    }
+    sim::Scene scene = test::groundlessScene();
     int found = 0;
     for (int f = 0; f < 30; f += 2) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);

@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include "stereo/disparity_colormap.hpp"
+#include "support/groundless_scene.hpp"
 #include "support/test_support.hpp"
 #include "core/pipeline/rendered_frames.hpp"
 
@@ -166,20 +167,8 @@ struct SphereErrors {
 
 /// Floating obstacles (no ground), whole engine path: census matching, filters, reprojection, spheres.
 SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
-    sim::Scene scene;
-    scene.spec.ground = false;
-    scene.spec.frames = 30;
+    sim::Scene scene = test::groundlessScene();
     scene.spec.camera = camera;
-    auto add = [&](sim::ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
-        sim::Obstacle o;
-        o.id = static_cast<int>(scene.obstacles.size()) + 1;
-        o.kind = kind;
-        o.center = centre;
-        o.halfSize = half;
-        scene.obstacles.push_back(o);
-    };
-    add(sim::ObstacleKind::Sphere, {0.3, -0.2, 7.0}, {0.5, 0.5, 0.5});
-    add(sim::ObstacleKind::Box, {-1.6, 0.3, 9.0}, {0.4, 0.5, 0.4});
     const auto& sp = scene.spec;
     config::PipelineConfig cfg;
     cfg.threshold.minM = 12.0;  // look far enough ahead to see both whole
@@ -260,7 +249,7 @@ void expectSphereTargets(const SphereErrors& e) {
 TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it measures
     // against the image edges and ignores stray outline pixels (obstacle.radius_quantile), and counts the depth in front
-    // of the centre only as far as the silhouette's corners call for: measured 2.2-10 m, census radii -19..+9 %,
+    // of the centre only as far as the silhouette's corners call for: measured 2.2-10 m, census radii -19..+14 %,
     // centres within 2.7 %; sgm -16..+18 %, 2.5 % (docs/quality.md, "The sphere's depth term from its silhouette").
     const SphereErrors e = measureSpheresThroughTheMatcher(sim::CameraEffects{});
     expectSphereTargets(e);
