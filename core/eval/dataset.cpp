@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 Result<Dataset> loadDataset(const std::string& path, const std::string& rootOverride) {
     auto text = readTextFile(path, "dataset manifest");
-    if (!text) return Status::error(text.error() + " (cannot open dataset manifest)");
+    if (!text) return text.status();
     auto loaded = yaml::loadSingleDocument(*text, path);
     if (!loaded) return loaded.status();
     const YAML::Node root = *loaded;

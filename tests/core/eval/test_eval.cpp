@@ -166,7 +166,7 @@ TEST(Dataset, ShippedManifestListsTheSharedScenes) {
 
 TEST(Dataset, BadManifestsNameTheProblem) {
     const std::string dir = test::scratchDir();
-    EXPECT_NE(eval::loadDataset(dir + "/none.yaml").error().find("cannot open dataset manifest"), std::string::npos);
+    EXPECT_NE(eval::loadDataset(dir + "/none.yaml").error().find("none.yaml: no such dataset manifest"), std::string::npos);
     std::ofstream(dir + "/m.yaml") << "scenes:\n  - {name: a, left: l.png}\n";
     EXPECT_NE(eval::loadDataset(dir + "/m.yaml").error().find("m.yaml:2: scene needs"), std::string::npos);
     std::ofstream(dir + "/e.yaml") << "root: .\n";
