@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "base/strings.hpp"
 
@@ -155,10 +157,17 @@ Result<Coerced> coerce(const Info& info, const Value& in) {
         double d = asDouble(in);
         const double original = d;
         d = std::clamp(d, info.min, info.max);
-        if (info.step > 0 && info.min != std::numeric_limits<double>::lowest())
-            d = std::clamp(info.min + std::round((d - info.min) / info.step) * info.step, info.min, info.max);
+        if (info.step > 0 && info.min != std::numeric_limits<double>::lowest()) {
+            // The grid's value as a plain number: 0.6 on a 0.05 grid computes as 12 x 0.05 = 0.6000000000000001,
+            // which a slider would send and a saved config would keep; 12 digits give 0.6.
+            const double snapped = std::clamp(info.min + std::round((d - info.min) / info.step) * info.step, info.min, info.max);
+            char text[32];
+            std::snprintf(text, sizeof text, "%.12g", snapped);
+            d = std::clamp(std::strtod(text, nullptr), info.min, info.max);
+        }
         Coerced out{Value{d}, {}};
-        if (d != original)
+        // A value already on the grid (up to that rounding) is no change worth a note.
+        if (!(std::abs(d - original) <= 1e-9 * std::max(info.step, std::abs(original))))
             out.note = info.key + ": " + text::formatDouble(original) + " became " + text::formatDouble(d) +
                        " (range " + rangeText(info) + (info.step > 0 ? ", step " + text::formatDouble(info.step) : "") + ")";
         return out;

@@ -273,6 +273,26 @@ TEST(Overrides, CoerceAndReport) {
     EXPECT_NE((*notes)[0].find("16 became 17"), std::string::npos) << (*notes)[0];
 }
 
+TEST(Overrides, AValueOnTheStepsGridIsKeptAsWrittenAndOneOffItIsSnappedToAPlainNumber) {
+    // 0.6 on opening.min_valid_share's 0.05 grid computes as 12 x 0.05 = 0.6000000000000001: kept as 0.6, no note.
+    PipelineConfig c;
+    auto notes = applyOverrides(c, {"opening.min_valid_share=0.6"});
+    ASSERT_TRUE(notes.isOk()) << notes.error();
+    EXPECT_TRUE(notes->empty()) << notes->front();
+    EXPECT_EQ(c.opening.minValidShare, 0.6);
+    notes = applyOverrides(c, {"opening.min_valid_share=0.63"});
+    ASSERT_TRUE(notes.isOk()) << notes.error();
+    ASSERT_EQ(notes->size(), 1u);
+    EXPECT_NE((*notes)[0].find("0.63 became 0.65 "), std::string::npos) << (*notes)[0];
+    EXPECT_EQ(c.opening.minValidShare, 0.65);
+    // A default off its step's grid is still what setting it to the default gives (it became 0.00101).
+    notes = applyOverrides(c, {"guided.epsilon=0.001", "fuzzy.a2_fraction=0.6666666666666666"});
+    ASSERT_TRUE(notes.isOk()) << notes.error();
+    EXPECT_TRUE(notes->empty()) << notes->front();
+    EXPECT_EQ(c.guided.epsilon, PipelineConfig{}.guided.epsilon);
+    EXPECT_EQ(c.fuzzy.a2Fraction, PipelineConfig{}.fuzzy.a2Fraction);
+}
+
 TEST(Overrides, AnyErrorAppliesNothing) {
     PipelineConfig c;
     auto r = applyOverrides(c, {"stereo.num_disparities=32", "stereo.algoritm=bm", "bm.block_size=x"});
