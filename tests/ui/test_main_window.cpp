@@ -33,6 +33,7 @@
 #include "views2d/stage_images.hpp"
 #include "views2d/flight_link_view.hpp"
 #include "flight/flight_messages.hpp"
+#include <QStyle>
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
 #include "sources/open_source_dialog.hpp"
@@ -981,6 +982,17 @@ private Q_SLOTS:
         window.show();
         ui::Timeline* t = window.timeline();
         QVERIFY(t->isEnabled());
+        // Right under the seek slider and over its span: the mark of the frame the slider shows lies under the
+        // handle's centre (it sat 270 px to the left of it on a 1300 px window, the two strips of different widths).
+        QSlider* slider = window.frameSlider();
+        QTRY_VERIFY_WITH_TIMEOUT(slider->maximum() == 3, 10000);
+        QCOMPARE(t->mapTo(&window, QPoint(0, 0)).x(), slider->mapTo(&window, QPoint(0, 0)).x());
+        QCOMPARE(t->width(), slider->width());
+        const int handle = slider->style()->pixelMetric(QStyle::PM_SliderLength, nullptr, slider);
+        for (int v = 0; v <= 3; ++v) {
+            const int centre = QStyle::sliderPositionFromValue(0, 3, v, slider->width() - handle) + handle / 2;
+            QVERIFY2(std::abs(t->xOf(v) - centre) <= 1.5, qPrintable(QString("frame %1: mark at %2, handle at %3").arg(v).arg(t->xOf(v)).arg(centre)));
+        }
         // Visit every frame of the 4-frame clip; the last ones carry the obstacle ahead within the look-ahead
         // only when the clip comes that close, so the marks must equal exactly the frames that reported obstacles.
         std::set<qint64> withObstacles;

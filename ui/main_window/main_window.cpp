@@ -26,6 +26,8 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QTimer>
+#include <QSlider>
+#include <QStyle>
 #include <QToolBar>
 #include <cmath>
 
@@ -486,20 +488,23 @@ void MainWindow::buildActions() {
     connect(speed, &QComboBox::currentTextChanged, this, [this](const QString& t) {
         m_engine.setSpeed(t == "max" ? 0.0 : t.chopped(1).toDouble());
     });
-    m_frameSlider = new QSlider(Qt::Horizontal, this);
+    // The seek slider with the clip review's timeline of events and bookmarks right under it, the two over one span:
+    // a frame's mark lies under the slider's handle when the slider shows that frame.
+    auto* seekArea = new QWidget(this);
+    auto* seekLayout = new QVBoxLayout(seekArea);
+    seekLayout->setContentsMargins(0, 0, 0, 0);
+    seekLayout->setSpacing(0);
+    m_frameSlider = new QSlider(Qt::Horizontal, seekArea);
     m_frameSlider->setMinimumWidth(120);
-    bar->addWidget(m_frameSlider);
+    seekLayout->addWidget(m_frameSlider);
     // A drag, a click on the track and a key on the slider all move the frame (the frame shown sets the value with
     // signals blocked, so only a person's change seeks).
     connect(m_frameSlider, &QSlider::valueChanged, this, [this](int v) { m_engine.seek(v); });
-
-    // Clip review: the timeline of events and bookmarks, and jumps between them.
-    addToolBarBreak();
-    QToolBar* review = addToolBar("Timeline");
-    review->setObjectName("timeline");
-    m_timeline = new Timeline(this);
-    m_timeline->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);  // the whole width, like the seek slider
-    review->addWidget(m_timeline);
+    m_timeline = new Timeline(seekArea);
+    m_timeline->setEndMargin(m_frameSlider->style()->pixelMetric(QStyle::PM_SliderLength, nullptr, m_frameSlider) / 2);
+    seekLayout->addWidget(m_timeline);
+    seekArea->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
+    bar->addWidget(seekArea);
     connect(m_timeline, &Timeline::seekRequested, this, [this](qint64 f) { showFramePaused(f); });
     QMenu* nav = menuBar()->addMenu("&Review");
     nav->addAction("Toggle &bookmark", this, [this] {

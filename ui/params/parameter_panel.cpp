@@ -10,6 +10,7 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QPalette>
 #include <QLineEdit>
 #include <QScrollArea>
 #include <QSlider>
@@ -84,8 +85,14 @@ public:
 
 ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidget(parent), m_entry(entry) {
     const param::Info& info = entry.info;
-    auto* layout = new QHBoxLayout(this);
+    // The label and the editors on one line; a runtime note (setNote) under them, across the whole row: in the
+    // label's column it wrapped "Number of disparities" to five lines.
+    auto* rows = new QVBoxLayout(this);
+    rows->setContentsMargins(0, 0, 0, 0);
+    rows->setSpacing(0);
+    auto* layout = new QHBoxLayout();
     layout->setContentsMargins(0, 0, 0, 0);
+    rows->addLayout(layout);
     m_label = new QLabel(QString::fromStdString(info.label), this);
     // Wraps instead of setting the panel's width: at 1024x700 long labels left no room for the editors.
     m_label->setWordWrap(true);
@@ -94,6 +101,18 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
     const QString tip = QString::fromStdString(info.key + ": " + info.help);
     setToolTip(tip);
     layout->addWidget(m_label, 2);  // a wide panel widens the label too (wrapped only when narrow)
+    m_noteLabel = new QLabel(this);  // after m_label: the row's first QLabel child stays its label
+    m_noteLabel->setWordWrap(true);
+    QFont small = m_noteLabel->font();
+    small.setPointSizeF(small.pointSizeF() * 0.9);
+    m_noteLabel->setFont(small);
+    QPalette quieter = m_noteLabel->palette();  // the text's own colour, a little faded: not the greyed-out look of an inactive row
+    QColor text = quieter.color(QPalette::WindowText);
+    text.setAlphaF(0.7);
+    quieter.setColor(QPalette::WindowText, text);
+    m_noteLabel->setPalette(quieter);
+    m_noteLabel->hide();
+    rows->addWidget(m_noteLabel);
     const QString unit = info.unit.empty() ? QString() : " " + QString::fromStdString(info.unit);
     switch (info.type) {
         case param::Type::Bool: {
@@ -247,12 +266,13 @@ void ParameterRow::show(const param::Value& value, bool modified) {
 void ParameterRow::setNote(const QString& note) {
     if (note == m_note) return;
     m_note = note;
-    updateLabel();
+    m_noteLabel->setText(note);
+    m_noteLabel->setVisible(!note.isEmpty());
 }
 
 void ParameterRow::updateLabel() {
     // The modified marker stays last, where it is looked for.
-    m_label->setText(QString::fromStdString(m_entry.info.label) + (m_note.isEmpty() ? QString() : "\n(" + m_note + ")") + (m_modified ? " •" : ""));
+    m_label->setText(QString::fromStdString(m_entry.info.label) + (m_modified ? " •" : ""));
 }
 
 ParameterPanel::ParameterPanel(QWidget* parent) : QWidget(parent) {

@@ -63,7 +63,7 @@ public:
     /// Greys the row while its key does nothing, with the reason first in the tooltip (empty: it applies).
     void setInactive(const QString& reason);
     bool inactive() const { return !m_inactiveReason.isEmpty(); }
-    /// A line under the label (ParameterPanel::setRuntimeNote); empty: none.
+    /// A small line under the row, across its width (ParameterPanel::setRuntimeNote); empty: none.
     void setNote(const QString& note);
     QString note() const { return m_note; }
     const config::Entry& entry() const { return m_entry; }
@@ -81,6 +81,7 @@ Q_SIGNALS:
 private:
     const config::Entry& m_entry;
     QLabel* m_label = nullptr;
+    QLabel* m_noteLabel = nullptr;  ///< setNote's line under the row; hidden when empty
     QString m_inactiveReason;
     QString m_note;
     bool m_modified = false;

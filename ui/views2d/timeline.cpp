@@ -48,11 +48,18 @@ qint64 Timeline::nextMark(int direction) const {
     return best;
 }
 
-double Timeline::xOf(qint64 frame) const { return m_count > 1 ? 4 + (width() - 8) * static_cast<double>(frame) / (m_count - 1) : 4; }
+void Timeline::setEndMargin(int px) {
+    m_endMargin = std::max(0, px);
+    update();
+}
+
+double Timeline::xOf(qint64 frame) const {
+    return m_count > 1 ? m_endMargin + (width() - 2 * m_endMargin) * static_cast<double>(frame) / (m_count - 1) : m_endMargin;
+}
 
 qint64 Timeline::frameAt(int x) const {
     if (m_count <= 1) return 0;
-    return std::clamp<qint64>(qRound64((x - 4) * static_cast<double>(m_count - 1) / std::max(1, width() - 8)), 0, m_count - 1);
+    return std::clamp<qint64>(qRound64((x - m_endMargin) * static_cast<double>(m_count - 1) / std::max(1, width() - 2 * m_endMargin)), 0, m_count - 1);
 }
 
 void Timeline::paintEvent(QPaintEvent*) {

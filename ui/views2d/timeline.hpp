@@ -1,5 +1,5 @@
 #pragma once
-/// Timeline: a strip under the transport controls for clip review. Frames where obstacles nearer than the
+/// Timeline: a strip right under the seek slider, as wide as it, for clip review. Frames where obstacles nearer than the
 /// look-ahead distance were seen are marked red (filled in as the clip is processed), bookmarks blue, the
 /// current frame white; a click or drag seeks there.
 #include <QWidget>
@@ -20,6 +20,11 @@ public:
     /// The nearest event or bookmark after (direction > 0) or before the current frame; -1 when none.
     qint64 nextMark(int direction) const;
     QSize sizeHint() const override { return {600, 22}; }
+    /// Where frame 0 and the last frame sit from the ends: the seek slider's handle half-length, so that a frame's
+    /// mark lies under the handle's centre when the slider shows that frame.
+    void setEndMargin(int px);
+    /// The x of a frame's mark (frames 0 .. count - 1 between the end margins).
+    double xOf(qint64 frame) const;
 
 Q_SIGNALS:
     void seekRequested(qint64 frame);
@@ -31,8 +36,8 @@ protected:
 
 private:
     qint64 frameAt(int x) const;
-    double xOf(qint64 frame) const;
     qint64 m_count = 0, m_current = -1;
+    int m_endMargin = 4;
     std::set<qint64> m_events, m_bookmarks;
 };
 
