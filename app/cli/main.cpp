@@ -1,12 +1,10 @@
 #include <algorithm>
 #include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <new>
 #include <opencv2/core/utils/logger.hpp>
 #include <functional>
 #include <map>
-#include <unistd.h>
 
 #include "base/allocator.hpp"
 #include "base/atomic_file.hpp"
@@ -49,13 +47,8 @@ int writeReport(const std::string& path, const std::string& text) {
     return kExitOk;
 }
 int checkReportDestination(const std::string& option, const std::string& path) {
-    namespace fs = std::filesystem;
     if (path.empty()) return kExitOk;
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) return fail(option + " " + path + ": is a folder; give a file name");
-    const fs::path parent = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
-    if (!fs::is_directory(parent, ec)) return fail(option + " " + path + ": the folder " + parent.string() + " does not exist");
-    if (::access(parent.c_str(), W_OK) != 0) return fail(option + " " + path + ": cannot write into the folder " + parent.string());
+    if (Status s = checkWritableDestination(path); !s) return fail(option + " " + s.message());
     return kExitOk;
 }
 }  // namespace parallax::cli
@@ -114,16 +107,24 @@ int main(int argc, char** argv) {
         }
     }
     // A mistyped option: CLI11 would first say that a required one is missing ("--source is required" for
-    // `run --sorce sample:`), or list it among "arguments not expected" without a suggestion.
+    // `run --sorce sample:`), or list it among "arguments not expected" without a suggestion. Judged against the
+    // options of the subcommand named (the deepest: `sweep plan`), and of those above it.
     if (argc >= 2 && argv[1][0] != '-') {
         std::vector<std::string> known = {"--help", "--version"};
-        std::function<void(const CLI::App*)> collect = [&](const CLI::App* command) {
+        auto collect = [&](const CLI::App* command) {
             for (const CLI::Option* opt : command->get_options())
                 for (const std::string& name : opt->get_lnames()) known.push_back("--" + name);
-            for (const CLI::App* sub : command->get_subcommands({})) collect(sub);  // e.g. mavlink listen
         };
         const CLI::App* command = app.get_subcommand(argv[1]);
+        std::string commandName = argv[1];
         collect(command);
+        for (int i = 2; i < argc && argv[i][0] != '-'; ++i) {
+            const auto nested = command->get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[i]; });
+            if (nested.empty()) break;
+            command = nested.front();
+            commandName += std::string(" ") + argv[i];
+            collect(command);
+        }
         for (int i = 2; i < argc; ++i) {
             const std::string token = argv[i];
             if (token == "--") break;  // what follows is not an option
@@ -131,8 +132,9 @@ int main(int argc, char** argv) {
             const std::string name = token.substr(0, token.find('='));
             if (std::find(known.begin(), known.end(), name) != known.end()) continue;
             const std::string near = param::nearest(name, known);
-            std::cerr << "parallax-cli " << argv[1] << ": unknown option '" << name << "'" << (near.empty() ? "" : " (did you mean '" + near + "'?)")
-                      << "; see parallax-cli " << argv[1] << " --help\n";
+            std::cerr << "parallax-cli " << commandName << ": unknown option '" << name << "'"
+                      << (near.empty() ? "" : " (did you mean '" + near + "'?)") << "; see parallax-cli " << commandName
+                      << " --help\n";
             return cli::kExitUsage;
         }
     }

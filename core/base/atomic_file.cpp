@@ -77,6 +77,22 @@ mode_t currentUmask() {
 
 }  // namespace
 
+Status checkWritableDestination(const std::string& path) {
+    std::error_code ec;
+    const auto state = fs::status(path, ec);
+    if (state.type() == fs::file_type::directory) return Status::error(path + ": is a folder; give a file name");
+    if (state.type() == fs::file_type::character || state.type() == fs::file_type::fifo || state.type() == fs::file_type::socket)
+        return ::access(path.c_str(), W_OK) == 0 ? Status::ok() : Status::error(path + ": cannot write: " + std::strerror(errno));
+    if (state.type() != fs::file_type::not_found && state.type() != fs::file_type::regular)
+        return Status::error(path + ": not a regular file");
+    // A new or replaced file is made beside it and renamed over it: its folder must exist and take new files.
+    const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+    if (!fs::is_directory(folder, ec)) return Status::error(path + ": the folder " + folder.string() + " does not exist");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0)
+        return Status::error(path + ": cannot write into the folder " + folder.string());
+    return Status::ok();
+}
+
 Status writeFileAtomically(const std::string& path, std::string_view bytes) {
     std::error_code ec;
     const auto state = fs::status(path, ec);

@@ -11,6 +11,9 @@
 namespace parallax {
 
 Status writeFileAtomically(const std::string& path, std::string_view bytes);
+/// What writeFileAtomically would refuse, checked before the work whose result it is to write (a report after a
+/// long eval): a folder, a missing or unwritable folder for a new or regular file, an unwritable device or pipe.
+Status checkWritableDestination(const std::string& path);
 /// fsync of an existing file or folder (e.g. after writing several files into a temporary folder).
 Status syncPath(const std::string& path, bool directory);
 /// A new, empty folder beside `path` (same parent, hidden unique name ".NAME.parallax-XXXXXX"): where a

@@ -71,9 +71,9 @@ Result<std::unique_ptr<ImageSequenceSource>> ImageSequenceSource::create(std::ve
     // A pair whose views differ in size is refused at open (info, the GUI's Open dialog), not first at the frame.
     // The header says it without decoding; a format without a readable header is checked when the frame is read.
     if (const auto rightSize = imageHeaderSize(right.front()); rightSize && *rightSize != first->size())
-        return Status::error(right.front() + ": size " + std::to_string(rightSize->width) + "x" + std::to_string(rightSize->height) +
-                             " differs from left image " + left.front() + " (" + std::to_string(first->cols) + "x" +
-                             std::to_string(first->rows) + ")");
+        return Status::error(right.front() + ": size " + std::to_string(rightSize->width) + "x" +
+                             std::to_string(rightSize->height) + " differs from left image " + left.front() + " (" +
+                             std::to_string(first->cols) + "x" + std::to_string(first->rows) + ")");
     std::unique_ptr<ImageSequenceSource> s(new ImageSequenceSource);
     info.size = first->size();
     info.frameCount = static_cast<std::int64_t>(left.size());

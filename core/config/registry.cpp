@@ -102,7 +102,8 @@ Result<std::string> Registry::setCoerced(PipelineConfig& config, std::string_vie
     // The default is always accepted as it is, also where it lies off the step's grid (guided.epsilon's 0.001 on the
     // grid 1e-5 + k 1e-4 would become 0.00101; fuzzy.a2_fraction's 2/3 on a 0.05 grid): setting a key to its default
     // must give the default.
-    if (e->info.type == param::Type::Double && std::holds_alternative<double>(value) && std::holds_alternative<double>(e->defaultValue)) {
+    if (e->info.type == param::Type::Double && std::holds_alternative<double>(value) &&
+        std::holds_alternative<double>(e->defaultValue)) {
         const double v = std::get<double>(value), d = std::get<double>(e->defaultValue);
         if (std::abs(v - d) <= 1e-12 * std::max(1.0, std::abs(d))) {
             e->set(config, e->defaultValue);

@@ -18,7 +18,9 @@ namespace parallax::yaml {
 inline std::string where(const YAML::Mark& m) { return std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1); }
 
 /// "NAME:LINE:COLUMN" of a node read from the file NAME; only "NAME" for a node built in memory (no place).
-inline std::string placeIn(const std::string& name, const YAML::Mark& m) { return m.is_null() ? name : name + ":" + where(m); }
+inline std::string placeIn(const std::string& name, const YAML::Mark& m) {
+    return m.is_null() ? name : name + ":" + where(m);
+}
 
 /// The first duplicate key in any mapping under `node` (or an expansion beyond kMaxYamlNodes): where, and what to say.
 struct DuplicateKey {

@@ -407,13 +407,31 @@ int lowestMatchedRow(const cv::Mat& valid) {
     return -1;
 }
 
+/// Whether the camera sees past a line's ground in the rows from `fromRow` down to `toRow`: most of what matched
+/// there lies farther than the line by more than 1.5 px. A forward camera sees the ground there, or something
+/// standing nearer (an obstacle, a hood or landing gear without a self mask), never beyond it.
+bool seesPastTheGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, int fromRow, int toRow) {
+    long farther = 0, matched = 0;
+    for (int y = std::max(0, fromRow); y <= std::min(toRow, disparity.rows - 1); ++y) {
+        const float ground = static_cast<float>(line.s1 * y + line.s0 - 1.5);
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        for (int x = 0; x < disparity.cols; ++x)
+            if (m[x]) {
+                ++matched;
+                farther += d[x] < ground;
+            }
+    }
+    return matched > 0 && 2 * farther > matched;
+}
+
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
 /// lines of the whole image: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0 through
 /// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at
 /// the bottom row in 0.5 px bins (votes summed over neighbouring bins). Each is refined on the disparities (the
 /// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
 /// have a peak on it, its disparity grows by 4 px or more over them and they reach the nearest rows the camera
-/// matched (within a tenth of the image); else the next one.
+/// matched (within a tenth of the image) or what matched below them is not beyond the line's ground; else the next.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -482,11 +500,15 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         if (!(fit.s1 > flattest)) continue;
         if (support.rows < p.minRows || fit.s1 * (support.lastRow - support.firstRow) < kMinSpanPx) continue;
         // A forward camera sees the ground nearest at the bottom of what it matched, or down to where the ground
-        // comes nearer than the search reaches. A line whose support ends well above that is not the ground: in the
-        // sphere tests' groundless scene the lines through the objects' lowest rows ended at rows 145-192 of 240,
-        // the sky matched below them; on every shared sequence and rendered clip the ground reaches within 8 rows.
-        const double searchedRow = (maxD - fit.s0) / fit.s1;
-        if (support.lastRow < std::min<double>(lowestMatched, searchedRow) - kNearestRowsShare * rows) continue;
+        // comes nearer than the search reaches (whichever row is higher). A line whose support ends well above that,
+        // with what matched below it farther than its ground, is not the ground: in the sphere tests' groundless
+        // scene the lines through the objects' lowest rows ended at rows 145-192 of 240 with the sky matched below;
+        // on every shared sequence and rendered clip the ground's support ends within 18 rows of the image's bottom
+        // (the matcher's border included). s1 > flattest >= 0 here.
+        const int nearestRow = static_cast<int>(std::clamp((maxD - fit.s0) / fit.s1, -1.0, static_cast<double>(lowestMatched)));
+        if (support.lastRow < nearestRow - kNearestRowsShare * rows &&
+            seesPastTheGround(fit, disparity, valid, support.lastRow + 1, nearestRow))
+            continue;
         return fit;
     }
     return std::nullopt;

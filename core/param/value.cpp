@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "base/strings.hpp"
 
@@ -159,11 +157,14 @@ Result<Coerced> coerce(const Info& info, const Value& in) {
         d = std::clamp(d, info.min, info.max);
         if (info.step > 0 && info.min != std::numeric_limits<double>::lowest()) {
             // The grid's value as a plain number: 0.6 on a 0.05 grid computes as 12 x 0.05 = 0.6000000000000001,
-            // which a slider would send and a saved config would keep; 12 digits give 0.6.
+            // which a slider would send and a saved config would keep. Rounded to three decimals finer than the step
+            // (dividing by an exact power of ten rounds once: 60000 / 1e5 is 0.6), also near 0 (-0.3 + 3 x 0.1).
             const double snapped = std::clamp(info.min + std::round((d - info.min) / info.step) * info.step, info.min, info.max);
-            char text[32];
-            std::snprintf(text, sizeof text, "%.12g", snapped);
-            d = std::clamp(std::strtod(text, nullptr), info.min, info.max);
+            const double scale = std::max(1.0, std::pow(10.0, 3 - std::floor(std::log10(info.step))));
+            if (std::isfinite(scale) && std::abs(snapped * scale) < 1e15)
+                d = std::clamp(std::round(snapped * scale) / scale, info.min, info.max);
+            else
+                d = snapped;
         }
         Coerced out{Value{d}, {}};
         // A value already on the grid (up to that rounding) is no change worth a note.

@@ -8,8 +8,8 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "base/pfm.hpp"
 #include "base/percentiles.hpp"
+#include "base/pfm.hpp"
 #include "base/text_file.hpp"
 #include "capture/sensor_tracks.hpp"
 #include "capture/source_uri.hpp"
@@ -79,11 +79,14 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
         const std::string where = yaml::placeIn(path, c.Mark()) + ": clips[" + std::to_string(i) + "]";
         if (!c.IsMap()) return Status::error(where + ": expected a mapping with `source:`");
         for (const auto& kv : c) {
-            const auto key = kv.first.as<std::string>();
+            if (!kv.first.IsScalar())
+                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) +
+                                     "]: a key must be a name");
+            const auto key = kv.first.Scalar();
             if (key != "source" && key != "weight" && key != "calibration" && key != "self_mask") {
                 const std::string near = param::nearest(key, {"source", "weight", "calibration", "self_mask"});
-                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) + "]: unknown key `" + key + "`" +
-                                     (near.empty() ? "" : " (did you mean `" + near + "`?)"));
+                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) + "]: unknown key `" +
+                                     key + "`" + (near.empty() ? "" : " (did you mean `" + near + "`?)"));
             }
         }
         if (!c["source"]) return Status::error(where + ": needs `source:`");

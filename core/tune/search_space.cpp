@@ -112,7 +112,8 @@ Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& p
     const config::Registry& registry = config::Registry::instance();
     SearchSpace space;
     for (const auto& kv : keys) {
-        const std::string key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar()) return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": a key must be a parameter name");
+        const std::string key = kv.first.Scalar();
         const std::string where = yaml::placeIn(path, kv.first.Mark()) + ": " + key;
         const config::Entry* entry = registry.find(key);
         if (!entry) {
@@ -126,14 +127,17 @@ Result<SearchSpace> searchSpaceFrom(const YAML::Node& root, const std::string& p
         if (spec.IsSequence()) {
             if (spec.size() == 0) return Status::error(where + ": an empty list of values");
             for (const auto& item : spec) {
-                auto v = param::parseText(info, item.as<std::string>());
+                if (!item.IsScalar())
+                    return Status::error(yaml::placeIn(path, item.Mark()) + ": " + key + ": a value must be a number or a name");
+                auto v = param::parseText(info, item.Scalar());
                 if (!v) return Status::error(where + ": " + v.error());
                 if (Status s = param::validate(info, *v); !s) return Status::error(where + ": " + s.message());
                 d.choices.push_back(*v);
             }
         } else if (spec.IsMap() || spec.IsNull()) {
             for (const auto& field : spec)
-                if (const auto name = field.first.as<std::string>(); name != "min" && name != "max")
+                if (const auto name = field.first.IsScalar() ? field.first.Scalar() : std::string("(not a name)");
+                    name != "min" && name != "max")
                     return Status::error(where + ": unknown field `" + name + "` (min, max, or a list of values)");
             if (info.type == param::Type::Enum) {
                 for (const auto& c : info.choices) d.choices.emplace_back(c);

@@ -482,6 +482,9 @@ PY
     printf 'clips:\n  - source: sample:clips/a\n    wieght: 2\n' > typo.yaml
     run_expect 1 "$cli" score --clips typo.yaml
     expect_in "typo.yaml:3:5: clips[0]: unknown key \`wieght\` (did you mean \`weight\`?)" out.txt
+    printf 'clips:\n  - source: sample:clips/a\n    ? [weight]\n    : 2\n' > nonscalar.yaml
+    run_expect 1 "$cli" score --clips nonscalar.yaml
+    expect_in "nonscalar.yaml:3:7: clips[0]: a key must be a name" out.txt
     printf 'clips:\n  - source: sample:clips/a\n    weight: -1\n' > weight.yaml
     run_expect 1 "$cli" score --clips weight.yaml
     expect_in "weight must be a positive number" out.txt

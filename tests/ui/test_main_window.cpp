@@ -15,35 +15,35 @@
 #include <QSlider>
 #include <QSpinBox>
 
+#include <QComboBox>
+#include <QLineEdit>
+#include <QStyle>
+#include <QTabBar>
+#include <QTabWidget>
 #include "calib/self_mask_editor.hpp"
+#include "capture/source_uri.hpp"
+#include "capture/v4l2/device.hpp"
+#include "config/config_io.hpp"
 #include "config/registry.hpp"
 #include "deploy/bundle.hpp"
+#include "flight/flight_messages.hpp"
 #include "main_window/main_window.hpp"
 #include "main_window/message_log.hpp"
 #include "params/parameter_panel.hpp"
 #include "params/presets.hpp"
-#include "config/config_io.hpp"
 #include "pipeline/clip_score.hpp"
 #include "sim/clip.hpp"
+#include "sources/open_source_dialog.hpp"
 #include "stereo/disparity_colormap.hpp"
+#include "tune/tune_panel.hpp"
 #include "views2d/compare_view.hpp"
+#include "views2d/flight_link_view.hpp"
 #include "views2d/image_view.hpp"
 #include "views2d/mat_qimage.hpp"
 #include "views2d/plot_axes.hpp"
 #include "views2d/stage_images.hpp"
-#include "views2d/flight_link_view.hpp"
-#include "flight/flight_messages.hpp"
-#include <QStyle>
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
-#include "sources/open_source_dialog.hpp"
-#include "tune/tune_panel.hpp"
-#include "capture/source_uri.hpp"
-#include "capture/v4l2/device.hpp"
-#include <QComboBox>
-#include <QLineEdit>
-#include <QTabBar>
-#include <QTabWidget>
 
 using namespace parallax;
 
@@ -72,6 +72,14 @@ private Q_SLOTS:
         QVERIFY2(colours.size() > 20, qPrintable(QString("only %1 colours").arg(colours.size())));
         // The search the frames ran, in px and metres, under the disparity count (the sample: f B = 33.6 px m).
         QCOMPARE(window.parameterPanel()->row("stereo.num_disparities")->note(), QString("searching 0-63 px: 0.53 m and farther"));
+        // ... shown as a line of its own under the row (in the label it wrapped the label to five lines).
+        const QLabel* note = window.parameterPanel()->row("stereo.num_disparities")->findChild<QLabel*>("note");
+        QVERIFY(note && note->isVisibleTo(window.parameterPanel()) && note->text() == "searching 0-63 px: 0.53 m and farther");
+        QVERIFY(!window.parameterPanel()->row("stereo.num_disparities")->findChild<QLabel*>()->text().contains("searching"));
+        QVERIFY(!window.parameterPanel()
+                     ->row("stereo.min_disparity")
+                     ->findChild<QLabel*>("note")
+                     ->isVisibleTo(window.parameterPanel()));
         const QImage shot = window.grab().toImage();
         QVERIFY(shot.save(QString(PARALLAX_UI_TEST_TMP) + "/main_window.png"));
     }
@@ -991,7 +999,8 @@ private Q_SLOTS:
         const int handle = slider->style()->pixelMetric(QStyle::PM_SliderLength, nullptr, slider);
         for (int v = 0; v <= 3; ++v) {
             const int centre = QStyle::sliderPositionFromValue(0, 3, v, slider->width() - handle) + handle / 2;
-            QVERIFY2(std::abs(t->xOf(v) - centre) <= 1.5, qPrintable(QString("frame %1: mark at %2, handle at %3").arg(v).arg(t->xOf(v)).arg(centre)));
+            QVERIFY2(std::abs(t->xOf(v) - centre) <= 1.5,
+                     qPrintable(QString("frame %1: mark at %2, handle at %3").arg(v).arg(t->xOf(v)).arg(centre)));
         }
         // Visit every frame of the 4-frame clip; the last ones carry the obstacle ahead within the look-ahead
         // only when the clip comes that close, so the marks must equal exactly the frames that reported obstacles.

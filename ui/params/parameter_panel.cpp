@@ -1,17 +1,17 @@
 #include "params/parameter_panel.hpp"
 
-#include <QCheckBox>
 #include <QAbstractSpinBox>
+#include <QCheckBox>
 #include <QComboBox>
-#include <QEvent>
-#include <QKeyEvent>
-#include <QKeySequence>
 #include <QDoubleSpinBox>
+#include <QEvent>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QKeyEvent>
+#include <QKeySequence>
 #include <QLabel>
-#include <QPalette>
 #include <QLineEdit>
+#include <QPalette>
 #include <QScrollArea>
 #include <QSlider>
 #include <QSpinBox>
@@ -102,14 +102,22 @@ ParameterRow::ParameterRow(const config::Entry& entry, QWidget* parent) : QWidge
     setToolTip(tip);
     layout->addWidget(m_label, 2);  // a wide panel widens the label too (wrapped only when narrow)
     m_noteLabel = new QLabel(this);  // after m_label: the row's first QLabel child stays its label
+    m_noteLabel->setObjectName("note");
     m_noteLabel->setWordWrap(true);
     QFont small = m_noteLabel->font();
-    small.setPointSizeF(small.pointSizeF() * 0.9);
+    if (small.pointSizeF() > 0)
+        small.setPointSizeF(small.pointSizeF() * 0.9);
+    else
+        small.setPixelSize(std::max(8, small.pixelSize() * 9 / 10));  // a font sized in pixels
     m_noteLabel->setFont(small);
-    QPalette quieter = m_noteLabel->palette();  // the text's own colour, a little faded: not the greyed-out look of an inactive row
-    QColor text = quieter.color(QPalette::WindowText);
-    text.setAlphaF(0.7);
-    quieter.setColor(QPalette::WindowText, text);
+    // The text's own colour a little faded, in the active and inactive window; a disabled row greys it as it does
+    // the label.
+    QPalette quieter = m_noteLabel->palette();
+    for (const QPalette::ColorGroup group : {QPalette::Active, QPalette::Inactive}) {
+        QColor text = quieter.color(group, QPalette::WindowText);
+        text.setAlphaF(0.7);
+        quieter.setColor(group, QPalette::WindowText, text);
+    }
     m_noteLabel->setPalette(quieter);
     m_noteLabel->hide();
     rows->addWidget(m_noteLabel);
@@ -244,6 +252,7 @@ void ParameterRow::setInactive(const QString& reason) {
     if (m_editor) m_editor->setToolTip(shown);
     if (m_slider) m_slider->setToolTip(shown);
     m_label->setEnabled(reason.isEmpty());
+    m_noteLabel->setEnabled(reason.isEmpty());
     if (m_editor) m_editor->setEnabled(reason.isEmpty());
     if (m_slider) m_slider->setEnabled(reason.isEmpty());
 }

@@ -59,7 +59,8 @@ double Timeline::xOf(qint64 frame) const {
 
 qint64 Timeline::frameAt(int x) const {
     if (m_count <= 1) return 0;
-    return std::clamp<qint64>(qRound64((x - m_endMargin) * static_cast<double>(m_count - 1) / std::max(1, width() - 2 * m_endMargin)), 0, m_count - 1);
+    return std::clamp<qint64>(
+        qRound64((x - m_endMargin) * static_cast<double>(m_count - 1) / std::max(1, width() - 2 * m_endMargin)), 0, m_count - 1);
 }
 
 void Timeline::paintEvent(QPaintEvent*) {

@@ -223,7 +223,8 @@ TEST(ImageSources, ClearErrorsNameTheFile) {
     // The first pair's sizes are compared at open: `info` and the GUI's Open dialog refuse it before any frame.
     cv::imwrite(dir + "/R/img1.png", noise({50, 48}, 1));
     EXPECT_NE(errorOf("seq:" + dir + "/L," + dir + "/R").find("img1.png: size 50x48 differs from left image"), std::string::npos);
-    EXPECT_NE(errorOf("pair:" + dir + "/L/img1.png," + dir + "/R/img1.png").find("size 50x48 differs from left image"), std::string::npos);
+    EXPECT_NE(errorOf("pair:" + dir + "/L/img1.png," + dir + "/R/img1.png").find("size 50x48 differs from left image"),
+              std::string::npos);
 }
 
 namespace {

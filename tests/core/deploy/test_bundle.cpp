@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "base/atomic_file.hpp"
 #include "deploy/bundle.hpp"
 #include "support/test_support.hpp"
 
@@ -185,6 +186,28 @@ void killWriterRepeatedly(Save save, Check check, int rounds) {
 }
 
 }  // namespace
+
+TEST(AtomicSave, TheDestinationIsCheckedBeforeTheWork) {
+    // What writeFileAtomically would refuse, said before an eval or a bench that ends in writing it.
+    const std::string dir = test::scratchDir() + "/destination";
+    std::filesystem::create_directories(dir);
+    EXPECT_TRUE(checkWritableDestination(dir + "/new.json").isOk());
+    std::ofstream(dir + "/old.json") << "{}";
+    EXPECT_TRUE(checkWritableDestination(dir + "/old.json").isOk());
+    EXPECT_TRUE(checkWritableDestination("/dev/null").isOk());  // written in place, as the writer does
+    EXPECT_NE(checkWritableDestination(dir).message().find("is a folder"), std::string::npos);
+    EXPECT_NE(checkWritableDestination(dir + "/nodir/x.json").message().find("the folder " + dir + "/nodir does not exist"),
+              std::string::npos);
+    if (::geteuid() != 0) {  // root writes anywhere
+        std::filesystem::create_directories(dir + "/readonly");
+        std::filesystem::permissions(dir + "/readonly", std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+        EXPECT_NE(checkWritableDestination(dir + "/readonly/x.json").message().find("cannot write into the folder"),
+                  std::string::npos);
+        std::filesystem::permissions(dir + "/readonly", std::filesystem::perms::owner_all);
+    }
+    // And the writer agrees: what the check passes is written.
+    EXPECT_TRUE(writeFileAtomically(dir + "/new.json", "{}\n").isOk());
+}
 
 TEST(AtomicSave, KillingTheConfigWriterNeverLeavesATruncatedFile) {
     const std::string path = test::scratchDir() + "/config.yaml";

@@ -178,6 +178,30 @@ TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
     EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value());
 }
 
+TEST(RoadProfile, TheGroundIsKeptAboveAHoodAndWhereItComesNearerThanTheSearch) {
+    cv::Mat d, valid, ids;
+    sim::Scene scene;
+    exactFrame(true, d, valid, ids, scene);
+    ASSERT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value());
+    // A hood (or landing gear) without a self mask across the bottom 15 % of the rows, nearer than the ground there:
+    // the ground's support ends above it, and nothing below it is beyond the ground.
+    cv::Mat hood = d.clone(), hoodValid = valid.clone();
+    hood.rowRange(d.rows * 85 / 100, d.rows).setTo(62.0f);
+    hoodValid.rowRange(d.rows * 85 / 100, d.rows).setTo(255);
+    EXPECT_TRUE(
+        ground::fitRoadProfile(ground::vDisparity(hood, hoodValid, 63), hood, hoodValid, ground::GroundParams{}).has_value());
+    // The near ground beyond a search that reaches three quarters of its bottom row's disparity, matched wrongly far
+    // (1 px) as a matcher does outside its range: the ground is judged only down to where it leaves the search.
+    double groundMax = 0;
+    cv::minMaxLoc(d, nullptr, &groundMax, nullptr, nullptr, valid & (ids == 0));
+    const int search = static_cast<int>(0.75 * groundMax);
+    const cv::Mat beyond = (d > search) & valid & (ids == 0);
+    ASSERT_GT(cv::countNonZero(beyond), d.cols * 10) << "the ground must come nearer than the search";
+    cv::Mat near = d.clone();
+    near.setTo(1.0f, beyond);
+    EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(near, valid, search), near, valid, ground::GroundParams{}).has_value());
+}
+
 TEST(Classify, GroundIsRoadAndObstaclesAreObstacles) {
     cv::Mat d, valid, ids;
     sim::Scene scene;

@@ -71,6 +71,19 @@ TEST(ParamValue, CoercionSnapsToNearestValidValue) {
     EXPECT_FALSE(coerce(oddWindow(), Value{std::string("x")}).isOk());
 }
 
+TEST(ParamValue, AGridValueIsAPlainNumberAndOnTheGridNeedsNoNote) {
+    // 12 x 0.05 computes as 0.6000000000000001; the value is 0.6 exactly, and 0.6 itself is no change.
+    EXPECT_EQ(std::get<double>(coerce(ratio(), Value{0.61})->value), 0.6);
+    EXPECT_TRUE(coerce(ratio(), Value{0.6})->note.empty());
+    EXPECT_TRUE(coerce(ratio(), Value{0.6000000000000001})->note.empty());  // what a slider at position 12 sends
+    // Near 0 on a grid from a negative minimum: -0.3 + 3 x 0.1 is 5.55e-17, the value 0.
+    Info offset = ratio();
+    offset.min = -0.3;
+    offset.step = 0.1;
+    EXPECT_EQ(std::get<double>(coerce(offset, Value{0.02})->value), 0.0);
+    EXPECT_EQ(std::get<double>(coerce(offset, Value{-0.19})->value), -0.2);
+}
+
 TEST(ParamValue, NearestSuggestsCloseKeysOnly) {
     const std::vector<std::string> keys = {"sad.window", "census.window", "stereo.num_disparities"};
     EXPECT_EQ(nearest("sad.windw", keys), "sad.window");

@@ -6,24 +6,24 @@
 
 #include <opencv2/core.hpp>
 
+#include <atomic>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
 #include "base/pfm.hpp"
+#include "base/strings.hpp"
+#include "capture/memory_source.hpp"
 #include "config/registry.hpp"
+#include "core/pipeline/rendered_frames.hpp"
 #include "ground/ground.hpp"
+#include "pipeline/engine.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/sources.hpp"
 #include "sim/clip.hpp"
 #include "sim/scene.hpp"
-#include "capture/memory_source.hpp"
-#include "pipeline/engine.hpp"
-#include <atomic>
-#include <thread>
-#include "base/strings.hpp"
-#include <cstdlib>
-#include <opencv2/imgcodecs.hpp>
 #include "stereo/disparity_colormap.hpp"
 #include "support/groundless_scene.hpp"
 #include "support/test_support.hpp"
-#include "core/pipeline/rendered_frames.hpp"
 
 using namespace parallax;
 
@@ -161,6 +161,7 @@ struct SphereErrors {
     double surfaceFarther = -1;
     /// The scene has no ground: frames that still found a road profile, and the most pixels one frame classed road
     /// (road leaves the sphere path's mask and the sectors, the unsafe direction).
+    int frames = 0;
     int framesWithProfile = 0;
     int mostRoadPixels = 0;
 };
@@ -192,8 +193,10 @@ SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
             return e;
         }
         EXPECT_DOUBLE_EQ(result->lookaheadM, 12.0);
+        ++e.frames;
         e.framesWithProfile += result->roadProfile.has_value();
-        if (!result->classes.empty()) e.mostRoadPixels = std::max(e.mostRoadPixels, cv::countNonZero(result->classes == ground::kRoad));
+        if (!result->classes.empty())
+            e.mostRoadPixels = std::max(e.mostRoadPixels, cv::countNonZero(result->classes == ground::kRoad));
         const sim::CameraPose pose = sim::cameraPose(sp, f / sp.fps);
         for (const auto& o : scene.obstacles) {
             const cv::Vec3d truth = pose.toCamera(o.center);
@@ -229,9 +232,12 @@ SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
     testing::Test::RecordProperty("worst_surface_farther", std::to_string(e.surfaceFarther));
     testing::Test::RecordProperty("frames_with_road_profile", e.framesWithProfile);
     testing::Test::RecordProperty("most_road_pixels", e.mostRoadPixels);
-    std::printf("spheres: %d checked, %d missed, centre within %.3f, radius %+.3f .. %+.3f, surface farther at most %+.3f; groundless scene: "
-                "road profile in %d of 15 frames, at most %d pixels road\n",
-                e.checked, e.missed, e.worstCentre, e.radiusLow, e.radiusHigh, e.surfaceFarther, e.framesWithProfile, e.mostRoadPixels);
+    std::printf(
+        "spheres: %d checked, %d missed, centre within %.3f, radius %+.3f .. %+.3f, surface farther at most %+.3f; groundless "
+        "scene: "
+        "road profile in %d of %d frames, at most %d pixels road\n",
+        e.checked, e.missed, e.worstCentre, e.radiusLow, e.radiusHigh, e.surfaceFarther, e.framesWithProfile, e.frames,
+        e.mostRoadPixels);
     return e;
 }
 
@@ -250,7 +256,8 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcher) {
     // Through a real matcher the silhouette grows by mismatched pixels; the model takes off the spread it measures
     // against the image edges and ignores stray outline pixels (obstacle.radius_quantile), and counts the depth in front
     // of the centre only as far as the silhouette's corners call for: measured 2.2-10 m, census radii -19..+14 %,
-    // centres within 2.7 %; sgm -16..+18 %, 2.5 % (docs/quality.md, "The sphere's depth term from its silhouette").
+    // centres within 2.7 %; sgm -14.5..+22.8 %, 3.1 %, past the radius target since the spheres' lowest rows are no
+    // longer road (docs/quality.md, "The sphere's depth term from its silhouette", "The ground reaches the nearest rows").
     const SphereErrors e = measureSpheresThroughTheMatcher(sim::CameraEffects{});
     expectSphereTargets(e);
     // No ground, so no road: the lines through the objects' lowest rows end far above the matched sky below them

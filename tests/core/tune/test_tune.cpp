@@ -90,6 +90,8 @@ TEST(SearchSpace, MistakesAreRefusedByKey) {
     refuse("keys:\n  census.window: {low: 3}\n", "unknown field `low`");
     refuse("nothing: 1\n", "expected a non-empty map `keys:`");
     refuse("keys:\n  census.window: {}\n  census.window: {}\n", "bad.yaml:3:3: key 'census.window' appears twice");
+    refuse("keys:\n  ? [census.window]\n  : {}\n", "bad.yaml:2:5: a key must be a parameter name");  // it aborted the process
+    refuse("keys:\n  census.window: [5, [7]]\n", "census.window: a value must be a number or a name");
 }
 
 TEST(Tuner, DeterministicForASeedAndBetterThanTheBase) {
