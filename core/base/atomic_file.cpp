@@ -75,13 +75,18 @@ mode_t currentUmask() {
     return mask;
 }
 
+/// /dev/null, /dev/stdout, a pipe: written to as they are (replacing them by a file would break them).
+bool writtenInPlace(fs::file_type type) {
+    return type == fs::file_type::character || type == fs::file_type::fifo || type == fs::file_type::socket;
+}
+
 }  // namespace
 
 Status checkWritableDestination(const std::string& path) {
     std::error_code ec;
     const auto state = fs::status(path, ec);
     if (state.type() == fs::file_type::directory) return Status::error(path + ": is a folder; give a file name");
-    if (state.type() == fs::file_type::character || state.type() == fs::file_type::fifo || state.type() == fs::file_type::socket)
+    if (writtenInPlace(state.type()))
         return ::access(path.c_str(), W_OK) == 0 ? Status::ok() : Status::error(path + ": cannot write: " + std::strerror(errno));
     if (state.type() != fs::file_type::not_found && state.type() != fs::file_type::regular)
         return Status::error(path + ": not a regular file");
@@ -97,8 +102,7 @@ Status writeFileAtomically(const std::string& path, std::string_view bytes) {
     std::error_code ec;
     const auto state = fs::status(path, ec);
     if (state.type() == fs::file_type::directory) return Status::error(path + ": is a folder, not a file; nothing was written");
-    if (state.type() == fs::file_type::character || state.type() == fs::file_type::fifo || state.type() == fs::file_type::socket) {
-        // /dev/null, /dev/stdout, a pipe: written to as they are (replacing them by a file would break them).
+    if (writtenInPlace(state.type())) {
         const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
         if (fd < 0) return Status::error(path + ": cannot write: " + std::strerror(errno));
         const std::string why = writeAll(fd, bytes);

@@ -4,9 +4,9 @@
 
 #include <cerrno>
 #include <cmath>
-#include <limits>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <unordered_map>
 
 #include <algorithm>

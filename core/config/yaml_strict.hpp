@@ -11,6 +11,7 @@
 #include <string>
 
 #include "base/status.hpp"
+#include "base/text_file.hpp"
 
 namespace parallax::yaml {
 
@@ -69,6 +70,13 @@ inline Result<YAML::Node> loadSingleDocument(const std::string& text, const std:
     const YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
     if (const auto d = findDuplicateKey(root)) return Status::error(name + ":" + where(d->at) + ": " + d->message);
     return root;
+}
+
+/// A file read as one strict document (readTextFile's checks first); `what` names the kind of file ("clips manifest").
+inline Result<YAML::Node> loadSingleDocumentFile(const std::string& path, const std::string& what) {
+    auto text = readTextFile(path, what);
+    if (!text) return text.status();
+    return loadSingleDocument(*text, path);
 }
 
 }  // namespace parallax::yaml

@@ -7,15 +7,12 @@
 #include <sstream>
 
 #include "config/yaml_strict.hpp"
-#include "base/text_file.hpp"
 
 namespace parallax::eval {
 namespace fs = std::filesystem;
 
 Result<Dataset> loadDataset(const std::string& path, const std::string& rootOverride) {
-    auto text = readTextFile(path, "dataset manifest");
-    if (!text) return text.status();
-    auto loaded = yaml::loadSingleDocument(*text, path);
+    auto loaded = yaml::loadSingleDocumentFile(path, "dataset manifest");
     if (!loaded) return loaded.status();
     const YAML::Node root = *loaded;
     if (!root.IsMap()) return Status::error(path + ": a dataset manifest is a YAML mapping with 'scenes'");

@@ -1,5 +1,6 @@
 #include "pipeline/clip_score.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,7 +11,6 @@
 
 #include "base/percentiles.hpp"
 #include "base/pfm.hpp"
-#include "base/text_file.hpp"
 #include "capture/sensor_tracks.hpp"
 #include "capture/source_uri.hpp"
 #include "config/yaml_strict.hpp"
@@ -64,9 +64,7 @@ double ratio(int num, int den) { return den > 0 ? static_cast<double>(num) / den
 }  // namespace
 
 Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
-    auto text = readTextFile(path, "clips manifest");
-    if (!text) return text.status();
-    auto loaded = yaml::loadSingleDocument(*text, path);
+    auto loaded = yaml::loadSingleDocumentFile(path, "clips manifest");
     if (!loaded) return loaded.status();
     const YAML::Node root = *loaded;
     const YAML::Node clips = root.IsMap() ? root["clips"] : YAML::Node();
@@ -76,17 +74,17 @@ Result<std::vector<ClipEntry>> loadClipManifest(const std::string& path) {
     std::vector<ClipEntry> out;
     for (std::size_t i = 0; i < clips.size(); ++i) {
         const YAML::Node c = clips[i];
-        const std::string where = yaml::placeIn(path, c.Mark()) + ": clips[" + std::to_string(i) + "]";
+        const auto at = [&](const YAML::Mark& mark) { return yaml::placeIn(path, mark) + ": clips[" + std::to_string(i) + "]"; };
+        const std::string where = at(c.Mark());
         if (!c.IsMap()) return Status::error(where + ": expected a mapping with `source:`");
+        static const std::vector<std::string> kKeys = {"source", "weight", "calibration", "self_mask"};
         for (const auto& kv : c) {
-            if (!kv.first.IsScalar())
-                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) +
-                                     "]: a key must be a name");
-            const auto key = kv.first.Scalar();
-            if (key != "source" && key != "weight" && key != "calibration" && key != "self_mask") {
-                const std::string near = param::nearest(key, {"source", "weight", "calibration", "self_mask"});
-                return Status::error(yaml::placeIn(path, kv.first.Mark()) + ": clips[" + std::to_string(i) + "]: unknown key `" +
-                                     key + "`" + (near.empty() ? "" : " (did you mean `" + near + "`?)"));
+            if (!kv.first.IsScalar()) return Status::error(at(kv.first.Mark()) + ": a key must be a name");
+            const std::string key = kv.first.Scalar();
+            if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
+                const std::string near = param::nearest(key, kKeys);
+                return Status::error(at(kv.first.Mark()) + ": unknown key `" + key + "`" +
+                                     (near.empty() ? "" : " (did you mean `" + near + "`?)"));
             }
         }
         if (!c["source"]) return Status::error(where + ": needs `source:`");

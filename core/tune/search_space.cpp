@@ -5,7 +5,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "base/text_file.hpp"
 #include "config/yaml_strict.hpp"
 
 namespace parallax::tune {
@@ -91,9 +90,7 @@ std::string searchSpaceYaml(const SearchSpace& space) {
 }
 
 Result<SearchSpace> loadSearchSpace(const std::string& path) {
-    auto text = readTextFile(path, "search space");
-    if (!text) return text.status();
-    auto root = yaml::loadSingleDocument(*text, path);
+    auto root = yaml::loadSingleDocumentFile(path, "search space");
     if (!root) return root.status();
     return searchSpaceFrom(*root, path);
 }

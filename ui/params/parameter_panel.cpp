@@ -273,10 +273,13 @@ void ParameterRow::show(const param::Value& value, bool modified) {
 }
 
 void ParameterRow::setNote(const QString& note) {
-    if (note == m_note) return;
-    m_note = note;
+    if (note == m_noteLabel->text()) return;
     m_noteLabel->setText(note);
     m_noteLabel->setVisible(!note.isEmpty());
+}
+
+QString ParameterRow::note() const {
+    return m_noteLabel->text();
 }
 
 void ParameterRow::updateLabel() {

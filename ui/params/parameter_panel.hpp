@@ -65,7 +65,7 @@ public:
     bool inactive() const { return !m_inactiveReason.isEmpty(); }
     /// A small line under the row, across its width (ParameterPanel::setRuntimeNote); empty: none.
     void setNote(const QString& note);
-    QString note() const { return m_note; }
+    QString note() const;
     const config::Entry& entry() const { return m_entry; }
     /// Slider position range and the value at a position (registry steps, odd-only kept odd).
     int sliderPositions() const;
@@ -83,7 +83,6 @@ private:
     QLabel* m_label = nullptr;
     QLabel* m_noteLabel = nullptr;  ///< setNote's line under the row; hidden when empty
     QString m_inactiveReason;
-    QString m_note;
     bool m_modified = false;
     void updateLabel();
     QWidget* m_editor = nullptr;  ///< spin box, check box or combo
