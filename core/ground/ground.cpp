@@ -430,8 +430,9 @@ bool seesPastTheGround(const RoadProfile& line, const cv::Mat& disparity, const 
 /// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at
 /// the bottom row in 0.5 px bins (votes summed over neighbouring bins). Each is refined on the disparities (the
 /// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
-/// have a peak on it, its disparity grows by 4 px or more over them and they reach the nearest rows the camera
-/// matched (within a tenth of the image) or what matched below them is not beyond the line's ground; else the next.
+/// have a peak on it, its disparity grows by 4 px or more over them, and most of what matched in the nearest rows
+/// (the lowest quarter the camera matched and every row below the support) is not beyond the line's ground; else the
+/// next.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -469,7 +470,7 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     constexpr double kMinSpanPx = 4.0;  // the ground's disparity grows over its rows; a wall's does not
     // The nearest ground's line is tried first (candidate -1), then the heaviest lines of the whole image.
     const std::optional<NearestGround> nearest = nearestGroundLine(peaks, p.minRows);
-    constexpr double kNearestRowsShare = 0.1;  // of the image's rows: how far above the nearest matched row a support may end
+    constexpr double kNearestRowsShare = 0.25;  // of the image's rows: the nearest rows, where the ground must not be seen past
     const int lowestMatched = lowestMatchedRow(valid);
     for (int candidate = nearest ? -1 : 0; candidate < kCandidates; ++candidate) {
         RoadProfile start;
@@ -500,15 +501,20 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         if (!(fit.s1 > flattest)) continue;
         if (support.rows < p.minRows || fit.s1 * (support.lastRow - support.firstRow) < kMinSpanPx) continue;
         // A forward camera sees the ground nearest at the bottom of what it matched, or down to where the ground
-        // comes nearer than the search reaches (whichever row is higher). A line whose support ends well above that,
-        // with what matched below it farther than its ground, is not the ground: in the sphere tests' groundless
-        // scene the lines through the objects' lowest rows ended at rows 145-192 of 240 with the sky matched below;
-        // on every shared sequence and rendered clip the ground's support ends within 18 rows of the image's bottom
-        // (the matcher's border included). s1 > flattest >= 0 here.
+        // comes nearer than the search reaches (whichever row is higher), and nothing beyond the ground there. A
+        // line is refused when most of what matched in those nearest rows (the lowest quarter of the image, and
+        // every row below the line's support) lies farther than its ground:
+        // - in the sphere tests' groundless scene the lines through the objects' lowest rows ended at rows 145-192
+        //   of 240 with the sky matched below; with a real camera's noise the sky's specks gave lines reaching the
+        //   bottom rows, with 61-74 % of the nearest quarter's matches beyond them (and 2-17 % on them);
+        // - the ground's lines on the shared sequences and the rendered clips leave at most 41 % beyond (KITTI
+        //   000005, the near road's mismatches); one frame of the rendered room (census) at 67 % was a line off the
+        //   floor, and the candidate after it classes 67 % of the floor road (0.2 % before).
+        // Something nearer there (an obstacle, a hood or landing gear without a self mask) does not refuse a line.
+        // s1 > flattest >= 0 here.
         const int nearestRow = static_cast<int>(std::clamp((maxD - fit.s0) / fit.s1, -1.0, static_cast<double>(lowestMatched)));
-        if (support.lastRow < nearestRow - kNearestRowsShare * rows &&
-            seesPastTheGround(fit, disparity, valid, support.lastRow + 1, nearestRow))
-            continue;
+        const int nearestRowsFrom = std::min(support.lastRow + 1, nearestRow - static_cast<int>(kNearestRowsShare * rows));
+        if (seesPastTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow)) continue;
         return fit;
     }
     return std::nullopt;

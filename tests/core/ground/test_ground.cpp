@@ -178,6 +178,44 @@ TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
     EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value());
 }
 
+namespace {
+/// A real camera's low-texture sky as a matcher sees it: far (0.2 px), with specks of 6 x 6 px at random
+/// disparities (1-47 px) over a fifth of it.
+void matchSkyAsSpecks(cv::Mat& d, cv::Mat& valid, std::uint64_t seed) {
+    cv::RNG rng(seed);
+    const cv::Mat sky = ~valid;
+    d.setTo(0.2f, sky);
+    for (int y = 0; y + 6 <= d.rows; y += 6)
+        for (int x = 0; x + 6 <= d.cols; x += 6) {
+            const cv::Rect speck(x, y, 6, 6);
+            if (rng.uniform(0.0, 1.0) >= 0.2 || cv::countNonZero(sky(speck)) < 36) continue;
+            d(speck).setTo(static_cast<float>(rng.uniform(1.0, 47.0)));
+        }
+    valid.setTo(255);
+}
+}  // namespace
+
+TEST(RoadProfile, TheSkysSpecksBelowFloatingObjectsGiveNoProfile) {
+    // The groundless scene through a real camera: the sky's noise matches at random disparities down to the bottom
+    // rows, so lines through the objects and the specks reach the nearest rows; most of what matched there lies
+    // beyond them, and a forward camera sees nothing beyond the ground in its nearest rows.
+    sim::Scene scene = test::groundlessScene();
+    int found = 0;
+    for (int f = 0; f < 30; f += 2) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        cv::Mat d = r.disparity.clone(), valid = r.disparity > 0;
+        matchSkyAsSpecks(d, valid, static_cast<std::uint64_t>(f) + 1);
+        found += ground::fitRoadProfile(ground::vDisparity(d, valid, 47), d, valid, ground::GroundParams{}).has_value();
+    }
+    EXPECT_EQ(found, 0);
+    // Objects standing on a ground, the sky's specks alike: the ground is found.
+    cv::Mat d, valid, ids;
+    exactFrame(true, d, valid, ids, scene);
+    matchSkyAsSpecks(d, valid, 1);
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
+    ASSERT_TRUE(profile.has_value());
+}
+
 TEST(RoadProfile, TheGroundIsKeptAboveAHoodAndWhereItComesNearerThanTheSearch) {
     cv::Mat d, valid, ids;
     sim::Scene scene;
@@ -933,8 +971,10 @@ TEST(RoadProfile, ABandFlatterThanTheHighestCameraIsNotTheGround) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double ground = b * (y - v0) / height;
-            const bool trees = x < 2 * w / 3;  // two thirds of every row: the band, growing 0.035 px per row
-            d.at<float>(y, x) = trees ? static_cast<float>(6 + 0.035 * y) : ground < 0.5 ? 6.0f : static_cast<float>(ground);
+            // Two thirds of every row: the band, growing 0.035 px per row; it stands nearer than the ground down to
+            // row 285 (a camera sees nothing beyond the ground in its nearest rows).
+            const bool trees = x < 2 * w / 3;
+            d.at<float>(y, x) = trees ? static_cast<float>(40 + 0.035 * y) : ground < 0.5 ? 6.0f : static_cast<float>(ground);
         }
     const cv::Mat v = ground::vDisparity(d, valid, 127);
     const auto blind = ground::fitRoadProfile(v, d, valid, ground::GroundParams{});

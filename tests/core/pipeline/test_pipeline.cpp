@@ -277,16 +277,18 @@ TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithASwayingCamera) {
 TEST(Pipeline, SphereObstaclesThroughTheRealMatcherWithARealCamera) {
     // Sensor noise, the right view 8 % brighter with another black level, vignetting, 8 ms of motion blur and
     // the attitude sway together (sim::CameraEffects::realistic).
-    // Measured (docs/quality.md, "Harder synthetic scenes"): centres within 9.3 %, radii -42..+15 %: the targets are
-    // not met with a real camera (noise alone: centre 16 %, radius -74 %; the gain mismatch alone: radius +81 %).
-    // What must hold: every obstacle seen whole is reported, and its sphere's near surface is never more than 5 %
-    // farther than the object's nearest point (measured -0.5 %).
+    // Measured (docs/quality.md, "The nearest quarter sees nothing beyond the ground"): centres within 4.8 %, radii
+    // -22.5..+3.0 %, the radius target not quite met with a real camera. What must hold: every obstacle seen whole is
+    // reported, and its sphere's near surface is never more than 5 % farther than the object's nearest point
+    // (measured +0.3 %).
     const SphereErrors e = measureSpheresThroughTheMatcher(sim::CameraEffects::realistic());
     EXPECT_GT(e.checked, 10);
     EXPECT_EQ(e.missed, 0);
     EXPECT_LE(e.surfaceFarther, 0.05);
-    // Open: the noisy sky's matches give lines that reach the nearest rows (15 of 15 frames, up to 2638 pixels road;
-    // docs/quality.md, "A road profile where there is no ground").
+    // No road: the noisy sky's specks give lines down to the nearest rows, but most of what matched there lies beyond
+    // them (before the fit judged the nearest quarter: 15 of 15 frames, up to 2638 pixels road, radii down to -64 %).
+    EXPECT_EQ(e.framesWithProfile, 0);
+    EXPECT_EQ(e.mostRoadPixels, 0);
 }
 
 using test::renderedFrames;
