@@ -12,6 +12,7 @@ struct Engine::Captured {
     StereoFrame frame;
     SensorInputs inputs;  ///< taken once, at capture: what the pipeline uses is what a recording keeps
     std::uint64_t seekEpoch = 0;
+    bool warmUp = false;  ///< read before a seek's target only for the history it needs (MatchedFrame::warmUp)
 };
 
 namespace {
@@ -125,7 +126,8 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
         if (stopping()) return Action::Stop;
         const std::int64_t now = steadyNowNs();
         // Refreshing a frame that is about to be replaced would only delay the new one.
-        const bool due = m_seekTo >= 0 || m_stepRequests > 0 || (m_playing && now >= m_nextDueNs);
+        // A seek's history and its target are read one after the other, paused or not.
+        const bool due = m_seekTo >= 0 || m_stepRequests > 0 || m_seekReadsLeft > 0 || (m_playing && now >= m_nextDueNs);
         if (due) {
             m_refreshRequested = false;
             m_nextDueNs = now + periodNs();
@@ -133,7 +135,7 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
                 seekTo = std::exchange(m_seekTo, -1);
                 return Action::Seek;
             }
-            if (m_stepRequests > 0) --m_stepRequests;
+            if (m_seekReadsLeft == 0 && m_stepRequests > 0) --m_stepRequests;
             return Action::Read;
         }
         if (m_refreshRequested) {
@@ -161,11 +163,16 @@ std::optional<Engine::Captured> Engine::capture() {
             return again;
         }
         if (action == Action::Seek) {
-            const Status s = guarded("seek to frame " + std::to_string(seekTo), [&] { return m_source.seek(seekTo); });
+            // The frames the target's result depends on are read first (the k-of-n confirmation's window): after
+            // a jump the frame then shows what a run through the clip gives it, not its grids unknown until
+            // confirmed.
+            const std::int64_t from = std::max<std::int64_t>(0, seekTo - m_pipeline.historyFrames());
+            const Status s = guarded("seek to frame " + std::to_string(from), [&] { return m_source.seek(from); });
             if (!s && fail(s.message())) return std::nullopt;
             if (!s) continue;  // the frames in flight are still the ones to show
             ++m_seekEpoch;
             m_readSinceRewind = 0;
+            m_seekReadsLeft = seekTo - from + 1;
         }
         if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;
         auto read = guarded("read", [&] { return m_source.read(); });
@@ -176,6 +183,7 @@ std::optional<Engine::Captured> Engine::capture() {
             continue;
         }
         if (!read->has_value()) {  // the end of the source
+            m_seekReadsLeft = 0;
             // Loop only a source that gave a frame since it was last rewound: an empty one would spin.
             if (m_loop && info.seekable && info.frameCount != 1 && m_readSinceRewind > 0 && m_source.seek(0)) {
                 m_readSinceRewind = 0;
@@ -192,6 +200,10 @@ std::optional<Engine::Captured> Engine::capture() {
         Captured c{std::move(**read), {}, m_seekEpoch};
         stampCaptureIfUnknown(c.frame);  // a file: captured when read
         c.inputs = inputsAt(c.frame.timestampS);
+        if (m_seekReadsLeft > 0 && --m_seekReadsLeft > 0) {  // not shown: neither recorded nor what a refresh redoes
+            c.warmUp = true;
+            return c;
+        }
         std::shared_ptr<ClipRecorder> recorder;
         {
             std::lock_guard lock(m_controlMutex);
@@ -215,8 +227,10 @@ Status Engine::run() {
     };
     auto finishAndDeliver = [&](MatchedFrame&& m) -> bool {  // false: a failure that ends a batch run
         const std::string where = frameName(m.result.index);
+        const bool warmUp = m.warmUp;
         auto r = guarded(where + ": finish", [&] { return m_pipeline.finish(std::move(m)); });
         if (!r) return !fail(r.error());
+        if (warmUp) return true;
         r->latencyMs = msSince(r->captureNs);
         const Status delivered = guarded(where + ": output", [&] {
             m_sink(std::move(*r));
@@ -250,6 +264,7 @@ Status Engine::run() {
                     if (fail(m.error())) break;
                     continue;
                 }
+                m->warmUp = c->warmUp;
                 if (!finishAndDeliver(std::move(*m))) break;
             }
         });
@@ -291,6 +306,7 @@ Status Engine::run() {
                     continue;
                 }
                 m->seekEpoch = c->seekEpoch;
+                m->warmUp = c->warmUp;
                 matched.push(std::move(*m));
             }
         });

@@ -71,6 +71,7 @@ public:
     /// Playback rate relative to the source's own frame rate (0: as fast as processing allows).
     void setSpeed(double factor);
     /// Shows frame `index` next (also while paused); frames read before the seek and not yet matched are dropped.
+    /// The frames before it that its result depends on (Pipeline::historyFrames) are processed first, not delivered.
     void seek(std::int64_t index);
     /// Reads and processes the next frame (meant for while paused).
     void step();
@@ -120,6 +121,8 @@ private:
     bool m_refreshRequested = false;
     std::shared_ptr<ClipRecorder> m_recorder;
     std::int64_t m_framesRead = 0;
+    /// A seek's frames still to read: the history its target depends on (Pipeline::historyFrames), then the target.
+    std::int64_t m_seekReadsLeft = 0;
     std::int64_t m_readSinceRewind = 0;  ///< a looping source that gives nothing is not rewound again and again
     std::int64_t m_nextDueNs = 0;
     std::unique_ptr<Captured> m_onShow;  ///< interactive: the last frame read, for refresh()

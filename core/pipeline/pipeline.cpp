@@ -142,6 +142,13 @@ std::map<RejectedInput, std::uint64_t> Pipeline::rejectionCounts() const {
     return m_rejections;
 }
 
+int Pipeline::historyFrames() const {
+    const auto s = snapshot();
+    if (!s || m_singleFrameSource || !s->config.ground.enabled) return 0;
+    const auto& regions = s->config.regions;
+    return regions.confirmFrames <= 1 ? 0 : std::max(regions.confirmWindow, regions.confirmFrames) - 1;
+}
+
 std::uint64_t Pipeline::generation() const {
     const auto s = snapshot();
     return s ? s->generation : 0;

@@ -57,6 +57,9 @@ struct MatchedFrame {
     std::vector<filter::RangeReading> ranges;
     int spreadPx = 0;  ///< the matcher's window radius (how far it spreads disparities over outlines)
     std::uint64_t seekEpoch = 0;  ///< the engine's: frames matched before a seek are not finished
+    /// The engine's: read before a seek's target only to bring back the history its result depends on (finished,
+    /// never delivered).
+    bool warmUp = false;
 };
 
 class Pipeline {
@@ -81,6 +84,10 @@ public:
     /// A source of one frame (an image pair) has no second frame to confirm an obstacle in: the k-of-n
     /// confirmation of the sectors is skipped for it (the engine and the desk app's runner set this).
     void setSingleFrameSource(bool single) { m_singleFrameSource = single; }
+    /// How many frames before a frame its result depends on: the k-of-n confirmation's window less one, 0 when
+    /// every frame stands alone (sectors.confirm_frames 1, no ground path, a one-frame source). An interactive seek
+    /// reads them first, so a frame shows what a run through the clip gives it.
+    int historyFrames() const;
     /// Sensor inputs rejected so far, per reason (thread-safe).
     std::map<RejectedInput, std::uint64_t> rejectionCounts() const;
 

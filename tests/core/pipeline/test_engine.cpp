@@ -148,6 +148,60 @@ TEST(Engine, PausedItStepsSeeksAndRefreshesTheFrameOnShow) {
     EXPECT_TRUE(d.errors.empty());
 }
 
+namespace {
+/// A frame's confirmed grids: "B" blocked (with its distance), "?" unknown, "." free.
+std::string gridsOf(const pipeline::FrameResult& r) {
+    std::string s;
+    if (r.regions)
+        for (const auto& g : r.regions->grids)
+            s += g.blocked ? "B" + std::to_string(std::lround(g.zM * 100)) + " " : g.seen ? ". " : "? ";
+    return s;
+}
+}  // namespace
+
+TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
+    // The k-of-n confirmation makes a frame's sectors depend on the frames before it: after a jump the engine reads
+    // those first (without delivering them), so the frame's grids are what the run from the start gives them, not
+    // unknown until confirmed.
+    const auto frames = renderedFrames(8);
+    pipeline::Pipeline batchPipeline;
+    ASSERT_TRUE(batchPipeline.configure({}, sampleCalibration()).isOk());
+    ASSERT_EQ(batchPipeline.historyFrames(), 2);  // the defaults: 2 of the last 3 frames
+    capture::MemorySource batchSource(frames, 10.0);
+    const capture::SensorTracks none;
+    std::vector<std::string> throughTheClip;
+    pipeline::Engine batch(batchPipeline, batchSource, none, [&](pipeline::FrameResult&& r) { throughTheClip.push_back(gridsOf(r)); }, {});
+    ASSERT_TRUE(batch.run().isOk());
+    ASSERT_EQ(throughTheClip.size(), 8u);
+    ASSERT_NE(throughTheClip[6].find('B'), std::string::npos) << "the test needs a blocked grid at frame 6";
+
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(frames, 10.0);
+    std::mutex mutex;
+    std::vector<std::pair<std::int64_t, std::string>> shown;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
+        std::lock_guard lock(mutex);
+        shown.emplace_back(r.index, gridsOf(r));
+        collect(d)(std::move(r));
+    }, interactiveOptions(d));
+    engine.setPlaying(false);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
+    engine.seek(6);
+    ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
+    engine.seek(1);  // nearer the start than the history: what there is of it
+    ASSERT_TRUE(waitFor([&] { return d.count() == 2; }));
+    settle(d);
+    engine.stop();
+    thread.join();
+    ASSERT_EQ(shown.size(), 2u) << "only the frames sought are delivered";
+    EXPECT_EQ(shown[0], (std::pair<std::int64_t, std::string>{6, throughTheClip[6]}));
+    EXPECT_EQ(shown[1], (std::pair<std::int64_t, std::string>{1, throughTheClip[1]}));
+    EXPECT_TRUE(d.errors.empty());
+}
+
 TEST(Engine, PlayingToTheEndPausesOrLoops) {
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
