@@ -170,7 +170,8 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     capture::MemorySource batchSource(frames, 10.0);
     const capture::SensorTracks none;
     std::vector<std::string> throughTheClip;
-    pipeline::Engine batch(batchPipeline, batchSource, none, [&](pipeline::FrameResult&& r) { throughTheClip.push_back(gridsOf(r)); }, {});
+    pipeline::Engine batch(batchPipeline, batchSource, none,
+                           [&](pipeline::FrameResult&& r) { throughTheClip.push_back(gridsOf(r)); }, {});
     ASSERT_TRUE(batch.run().isOk());
     ASSERT_EQ(throughTheClip.size(), 8u);
     ASSERT_NE(throughTheClip[6].find('B'), std::string::npos) << "the test needs a blocked grid at frame 6";
@@ -181,11 +182,14 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     std::mutex mutex;
     std::vector<std::pair<std::int64_t, std::string>> shown;
     Delivered d;
-    pipeline::Engine engine(p, source, none, [&](pipeline::FrameResult&& r) {
-        std::lock_guard lock(mutex);
-        shown.emplace_back(r.index, gridsOf(r));
-        collect(d)(std::move(r));
-    }, interactiveOptions(d));
+    pipeline::Engine engine(
+        p, source, none,
+        [&](pipeline::FrameResult&& r) {
+            std::lock_guard lock(mutex);
+            shown.emplace_back(r.index, gridsOf(r));
+            collect(d)(std::move(r));
+        },
+        interactiveOptions(d));
     engine.setPlaying(false);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
     const StopOnExit stopOnExit{engine};
