@@ -15,11 +15,14 @@
 #include <QSlider>
 #include <QSpinBox>
 
+#include <QAbstractSpinBox>
 #include <QComboBox>
+#include <QLabel>
 #include <QLineEdit>
 #include <QStyle>
 #include <QTabBar>
 #include <QTabWidget>
+#include <QToolButton>
 #include "calib/self_mask_editor.hpp"
 #include "capture/source_uri.hpp"
 #include "capture/v4l2/device.hpp"
@@ -258,7 +261,57 @@ private Q_SLOTS:
                     QVERIFY2(bar->tabRect(i).width() >= bar->fontMetrics().horizontalAdvance(bar->tabText(i)),
                              qPrintable(at + ": tab " + bar->tabText(i) + " is cut"));
             }
+            // The 3D view's controls keep their labels whole (they wrap onto a second row in a narrow dock; at 1280x720
+            // they were elided to "Top-dowr" and "colour: intens"), and its info lines stay in view under them.
+            window.findChild<QDockWidget*>("view.3d")->raise();
+            QTest::qWait(100);
+            ui::SceneView* scene = window.sceneView();
+            for (QWidget* control : scene->findChildren<QWidget*>()) {
+                if (!control->isVisible() || !(qobject_cast<QToolButton*>(control) || qobject_cast<QComboBox*>(control) ||
+                                               qobject_cast<QAbstractSpinBox*>(control) || qobject_cast<QLabel*>(control)))
+                    continue;
+                const QRect inScene(control->mapTo(scene, QPoint(0, 0)), control->size());
+                QVERIFY2(control->width() >= control->sizeHint().width() || qobject_cast<QLabel*>(control),
+                         qPrintable(at + ": a 3D control is " + QString::number(control->width()) + " px of its " +
+                                    QString::number(control->sizeHint().width())));
+                QVERIFY2(scene->rect().contains(inScene), qPrintable(at + ": a 3D control lies outside the view"));
+            }
             QVERIFY(window.grab().toImage().save(QString(PARALLAX_UI_TEST_TMP) + QString("/layout-%1x%2.png").arg(screen.width()).arg(screen.height())));
+        }
+    }
+
+    void annotationsKeepTheirSizeOnScreenWhateverTheImagesResolution() {
+        // The grid band and the labels are drawn by the view at the screen's scale: a 1344-column street image shown
+        // 480 px wide drew them into the image 5 px tall.
+        ui::ImageView view("annotated");
+        view.resize(480, 360);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        const int expected = view.fontMetrics().height() + 2;
+        for (const QSize size : {QSize(320, 240), QSize(1344, 391), QSize(2560, 720)}) {
+            QImage image(size, QImage::Format_RGB32);
+            image.fill(QColor(40, 40, 40));
+            view.setImage(image);
+            ui::ImageAnnotations a;
+            a.band.push_back({0, size.width() / 2, QColor(255, 0, 0), "12.3"});
+            a.labels.push_back({QRectF(size.width() * 0.6, size.height() * 0.5, 10, 10), "#1 2.0 m", QColor(0, 255, 0),
+                                ui::ImageAnnotations::Label::Place::Above});
+            view.setAnnotations(a);
+            const QImage shot = view.grab().toImage();
+            // Down the band's cell away from its text, and down the label's box: rows of red, rows with green text.
+            const int bandColumn = view.widgetPointOf(QPointF(size.width() / 32.0, 0)).x();
+            int red = 0;
+            for (int y = 0; y < shot.height(); ++y) red += shot.pixel(bandColumn, y) == qRgb(255, 0, 0);
+            QCOMPARE(red, expected);
+            int greenRows = 0;
+            for (int y = 0; y < shot.height(); ++y) {
+                bool green = false;
+                for (int x = 0; x < shot.width() && !green; ++x)
+                    green = qGreen(shot.pixel(x, y)) > 150 && qRed(shot.pixel(x, y)) < 100;
+                greenRows += green;
+            }
+            QVERIFY2(greenRows >= view.fontMetrics().ascent() / 2 && greenRows <= expected,
+                     qPrintable(QString("%1 rows of label text at %2x%3").arg(greenRows).arg(size.width()).arg(size.height())));
         }
     }
 
@@ -500,15 +553,18 @@ private Q_SLOTS:
         QVERIFY(!r->culling.empty());  // the sample carries an ultrasonic and a ToF track
         const QImage plain = ui::toQImage(r->rectifiedLeft).convertToFormat(QImage::Format_RGB32);
         QVERIFY(ui::withSensorCones(plain, *r, engine.config()) != plain);
+        QCOMPARE(ui::sensorConeLabels(*r, engine.config()).size(), r->culling.size());
         pipeline::FrameResult noSensors = *r;
         noSensors.culling.clear();
         QCOMPARE(ui::withSensorCones(plain, noSensors, engine.config()), plain);
+        QVERIFY(ui::sensorConeLabels(noSensors, engine.config()).empty());
         // The ground path's blocked grids along the left view's bottom (what lies beyond the look-ahead too).
         QVERIFY(std::any_of(r->regions->grids.begin(), r->regions->grids.end(), [](const auto& g) { return g.blocked; }));
-        QVERIFY(ui::withBlockedGrids(plain, *r, engine.config().ground.farthestM) != plain);
+        const auto band = ui::gridBand(*r, engine.config().ground.farthestM);
+        QVERIFY(std::any_of(band.begin(), band.end(), [](const auto& cell) { return !cell.label.isEmpty(); }));
         pipeline::FrameResult noGround = *r;
         noGround.regions.reset();
-        QCOMPARE(ui::withBlockedGrids(plain, noGround, engine.config().ground.farthestM), plain);
+        QVERIFY(ui::gridBand(noGround, engine.config().ground.farthestM).empty());
     }
 
     void threeDViewShowsCloudSpheresAndRegions() {

@@ -901,8 +901,13 @@ void MainWindow::drawViews() {
     const int epipolar = m_epipolarAction->isChecked() ? std::max(8, r.rectifiedLeft.rows / 16) : 0;
     const cv::Mat selfMaskLeft = m_selfMaskAction->isChecked() ? r.selfMaskLeft : cv::Mat();
     const cv::Mat selfMaskRight = m_selfMaskAction->isChecked() ? r.selfMaskRight : cv::Mat();
-    if (m_leftView->isVisible())
-        m_leftView->setImage(withEpipolarLines(withBlockedGrids(withSensorCones(withObstacles(withSelfMask(toQImage(r.rectifiedLeft), selfMaskLeft), r), r, cfg), r, cfg.ground.farthestM), epipolar));
+    if (m_leftView->isVisible()) {
+        m_leftView->setImage(withEpipolarLines(
+            withSensorCones(withObstacles(withSelfMask(toQImage(r.rectifiedLeft), selfMaskLeft), r), r, cfg), epipolar));
+        ImageAnnotations onLeft{gridBand(r, cfg.ground.farthestM), obstacleLabels(r)};
+        for (auto& label : sensorConeLabels(r, cfg)) onLeft.labels.push_back(std::move(label));
+        m_leftView->setAnnotations(std::move(onLeft));
+    }
     if (m_rightView->isVisible()) m_rightView->setImage(withEpipolarLines(withSelfMask(toQImage(r.rectifiedRight), selfMaskRight), epipolar));
     if (drawingSelfMask()) {
         // rectify.* changed since the drawing started: it moves with the views (through raw px).
@@ -920,8 +925,14 @@ void MainWindow::drawViews() {
         m_disparityView->setLegend(disparityLegend(r, std::clamp(m_disparityView->width(), 160, 640)));
     }
     if (m_thresholdView->isVisible()) m_thresholdView->setImage(toQImage(r.obstacleMask));
-    if (m_obstacleView->isVisible()) m_obstacleView->setImage(withObstacles(labelImage(r), r));
-    if (m_classView->isVisible()) m_classView->setImage(classImage(r));
+    if (m_obstacleView->isVisible()) {
+        m_obstacleView->setImage(withObstacles(labelImage(r), r));
+        m_obstacleView->setAnnotations({{}, obstacleLabels(r)});
+    }
+    if (m_classView->isVisible()) {
+        m_classView->setImage(classImage(r));
+        m_classView->setAnnotations({gridBand(r, cfg.ground.farthestM), {}});  // the grids the classes block
+    }
     if (m_vDisparityView->isVisible()) m_vDisparityView->setImage(vDisparityImage(r, ground::flattestGroundSlope(cfg.ground, r.baselineM)));
     if (m_uDisparityView->isVisible()) m_uDisparityView->setImage(uDisparityImage(r));
     m_topDown->setResult(m_current, cfg.ground.farthestM);  // cheap: draws in its paint event

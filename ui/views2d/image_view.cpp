@@ -25,6 +25,55 @@ void ImageView::setLegend(const QImage& legend) {
     update();
 }
 
+void ImageView::setAnnotations(ImageAnnotations annotations) {
+    m_annotations = std::move(annotations);
+    update();
+}
+
+void ImageView::paintAnnotations(QPainter& p, const QRect& onScreen) const {
+    if (m_annotations.empty() || onScreen.isEmpty()) return;
+    const double sx = static_cast<double>(onScreen.width()) / m_image.width(),
+                 sy = static_cast<double>(onScreen.height()) / m_image.height();
+    const QFontMetrics metrics = p.fontMetrics();
+    // The band: one cell per grid along the bottom edge, a line of text high.
+    const int band = metrics.height() + 2;
+    for (const auto& cell : m_annotations.band) {
+        const int left = onScreen.x() + static_cast<int>(std::lround(cell.u1 * sx));
+        const int right = onScreen.x() + static_cast<int>(std::lround(cell.u2 * sx));
+        const QRect r(left, onScreen.bottom() + 1 - band, std::max(1, right - left - 1), band);
+        p.fillRect(r, cell.fill);
+        if (!cell.label.isEmpty() && metrics.horizontalAdvance(cell.label) + 2 <= r.width()) {
+            p.setPen(Qt::black);
+            p.drawText(r, Qt::AlignCenter, cell.label);
+        }
+    }
+    // The labels, each on a dark box kept whole inside the image.
+    for (const auto& label : m_annotations.labels) {
+        const QRectF region(onScreen.x() + label.region.x() * sx, onScreen.y() + label.region.y() * sy, label.region.width() * sx,
+                            label.region.height() * sy);
+        QRectF box(QPointF(0, 0), QSizeF(metrics.horizontalAdvance(label.text) + 6, metrics.height() + 2));
+        if (label.place == ImageAnnotations::Label::Place::Above) {
+            box.moveLeft(region.left());
+            if (region.top() - 2 - box.height() >= onScreen.top())
+                box.moveBottom(region.top() - 2);
+            else if (region.bottom() + 2 + box.height() <= onScreen.bottom())
+                box.moveTop(region.bottom() + 2);
+            else
+                box.moveCenter(QPointF(box.center().x(), region.center().y()));
+        } else {
+            box.moveCenter(QPointF(region.center().x(), 0));
+            box.moveTop(region.bottom() + 3);
+        }
+        box.moveLeft(std::clamp(box.left(), static_cast<double>(onScreen.left()),
+                                std::max<double>(onScreen.left(), onScreen.right() + 1 - box.width())));
+        box.moveTop(std::clamp(box.top(), static_cast<double>(onScreen.top()),
+                               std::max<double>(onScreen.top(), onScreen.bottom() + 1 - box.height())));
+        p.fillRect(box, QColor(0, 0, 0, 170));
+        p.setPen(label.colour);
+        p.drawText(box, Qt::AlignCenter, label.text);
+    }
+}
+
 QRect ImageView::imageRect() const {
     if (m_image.isNull()) return {};
     QSize s = m_image.size();
@@ -35,14 +84,20 @@ QRect ImageView::imageRect() const {
 void ImageView::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.fillRect(rect(), QColor(24, 24, 28));
-    if (!m_image.isNull()) p.drawImage(imageRect(), m_image);
+    if (!m_image.isNull()) {
+        p.drawImage(imageRect(), m_image);
+        paintAnnotations(p, imageRect());
+    }
     if (!m_legend.isNull()) {
         const int w = std::min(width(), m_legend.width());
         p.drawImage(QRect((width() - w) / 2, height() - m_legend.height(), w, m_legend.height()), m_legend);
     }
+    // The caption wraps in a narrow view rather than running out of it (the class view's legend is long).
     p.setPen(Qt::white);
-    p.fillRect(QRect(0, 0, p.fontMetrics().horizontalAdvance(m_caption) + 12, p.fontMetrics().height() + 6), QColor(0, 0, 0, 150));
-    p.drawText(6, p.fontMetrics().ascent() + 3, m_caption);
+    const QRect text =
+        p.fontMetrics().boundingRect(QRect(6, 3, std::max(40, width() - 12), height()), Qt::TextWordWrap, m_caption);
+    p.fillRect(text.adjusted(-6, -3, 6, 3), QColor(0, 0, 0, 150));
+    p.drawText(text, Qt::TextWordWrap, m_caption);
 }
 
 void ImageView::mouseMoveEvent(QMouseEvent* e) {

@@ -48,49 +48,36 @@ QImage withObstacles(QImage image, const pipeline::FrameResult& r) {
     image = image.convertToFormat(QImage::Format_RGB32);
     QPainter p(&image);
     p.setRenderHint(QPainter::Antialiasing);
-    QFont f = p.font();
-    f.setPixelSize(std::max(9, image.height() / 24));
-    p.setFont(f);
     for (const auto& o : r.obstacles) {
         p.setPen(QPen(idColour(o.id), std::max(1, image.width() / 320)));
         p.drawEllipse(QPointF(o.center2d.x, o.center2d.y), o.radius2d, o.radius2d);
-        // Above the circle; below it where a near obstacle's circle leaves the image at the top; at its centre where it
-        // leaves at both. Always inside the image.
-        const QString label = QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1);
-        const QFontMetrics metrics = p.fontMetrics();
-        const double above = o.center2d.y - o.radius2d - 2, below = o.center2d.y + o.radius2d + 2 + metrics.ascent();
-        const double lowest = image.height() - 1.0 - metrics.descent();
-        const double baseline = above >= metrics.ascent() ? above : below <= lowest ? below : o.center2d.y;
-        const double x = std::clamp(o.center2d.x - o.radius2d, 0.0, std::max(0.0, image.width() - 1.0 - metrics.horizontalAdvance(label)));
-        p.drawText(QPointF(x, std::clamp(baseline, static_cast<double>(metrics.ascent()), std::max<double>(metrics.ascent(), lowest))), label);
     }
     return image;
 }
 
-QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM) {
-    if (!r.regions || r.regions->grids.empty()) return image;
-    image = image.convertToFormat(QImage::Format_RGB32);
-    QPainter p(&image);
-    QFont f = p.font();
-    f.setPixelSize(std::max(8, image.height() / 28));
-    p.setFont(f);
-    const int band = p.fontMetrics().height() + 2;
+std::vector<ImageAnnotations::Label> obstacleLabels(const pipeline::FrameResult& r) {
+    std::vector<ImageAnnotations::Label> labels;
+    for (const auto& o : r.obstacles)
+        labels.push_back({QRectF(o.center2d.x - o.radius2d, o.center2d.y - o.radius2d, 2 * o.radius2d, 2 * o.radius2d),
+                          QString("#%1 %2 m").arg(o.id).arg(o.nearestM, 0, 'f', 1), idColour(o.id),
+                          ImageAnnotations::Label::Place::Above});
+    return labels;
+}
+
+std::vector<ImageAnnotations::BandCell> gridBand(const pipeline::FrameResult& r, double farthestM) {
+    std::vector<ImageAnnotations::BandCell> band;
+    if (!r.regions) return band;
     for (const auto& g : r.regions->grids) {
-        const QRect cell(g.u1, image.height() - band, std::max(1, g.u2 - g.u1 - 1), band);
         if (g.blocked) {
             // Red near, yellow at the far edge z_f: the ground path's obstacles at any distance, not only the look-ahead's.
             const double t = std::clamp(g.zM / std::max(1e-6, farthestM), 0.0, 1.0);
-            p.fillRect(cell, QColor::fromHsv(static_cast<int>(60 * t), 230, 230, 200));
-            const QString label = QString::number(g.zM, 'f', g.zM < 10 ? 1 : 0);
-            if (p.fontMetrics().horizontalAdvance(label) + 2 <= cell.width()) {
-                p.setPen(Qt::black);
-                p.drawText(cell, Qt::AlignCenter, label);
-            }
+            band.push_back({g.u1, g.u2, QColor::fromHsv(static_cast<int>(60 * t), 230, 230, 200),
+                            QString::number(g.zM, 'f', g.zM < 10 ? 1 : 0)});
         } else if (!g.seen) {
-            p.fillRect(cell, QBrush(QColor(150, 150, 150, 200), Qt::BDiagPattern));  // unknown: never free
+            band.push_back({g.u1, g.u2, QBrush(QColor(150, 150, 150, 200), Qt::BDiagPattern), QString()});  // unknown: never free
         }
     }
-    return image;
+    return band;
 }
 
 QImage classImage(const pipeline::FrameResult& r) {
@@ -180,44 +167,65 @@ QImage uDisparityImage(const pipeline::FrameResult& r) {
     return framedPlot(image, {"image column u", 0, 1}, {"disparity d (px)", 0, 1.0 / k}, caption, QColor(255, 120, 120));
 }
 
-QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
-    if (!cfg.cull.enabled || r.focalPx <= 0) return image;
-    image = image.convertToFormat(QImage::Format_RGB32);
-    QPainter p(&image);
-    p.setRenderHint(QPainter::Antialiasing);
+namespace {
+
+/// A range sensor's cone as the left view shows it: a circle of its half-angle about its projected axis.
+struct ConeOnImage {
+    QPointF centre;
+    double radius;
+    QColor colour;
+    QString label;
+};
+
+/// The cones of the sensors that gave a reading for this frame (a scene without range sensors shows none).
+std::vector<ConeOnImage> sensorCones(const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
+    std::vector<ConeOnImage> out;
+    if (!cfg.cull.enabled || r.focalPx <= 0) return out;
     const double cx = r.principalPx.x, cy = r.principalPx.y;  // where the culling filter puts the cones
     struct Cone {
         const char* id;
         double cone, yaw, pitch;
         QColor colour;
     };
-    const Cone cones[] = {{name(filter::RangeSensor::Ultrasonic), cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg, cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
-                          {name(filter::RangeSensor::Tof), cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
-    QFont f = p.font();
-    f.setPixelSize(std::max(9, image.height() / 30));
-    p.setFont(f);
+    const Cone cones[] = {
+        {name(filter::RangeSensor::Ultrasonic), cfg.cull.ultrasonicConeDeg, cfg.cull.ultrasonicYawDeg,
+         cfg.cull.ultrasonicPitchDeg, QColor(255, 200, 0)},
+        {name(filter::RangeSensor::Tof), cfg.cull.tofConeDeg, cfg.cull.tofYawDeg, cfg.cull.tofPitchDeg, QColor(0, 200, 255)}};
     for (const auto& c : cones) {
-        // Only a sensor that gave a reading for this frame (a scene without range sensors shows no cones).
         const filter::CullReport* report = nullptr;
         for (const auto& candidate : r.culling)
             if (candidate.sensor == c.id) report = &candidate;
         if (!report) continue;
         // Axis (yaw right, pitch up) projected, radius from the half-angle (a circle near the image centre).
         const double u = cx + r.focalPx * std::tan(c.yaw * M_PI / 180), v = cy - r.focalPx * std::tan(c.pitch * M_PI / 180);
-        const double radius = r.focalPx * std::tan(c.cone * M_PI / 360);
+        out.push_back({QPointF(u, v), r.focalPx * std::tan(c.cone * M_PI / 360), c.colour,
+                       QString("%1 %2 m, %3").arg(c.id).arg(report->distanceM, 0, 'f', 2).arg(name(report->status))});
+    }
+    return out;
+}
+
+}  // namespace
+
+QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
+    const std::vector<ConeOnImage> cones = sensorCones(r, cfg);
+    if (cones.empty()) return image;
+    image = image.convertToFormat(QImage::Format_RGB32);
+    QPainter p(&image);
+    p.setRenderHint(QPainter::Antialiasing);
+    p.setBrush(Qt::NoBrush);
+    for (const auto& c : cones) {
         p.setPen(QPen(c.colour, std::max(1, image.width() / 480), Qt::DashLine));
-        p.setBrush(Qt::NoBrush);
-        p.drawEllipse(QPointF(u, v), radius, radius);
-        // The label under the cone, kept whole inside the image on a dark box (legible over sky and ground).
-        const QString label = QString("%1 %2 m, %3").arg(c.id).arg(report->distanceM, 0, 'f', 2).arg(name(report->status));
-        QRect box = p.fontMetrics().boundingRect(label).adjusted(-3, -1, 3, 1);
-        box.moveTopLeft(QPoint(std::clamp(static_cast<int>(u - box.width() / 2.0), 0, std::max(0, image.width() - box.width())),
-                               std::clamp(static_cast<int>(v + radius + 3), 0, std::max(0, image.height() - box.height()))));
-        p.fillRect(box, QColor(0, 0, 0, 170));
-        p.setPen(c.colour);
-        p.drawText(box, Qt::AlignCenter, label);
+        p.drawEllipse(c.centre, c.radius, c.radius);
     }
     return image;
+}
+
+std::vector<ImageAnnotations::Label> sensorConeLabels(const pipeline::FrameResult& r, const config::PipelineConfig& cfg) {
+    std::vector<ImageAnnotations::Label> labels;
+    for (const auto& c : sensorCones(r, cfg))  // under the cone, legible over sky and ground
+        labels.push_back({QRectF(c.centre.x() - c.radius, c.centre.y() - c.radius, 2 * c.radius, 2 * c.radius), c.label, c.colour,
+                          ImageAnnotations::Label::Place::Below});
+    return labels;
 }
 
 QImage disparityLegend(const pipeline::FrameResult& r, int width) {

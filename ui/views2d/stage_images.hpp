@@ -6,17 +6,20 @@
 
 #include "config/pipeline_config.hpp"
 #include "pipeline/frame_result.hpp"
+#include "views2d/image_view.hpp"
 
 namespace parallax::ui {
 
 QColor idColour(int id);
 /// Connected components of the obstacle mask, one colour per obstacle id, over a dimmed left view.
 QImage labelImage(const pipeline::FrameResult& r);
-/// Sphere circles with id and nearest distance over an image of the left view's geometry.
+/// Sphere circles over an image of the left view's geometry.
 QImage withObstacles(QImage image, const pipeline::FrameResult& r);
-/// A band along the bottom of the left view: each grid the ground path reports blocked, coloured by its distance (red
-/// near, yellow at z_f) with the distance in metres; unknown grids hatched. Shows what lies beyond the look-ahead.
-QImage withBlockedGrids(QImage image, const pipeline::FrameResult& r, double farthestM);
+/// Each sphere's id and nearest distance, above its circle (drawn by the image view at the screen's scale).
+std::vector<ImageAnnotations::Label> obstacleLabels(const pipeline::FrameResult& r);
+/// The band along the bottom of the left view: each grid the ground path reports blocked, coloured by its distance
+/// (red near, yellow at z_f) with the distance in metres; unknown grids hatched. Shows what lies beyond the look-ahead.
+std::vector<ImageAnnotations::BandCell> gridBand(const pipeline::FrameResult& r, double farthestM);
 /// Class map over the grey left view: road green, obstacle red, obstacle above the flight level violet (left out of
 /// the sectors by regions.flight_band, its horizon dashed), free as is.
 QImage classImage(const pipeline::FrameResult& r);
@@ -37,7 +40,9 @@ QImage withSelfMask(QImage image, const cv::Mat& mask);
 /// A self mask being drawn (image px): closed polygons filled orange and outlined, the open one as a line through its
 /// points, each point a dot.
 QImage withDrawnPolygons(QImage image, const std::vector<QPolygonF>& closed, const QPolygonF& open);
-/// Range-sensor cones (as circles of their half-angle) over the left view.
+/// Range-sensor cones (as circles of their half-angle) over the left view, for the sensors that gave a reading.
 QImage withSensorCones(QImage image, const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
+/// Each cone's sensor, reading and status, under it.
+std::vector<ImageAnnotations::Label> sensorConeLabels(const pipeline::FrameResult& r, const config::PipelineConfig& cfg);
 
 }  // namespace parallax::ui

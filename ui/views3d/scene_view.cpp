@@ -3,19 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include <QComboBox>
-#include <QDoubleSpinBox>
-#include <QFutureWatcher>
-#include <QHBoxLayout>
-#include <QTimer>
-#include <QLabel>
-#include <QSurfaceFormat>
-#include <QToolButton>
-#include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
-#include <QtConcurrent/QtConcurrentRun>
-#include <cmath>
-#include <cstring>
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
 #include <vtkBillboardTextActor3D.h>
@@ -38,9 +26,21 @@
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFutureWatcher>
+#include <QLabel>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QToolButton>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
+#include <cmath>
+#include <cstring>
 
 #include "cloud/cloud.hpp"
 #include "views2d/stage_images.hpp"
+#include "widgets/flow_layout.hpp"
 
 namespace parallax::ui {
 namespace {
@@ -151,25 +151,29 @@ struct SceneView::Scene {
 SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_unique<Scene>()) {
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(2, 2, 2, 2);
-    auto* bar = new QHBoxLayout;
+    // The controls wrap onto a second row in a narrow dock rather than eliding their labels.
+    auto* controls = new QWidget(this);
+    auto* bar = new FlowLayout(controls);
+    bar->setContentsMargins(0, 0, 0, 0);
+    QSizePolicy wrapping(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    wrapping.setHeightForWidth(true);
+    controls->setSizePolicy(wrapping);
     auto button = [&](const QString& text, const QString& tip, auto&& onClick) {
-        auto* b = new QToolButton(this);
+        auto* b = new QToolButton(controls);
         b->setText(text);
         b->setToolTip(tip);
         connect(b, &QToolButton::clicked, this, onClick);
-        b->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);  // with the explicit minimum: shrinks in a narrow dock
-        b->setMinimumWidth(40);
         bar->addWidget(b);
         return b;
     };
     button("Reset view", "Oblique view of the whole field of perception", [this] { applyPreset(Preset::Reset); });
     button("Top-down", "Look straight down on the ground plane, forward up", [this] { applyPreset(Preset::TopDown); });
     button("Follow camera", "Look from just behind the drone's camera", [this] { applyPreset(Preset::FollowCamera); });
-    m_colorBy = new QComboBox(this);
+    m_colorBy = new QComboBox(controls);
     m_colorBy->addItems({"colour: intensity", "colour: depth"});
     m_colorBy->setToolTip("Colour the point cloud by the left image or by distance (near = warm)");
     bar->addWidget(m_colorBy);
-    m_voxel = new QDoubleSpinBox(this);
+    m_voxel = new QDoubleSpinBox(controls);
     m_voxel->setRange(0.0, 1.0);
     m_voxel->setSingleStep(0.01);
     m_voxel->setDecimals(2);
@@ -177,12 +181,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     m_voxel->setSuffix(" m voxel");
     m_voxel->setToolTip("Edge of the voxel the cloud is downsampled with (PCL VoxelGrid); 0 shows every point");
     bar->addWidget(m_voxel);
-    for (QWidget* w : {static_cast<QWidget*>(m_colorBy), static_cast<QWidget*>(m_voxel)}) {
-        w->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);
-        w->setMinimumWidth(60);
-    }
-    bar->addStretch(1);
-    layout->addLayout(bar);
+    layout->addWidget(controls);
     connect(m_colorBy, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { requestCloud(); });
     connect(m_voxel, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { requestCloud(); });
 
@@ -195,7 +194,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     s.renderer->SetUseFXAA(true);
     m_info = new QLabel("no frame yet", this);
     m_info->setWordWrap(true);  // a long line would set the dock's (and the window's) minimum width
-    m_info->setMinimumHeight(2 * m_info->fontMetrics().height() + 2);  // two lines, not drawn under the GL view
+    m_info->setMinimumHeight(2 * m_info->fontMetrics().height() + 6);  // two lines, not drawn under the GL view
     layout->addWidget(m_info);
 
     s.cloudActor = actorFor(s.cloud, false);
@@ -269,7 +268,8 @@ void SceneView::ensureRenderWidget() {
     // Made when first shown: an OpenGL widget switches its whole top-level window to OpenGL composition,
     // which with software OpenGL cost every other view's repaint ~10 ms while the 3D view was never opened.
     s.widget = new QVTKOpenGLNativeWidget(this);
-    s.widget->setMinimumSize(320, 240);
+    // Small enough that the controls, wrapped onto two rows in a narrow dock, and the info lines keep their place.
+    s.widget->setMinimumSize(240, 160);
     s.widget->setRenderWindow(s.window);
     vtkNew<vtkInteractorStyleTrackballCamera> style;
     s.widget->interactor()->SetInteractorStyle(style);
