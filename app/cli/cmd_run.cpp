@@ -286,8 +286,18 @@ int runCommand(const RunOptions& o) {
     if (dropped > 0) std::printf("dropped %llu frames (live source faster than processing)\n", static_cast<unsigned long long>(dropped));
     for (const auto& [reason, count] : pipe.rejectionCounts())
         std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), describe(reason).c_str());
-    if (stopRequested()) std::printf("stopped by signal\n");
-    return kExitOk;
+    if (!stopRequested()) return kExitOk;
+    // A live source has no end: a signal is how a run of it ends. A clip cut short by one left partial outputs,
+    // which a script must not take for the whole clip: the shell's status of a process the signal ended, 128 + its
+    // number (130 for SIGINT, 143 for SIGTERM).
+    const int signal = stopSignal();
+    if (source.info().live || signal == 0) {
+        std::printf("stopped by signal\n");
+        return kExitOk;
+    }
+    std::fprintf(stderr, "run: stopped by signal after %lld frame%s: the outputs in %s are partial\n", static_cast<long long>(done),
+                 done == 1 ? "" : "s", o.out.c_str());
+    return 128 + signal;
 }
 
 }  // namespace

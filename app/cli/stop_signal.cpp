@@ -9,7 +9,8 @@ namespace parallax::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
 
 }  // namespace
 
@@ -19,10 +20,18 @@ void requestStop() {
 }
 
 void installStopHandlers() {
-    std::signal(SIGINT, [](int) { requestStop(); });
-    std::signal(SIGTERM, [](int) { requestStop(); });
+    std::signal(SIGINT, [](int) {
+        g_signal = SIGINT;
+        requestStop();
+    });
+    std::signal(SIGTERM, [](int) {
+        g_signal = SIGTERM;
+        requestStop();
+    });
 }
 
 bool stopRequested() { return g_stop; }
+
+int stopSignal() { return g_signal; }
 
 }  // namespace parallax::cli

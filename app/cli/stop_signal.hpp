@@ -8,6 +8,8 @@ namespace parallax::cli {
 
 void installStopHandlers();
 bool stopRequested();
+/// The signal that requested the stop (SIGINT, SIGTERM), 0 when none did (requestStop() from code, or no stop).
+int stopSignal();
 /// Also what the handler does; callable from code (e.g. a write error) to stop the same way.
 void requestStop();
 

@@ -653,7 +653,24 @@ PY
     # Runtime errors stay 1: a missing file, an unreadable bundle.
     run_expect 1 "$cli" fly --bundle nosuchbundle --source sample:clip
     run_expect 1 "$cli" run --source sample:clip --out o --config nosuch.yaml
-    [ ! -e o ] || fail "a failed run must not leave a new output folder" ;;
+    [ ! -e o ] || fail "a failed run must not leave a new output folder"
+    # A clip cut short by a signal exits as the shell says a process the signal ended does (128 + its number), so a
+    # script does not take its partial outputs for the whole clip; it exited 0. 40 frames paced at 10 frames/s.
+    "$cli" sample --out long --frames 40 --width 160 --height 120 >/dev/null
+    for sig in INT TERM; do
+      rm -rf cut
+      "$cli" run --source sample:long --out cut --pace >cut.out 2>cut.err &
+      pid=$!
+      for _ in $(seq 600); do [ -s cut/obstacles.jsonl ] && break; sleep 0.05; done
+      kill -"$sig" "$pid"
+      set +e; wait "$pid"; got=$?; set -e
+      want=$([ "$sig" = INT ] && echo 130 || echo 143)
+      [ "$got" -eq "$want" ] || { cat cut.out cut.err; fail "a run stopped by SIG$sig exited $got, expected $want"; }
+      expect_in "stopped by signal after" cut.err
+      expect_in "are partial" cut.err
+      lines=$(wc -l < cut/obstacles.jsonl)
+      [ "$lines" -ge 1 ] && [ "$lines" -lt 40 ] || fail "the cut run wrote $lines of 40 frames' obstacles"
+    done ;;
   export_safety)
     # Issue 15, item 1: export --out deleted what was at the path (a folder of the user's, a file, PATH.tmp).
     mkdir -p thesis out.tmp && echo "my work" > thesis/chapter1.tex && echo "mine" > out.tmp/keep.txt && echo "a file" > notes.txt
