@@ -125,11 +125,17 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
     for (;;) {
         if (stopping()) return Action::Stop;
         const std::int64_t now = steadyNowNs();
+        // A newer change supersedes a replay of the frames before the one on show (it starts one of its own).
+        if (m_refreshRequested && m_replaying) {
+            m_seekReadsLeft = 0;
+            m_replaying = false;
+        }
         // Refreshing a frame that is about to be replaced would only delay the new one.
         // A seek's history and its target are read one after the other, paused or not.
         const bool due = m_seekTo >= 0 || m_stepRequests > 0 || m_seekReadsLeft > 0 || (m_playing && now >= m_nextDueNs);
         if (due) {
             m_refreshRequested = false;
+            m_replayPending = false;  // a frame read now replaces the one on show (or is the replay's own)
             m_nextDueNs = now + periodNs();
             if (m_seekTo >= 0) {
                 seekTo = std::exchange(m_seekTo, -1);
@@ -140,11 +146,19 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
         }
         if (m_refreshRequested) {
             m_refreshRequested = false;
+            m_replayPending = true;
+            m_replayDueNs = now + kReplayQuietNs;
             return Action::Refresh;
+        }
+        if (m_replayPending && !m_playing && now >= m_replayDueNs) {  // playing, the next frame comes anyway
+            m_replayPending = false;
+            return Action::Replay;
         }
         // Also wakes to notice the process's cancellation, which a signal handler cannot notify.
         std::int64_t waitNs = std::int64_t{cancel::kPollMs} * 1'000'000;
         if (m_playing) waitNs = std::min(waitNs, m_nextDueNs - now);
+        else if (m_replayPending)
+            waitNs = std::min(waitNs, m_replayDueNs - now);
         m_wake.wait_for(lock, std::chrono::nanoseconds(std::max<std::int64_t>(waitNs, 0)));
     }
 }
@@ -162,6 +176,20 @@ std::optional<Engine::Captured> Engine::capture() {
             again.seekEpoch = m_seekEpoch;
             return again;
         }
+        if (action == Action::Replay) {
+            // After a change on the frame on show: the frames before it, then it once more, with the configuration
+            // now in force. The refresh showed the change at once, but its k-of-n confirmation still counted the
+            // frames before it as the old configuration judged them (a grid it no longer blocks stayed blocked).
+            // Nothing in flight is stale: the refresh's result is still to be shown.
+            const std::int64_t history = m_onShow && info.seekable ? m_pipeline.historyFrames() : 0;
+            if (history == 0) continue;
+            const std::int64_t target = m_onShow->frame.index, from = std::max<std::int64_t>(0, target - history);
+            const Status s = guarded("seek to frame " + std::to_string(from), [&] { return m_source.seek(from); });
+            if (!s && fail(s.message())) return std::nullopt;
+            if (!s) continue;  // the refresh's result stands
+            m_seekReadsLeft = target - from + 1;
+            m_replaying = true;
+        }
         if (action == Action::Seek) {
             // The frames the target's result depends on are read first (the k-of-n confirmation's window): after
             // a jump the frame then shows what a run through the clip gives it, not its grids unknown until
@@ -173,6 +201,7 @@ std::optional<Engine::Captured> Engine::capture() {
             ++m_seekEpoch;
             m_readSinceRewind = 0;
             m_seekReadsLeft = seekTo - from + 1;
+            m_replaying = false;
         }
         if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;
         auto read = guarded("read", [&] { return m_source.read(); });
@@ -184,6 +213,7 @@ std::optional<Engine::Captured> Engine::capture() {
         }
         if (!read->has_value()) {  // the end of the source
             m_seekReadsLeft = 0;
+            m_replaying = false;
             // Loop only a source that gave a frame since it was last rewound: an empty one would spin.
             if (m_loop && info.seekable && info.frameCount != 1 && m_readSinceRewind > 0 && m_source.seek(0)) {
                 m_readSinceRewind = 0;
@@ -202,6 +232,11 @@ std::optional<Engine::Captured> Engine::capture() {
         c.inputs = inputsAt(c.frame.timestampS);
         if (m_seekReadsLeft > 0 && --m_seekReadsLeft > 0) {  // not shown: neither recorded nor what a refresh redoes
             c.warmUp = true;
+            return c;
+        }
+        if (m_replaying) {  // the frame on show once more: recorded already, read as it was
+            m_replaying = false;
+            m_onShow = std::make_unique<Captured>(c);
             return c;
         }
         std::shared_ptr<ClipRecorder> recorder;

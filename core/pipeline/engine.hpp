@@ -75,7 +75,10 @@ public:
     void seek(std::int64_t index);
     /// Reads and processes the next frame (meant for while paused).
     void step();
-    /// Processes the frame on show again with the configuration now in force (after a parameter change).
+    /// Processes the frame on show again with the configuration now in force (after a parameter change). Where its
+    /// result depends on the frames before it (Pipeline::historyFrames), those are processed again next and the frame
+    /// once more, delivered a second time: the first result shows the change at once, the second what a run through
+    /// the clip with the new configuration gives (a newer change supersedes it).
     void refresh();
     /// Records every frame read from now on (nullptr: none). The recorder may still receive the frame being read.
     void setRecorder(std::shared_ptr<ClipRecorder> recorder);
@@ -85,7 +88,7 @@ public:
 
 private:
     struct Captured;
-    enum class Action { Stop, Read, Seek, Refresh };
+    enum class Action { Stop, Read, Seek, Refresh, Replay };
 
     bool stopping() const { return m_stop || m_aborted || cancel::requested(); }
     SensorInputs inputsAt(double t) const { return m_options.sensors ? m_options.sensors(t) : sensorInputsAt(m_tracks, t); }
@@ -119,6 +122,13 @@ private:
     std::int64_t m_seekTo = -1;
     int m_stepRequests = 0;
     bool m_refreshRequested = false;
+    bool m_replayPending = false;  ///< after a refresh: replay the frames before the one on show (Action::Replay)
+    /// The replay waits until no change came for this long: while a slider is dragged each change is shown at once
+    /// (a replay in flight delayed the next change's result: slider -> redrawn 34 -> 87 ms), and the replay then
+    /// gives the settled configuration's result.
+    static constexpr std::int64_t kReplayQuietNs = 150'000'000;
+    std::int64_t m_replayDueNs = 0;
+    bool m_replaying = false;  ///< the reads m_seekReadsLeft counts are a replay's, not a seek's
     std::shared_ptr<ClipRecorder> m_recorder;
     std::int64_t m_framesRead = 0;
     /// A seek's frames still to read: the history its target depends on (Pipeline::historyFrames), then the target.

@@ -138,11 +138,14 @@ TEST(Engine, PausedItStepsSeeksAndRefreshesTheFrameOnShow) {
     engine.refresh();
     ASSERT_TRUE(waitFor([&] { return d.count() == 3; }));
     EXPECT_EQ(d.last(), (std::pair<std::int64_t, std::uint64_t>{5, 2}));
-    engine.step();
+    // Then once more, after the frames before it again (the k-of-n confirmation's history under the new configuration).
     ASSERT_TRUE(waitFor([&] { return d.count() == 4; }));
+    EXPECT_EQ(d.last(), (std::pair<std::int64_t, std::uint64_t>{5, 2}));
+    engine.step();
+    ASSERT_TRUE(waitFor([&] { return d.count() == 5; }));
     EXPECT_EQ(d.last().first, 6);
     settle(d);
-    EXPECT_EQ(d.count(), 4u) << "paused: only what was asked for";
+    EXPECT_EQ(d.count(), 5u) << "paused: only what was asked for";
     engine.stop();
     thread.join();
     EXPECT_TRUE(d.errors.empty());
@@ -203,6 +206,59 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     ASSERT_EQ(shown.size(), 2u) << "only the frames sought are delivered";
     EXPECT_EQ(shown[0], (std::pair<std::int64_t, std::string>{6, throughTheClip[6]}));
     EXPECT_EQ(shown[1], (std::pair<std::int64_t, std::string>{1, throughTheClip[1]}));
+    EXPECT_TRUE(d.errors.empty());
+}
+
+TEST(Engine, AChangeOnAPausedFrameEndsAsARunThroughTheClipWithItGives) {
+    // The confirmation of a paused frame counts the frames before it: after a change they are processed again,
+    // so the frame ends as a run with the new configuration gives it. Here z_f comes in from 20 to 5 m: a grid
+    // blocked at 14 m in the frames before stayed blocked (2 of 3) until they were judged again.
+    const auto frames = renderedFrames(8);
+    config::PipelineConfig nearer;
+    nearer.ground.farthestM = 5.0;
+    const capture::SensorTracks none;
+    auto runThrough = [&](const config::PipelineConfig& cfg) {
+        pipeline::Pipeline batchPipeline;
+        EXPECT_TRUE(batchPipeline.configure(cfg, sampleCalibration()).isOk());
+        capture::MemorySource batchSource(frames, 10.0);
+        std::vector<std::string> grids;
+        pipeline::Engine batch(batchPipeline, batchSource, none, [&](pipeline::FrameResult&& r) { grids.push_back(gridsOf(r)); },
+                               {});
+        EXPECT_TRUE(batch.run().isOk());
+        return grids;
+    };
+    const auto before = runThrough({}), after = runThrough(nearer);
+    ASSERT_EQ(after.size(), 8u);
+    ASSERT_NE(before[6], after[6]) << "the change must change frame 6's grids for the test to mean something";
+
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    capture::MemorySource source(frames, 10.0);
+    std::mutex mutex;
+    std::vector<std::pair<std::int64_t, std::string>> shown;
+    Delivered d;
+    pipeline::Engine engine(
+        p, source, none,
+        [&](pipeline::FrameResult&& r) {
+            std::lock_guard lock(mutex);
+            shown.emplace_back(r.index, gridsOf(r));
+            collect(d)(std::move(r));
+        },
+        interactiveOptions(d));
+    engine.setPlaying(false);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
+    engine.seek(6);
+    ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
+    ASSERT_TRUE(p.configure(nearer, sampleCalibration()).isOk());
+    engine.refresh();
+    ASSERT_TRUE(waitFor([&] { return d.count() == 3; }));
+    settle(d);
+    engine.stop();
+    thread.join();
+    ASSERT_EQ(shown.size(), 3u) << "the frame, the change at once, the change with its history";
+    EXPECT_EQ(shown[0], (std::pair<std::int64_t, std::string>{6, before[6]}));
+    EXPECT_EQ(shown[2], (std::pair<std::int64_t, std::string>{6, after[6]}));
     EXPECT_TRUE(d.errors.empty());
 }
 
