@@ -287,11 +287,12 @@ int runCommand(const RunOptions& o) {
     for (const auto& [reason, count] : pipe.rejectionCounts())
         std::printf("rejected sensor inputs: %llu x %s\n", static_cast<unsigned long long>(count), describe(reason).c_str());
     if (!stopRequested()) return kExitOk;
-    // A live source has no end: a signal is how a run of it ends. A clip cut short by one left partial outputs,
-    // which a script must not take for the whole clip: the shell's status of a process the signal ended, 128 + its
-    // number (130 for SIGINT, 143 for SIGTERM).
+    // A live source, or a clip looped with no --frames, has no end: a signal is how such a run ends. A clip cut short
+    // by one left partial outputs, which a script must not take for the whole clip: the shell's status of a process
+    // the signal ended, 128 + its number (130 for SIGINT, 143 for SIGTERM). A signal after the last frame cut nothing.
     const int signal = stopSignal();
-    if (source.info().live || signal == 0) {
+    const bool endless = source.info().live || (o.loop && o.frames < 0);
+    if (endless || signal == 0 || (total >= 0 && done >= total)) {
         std::printf("stopped by signal\n");
         return kExitOk;
     }

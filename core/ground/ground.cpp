@@ -502,8 +502,8 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         if (support.rows < p.minRows || fit.s1 * (support.lastRow - support.firstRow) < kMinSpanPx) continue;
         // A forward camera sees the ground nearest at the bottom of what it matched, or down to where the ground
         // comes nearer than the search reaches (whichever row is higher), and nothing beyond the ground there. A
-        // line is refused when most of what matched in those nearest rows (the lowest quarter of the image, and
-        // every row below the line's support) lies farther than its ground:
+        // line is refused when most of what matched in those nearest rows (a quarter of the image's height up from
+        // that row, and every row below the line's support) lies farther than its ground:
         // - in the sphere tests' groundless scene the lines through the objects' lowest rows ended at rows 145-192
         //   of 240 with the sky matched below; with a real camera's noise the sky's specks gave lines reaching the
         //   bottom rows, with 61-74 % of the nearest quarter's matches beyond them (and 2-17 % on them);

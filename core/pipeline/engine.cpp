@@ -125,17 +125,19 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
     for (;;) {
         if (stopping()) return Action::Stop;
         const std::int64_t now = steadyNowNs();
-        // A newer change supersedes a replay of the frames before the one on show (it starts one of its own).
-        if (m_refreshRequested && m_replaying) {
-            m_seekReadsLeft = 0;
-            m_replaying = false;
-        }
         // Refreshing a frame that is about to be replaced would only delay the new one.
         // A seek's history and its target are read one after the other, paused or not.
         const bool due = m_seekTo >= 0 || m_stepRequests > 0 || m_seekReadsLeft > 0 || (m_playing && now >= m_nextDueNs);
         if (due) {
+            // A frame read now replaces the one on show, with the configuration now in force. Read as a seek's or a
+            // replay's, the frames before it may have been judged under the old one: a replay follows once quiet.
+            if (m_refreshRequested && m_seekReadsLeft > 0) {
+                m_replayPending = true;
+                m_replayDueNs = now + kReplayQuietNs;
+            } else {
+                m_replayPending = false;
+            }
             m_refreshRequested = false;
-            m_replayPending = false;  // a frame read now replaces the one on show (or is the replay's own)
             m_nextDueNs = now + periodNs();
             if (m_seekTo >= 0) {
                 seekTo = std::exchange(m_seekTo, -1);
@@ -195,7 +197,7 @@ std::optional<Engine::Captured> Engine::capture() {
             // a jump the frame then shows what a run through the clip gives it, not its grids unknown until
             // confirmed.
             const std::int64_t from = std::max<std::int64_t>(0, seekTo - m_pipeline.historyFrames());
-            const Status s = guarded("seek to frame " + std::to_string(from), [&] { return m_source.seek(from); });
+            const Status s = guarded("seek to frame " + std::to_string(seekTo), [&] { return m_source.seek(from); });
             if (!s && fail(s.message())) return std::nullopt;
             if (!s) continue;  // the frames in flight are still the ones to show
             ++m_seekEpoch;
@@ -206,6 +208,9 @@ std::optional<Engine::Captured> Engine::capture() {
         if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;
         auto read = guarded("read", [&] { return m_source.read(); });
         if (!read) {
+            // A frame of a seek's or a replay's that cannot be read still counts: the source has moved past it, and
+            // the frame sought stays the one delivered.
+            if (m_seekReadsLeft > 0 && --m_seekReadsLeft == 0) m_replaying = false;
             if (fail(read.error())) return std::nullopt;
             std::lock_guard lock(m_controlMutex);  // a failing device is not asked again at once
             m_nextDueNs = std::max(m_nextDueNs, steadyNowNs() + 100'000'000);

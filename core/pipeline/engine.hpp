@@ -78,7 +78,7 @@ public:
     /// Processes the frame on show again with the configuration now in force (after a parameter change). Where its
     /// result depends on the frames before it (Pipeline::historyFrames), those are processed again next and the frame
     /// once more, delivered a second time: the first result shows the change at once, the second what a run through
-    /// the clip with the new configuration gives (a newer change supersedes it).
+    /// the clip with the new configuration gives (a change during a replay gets a replay of its own).
     void refresh();
     /// Records every frame read from now on (nullptr: none). The recorder may still receive the frame being read.
     void setRecorder(std::shared_ptr<ClipRecorder> recorder);
@@ -113,7 +113,8 @@ private:
     std::atomic<std::uint64_t> m_done{0};
     std::atomic<std::uint64_t> m_dropped{0};
 
-    // Capture-side state; the controls below are guarded by m_controlMutex.
+    // Capture-side state; the controls below are guarded by m_controlMutex (the seek and replay bookkeeping,
+    // m_seekReadsLeft and the m_replay* members, is the capture thread's alone).
     mutable std::mutex m_controlMutex;
     std::condition_variable m_wake;
     std::atomic<bool> m_playing{true};

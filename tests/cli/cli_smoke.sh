@@ -661,8 +661,8 @@ PY
       rm -rf cut
       "$cli" run --source sample:long --out cut --pace >cut.out 2>cut.err &
       pid=$!
-      for _ in $(seq 600); do [ -s cut/obstacles.jsonl ] && break; sleep 0.05; done
-      kill -"$sig" "$pid"
+      for _ in $(seq 600); do [ -e cut/000000_left.png ] && break; sleep 0.05; done
+      kill -"$sig" "$pid" || { cat cut.out cut.err; fail "the run ended before SIG$sig"; }
       set +e; wait "$pid"; got=$?; set -e
       want=$([ "$sig" = INT ] && echo 130 || echo 143)
       [ "$got" -eq "$want" ] || { cat cut.out cut.err; fail "a run stopped by SIG$sig exited $got, expected $want"; }

@@ -918,7 +918,10 @@ void MainWindow::drawViews() {
             m_lastMaskError = error;
         }
         for (auto [v, view] : cameraViews())
-            if (v->isVisible()) v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
+            if (v->isVisible()) {
+                v->setImage(withDrawnPolygons(v->image(), m_maskEditor->closedPolygons(view), m_maskEditor->openPolygon(view)));
+                v->setAnnotations({});  // the grid band would hide the points along the bottom edge, where a hood is
+            }
     }
     if (m_disparityView->isVisible()) {
         m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));

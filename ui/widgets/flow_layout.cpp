@@ -23,10 +23,12 @@ QLayoutItem* FlowLayout::takeAt(int index) {
 
 QSize FlowLayout::sizeHint() const {
     // One row of everything: what the strip asks for when there is room.
-    QSize size;
+    QSize size(0, 0);
+    int shown = 0;
     for (const QLayoutItem* item : m_items) {
+        if (item->isEmpty()) continue;  // a hidden widget takes no place
         const QSize hint = item->sizeHint();
-        size.rwidth() += hint.width() + (size.width() > 0 ? spacing() : 0);
+        size.rwidth() += hint.width() + (shown++ > 0 ? spacing() : 0);
         size.setHeight(std::max(size.height(), hint.height()));
     }
     const QMargins m = contentsMargins();
@@ -35,8 +37,9 @@ QSize FlowLayout::sizeHint() const {
 
 QSize FlowLayout::minimumSize() const {
     // The widest single item: narrower than that nothing can wrap any more.
-    QSize size;
-    for (const QLayoutItem* item : m_items) size = size.expandedTo(item->minimumSize().expandedTo(item->sizeHint()));
+    QSize size(0, 0);
+    for (const QLayoutItem* item : m_items)
+        if (!item->isEmpty()) size = size.expandedTo(item->minimumSize().expandedTo(item->sizeHint()));
     const QMargins m = contentsMargins();
     return size + QSize(m.left() + m.right(), m.top() + m.bottom());
 }

@@ -209,6 +209,29 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     EXPECT_TRUE(d.errors.empty());
 }
 
+TEST(Engine, AFrameBeforeTheOneSoughtThatCannotBeReadDoesNotMoveTheTarget) {
+    // The source moves past a frame it cannot read: counted as read, the frame delivered is still the one sought.
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    ASSERT_EQ(p.historyFrames(), 2);
+    ThrowingSource source(renderedFrames(8), 5);
+    const capture::SensorTracks none;
+    Delivered d;
+    pipeline::Engine engine(p, source, none, collect(d), interactiveOptions(d));
+    engine.setPlaying(false);
+    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
+    const StopOnExit stopOnExit{engine};
+    engine.seek(6);  // reads 4, 5 (fails), then 6
+    ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
+    settle(d);
+    engine.stop();
+    thread.join();
+    EXPECT_EQ(d.frames.size(), 1u);
+    EXPECT_EQ(d.last().first, 6);
+    ASSERT_EQ(d.errors.size(), 1u);
+    EXPECT_NE(d.errors[0].find("decoder exploded"), std::string::npos) << d.errors[0];
+}
+
 TEST(Engine, AChangeOnAPausedFrameEndsAsARunThroughTheClipWithItGives) {
     // The confirmation of a paused frame counts the frames before it: after a change they are processed again,
     // so the frame ends as a run with the new configuration gives it. Here z_f comes in from 20 to 5 m: a grid
