@@ -155,30 +155,13 @@ TEST(RoadProfile, NoGroundGivesNoRoadClass) {
     EXPECT_GT(cv::countNonZero(classes == ground::kObstacle), 100);
 }
 
-TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
-    // The sphere tests' groundless scene (a sphere and a box floating at 7 and 9 m) as a matcher sees it: the sky
-    // below the objects matched too, far (0.2 px). Lines through the objects' lowest rows end far above that; a
-    // forward camera sees the ground nearest at the bottom of what it matched, so none of them is the ground.
-    sim::Scene scene = test::groundlessScene();
-    int found = 0;
-    for (int f = 0; f < 30; f += 2) {
-        const sim::RenderedPair r = sim::renderFrame(scene, f);
-        cv::Mat d = r.disparity.clone(), valid = r.disparity > 0;
-        ASSERT_GT(cv::countNonZero(valid), 1000);
-        d.setTo(0.2f, ~valid);
-        valid.setTo(255);
-        found += ground::fitRoadProfile(ground::vDisparity(d, valid, 47), d, valid, ground::GroundParams{}).has_value();
-    }
-    EXPECT_EQ(found, 0);
-    // Objects standing on a ground, the sky matched alike: the ground is found.
-    cv::Mat d, valid, ids;
-    exactFrame(true, d, valid, ids, scene);
+namespace {
+/// The sky as a matcher sees it, far (0.2 px): every pixel that sees no object.
+void matchSkyFar(cv::Mat& d, cv::Mat& valid, std::uint64_t) {
     d.setTo(0.2f, ~valid);
     valid.setTo(255);
-    EXPECT_TRUE(ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value());
 }
 
-namespace {
 /// A real camera's low-texture sky as a matcher sees it: far (0.2 px), with specks of 6 x 6 px at random
 /// disparities (1-47 px) over a fifth of it.
 void matchSkyAsSpecks(cv::Mat& d, cv::Mat& valid, std::uint64_t seed) {
@@ -193,27 +176,48 @@ void matchSkyAsSpecks(cv::Mat& d, cv::Mat& valid, std::uint64_t seed) {
         }
     valid.setTo(255);
 }
-}  // namespace
 
-TEST(RoadProfile, TheSkysSpecksBelowFloatingObjectsGiveNoProfile) {
-    // The groundless scene through a real camera: the sky's noise matches at random disparities down to the bottom
-    // rows, so lines through the objects and the specks reach the nearest rows; most of what matched there lies
-    // beyond them, and a forward camera sees nothing beyond the ground in its nearest rows.
+using SkyMatch = void (*)(cv::Mat& d, cv::Mat& valid, std::uint64_t seed);
+
+/// The sphere tests' groundless scene (a sphere and a box floating at 7 and 9 m) with its sky matched as
+/// `matchSky` does: of its 15 frames, those that still give a road profile.
+int groundlessFramesWithAProfile(SkyMatch matchSky) {
     sim::Scene scene = test::groundlessScene();
     int found = 0;
     for (int f = 0; f < 30; f += 2) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);
         cv::Mat d = r.disparity.clone(), valid = r.disparity > 0;
-        matchSkyAsSpecks(d, valid, static_cast<std::uint64_t>(f) + 1);
+        EXPECT_GT(cv::countNonZero(valid), 1000);
+        matchSky(d, valid, static_cast<std::uint64_t>(f) + 1);
         found += ground::fitRoadProfile(ground::vDisparity(d, valid, 47), d, valid, ground::GroundParams{}).has_value();
     }
-    EXPECT_EQ(found, 0);
-    // Objects standing on a ground, the sky's specks alike: the ground is found.
+    return found;
+}
+
+/// The same objects standing on a ground, the sky matched alike: whether the ground is found.
+bool groundUnderTheSameSkyIsFound(SkyMatch matchSky) {
+    sim::Scene scene = test::groundlessScene();
     cv::Mat d, valid, ids;
     exactFrame(true, d, valid, ids, scene);
-    matchSkyAsSpecks(d, valid, 1);
-    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{});
-    ASSERT_TRUE(profile.has_value());
+    matchSky(d, valid, 1);
+    return ground::fitRoadProfile(ground::vDisparity(d, valid, 63), d, valid, ground::GroundParams{}).has_value();
+}
+}  // namespace
+
+TEST(RoadProfile, FloatingObjectsAboveAMatchedSkyGiveNoProfile) {
+    // Lines through the objects' lowest rows end far above the matched sky; a forward camera sees the ground nearest
+    // at the bottom of what it matched, so none of them is the ground.
+    EXPECT_EQ(groundlessFramesWithAProfile(matchSkyFar), 0);
+    EXPECT_TRUE(groundUnderTheSameSkyIsFound(matchSkyFar));
+}
+
+TEST(RoadProfile, TheSkysSpecksBelowFloatingObjectsGiveNoProfile) {
+    // The groundless scene through a real camera: the sky's noise matches at random disparities down to the bottom
+    // rows, so lines through the objects and the specks reach the nearest rows; most of what matched there lies
+    // beyond them, and a forward camera sees nothing beyond the ground in its nearest rows (before that rule: 15 of
+    // 15 frames).
+    EXPECT_EQ(groundlessFramesWithAProfile(matchSkyAsSpecks), 0);
+    EXPECT_TRUE(groundUnderTheSameSkyIsFound(matchSkyAsSpecks));
 }
 
 TEST(RoadProfile, TheGroundIsKeptAboveAHoodAndWhereItComesNearerThanTheSearch) {

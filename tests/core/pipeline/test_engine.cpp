@@ -160,6 +160,34 @@ std::string gridsOf(const pipeline::FrameResult& r) {
             s += g.blocked ? "B" + std::to_string(std::lround(g.zM * 100)) + " " : g.seen ? ". " : "? ";
     return s;
 }
+
+/// Each frame's confirmed grids in a run through the clip from its start.
+std::vector<std::string> gridsThroughTheClip(const std::vector<StereoFrame>& frames, const config::PipelineConfig& cfg) {
+    pipeline::Pipeline p;
+    EXPECT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+    capture::MemorySource source(frames, 10.0);
+    const capture::SensorTracks none;
+    std::vector<std::string> grids;
+    pipeline::Engine batch(p, source, none, [&](pipeline::FrameResult&& r) { grids.push_back(gridsOf(r)); }, {});
+    EXPECT_TRUE(batch.run().isOk());
+    return grids;
+}
+
+/// What an interactive engine delivered, with each frame's grids.
+struct ShownGrids {
+    std::mutex mutex;
+    std::vector<std::pair<std::int64_t, std::string>> shown;
+    Delivered delivered;
+    pipeline::Engine::Sink sink() {
+        return [this](pipeline::FrameResult&& r) {
+            {
+                std::lock_guard lock(mutex);
+                shown.emplace_back(r.index, gridsOf(r));
+            }
+            collect(delivered)(std::move(r));
+        };
+    }
+};
 }  // namespace
 
 TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
@@ -167,32 +195,18 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     // those first (without delivering them), so the frame's grids are what the run from the start gives them, not
     // unknown until confirmed.
     const auto frames = renderedFrames(8);
-    pipeline::Pipeline batchPipeline;
-    ASSERT_TRUE(batchPipeline.configure({}, sampleCalibration()).isOk());
-    ASSERT_EQ(batchPipeline.historyFrames(), 2);  // the defaults: 2 of the last 3 frames
-    capture::MemorySource batchSource(frames, 10.0);
-    const capture::SensorTracks none;
-    std::vector<std::string> throughTheClip;
-    pipeline::Engine batch(batchPipeline, batchSource, none,
-                           [&](pipeline::FrameResult&& r) { throughTheClip.push_back(gridsOf(r)); }, {});
-    ASSERT_TRUE(batch.run().isOk());
+    const auto throughTheClip = gridsThroughTheClip(frames, {});
     ASSERT_EQ(throughTheClip.size(), 8u);
     ASSERT_NE(throughTheClip[6].find('B'), std::string::npos) << "the test needs a blocked grid at frame 6";
 
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
+    ASSERT_EQ(p.historyFrames(), 2);  // the defaults: 2 of the last 3 frames
     capture::MemorySource source(frames, 10.0);
-    std::mutex mutex;
-    std::vector<std::pair<std::int64_t, std::string>> shown;
-    Delivered d;
-    pipeline::Engine engine(
-        p, source, none,
-        [&](pipeline::FrameResult&& r) {
-            std::lock_guard lock(mutex);
-            shown.emplace_back(r.index, gridsOf(r));
-            collect(d)(std::move(r));
-        },
-        interactiveOptions(d));
+    const capture::SensorTracks none;
+    ShownGrids g;
+    auto& [mutex, shown, d] = g;
+    pipeline::Engine engine(p, source, none, g.sink(), interactiveOptions(d));
     engine.setPlaying(false);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
     const StopOnExit stopOnExit{engine};
@@ -239,35 +253,17 @@ TEST(Engine, AChangeOnAPausedFrameEndsAsARunThroughTheClipWithItGives) {
     const auto frames = renderedFrames(8);
     config::PipelineConfig nearer;
     nearer.ground.farthestM = 5.0;
-    const capture::SensorTracks none;
-    auto runThrough = [&](const config::PipelineConfig& cfg) {
-        pipeline::Pipeline batchPipeline;
-        EXPECT_TRUE(batchPipeline.configure(cfg, sampleCalibration()).isOk());
-        capture::MemorySource batchSource(frames, 10.0);
-        std::vector<std::string> grids;
-        pipeline::Engine batch(batchPipeline, batchSource, none, [&](pipeline::FrameResult&& r) { grids.push_back(gridsOf(r)); },
-                               {});
-        EXPECT_TRUE(batch.run().isOk());
-        return grids;
-    };
-    const auto before = runThrough({}), after = runThrough(nearer);
+    const auto before = gridsThroughTheClip(frames, {}), after = gridsThroughTheClip(frames, nearer);
     ASSERT_EQ(after.size(), 8u);
     ASSERT_NE(before[6], after[6]) << "the change must change frame 6's grids for the test to mean something";
 
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
     capture::MemorySource source(frames, 10.0);
-    std::mutex mutex;
-    std::vector<std::pair<std::int64_t, std::string>> shown;
-    Delivered d;
-    pipeline::Engine engine(
-        p, source, none,
-        [&](pipeline::FrameResult&& r) {
-            std::lock_guard lock(mutex);
-            shown.emplace_back(r.index, gridsOf(r));
-            collect(d)(std::move(r));
-        },
-        interactiveOptions(d));
+    const capture::SensorTracks none;
+    ShownGrids g;
+    auto& [mutex, shown, d] = g;
+    pipeline::Engine engine(p, source, none, g.sink(), interactiveOptions(d));
     engine.setPlaying(false);
     std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
     const StopOnExit stopOnExit{engine};
