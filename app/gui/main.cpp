@@ -63,7 +63,15 @@ int main(int argc, char** argv) {
         std::cerr << "cannot open " << source.toStdString() << ": " << lastMessage() << "\n";
         window.raiseView("messages");
     }
-    if (parser.isSet(frameOption)) window.showFramePaused(parser.value(frameOption).toLongLong());
+    if (parser.isSet(frameOption)) {
+        bool isIndex = false;
+        const qint64 frame = parser.value(frameOption).toLongLong(&isIndex);
+        if (!isIndex) {
+            std::cerr << "--frame: '" << parser.value(frameOption).toStdString() << "' is not a frame index\n";
+        } else if (!window.showFramePaused(frame)) {
+            std::cerr << "--frame: " << lastMessage() << "\n";
+        }
+    }
     if (parser.isSet(viewOption))
         for (const QString& name : parser.value(viewOption).split(',', Qt::SkipEmptyParts))
             if (!window.raiseView(name.trimmed())) {

@@ -108,6 +108,13 @@ Result<std::optional<StereoFrame>> ImageSequenceSource::read() {
     return std::optional<StereoFrame>(std::move(f));
 }
 
+void ImageSequenceSource::useTimes(std::vector<double> times) {
+    // The rate the times give (what `info`, the look-ahead's defaults and the desk app's pacing read), not ?fps=.
+    if (times.size() >= 2 && times.back() > times.front())
+        m_info.fps = static_cast<double>(times.size() - 1) / (times.back() - times.front());
+    m_times = std::move(times);
+}
+
 Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
     if (Status s = checkReadableFile(csvPath, "frame timestamps file"); !s) return s;
     std::ifstream in(csvPath);
@@ -133,7 +140,7 @@ Status ImageSequenceSource::loadTimestamps(const std::string& csvPath) {
     }
     if (times.size() != m_left.size())
         return Status::error(csvPath + ": " + std::to_string(times.size()) + " timestamps for " + std::to_string(m_left.size()) + " image pairs");
-    m_times = std::move(times);
+    useTimes(std::move(times));
     return Status::ok();
 }
 
@@ -173,7 +180,7 @@ Status ImageSequenceSource::loadEurocTimestamps(const std::string& csvPath, std:
             return Status::error(csvPath + ": " + name + " is earlier than the image before it in the sequence");
         times.push_back(t);
     }
-    m_times = std::move(times);
+    useTimes(std::move(times));
     return Status::ok();
 }
 

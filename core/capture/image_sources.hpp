@@ -32,6 +32,8 @@ private:
     ImageSequenceSource() = default;
     /// The EuRoC form, after its header line.
     Status loadEurocTimestamps(const std::string& csvPath, std::istream& rows);
+    /// Takes the frames' times, and their mean rate as the source's frame rate.
+    void useTimes(std::vector<double> times);
     std::vector<std::string> m_left, m_right;
     std::vector<double> m_times;  ///< empty: index / fps
     SourceInfo m_info;

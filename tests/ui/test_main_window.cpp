@@ -617,6 +617,13 @@ private Q_SLOTS:
         QCOMPARE(window.currentResult()->index, std::int64_t(3));
         QTRY_COMPARE_WITH_TIMEOUT(scene->cloudGeneration(), window.currentResult()->configGeneration, 10000);
         QCOMPARE(scene->cloudFrame(), std::int64_t(3));
+        // A frame past the clip's end (parallax --frame 99) shows the last and says so; it was silently frame 0.
+        window.showFramePaused(1);
+        QTRY_COMPARE_WITH_TIMEOUT(window.currentResult()->index, std::int64_t(1), 10000);
+        QVERIFY(!window.showFramePaused(99));
+        QVERIFY2(window.messageLog()->lastMessage().contains("frame 99 is not in the clip (frames 0-3): showing frame 3"),
+                 qPrintable(window.messageLog()->lastMessage()));
+        QTRY_COMPARE_WITH_TIMEOUT(window.currentResult()->index, std::int64_t(3), 10000);
     }
 
     void thresholdSliderReachesTheEngineAndChangesTheViews() {

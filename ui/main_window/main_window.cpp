@@ -756,9 +756,18 @@ bool MainWindow::openMavlinkRecording(const QString& path) {
     return true;
 }
 
-void MainWindow::showFramePaused(qint64 index) {
+bool MainWindow::showFramePaused(qint64 index) {
     m_playAction->setChecked(false);
-    m_engine.seek(index);
+    // Past the clip's end the last frame, and said (a seek past the end read nothing and the first frame stayed).
+    const qint64 count = m_engine.runner() ? m_engine.runner()->sourceInfo().frameCount : -1;
+    const qint64 shown = std::max<qint64>(0, count > 0 ? std::min(index, count - 1) : index);
+    if (shown != index)
+        showWarning(QString("frame %1 is not in the clip (frames 0-%2): showing frame %3")
+                        .arg(index)
+                        .arg(std::max<qint64>(0, count - 1))
+                        .arg(shown));
+    m_engine.seek(shown);
+    return shown == index;
 }
 
 bool MainWindow::loadConfig(const QString& path) {

@@ -77,8 +77,9 @@ public:
     /// Shows a .tlog recording in the Flight link view (and raises it); errors are shown and nothing changes.
     bool openMavlinkRecording(const QString& path);
     FlightLinkView* flightLinkView() const { return m_flightLink; }
-    /// Pauses playback and shows frame `index`.
-    void showFramePaused(qint64 index);
+    /// Pauses on frame `index`; one past the clip's end (or below 0) shows the nearest frame there is, says so in the
+    /// messages and returns false.
+    bool showFramePaused(qint64 index);
     std::int64_t framesShown() const { return m_framesShown; }
     ImageView* disparityView() const { return m_disparityView; }
     ImageView* obstacleView() const { return m_obstacleView; }

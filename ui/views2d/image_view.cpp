@@ -42,9 +42,21 @@ void ImageView::paintAnnotations(QPainter& p, const QRect& onScreen) const {
         const int right = onScreen.x() + static_cast<int>(std::lround(cell.u2 * sx));
         const QRect r(left, onScreen.bottom() + 1 - band, std::max(1, right - left - 1), band);
         p.fillRect(r, cell.fill);
-        if (!cell.label.isEmpty() && metrics.horizontalAdvance(cell.label) + 2 <= r.width()) {
-            p.setPen(Qt::black);
+        if (cell.label.isEmpty()) continue;
+        // A narrow cell keeps a number: the label, else its whole part ("5" of "5.2"), else that in a smaller font.
+        const QString whole = cell.label.section('.', 0, 0);
+        p.setPen(Qt::black);
+        if (metrics.horizontalAdvance(cell.label) + 2 <= r.width()) {
             p.drawText(r, Qt::AlignCenter, cell.label);
+        } else if (metrics.horizontalAdvance(whole) + 2 <= r.width()) {
+            p.drawText(r, Qt::AlignCenter, whole);
+        } else {
+            p.save();
+            QFont small = p.font();
+            small.setPixelSize(std::max(7, metrics.height() * 2 / 3));
+            p.setFont(small);
+            if (p.fontMetrics().horizontalAdvance(whole) + 1 <= r.width()) p.drawText(r, Qt::AlignCenter, whole);
+            p.restore();
         }
     }
     // The labels, each on a dark box kept whole inside the image.

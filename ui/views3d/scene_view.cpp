@@ -139,6 +139,9 @@ struct SceneView::Scene {
             auto label = vtkSmartPointer<vtkBillboardTextActor3D>::New();
             label->GetTextProperty()->SetFontSize(14);
             label->GetTextProperty()->SetBold(true);
+            // On a dark box, as in the 2D views: the sphere behind it has the label's own colour.
+            label->GetTextProperty()->SetBackgroundColor(0.0, 0.0, 0.0);
+            label->GetTextProperty()->SetBackgroundOpacity(0.65);
             renderer->AddActor(actor);
             renderer->AddActor(label);
             sphereSources.push_back(source);
@@ -194,8 +197,9 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), m_scene(std::make_uniqu
     s.renderer->SetUseFXAA(true);
     m_info = new QLabel("no frame yet", this);
     m_info->setWordWrap(true);  // a long line would set the dock's (and the window's) minimum width
-    m_info->setMinimumHeight(2 * m_info->fontMetrics().height() + 6);  // two lines, not drawn under the GL view
+    m_info->setAlignment(Qt::AlignLeft | Qt::AlignTop);
     layout->addWidget(m_info);
+    fitInfoHeight();
 
     s.cloudActor = actorFor(s.cloud, false);
     s.cloudActor->GetProperty()->SetPointSize(2);
@@ -269,7 +273,7 @@ void SceneView::ensureRenderWidget() {
     // which with software OpenGL cost every other view's repaint ~10 ms while the 3D view was never opened.
     s.widget = new QVTKOpenGLNativeWidget(this);
     // Small enough that the controls, wrapped onto two rows in a narrow dock, and the info lines keep their place.
-    s.widget->setMinimumSize(240, 160);
+    s.widget->setMinimumSize(240, 120);
     s.widget->setRenderWindow(s.window);
     vtkNew<vtkInteractorStyleTrackballCamera> style;
     s.widget->interactor()->SetInteractorStyle(style);
@@ -389,17 +393,37 @@ void SceneView::drawOverlays(const pipeline::FrameResult& r) {
     updateInfo();
 }
 
+void SceneView::fitInfoHeight() {
+    // As many lines as the text takes at the view's width (at least two): a word-wrapped label kept shorter than its
+    // text drew it centred and cut, its first line under the 3D area, in a narrow dock.
+    // Four lines at most: before the view is laid out its width is nominal, and the text's height at that width
+    // would raise the window's minimum past the screen.
+    const int line = m_info->fontMetrics().lineSpacing();
+    const int needed = isVisible() && width() >= 200 ? m_info->heightForWidth(width() - 4) + 4 : 0;
+    m_info->setMinimumHeight(std::clamp(needed, 2 * line + 6, 4 * line + 6));
+}
+
+void SceneView::resizeEvent(QResizeEvent* e) {
+    QWidget::resizeEvent(e);
+    fitInfoHeight();
+}
+
 void SceneView::updateInfo() {
     if (!m_result) return;
     const Scene& s = *m_scene;
-    m_info->setText(QString("frame %1: %2 cloud points (of frame %3), %4 obstacle sphere(s)%7, %5 blocked region(s)%6")
-                        .arg(m_result->index)
-                        .arg(s.points.size())
-                        .arg(s.cloudFrame())
-                        .arg(s.visibleSpheres)
-                        .arg(s.regions)
-                        .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off"))
-                        .arg(s.visibleSpheres > static_cast<int>(kLabelledObstacles) ? QString(" (the nearest %1 labelled)").arg(kLabelledObstacles) : QString()));
+    const qint64 cloudFrame = s.cloudFrame();
+    m_info->setText(
+        QString("frame %1: %2 points%3, %4 sphere(s)%7, %5 blocked region(s)%6")
+            .arg(m_result->index)
+            .arg(s.points.size())
+            .arg(cloudFrame == m_result->index ? QString() : QString(" (of frame %1)").arg(cloudFrame))
+            .arg(s.visibleSpheres)
+            .arg(s.regions)
+            .arg(m_result->regions ? QString(", ground %1 m below").arg(s.groundY, 0, 'f', 2) : QString(", ground path off"))
+            .arg(s.visibleSpheres > static_cast<int>(kLabelledObstacles)
+                     ? QString(" (the nearest %1 labelled)").arg(kLabelledObstacles)
+                     : QString()));
+    fitInfoHeight();
 }
 
 void SceneView::applyPreset(Preset preset) {

@@ -51,9 +51,11 @@ Q_SIGNALS:
 
 protected:
     void showEvent(QShowEvent* e) override;
+    void resizeEvent(QResizeEvent* e) override;
     void paintEvent(QPaintEvent* e) override;
 
 private:
+    void fitInfoHeight();
     struct Scene;
     void refresh();
     void ensureRenderWidget();

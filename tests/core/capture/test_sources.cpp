@@ -162,6 +162,7 @@ TEST(ImageSources, EurocDataCsvGivesEachImageItsTime) {
                                         "1100000000,img3.png\r\n1150000000,img4.png\r\n";
     auto s = open("seq:" + dir + "/L," + dir + "/R?timestamps=" + dir + "/data.csv");
     ASSERT_TRUE(s);
+    EXPECT_NEAR(s->info().fps, 20.0, 1e-9);  // the rate the times give, not ?fps='s default 10 (info said 10)
     for (const double expected : {0.05, 0.1}) {
         auto f = s->read();
         ASSERT_TRUE(f.isOk() && f->has_value());
