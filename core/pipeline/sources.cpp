@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/log.hpp"
+#include "base/strings.hpp"
 #include "capture/source_uri.hpp"
 #include "sim/clip.hpp"
 
@@ -40,7 +41,7 @@ Status openTheSource(const std::string& uri, const std::function<void(int, int)>
             return Status::error((fs::path(dir) / "clip.json").string() + ": unreadable clip description: " + e.what());
         }
         resolved = "seq:" + (fs::path(dir) / "left").string() + "," + (fs::path(dir) / "right").string() +
-                   "?calibration=" + calibration + "&fps=" + std::to_string(fps);
+                   "?calibration=" + calibration + "&fps=" + text::formatDouble(fps);  // "10", not "10.000000"
         // Recorded clips carry their frames' real times (live cameras are not evenly paced).
         if (fs::exists(fs::path(dir) / "frames.csv")) resolved += "&timestamps=" + (fs::path(dir) / "frames.csv").string();
         if (const std::string mask = parsed->option("self_mask"); !mask.empty()) resolved += "&self_mask=" + mask;
