@@ -90,7 +90,12 @@ case "$case_name" in
     run_expect 0 "$cli" info --source sample:clip
     expect_in "view size 64x48" out.txt
     expect_in "baseline = 0.1200 m" out.txt
-    expect_in "input already rectified" out.txt ;;
+    expect_in "input already rectified" out.txt
+    expect_in "1 frame, 10 frames/s" out.txt
+    # An image pair has one frame and no rate ("1 frames, 0 frames/s" before).
+    run_expect 0 "$cli" info --source pair:clip/left/000000.png,clip/right/000000.png
+    expect_in "view size 64x48, 1 frame" out.txt
+    ! grep -q "frames/s" out.txt || fail "an image pair has no frame rate" ;;
   devices)
     run_expect 0 "$cli" devices
     grep -qE "no V4L2 capture devices found|/dev/video" out.txt || fail "devices printed nothing useful" ;;

@@ -972,7 +972,9 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
                                                           : QString());
     m_flightLink->addResult(*r, m_engine.config());
     const auto count = runner ? runner->sourceInfo().frameCount : -1;
-    m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(count > 0 ? QString(" / %1").arg(count - 1) : QString()).arg(r->timestampS, 0, 'f', 2));
+    // Index / last index; a one-frame source (an image pair) says so instead of "frame 0 / 0".
+    const QString of = count == 1 ? QString(" of 1") : count > 0 ? QString(" / %1").arg(count - 1) : QString();
+    m_frameLabel->setText(QString("frame %1%2, %3 s").arg(r->index).arg(of).arg(r->timestampS, 0, 'f', 2));
     if (runner && runner->recording()) m_recLabel->setText(QString("REC %1 frames").arg(runner->framesRecorded()));
     m_timeline->markEvent(r->index, !r->obstacles.empty());
     m_timeline->setCurrent(r->index);
