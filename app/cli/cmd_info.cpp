@@ -34,11 +34,12 @@ Handler addInfoCommand(CLI::App& app) {
         if (!opened) return fail(opened.error());
         const auto& i = opened->source->info();
         // A single pair has no rate: "1 frame", not "1 frames, 0 frames/s".
-        const std::string frames = i.frameCount < 0 ? "endless" : std::to_string(i.frameCount) + (i.frameCount == 1 ? " frame" : " frames");
+        const std::string frames =
+            i.frameCount < 0 ? "endless" : std::to_string(i.frameCount) + (i.frameCount == 1 ? " frame" : " frames");
         char rate[48] = "";
         if (i.fps > 0) std::snprintf(rate, sizeof rate, ", %.3g frames/s", i.fps);
-        std::printf("source: %s\n  %s\n  view size %dx%d, %s%s%s\n", i.uri.c_str(), i.description.c_str(), i.size.width, i.size.height,
-                    frames.c_str(), rate, i.live ? ", live" : "");
+        std::printf("source: %s\n  %s\n  view size %dx%d, %s%s%s\n", i.uri.c_str(), i.description.c_str(), i.size.width,
+                    i.size.height, frames.c_str(), rate, i.live ? ", live" : "");
         calib::Rectifier r;
         if (Status s = r.configure(opened->calibration, {}); !s) return fail(s.message());
         std::printf("calibration: %s%s\n  rectified f = %.3f px, baseline = %.4f m, principal point (%.2f, %.2f)%s\n",
