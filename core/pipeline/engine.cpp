@@ -131,12 +131,8 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
         if (due) {
             // A frame read now replaces the one on show, with the configuration now in force. Read as a seek's or a
             // replay's, the frames before it may have been judged under the old one: a replay follows once quiet.
-            if (m_refreshRequested && m_seekReadsLeft > 0) {
-                m_replayPending = true;
-                m_replayDueNs = now + kReplayQuietNs;
-            } else {
-                m_replayPending = false;
-            }
+            m_replayPending = m_refreshRequested && m_seekReadsLeft > 0;
+            m_replayDueNs = now + kReplayQuietNs;
             m_refreshRequested = false;
             m_nextDueNs = now + periodNs();
             if (m_seekTo >= 0) {
@@ -165,6 +161,13 @@ Engine::Action Engine::nextAction(std::int64_t& seekTo) {
     }
 }
 
+Status Engine::seekWithHistory(std::int64_t target) {
+    const std::int64_t from = std::max<std::int64_t>(0, target - m_pipeline.historyFrames());
+    const Status s = guarded("seek to frame " + std::to_string(target), [&] { return m_source.seek(from); });
+    if (s) m_seekReadsLeft = target - from + 1;
+    return s;
+}
+
 std::optional<Engine::Captured> Engine::capture() {
     const capture::SourceInfo& info = m_source.info();
     for (;;) {
@@ -183,26 +186,20 @@ std::optional<Engine::Captured> Engine::capture() {
             // now in force. The refresh showed the change at once, but its k-of-n confirmation still counted the
             // frames before it as the old configuration judged them (a grid it no longer blocks stayed blocked).
             // Nothing in flight is stale: the refresh's result is still to be shown.
-            const std::int64_t history = m_onShow && info.seekable ? m_pipeline.historyFrames() : 0;
-            if (history == 0) continue;
-            const std::int64_t target = m_onShow->frame.index, from = std::max<std::int64_t>(0, target - history);
-            const Status s = guarded("seek to frame " + std::to_string(from), [&] { return m_source.seek(from); });
+            if (!m_onShow || !info.seekable || m_pipeline.historyFrames() == 0) continue;
+            const Status s = seekWithHistory(m_onShow->frame.index);
             if (!s && fail(s.message())) return std::nullopt;
             if (!s) continue;  // the refresh's result stands
-            m_seekReadsLeft = target - from + 1;
             m_replaying = true;
         }
         if (action == Action::Seek) {
-            // The frames the target's result depends on are read first (the k-of-n confirmation's window): after
-            // a jump the frame then shows what a run through the clip gives it, not its grids unknown until
+            // After a jump the frame shows what a run through the clip gives it, not its grids unknown until
             // confirmed.
-            const std::int64_t from = std::max<std::int64_t>(0, seekTo - m_pipeline.historyFrames());
-            const Status s = guarded("seek to frame " + std::to_string(seekTo), [&] { return m_source.seek(from); });
+            const Status s = seekWithHistory(seekTo);
             if (!s && fail(s.message())) return std::nullopt;
             if (!s) continue;  // the frames in flight are still the ones to show
             ++m_seekEpoch;
             m_readSinceRewind = 0;
-            m_seekReadsLeft = seekTo - from + 1;
             m_replaying = false;
         }
         if (m_options.maxFrames >= 0 && m_framesRead >= m_options.maxFrames) return std::nullopt;

@@ -93,6 +93,9 @@ private:
     bool stopping() const { return m_stop || m_aborted || cancel::requested(); }
     SensorInputs inputsAt(double t) const { return m_options.sensors ? m_options.sensors(t) : sensorInputsAt(m_tracks, t); }
     Action nextAction(std::int64_t& seekTo);
+    /// Moves the source to the frames `target`'s result depends on (Pipeline::historyFrames), so that they and then
+    /// the target are read next (m_seekReadsLeft); the error names the target.
+    Status seekWithHistory(std::int64_t target);
     /// The capture side: the next frame to process, or nullopt when capture ends. Errors go to fail().
     std::optional<Captured> capture();
     /// A failed read or stage. Batch: the first error is kept for run() and true is returned (stop);

@@ -761,10 +761,10 @@ bool MainWindow::showFramePaused(qint64 index) {
     // Past the clip's end the last frame, and said (a seek past the end read nothing and the first frame stayed).
     const qint64 count = m_engine.runner() ? m_engine.runner()->sourceInfo().frameCount : -1;
     const qint64 shown = std::max<qint64>(0, count > 0 ? std::min(index, count - 1) : index);
-    if (shown != index)
-        showWarning(QString("frame %1 is not in the clip (frames 0-%2): showing frame %3")
+    if (shown != index)  // the range only where the source knows it (below 0 on a live camera: no count)
+        showWarning(QString("frame %1 is not in the clip%2: showing frame %3")
                         .arg(index)
-                        .arg(std::max<qint64>(0, count - 1))
+                        .arg(count > 0 ? QString(" (frames 0-%1)").arg(count - 1) : QString())
                         .arg(shown));
     m_engine.seek(shown);
     return shown == index;

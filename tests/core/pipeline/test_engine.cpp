@@ -188,6 +188,31 @@ struct ShownGrids {
         };
     }
 };
+
+/// `frames` in an interactive engine at the default configuration, paused, its thread running until finish() or the
+/// end of the test; each delivered frame's grids kept.
+struct PausedOnTheClip {
+    pipeline::Pipeline pipeline;
+    capture::MemorySource source;
+    const capture::SensorTracks none;
+    ShownGrids grids;
+    pipeline::Engine engine;
+    std::jthread thread;  // last: started once the engine is built, joined first
+
+    explicit PausedOnTheClip(const std::vector<StereoFrame>& frames)
+        : source(frames, 10.0), engine(pipeline, source, none, grids.sink(), interactiveOptions(grids.delivered)) {
+        EXPECT_TRUE(pipeline.configure({}, sampleCalibration()).isOk());
+        engine.setPlaying(false);
+        thread = std::jthread([this] { EXPECT_TRUE(engine.run().isOk()); });
+    }
+    ~PausedOnTheClip() { engine.stop(); }  // a failed ASSERT returns early: the thread's join must not wait forever
+    /// Waits until nothing more arrives, then stops the engine and joins its thread.
+    void finish() {
+        settle(grids.delivered);
+        engine.stop();
+        thread.join();
+    }
+};
 }  // namespace
 
 TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
@@ -199,24 +224,15 @@ TEST(Engine, ASeekShowsTheFrameAsARunThroughTheClipDoes) {
     ASSERT_EQ(throughTheClip.size(), 8u);
     ASSERT_NE(throughTheClip[6].find('B'), std::string::npos) << "the test needs a blocked grid at frame 6";
 
-    pipeline::Pipeline p;
-    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
-    ASSERT_EQ(p.historyFrames(), 2);  // the defaults: 2 of the last 3 frames
-    capture::MemorySource source(frames, 10.0);
-    const capture::SensorTracks none;
-    ShownGrids g;
-    auto& [mutex, shown, d] = g;
-    pipeline::Engine engine(p, source, none, g.sink(), interactiveOptions(d));
-    engine.setPlaying(false);
-    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
-    const StopOnExit stopOnExit{engine};
-    engine.seek(6);
+    PausedOnTheClip run(frames);
+    ASSERT_EQ(run.pipeline.historyFrames(), 2);  // the defaults: 2 of the last 3 frames
+    auto& d = run.grids.delivered;
+    const auto& shown = run.grids.shown;
+    run.engine.seek(6);
     ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
-    engine.seek(1);  // nearer the start than the history: what there is of it
+    run.engine.seek(1);  // nearer the start than the history: what there is of it
     ASSERT_TRUE(waitFor([&] { return d.count() == 2; }));
-    settle(d);
-    engine.stop();
-    thread.join();
+    run.finish();
     ASSERT_EQ(shown.size(), 2u) << "only the frames sought are delivered";
     EXPECT_EQ(shown[0], (std::pair<std::int64_t, std::string>{6, throughTheClip[6]}));
     EXPECT_EQ(shown[1], (std::pair<std::int64_t, std::string>{1, throughTheClip[1]}));
@@ -257,24 +273,15 @@ TEST(Engine, AChangeOnAPausedFrameEndsAsARunThroughTheClipWithItGives) {
     ASSERT_EQ(after.size(), 8u);
     ASSERT_NE(before[6], after[6]) << "the change must change frame 6's grids for the test to mean something";
 
-    pipeline::Pipeline p;
-    ASSERT_TRUE(p.configure({}, sampleCalibration()).isOk());
-    capture::MemorySource source(frames, 10.0);
-    const capture::SensorTracks none;
-    ShownGrids g;
-    auto& [mutex, shown, d] = g;
-    pipeline::Engine engine(p, source, none, g.sink(), interactiveOptions(d));
-    engine.setPlaying(false);
-    std::jthread thread([&] { EXPECT_TRUE(engine.run().isOk()); });
-    const StopOnExit stopOnExit{engine};
-    engine.seek(6);
+    PausedOnTheClip run(frames);
+    auto& d = run.grids.delivered;
+    const auto& shown = run.grids.shown;
+    run.engine.seek(6);
     ASSERT_TRUE(waitFor([&] { return d.count() == 1; }));
-    ASSERT_TRUE(p.configure(nearer, sampleCalibration()).isOk());
-    engine.refresh();
+    ASSERT_TRUE(run.pipeline.configure(nearer, sampleCalibration()).isOk());
+    run.engine.refresh();
     ASSERT_TRUE(waitFor([&] { return d.count() == 3; }));
-    settle(d);
-    engine.stop();
-    thread.join();
+    run.finish();
     ASSERT_EQ(shown.size(), 3u) << "the frame, the change at once, the change with its history";
     EXPECT_EQ(shown[0], (std::pair<std::int64_t, std::string>{6, before[6]}));
     EXPECT_EQ(shown[2], (std::pair<std::int64_t, std::string>{6, after[6]}));
