@@ -9,6 +9,7 @@
 /// a new generation). configure() rebuilds only what the changed sections need: the rectifier's maps when the
 /// calibration or rectify.* changed, the matchers when a section they are built from changed, the band threads
 /// when stereo.threads changed; every other key only takes a new snapshot.
+#include <atomic>
 #include <limits>
 #include <map>
 #include <memory>
@@ -83,10 +84,10 @@ public:
     std::uint64_t generation() const;
     /// A source of one frame (an image pair) has no second frame to confirm an obstacle in: the k-of-n
     /// confirmation of the sectors is skipped for it (the engine and the desk app's runner set this).
-    void setSingleFrameSource(bool single) { m_singleFrameSource = single; }
+    void setSingleFrameSource(bool single) { m_singleFrameSource.store(single); }
     /// How many frames before a frame its result depends on: the k-of-n confirmation's window less one, 0 when
     /// every frame stands alone (sectors.confirm_frames 1, no ground path, a one-frame source). An interactive seek
-    /// reads them first, so a frame shows what a run through the clip gives it.
+    /// reads them first, so a frame shows what a run through the clip gives it. Thread-safe.
     int historyFrames() const;
     /// Sensor inputs rejected so far, per reason (thread-safe).
     std::map<RejectedInput, std::uint64_t> rejectionCounts() const;
@@ -110,7 +111,7 @@ private:
     ground::FuzzyRoadTable m_fuzzy;
     ground::GridConfirmation m_gridConfirmation;  ///< k-of-n over frames: one frame's speck never reaches the sectors
     double m_lastTimestamp = std::numeric_limits<double>::quiet_NaN();
-    bool m_singleFrameSource = false;
+    std::atomic<bool> m_singleFrameSource = false;  ///< set by the engine's thread, read by any (historyFrames)
     cv::Mat m_scratch, m_openingCount;
 };
 
