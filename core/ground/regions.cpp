@@ -84,6 +84,100 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
     return std::nullopt;
 }
 
+/// Whether a component of `areaPx` pixels whose larger bounding-box side is `sidePx` passes regions.min_area_px and
+/// regions.min_size_m: at its mean disparity a pixel spans B / d metres. A size that cannot be known (a disparity or
+/// baseline that is not positive, NaN) keeps the component: never drop what cannot be sized.
+bool largeEnough(int areaPx, int sidePx, double meanDisparity, double baselineM, const RegionParams& params) {
+    if (areaPx < params.minAreaPx) return false;
+    if (params.minSizeM <= 0 || !(meanDisparity > 0) || !(baselineM > 0)) return true;
+    return !(sidePx * baselineM / meanDisparity < params.minSizeM);
+}
+
+/// One obstacle pixel and its disparity.
+struct ObstaclePixel {
+    int x;
+    float disparity;
+};
+
+/// Grey levels (of 255) of the step an object narrower than the matching window must show at its side, row by row (the median
+/// row's largest step between neighbouring pixels across the run, a pixel beyond it each side). The matcher sees such
+/// an object only through that edge. Measured on the rendered field's frame 20: its thin pole 72-93 levels; the
+/// specks a noisy camera matches in plain sky and on plain walls (rendered field and room, real camera) 1-8.
+constexpr double kThinObjectStep = 16;
+
+/// The sideways erosion takes back the window's spread at an object's outline, but it erases outright an object
+/// narrower than the window: a pole or a post (the rendered field's 3 px pole at 17.7 m, matched 7 px wide, left its
+/// grid free). Each component of `before` that has no pixel left in `eroded`, passes the size tests on its own area
+/// and extent and shows the edge a thin object has in `gray` (kThinObjectStep; not judged without an image) keeps the
+/// middle pixel of each of its row runs, where the object is: one list per such component. What it erases without an
+/// edge is what the erosion always erased: specks a noisy camera matches in plain sky or on a plain wall.
+std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat& before, const cv::Mat& eroded,
+                                                                  const cv::Mat& disparity, double baselineM,
+                                                                  const RegionParams& params, const cv::Mat& gray) {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(before, labels, stats, centroids, 8, CV_32S);
+    std::vector<char> survives(static_cast<std::size_t>(n), 0);
+    std::vector<double> disparitySum(static_cast<std::size_t>(n), 0.0);
+    for (int y = 0; y < labels.rows; ++y) {
+        const int* l = labels.ptr<int>(y);
+        const std::uint8_t* e = eroded.ptr<std::uint8_t>(y);
+        const float* d = disparity.ptr<float>(y);
+        for (int x = 0; x < labels.cols; ++x)
+            if (l[x] > 0) {
+                if (e[x]) survives[static_cast<std::size_t>(l[x])] = 1;
+                disparitySum[static_cast<std::size_t>(l[x])] += d[x];
+            }
+    }
+    std::vector<int> candidate(static_cast<std::size_t>(n), -1);
+    int candidates = 0;
+    for (int l = 1; l < n; ++l) {
+        const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+        const int sidePx = std::max(stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
+        if (!survives[static_cast<std::size_t>(l)] &&
+            largeEnough(area, sidePx, disparitySum[static_cast<std::size_t>(l)] / area, baselineM, params))
+            candidate[static_cast<std::size_t>(l)] = candidates++;
+    }
+    if (candidates == 0) return {};
+    std::vector<std::vector<ObstaclePixel>> centres(static_cast<std::size_t>(candidates));
+    std::vector<std::vector<double>> steps(static_cast<std::size_t>(candidates));  // per candidate, each row run's step
+    // A 16-bit image counts in 1/256 of its levels, as the sphere model's outline does.
+    const bool judged = !gray.empty() && gray.channels() == 1 && (gray.depth() == CV_8U || gray.depth() == CV_16U) &&
+                        gray.size() == labels.size();
+    const auto level = [&](const int y, const int x) {
+        return gray.depth() == CV_16U ? gray.at<std::uint16_t>(y, x) / 256.0 : static_cast<double>(gray.at<std::uint8_t>(y, x));
+    };
+    for (int y = 0; y < labels.rows; ++y) {
+        const int* l = labels.ptr<int>(y);
+        const float* d = disparity.ptr<float>(y);
+        for (int x = 0; x < labels.cols;) {
+            int end = x + 1;
+            while (end < labels.cols && l[end] == l[x]) ++end;
+            if (const int c = l[x] > 0 ? candidate[static_cast<std::size_t>(l[x])] : -1; c >= 0) {
+                const int middle = (x + end - 1) / 2;
+                centres[static_cast<std::size_t>(c)].push_back({middle, d[middle]});
+                if (judged) {
+                    double step = 0;
+                    for (int k = std::max(0, x - 1); k < std::min(labels.cols - 1, end); ++k)
+                        step = std::max(step, std::abs(level(y, k + 1) - level(y, k)));
+                    steps[static_cast<std::size_t>(c)].push_back(step);
+                }
+            }
+            x = end;
+        }
+    }
+    std::vector<std::vector<ObstaclePixel>> out;
+    for (std::size_t c = 0; c < centres.size(); ++c) {
+        auto& rowSteps = steps[c];
+        if (judged) {
+            const auto median = rowSteps.begin() + static_cast<std::ptrdiff_t>(rowSteps.size() / 2);
+            std::nth_element(rowSteps.begin(), median, rowSteps.end());
+            if (*median < kThinObjectStep) continue;
+        }
+        out.push_back(std::move(centres[c]));
+    }
+    return out;
+}
+
 }  // namespace
 
 std::optional<FlightLevel> flightLevelAt(double horizonRow, double cy, double focalPx, double disparityNoisePx) {
@@ -114,7 +208,7 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids) {
 }
 
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
-                     int spreadPx, const cv::Mat& valid, const std::optional<FlightLevel>& level) {
+                     int spreadPx, const cv::Mat& valid, const std::optional<FlightLevel>& level, const cv::Mat& gray) {
     Regions out;
     out.maxDistanceCm = sectorMaxDistanceCm(view.farthestM);
     out.fovLeftDeg = bearingDeg(0, view);
@@ -132,7 +226,13 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         out.clearanceAboveM = params.clearanceAboveM;
         out.aboveFlightLevelPx = clearAboveFlightLevel(obstacles, disparity, view.baselineM, *level, params.clearanceAboveM);
     }
-    if (spreadPx > 0) cv::erode(obstacles, obstacles, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
+    std::vector<std::vector<ObstaclePixel>> erased;  // components the erosion would erase outright: their centres
+    if (spreadPx > 0) {
+        cv::Mat eroded;
+        cv::erode(obstacles, eroded, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
+        erased = centresOfErasedComponents(obstacles, eroded, disparity, view.baselineM, params, gray);
+        obstacles = eroded;
+    }
     const int n = cv::connectedComponentsWithStats(obstacles, labels, stats, centroids, 8, CV_32S);
     std::vector<int> compact(static_cast<std::size_t>(n), -1);
     // Physical size: a component's mean disparity gives its depth, where a pixel spans Z / f = B / d metres; its
@@ -148,30 +248,29 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
     int kept = 0;
     for (int l = 1; l < n; ++l) {
         const int area = stats.at<int>(l, cv::CC_STAT_AREA);
-        if (area < params.minAreaPx) continue;
-        if (params.minSizeM > 0) {
-            const double meanDisparity = disparitySum[static_cast<std::size_t>(l)] / area;
-            const int sidePx = std::max(stats.at<int>(l, cv::CC_STAT_WIDTH) + 2 * spreadPx, stats.at<int>(l, cv::CC_STAT_HEIGHT));
-            // A size that cannot be known (a disparity or baseline that is not positive, NaN) keeps the component:
-            // never drop what cannot be sized.
-            const double sizeM = sidePx * view.baselineM / meanDisparity;
-            if (meanDisparity > 0 && sizeM >= 0 && sizeM < params.minSizeM) continue;
-        }
-        compact[static_cast<std::size_t>(l)] = kept++;
+        const int sidePx = std::max(stats.at<int>(l, cv::CC_STAT_WIDTH) + 2 * spreadPx, stats.at<int>(l, cv::CC_STAT_HEIGHT));
+        if (largeEnough(area, sidePx, disparitySum[static_cast<std::size_t>(l)] / area, view.baselineM, params))
+            compact[static_cast<std::size_t>(l)] = kept++;
     }
     const int step = columns.empty() ? 1 : columns.front().second - columns.front().first;
+    const int eroded = kept;  // the erased components' centres follow them as components of their own
+    kept += static_cast<int>(erased.size());
     std::vector<std::vector<float>> buckets(columns.size() * static_cast<std::size_t>(kept));
-    if (kept > 0)
+    const auto bucket = [&](int x, int c) -> std::vector<float>& {
+        return buckets[static_cast<std::size_t>(x / step) * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)];
+    };
+    if (eroded > 0)
         for (int y = 0; y < labels.rows; ++y) {
             const int* l = labels.ptr<int>(y);
             const float* d = disparity.ptr<float>(y);
             for (int x = 0; x < labels.cols; ++x) {
                 if (l[x] <= 0) continue;
                 const int c = compact[static_cast<std::size_t>(l[x])];
-                if (c < 0) continue;
-                buckets[static_cast<std::size_t>(x / step) * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)].push_back(d[x]);
+                if (c >= 0) bucket(x, c).push_back(d[x]);
             }
         }
+    for (std::size_t i = 0; i < erased.size(); ++i)
+        for (const ObstaclePixel& p : erased[i]) bucket(p.x, eroded + static_cast<int>(i)).push_back(p.disparity);
 
     const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
     for (std::size_t g = 0; g < columns.size(); ++g) {

@@ -299,7 +299,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         const auto level = r.roadProfile ? ground::flightLevelOf(r.roadProfile->s0, r.roadProfile->s1, r.principalPx.y, r.focalPx,
                                                                  cfg.ground.disparityNoisePx, r.roadProfile->s2, r.roadProfile->x0)
                                          : std::nullopt;
-        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid, level);
+        r.regions = ground::buildRegions(r.classes, disparity, view, cfg.regions, m.spreadPx, valid, level, r.leftGray);
         if (!m_singleFrameSource) m_gridConfirmation.apply(*r.regions, view, cfg.regions, r.index, r.timestampS);
         timer.lap(Stage::Regions);
     }

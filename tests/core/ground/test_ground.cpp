@@ -764,6 +764,47 @@ TEST(Regions, ComponentsSmallerThanThePhysicalSizeDoNotBlock) {
     EXPECT_EQ(brokenBlocked, 2);
 }
 
+TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
+    // The sideways erosion (half an 11 px window each side) takes back a window's spread at an outline. A 3 px pole
+    // at 17.7 m against plain sky, matched 7 px wide (columns 120..126), is narrower than the window: eroded, it
+    // vanished and its grid was free. Where the image shows its edge it blocks, at its depth; a speck as wide on a
+    // plain image (a noisy camera's sky) is still erased, and so is a speck with an edge but too small to matter.
+    const auto v = testView();
+    const double fB = v.focalPx * v.baselineM, poleM = 17.7;
+    cv::Mat classes(240, v.width, CV_8U, cv::Scalar(ground::kFree)), disparity(240, v.width, CV_32F, cv::Scalar(0.5f));
+    classes(cv::Rect(120, 80, 7, 60)).setTo(ground::kObstacle);
+    disparity(cv::Rect(120, 80, 7, 60)).setTo(fB / poleM);
+    cv::Mat sky(240, v.width, CV_8U, cv::Scalar(200)), withPole = sky.clone();
+    withPole(cv::Rect(122, 80, 3, 60)).setTo(120);
+    const ground::RegionParams p;
+    constexpr int spreadPx = 5;
+    const auto blockedGrids = [](const ground::Regions& r) {
+        std::vector<int> out;
+        for (const auto& g : r.grids)
+            if (g.blocked) out.push_back(g.u1);
+        return out;
+    };
+
+    const auto pole = ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, withPole);
+    ASSERT_EQ(blockedGrids(pole), std::vector<int>{120});
+    EXPECT_NEAR(pole.grids[6].zM, poleM, 1e-3);
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, {})), std::vector<int>{120})
+        << "without an image nothing can tell a pole from a speck: kept";
+    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, sky)).empty())
+        << "no edge: what the erosion always erased";
+    cv::Mat deepPole, deepSky;  // a 16-bit camera's image counts in 1/256 of its levels
+    withPole.convertTo(deepPole, CV_16U, 256);
+    sky.convertTo(deepSky, CV_16U, 256);
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, deepPole)), std::vector<int>{120});
+    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, deepSky)).empty());
+
+    cv::Mat speck(240, v.width, CV_8U, cv::Scalar(ground::kFree));
+    speck(cv::Rect(120, 80, 7, 6)).setTo(ground::kObstacle);  // 42 px: at 1 m its 7 columns are 2.5 cm
+    cv::Mat near(240, v.width, CV_32F, cv::Scalar(fB / 1.0));
+    EXPECT_TRUE(blockedGrids(ground::buildRegions(speck, near, v, p, spreadPx, {}, {}, withPole)).empty())
+        << "an edge does not make a speck an obstacle: regions.min_size_m still applies to it";
+}
+
 TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     // A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor
     // is seen (road, matched) from the bottom row up to row 170 (d = 4.04 px, 8.3 m); above it, in columns 100-199,
