@@ -11,6 +11,7 @@ add_library(parallax_ui STATIC
   views2d/compare_view.cpp views2d/compare_view.hpp
   views2d/timeline.cpp views2d/timeline.hpp
   widgets/flow_layout.cpp widgets/flow_layout.hpp
+  widgets/elided_label.cpp widgets/elided_label.hpp
   views3d/scene_view.cpp views3d/scene_view.hpp
   calib/self_mask_editor.cpp calib/self_mask_editor.hpp
   sources/open_source_dialog.cpp sources/open_source_dialog.hpp

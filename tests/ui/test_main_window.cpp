@@ -47,6 +47,7 @@
 #include "views2d/stage_images.hpp"
 #include "views2d/timeline.hpp"
 #include "views3d/scene_view.hpp"
+#include "widgets/elided_label.hpp"
 
 using namespace parallax;
 
@@ -235,7 +236,7 @@ private Q_SLOTS:
     // only labels and the dock tabs shrank to "Di...". From 1024x700 to 4K the window fits the screen, every parameter
     // row shows its editor inside the panel, and the tab titles are whole.
     void layoutFitsFromSmallScreensTo4K() {
-        for (const QSize screen : {QSize(1024, 700), QSize(1280, 720), QSize(1920, 1080), QSize(3840, 2160)}) {
+        for (const QSize screen : {QSize(1000, 700), QSize(1024, 700), QSize(1280, 720), QSize(1920, 1080), QSize(3840, 2160)}) {
             ui::EngineBridge engine;
             ui::MainWindow window(engine);
             window.resize(screen);
@@ -261,6 +262,22 @@ private Q_SLOTS:
                     QVERIFY2(bar->tabRect(i).width() >= bar->fontMetrics().horizontalAdvance(bar->tabText(i)),
                              qPrintable(at + ": tab " + bar->tabText(i) + " is cut"));
             }
+            // The status line stays inside its bar, shortened from its end (the timing) with the whole line as its
+            // tooltip; before, the window's edge cut it mid-word at 1000 px. What the frame found comes first.
+            const QStatusBar* status = window.statusBar();
+            for (const QLabel* label : status->findChildren<QLabel*>()) {
+                if (!label->isVisible() || label->text().isEmpty()) continue;
+                const QRect inBar(label->mapTo(status, QPoint(0, 0)), label->size());
+                QVERIFY2(status->rect().contains(inBar),
+                         qPrintable(at + ": '" + label->text() + "' lies outside the status bar"));
+                QVERIFY2(label->contentsRect().width() >= label->fontMetrics().horizontalAdvance(label->text()),
+                         qPrintable(at + ": '" + label->text() + "' is cut"));
+            }
+            const auto* line = status->findChild<ui::ElidedLabel*>();
+            QVERIFY(line);
+            QVERIFY2(line->fullText().contains("grid"), qPrintable(line->fullText()));
+            QVERIFY2(line->fullText().indexOf("grid") < line->fullText().indexOf("ms"), qPrintable(line->fullText()));
+            QCOMPARE(line->toolTip(), line->elided() ? line->fullText() : QString());
             // The 3D view's controls keep their labels whole (they wrap onto a second row in a narrow dock; at 1280x720
             // they were elided to "Top-dowr" and "colour: intens"), and its info lines stay in view under them.
             window.findChild<QDockWidget*>("view.3d")->raise();
@@ -701,6 +718,10 @@ private Q_SLOTS:
         if (QTest::currentTestFailed()) return;
         QTRY_VERIFY_WITH_TIMEOUT(!window.disparityView()->legend().isNull(), 5000);
         const QImage legend = window.disparityView()->legend();
+        // Its labels are in the view's font, drawn 1:1: two lines of text under the bar, whatever the view's size.
+        QVERIFY(legend.width() <= window.disparityView()->width());
+        QVERIFY2(legend.height() >= 16 + 2 * window.disparityView()->fontMetrics().height(),
+                 qPrintable(QString::number(legend.height())));
         // The bar's ends are the view's colours of the nearest and farthest disparity of the matcher's range.
         const auto& d = window.currentResult()->disparity;
         stereo::DisparityMap ends;

@@ -97,7 +97,7 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     buildViews();
 
     m_frameLabel = new QLabel(this);
-    m_statsLabel = new QLabel(this);
+    m_statsLabel = new ElidedLabel(this);
     m_hoverLabel = new QLabel(this);
     m_recLabel = new QLabel(this);
     m_recLabel->setStyleSheet("color: #e33; font-weight: bold");
@@ -107,7 +107,7 @@ MainWindow::MainWindow(EngineBridge& engine, QWidget* parent) : QMainWindow(pare
     statusBar()->addPermanentWidget(m_calibrationLabel);
     statusBar()->addWidget(m_recLabel);
     statusBar()->addWidget(m_frameLabel);
-    statusBar()->addWidget(m_statsLabel);
+    statusBar()->addWidget(m_statsLabel, 1);  // takes what is left, and gives way first
     statusBar()->addPermanentWidget(m_hoverLabel);
 
     buildActions();
@@ -934,7 +934,7 @@ void MainWindow::drawViews() {
     }
     if (m_disparityView->isVisible()) {
         m_disparityView->setImage(toQImage(stereo::colorizeDisparity(r.disparity)));
-        m_disparityView->setLegend(disparityLegend(r, std::clamp(m_disparityView->width(), 160, 640)));
+        m_disparityView->setLegend(disparityLegend(r, std::min(m_disparityView->width(), 640), m_disparityView->font()));
     }
     if (m_thresholdView->isVisible()) m_thresholdView->setImage(toQImage(r.obstacleMask));
     if (m_obstacleView->isVisible()) {
@@ -980,6 +980,7 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
     m_timeline->setCurrent(r->index);
     // The spheres only count what is inside the look-ahead; the ground path's grids say what lies further ahead
     // (on the sample at 2 m/s the look-ahead is 2.7 m and the status bar said "0 obstacles" for most of the clip).
+    // What the frame found comes first: a narrow window shortens the line from its end, the timing.
     QString ahead;
     if (r->regions) {
         int blocked = 0, unknown = 0;
@@ -988,18 +989,22 @@ void MainWindow::showResult(const pipeline::FrameResultPtr& r) {
             if (g.blocked) ++blocked, nearest = std::min(nearest, g.zM);
             else if (!g.seen) ++unknown;  // unseen, or blocked but not confirmed over frames yet: never free
         }
-        ahead = blocked ? QString(", %1 of %2 grids blocked (nearest %3 m)").arg(blocked).arg(r->regions->grids.size()).arg(nearest, 0, 'f', 1)
-                        : QString(", no grid blocked");
+        ahead = blocked ? QString("%1 of %2 grids blocked (nearest %3 m)")
+                              .arg(blocked)
+                              .arg(r->regions->grids.size())
+                              .arg(nearest, 0, 'f', 1)
+                        : QString("no grid blocked");
         if (unknown > 0) ahead += QString(", %1 unknown").arg(unknown);
+        ahead += "  |  ";
     }
-    m_statsLabel->setText(QString("%1: %2 ms  |  %3 frames/s shown  |  %4 m/s, look-ahead %5 m, %6 obstacle(s) within it%7")
-                              .arg(QString::fromStdString(r->matcherName))
-                              .arg(r->totalMs, 0, 'f', 1)
-                              .arg(m_fpsEstimate, 0, 'f', 1)
-                              .arg(r->speedMps, 0, 'f', 1)
-                              .arg(r->lookaheadM, 0, 'f', 2)
-                              .arg(r->obstacles.size())
-                              .arg(ahead));
+    m_statsLabel->setFullText(QString("%1%2 obstacle(s) within the look-ahead %3 m at %4 m/s  |  %5: %6 ms, %7 frames/s shown")
+                                  .arg(ahead)
+                                  .arg(r->obstacles.size())
+                                  .arg(r->lookaheadM, 0, 'f', 2)
+                                  .arg(r->speedMps, 0, 'f', 1)
+                                  .arg(QString::fromStdString(r->matcherName))
+                                  .arg(r->totalMs, 0, 'f', 1)
+                                  .arg(m_fpsEstimate, 0, 'f', 1));
     if (!m_frameSlider->isSliderDown()) {
         const QSignalBlocker block(m_frameSlider);
         m_frameSlider->setValue(static_cast<int>(r->index));

@@ -19,6 +19,7 @@
 #include "calib/self_mask.hpp"
 #include "engine/engine_bridge.hpp"
 #include "params/presets.hpp"
+#include "widgets/elided_label.hpp"
 
 namespace parallax::ui {
 
@@ -186,7 +187,7 @@ private:
     bool restartMaskDrawing();  ///< the drawing starts over from the current source's cameras and mask
     Timeline* m_timeline = nullptr;
     QLabel* m_frameLabel = nullptr;
-    QLabel* m_statsLabel = nullptr;
+    ElidedLabel* m_statsLabel = nullptr;  ///< what the frame found, then speed, then timing: shortened from the end
     QLabel* m_hoverLabel = nullptr;
     QAction* m_playAction = nullptr;
     QMenu* m_recentMenu = nullptr;

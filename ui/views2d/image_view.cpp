@@ -101,8 +101,8 @@ void ImageView::paintEvent(QPaintEvent*) {
         paintAnnotations(p, imageRect());
     }
     if (!m_legend.isNull()) {
-        const int w = std::min(width(), m_legend.width());
-        p.drawImage(QRect((width() - w) / 2, height() - m_legend.height(), w, m_legend.height()), m_legend);
+        // 1:1, its labels at the UI font's size: a legend wider than the view (made before a resize) is cut, not squeezed.
+        p.drawImage(QPoint((width() - m_legend.width()) / 2, height() - m_legend.height()), m_legend);
     }
     // The caption wraps in a narrow view rather than running out of it (the class view's legend is long).
     p.setPen(Qt::white);

@@ -41,7 +41,7 @@ public:
     explicit ImageView(const QString& caption, QWidget* parent = nullptr);
     void setImage(const QImage& image);
     const QImage& image() const { return m_image; }
-    /// A strip drawn under the image at its width (a colour legend); null removes it.
+    /// A strip drawn under the image, centred and unscaled (a colour legend); null removes it.
     void setLegend(const QImage& legend);
     const QImage& legend() const { return m_legend; }
     /// Drawn over the image at the screen's scale until replaced (an empty set removes them).

@@ -228,7 +228,7 @@ std::vector<ImageAnnotations::Label> sensorConeLabels(const pipeline::FrameResul
     return labels;
 }
 
-QImage disparityLegend(const pipeline::FrameResult& r, int width) {
+QImage disparityLegend(const pipeline::FrameResult& r, int width, const QFont& font) {
     const stereo::DisparityMap& d = r.disparity;
     if (d.numDisparities <= 0 || width < 80) return {};
     // The ramp goes through colorizeDisparity itself, so legend and view can never disagree.
@@ -243,17 +243,19 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width) {
         ramp.disparity16.at<std::int16_t>(0, x) =
             static_cast<std::int16_t>(std::lround((d.minDisparity + span * x / (barW - 1)) * stereo::kDisparityScale));
     const QImage bar = toQImage(stereo::colorizeDisparity(ramp));
-    QImage out(width, 38, QImage::Format_RGB32);
+    // The labels are in the UI's font, like the views' other text: the legend is drawn 1:1, never scaled with the view.
+    const QFontMetrics fm(font);
+    const int pxBaseline = 16 + fm.ascent(), mBaseline = pxBaseline + fm.height();
+    QImage out(width, mBaseline + fm.descent() + 2, QImage::Format_RGB32);
     out.fill(QColor(24, 24, 28));
     QPainter p(&out);
     p.drawImage(QRect(10, 2, barW, 10), bar);
-    QFont f = p.font();
-    f.setPixelSize(10);
-    p.setFont(f);
+    p.setFont(font);
     p.setPen(QColor(220, 220, 220));
     const double fb = r.focalPx * r.baselineM;
-    // As many ticks as fit: about 70 px per label pair (at 160 px five labels ran into each other).
-    const int ticks = std::clamp(barW / 70, 1, 4);
+    // As many ticks as fit, each label pair with room to spare (at 160 px five labels ran into each other).
+    const int labelRoom = fm.horizontalAdvance(QStringLiteral("000 px")) + 3 * fm.averageCharWidth();
+    const int ticks = std::clamp(barW / std::max(1, labelRoom), 1, 4);
     for (int i = 0; i <= ticks; ++i) {
         const double disp = d.minDisparity + span * i / ticks;
         const int x = 10 + (barW - 1) * i / ticks;
@@ -262,11 +264,11 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width) {
         const QString m = disp > 0 && fb > 0 ? QString("%1 m").arg(fb / disp, 0, 'f', disp > 0 && fb / disp < 10 ? 1 : 0) : QString("inf");
         const int align = i == 0 ? 0 : i == ticks ? -1 : -2;  // keep the end labels inside
         auto place = [&](const QString& t, int y) {
-            const int tw = p.fontMetrics().horizontalAdvance(t);
+            const int tw = fm.horizontalAdvance(t);
             p.drawText(align == 0 ? x : align == -1 ? x - tw : x - tw / 2, y, t);
         };
-        place(px, 25);
-        place(m, 36);
+        place(px, pxBaseline);
+        place(m, mBaseline);
     }
     return out;
 }

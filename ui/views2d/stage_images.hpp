@@ -1,5 +1,6 @@
 #pragma once
 /// QImages of the pipeline's stages for the image views (drawing only; the data come from the FrameResult).
+#include <QFont>
 #include <QImage>
 #include <QPolygonF>
 #include <vector>
@@ -30,8 +31,8 @@ QImage vDisparityImage(const pipeline::FrameResult& r, double flattestSlope);
 /// distance's disparity as a line: obstacles are the bright horizontal segments below it.
 QImage uDisparityImage(const pipeline::FrameResult& r);
 /// Colour legend of the disparity view: the same colormap over the matcher's range, ticks in px and the
-/// depth in m each stands for (depth = focal * baseline / disparity).
-QImage disparityLegend(const pipeline::FrameResult& r, int width);
+/// depth in m each stands for (depth = focal * baseline / disparity), the labels in `font`; null below 80 px.
+QImage disparityLegend(const pipeline::FrameResult& r, int width, const QFont& font);
 /// Horizontal lines every `spacing` rows: after rectification a point lies on the same row in both views.
 QImage withEpipolarLines(QImage image, int spacing);
 /// The vehicle's own parts (a rectified self mask, non-zero = the vehicle) hatched in blue; the image as it was when the
