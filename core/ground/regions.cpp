@@ -99,19 +99,38 @@ struct ObstaclePixel {
     float disparity;
 };
 
-/// Grey levels (of 255) of the step an object narrower than the matching window must show at its side, row by row (the median
-/// row's largest step between neighbouring pixels across the run, a pixel beyond it each side). The matcher sees such
-/// an object only through that edge. Measured on the rendered field's frame 20: its thin pole 72-93 levels; the
-/// specks a noisy camera matches in plain sky and on plain walls (rendered field and room, real camera) 1-8.
+/// Grey levels (of 255) of the step an object narrower than the matching window must show at its side: over its row
+/// runs, the median of each run's largest step between neighbouring pixels across it, a pixel beyond it each side.
+/// The matcher sees such an object only through that edge. Measured on the rendered field's frame 20: its thin pole
+/// 72-93 levels; the specks a noisy camera matches in plain sky and on plain walls (rendered field and room, real
+/// camera) 1-8.
 constexpr double kThinObjectStep = 16;
+
+/// Whether a thin component's centres lie at one depth, as an upright object's do: their disparities' 5th to 95th
+/// percentile within kUprightSpreadShare of their median, or kUprightSpreadPx. A thin line on the ground (a lane
+/// marking, a kerb's edge) recedes along its rows instead: on Karlsruhe one such component ran from 19 to 90 px
+/// (17 to 4 m), and its nearest rows blocked a grid beside the lane at 4 m. Disparities that are not finite never
+/// make an object upright.
+constexpr double kUprightSpreadShare = 0.2, kUprightSpreadPx = 1.0;
+bool upright(const std::vector<ObstaclePixel>& centres) {
+    std::vector<float> d;
+    d.reserve(centres.size());
+    for (const ObstaclePixel& p : centres)
+        if (std::isfinite(p.disparity)) d.push_back(p.disparity);
+    if (d.empty()) return false;
+    std::sort(d.begin(), d.end());
+    const auto at = [&](double share) { return d[static_cast<std::size_t>(share * static_cast<double>(d.size() - 1))]; };
+    return at(0.95) - at(0.05) <= std::max(kUprightSpreadPx, kUprightSpreadShare * at(0.5));
+}
 
 /// The sideways erosion takes back the window's spread at an object's outline, but it erases outright an object
 /// narrower than the window: a pole or a post (the rendered field's 3 px pole at 17.7 m, matched 7 px wide, left its
-/// grid free). Each component of `before` that has no pixel left in `eroded`, passes the size tests on its own area
-/// and extent and shows the edge a thin object has in `gray` (kThinObjectStep; not judged without an image) keeps the
-/// middle pixel of each of its row runs, where the object is: one list per such component. What it erases without an
-/// edge is what the erosion always erased: specks a noisy camera matches in plain sky or on a plain wall.
-std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat& before, const cv::Mat& eroded,
+/// grid free). Each component of `before` that has no pixel in `keptAfter` (the kept components of the eroded
+/// class), passes the size tests on its own area and extent and shows the edge a thin object has in `gray`
+/// (kThinObjectStep; not judged without a usable image: then kept) and stands at one depth (upright) keeps the
+/// middle pixel of each of its row runs, where the object is: one list per such component. What it erases without an edge is what
+/// the erosion always erased: specks a noisy camera matches in plain sky or on a plain wall.
+std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat& before, const cv::Mat& keptAfter,
                                                                   const cv::Mat& disparity, double baselineM,
                                                                   const RegionParams& params, const cv::Mat& gray) {
     cv::Mat labels, stats, centroids;
@@ -120,11 +139,11 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
     std::vector<double> disparitySum(static_cast<std::size_t>(n), 0.0);
     for (int y = 0; y < labels.rows; ++y) {
         const int* l = labels.ptr<int>(y);
-        const std::uint8_t* e = eroded.ptr<std::uint8_t>(y);
+        const std::uint8_t* k = keptAfter.ptr<std::uint8_t>(y);
         const float* d = disparity.ptr<float>(y);
         for (int x = 0; x < labels.cols; ++x)
             if (l[x] > 0) {
-                if (e[x]) survives[static_cast<std::size_t>(l[x])] = 1;
+                if (k[x]) survives[static_cast<std::size_t>(l[x])] = 1;
                 disparitySum[static_cast<std::size_t>(l[x])] += d[x];
             }
     }
@@ -140,11 +159,20 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
     if (candidates == 0) return {};
     std::vector<std::vector<ObstaclePixel>> centres(static_cast<std::size_t>(candidates));
     std::vector<std::vector<double>> steps(static_cast<std::size_t>(candidates));  // per candidate, each row run's step
-    // A 16-bit image counts in 1/256 of its levels, as the sphere model's outline does.
     const bool judged = !gray.empty() && gray.channels() == 1 && (gray.depth() == CV_8U || gray.depth() == CV_16U) &&
                         gray.size() == labels.size();
+    // A deeper image's steps count in 255ths of its range: 10, 12 or 16 bits by its brightest pixel, as the reference
+    // matchers' 8-bit conversion decides it.
+    double toLevels = 1;
+    if (judged && gray.depth() == CV_16U) {
+        double brightest = 0;
+        cv::minMaxLoc(gray, nullptr, &brightest);
+        const int bits = brightest < 1024 ? 10 : brightest < 4096 ? 12 : 16;
+        toLevels = 255.0 / ((1 << bits) - 1);
+    }
     const auto level = [&](const int y, const int x) {
-        return gray.depth() == CV_16U ? gray.at<std::uint16_t>(y, x) / 256.0 : static_cast<double>(gray.at<std::uint8_t>(y, x));
+        return gray.depth() == CV_16U ? gray.at<std::uint16_t>(y, x) * toLevels
+                                      : static_cast<double>(gray.at<std::uint8_t>(y, x));
     };
     for (int y = 0; y < labels.rows; ++y) {
         const int* l = labels.ptr<int>(y);
@@ -167,12 +195,13 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
     }
     std::vector<std::vector<ObstaclePixel>> out;
     for (std::size_t c = 0; c < centres.size(); ++c) {
-        auto& rowSteps = steps[c];
+        auto& runSteps = steps[c];
         if (judged) {
-            const auto median = rowSteps.begin() + static_cast<std::ptrdiff_t>(rowSteps.size() / 2);
-            std::nth_element(rowSteps.begin(), median, rowSteps.end());
+            const auto median = runSteps.begin() + static_cast<std::ptrdiff_t>(runSteps.size() / 2);
+            std::nth_element(runSteps.begin(), median, runSteps.end());
             if (*median < kThinObjectStep) continue;
         }
+        if (!upright(centres[c])) continue;
         out.push_back(std::move(centres[c]));
     }
     return out;
@@ -226,12 +255,10 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         out.clearanceAboveM = params.clearanceAboveM;
         out.aboveFlightLevelPx = clearAboveFlightLevel(obstacles, disparity, view.baselineM, *level, params.clearanceAboveM);
     }
-    std::vector<std::vector<ObstaclePixel>> erased;  // components the erosion would erase outright: their centres
+    cv::Mat beforeErosion;
     if (spreadPx > 0) {
-        cv::Mat eroded;
-        cv::erode(obstacles, eroded, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
-        erased = centresOfErasedComponents(obstacles, eroded, disparity, view.baselineM, params, gray);
-        obstacles = eroded;
+        beforeErosion = obstacles.clone();
+        cv::erode(obstacles, obstacles, cv::getStructuringElement(cv::MORPH_RECT, {2 * spreadPx + 1, 1}));
     }
     const int n = cv::connectedComponentsWithStats(obstacles, labels, stats, centroids, 8, CV_32S);
     std::vector<int> compact(static_cast<std::size_t>(n), -1);
@@ -252,14 +279,26 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         if (largeEnough(area, sidePx, disparitySum[static_cast<std::size_t>(l)] / area, view.baselineM, params))
             compact[static_cast<std::size_t>(l)] = kept++;
     }
+    // Components the erosion erased, or left only a remnant too small to keep, keep their centres (a pole matched 11 px
+    // wide on one row must not vanish where one 10 px wide stays).
+    std::vector<std::vector<ObstaclePixel>> erased;
+    if (spreadPx > 0) {
+        cv::Mat keptAfterErosion(labels.size(), CV_8U, cv::Scalar(0));
+        for (int y = 0; y < labels.rows; ++y) {
+            const int* l = labels.ptr<int>(y);
+            std::uint8_t* k = keptAfterErosion.ptr<std::uint8_t>(y);
+            for (int x = 0; x < labels.cols; ++x) k[x] = l[x] > 0 && compact[static_cast<std::size_t>(l[x])] >= 0 ? 255 : 0;
+        }
+        erased = centresOfErasedComponents(beforeErosion, keptAfterErosion, disparity, view.baselineM, params, gray);
+    }
     const int step = columns.empty() ? 1 : columns.front().second - columns.front().first;
-    const int eroded = kept;  // the erased components' centres follow them as components of their own
+    const int firstCentreBucket = kept;  // the erased components' centres follow as components of their own
     kept += static_cast<int>(erased.size());
     std::vector<std::vector<float>> buckets(columns.size() * static_cast<std::size_t>(kept));
     const auto bucket = [&](int x, int c) -> std::vector<float>& {
         return buckets[static_cast<std::size_t>(x / step) * static_cast<std::size_t>(kept) + static_cast<std::size_t>(c)];
     };
-    if (eroded > 0)
+    if (firstCentreBucket > 0)
         for (int y = 0; y < labels.rows; ++y) {
             const int* l = labels.ptr<int>(y);
             const float* d = disparity.ptr<float>(y);
@@ -270,7 +309,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             }
         }
     for (std::size_t i = 0; i < erased.size(); ++i)
-        for (const ObstaclePixel& p : erased[i]) bucket(p.x, eroded + static_cast<int>(i)).push_back(p.disparity);
+        for (const ObstaclePixel& p : erased[i]) bucket(p.x, firstCentreBucket + static_cast<int>(i)).push_back(p.disparity);
 
     const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
     for (std::size_t g = 0; g < columns.size(); ++g) {

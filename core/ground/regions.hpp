@@ -115,8 +115,8 @@ std::vector<std::pair<int, int>> gridColumns(int width, int grids);
 /// the obstacle class is eroded by it horizontally first, so a near object does not claim its neighbour grid.
 /// valid (CV_8U, non-zero = the disparity is valid), when given, decides which grids are seen.
 /// level, when given and regions.flight_band is on: obstacle pixels above the flight level are left out first.
-/// gray (the rectified left view, CV_8U), when given, tells a thin object the erosion would erase (a pole: an edge
-/// in the image) from a speck (plain image); without it such a component is kept.
+/// gray (the rectified left view, one channel, 8 or 16 bits), when given, tells a thin object the erosion would erase
+/// (a pole: an edge in the image) from a speck (plain image); without a usable image such a component is kept.
 Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const ViewGeometry& view, const RegionParams& params,
                      int spreadPx = 0, const cv::Mat& valid = {}, const std::optional<FlightLevel>& level = {},
                      const cv::Mat& gray = {});

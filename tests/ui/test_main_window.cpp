@@ -233,7 +233,7 @@ private Q_SLOTS:
     }
 
     // Issue 17: at 1500x900 the parameter panel's reset column was clipped behind a scroll bar, at 1024x700 it showed
-    // only labels and the dock tabs shrank to "Di...". From 1024x700 to 4K the window fits the screen, every parameter
+    // only labels and the dock tabs shrank to "Di...". From 1000x700 to 4K the window fits the screen, every parameter
     // row shows its editor inside the panel, and the tab titles are whole.
     void layoutFitsFromSmallScreensTo4K() {
         for (const QSize screen : {QSize(1000, 700), QSize(1024, 700), QSize(1280, 720), QSize(1920, 1080), QSize(3840, 2160)}) {
@@ -274,7 +274,8 @@ private Q_SLOTS:
                          qPrintable(at + ": '" + label->text() + "' is cut"));
             }
             const auto* line = status->findChild<ui::ElidedLabel*>();
-            QVERIFY(line);
+            QVERIFY(line && line->isVisible());
+            if (screen.width() == 1000) QVERIFY2(line->elided(), qPrintable(line->text()));
             QVERIFY2(line->fullText().contains("grid"), qPrintable(line->fullText()));
             QVERIFY2(line->fullText().indexOf("grid") < line->fullText().indexOf("ms"), qPrintable(line->fullText()));
             QCOMPARE(line->toolTip(), line->elided() ? line->fullText() : QString());

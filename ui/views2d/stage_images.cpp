@@ -244,9 +244,10 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width, const QFont& f
             static_cast<std::int16_t>(std::lround((d.minDisparity + span * x / (barW - 1)) * stereo::kDisparityScale));
     const QImage bar = toQImage(stereo::colorizeDisparity(ramp));
     // The labels are in the UI's font, like the views' other text: the legend is drawn 1:1, never scaled with the view.
-    const QFontMetrics fm(font);
+    const int textHeight = QFontMetrics(font).height();
+    QImage out(width, 16 + 2 * textHeight + 2, QImage::Format_RGB32);
+    const QFontMetrics fm(font, &out);  // measured for the image it is painted into
     const int pxBaseline = 16 + fm.ascent(), mBaseline = pxBaseline + fm.height();
-    QImage out(width, mBaseline + fm.descent() + 2, QImage::Format_RGB32);
     out.fill(QColor(24, 24, 28));
     QPainter p(&out);
     p.drawImage(QRect(10, 2, barW, 10), bar);
@@ -254,7 +255,9 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width, const QFont& f
     p.setPen(QColor(220, 220, 220));
     const double fb = r.focalPx * r.baselineM;
     // As many ticks as fit, each label pair with room to spare (at 160 px five labels ran into each other).
-    const int labelRoom = fm.horizontalAdvance(QStringLiteral("000 px")) + 3 * fm.averageCharWidth();
+    const int labelRoom =
+        std::max(fm.horizontalAdvance(QStringLiteral("000 px")), fm.horizontalAdvance(QStringLiteral("0000 m"))) +
+        3 * fm.averageCharWidth();
     const int ticks = std::clamp(barW / std::max(1, labelRoom), 1, 4);
     for (int i = 0; i <= ticks; ++i) {
         const double disp = d.minDisparity + span * i / ticks;

@@ -1,5 +1,6 @@
 #include "widgets/elided_label.hpp"
 
+#include <QEvent>
 #include <QFontMetrics>
 #include <QResizeEvent>
 
@@ -8,7 +9,6 @@ namespace parallax::ui {
 ElidedLabel::ElidedLabel(QWidget* parent) : QLabel(parent) {
     setTextFormat(Qt::PlainText);
     setWordWrap(false);
-    setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
 }
 
 void ElidedLabel::setFullText(const QString& text) {
@@ -27,12 +27,22 @@ QSize ElidedLabel::sizeHint() const {
 QSize ElidedLabel::minimumSizeHint() const {
     // A few characters and the ellipsis: the label gives way before anything else in the bar does.
     const QFontMetrics fm(font());
-    return {fm.horizontalAdvance(QStringLiteral("frame…")), QLabel::minimumSizeHint().height()};
+    const QMargins m = contentsMargins();
+    return {fm.horizontalAdvance(QStringLiteral("frame") + QChar(0x2026)) + m.left() + m.right() + 2 * margin(),
+            QLabel::minimumSizeHint().height()};
 }
 
 void ElidedLabel::resizeEvent(QResizeEvent* event) {
     QLabel::resizeEvent(event);
     elide();
+}
+
+void ElidedLabel::changeEvent(QEvent* event) {
+    QLabel::changeEvent(event);
+    if (event->type() == QEvent::FontChange || event->type() == QEvent::StyleChange) {
+        elide();
+        updateGeometry();
+    }
 }
 
 void ElidedLabel::elide() {

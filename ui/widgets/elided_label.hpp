@@ -1,7 +1,8 @@
 #pragma once
 /// ElidedLabel: a one-line label that shortens its text with an ellipsis to the width it is given, rather than
 /// pushing its neighbours out of a status bar or widening the window (at 1000 px the status line was cut mid-word).
-/// While shortened, the whole text is its tooltip.
+/// While shortened, the whole text is its tooltip. Give it text with setFullText: QLabel::setText is not virtual, and
+/// what it sets would stand only until the next resize.
 #include <QLabel>
 #include <QString>
 
@@ -20,6 +21,7 @@ public:
 
 protected:
     void resizeEvent(QResizeEvent* event) override;
+    void changeEvent(QEvent* event) override;  ///< a new font or style measures the text again
 
 private:
     void elide();

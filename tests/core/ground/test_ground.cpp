@@ -762,13 +762,18 @@ TEST(Regions, ComponentsSmallerThanThePhysicalSizeDoNotBlock) {
     int brokenBlocked = 0;
     for (const auto& g : ground::buildRegions(classes, disparity, broken, p).grids) brokenBlocked += g.blocked;
     EXPECT_EQ(brokenBlocked, 2);
+    broken.baselineM = 0;  // sized 0 m, every component was dropped and every grid free: a size nobody can know keeps them
+    brokenBlocked = 0;
+    for (const auto& g : ground::buildRegions(classes, disparity, broken, p).grids) brokenBlocked += g.blocked;
+    EXPECT_EQ(brokenBlocked, 2);
 }
 
 TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
     // The sideways erosion (half an 11 px window each side) takes back a window's spread at an outline. A 3 px pole
     // at 17.7 m against plain sky, matched 7 px wide (columns 120..126), is narrower than the window: eroded, it
-    // vanished and its grid was free. Where the image shows its edge it blocks, at its depth; a speck as wide on a
-    // plain image (a noisy camera's sky) is still erased, and so is a speck with an edge but too small to matter.
+    // vanished and its grid was free. Where the image shows its edge and it stands at one depth it blocks, at that
+    // depth; a speck as wide on a plain image (a noisy camera's sky) is still erased, and so is a speck with an edge
+    // but too small to matter, and a thin line receding along the ground.
     const auto v = testView();
     const double fB = v.focalPx * v.baselineM, poleM = 17.7;
     cv::Mat classes(240, v.width, CV_8U, cv::Scalar(ground::kFree)), disparity(240, v.width, CV_32F, cv::Scalar(0.5f));
@@ -792,11 +797,29 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
         << "without an image nothing can tell a pole from a speck: kept";
     EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, sky)).empty())
         << "no edge: what the erosion always erased";
-    cv::Mat deepPole, deepSky;  // a 16-bit camera's image counts in 1/256 of its levels
-    withPole.convertTo(deepPole, CV_16U, 256);
-    sky.convertTo(deepSky, CV_16U, 256);
-    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, deepPole)), std::vector<int>{120});
-    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, deepSky)).empty());
+    // A deeper camera's steps count in 255ths of its range: a 10-bit pole (200 -> 800, 120 -> 480) blocks, a 10-bit
+    // step of 40 (10 levels of 255) is noise; counted in 65536ths both would be erased.
+    cv::Mat tenBitPole, tenBitNoise;
+    withPole.convertTo(tenBitPole, CV_16U, 4);
+    cv::Mat faint = sky.clone();
+    faint(cv::Rect(122, 80, 3, 60)).setTo(190);
+    faint.convertTo(tenBitNoise, CV_16U, 4);
+    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitPole)), std::vector<int>{120});
+    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitNoise)).empty());
+    // Matched 11 px wide on one row, the erosion leaves a pixel of it there, too small to keep: the pole stays.
+    cv::Mat wider = classes.clone();
+    wider(cv::Rect(118, 100, 11, 1)).setTo(ground::kObstacle);
+    EXPECT_EQ(blockedGrids(ground::buildRegions(wider, disparity, v, p, spreadPx, {}, {}, withPole)), std::vector<int>{120});
+    // A thin line on the ground with an edge (a lane marking) recedes along its rows, from 9 to 2 px here (3.7 to
+    // 17 m): not an upright object, so it is erased as before (its nearest rows blocked a grid at 4 m on Karlsruhe).
+    cv::Mat receding = disparity.clone();
+    for (int y = 80; y < 140; ++y) receding(cv::Rect(120, y, 7, 1)).setTo(2.0 + 7.0 * (y - 80) / 59.0);
+    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, receding, v, p, spreadPx, {}, {}, withPole)).empty());
+    // An object wider than the window blocks on a plain image too: the image judges only what the erosion erases.
+    cv::Mat wide(240, v.width, CV_8U, cv::Scalar(ground::kFree));
+    wide(cv::Rect(200, 80, 30, 60)).setTo(ground::kObstacle);
+    cv::Mat wideDisparity(240, v.width, CV_32F, cv::Scalar(fB / 10.0));
+    EXPECT_EQ(blockedGrids(ground::buildRegions(wide, wideDisparity, v, p, spreadPx, {}, {}, sky)), (std::vector<int>{200, 220}));
 
     cv::Mat speck(240, v.width, CV_8U, cv::Scalar(ground::kFree));
     speck(cv::Rect(120, 80, 7, 6)).setTo(ground::kObstacle);  // 42 px: at 1 m its 7 columns are 2.5 cm
