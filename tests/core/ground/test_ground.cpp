@@ -828,6 +828,26 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
         << "an edge does not make a speck an obstacle: regions.min_size_m still applies to it";
 }
 
+TEST(Regions, AWireAcrossTheViewBlocksEveryGridItCrosses) {
+    // A wire is thin the other way: 3 rows tall, matched 13 rows tall by an 11 px window, and long. The sideways
+    // erosion shortens it by half a window at each end only; every grid it crosses is blocked at its depth.
+    const auto v = testView();
+    const double fB = v.focalPx * v.baselineM, wireM = 8.0;
+    cv::Mat classes(240, v.width, CV_8U, cv::Scalar(ground::kFree)), disparity(240, v.width, CV_32F, cv::Scalar(0.5f));
+    classes(cv::Rect(30, 100, 260, 13)).setTo(ground::kObstacle);
+    disparity(cv::Rect(30, 100, 260, 13)).setTo(fB / wireM);
+    cv::Mat sky(240, v.width, CV_8U, cv::Scalar(200));
+    sky(cv::Rect(30, 105, 260, 3)).setTo(60);
+    const auto r = ground::buildRegions(classes, disparity, v, ground::RegionParams{}, 5, {}, {}, sky);
+    for (const auto& g : r.grids) {
+        const bool crossed = g.u2 > 30 + 5 && g.u1 < 290 - 5;  // the eroded ends
+        EXPECT_EQ(g.blocked, crossed) << "grid " << g.u1;
+        if (crossed) {
+            EXPECT_NEAR(g.zM, wireM, 1e-3) << "grid " << g.u1;
+        }
+    }
+}
+
 TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     // A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor
     // is seen (road, matched) from the bottom row up to row 170 (d = 4.04 px, 8.3 m); above it, in columns 100-199,
