@@ -5,6 +5,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "base/grey_scale.hpp"
 #include "ground/ground.hpp"
 
 namespace parallax::ground {
@@ -161,15 +162,8 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
     std::vector<std::vector<double>> steps(static_cast<std::size_t>(candidates));  // per candidate, each row run's step
     const bool judged = !gray.empty() && gray.channels() == 1 && (gray.depth() == CV_8U || gray.depth() == CV_16U) &&
                         gray.size() == labels.size();
-    // A deeper image's steps count in 255ths of its range: 10, 12 or 16 bits by its brightest pixel, as the reference
-    // matchers' 8-bit conversion decides it.
-    double toLevels = 1;
-    if (judged && gray.depth() == CV_16U) {
-        double brightest = 0;
-        cv::minMaxLoc(gray, nullptr, &brightest);
-        const int bits = brightest < 1024 ? 10 : brightest < 4096 ? 12 : 16;
-        toLevels = 255.0 / ((1 << bits) - 1);
-    }
+    // A deeper image's steps count in 255ths of its range, as the reference matchers' 8-bit conversion scales it.
+    const double toLevels = judged && gray.depth() == CV_16U ? eightBitScaleOf(gray) : 1.0;
     const auto level = [&](const int y, const int x) {
         return gray.depth() == CV_16U ? gray.at<std::uint16_t>(y, x) * toLevels
                                       : static_cast<double>(gray.at<std::uint8_t>(y, x));

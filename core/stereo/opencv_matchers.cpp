@@ -4,6 +4,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/grey_scale.hpp"
 #include "stereo/matcher.hpp"
 
 namespace parallax::stereo {
@@ -157,11 +158,8 @@ cv::Mat toGray(const cv::Mat& image) {
 cv::Mat toGray8(const cv::Mat& image) {
     const cv::Mat grey = toGray(image);
     if (grey.depth() == CV_8U) return grey;
-    double maxValue = 0;
-    cv::minMaxLoc(grey, nullptr, &maxValue);
-    const int bits = maxValue < 1024 ? 10 : maxValue < 4096 ? 12 : 16;
     cv::Mat out;
-    grey.convertTo(out, CV_8U, 255.0 / ((1 << bits) - 1));
+    grey.convertTo(out, CV_8U, eightBitScaleOf(grey));
     return out;
 }
 

@@ -487,15 +487,31 @@ namespace {
 
 ground::ViewGeometry testView() { return {320, 280.0, 0.12, 160.0, 20.0}; }
 
-/// A class map and disparity with obstacle blocks [u1, u2) x rows 80..160 at the given depths.
-void blocks(const std::vector<std::tuple<int, int, double>>& spans, cv::Mat& classes, cv::Mat& disparity) {
+/// A class map and disparity of the test view: obstacle rectangles at the given depths over a far background
+/// (0.5 px, beyond z_f).
+void obstacles(const std::vector<std::pair<cv::Rect, double>>& rects, cv::Mat& classes, cv::Mat& disparity) {
     const auto v = testView();
     classes = cv::Mat(240, v.width, CV_8U, cv::Scalar(ground::kFree));
     disparity = cv::Mat(240, v.width, CV_32F, cv::Scalar(0.5f));
-    for (const auto& [u1, u2, z] : spans) {
-        classes(cv::Rect(u1, 80, u2 - u1, 80)).setTo(ground::kObstacle);
-        disparity(cv::Rect(u1, 80, u2 - u1, 80)).setTo(v.focalPx * v.baselineM / z);
+    for (const auto& [rect, z] : rects) {
+        classes(rect).setTo(ground::kObstacle);
+        disparity(rect).setTo(v.focalPx * v.baselineM / z);
     }
+}
+
+/// The same with obstacle blocks [u1, u2) x rows 80..160.
+void blocks(const std::vector<std::tuple<int, int, double>>& spans, cv::Mat& classes, cv::Mat& disparity) {
+    std::vector<std::pair<cv::Rect, double>> rects;
+    for (const auto& [u1, u2, z] : spans) rects.push_back({cv::Rect(u1, 80, u2 - u1, 80), z});
+    obstacles(rects, classes, disparity);
+}
+
+/// The first column of each blocked grid.
+std::vector<int> blockedColumns(const ground::Regions& r) {
+    std::vector<int> out;
+    for (const auto& g : r.grids)
+        if (g.blocked) out.push_back(g.u1);
+    return out;
 }
 
 }  // namespace
@@ -775,27 +791,20 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
     // depth; a speck as wide on a plain image (a noisy camera's sky) is still erased, and so is a speck with an edge
     // but too small to matter, and a thin line receding along the ground.
     const auto v = testView();
-    const double fB = v.focalPx * v.baselineM, poleM = 17.7;
-    cv::Mat classes(240, v.width, CV_8U, cv::Scalar(ground::kFree)), disparity(240, v.width, CV_32F, cv::Scalar(0.5f));
-    classes(cv::Rect(120, 80, 7, 60)).setTo(ground::kObstacle);
-    disparity(cv::Rect(120, 80, 7, 60)).setTo(fB / poleM);
+    const double poleM = 17.7;
+    cv::Mat classes, disparity;
+    obstacles({{cv::Rect(120, 80, 7, 60), poleM}}, classes, disparity);
     cv::Mat sky(240, v.width, CV_8U, cv::Scalar(200)), withPole = sky.clone();
     withPole(cv::Rect(122, 80, 3, 60)).setTo(120);
     const ground::RegionParams p;
     constexpr int spreadPx = 5;
-    const auto blockedGrids = [](const ground::Regions& r) {
-        std::vector<int> out;
-        for (const auto& g : r.grids)
-            if (g.blocked) out.push_back(g.u1);
-        return out;
-    };
 
     const auto pole = ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, withPole);
-    ASSERT_EQ(blockedGrids(pole), std::vector<int>{120});
+    ASSERT_EQ(blockedColumns(pole), std::vector<int>{120});
     EXPECT_NEAR(pole.grids[6].zM, poleM, 1e-3);
-    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, {})), std::vector<int>{120})
+    EXPECT_EQ(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, {})), std::vector<int>{120})
         << "without an image nothing can tell a pole from a speck: kept";
-    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, sky)).empty())
+    EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, sky)).empty())
         << "no edge: what the erosion always erased";
     // A deeper camera's steps count in 255ths of its range: a 10-bit pole (200 -> 800, 120 -> 480) blocks, a 10-bit
     // step of 40 (10 levels of 255) is noise; counted in 65536ths both would be erased.
@@ -804,27 +813,27 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
     cv::Mat faint = sky.clone();
     faint(cv::Rect(122, 80, 3, 60)).setTo(190);
     faint.convertTo(tenBitNoise, CV_16U, 4);
-    EXPECT_EQ(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitPole)), std::vector<int>{120});
-    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitNoise)).empty());
+    EXPECT_EQ(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitPole)),
+              std::vector<int>{120});
+    EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitNoise)).empty());
     // Matched 11 px wide on one row, the erosion leaves a pixel of it there, too small to keep: the pole stays.
     cv::Mat wider = classes.clone();
     wider(cv::Rect(118, 100, 11, 1)).setTo(ground::kObstacle);
-    EXPECT_EQ(blockedGrids(ground::buildRegions(wider, disparity, v, p, spreadPx, {}, {}, withPole)), std::vector<int>{120});
+    EXPECT_EQ(blockedColumns(ground::buildRegions(wider, disparity, v, p, spreadPx, {}, {}, withPole)), std::vector<int>{120});
     // A thin line on the ground with an edge (a lane marking) recedes along its rows, from 9 to 2 px here (3.7 to
     // 17 m): not an upright object, so it is erased as before (its nearest rows blocked a grid at 4 m on Karlsruhe).
     cv::Mat receding = disparity.clone();
     for (int y = 80; y < 140; ++y) receding(cv::Rect(120, y, 7, 1)).setTo(2.0 + 7.0 * (y - 80) / 59.0);
-    EXPECT_TRUE(blockedGrids(ground::buildRegions(classes, receding, v, p, spreadPx, {}, {}, withPole)).empty());
+    EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, receding, v, p, spreadPx, {}, {}, withPole)).empty());
     // An object wider than the window blocks on a plain image too: the image judges only what the erosion erases.
-    cv::Mat wide(240, v.width, CV_8U, cv::Scalar(ground::kFree));
-    wide(cv::Rect(200, 80, 30, 60)).setTo(ground::kObstacle);
-    cv::Mat wideDisparity(240, v.width, CV_32F, cv::Scalar(fB / 10.0));
-    EXPECT_EQ(blockedGrids(ground::buildRegions(wide, wideDisparity, v, p, spreadPx, {}, {}, sky)), (std::vector<int>{200, 220}));
+    cv::Mat wide, wideDisparity;
+    obstacles({{cv::Rect(200, 80, 30, 60), 10.0}}, wide, wideDisparity);
+    EXPECT_EQ(blockedColumns(ground::buildRegions(wide, wideDisparity, v, p, spreadPx, {}, {}, sky)),
+              (std::vector<int>{200, 220}));
 
-    cv::Mat speck(240, v.width, CV_8U, cv::Scalar(ground::kFree));
-    speck(cv::Rect(120, 80, 7, 6)).setTo(ground::kObstacle);  // 42 px: at 1 m its 7 columns are 2.5 cm
-    cv::Mat near(240, v.width, CV_32F, cv::Scalar(fB / 1.0));
-    EXPECT_TRUE(blockedGrids(ground::buildRegions(speck, near, v, p, spreadPx, {}, {}, withPole)).empty())
+    cv::Mat speck, near;
+    obstacles({{cv::Rect(120, 80, 7, 6), 1.0}}, speck, near);  // 42 px: at 1 m its 7 columns are 2.5 cm
+    EXPECT_TRUE(blockedColumns(ground::buildRegions(speck, near, v, p, spreadPx, {}, {}, withPole)).empty())
         << "an edge does not make a speck an obstacle: regions.min_size_m still applies to it";
 }
 
@@ -832,10 +841,9 @@ TEST(Regions, AWireAcrossTheViewBlocksEveryGridItCrosses) {
     // A wire is thin the other way: 3 rows tall, matched 13 rows tall by an 11 px window, and long. The sideways
     // erosion shortens it by half a window at each end only; every grid it crosses is blocked at its depth.
     const auto v = testView();
-    const double fB = v.focalPx * v.baselineM, wireM = 8.0;
-    cv::Mat classes(240, v.width, CV_8U, cv::Scalar(ground::kFree)), disparity(240, v.width, CV_32F, cv::Scalar(0.5f));
-    classes(cv::Rect(30, 100, 260, 13)).setTo(ground::kObstacle);
-    disparity(cv::Rect(30, 100, 260, 13)).setTo(fB / wireM);
+    const double wireM = 8.0;
+    cv::Mat classes, disparity;
+    obstacles({{cv::Rect(30, 100, 260, 13), wireM}}, classes, disparity);
     cv::Mat sky(240, v.width, CV_8U, cv::Scalar(200));
     sky(cv::Rect(30, 105, 260, 3)).setTo(60);
     const auto r = ground::buildRegions(classes, disparity, v, ground::RegionParams{}, 5, {}, {}, sky);

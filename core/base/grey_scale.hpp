@@ -1,0 +1,16 @@
+#pragma once
+/// How a 16-bit grey image's levels map onto 8-bit ones.
+#include <opencv2/core.hpp>
+
+namespace parallax {
+
+/// 255 / (2^bits - 1) for a one-channel 16-bit image: cameras deliver 10- and 12-bit samples in 16-bit words, so the
+/// bits are judged from its brightest pixel (10 below 1024, 12 below 4096, else 16).
+inline double eightBitScaleOf(const cv::Mat& grey16) {
+    double brightest = 0;
+    cv::minMaxLoc(grey16, nullptr, &brightest);
+    const int bits = brightest < 1024 ? 10 : brightest < 4096 ? 12 : 16;
+    return 255.0 / ((1 << bits) - 1);
+}
+
+}  // namespace parallax
