@@ -1,5 +1,7 @@
 #include "views2d/stage_images.hpp"
 
+#include <QFontInfo>
+#include <QFontMetrics>
 #include <QPainter>
 #include <algorithm>
 #include <cmath>
@@ -243,15 +245,17 @@ QImage disparityLegend(const pipeline::FrameResult& r, int width, const QFont& f
         ramp.disparity16.at<std::int16_t>(0, x) =
             static_cast<std::int16_t>(std::lround((d.minDisparity + span * x / (barW - 1)) * stereo::kDisparityScale));
     const QImage bar = toQImage(stereo::colorizeDisparity(ramp));
-    // The labels are in the UI's font, like the views' other text: the legend is drawn 1:1, never scaled with the view.
-    const int textHeight = QFontMetrics(font).height();
-    QImage out(width, 16 + 2 * textHeight + 2, QImage::Format_RGB32);
-    const QFontMetrics fm(font, &out);  // measured for the image it is painted into
+    // The labels are in the UI's font at its size on screen, like the views' other text: the legend is drawn 1:1,
+    // never scaled with the view. In pixels, so that an image (96 dpi) and a 192 dpi screen agree.
+    QFont labels = font;
+    labels.setPixelSize(QFontInfo(font).pixelSize());
+    const QFontMetrics fm(labels);
     const int pxBaseline = 16 + fm.ascent(), mBaseline = pxBaseline + fm.height();
+    QImage out(width, mBaseline + fm.descent() + 2, QImage::Format_RGB32);
     out.fill(QColor(24, 24, 28));
     QPainter p(&out);
     p.drawImage(QRect(10, 2, barW, 10), bar);
-    p.setFont(font);
+    p.setFont(labels);
     p.setPen(QColor(220, 220, 220));
     const double fb = r.focalPx * r.baselineM;
     // As many ticks as fit, each label pair with room to spare (at 160 px five labels ran into each other).
