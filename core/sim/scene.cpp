@@ -147,6 +147,19 @@ bool hitCylinder(const Obstacle& o, int axis, const cv::Vec3d& orig, const cv::V
     return true;
 }
 
+/// A wire along x, or along x turned by its slope about z: the ray is turned into the wire's own frame.
+bool hitWire(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
+    if (o.slopeDeg == 0) return hitCylinder(o, 0, orig, dir, best);
+    const double a = o.slopeDeg * CV_PI / 180.0, c = std::cos(a), s = std::sin(a);
+    const cv::Matx33d toWire(c, s, 0, -s, c, 0, 0, 0, 1);  // rotation by -slope about z
+    Obstacle level = o;
+    level.center = {0, 0, 0};
+    level.slopeDeg = 0;
+    if (!hitCylinder(level, 0, toWire * (orig - o.center), toWire * dir, best)) return false;
+    best.normal = toWire.t() * best.normal;
+    return true;
+}
+
 Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
     Hit best;
     const double groundY = scene.spec.cameraHeightM;
@@ -163,7 +176,7 @@ Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
             case ObstacleKind::Sphere: hitSphere(o, orig, dir, best); break;
             case ObstacleKind::Box: hitBox(o, orig, dir, best); break;
             case ObstacleKind::Pole: hitCylinder(o, 1, orig, dir, best); break;
-            case ObstacleKind::Wire: hitCylinder(o, 0, orig, dir, best); break;
+            case ObstacleKind::Wire: hitWire(o, orig, dir, best); break;
         }
     }
     return best;

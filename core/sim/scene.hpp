@@ -36,6 +36,9 @@ struct Obstacle {
     SurfaceRole role = SurfaceRole::Object;
     cv::Vec3d center;     ///< world frame, metres
     cv::Vec3d halfSize;   ///< box: half extents; pole: (radius, half height, radius); wire: (half length, r, r); sphere: (r, r, r)
+    /// Wire: its slope in the plane across the view, turned about the forward axis (z) from the horizontal, right end
+    /// down for a positive angle; a stay cable runs steeply, a power line level (0, as the generated scenes have it).
+    double slopeDeg = 0;
     double albedo = 0.6;  ///< base brightness of its texture
     /// Brightness = albedo * (textureBase + textureAmplitude * noise): a low amplitude is a low-texture wall.
     double textureBase = 0.3;

@@ -630,6 +630,40 @@ struct GroundPathScore {
     double worstFarther = 0;        ///< largest (reported - truth) / truth of a blocked grid's front distance
 };
 
+/// The truth classes of a rendered frame where the grids are judged: obstacles at flight level, from 0.5 m above the
+/// ground (the road band reaches that high at 10 m: ground.road_height_m plus the height 0.5 px of disparity noise
+/// makes there; the room's 0.24 m mattress and the lower half of its ball are road by that definition) up to 1 m
+/// above the camera (the room's ceiling and the street's power line are higher: the engine leaves them out of the
+/// sectors with regions.flight_band, the test does not require either), and where a window can match: not the rows
+/// it cannot cover at the top and bottom, nor the band left of `searchEnd` (no right-image column at the largest
+/// disparity), nor the right border's columns; and on the row runs of an object at least `narrowestRunPx` wide.
+/// `insideBandM` narrows the band at both ends. Elsewhere 0.
+cv::Mat truthAtFlightLevel(const sim::RenderedPair& r, const sim::SceneSpec& sp, int frame, const config::PipelineConfig& cfg,
+                           int searchEnd, int narrowestRunPx, double insideBandM = 0) {
+    const double above = 1.0 - insideBandM, below = sp.cameraHeightM - 0.5 - insideBandM;
+    const int guard = std::max(cfg.census.window, cfg.shd.window) / 2 + 1;
+    const int left = std::min(r.truthClass.cols, searchEnd + guard);
+    const sim::CameraPose pose = sim::cameraPose(sp, frame / sp.fps);
+    const cv::Point2d pp = sim::principalPoint(sp);
+    cv::Mat atFlightLevel = cv::Mat::zeros(r.truthClass.size(), CV_8UC1);
+    for (int y = guard; y < r.truthClass.rows - guard; ++y)
+        for (int x = left; x < r.truthClass.cols - guard; ++x) {
+            const double z = r.depth.at<float>(y, x);
+            const cv::Vec3d world =
+                pose.position + pose.rotation * cv::Vec3d(z * (x - pp.x) / sp.focalPx, z * (y - pp.y) / sp.focalPx, z);
+            if (world[1] >= -above && world[1] <= below)
+                atFlightLevel.at<std::uint8_t>(y, x) = r.truthClass.at<std::uint8_t>(y, x);
+        }
+    for (int y = 0; y < atFlightLevel.rows; ++y) {
+        const int* id = r.objectId.ptr<int>(y);
+        for (int x = 0, end = 0; x < atFlightLevel.cols; x = end) {
+            for (end = x + 1; end < atFlightLevel.cols && id[end] == id[x];) ++end;
+            if (end - x < narrowestRunPx) atFlightLevel(cv::Range(y, y + 1), cv::Range(x, end)).setTo(0);
+        }
+    }
+    return atFlightLevel;
+}
+
 GroundPathScore scoreGroundPath(const sim::Scene& scene, const config::PipelineConfig& cfg, const std::vector<int>& frames) {
     const auto& sp = scene.spec;
     pipeline::Pipeline p;
@@ -644,33 +678,10 @@ GroundPathScore scoreGroundPath(const sim::Scene& scene, const config::PipelineC
         score.framesWithProfile += result->roadProfile.has_value();
         shares.add(r, *result, tOf);
         if (!result->regions) continue;
-        // The grids are judged on obstacles at flight level: from 0.5 m above the ground (the road band reaches
-        // that high at 10 m: ground.road_height_m plus the height 0.5 px of disparity noise makes there; the room's
-        // 0.24 m mattress and the lower half of its ball are road by that definition) up to 1 m above the camera (the
-        // room's ceiling and the street's power line are higher: the engine leaves them out of the sectors with
-        // regions.flight_band, the test does not require either), and where a window can match: not the rows it cannot cover at the top and bottom, nor the left band
-        // without a right-image column at the largest disparity, nor the right border's columns.
-        constexpr double kAboveGroundM = 0.5;
-        const int guard = std::max(cfg.census.window, cfg.shd.window) / 2 + 1;
-        const int left = std::min(r.truthClass.cols, result->disparity.minDisparity + result->disparity.numDisparities + guard);
-        const sim::CameraPose pose = sim::cameraPose(sp, f / sp.fps);
-        const cv::Point2d pp = sim::principalPoint(sp);
-        cv::Mat atFlightLevel = cv::Mat::zeros(r.truthClass.size(), CV_8UC1);
-        for (int y = guard; y < r.truthClass.rows - guard; ++y)
-            for (int x = left; x < r.truthClass.cols - guard; ++x) {
-                const double z = r.depth.at<float>(y, x);
-                const cv::Vec3d world = pose.position + pose.rotation * cv::Vec3d(z * (x - pp.x) / sp.focalPx, z * (y - pp.y) / sp.focalPx, z);
-                if (world[1] >= -1.0 && world[1] <= sp.cameraHeightM - kAboveGroundM) atFlightLevel.at<std::uint8_t>(y, x) = r.truthClass.at<std::uint8_t>(y, x);
-            }
-        // ... and on the parts of objects at least a census window wide: the room's 5 cm floor lamp (5 px at 3.5 m) is
-        // not matched at all (docs/quality.md, thin obstacles), and the grid behind it reports the wall.
-        for (int y = 0; y < atFlightLevel.rows; ++y) {
-            const int* id = r.objectId.ptr<int>(y);
-            for (int x = 0, end = 0; x < atFlightLevel.cols; x = end) {
-                for (end = x + 1; end < atFlightLevel.cols && id[end] == id[x];) ++end;
-                if (end - x < cfg.census.window) atFlightLevel(cv::Range(y, y + 1), cv::Range(x, end)).setTo(0);
-            }
-        }
+        // The objects narrower than a census window are left out: the room's 5 cm floor lamp (5 px at 3.5 m) is not
+        // matched at all (docs/quality.md, thin obstacles), and the grid behind it reports the wall.
+        const cv::Mat atFlightLevel = truthAtFlightLevel(
+            r, sp, f, cfg, result->disparity.minDisparity + result->disparity.numDisparities, cfg.census.window);
         for (const auto& g : result->regions->grids) {
             const auto inGrid = test::nearestOfClass(r.disparity, atFlightLevel, sim::kTruthObstacle, g.u1, g.u2, tOf);
             if (inGrid.pixels < 200) continue;
@@ -751,4 +762,95 @@ INSTANTIATE_TEST_SUITE_P(Scenes, GroundPathOnHarderScenes,
                          testing::Combine(testing::Values(sim::SceneKind::Street, sim::SceneKind::Room), testing::Bool()),
                          [](const auto& param) {
                              return std::string(sim::sceneKindName(std::get<0>(param.param))) + (std::get<1>(param.param) ? "Real" : "Ideal");
+                         });
+
+/// A wire at flight level (issue 14's thin obstacles): the street's 3 cm wire, moved from 1.5 m above the camera
+/// (above regions.clearance_above_m, rightly left out of the sectors) to the camera's height, 0.5 m before the
+/// road-works panel, which goes, so that the wire is the nearest thing on the lane. The wire slopes across the view
+/// like a stay cable: a level one is not seen at all, since its image runs along the baseline and gives the matcher
+/// no disparity (docs/quality.md, "Wires"). From 4.9 m to 2.1 m (the clip's last 15 frames), every grid in which the
+/// wire is the nearest obstacle at flight level must be blocked once the wire is within 3 m (the look-ahead at the
+/// clip's 2 m/s is 2 m), and report it no farther than twice its depth. Measured: blocked in every such grid within
+/// 5 m but one (the 30 deg wire's left end at 4.9 m); the census window, the guided filter and the opening's 5 px
+/// square blend the wire's 2-4 px with what lies behind it, so a grid reads it 1.3-1.9 times farther than it is
+/// (typically 1.4) where it is not within 1.3 times.
+class AWireAtFlightLevel : public testing::TestWithParam<std::tuple<double, bool>> {};
+
+TEST_P(AWireAtFlightLevel, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
+    const auto [slopeDeg, realistic] = GetParam();
+    sim::SceneSpec spec;
+    spec.scene = sim::SceneKind::Street;
+    if (realistic) spec.camera = sim::CameraEffects::realistic();
+    sim::Scene scene = sim::makeScene(spec);
+    sim::Obstacle& panel = scene.obstacles.front();  // the road-works panel on the flight path (buildStreet's first)
+    ASSERT_EQ(panel.kind, sim::ObstacleKind::Box);
+    const double wireZ = panel.center[2] - 0.5;
+    panel.center[1] += 10.0;  // under the ground: out of sight
+    int wireId = 0;
+    for (auto& o : scene.obstacles)
+        if (o.kind == sim::ObstacleKind::Wire) {
+            o.center = {0.0, 0.0, wireZ};
+            o.slopeDeg = slopeDeg;
+            wireId = o.id;
+        }
+    ASSERT_GT(wireId, 0) << "the street has a wire";
+    config::PipelineConfig cfg;
+    cfg.regions.confirmFrames = 1;                                // each frame judged on its own
+    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {  // another matcher or filter, same checks
+        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
+        ASSERT_TRUE(r.isOk()) << r.error();
+    }
+    pipeline::Pipeline p;
+    ASSERT_TRUE(p.configure(cfg, sim::calibrationOf(spec)).isOk());
+    const double tOf = spec.focalPx * spec.baselineM / cfg.ground.farthestM;
+    constexpr double kJudgedWithinM = 3.0, kFartherAtMost = 2.0, kNear = 1.3;
+    // Per band of the wire's depth: grids judged, blocked, blocked within kNear times the wire's depth (docs/quality.md).
+    struct Band {
+        double toM;
+        int judged = 0, blocked = 0, near = 0;
+    };
+    std::vector<Band> bands{{3.0}, {5.0}};
+    for (int f = 25; f < spec.frames; ++f) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        auto result = p.process({r.left, r.right, f / spec.fps, f});
+        ASSERT_TRUE(result.isOk()) << result.error();
+        ASSERT_TRUE(result->regions.has_value());
+        // The wire where it lies 0.2 m inside the flight band (the band's ends follow the fitted horizon), any
+        // other obstacle anywhere in the band.
+        const int searchEnd = result->disparity.minDisparity + result->disparity.numDisparities;
+        const cv::Mat wire =
+            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1, 0.2) == sim::kTruthObstacle) & (r.objectId == wireId);
+        const cv::Mat others =
+            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1) == sim::kTruthObstacle) & (r.objectId != wireId);
+        for (const auto& g : result->regions->grids) {
+            const auto w = test::nearestOfClass(r.disparity, wire, 255, g.u1, g.u2, tOf);
+            if (w.pixels == 0 || test::nearestOfClass(r.disparity, others, 255, g.u1, g.u2, tOf).disparity >= w.disparity)
+                continue;
+            const double truth = spec.focalPx * spec.baselineM / w.disparity;
+            for (auto& b : bands)
+                if (truth < b.toM) {
+                    ++b.judged, b.blocked += g.blocked, b.near += g.blocked && g.zM <= kNear * truth;
+                    break;
+                }
+            if (truth < kJudgedWithinM) {
+                EXPECT_TRUE(g.blocked) << "frame " << f << " grid " << g.u1 << "-" << g.u2 << ": the wire at " << truth << " m";
+                EXPECT_LE(g.zM, kFartherAtMost * truth) << "frame " << f << " grid " << g.u1 << "-" << g.u2;
+            }
+        }
+    }
+    std::string table;
+    for (const auto& b : bands)
+        table += "under " + std::to_string(static_cast<int>(b.toM)) + " m " + std::to_string(b.near) + "/" +
+                 std::to_string(b.blocked) + "/" + std::to_string(b.judged) + "; ";
+    RecordProperty("within_1_3_blocked_judged", table);
+    std::printf("wire sloping %.0f deg, %s camera: grids within 1.3x / blocked / judged: %s\n", slopeDeg,
+                realistic ? "real" : "ideal", table.c_str());
+    EXPECT_GE(bands.front().judged, 20)
+        << "the wire must be the nearest obstacle in enough grids within 3 m for the check to mean something";
+}
+
+INSTANTIATE_TEST_SUITE_P(SlopesAndCameras, AWireAtFlightLevel,
+                         testing::Values(std::make_tuple(20.0, false), std::make_tuple(30.0, true)), [](const auto& param) {
+                             return "Slope" + std::to_string(static_cast<int>(std::get<0>(param.param))) +
+                                    (std::get<1>(param.param) ? "Real" : "Ideal");
                          });

@@ -69,6 +69,39 @@ TEST(SimScene, SphereDepthMatchesAnIndependentIntersection) {
     if (checked == 0) GTEST_SKIP() << "no sphere visible in the default scene";
 }
 
+TEST(SimScene, ASlopingWireRunsAcrossTheImageAtItsSlope) {
+    // A level camera at t = 0 sees a wire at constant depth z with its own slope: rows = cy + f (y0 + x tan a) / z.
+    SceneSpec spec;
+    spec.ground = false;
+    Scene scene;
+    scene.spec = spec;
+    Obstacle wire;
+    wire.id = 1;
+    wire.kind = ObstacleKind::Wire;
+    wire.center = {0.0, 0.0, 4.0};
+    wire.halfSize = {3.0, 0.02, 0.02};
+    for (const double slopeDeg : {0.0, 30.0, -45.0}) {
+        wire.slopeDeg = slopeDeg;
+        scene.obstacles = {wire};
+        const RenderedPair r = renderFrame(scene, 0);
+        const double cx = (spec.width - 1) / 2.0, cy = (spec.height - 1) / 2.0, slope = std::tan(slopeDeg * CV_PI / 180.0);
+        int columns = 0;
+        for (int u = 0; u < spec.width; u += 8) {
+            double rowSum = 0;
+            int hits = 0;
+            for (int v = 0; v < spec.height; ++v)
+                if (r.objectId.at<int>(v, u) == 1) rowSum += v, ++hits;
+            if (hits == 0) continue;
+            ++columns;
+            const double x = (u - cx) / spec.focalPx * wire.center[2];  // where the column's rays meet the wire's plane z = 4
+            EXPECT_NEAR(rowSum / hits, cy + spec.focalPx * slope * x / wire.center[2], 1.0)
+                << "slope " << slopeDeg << " column " << u;
+            EXPECT_NEAR(r.depth.at<float>(static_cast<int>(std::lround(rowSum / hits)), u), wire.center[2], 0.05);
+        }
+        EXPECT_GE(columns, 20) << "slope " << slopeDeg;
+    }
+}
+
 TEST(SimScene, SilhouetteOfASphereMatchesItsGeometry) {
     Scene scene;
     scene.spec.ground = false;
