@@ -55,8 +55,9 @@ double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bb
     if (guide.empty() || guide.channels() != 1 || members.empty() || searchPx <= 0) return 0;
     const cv::Rect image({0, 0}, guide.size());
     if (!image.contains(bbox.tl()) || !image.contains(bbox.br() - cv::Point(1, 1))) return 0;
+    // Only where the strongest step lies counts, never its size, so a 16-bit image's levels need no scaling.
     auto value = [&](cv::Point p) {
-        return guide.depth() == CV_16U ? guide.at<std::uint16_t>(p) / 256.0 : static_cast<double>(guide.at<std::uint8_t>(p));
+        return guide.depth() == CV_16U ? static_cast<double>(guide.at<std::uint16_t>(p)) : static_cast<double>(guide.at<std::uint8_t>(p));
     };
     std::vector<int> left(static_cast<std::size_t>(bbox.height), INT_MAX), right(static_cast<std::size_t>(bbox.height), INT_MIN);
     std::vector<int> top(static_cast<std::size_t>(bbox.width), INT_MAX), bottom(static_cast<std::size_t>(bbox.width), INT_MIN);
