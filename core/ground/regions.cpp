@@ -45,14 +45,55 @@ int clearAboveFlightLevel(cv::Mat& obstacles, const cv::Mat& disparity, double b
     return cleared;
 }
 
+/// Grey levels (of 255) a pixel's 3x3 neighbourhood must span in the left image for its disparity to show the view going
+/// on past a hidden ground: a real camera's noise matched on a plain wall lands at any disparity, far ones included
+/// (18-40 % of the rendered real-camera room's pixels above its floor's end), but shows no such contrast.
+constexpr double kBeyondContrast = 16;
+/// The share of the pixels between a hidden ground's row and the horizon that, matched farther than that ground on
+/// contrast, refute it: Karlsruhe's far road is too plain to match, but the cars and facades beyond it match.
+constexpr double kBeyondShare = 0.2;
+
+/// Where the left image has kBeyondContrast in a 3x3 neighbourhood (255), in 255ths of a 16-bit image's range; empty
+/// without a usable image (then every matched pixel counts).
+cv::Mat contrastOf(const cv::Mat& gray) {
+    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U)) return {};
+    cv::Mat levels = gray;
+    if (gray.depth() == CV_16U) gray.convertTo(levels, CV_8U, eightBitScaleOf(gray));
+    cv::Mat brightest, darkest;
+    cv::dilate(levels, brightest, cv::Mat());
+    cv::erode(levels, darkest, cv::Mat());
+    return (brightest - darkest) >= kBeyondContrast;
+}
+
+/// Whether, between the row where a grid's ground goes on unmatched and the horizon (from the ground up to the
+/// camera's height at that depth), at least kBeyondShare of the pixels are matched farther than that ground (by the
+/// disparity noise or 10 %) where the image has contrast: the view goes on past it, so no plain wall stands there.
+bool seenBeyond(const cv::Mat& valid, const cv::Mat& disparity, const cv::Mat& contrast, const FlightLevel& level,
+                double hiddenDisparity, double horizon, int fromRow, int u1, int u2) {
+    const float farther = static_cast<float>(hiddenDisparity - std::max(level.disparityNoisePx, 0.1 * hiddenDisparity));
+    int beyond = 0, pixels = 0;
+    for (int y = fromRow; y >= std::max(0, static_cast<int>(std::ceil(horizon))); --y) {
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* t = contrast.empty() ? nullptr : contrast.ptr<std::uint8_t>(y);
+        for (int x = u1; x < u2; ++x) {
+            ++pixels;
+            beyond += m[x] && d[x] < farther && (!t || t[x]);
+        }
+    }
+    return pixels > 0 && beyond >= kBeyondShare * static_cast<double>(pixels);
+}
+
 /// Where a grid's ground, seen from the bottom of the image, goes on unmatched: the depth of the ground in the
 /// lowest row of the first run of kHiddenRows rows that are mostly unmatched (and hold no obstacle) above a row where
 /// the ground was seen. Every ray below the horizon meets the ground at the profile's depth for its row unless
 /// something nearer is in the way, so an unmatched row above seen ground hides something at most that far: a plain
 /// wall standing on it, or ground too plain to match (then the grid is blocked short of what it could be, on the
-/// safe side). Only rows whose ground is within tOf (nearer than z_f) are judged; none when the run is not found.
-std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& valid, const FlightLevel& level, double tOf,
-                                        double fB, int u1, int u2) {
+/// safe side), unless the view is seenBeyond it. Only rows whose ground is within tOf (nearer than z_f) are judged;
+/// none when the run is not found.
+std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& valid, const cv::Mat& disparity,
+                                        const cv::Mat& contrast, const FlightLevel& level, double tOf, double fB, int u1,
+                                        int u2) {
     constexpr int kHiddenRows = 4;
     constexpr double kGroundShare = 0.2, kUnmatchedShare = 0.5, kObstacleShare = 0.05;
     const int width = u2 - u1;
@@ -77,7 +118,13 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
             run = 0;
         } else if (groundSeen && unmatched >= kUnmatchedShare * width && obstacle <= kObstacleShare * width) {
             if (run++ == 0) runStart = y;
-            if (run >= kHiddenRows) return fB / (level.groundSlope * (runStart - horizon));
+            if (run >= kHiddenRows) {
+                const double hiddenDisparity = level.groundSlope * (runStart - horizon);
+                // Seen past, the rows up to the horizon hold no wall at this depth or beyond: nothing is hidden.
+                if (seenBeyond(valid, disparity, contrast, level, hiddenDisparity, horizon, runStart, u1, u2))
+                    return std::nullopt;
+                return fB / hiddenDisparity;
+            }
         } else {
             run = 0;
         }
@@ -306,6 +353,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         for (const ObstaclePixel& p : erased[i]) bucket(p.x, firstCentreBucket + static_cast<int>(i)).push_back(p.disparity);
 
     const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
+    const cv::Mat contrast = params.hiddenGroundBlocks && level ? contrastOf(gray) : cv::Mat();
     for (std::size_t g = 0; g < columns.size(); ++g) {
         GridRegion region;
         region.u1 = columns[g].first;
@@ -327,7 +375,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             region.seen = static_cast<double>(cv::countNonZero(strip)) >= kMinSeenFraction * static_cast<double>(strip.total());
         }
         if (params.hiddenGroundBlocks && level && region.seen && !valid.empty()) {
-            const auto hidden = hiddenGroundDepth(classes, valid, *level, tOf, fB, region.u1, region.u2);
+            const auto hidden = hiddenGroundDepth(classes, valid, disparity, contrast, *level, tOf, fB, region.u1, region.u2);
             if (hidden && *hidden < region.zM) {
                 region.zM = std::max(0.0, *hidden);
                 region.blocked = true;

@@ -873,6 +873,7 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     valid(cv::Rect(0, 0, 100, 170)).setTo(255);   // matched (free: beyond z_f) left of the wall
     valid(cv::Rect(200, 0, 120, 170)).setTo(255); // and right of it
     ground::RegionParams p;
+    p.hiddenGroundBlocks = false;
     const auto off = ground::buildRegions(classes, disparity, v, p, 0, valid, level);
     for (const auto& g : off.grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
     p.hiddenGroundBlocks = true;
@@ -898,6 +899,63 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
     level.groundSlope = 0;
     for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+}
+
+TEST(Regions, AGroundThatGoesOnUnmatchedHidesNothingWhereTheViewGoesOnPastIt) {
+    // The scene of AGroundThatGoesOnUnmatchedBlocksWhereItEnds (floor seen up to row 170, 8.3 m; unmatched above it
+    // in columns 100-199), but every third column between the floor's end and the horizon (rows 120-169) is matched
+    // at 1.5 px (22 m, beyond z_f: class free), as cars and facades beyond a road too plain to match are. Where the
+    // left image shows contrast there, the view goes on past the floor's end and nothing is hidden; on a plain
+    // image the same matches are what a noisy camera makes of a plain wall, and the wall stays.
+    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
+    ground::FlightLevel level{120.0, 0.5};
+    level.groundSlope = 0.08;
+    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), valid(240, 320, CV_8U, cv::Scalar(0));
+    cv::Mat disparity(240, 320, CV_32F, cv::Scalar(0.0f));
+    for (int y = 170; y < 240; ++y) disparity.row(y).setTo(0.08f * (y - 120));
+    classes(cv::Rect(0, 170, 320, 70)).setTo(ground::kRoad);
+    valid(cv::Rect(0, 170, 320, 70)).setTo(255);
+    valid(cv::Rect(0, 0, 100, 170)).setTo(255);
+    valid(cv::Rect(200, 0, 120, 170)).setTo(255);
+    for (int y = 120; y < 170; ++y)
+        for (int x = 100; x < 200; x += 3) {
+            valid.at<std::uint8_t>(y, x) = 255;
+            disparity.at<float>(y, x) = 1.5f;
+        }
+    cv::Mat textured(240, 320, CV_8U), plain(240, 320, CV_8U, cv::Scalar(128));
+    for (int y = 0; y < 240; ++y)
+        for (int x = 0; x < 320; ++x) textured.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x * 37 + y * 91) % 256);
+    ground::RegionParams p;
+    ASSERT_TRUE(p.hiddenGroundBlocks) << "on by default";
+    const auto blockedInFront = [&](const cv::Mat& gray) {
+        int blocked = 0;
+        for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level, gray).grids) {
+            if (g.u1 < 100 || g.u2 > 200) {
+                EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+                continue;
+            }
+            blocked += g.blocked;
+            if (g.blocked) {
+                EXPECT_TRUE(g.groundHidden) << "columns " << g.u1;
+            }
+        }
+        return blocked;
+    };
+    EXPECT_EQ(blockedInFront(textured), 0) << "seen past the floor's end";
+    EXPECT_EQ(blockedInFront(plain), 5) << "a plain wall's specks show no view past it";
+    EXPECT_EQ(blockedInFront(cv::Mat()), 0) << "without an image every match counts";
+    // A 10-bit image's contrast counts in 255ths of its range: full-range texture shows the view, a faint one
+    // (40 levels of 1023, 10 of 255) does not.
+    cv::Mat tenBit, faint;
+    textured.convertTo(tenBit, CV_16U, 4.0);
+    textured.convertTo(faint, CV_16U, 40.0 / 255.0, 500.0);
+    faint.at<std::uint16_t>(0, 0) = 1023;  // the brightest pixel says 10 bits
+    EXPECT_EQ(blockedInFront(tenBit), 0);
+    EXPECT_EQ(blockedInFront(faint), 5);
+    // Matched nearer than the floor's end (a wall that does match) is no view past it either.
+    for (int y = 120; y < 170; ++y)
+        for (int x = 100; x < 200; x += 3) disparity.at<float>(y, x) = 3.8f;
+    EXPECT_EQ(blockedInFront(textured), 5);
 }
 
 TEST(Regions, ObstaclesAboveTheFlightLevelDoNotBlock) {
