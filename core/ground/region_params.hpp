@@ -47,16 +47,14 @@ struct RegionParams {
                     "camera plus a margin. A point counts while its height, computed with its disparity plus "
                     "ground.disparity_noise_px, is at most this (noise keeps far points in).")
               .range(0.0, 100.0).step(0.05));
-        v(&RegionParams::hiddenGroundBlocks,
-          Spec<bool>("regions.hidden_ground_blocks")
-              .label("Hidden ground blocks")
+        v(&RegionParams::hiddenGroundBlocks, Spec<bool>("regions.hidden_ground_blocks").label("Hidden ground blocks")
               .help("A grid is free only as far as its ground is seen: where the ground, seen from the bottom of the image "
                     "up to some distance, goes on unmatched over several rows (a plain wall that does not match stands "
-                    "there and hides it), the grid is blocked at that distance, unless a fifth of what lies between "
-                    "there and the horizon is matched farther on image contrast (the view goes on past: ground too "
-                    "plain to match, with cars and facades beyond). Rows whose ground lies beyond ground.farthest_m, "
-                    "and grids whose ground is not seen at all (a drone high above it), are not judged. Needs the road "
-                    "profile."));
+                    "there and hides it), the grid is blocked where the ground was last seen, unless in most of the "
+                    "unmatched columns what lies between there and the horizon is matched farther on image contrast "
+                    "(the view goes on past: ground too plain to match, with cars and facades beyond). Rows whose "
+                    "ground lies beyond ground.farthest_m, and grids whose ground is not seen at all (a drone high "
+                    "above it), are not judged. Needs the road profile."));
         v(&RegionParams::confirmFrames, Spec<int>("sectors.confirm_frames").label("Confirmation frames")
               .help("k: a grid is reported blocked (regions, waypoint, sectors) once it was blocked in k of the last n frames, at "
                     "the nearest of those distances; until then it is unknown (never free). An obstacle seen in one frame only never "

@@ -49,58 +49,93 @@ int clearAboveFlightLevel(cv::Mat& obstacles, const cv::Mat& disparity, double b
 /// on past a hidden ground: a real camera's noise matched on a plain wall lands at any disparity, far ones included
 /// (18-40 % of the rendered real-camera room's pixels above its floor's end), but shows no such contrast.
 constexpr double kBeyondContrast = 16;
-/// The share of the pixels between a hidden ground's row and the horizon that, matched farther than that ground on
-/// contrast, refute it: Karlsruhe's far road is too plain to match, but the cars and facades beyond it match.
-constexpr double kBeyondShare = 0.2;
+/// The share of a column's pixels between a hidden ground's row and the horizon that, matched farther than that
+/// ground on contrast, show the view going on past it there: Karlsruhe's far road is too plain to match, but the cars
+/// and facades beyond it match, often only in the rows near the horizon (at a fifth, 5 of its grids were blocked and
+/// its waypoint turned right in 6 more frames).
+constexpr double kBeyondShare = 0.1;
+/// The share of the columns unmatched along the hidden ground's run that must be seen past for the run to hide
+/// nothing: a plain pillar or door over part of the grid, with texture beside it, still blocks.
+constexpr double kSeenPastColumns = 0.8;
 
-/// Where the left image has kBeyondContrast in a 3x3 neighbourhood (255), in 255ths of a 16-bit image's range; empty
-/// without a usable image (then every matched pixel counts).
-cv::Mat contrastOf(const cv::Mat& gray) {
-    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U)) return {};
+/// Where the left image has kBeyondContrast in a 3x3 neighbourhood (255); empty without a usable image of `size`. A
+/// 16-bit image counts in 255ths of 12 bits below 4096 and of 16 bits above: never of 10 bits, whose 4 times larger
+/// levels would let a dark 12-bit frame's noise on a plain wall pass for contrast (the safe side of the guess).
+cv::Mat contrastOf(const cv::Mat& gray, cv::Size size) {
+    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U) || gray.size() != size)
+        return {};
     cv::Mat levels = gray;
-    if (gray.depth() == CV_16U) gray.convertTo(levels, CV_8U, eightBitScaleOf(gray));
+    if (gray.depth() == CV_16U) {
+        double brightest = 0;
+        cv::minMaxLoc(gray, nullptr, &brightest);
+        gray.convertTo(levels, CV_8U, brightest < 4096 ? 255.0 / 4095 : 255.0 / 65535);
+    }
     cv::Mat brightest, darkest;
     cv::dilate(levels, brightest, cv::Mat());
     cv::erode(levels, darkest, cv::Mat());
     return (brightest - darkest) >= kBeyondContrast;
 }
 
-/// Whether, between the row where a grid's ground goes on unmatched and the horizon (from the ground up to the
-/// camera's height at that depth), at least kBeyondShare of the pixels are matched farther than that ground (by the
-/// disparity noise or 10 %) where the image has contrast: the view goes on past it, so no plain wall stands there.
-bool seenBeyond(const cv::Mat& valid, const cv::Mat& disparity, const cv::Mat& contrast, const FlightLevel& level,
-                double hiddenDisparity, double horizon, int fromRow, int u1, int u2) {
-    const float farther = static_cast<float>(hiddenDisparity - std::max(level.disparityNoisePx, 0.1 * hiddenDisparity));
-    int beyond = 0, pixels = 0;
-    for (int y = fromRow; y >= std::max(0, static_cast<int>(std::ceil(horizon))); --y) {
-        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-        const float* d = disparity.ptr<float>(y);
-        const std::uint8_t* t = contrast.empty() ? nullptr : contrast.ptr<std::uint8_t>(y);
-        for (int x = u1; x < u2; ++x) {
-            ++pixels;
-            beyond += m[x] && d[x] < farther && (!t || t[x]);
-        }
+/// The left image's contrastOf, computed at its first use in a frame: most frames have no hidden ground to judge.
+class LazyContrast {
+public:
+    LazyContrast(const cv::Mat& gray, cv::Size size) : m_gray(gray), m_size(size) {}
+    const cv::Mat& mask() {
+        if (!m_mask) m_mask = contrastOf(m_gray, m_size);
+        return *m_mask;
     }
-    return pixels > 0 && beyond >= kBeyondShare * static_cast<double>(pixels);
+
+private:
+    const cv::Mat& m_gray;
+    cv::Size m_size;
+    std::optional<cv::Mat> m_mask;
+};
+
+/// Whether the view is seen past a hidden ground's run (rows runRow - kHiddenRows + 1 .. runRow): of the grid's
+/// columns the run found unmatched, at least kSeenPastColumns hold, between runRow and the horizon (from the ground up
+/// to the camera's height at that depth), kBeyondShare of pixels matched farther than that ground (by the larger of
+/// the disparity noise and 10 %) where the image has contrast. A plain wall hides all that lies behind it. Without
+/// a usable image (`contrast` empty) nothing is seen past: the block stays.
+bool seenBeyond(const cv::Mat& valid, const cv::Mat& disparity, const cv::Mat& contrast, const FlightLevel& level,
+                double hiddenDisparity, double horizon, int runRow, int runRows, int u1, int u2) {
+    if (contrast.empty()) return false;
+    const float farther = static_cast<float>(hiddenDisparity - std::max(level.disparityNoisePx, 0.1 * hiddenDisparity));
+    const int top = static_cast<int>(std::max(0.0, std::ceil(horizon)));
+    if (top > runRow) return false;
+    int unmatchedColumns = 0, seenPast = 0;
+    for (int x = u1; x < u2; ++x) {
+        int unmatched = 0;
+        for (int y = runRow; y > runRow - runRows && y >= 0; --y) unmatched += !valid.at<std::uint8_t>(y, x);
+        if (2 * unmatched <= runRows) continue;  // matched along the run: not where something might hide
+        ++unmatchedColumns;
+        int beyond = 0;
+        for (int y = runRow; y >= top; --y) {
+            const float d = disparity.at<float>(y, x);
+            beyond += valid.at<std::uint8_t>(y, x) && d > 0 && d < farther && contrast.at<std::uint8_t>(y, x);
+        }
+        seenPast += beyond >= kBeyondShare * (runRow - top + 1);
+    }
+    return unmatchedColumns > 0 && seenPast >= kSeenPastColumns * unmatchedColumns;
 }
 
-/// Where a grid's ground, seen from the bottom of the image, goes on unmatched: the depth of the ground in the
-/// lowest row of the first run of kHiddenRows rows that are mostly unmatched (and hold no obstacle) above a row where
-/// the ground was seen. Every ray below the horizon meets the ground at the profile's depth for its row unless
-/// something nearer is in the way, so an unmatched row above seen ground hides something at most that far: a plain
-/// wall standing on it, or ground too plain to match (then the grid is blocked short of what it could be, on the
-/// safe side), unless the view is seenBeyond it. Only rows whose ground is within tOf (nearer than z_f) are judged;
+/// Where a grid's ground, seen from the bottom of the image, goes on unmatched: the first run of kHiddenRows rows that
+/// are mostly unmatched (and hold no obstacle) above a row where the ground was seen. Every ray below the horizon
+/// meets the ground at the profile's depth for its row unless something nearer is in the way, so an unmatched row
+/// above seen ground hides something at most that far: a plain wall standing on it, or ground too plain to match
+/// (then the grid is blocked short of what it could be, on the safe side), unless the view is seenBeyond it. The
+/// depth returned is that of the ground last seen below the run, the nearer bound of where the wall stands (the
+/// run's own row lies above the wall's foot band: the rendered real-camera room read up to 22.9 % beyond its wall
+/// from there, 14.0 % from the last seen ground). Only rows whose ground is within tOf (nearer than z_f) are judged;
 /// none when the run is not found.
 std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& valid, const cv::Mat& disparity,
-                                        const cv::Mat& contrast, const FlightLevel& level, double tOf, double fB, int u1,
-                                        int u2) {
+                                        LazyContrast& contrast, const FlightLevel& level, double tOf, double fB, int u1, int u2) {
     constexpr int kHiddenRows = 4;
     constexpr double kGroundShare = 0.2, kUnmatchedShare = 0.5, kObstacleShare = 0.05;
     const int width = u2 - u1;
     // A depth that cannot be computed (no slope, a broken f B) judges nothing here; obstacles still block as ever.
     if (width <= 0 || !(level.groundSlope > 0) || !(fB > 0) || !(tOf > 0)) return std::nullopt;
     bool groundSeen = false;
-    int run = 0, runStart = -1;
+    int run = 0, runStart = -1, lastGroundRow = -1;
     const double horizon = level.horizonAt(0.5 * (u1 + u2 - 1));  // in the grid's middle column
     for (int y = classes.rows - 1; y >= 0; --y) {
         const double groundDisparity = level.groundSlope * (y - horizon);
@@ -115,15 +150,17 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
         }
         if (road >= kGroundShare * width) {
             groundSeen = true;
+            lastGroundRow = y;
             run = 0;
         } else if (groundSeen && unmatched >= kUnmatchedShare * width && obstacle <= kObstacleShare * width) {
             if (run++ == 0) runStart = y;
             if (run >= kHiddenRows) {
                 const double hiddenDisparity = level.groundSlope * (runStart - horizon);
                 // Seen past, the rows up to the horizon hold no wall at this depth or beyond: nothing is hidden.
-                if (seenBeyond(valid, disparity, contrast, level, hiddenDisparity, horizon, runStart, u1, u2))
+                if (seenBeyond(valid, disparity, contrast.mask(), level, hiddenDisparity, horizon, runStart, kHiddenRows, u1, u2))
                     return std::nullopt;
-                return fB / hiddenDisparity;
+                // What hides the run stands between the ground last seen and the run: the nearer bound is the safe one.
+                return fB / (level.groundSlope * (lastGroundRow - horizon));
             }
         } else {
             run = 0;
@@ -353,7 +390,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
         for (const ObstaclePixel& p : erased[i]) bucket(p.x, firstCentreBucket + static_cast<int>(i)).push_back(p.disparity);
 
     const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
-    const cv::Mat contrast = params.hiddenGroundBlocks && level ? contrastOf(gray) : cv::Mat();
+    LazyContrast contrast(gray, classes.size());
     for (std::size_t g = 0; g < columns.size(); ++g) {
         GridRegion region;
         region.u1 = columns[g].first;

@@ -52,7 +52,9 @@ cv::Mat thresholdDepth(const cv::Mat& depth, double lookaheadM) {
 }
 
 double outlineSpreadPx(const std::vector<cv::Point>& members, const cv::Rect& bbox, const cv::Mat& guide, int searchPx) {
-    if (guide.empty() || guide.channels() != 1 || members.empty() || searchPx <= 0) return 0;
+    if (guide.empty() || guide.channels() != 1 || (guide.depth() != CV_8U && guide.depth() != CV_16U) || members.empty() ||
+        searchPx <= 0)
+        return 0;
     const cv::Rect image({0, 0}, guide.size());
     if (!image.contains(bbox.tl()) || !image.contains(bbox.br() - cv::Point(1, 1))) return 0;
     // Only where the strongest step lies counts, never its size, so a 16-bit image's levels need no scaling.

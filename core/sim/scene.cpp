@@ -149,7 +149,7 @@ bool hitCylinder(const Obstacle& o, int axis, const cv::Vec3d& orig, const cv::V
 
 /// A wire along x, or along x turned by its slope about z: the ray is turned into the wire's own frame.
 bool hitWire(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
-    if (o.slopeDeg == 0) return hitCylinder(o, 0, orig, dir, best);
+    if (o.slopeDeg == 0) return hitCylinder(o, 0, orig, dir, best);  // a level wire's rays stay bit for bit as they were
     const double a = o.slopeDeg * CV_PI / 180.0, c = std::cos(a), s = std::sin(a);
     const cv::Matx33d toWire(c, s, 0, -s, c, 0, 0, 0, 1);  // rotation by -slope about z
     Obstacle level = o;

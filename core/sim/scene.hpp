@@ -18,7 +18,8 @@
 
 namespace parallax::sim {
 
-/// Wire: a horizontal cylinder across the view (along x), e.g. a power line; the thinnest obstacle there is.
+/// Wire: a cylinder across the view (along x, or turned about z by its slopeDeg), e.g. a power line or a stay cable;
+/// the thinnest obstacle there is.
 enum class ObstacleKind { Sphere, Box, Pole, Wire };
 const char* kindName(ObstacleKind k);
 

@@ -860,8 +860,8 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     // A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor
     // is seen (road, matched) from the bottom row up to row 170 (d = 4.04 px, 8.3 m); above it, in columns 100-199,
     // a plain wall that does not match. With regions.hidden_ground_blocks the grids in front of it are blocked at
-    // the depth of the floor where it ends (row 169, 8.5 m); without it, or where the rows above the floor are
-    // matched, they are free.
+    // the depth of the floor last seen (row 170, 8.4 m; the unmatched run starts on row 169, 8.6 m); without it, or
+    // where the rows above the floor are matched, they are free.
     const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
     ground::FlightLevel level{120.0, 0.5};
     level.groundSlope = 0.08;
@@ -883,7 +883,7 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
         EXPECT_EQ(g.blocked, inFront) << "columns " << g.u1;
         EXPECT_EQ(g.groundHidden, inFront) << "columns " << g.u1;
         if (inFront) {
-            EXPECT_NEAR(g.zM, 33.6 / (0.08 * 49), 1e-6);
+            EXPECT_NEAR(g.zM, 33.6 / (0.08 * 50), 1e-6);
         }
     }
     // With the wall matched, the matcher's unmatched bottom rows are below the seen ground, not above it: they
@@ -902,11 +902,12 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
 }
 
 TEST(Regions, AGroundThatGoesOnUnmatchedHidesNothingWhereTheViewGoesOnPastIt) {
-    // The scene of AGroundThatGoesOnUnmatchedBlocksWhereItEnds (floor seen up to row 170, 8.3 m; unmatched above it
-    // in columns 100-199), but every third column between the floor's end and the horizon (rows 120-169) is matched
-    // at 1.5 px (22 m, beyond z_f: class free), as cars and facades beyond a road too plain to match are. Where the
-    // left image shows contrast there, the view goes on past the floor's end and nothing is hidden; on a plain
-    // image the same matches are what a noisy camera makes of a plain wall, and the wall stays.
+    // The scene of AGroundThatGoesOnUnmatchedBlocksWhereItEnds (floor seen up to row 170, 8.4 m; unmatched above it in
+    // columns 100-199, the run from row 169), but rows 120-139 of those columns (between the floor's end and the
+    // horizon on row 120: 20 of 50 rows) are matched at 1.5 px (22 m, beyond z_f: class free), as cars and facades
+    // beyond a road too plain to match are. Where the left image shows contrast there, the view goes on past the
+    // floor's end and nothing is hidden; on a plain image the same matches are what a noisy camera makes of a plain
+    // wall, and the wall stays.
     const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
     ground::FlightLevel level{120.0, 0.5};
     level.groundSlope = 0.08;
@@ -917,19 +918,21 @@ TEST(Regions, AGroundThatGoesOnUnmatchedHidesNothingWhereTheViewGoesOnPastIt) {
     valid(cv::Rect(0, 170, 320, 70)).setTo(255);
     valid(cv::Rect(0, 0, 100, 170)).setTo(255);
     valid(cv::Rect(200, 0, 120, 170)).setTo(255);
-    for (int y = 120; y < 170; ++y)
-        for (int x = 100; x < 200; x += 3) {
-            valid.at<std::uint8_t>(y, x) = 255;
-            disparity.at<float>(y, x) = 1.5f;
-        }
+    const auto matchBeyond = [&](int rows, float d, cv::Rect plain = {}) {
+        cv::Mat m = valid.clone(), dm = disparity.clone();
+        m(cv::Rect(100, 120, 100, rows)).setTo(255);
+        dm(cv::Rect(100, 120, 100, rows)).setTo(d);
+        if (!plain.empty()) m(plain).setTo(0);
+        return std::pair{m, dm};
+    };
     cv::Mat textured(240, 320, CV_8U), plain(240, 320, CV_8U, cv::Scalar(128));
     for (int y = 0; y < 240; ++y)
         for (int x = 0; x < 320; ++x) textured.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>((x * 37 + y * 91) % 256);
     ground::RegionParams p;
     ASSERT_TRUE(p.hiddenGroundBlocks) << "on by default";
-    const auto blockedInFront = [&](const cv::Mat& gray) {
+    const auto blockedInFront = [&](const std::pair<cv::Mat, cv::Mat>& matched, const cv::Mat& gray) {
         int blocked = 0;
-        for (const auto& g : ground::buildRegions(classes, disparity, v, p, 0, valid, level, gray).grids) {
+        for (const auto& g : ground::buildRegions(classes, matched.second, v, p, 0, matched.first, level, gray).grids) {
             if (g.u1 < 100 || g.u2 > 200) {
                 EXPECT_FALSE(g.blocked) << "columns " << g.u1;
                 continue;
@@ -937,25 +940,28 @@ TEST(Regions, AGroundThatGoesOnUnmatchedHidesNothingWhereTheViewGoesOnPastIt) {
             blocked += g.blocked;
             if (g.blocked) {
                 EXPECT_TRUE(g.groundHidden) << "columns " << g.u1;
+                EXPECT_NEAR(g.zM, 33.6 / (0.08 * 50), 1e-6) << "columns " << g.u1 << ": the floor last seen";
             }
         }
         return blocked;
     };
-    EXPECT_EQ(blockedInFront(textured), 0) << "seen past the floor's end";
-    EXPECT_EQ(blockedInFront(plain), 5) << "a plain wall's specks show no view past it";
-    EXPECT_EQ(blockedInFront(cv::Mat()), 0) << "without an image every match counts";
-    // A 10-bit image's contrast counts in 255ths of its range: full-range texture shows the view, a faint one
-    // (40 levels of 1023, 10 of 255) does not.
+    const auto past = matchBeyond(20, 1.5f);
+    EXPECT_EQ(blockedInFront(past, textured), 0) << "seen past the floor's end";
+    EXPECT_EQ(blockedInFront(past, plain), 5) << "a plain wall's specks show no view past it";
+    EXPECT_EQ(blockedInFront(past, cv::Mat()), 5) << "without an image nothing is seen past";
+    EXPECT_EQ(blockedInFront(matchBeyond(4, 1.5f), textured), 5) << "4 of 50 rows matched beyond: under a tenth";
+    EXPECT_EQ(blockedInFront(matchBeyond(6, 1.5f), textured), 0) << "6 of 50 rows: over a tenth";
+    EXPECT_EQ(blockedInFront(matchBeyond(20, 3.8f), textured), 5) << "matched nearer than the floor's end: a wall that matches";
+    // A plain pillar over columns 130-149 that matches nowhere: the two grids it covers half of stay blocked.
+    EXPECT_EQ(blockedInFront(matchBeyond(20, 1.5f, cv::Rect(130, 0, 20, 170)), textured), 2);
+    // A 16-bit image's contrast counts in 255ths of 12 bits: a 10-bit full-range texture still shows the view, a
+    // faint one (40 levels of 1023) does not.
     cv::Mat tenBit, faint;
     textured.convertTo(tenBit, CV_16U, 4.0);
     textured.convertTo(faint, CV_16U, 40.0 / 255.0, 500.0);
-    faint.at<std::uint16_t>(0, 0) = 1023;  // the brightest pixel says 10 bits
-    EXPECT_EQ(blockedInFront(tenBit), 0);
-    EXPECT_EQ(blockedInFront(faint), 5);
-    // Matched nearer than the floor's end (a wall that does match) is no view past it either.
-    for (int y = 120; y < 170; ++y)
-        for (int x = 100; x < 200; x += 3) disparity.at<float>(y, x) = 3.8f;
-    EXPECT_EQ(blockedInFront(textured), 5);
+    faint.at<std::uint16_t>(0, 0) = 1023;
+    EXPECT_EQ(blockedInFront(past, tenBit), 0);
+    EXPECT_EQ(blockedInFront(past, faint), 5);
 }
 
 TEST(Regions, ObstaclesAboveTheFlightLevelDoNotBlock) {

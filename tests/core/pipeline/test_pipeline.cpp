@@ -714,14 +714,14 @@ namespace {
 /// What each case must reach: the measured baseline less about 3 points (docs/quality.md, "Harder synthetic
 /// scenes"). The issue's target, 95 % of the ground classed road, is not reached on these scenes yet (88-94 %),
 /// recorded there as open. In the real-camera room the low-texture far wall matches as specks smaller than
-/// regions.min_size_m; regions.hidden_ground_blocks blocks its three grids in 52 where the floor ends, up to 23 %
-/// beyond the wall (they were free).
+/// regions.min_size_m; regions.hidden_ground_blocks blocks its three grids in 52 where the floor was last seen (they
+/// were free), the worst of all grids still 14 % beyond its truth.
 struct HarderSceneFloor {
     double groundAsRoad, obstacleAsObstacle, blockedShare, farther;
 };
 HarderSceneFloor floorOf(sim::SceneKind kind, bool realistic) {
     if (kind == sim::SceneKind::Street) return realistic ? HarderSceneFloor{0.87, 0.92, 1.0, 0.09} : HarderSceneFloor{0.89, 0.96, 1.0, 0.09};
-    return realistic ? HarderSceneFloor{0.90, 0.64, 1.0, 0.25} : HarderSceneFloor{0.85, 0.93, 1.0, 0.06};
+    return realistic ? HarderSceneFloor{0.90, 0.64, 1.0, 0.16} : HarderSceneFloor{0.85, 0.93, 1.0, 0.06};
 }
 
 }  // namespace
@@ -830,7 +830,9 @@ TEST_P(AWireAtFlightLevel, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
             const double truth = spec.focalPx * spec.baselineM / w.disparity;
             for (auto& b : bands)
                 if (truth < b.toM) {
-                    ++b.judged, b.blocked += g.blocked, b.near += g.blocked && g.zM <= kNear * truth;
+                    ++b.judged;
+                    b.blocked += g.blocked;
+                    b.near += g.blocked && g.zM <= kNear * truth;
                     break;
                 }
             if (truth < kJudgedWithinM) {

@@ -70,7 +70,9 @@ TEST(SimScene, SphereDepthMatchesAnIndependentIntersection) {
 }
 
 TEST(SimScene, ASlopingWireRunsAcrossTheImageAtItsSlope) {
-    // A level camera at t = 0 sees a wire at constant depth z with its own slope: rows = cy + f (y0 + x tan a) / z.
+    // A level camera at t = 0 sees a wire through (x0, y0, z) with its slope a at the wire's depth z: its image is the
+    // row cy + f (y0 + (x - x0) tan a) / z where the column's rays meet the plane of that depth at x. The centre lies
+    // off the optical axis, so a wire turned about the wrong point is caught too.
     SceneSpec spec;
     spec.ground = false;
     Scene scene;
@@ -78,25 +80,30 @@ TEST(SimScene, ASlopingWireRunsAcrossTheImageAtItsSlope) {
     Obstacle wire;
     wire.id = 1;
     wire.kind = ObstacleKind::Wire;
-    wire.center = {0.0, 0.0, 4.0};
-    wire.halfSize = {3.0, 0.02, 0.02};
+    wire.center = {0.6, 0.3, 4.0};
+    wire.halfSize = {4.0, 0.02, 0.02};
     for (const double slopeDeg : {0.0, 30.0, -45.0}) {
         wire.slopeDeg = slopeDeg;
         scene.obstacles = {wire};
         const RenderedPair r = renderFrame(scene, 0);
         const double cx = (spec.width - 1) / 2.0, cy = (spec.height - 1) / 2.0, slope = std::tan(slopeDeg * CV_PI / 180.0);
+        const double z = wire.center[2];
         int columns = 0;
         for (int u = 0; u < spec.width; u += 8) {
             double rowSum = 0;
             int hits = 0;
+            bool atBorder = false;
             for (int v = 0; v < spec.height; ++v)
-                if (r.objectId.at<int>(v, u) == 1) rowSum += v, ++hits;
-            if (hits == 0) continue;
+                if (r.objectId.at<int>(v, u) == 1) {
+                    rowSum += v, ++hits;
+                    atBorder |= v == 0 || v == spec.height - 1;
+                }
+            if (hits == 0 || atBorder) continue;  // cut by the image's edge: its middle is not the wire's
             ++columns;
-            const double x = (u - cx) / spec.focalPx * wire.center[2];  // where the column's rays meet the wire's plane z = 4
-            EXPECT_NEAR(rowSum / hits, cy + spec.focalPx * slope * x / wire.center[2], 1.0)
+            const double x = (u - cx) / spec.focalPx * z;
+            EXPECT_NEAR(rowSum / hits, cy + spec.focalPx * (wire.center[1] + (x - wire.center[0]) * slope) / z, 1.0)
                 << "slope " << slopeDeg << " column " << u;
-            EXPECT_NEAR(r.depth.at<float>(static_cast<int>(std::lround(rowSum / hits)), u), wire.center[2], 0.05);
+            EXPECT_NEAR(r.depth.at<float>(static_cast<int>(std::lround(rowSum / hits)), u), z, 0.05);
         }
         EXPECT_GE(columns, 20) << "slope " << slopeDeg;
     }
