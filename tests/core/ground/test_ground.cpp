@@ -856,22 +856,37 @@ TEST(Regions, AWireAcrossTheViewBlocksEveryGridItCrosses) {
     }
 }
 
+namespace {
+
+/// A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor is
+/// seen (road, matched) from the bottom row up to row 170; above it, in columns 100-199, a plain wall that does not
+/// match, and matched pixels beyond z_f (class free) left and right of it.
+struct FloorScene {
+    ground::ViewGeometry view;
+    ground::FlightLevel level;
+    cv::Mat classes, valid, disparity;
+};
+FloorScene floorEndingBeforeAPlainWall() {
+    FloorScene f{{320, 280.0, 0.12, 160.0, 20.0}, {120.0, 0.5}, cv::Mat(240, 320, CV_8U, cv::Scalar(ground::kFree)),
+                 cv::Mat(240, 320, CV_8U, cv::Scalar(0)), cv::Mat(240, 320, CV_32F, cv::Scalar(0.0f))};
+    f.level.groundSlope = 0.08;
+    for (int y = 170; y < 240; ++y) f.disparity.row(y).setTo(0.08f * (y - 120));
+    f.classes(cv::Rect(0, 170, 320, 70)).setTo(ground::kRoad);
+    f.valid(cv::Rect(0, 170, 320, 70)).setTo(255);
+    f.valid(cv::Rect(0, 0, 100, 170)).setTo(255);
+    f.valid(cv::Rect(200, 0, 120, 170)).setTo(255);
+    return f;
+}
+
+}  // namespace
+
 TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     // A level camera 1.5 m up (horizon on row 120, ground slope B / h = 0.08 px per row), f B = 33.6 px m: the floor
     // is seen (road, matched) from the bottom row up to row 170 (d = 4.04 px, 8.3 m); above it, in columns 100-199,
     // a plain wall that does not match. With regions.hidden_ground_blocks the grids in front of it are blocked at
     // the depth of the floor last seen (row 170, 8.4 m; the unmatched run starts on row 169, 8.6 m); without it, or
     // where the rows above the floor are matched, they are free.
-    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
-    ground::FlightLevel level{120.0, 0.5};
-    level.groundSlope = 0.08;
-    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), valid(240, 320, CV_8U, cv::Scalar(0));
-    cv::Mat disparity(240, 320, CV_32F, cv::Scalar(0.0f));
-    for (int y = 170; y < 240; ++y) disparity.row(y).setTo(0.08f * (y - 120));
-    classes(cv::Rect(0, 170, 320, 70)).setTo(ground::kRoad);
-    valid(cv::Rect(0, 170, 320, 70)).setTo(255);
-    valid(cv::Rect(0, 0, 100, 170)).setTo(255);   // matched (free: beyond z_f) left of the wall
-    valid(cv::Rect(200, 0, 120, 170)).setTo(255); // and right of it
+    auto [v, level, classes, valid, disparity] = floorEndingBeforeAPlainWall();
     ground::RegionParams p;
     p.hiddenGroundBlocks = false;
     const auto off = ground::buildRegions(classes, disparity, v, p, 0, valid, level);
@@ -908,16 +923,7 @@ TEST(Regions, AGroundThatGoesOnUnmatchedHidesNothingWhereTheViewGoesOnPastIt) {
     // beyond a road too plain to match are. Where the left image shows contrast there, the view goes on past the
     // floor's end and nothing is hidden; on a plain image the same matches are what a noisy camera makes of a plain
     // wall, and the wall stays.
-    const ground::ViewGeometry v{320, 280.0, 0.12, 160.0, 20.0};
-    ground::FlightLevel level{120.0, 0.5};
-    level.groundSlope = 0.08;
-    cv::Mat classes(240, 320, CV_8U, cv::Scalar(ground::kFree)), valid(240, 320, CV_8U, cv::Scalar(0));
-    cv::Mat disparity(240, 320, CV_32F, cv::Scalar(0.0f));
-    for (int y = 170; y < 240; ++y) disparity.row(y).setTo(0.08f * (y - 120));
-    classes(cv::Rect(0, 170, 320, 70)).setTo(ground::kRoad);
-    valid(cv::Rect(0, 170, 320, 70)).setTo(255);
-    valid(cv::Rect(0, 0, 100, 170)).setTo(255);
-    valid(cv::Rect(200, 0, 120, 170)).setTo(255);
+    const auto [v, level, classes, valid, disparity] = floorEndingBeforeAPlainWall();
     const auto matchBeyond = [&](int rows, float d, cv::Rect plain = {}) {
         cv::Mat m = valid.clone(), dm = disparity.clone();
         m(cv::Rect(100, 120, 100, rows)).setTo(255);
