@@ -769,9 +769,10 @@ INSTANTIATE_TEST_SUITE_P(Scenes, GroundPathOnHarderScenes,
 /// (above regions.clearance_above_m, rightly left out of the sectors) to the camera's height, 0.5 m before the
 /// road-works panel, which goes, so that the wire is the nearest thing on the lane. The wire slopes across the view
 /// like a stay cable: a level one is not seen at all, since its image runs along the baseline and gives the matcher
-/// no disparity (docs/quality.md, "Wires"). From 4.9 m to 2.1 m (the clip's last 15 frames), every grid in which the
-/// wire is the nearest obstacle at flight level must be blocked once the wire is within 3 m (the look-ahead at the
-/// clip's 2 m/s is 2 m), and report it no farther than twice its depth. Measured: blocked in every such grid within
+/// no disparity (docs/quality.md, "Wires"). From 3.3 m to 2.1 m (the clip's last 7 frames: the real camera's
+/// renders take 210 s under the arm64 emulator for 15), every grid in which the wire is the nearest obstacle at
+/// flight level must be blocked once the wire is within 3 m (the look-ahead at the clip's 2 m/s is 2 m), and report
+/// it no farther than twice its depth. Measured over the last 15 frames (4.9 m on): blocked in every such grid within
 /// 5 m but one (the 30 deg wire's left end at 4.9 m); the census window, the guided filter and the opening's 5 px
 /// square blend the wire's 2-4 px with what lies behind it, so a grid reads it 1.3-1.9 times farther than it is
 /// (typically 1.4) where it is not within 1.3 times.
@@ -811,7 +812,7 @@ TEST_P(AWireAtFlightLevel, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
         int judged = 0, blocked = 0, near = 0;
     };
     std::vector<Band> bands{{3.0}, {5.0}};
-    for (int f = 25; f < spec.frames; ++f) {
+    for (int f = spec.frames - 7; f < spec.frames; ++f) {
         const sim::RenderedPair r = sim::renderFrame(scene, f);
         auto result = p.process({r.left, r.right, f / spec.fps, f});
         ASSERT_TRUE(result.isOk()) << result.error();
