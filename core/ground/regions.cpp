@@ -65,11 +65,7 @@ cv::Mat contrastOf(const cv::Mat& gray, cv::Size size) {
     if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U) || gray.size() != size)
         return {};
     cv::Mat levels = gray;
-    if (gray.depth() == CV_16U) {
-        double brightest = 0;
-        cv::minMaxLoc(gray, nullptr, &brightest);
-        gray.convertTo(levels, CV_8U, brightest < 4096 ? 255.0 / 4095 : 255.0 / 65535);
-    }
+    if (gray.depth() == CV_16U) gray.convertTo(levels, CV_8U, eightBitScaleOf(gray, 12));
     cv::Mat brightest, darkest;
     cv::dilate(levels, brightest, cv::Mat());
     cv::erode(levels, darkest, cv::Mat());

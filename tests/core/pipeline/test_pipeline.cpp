@@ -29,6 +29,16 @@ using namespace parallax;
 
 namespace {
 
+/// Applies PARALLAX_EXTRA_SET ("key=value ..."), so that a run can put another matcher or filter through the same
+/// checks, e.g. PARALLAX_EXTRA_SET="stereo.algorithm=sgm". False, with the reason reported, when it does not apply.
+bool applyExtraSet(config::PipelineConfig& cfg) {
+    const char* extra = std::getenv("PARALLAX_EXTRA_SET");
+    if (!extra) return true;
+    auto r = config::applyOverrides(cfg, text::split(extra, ' '));
+    if (!r.isOk()) ADD_FAILURE() << "PARALLAX_EXTRA_SET: " << r.error();
+    return r.isOk();
+}
+
 std::string smallClip() {
     static std::string dir;
     if (dir.empty()) {
@@ -175,10 +185,7 @@ SphereErrors measureSpheresThroughTheMatcher(const sim::CameraEffects& camera) {
     cfg.threshold.minM = 12.0;  // look far enough ahead to see both whole
     cfg.threshold.maxM = 12.0;
     cfg.stereo.numDisparities = 48;
-    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {
-        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
-        EXPECT_TRUE(r.isOk()) << r.error();
-    }
+    applyExtraSet(cfg);
     SphereErrors e;
     pipeline::Pipeline p;
     if (!p.configure(cfg, sim::calibrationOf(sp)).isOk()) {
@@ -434,10 +441,7 @@ TEST(Pipeline, GroundPathThroughTheRealMatcher) {
     cfg.ground.enabled = true;
     cfg.fuzzy.a1Max = 1.0;  // this camera's ground line rises 0.08 px per row (see tests/core/ground)
     cfg.regions.confirmFrames = 1;  // frames 10, 20, 30 are judged each on its own
-    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {  // e.g. "stereo.algorithm=sgm": another matcher, same checks
-        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
-        ASSERT_TRUE(r.isOk()) << r.error();
-    }
+    ASSERT_TRUE(applyExtraSet(cfg));
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
     const double s1 = sp.baselineM / sp.cameraHeightM, s0 = -s1 * (sp.height - 1) / 2.0;
@@ -734,10 +738,7 @@ TEST_P(GroundPathOnHarderScenes, ClassesAndRegionsHold) {
     const sim::Scene scene = sim::makeScene(spec);
     config::PipelineConfig cfg;
     cfg.regions.confirmFrames = 1;  // each frame judged on its own
-    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {
-        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
-        ASSERT_TRUE(r.isOk()) << r.error();
-    }
+    ASSERT_TRUE(applyExtraSet(cfg));
     const GroundPathScore s = scoreGroundPath(scene, cfg, {5, 15, 25, 35});
     RecordProperty("ground_as_road", std::to_string(s.groundAsRoad));
     RecordProperty("obstacle_as_obstacle", std::to_string(s.obstacleAsObstacle));
@@ -798,10 +799,7 @@ TEST_P(AWireAtFlightLevel, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
     ASSERT_GT(wireId, 0) << "the street has a wire";
     config::PipelineConfig cfg;
     cfg.regions.confirmFrames = 1;                                // each frame judged on its own
-    if (const char* extra = std::getenv("PARALLAX_EXTRA_SET")) {  // another matcher or filter, same checks
-        auto r = config::applyOverrides(cfg, text::split(extra, ' '));
-        ASSERT_TRUE(r.isOk()) << r.error();
-    }
+    ASSERT_TRUE(applyExtraSet(cfg));
     pipeline::Pipeline p;
     ASSERT_TRUE(p.configure(cfg, sim::calibrationOf(spec)).isOk());
     const double tOf = spec.focalPx * spec.baselineM / cfg.ground.farthestM;
