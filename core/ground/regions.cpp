@@ -88,18 +88,19 @@ private:
 };
 
 /// Whether the view is seen past a hidden ground's run (rows runRow - kHiddenRows + 1 .. runRow): of the grid's
-/// columns the run found unmatched, at least kSeenPastColumns hold, between runRow and the horizon (from the ground up
-/// to the camera's height at that depth), kBeyondShare of pixels matched farther than that ground (by the larger of
-/// the disparity noise and 10 %) where the image has contrast. A plain wall hides all that lies behind it. Without
-/// a usable image (`contrast` empty) nothing is seen past: the block stays.
-bool seenBeyond(const cv::Mat& valid, const cv::Mat& disparity, const cv::Mat& contrast, const FlightLevel& level,
-                double hiddenDisparity, double horizon, int runRow, int runRows, int u1, int u2) {
+/// columns whose ground was seen below (`groundColumn`, from u1) and that the run found unmatched, at least kSeenPastColumns
+/// hold, between runRow and the horizon (from the ground up to the camera's height at that depth), kBeyondShare of pixels matched
+/// farther than that ground (by the larger of the disparity noise and 10 %) where the image has contrast. A plain wall hides all
+/// that lies behind it. Without a usable image (`contrast` empty) nothing is seen past: the block stays.
+bool seenBeyond(const cv::Mat& valid, const cv::Mat& disparity, const cv::Mat& contrast, const std::vector<char>& groundColumn,
+                const FlightLevel& level, double hiddenDisparity, double horizon, int runRow, int runRows, int u1, int u2) {
     if (contrast.empty()) return false;
     const float farther = static_cast<float>(hiddenDisparity - std::max(level.disparityNoisePx, 0.1 * hiddenDisparity));
     const int top = static_cast<int>(std::max(0.0, std::ceil(horizon)));
     if (top > runRow) return false;
     int unmatchedColumns = 0, seenPast = 0;
     for (int x = u1; x < u2; ++x) {
+        if (!groundColumn[static_cast<std::size_t>(x - u1)]) continue;  // its ground was never seen: it hides none
         int unmatched = 0;
         for (int y = runRow; y > runRow - runRows && y >= 0; --y) unmatched += !valid.at<std::uint8_t>(y, x);
         if (2 * unmatched <= runRows) continue;  // matched along the run: not where something might hide
@@ -132,6 +133,10 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
     if (width <= 0 || !(level.groundSlope > 0) || !(fB > 0) || !(tOf > 0)) return std::nullopt;
     bool groundSeen = false;
     int run = 0, runStart = -1, lastGroundRow = -1;
+    // Only columns whose ground was seen below can hide it: the matcher's unmatched left border, or a self mask,
+    // never matches at all (EuRoC with sgm: half the left grid, blocked at 1.5 m in front of a cushion at 2.4 m).
+    std::vector<char> groundColumn(static_cast<std::size_t>(width), 0);
+    int groundColumns = 0;
     const double horizon = level.horizonAt(0.5 * (u1 + u2 - 1));  // in the grid's middle column
     for (int y = classes.rows - 1; y >= 0; --y) {
         const double groundDisparity = level.groundSlope * (y - horizon);
@@ -140,20 +145,27 @@ std::optional<double> hiddenGroundDepth(const cv::Mat& classes, const cv::Mat& v
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         int road = 0, obstacle = 0, unmatched = 0;
         for (int x = u1; x < u2; ++x) {
-            if (!m[x]) ++unmatched;
-            else if (c[x] == kRoad) ++road;
-            else if (c[x] == kObstacle) ++obstacle;
+            char& seenHere = groundColumn[static_cast<std::size_t>(x - u1)];
+            if (!m[x])
+                unmatched += seenHere;
+            else if (c[x] == kRoad) {
+                ++road;
+                groundColumns += !seenHere;
+                seenHere = 1;
+            } else if (c[x] == kObstacle)
+                ++obstacle;
         }
         if (road >= kGroundShare * width) {
             groundSeen = true;
             lastGroundRow = y;
             run = 0;
-        } else if (groundSeen && unmatched >= kUnmatchedShare * width && obstacle <= kObstacleShare * width) {
+        } else if (groundSeen && unmatched >= kUnmatchedShare * groundColumns && obstacle <= kObstacleShare * width) {
             if (run++ == 0) runStart = y;
             if (run >= kHiddenRows) {
                 const double hiddenDisparity = level.groundSlope * (runStart - horizon);
                 // Seen past, the rows up to the horizon hold no wall at this depth or beyond: nothing is hidden.
-                if (seenBeyond(valid, disparity, contrast.mask(), level, hiddenDisparity, horizon, runStart, kHiddenRows, u1, u2))
+                if (seenBeyond(valid, disparity, contrast.mask(), groundColumn, level, hiddenDisparity, horizon, runStart,
+                               kHiddenRows, u1, u2))
                     return std::nullopt;
                 // What hides the run stands between the ground last seen and the run: the nearer bound is the safe one.
                 return fB / (level.groundSlope * (lastGroundRow - horizon));

@@ -908,6 +908,13 @@ TEST(Regions, AGroundThatGoesOnUnmatchedBlocksWhereItEnds) {
     border(cv::Rect(0, 230, 320, 10)).setTo(0);
     borderClasses(cv::Rect(0, 230, 320, 10)).setTo(ground::kFree);
     for (const auto& g : ground::buildRegions(borderClasses, disparity, v, p, 0, border, level).grids) EXPECT_FALSE(g.blocked) << "columns " << g.u1;
+    // The matcher's unmatched left border (columns 0-11, top to bottom: no right-image column there) hides nothing:
+    // its ground was never seen. Counted, it made more than half of rows 169-166 unmatched in the first grid.
+    cv::Mat leftBorder = border.clone(), leftBorderClasses = borderClasses.clone();
+    leftBorder(cv::Rect(0, 0, 12, 240)).setTo(0);
+    leftBorderClasses(cv::Rect(0, 0, 12, 240)).setTo(ground::kFree);
+    for (const auto& g : ground::buildRegions(leftBorderClasses, disparity, v, p, 0, leftBorder, level).grids)
+        EXPECT_FALSE(g.blocked) << "columns " << g.u1;
     // A drone high above its ground (none of the rows' ground within z_f: a slope of 0.01 puts row 239 at 28 m)
     // sees no ground to judge, and without the profile's slope nothing is judged either.
     level.groundSlope = 0.01;
