@@ -26,8 +26,9 @@ Handler addSampleCommand(CLI::App& app) {
     auto scene = std::make_shared<std::string>(sim::sceneKindName(sim::SceneKind::Field));
     std::vector<std::string> sceneNames;
     for (sim::SceneKind k : sim::kSceneKinds) sceneNames.push_back(sim::sceneKindName(k));
-    cmd->add_option("--scene", *scene, "field (obstacles on an open field), street (lane, kerbs, parked cars, facades, a wire) "
-                                       "or room (floor, low-texture walls, furniture)")
+    cmd->add_option("--scene", *scene,
+                    "field (obstacles on an open field), street (lane, kerbs, parked cars, facades, a wire), "
+                    "room (floor, low-texture walls, furniture) or forest (a trail between bare trees, a branch across it)")
         ->capture_default_str()
         ->check(CLI::IsMember(sceneNames));
     // Camera effects: --realistic sets a small drone camera's; each option below overrides one of them.

@@ -193,11 +193,16 @@ struct ObstaclePixel {
 };
 
 /// Grey levels (of 255) of the step an object narrower than the matching window must show at its side: over its row
-/// runs, the median of each run's largest step between neighbouring pixels across it, a pixel beyond it each side.
-/// The matcher sees such an object only through that edge. Measured on the rendered field's frame 20: its thin pole
-/// 72-93 levels; the specks a noisy camera matches in plain sky and on plain walls (rendered field and room, real
-/// camera) 1-8.
+/// runs, the median of each run's largest step between neighbouring pixels across it and up to kMatchedShortPx pixels
+/// beyond it each side (never more than the window's spread). The matcher sees such an object only through that edge.
+/// Measured on the rendered field's frame 20: its thin pole 72-93 levels; the specks a noisy camera matches in plain
+/// sky and on plain walls (rendered field and room, real camera) 1-8.
 constexpr double kThinObjectStep = 16;
+/// A run can end inside the object's outline: the forest's branch tip (frame 37) was matched up to 2 px short of its
+/// end, the step lying between the second and third pixel beyond (with only the first counted its grid read the trunk
+/// behind it, 9.7 m for 2.7 m). Counted out to the window's spread (5 px), the noisy sky's specks beside a branch
+/// borrowed its edge: a grid of the real-camera forest read 3.6 m in front of a branch at 9.6 m, in 3 frames.
+constexpr int kMatchedShortPx = 3;
 
 /// Whether a thin component's centres lie at one depth, as an upright object's do: their disparities' 5th to 95th
 /// percentile within kUprightSpreadShare of their median, or kUprightSpreadPx. A thin line on the ground (a lane
@@ -225,7 +230,7 @@ bool upright(const std::vector<ObstaclePixel>& centres) {
 /// the erosion always erased: specks a noisy camera matches in plain sky or on a plain wall.
 std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat& before, const cv::Mat& keptAfter,
                                                                   const cv::Mat& disparity, double baselineM,
-                                                                  const RegionParams& params, const cv::Mat& gray) {
+                                                                  const RegionParams& params, const cv::Mat& gray, int spreadPx) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(before, labels, stats, centroids, 8, CV_32S);
     std::vector<char> survives(static_cast<std::size_t>(n), 0);
@@ -256,6 +261,7 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
                         gray.size() == labels.size();
     // A deeper image's steps count in 255ths of its range, as the reference matchers' 8-bit conversion scales it.
     const double toLevels = judged && gray.depth() == CV_16U ? eightBitScaleOf(gray) : 1.0;
+    const int beyond = std::max(1, std::min(spreadPx, kMatchedShortPx));  // pixels beyond the run that the edge may lie at
     const auto level = [&](const int y, const int x) {
         return gray.depth() == CV_16U ? gray.at<std::uint16_t>(y, x) * toLevels
                                       : static_cast<double>(gray.at<std::uint8_t>(y, x));
@@ -271,7 +277,7 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
                 centres[static_cast<std::size_t>(c)].push_back({middle, d[middle]});
                 if (judged) {
                     double step = 0;
-                    for (int k = std::max(0, x - 1); k < std::min(labels.cols - 1, end); ++k)
+                    for (int k = std::max(0, x - beyond); k < std::min(labels.cols - 1, end + beyond - 1); ++k)
                         step = std::max(step, std::abs(level(y, k + 1) - level(y, k)));
                     steps[static_cast<std::size_t>(c)].push_back(step);
                 }
@@ -375,7 +381,7 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             std::uint8_t* k = keptAfterErosion.ptr<std::uint8_t>(y);
             for (int x = 0; x < labels.cols; ++x) k[x] = l[x] > 0 && compact[static_cast<std::size_t>(l[x])] >= 0 ? 255 : 0;
         }
-        erased = centresOfErasedComponents(beforeErosion, keptAfterErosion, disparity, view.baselineM, params, gray);
+        erased = centresOfErasedComponents(beforeErosion, keptAfterErosion, disparity, view.baselineM, params, gray, spreadPx);
     }
     const int step = columns.empty() ? 1 : columns.front().second - columns.front().first;
     const int firstCentreBucket = kept;  // the erased components' centres follow as components of their own

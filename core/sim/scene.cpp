@@ -147,16 +147,28 @@ bool hitCylinder(const Obstacle& o, int axis, const cv::Vec3d& orig, const cv::V
     return true;
 }
 
-/// A wire along x, or along x turned by its slope about z: the ray is turned into the wire's own frame.
-bool hitWire(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
-    if (o.slopeDeg == 0) return hitCylinder(o, 0, orig, dir, best);  // a level wire's rays stay bit for bit as they were
+/// A wire or branch: a cylinder along x, turned by its slope about z and then by its yaw about y; the ray is turned
+/// into the cylinder's own frame.
+bool hitTurnedCylinder(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
+    if (o.slopeDeg == 0 && o.yawDeg == 0)
+        return hitCylinder(o, 0, orig, dir, best);  // a level wire's rays stay bit for bit as they were
+    // Most rays pass far from a given branch: its bounding sphere turns them away before any trigonometry.
+    const cv::Vec3d oc = orig - o.center;
+    const double b0 = oc.dot(dir), bound = o.boundingRadius();
+    if (b0 * b0 - dir.dot(dir) * (oc.dot(oc) - bound * bound) < 0) return false;
     const double a = o.slopeDeg * CV_PI / 180.0, c = std::cos(a), s = std::sin(a);
-    const cv::Matx33d toWire(c, s, 0, -s, c, 0, 0, 0, 1);  // rotation by -slope about z
+    const cv::Matx33d toSloped(c, s, 0, -s, c, 0, 0, 0, 1);  // rotation by -slope about z
+    cv::Matx33d toCylinder = toSloped;
+    if (o.yawDeg != 0) {
+        const double b = o.yawDeg * CV_PI / 180.0, cy = std::cos(b), sy = std::sin(b);
+        const cv::Matx33d unyaw(cy, 0, sy, 0, 1, 0, -sy, 0, cy);  // rotation by -yaw about y (x towards -z)
+        toCylinder = toSloped * unyaw;
+    }
     Obstacle level = o;
     level.center = {0, 0, 0};
-    level.slopeDeg = 0;
-    if (!hitCylinder(level, 0, toWire * (orig - o.center), toWire * dir, best)) return false;
-    best.normal = toWire.t() * best.normal;
+    level.slopeDeg = level.yawDeg = 0;
+    if (!hitCylinder(level, 0, toCylinder * (orig - o.center), toCylinder * dir, best)) return false;
+    best.normal = toCylinder.t() * best.normal;
     return true;
 }
 
@@ -176,7 +188,8 @@ Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
             case ObstacleKind::Sphere: hitSphere(o, orig, dir, best); break;
             case ObstacleKind::Box: hitBox(o, orig, dir, best); break;
             case ObstacleKind::Pole: hitCylinder(o, 1, orig, dir, best); break;
-            case ObstacleKind::Wire: hitWire(o, orig, dir, best); break;
+            case ObstacleKind::Wire:
+            case ObstacleKind::Branch: hitTurnedCylinder(o, orig, dir, best); break;
         }
     }
     return best;
@@ -213,6 +226,11 @@ cv::Vec3d shade(const Scene& scene, const Hit& h, const cv::Vec3d& orig, const c
                 const double v = (0.3 + 0.25 * plank + 0.15 * fine + 0.1 * t) * lambert;
                 return {v * 0.45, v * 0.62, v * 0.85};
             }
+            case SceneKind::Forest: {  // leaf litter: brown, coarse and fine structure
+                const double leaves = texture(cv::Vec3d(p[0], 0.0, p[2]), 4.0, 37);
+                const double v = (0.2 + 0.3 * t + 0.25 * fine + 0.2 * leaves) * lambert;
+                return {v * 0.35, v * 0.55, v * 0.75};
+            }
         }
     }
     const Obstacle& o = scene.obstacles[static_cast<std::size_t>(h.id - 1)];
@@ -222,8 +240,11 @@ cv::Vec3d shade(const Scene& scene, const Hit& h, const cv::Vec3d& orig, const c
     switch (o.kind) {
         case ObstacleKind::Sphere: return {v * 0.6, v * 0.7, v * 1.1};
         case ObstacleKind::Box: return {v * 0.7, v * 0.9, v * 1.0};
-        case ObstacleKind::Pole: return {v * 0.9, v * 0.9, v * 0.9};
+        case ObstacleKind::Pole:
+            if (scene.spec.scene == SceneKind::Forest) return {v * 0.45, v * 0.6, v * 0.75};  // a trunk: bark
+            return {v * 0.9, v * 0.9, v * 0.9};
         case ObstacleKind::Wire: return {v * 0.35, v * 0.35, v * 0.4};
+        case ObstacleKind::Branch: return {v * 0.45, v * 0.6, v * 0.75};  // bark
     }
     return {v, v, v};
 }
@@ -236,6 +257,7 @@ const char* kindName(ObstacleKind k) {
         case ObstacleKind::Box: return "box";
         case ObstacleKind::Pole: return "pole";
         case ObstacleKind::Wire: return "wire";
+        case ObstacleKind::Branch: return "branch";
     }
     return "?";
 }
@@ -254,6 +276,7 @@ const char* sceneKindName(SceneKind k) {
         case SceneKind::Field: return "field";
         case SceneKind::Street: return "street";
         case SceneKind::Room: return "room";
+        case SceneKind::Forest: return "forest";
     }
     return "?";
 }
@@ -347,6 +370,57 @@ void buildRoom(Scene& scene, Rng& rng) {
         0.5);  // floor lamp
 }
 
+/// A branch from a trunk at `base` (its foot on the trunk's axis), reaching `reach` (+1: towards +x, -1: towards -x)
+/// over `lengthM`, rising by `riseDeg` away from the trunk and turned by `yawDeg` about the vertical.
+void addBranch(Scene& scene, const cv::Vec3d& base, double reach, double lengthM, double riseDeg, double yawDeg, double radiusM) {
+    const double slope = -reach * riseDeg, a = slope * CV_PI / 180.0, b = yawDeg * CV_PI / 180.0;
+    const cv::Vec3d axis(std::cos(a) * std::cos(b), std::sin(a), std::cos(a) * std::sin(b));  // the +x end's direction
+    add(scene, ObstacleKind::Branch, SurfaceRole::Object, base + reach * 0.5 * lengthM * axis, {0.5 * lengthM, radiusM, radiusM},
+        0.55);
+    scene.obstacles.back().slopeDeg = slope;
+    scene.obstacles.back().yawDeg = yawDeg;
+}
+
+/// A trail 2.4 m wide through bare trees 2-6.5 m to each side: trunks 8 m tall, each with two to four branches
+/// at 1.2-5 m that rise at 10-45 deg in any direction, those over the trail ending 1.2 m from its middle; and one
+/// branch reaching across the trail at flight level, rising 10-20 deg, that the clip ends 2.0-2.5 m before.
+void buildForest(Scene& scene, Rng& rng) {
+    const SceneSpec& spec = scene.spec;
+    const double h = spec.cameraHeightM, zNear = nearestObstacleZ(spec);
+    constexpr double kTrunkHalfHeight = 4.0, kTrailHalfWidth = 1.2;
+    // The branch across the trail first (the hazard the clip ends before), from a trunk just left of it.
+    {
+        const double trunkX = -rng.uniform(2.0, 2.5), z = zNear + rng.uniform(0.5, 1.0);
+        const double rise = rng.uniform(10.0, 20.0), yaw = rng.uniform(-25.0, 25.0);
+        add(scene, ObstacleKind::Pole, SurfaceRole::Object, {trunkX, h - kTrunkHalfHeight, z}, {0.18, kTrunkHalfHeight, 0.18},
+            0.5);
+        const double a = rise * CV_PI / 180.0, b = yaw * CV_PI / 180.0;
+        // Its tip 0.8 m right of the trail's middle; below flight level at the trunk, rising to it (y = 0) at x = 0.
+        const double length = (0.8 - trunkX) / (std::cos(a) * std::cos(b));
+        const double baseY = -trunkX * std::tan(a) / std::cos(b);
+        addBranch(scene, {trunkX, baseY, z}, 1.0, length, rise, yaw, 0.04);
+    }
+    for (double side : {-1.0, 1.0}) {
+        for (double z = -5.0 + rng.uniform(0.0, 3.0); z < zNear + 40.0; z += rng.uniform(4.0, 9.0)) {
+            // One draw a statement: the order of a call's arguments is unspecified, and the scene must not depend on it.
+            const double trunkX = side * rng.uniform(2.0, 6.5);
+            const double albedo = rng.uniform(0.4, 0.7), radius = rng.uniform(0.1, 0.22);
+            add(scene, ObstacleKind::Pole, SurfaceRole::Object, {trunkX, h - kTrunkHalfHeight, z}, {radius, kTrunkHalfHeight, radius}, albedo);
+            const int branches = 2 + static_cast<int>(rng.next() % 3);
+            for (int i = 0; i < branches; ++i) {
+                const bool inward = rng.uniform(0.0, 1.0) < 0.6;
+                const double reach = inward ? -side : side;
+                const double rise = rng.uniform(10.0, 45.0), yaw = rng.uniform(-70.0, 70.0);
+                double length = rng.uniform(1.0, 2.6);
+                const double alongX = std::cos(rise * CV_PI / 180.0) * std::cos(yaw * CV_PI / 180.0);
+                if (inward) length = std::min(length, (std::abs(trunkX) - kTrailHalfWidth) / alongX);  // not over the trail
+                const double branchRadius = rng.uniform(0.02, 0.05), height = rng.uniform(1.2, 5.0);
+                addBranch(scene, {trunkX, h - height, z}, reach, length, rise, yaw, branchRadius);
+            }
+        }
+    }
+}
+
 void buildField(Scene& scene, Rng& rng) {
     const SceneSpec& spec = scene.spec;
     const double zNear = nearestObstacleZ(spec);
@@ -396,6 +470,7 @@ Scene makeScene(const SceneSpec& spec) {
         case SceneKind::Field: buildField(scene, rng); break;
         case SceneKind::Street: buildStreet(scene, rng); break;
         case SceneKind::Room: buildRoom(scene, rng); break;
+        case SceneKind::Forest: buildForest(scene, rng); break;
     }
     return scene;
 }

@@ -1,7 +1,7 @@
 #pragma once
-/// Synthetic stereo flight: a textured ground plane, sky and obstacles (spheres, boxes, poles, wires) at
-/// known positions, approached by a forward-flying rectified stereo camera, in one of three scenes (an open
-/// field, a street, a room). Everything is ray cast, so the ground-truth disparity is exact: d = f * B / Z for
+/// Synthetic stereo flight: a textured ground plane, sky and obstacles (spheres, boxes, poles, wires, branches) at
+/// known positions, approached by a forward-flying rectified stereo camera, in one of four scenes (an open
+/// field, a street, a room, a forest trail). Everything is ray cast, so the ground-truth disparity is exact: d = f * B / Z for
 /// every pixel that hits a surface. What a real camera adds (noise, gain mismatch, vignetting, motion blur, a
 /// swaying attitude) is opt-in through CameraEffects; the defaults render the ideal camera.
 /// World frame = camera frame at t = 0 with a level camera: x right, y down, z forward, metres; ground at y = +height.
@@ -18,9 +18,9 @@
 
 namespace parallax::sim {
 
-/// Wire: a cylinder across the view (along x, or turned about z by its slopeDeg), e.g. a power line or a stay cable;
-/// the thinnest obstacle there is.
-enum class ObstacleKind { Sphere, Box, Pole, Wire };
+/// Wire: a cylinder across the view (along x, or turned by its slopeDeg and yawDeg), e.g. a power line or a stay
+/// cable; the thinnest obstacle there is. Branch: the same turned cylinder, a tree's branch (bark, not metal).
+enum class ObstacleKind { Sphere, Box, Pole, Wire, Branch };
 const char* kindName(ObstacleKind k);
 
 /// What a surface is to the collision paths; the per-pixel truth classes derive from it.
@@ -36,10 +36,13 @@ struct Obstacle {
     ObstacleKind kind = ObstacleKind::Sphere;
     SurfaceRole role = SurfaceRole::Object;
     cv::Vec3d center;     ///< world frame, metres
-    cv::Vec3d halfSize;   ///< box: half extents; pole: (radius, half height, radius); wire: (half length, r, r); sphere: (r, r, r)
-    /// Wire: its slope in the plane across the view, turned about the forward axis (z) from the horizontal, right end
-    /// down for a positive angle; a stay cable runs steeply, a power line level (0, as the generated scenes have it).
+    cv::Vec3d halfSize;   ///< box: half extents; pole: (radius, half height, radius); wire, branch: (half length, r, r); sphere: (r, r, r)
+    /// Wire, branch: its slope, turned about the forward axis (z) from the horizontal, right (+x) end down for a
+    /// positive angle; a stay cable runs steeply, a power line level (0, as the street has it).
     double slopeDeg = 0;
+    /// Wire, branch: then turned about the vertical axis, the right end away from the camera for a positive angle:
+    /// 0 runs across the view, 90 along the flight path (pointing at the camera).
+    double yawDeg = 0;
     double albedo = 0.6;  ///< base brightness of its texture
     /// Brightness = albedo * (textureBase + textureAmplitude * noise): a low amplitude is a low-texture wall.
     double textureBase = 0.3;
@@ -53,8 +56,9 @@ enum class SceneKind {
     Field,
     Street,  ///< asphalt lane between kerbs and pavements, parked cars, lamp posts, facades, an overhead wire
     Room,    ///< floor, low-texture walls and ceiling, a mattress, a table, a ball, a thin floor lamp
+    Forest,  ///< a trail between bare trees: trunks, branches at every angle, one branch across the trail at flight level
 };
-inline constexpr SceneKind kSceneKinds[] = {SceneKind::Field, SceneKind::Street, SceneKind::Room};
+inline constexpr SceneKind kSceneKinds[] = {SceneKind::Field, SceneKind::Street, SceneKind::Room, SceneKind::Forest};
 const char* sceneKindName(SceneKind k);
 std::optional<SceneKind> sceneKindFromName(std::string_view name);
 

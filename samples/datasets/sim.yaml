@@ -1,6 +1,6 @@
 # Rendered clips with exact disparity and per-pixel truth classes, for `parallax-cli eval --dataset` (issue 14).
 # The clips are not stored: generate them first, then point --root at their folder:
-#   for s in field street room; do
+#   for s in field street room forest; do
 #     parallax-cli sample --scene $s --out clips/$s
 #     parallax-cli sample --scene $s --realistic --out clips/$s-real
 #   done
@@ -23,3 +23,8 @@ scenes:
   - {name: room_real, group: sim, left: room-real/left/000020.png, right: room-real/right/000020.png,
      gt: room-real/disparity/000020.pfm, num_disparities: 48, calibration: room-real/calibration.yaml,
      classes: room-real/classes/000020.png}
+  - {name: forest, group: sim, left: forest/left/000020.png, right: forest/right/000020.png, gt: forest/disparity/000020.pfm,
+     num_disparities: 48, calibration: forest/calibration.yaml, classes: forest/classes/000020.png}
+  - {name: forest_real, group: sim, left: forest-real/left/000020.png, right: forest-real/right/000020.png,
+     gt: forest-real/disparity/000020.pfm, num_disparities: 48, calibration: forest-real/calibration.yaml,
+     classes: forest-real/classes/000020.png}

@@ -63,7 +63,7 @@ case "$case_name" in
     expect_in '"role":"structure"' street/ground_truth.jsonl
     run_expect 0 "$cli" run --source sample:street --out street_out
     expect_in "processed 2 frames" out.txt
-    run_expect 2 "$cli" sample --out bad --scene forest
+    run_expect 2 "$cli" sample --out bad --scene desert
     run_expect 2 "$cli" sample --out bad --noise 80
     expect_in "--noise" out.txt
     [ ! -e bad ] || fail "a refused sample must write nothing" ;;

@@ -179,7 +179,7 @@ TEST(Dataset, TheSimManifestTakesItsClipsFromAnotherRoot) {
     const std::string manifest = std::string(PARALLAX_SOURCE_DIR) + "/samples/datasets/sim.yaml";
     auto ds = eval::loadDataset(manifest, "/somewhere/clips");
     ASSERT_TRUE(ds.isOk()) << ds.error();
-    ASSERT_EQ(ds->scenes.size(), 6u);
+    ASSERT_EQ(ds->scenes.size(), 8u);
     EXPECT_EQ(ds->root, "/somewhere/clips");
     EXPECT_EQ(ds->scenes[3].name, "street_real");
     EXPECT_EQ(ds->scenes[3].classes, "/somewhere/clips/street-real/classes/000020.png");

@@ -816,6 +816,15 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
     EXPECT_EQ(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitPole)),
               std::vector<int>{120});
     EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, tenBitNoise)).empty());
+    // Matched short of its edge, as the forest's branch tip was (2 px inside its end): no step across the run (columns
+    // 120-126) or a pixel beyond it, the edge between columns 128 and 129. The edge counts up to 3 px beyond the run;
+    // counted a pixel beyond, the component was erased. An edge 4 px beyond is not the component's.
+    cv::Mat shortOfTheEdge = sky.clone();
+    shortOfTheEdge(cv::Rect(100, 80, 29, 60)).setTo(120);
+    EXPECT_EQ(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, shortOfTheEdge)), std::vector<int>{120});
+    cv::Mat fartherBeyond = sky.clone();
+    fartherBeyond(cv::Rect(100, 80, 30, 60)).setTo(120);  // the edge between columns 129 and 130
+    EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, fartherBeyond)).empty());
     // Matched 11 px wide on one row, the erosion leaves a pixel of it there, too small to keep: the pole stays.
     cv::Mat wider = classes.clone();
     wider(cv::Rect(118, 100, 11, 1)).setTo(ground::kObstacle);

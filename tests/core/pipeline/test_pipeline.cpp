@@ -709,22 +709,26 @@ GroundPathScore scoreGroundPath(const sim::Scene& scene, const config::PipelineC
 
 }  // namespace
 
-/// The harder scenes (issue 14): a street and a room, each with the ideal and with a real camera (noise, gain
-/// mismatch, vignetting, motion blur, pitch and roll sway), at the defaults.
+/// The harder scenes (issue 14): a street, a room and a forest trail, each with the ideal and with a real camera (noise,
+/// gain mismatch, vignetting, motion blur, pitch and roll sway), at the defaults.
 class GroundPathOnHarderScenes : public testing::TestWithParam<std::tuple<sim::SceneKind, bool>> {};
 
 namespace {
 
 /// What each case must reach: the measured baseline less about 3 points (docs/quality.md, "Harder synthetic
-/// scenes"). The issue's target, 95 % of the ground classed road, is not reached on these scenes yet (88-94 %),
-/// recorded there as open. In the real-camera room the low-texture far wall matches as specks smaller than
+/// scenes"). The issue's target, 95 % of the ground classed road, is reached on the forest (97.0 / 96.2 %), not yet
+/// on the street and the room (92-94 %), recorded there as open. In the real-camera room the low-texture far wall matches as specks smaller than
 /// regions.min_size_m; regions.hidden_ground_blocks blocks its three grids in 52 where the floor was last seen (they
 /// were free), the worst of all grids still 14 % beyond its truth.
+/// The forest's trunks are thin: only 4 grids of its frames are well covered by one at flight level (its branch across
+/// the trail has a test of its own, ABranchAcrossTheTrail).
 struct HarderSceneFloor {
     double groundAsRoad, obstacleAsObstacle, blockedShare, farther;
+    int grids = 40;
 };
 HarderSceneFloor floorOf(sim::SceneKind kind, bool realistic) {
     if (kind == sim::SceneKind::Street) return realistic ? HarderSceneFloor{0.87, 0.92, 1.0, 0.09} : HarderSceneFloor{0.89, 0.96, 1.0, 0.09};
+    if (kind == sim::SceneKind::Forest) return realistic ? HarderSceneFloor{0.93, 0.91, 1.0, 0.05, 4} : HarderSceneFloor{0.94, 0.88, 1.0, 0.05, 4};
     return realistic ? HarderSceneFloor{0.90, 0.64, 1.0, 0.16} : HarderSceneFloor{0.85, 0.93, 1.0, 0.06};
 }
 
@@ -755,16 +759,91 @@ TEST_P(GroundPathOnHarderScenes, ClassesAndRegionsHold) {
     EXPECT_EQ(s.framesWithProfile, 4) << "the road profile is found in every frame";
     EXPECT_GE(s.groundAsRoad, floor.groundAsRoad);
     EXPECT_GE(s.obstacleAsObstacle, floor.obstacleAsObstacle);
-    EXPECT_GE(s.grids, 40);
+    EXPECT_GE(s.grids, floor.grids);
     EXPECT_GE(s.gridsBlocked, floor.blockedShare * s.grids);
     EXPECT_LE(s.worstFarther, floor.farther) << "a blocked grid's front distance, against the nearest obstacle at flight level";
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, GroundPathOnHarderScenes,
-                         testing::Combine(testing::Values(sim::SceneKind::Street, sim::SceneKind::Room), testing::Bool()),
+                         testing::Combine(testing::Values(sim::SceneKind::Street, sim::SceneKind::Room, sim::SceneKind::Forest), testing::Bool()),
                          [](const auto& param) {
                              return std::string(sim::sceneKindName(std::get<0>(param.param))) + (std::get<1>(param.param) ? "Real" : "Ideal");
                          });
+
+namespace {
+
+/// Grids judged against one thin obstacle (a wire, a branch), per band of its depth: judged, blocked, and blocked
+/// within 1.3 times its depth (docs/quality.md, "Wires", "Branches").
+struct ThinObstacleBand {
+    double toM;
+    int judged = 0, blocked = 0, near = 0;
+};
+
+/// Runs frames [firstFrame, end of the clip) at the defaults (k-of-n confirmation off: each frame judged on its own)
+/// and judges every grid in which obstacle `thinId` is the nearest obstacle at flight level (where it lies 0.2 m inside
+/// the flight band, whose ends follow the fitted horizon; any other obstacle anywhere in the band): within 3 m (the
+/// look-ahead at the clips' 2 m/s is 2 m) the grid must be blocked, no farther than twice the obstacle's depth.
+/// Returns the bands, under 3 m and 3-5 m.
+std::vector<ThinObstacleBand> judgeThinObstacle(const sim::Scene& scene, int thinId, int firstFrame) {
+    const sim::SceneSpec& spec = scene.spec;
+    config::PipelineConfig cfg;
+    cfg.regions.confirmFrames = 1;
+    std::vector<ThinObstacleBand> bands{{3.0}, {5.0}};
+    if (!applyExtraSet(cfg)) return bands;
+    pipeline::Pipeline p;
+    if (!p.configure(cfg, sim::calibrationOf(spec)).isOk()) {
+        ADD_FAILURE() << "configure";
+        return bands;
+    }
+    const double tOf = spec.focalPx * spec.baselineM / cfg.ground.farthestM;
+    constexpr double kJudgedWithinM = 3.0, kFartherAtMost = 2.0, kNear = 1.3;
+    for (int f = firstFrame; f < spec.frames; ++f) {
+        const sim::RenderedPair r = sim::renderFrame(scene, f);
+        auto result = p.process({r.left, r.right, f / spec.fps, f});
+        if (!result.isOk() || !result->regions) {
+            ADD_FAILURE() << "frame " << f << ": " << (result.isOk() ? "no regions" : result.error());
+            return bands;
+        }
+        const int searchEnd = result->disparity.minDisparity + result->disparity.numDisparities;
+        const cv::Mat thin =
+            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1, 0.2) == sim::kTruthObstacle) & (r.objectId == thinId);
+        const cv::Mat others =
+            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1) == sim::kTruthObstacle) & (r.objectId != thinId);
+        for (const auto& g : result->regions->grids) {
+            const auto w = test::nearestOfClass(r.disparity, thin, 255, g.u1, g.u2, tOf);
+            if (w.pixels == 0 || test::nearestOfClass(r.disparity, others, 255, g.u1, g.u2, tOf).disparity >= w.disparity)
+                continue;
+            // Across fewer of the grid's columns than a census window is wide (a branch's tip), no window resolves it.
+            cv::Mat columnsHit;
+            cv::reduce(thin.colRange(g.u1, g.u2), columnsHit, 0, cv::REDUCE_MAX);
+            if (cv::countNonZero(columnsHit) < cfg.census.window) continue;
+            const double truth = spec.focalPx * spec.baselineM / w.disparity;
+            for (auto& b : bands)
+                if (truth < b.toM) {
+                    ++b.judged;
+                    b.blocked += g.blocked;
+                    b.near += g.blocked && g.zM <= kNear * truth;
+                    break;
+                }
+            if (truth < kJudgedWithinM) {
+                EXPECT_TRUE(g.blocked) << "frame " << f << " grid " << g.u1 << "-" << g.u2 << ": obstacle " << thinId << " at " << truth << " m";
+                EXPECT_LE(g.zM, kFartherAtMost * truth) << "frame " << f << " grid " << g.u1 << "-" << g.u2;
+            }
+        }
+    }
+    return bands;
+}
+
+/// "under 3 m near/blocked/judged; under 5 m ...", recorded and printed by the thin-obstacle tests.
+std::string bandTable(const std::vector<ThinObstacleBand>& bands) {
+    std::string table;
+    for (const auto& b : bands)
+        table += "under " + std::to_string(static_cast<int>(b.toM)) + " m " + std::to_string(b.near) + "/" + std::to_string(b.blocked) +
+                 "/" + std::to_string(b.judged) + "; ";
+    return table;
+}
+
+}  // namespace
 
 /// A wire at flight level (issue 14's thin obstacles): the street's 3 cm wire, moved from 1.5 m above the camera
 /// (above regions.clearance_above_m, rightly left out of the sectors) to the camera's height, 0.5 m before the
@@ -772,8 +851,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, GroundPathOnHarderScenes,
 /// like a stay cable: a level one is not seen at all, since its image runs along the baseline and gives the matcher
 /// no disparity (docs/quality.md, "Wires"). From 3.3 m to 2.1 m (the clip's last 7 frames: the real camera's
 /// renders take 210 s under the arm64 emulator for 15), every grid in which the wire is the nearest obstacle at
-/// flight level must be blocked once the wire is within 3 m (the look-ahead at the clip's 2 m/s is 2 m), and report
-/// it no farther than twice its depth. Measured over the last 15 frames (4.9 m on): blocked in every such grid within
+/// flight level must be blocked once the wire is within 3 m, and report it no farther than twice its depth
+/// (judgeThinObstacle). Measured over the last 15 frames (4.9 m on): blocked in every such grid within
 /// 5 m but one (the 30 deg wire's left end at 4.9 m); the census window, the guided filter and the opening's 5 px
 /// square blend the wire's 2-4 px with what lies behind it, so a grid reads it 1.3-1.9 times farther than it is
 /// (typically 1.4) where it is not within 1.3 times.
@@ -797,53 +876,8 @@ TEST_P(AWireAtFlightLevel, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
             wireId = o.id;
         }
     ASSERT_GT(wireId, 0) << "the street has a wire";
-    config::PipelineConfig cfg;
-    cfg.regions.confirmFrames = 1;                                // each frame judged on its own
-    ASSERT_TRUE(applyExtraSet(cfg));
-    pipeline::Pipeline p;
-    ASSERT_TRUE(p.configure(cfg, sim::calibrationOf(spec)).isOk());
-    const double tOf = spec.focalPx * spec.baselineM / cfg.ground.farthestM;
-    constexpr double kJudgedWithinM = 3.0, kFartherAtMost = 2.0, kNear = 1.3;
-    // Per band of the wire's depth: grids judged, blocked, blocked within kNear times the wire's depth (docs/quality.md).
-    struct Band {
-        double toM;
-        int judged = 0, blocked = 0, near = 0;
-    };
-    std::vector<Band> bands{{3.0}, {5.0}};
-    for (int f = spec.frames - 7; f < spec.frames; ++f) {
-        const sim::RenderedPair r = sim::renderFrame(scene, f);
-        auto result = p.process({r.left, r.right, f / spec.fps, f});
-        ASSERT_TRUE(result.isOk()) << result.error();
-        ASSERT_TRUE(result->regions.has_value());
-        // The wire where it lies 0.2 m inside the flight band (the band's ends follow the fitted horizon), any
-        // other obstacle anywhere in the band.
-        const int searchEnd = result->disparity.minDisparity + result->disparity.numDisparities;
-        const cv::Mat wire =
-            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1, 0.2) == sim::kTruthObstacle) & (r.objectId == wireId);
-        const cv::Mat others =
-            (truthAtFlightLevel(r, spec, f, cfg, searchEnd, 1) == sim::kTruthObstacle) & (r.objectId != wireId);
-        for (const auto& g : result->regions->grids) {
-            const auto w = test::nearestOfClass(r.disparity, wire, 255, g.u1, g.u2, tOf);
-            if (w.pixels == 0 || test::nearestOfClass(r.disparity, others, 255, g.u1, g.u2, tOf).disparity >= w.disparity)
-                continue;
-            const double truth = spec.focalPx * spec.baselineM / w.disparity;
-            for (auto& b : bands)
-                if (truth < b.toM) {
-                    ++b.judged;
-                    b.blocked += g.blocked;
-                    b.near += g.blocked && g.zM <= kNear * truth;
-                    break;
-                }
-            if (truth < kJudgedWithinM) {
-                EXPECT_TRUE(g.blocked) << "frame " << f << " grid " << g.u1 << "-" << g.u2 << ": the wire at " << truth << " m";
-                EXPECT_LE(g.zM, kFartherAtMost * truth) << "frame " << f << " grid " << g.u1 << "-" << g.u2;
-            }
-        }
-    }
-    std::string table;
-    for (const auto& b : bands)
-        table += "under " + std::to_string(static_cast<int>(b.toM)) + " m " + std::to_string(b.near) + "/" +
-                 std::to_string(b.blocked) + "/" + std::to_string(b.judged) + "; ";
+    const auto bands = judgeThinObstacle(scene, wireId, spec.frames - 7);
+    const std::string table = bandTable(bands);
     RecordProperty("within_1_3_blocked_judged", table);
     std::printf("wire sloping %.0f deg, %s camera: grids within 1.3x / blocked / judged: %s\n", slopeDeg,
                 realistic ? "real" : "ideal", table.c_str());
@@ -856,3 +890,31 @@ INSTANTIATE_TEST_SUITE_P(SlopesAndCameras, AWireAtFlightLevel,
                              return "Slope" + std::to_string(static_cast<int>(std::get<0>(param.param))) +
                                     (std::get<1>(param.param) ? "Real" : "Ideal");
                          });
+
+/// A branch across the forest trail at flight level (`sample --scene forest`: 8 cm thick, rising 10-20 deg from a
+/// trunk 2-2.5 m left of the trail to 0.8 m right of its middle, where the clip ends 2.0-2.5 m before it). Every
+/// grid in which it is the nearest obstacle at flight level must be blocked within 3 m, no farther than twice its
+/// depth (judgeThinObstacle), over the clip's last 5 frames (3.1 m to 2.3 m: the real camera's renders are slow under the
+/// arm64 emulator); docs/quality.md, "Branches".
+class ABranchAcrossTheTrail : public testing::TestWithParam<bool> {};
+
+TEST_P(ABranchAcrossTheTrail, BlocksEveryGridWhereItIsTheNearestObstacleWithin3m) {
+    const bool realistic = GetParam();
+    sim::SceneSpec spec;
+    spec.scene = sim::SceneKind::Forest;
+    if (realistic) spec.camera = sim::CameraEffects::realistic();
+    const sim::Scene scene = sim::makeScene(spec);
+    const auto branch = std::find_if(scene.obstacles.begin(), scene.obstacles.end(),
+                                     [](const sim::Obstacle& o) { return o.kind == sim::ObstacleKind::Branch; });
+    ASSERT_NE(branch, scene.obstacles.end()) << "the forest's first branch is the one across the trail";
+    const auto bands = judgeThinObstacle(scene, branch->id, spec.frames - 5);
+    const std::string table = bandTable(bands);
+    RecordProperty("within_1_3_blocked_judged", table);
+    std::printf("branch across the trail, %s camera: grids within 1.3x / blocked / judged: %s\n", realistic ? "real" : "ideal",
+                table.c_str());
+    EXPECT_GE(bands.front().judged, 20)
+        << "the branch must be the nearest obstacle in enough grids within 3 m for the check to mean something";
+}
+
+INSTANTIATE_TEST_SUITE_P(Cameras, ABranchAcrossTheTrail, testing::Bool(),
+                         [](const auto& param) { return std::string(param.param ? "Real" : "Ideal"); });

@@ -69,19 +69,34 @@ TEST(SimScene, SphereDepthMatchesAnIndependentIntersection) {
     if (checked == 0) GTEST_SKIP() << "no sphere visible in the default scene";
 }
 
+namespace {
+
+/// A scene of sky alone (no ground, no obstacles) for the tests that place one obstacle.
+Scene skyAlone() {
+    Scene scene;
+    scene.spec.ground = false;
+    return scene;
+}
+
+/// Obstacle 1: `kind` centred at `centre` with half sizes `half`.
+Obstacle obstacle1(ObstacleKind kind, cv::Vec3d centre, cv::Vec3d half) {
+    Obstacle o;
+    o.id = 1;
+    o.kind = kind;
+    o.center = centre;
+    o.halfSize = half;
+    return o;
+}
+
+}  // namespace
+
 TEST(SimScene, ASlopingWireRunsAcrossTheImageAtItsSlope) {
     // A level camera at t = 0 sees a wire through (x0, y0, z) with its slope a at the wire's depth z: its image is the
     // row cy + f (y0 + (x - x0) tan a) / z where the column's rays meet the plane of that depth at x. The centre lies
     // off the optical axis, so a wire turned about the wrong point is caught too.
-    SceneSpec spec;
-    spec.ground = false;
-    Scene scene;
-    scene.spec = spec;
-    Obstacle wire;
-    wire.id = 1;
-    wire.kind = ObstacleKind::Wire;
-    wire.center = {0.6, 0.3, 4.0};
-    wire.halfSize = {4.0, 0.02, 0.02};
+    Scene scene = skyAlone();
+    const SceneSpec& spec = scene.spec;
+    Obstacle wire = obstacle1(ObstacleKind::Wire, {0.6, 0.3, 4.0}, {4.0, 0.02, 0.02});
     for (const double slopeDeg : {0.0, 30.0, -45.0}) {
         wire.slopeDeg = slopeDeg;
         scene.obstacles = {wire};
@@ -107,6 +122,45 @@ TEST(SimScene, ASlopingWireRunsAcrossTheImageAtItsSlope) {
         }
         EXPECT_GE(columns, 20) << "slope " << slopeDeg;
     }
+}
+
+TEST(SimScene, ABranchTurnedAlongThePathRecedesAlongItsImage) {
+    // Turned 90 deg about the vertical, a branch points at the camera: from 4 m to 8 m ahead, 0.5 m right and 0.2 m
+    // below the axis. Every pixel of it lies where its axis projects at that pixel's depth, and its depths span the
+    // branch. Turned 0 deg it is the wire of its slope, pixel for pixel.
+    Scene scene = skyAlone();
+    const SceneSpec& spec = scene.spec;
+    Obstacle branch = obstacle1(ObstacleKind::Branch, {0.5, 0.2, 6.0}, {2.0, 0.04, 0.04});
+    branch.yawDeg = 90;
+    scene.obstacles = {branch};
+    const RenderedPair r = renderFrame(scene, 0);
+    const double cx = (spec.width - 1) / 2.0, cy = (spec.height - 1) / 2.0;
+    int pixels = 0;
+    float nearest = 1e9f, farthest = 0;
+    for (int v = 0; v < spec.height; ++v)
+        for (int u = 0; u < spec.width; ++u) {
+            if (r.objectId.at<int>(v, u) != 1) continue;
+            ++pixels;
+            const float z = r.depth.at<float>(v, u);
+            nearest = std::min(nearest, z);
+            farthest = std::max(farthest, z);
+            const double reach = spec.focalPx * 0.04 / z + 1.0;  // its radius in pixels at that depth, and a pixel
+            EXPECT_NEAR(u, cx + spec.focalPx * 0.5 / z, reach) << "row " << v << " column " << u;
+            EXPECT_NEAR(v, cy + spec.focalPx * 0.2 / z, reach) << "row " << v << " column " << u;
+        }
+    EXPECT_GT(pixels, 50);
+    EXPECT_NEAR(nearest, 4.0, 0.1);
+    EXPECT_NEAR(farthest, 8.0, 0.5);  // a column spans 0.45 m of it there (f 0.5 / z^2 = 2.2 px per metre)
+
+    branch.yawDeg = 0;
+    branch.slopeDeg = 30;
+    Obstacle wire = branch;
+    wire.kind = ObstacleKind::Wire;
+    scene.obstacles = {branch};
+    const cv::Mat branchIds = renderFrame(scene, 0).objectId.clone();
+    scene.obstacles = {wire};
+    EXPECT_EQ(cv::countNonZero(branchIds != renderFrame(scene, 0).objectId), 0);
+    EXPECT_GT(cv::countNonZero(branchIds == 1), 100);
 }
 
 TEST(SimScene, SilhouetteOfASphereMatchesItsGeometry) {
@@ -374,6 +428,41 @@ TEST(SimCamera, PitchAndRollTiltTheWorldAndTheTruthStaysInTheCameraFrame) {
         }
     ASSERT_GT(count, 1000);
     EXPECT_LT(err / count, 3.0);
+}
+
+TEST(SimScenes, TheForestHasTrunksBranchesAndABranchAcrossTheTrailAtFlightLevel) {
+    SceneSpec spec;
+    spec.scene = SceneKind::Forest;
+    const Scene scene = makeScene(spec);
+    EXPECT_EQ(sceneKindFromName("forest"), SceneKind::Forest);
+    int trunks = 0, branches = 0;
+    for (const Obstacle& o : scene.obstacles) {
+        EXPECT_EQ(o.role, SurfaceRole::Object);
+        trunks += o.kind == ObstacleKind::Pole;
+        branches += o.kind == ObstacleKind::Branch;
+    }
+    EXPECT_GE(trunks, 10);
+    EXPECT_GE(branches, 2 * trunks);
+    // The first branch crosses the trail's middle (x = 0) at the camera's height, ahead of where the clip ends.
+    const auto across = std::find_if(scene.obstacles.begin(), scene.obstacles.end(), [](const Obstacle& o) { return o.kind == ObstacleKind::Branch; });
+    ASSERT_NE(across, scene.obstacles.end());
+    const double a = across->slopeDeg * CV_PI / 180.0, b = across->yawDeg * CV_PI / 180.0;
+    const cv::Vec3d axis(std::cos(a) * std::cos(b), std::sin(a), std::cos(a) * std::sin(b));
+    const cv::Vec3d atMiddle = across->center - (across->center[0] / axis[0]) * axis;
+    EXPECT_NEAR(atMiddle[1], 0.0, 1e-9) << "at flight level";
+    const double end = cameraPosition(spec, (spec.frames - 1) / spec.fps)[2];
+    EXPECT_GE(atMiddle[2] - end, 1.9);
+    EXPECT_LE(atMiddle[2] - end, 2.7);
+    const RenderedPair last = renderFrame(scene, spec.frames - 1);
+    EXPECT_GT(silhouetteOf(last, across->id, spec).pixels, 1000) << "the branch across the trail is in view";
+    EXPECT_EQ(last.objectId.at<int>(spec.height / 2, spec.width / 2), across->id) << "straight ahead";
+    // No other branch reaches over the trail (|x| < 1.2 m) where the drone flies.
+    for (const Obstacle& o : scene.obstacles) {
+        if (o.kind != ObstacleKind::Branch || o.id == across->id) continue;
+        const double oa = o.slopeDeg * CV_PI / 180.0, ob = o.yawDeg * CV_PI / 180.0;
+        const double halfAcross = o.halfSize[0] * std::abs(std::cos(oa) * std::cos(ob));
+        EXPECT_GE(std::min(std::abs(o.center[0] - halfAcross), std::abs(o.center[0] + halfAcross)), 1.2 - 1e-6) << "branch " << o.id;
+    }
 }
 
 TEST(SimScenes, StreetAndRoomHoldTheirSurfacesAndTruthClasses) {
