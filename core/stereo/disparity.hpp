@@ -17,6 +17,11 @@ inline constexpr std::int16_t kInvalidDisparity = std::numeric_limits<std::int16
 inline bool passesUniqueness(std::uint64_t second, std::uint64_t best, int percent) {
     return second * static_cast<std::uint64_t>(100 - percent) >= best * 100u;
 }
+/// Flat costs (refine.flat_cost_share): the best of `count` costs summing to `sum` must lie below `percent` of their mean,
+/// best * 100 * count < percent * sum; a window whose costs are all 0 (a flat, noiseless patch) passes.
+inline bool hasDistinctMinimum(std::uint64_t best, std::uint64_t sum, int count, int percent) {
+    return percent <= 0 || sum == 0 || best * 100u * static_cast<std::uint64_t>(count) < static_cast<std::uint64_t>(percent) * sum;
+}
 /// Subpixel disparity in 1/16 px: the parabola through the costs at k - 1, k, k + 1 around the integer disparity d,
 /// offset (cm - cp) / (2 (cm + cp - 2 c0)) px, rounded half away from zero; d itself when the costs are flat.
 inline int subpixelDisparity16(int d, long long cm, long long c0, long long cp) {

@@ -108,6 +108,8 @@ struct RefineParams {
     /// filled an over-exposed obstacle from its edges (docs/quality.md, "Clipped windows"). Last, so the tests'
     /// positional initialisers keep their meaning.
     bool rejectClipped = false;
+    /// 0 (off) by default until measured everywhere; docs/quality.md, "Phantoms of a noisy camera's sky".
+    int flatCostShare = 0;
 
     template <class V>
     static void describe(V&& v) {
@@ -139,6 +141,11 @@ struct RefineParams {
                     "The white level is 255 for 8-bit images and 2^bits - 1 for deeper ones, bits judged from the pair's "
                     "largest value as the matchers scale them (data stored MSB-aligned, or a frame darker than its bit "
                     "depth, is judged wrongly)."));
+        v(&RefineParams::flatCostShare, Spec<int>("refine.flat_cost_share").appliesWhen("stereo.algorithm", {"sad", "census"}).label("Flat costs").unit("%")
+              .help("Reject a pixel whose best window cost is at least this share of its mean cost over the searched disparities: "
+                    "its window matches every disparity about as well, as a noisy camera's plain sky does (matched, it gives "
+                    "phantom obstacles near the camera); a surface with texture has a distinct minimum. 0 = off.")
+              .range(0, 100));
         v(&RefineParams::partialLeftBorder, Spec<bool>("refine.partial_left_border").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Match left border")
               .help("Match pixels near the left edge over the disparities whose right window stays inside; off = mark them invalid."));
         v(&RefineParams::speckleWindow, Spec<int>("refine.speckle_window").appliesWhen("stereo.algorithm", {"sad", "census", "sgm"}).label("Speckle size").unit("px")

@@ -47,6 +47,7 @@ struct MatchJob {
     /// are matched over the disparities that stay inside (k <= x - margin - minDisparity), else invalid.
     bool partialLeftBorder = false;
     int uniqueness = 0;       ///< percent; 0 = off
+    int flatCostShare = 0;    ///< percent (refine.flat_cost_share); 0 = off
     int lrMaxDiff = -1;       ///< px; < 0 = off
     bool lrSubpixelNeighbour = false;  ///< the left-right check also accepts agreement at subpixelNeighbour
     bool subpixel = false;

@@ -96,6 +96,7 @@ private:
         int k;
         SumT cm, c0, cp;  ///< costs at k - 1, k, k + 1 (for the parabola)
         bool unique;
+        bool distinct;  ///< the best cost lies below refine.flat_cost_share of the mean (hasDistinctMinimum)
     };
 
     void fillInvalid(int y) {
@@ -246,6 +247,29 @@ private:
         }
     }
 
+    /// Sum of this pixel's costs over the searched disparities [0, limit) (refine.flat_cost_share's mean): 16-bit costs
+    /// widened to 32-bit lanes in pairs, then added up.
+    static HWY_INLINE std::uint64_t costSum(const SumT* cost, int limit) {
+        std::uint64_t sum = 0;
+        int k = 0;
+#if HWY_TARGET != HWY_SCALAR
+        if constexpr (sizeof(SumT) == 2) {
+            const DSum ds;
+            const int lanes = static_cast<int>(hn::Lanes(ds));
+            const hn::RepartitionToWide<DSum> dw;
+            const auto zero = hn::Zero(ds);
+            auto acc = hn::Zero(dw);  // each lane takes two costs a block: far from 2^32 at any disparity count
+            for (; k + lanes <= limit; k += lanes) {
+                const auto v = hn::LoadU(ds, cost + k);
+                acc = hn::Add(acc, hn::Add(hn::ZipLower(dw, v, zero), hn::ZipUpper(dw, v, zero)));
+            }
+            sum = hn::GetLane(hn::SumOfLanes(dw, acc));
+        }
+#endif
+        for (; k < limit; ++k) sum += cost[k];
+        return sum;
+    }
+
     void matchRow(int y, bool updateColumns) {
         const bool lr = m_job.lrMaxDiff >= 0;
         if (updateColumns) {
@@ -332,6 +356,8 @@ private:
             b.cm = k > 0 ? cost[k - 1] : m;
             b.cp = k + 1 < limit ? cost[k + 1] : m;
             b.unique = true;
+            b.distinct = true;
+            if (j.flatCostShare > 0) b.distinct = hasDistinctMinimum(m, costSum(cost, limit), limit, j.flatCostShare);
             if (j.uniqueness > 0 && (k >= 2 || k + 2 < limit)) {
                 SumT second = kMax;
                 for (int kk = 0; kk < limit; ++kk)
@@ -348,7 +374,7 @@ private:
         std::fill(out + m_region.xe + 1, out + j.width, kInvalidDisparity);
         for (int x = m_region.xs; x <= m_region.xe; ++x) {
             const Best& b = m_best[static_cast<std::size_t>(x)];
-            bool valid = b.unique;
+            bool valid = b.unique && b.distinct;
             if (valid && j.texture && j.texture[static_cast<std::size_t>(y) * j.width + x] < j.textureThreshold) valid = false;
             const int d = j.minDisparity + b.k;
             const bool refine = j.subpixel && b.k > 0 && b.k < searchLimit(x) - 1;

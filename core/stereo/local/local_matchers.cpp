@@ -86,6 +86,7 @@ public:
         job.minDisparity = m_stereo.minDisparity;
         job.numDisparities = m_stereo.numDisparities;
         job.uniqueness = m_refine.uniqueness;
+        job.flatCostShare = m_refine.flatCostShare;
         job.lrMaxDiff = m_refine.lrCheck;
         job.lrSubpixelNeighbour = m_refine.lrSubpixelNeighbour;
         job.subpixel = m_refine.subpixel;

@@ -99,6 +99,11 @@ void decideRow(const std::vector<long long>& cost, int y, const RowGeometry& g, 
         if (refine.uniqueness > 0)
             for (int k = 0; k < n; ++k)
                 if (std::abs(k - best) > 1 && c[k] * (100 - refine.uniqueness) < c[best] * 100) valid = false;
+        if (refine.flatCostShare > 0) {
+            long long sum = 0;
+            for (int k = 0; k < n; ++k) sum += c[k];
+            if (sum > 0 && c[best] * 100 * n >= refine.flatCostShare * sum) valid = false;
+        }
         if (refine.textureThreshold > 0) {
             long long texture = 0;
             for (int dy = -r; dy <= r; ++dy)

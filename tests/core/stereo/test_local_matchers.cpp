@@ -224,6 +224,39 @@ TEST(LocalMatchers, EverySimdTargetMatchesReference) {
     ASSERT_TRUE(stereo::local::restrictTarget(""));
 }
 
+TEST(LocalMatchers, FlatCostsAreRejectedWhereOnlyNoiseMatches) {
+    // Left half: a textured plane at disparity 5; right half: a plain bright patch under independent sensor noise (2
+    // grey levels) in each view, as a noisy camera's sky. The noise's census strings match every disparity about as
+    // well, so its winners are chance; refine.flat_cost_share rejects them and keeps the plane. Bit-exact with the
+    // reference on every SIMD target, 8- and 16-bit.
+    auto [l, r] = shiftedPair({120, 64}, 5, 21);
+    cv::Mat noiseL(64, 56, CV_32F), noiseR(64, 56, CV_32F);
+    cv::RNG rng(5);
+    rng.fill(noiseL, cv::RNG::NORMAL, 200, 2);
+    rng.fill(noiseR, cv::RNG::NORMAL, 200, 2);
+    noiseL.convertTo(l(cv::Rect(64, 0, 56, 64)), CV_8U);
+    noiseR.convertTo(r(cv::Rect(64, 0, 56, 64)), CV_8U);
+    cv::Mat l16, r16;
+    l.convertTo(l16, CV_16U, 4);
+    r.convertTo(r16, CV_16U, 4);
+    ReferenceSettings s{ReferenceCost::Census, 11, 9, 0, 24, {0, 1, true, 0}};
+    const cv::Mat off = runFast(l, r, s);
+    s.refine.flatCostShare = 75;
+    const auto targets = stereo::local::availableTargets();
+    for (const auto& target : targets) {
+        ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+        EXPECT_EQ(differences(runFast(l, r, s), test::referenceDisparity(l, r, s), target + " 8-bit"), 0);
+        EXPECT_EQ(differences(runFast(l16, r16, s), test::referenceDisparity(l16, r16, s), target + " 16-bit"), 0);
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+    const cv::Mat on = runFast(l, r, s);
+    const cv::Rect plane(40, 8, 20, 48), noise(72, 8, 40, 48);  // clear of the left border and of the seam's windows
+    EXPECT_GT(countValid(off(noise)), 100) << "the noise matches by chance without the rule";
+    EXPECT_LT(countValid(on(noise)), countValid(off(noise)) / 10);
+    EXPECT_EQ(countValid(on(plane)), countValid(off(plane))) << "a textured surface has a distinct minimum";
+    EXPECT_GT(countValid(on(plane)), plane.area() * 9 / 10);
+}
+
 TEST(LocalMatchers, SpeckleFilterRemovesSmallIslandsAndKeepsSurfaces) {
     // A textured plane at disparity 6 with two patches of their own texture at disparity 20: one 9x9 (an island
     // as noise or a plain wall makes), one 48x48 (a surface). refine.speckle_window 200 removes the first only.
