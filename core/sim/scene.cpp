@@ -147,53 +147,83 @@ bool hitCylinder(const Obstacle& o, int axis, const cv::Vec3d& orig, const cv::V
     return true;
 }
 
-/// A wire or branch: a cylinder along x, turned by its slope about z and then by its yaw about y; the ray is turned
-/// into the cylinder's own frame.
-bool hitTurnedCylinder(const Obstacle& o, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
-    if (o.slopeDeg == 0 && o.yawDeg == 0)
-        return hitCylinder(o, 0, orig, dir, best);  // a level wire's rays stay bit for bit as they were
-    // Most rays pass far from a given branch: its bounding sphere turns them away before any trigonometry.
-    const cv::Vec3d oc = orig - o.center;
-    const double b0 = oc.dot(dir), bound = o.boundingRadius();
-    if (b0 * b0 - dir.dot(dir) * (oc.dot(oc) - bound * bound) < 0) return false;
+/// What a turned cylinder's ray test needs, worked out once a frame: the rotation from the world into the cylinder's
+/// own frame (along x) and the square of its bounding radius.
+struct Turn {
+    bool level = true;  ///< a level wire (no slope, no yaw): its rays stay bit for bit as they were
+    cv::Matx33d toCylinder = cv::Matx33d::eye();
+    double bound2 = 0;
+};
+
+Turn turnOf(const Obstacle& o) {
+    Turn turn;
+    if (o.slopeDeg == 0 && o.yawDeg == 0) return turn;
+    turn.level = false;
     const double a = o.slopeDeg * CV_PI / 180.0, c = std::cos(a), s = std::sin(a);
     const cv::Matx33d toSloped(c, s, 0, -s, c, 0, 0, 0, 1);  // rotation by -slope about z
-    cv::Matx33d toCylinder = toSloped;
+    turn.toCylinder = toSloped;
     if (o.yawDeg != 0) {
         const double b = o.yawDeg * CV_PI / 180.0, cy = std::cos(b), sy = std::sin(b);
         const cv::Matx33d unyaw(cy, 0, sy, 0, 1, 0, -sy, 0, cy);  // rotation by -yaw about y (x towards -z)
-        toCylinder = toSloped * unyaw;
+        turn.toCylinder = toSloped * unyaw;
     }
+    const double bound = o.boundingRadius();
+    turn.bound2 = bound * bound;
+    return turn;
+}
+
+/// A wire or branch: a cylinder along x, turned by its slope about z and then by its yaw about y; the ray is turned
+/// into the cylinder's own frame.
+bool hitTurnedCylinder(const Obstacle& o, const Turn& turn, const cv::Vec3d& orig, const cv::Vec3d& dir, Hit& best) {
+    if (turn.level) return hitCylinder(o, 0, orig, dir, best);
+    // Most rays pass far from a given branch: its bounding sphere turns them away first.
+    const cv::Vec3d oc = orig - o.center;
+    const double b0 = oc.dot(dir);
+    if (b0 * b0 - dir.dot(dir) * (oc.dot(oc) - turn.bound2) < 0) return false;
     Obstacle level = o;
     level.center = {0, 0, 0};
     level.slopeDeg = level.yawDeg = 0;
-    if (!hitCylinder(level, 0, toCylinder * (orig - o.center), toCylinder * dir, best)) return false;
-    best.normal = toCylinder.t() * best.normal;
+    if (!hitCylinder(level, 0, turn.toCylinder * oc, turn.toCylinder * dir, best)) return false;
+    best.normal = turn.toCylinder.t() * best.normal;
     return true;
 }
 
-Hit trace(const Scene& scene, const cv::Vec3d& orig, const cv::Vec3d& dir) {
-    Hit best;
-    const double groundY = scene.spec.cameraHeightM;
-    if (scene.spec.ground && dir[1] > 1e-9) {
-        const double t = (groundY - orig[1]) / dir[1];
-        if (t > 0) {
-            best.t = t;
-            best.id = 0;
-            best.normal = {0, -1, 0};
-        }
+/// Rays cast into one scene as it is now (a test may turn a wire between frames): the turned cylinders' rotations are
+/// worked out once, not for every ray.
+class Tracer {
+public:
+    explicit Tracer(const Scene& scene) : m_scene(scene) {
+        for (const Obstacle& o : scene.obstacles) m_turns.push_back(o.kind == ObstacleKind::Wire || o.kind == ObstacleKind::Branch ? turnOf(o) : Turn{});
     }
-    for (const auto& o : scene.obstacles) {
-        switch (o.kind) {
-            case ObstacleKind::Sphere: hitSphere(o, orig, dir, best); break;
-            case ObstacleKind::Box: hitBox(o, orig, dir, best); break;
-            case ObstacleKind::Pole: hitCylinder(o, 1, orig, dir, best); break;
-            case ObstacleKind::Wire:
-            case ObstacleKind::Branch: hitTurnedCylinder(o, orig, dir, best); break;
+
+    Hit trace(const cv::Vec3d& orig, const cv::Vec3d& dir) const {
+        Hit best;
+        const double groundY = m_scene.spec.cameraHeightM;
+        if (m_scene.spec.ground && dir[1] > 1e-9) {
+            const double t = (groundY - orig[1]) / dir[1];
+            if (t > 0) {
+                best.t = t;
+                best.id = 0;
+                best.normal = {0, -1, 0};
+            }
         }
+        for (std::size_t i = 0; i < m_scene.obstacles.size(); ++i) {
+            const Obstacle& o = m_scene.obstacles[i];
+            switch (o.kind) {
+                case ObstacleKind::Sphere: hitSphere(o, orig, dir, best); break;
+                case ObstacleKind::Box: hitBox(o, orig, dir, best); break;
+                case ObstacleKind::Pole: hitCylinder(o, 1, orig, dir, best); break;
+                case ObstacleKind::Wire:
+                case ObstacleKind::Branch: hitTurnedCylinder(o, m_turns[i], orig, dir, best); break;
+            }
+        }
+        return best;
     }
-    return best;
-}
+
+private:
+    const Scene& m_scene;
+    std::vector<Turn> m_turns;  ///< per obstacle
+};
 
 const cv::Vec3d kLight = cv::normalize(cv::Vec3d(-0.4, -1.0, -0.5));  // towards the sun: above, left, behind
 
@@ -519,6 +549,7 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
         poses.push_back(cameraPose(s, exposures == 1 ? t : t + fx.exposureS * (k / (exposures - 1.0) - 0.5)));
     const CameraPose& truthPose = poses[exposures / 2];  // the middle of the exposure: exactly t
     const double cornerRadius2 = cx * cx + cy * cy;
+    const Tracer tracer(scene);
     RenderedPair out;
     out.left.create(s.height, s.width, CV_8UC3);
     out.right.create(s.height, s.width, CV_8UC3);
@@ -538,7 +569,7 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
                         const cv::Vec3d orig = view == 0 ? pose.position : pose.position + pose.rotation * cv::Vec3d(s.baselineM, 0, 0);
                         for (const auto& o : kOffsets) {
                             const cv::Vec3d dir = pose.rotation * cv::Vec3d((u + o[0] - cx) / s.focalPx, (v + o[1] - cy) / s.focalPx, 1.0);
-                            colour += shade(scene, trace(scene, orig, dir), orig, dir) * (0.25 / exposures);
+                            colour += shade(scene, tracer.trace(orig, dir), orig, dir) * (0.25 / exposures);
                         }
                     }
                     // Vignetting and the right view's gain act on light; noise and black level on the grey levels.
@@ -553,7 +584,7 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
                     }
                 }
                 const cv::Vec3d dirCamera((u - cx) / s.focalPx, (v - cy) / s.focalPx, 1.0);
-                const Hit h = trace(scene, truthPose.position, truthPose.rotation * dirCamera);
+                const Hit h = tracer.trace(truthPose.position, truthPose.rotation * dirCamera);
                 const double z = h.t * dirCamera[2];  // the rotation keeps the length: t is in units of the camera-frame ray
                 out.depth.at<float>(v, u) = h.id < 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(z);
                 out.disparity.at<float>(v, u) = h.id < 0 ? 0.f : static_cast<float>(s.focalPx * s.baselineM / z);
@@ -569,6 +600,7 @@ RenderedPair renderFrame(const Scene& scene, int frameIndex) {
 double coneRange(const Scene& scene, const CameraPose& pose, double coneDeg, double maxRange) {
     const double half = coneDeg * CV_PI / 360.0;
     double best = maxRange;
+    const Tracer tracer(scene);
     constexpr int kRings = 8, kPerRing = 24;
     for (int ring = 0; ring <= kRings; ++ring) {
         const double theta = half * ring / kRings;
@@ -576,7 +608,7 @@ double coneRange(const Scene& scene, const CameraPose& pose, double coneDeg, dou
         for (int k = 0; k < n; ++k) {
             const double phi = 2 * CV_PI * k / n;
             const cv::Vec3d dir = pose.rotation * cv::Vec3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
-            const Hit h = trace(scene, pose.position, dir);
+            const Hit h = tracer.trace(pose.position, dir);
             if (h.id >= 0) best = std::min(best, h.t);  // dir is unit length: t is the distance
         }
     }
