@@ -425,14 +425,46 @@ bool seesPastTheGround(const RoadProfile& line, const cv::Mat& disparity, const 
     return matched > 0 && 2 * farther > matched;
 }
 
+/// A forward camera that sees a ground sees it in its nearest rows. Of those rows that matched kRowMatchedShare of
+/// their pixels or more, at least kGroundSeenRows must each hold kGroundSeenRowShare of their pixels on the line
+/// (within 1.5 px). Rows matched less say nothing either way (a plain ground the matcher leaves unmatched), nor do rows
+/// that something standing nearer fills (kNearerRowShare of their pixels matched, most of them nearer than the line:
+/// an obstacle, a hood or landing gear); a few specks nearer than the line do not fill a row. Over every accepted line
+/// of the shared sequences and the rendered clips (census and sgm), at least 0.75 of the nearest rows showed the
+/// ground (the rendered street, sgm; KITTI 000005 with census 0.94), counted over all of them. With the noisy sky's
+/// matches rejected (refine.flat_cost_share), lines through the groundless scene's floating objects reached the
+/// nearest rows with nothing beyond them there for seesPastTheGround to refuse them with (docs/quality.md).
+constexpr double kRowMatchedShare = 0.01, kNearerRowShare = 0.25, kGroundSeenRows = 0.5, kGroundSeenRowShare = 0.05;
+
+/// Whether the rows from `fromRow` down to `toRow` show a line's ground (kGroundSeenRows), or say nothing.
+bool showsTheGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, int fromRow, int toRow) {
+    int judged = 0, shown = 0;
+    for (int y = std::max(0, fromRow); y <= std::min(toRow, disparity.rows - 1); ++y) {
+        const float ground = static_cast<float>(line.s1 * y + line.s0);
+        const float* d = disparity.ptr<float>(y);
+        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
+        int matched = 0, on = 0, nearer = 0;
+        for (int x = 0; x < disparity.cols; ++x) {
+            if (!m[x]) continue;
+            ++matched;
+            on += std::abs(d[x] - ground) <= 1.5f;
+            nearer += d[x] > ground + 1.5f;
+        }
+        if (matched < kRowMatchedShare * disparity.cols || (2 * nearer > matched && matched >= kNearerRowShare * disparity.cols)) continue;
+        ++judged;
+        shown += on >= kGroundSeenRowShare * disparity.cols;
+    }
+    return shown >= kGroundSeenRows * judged;
+}
+
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
 /// lines of the whole image: every row's peaks vote, weighted by their counts, for the lines d = s1 y + s0 through
 /// them, with s1 on a geometric scale from max(T_s, half the flattest accepted slope) and the line's disparity at
 /// the bottom row in 0.5 px bins (votes summed over neighbouring bins). Each is refined on the disparities (the
 /// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
 /// have a peak on it, its disparity grows by 4 px or more over them, and most of what matched in the nearest rows
-/// (the lowest quarter the camera matched and every row below the support) is not beyond the line's ground; else the
-/// next.
+/// (the lowest quarter the camera matched and every row below the support) is not beyond the line's ground, and those
+/// rows show it (showsTheGround); else the next.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -511,10 +543,13 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         //   000005, the near road's mismatches); one frame of the rendered room (census) at 67 % was a line off the
         //   floor, and the candidate after it classes 67 % of the floor road (0.2 % before).
         // Something nearer there (an obstacle, a hood or landing gear without a self mask) does not refuse a line.
+        // Nor does a line pass where those rows hold almost nothing on it (showsTheGround).
         // s1 > flattest >= 0 here.
         const int nearestRow = static_cast<int>(std::clamp((maxD - fit.s0) / fit.s1, -1.0, static_cast<double>(lowestMatched)));
         const int nearestRowsFrom = std::min(support.lastRow + 1, nearestRow - static_cast<int>(kNearestRowsShare * rows));
-        if (seesPastTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow)) continue;
+        if (seesPastTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow) ||
+            !showsTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow))
+            continue;
         return fit;
     }
     return std::nullopt;

@@ -177,6 +177,20 @@ void matchSkyAsSpecks(cv::Mat& d, cv::Mat& valid, std::uint64_t seed) {
     valid.setTo(255);
 }
 
+/// The same sky with the noise's flat-cost matches taken out (refine.flat_cost_share): unmatched, but for specks of
+/// 6 x 6 px at random disparities over 3 % of it.
+void matchSkySparsely(cv::Mat& d, cv::Mat& valid, std::uint64_t seed) {
+    cv::RNG rng(seed);
+    const cv::Mat sky = ~valid;
+    for (int y = 0; y + 6 <= d.rows; y += 6)
+        for (int x = 0; x + 6 <= d.cols; x += 6) {
+            const cv::Rect speck(x, y, 6, 6);
+            if (rng.uniform(0.0, 1.0) >= 0.03 || cv::countNonZero(sky(speck)) < 36) continue;
+            d(speck).setTo(static_cast<float>(rng.uniform(1.0, 47.0)));
+            valid(speck).setTo(255);
+        }
+}
+
 using SkyMatch = void (*)(cv::Mat& d, cv::Mat& valid, std::uint64_t seed);
 
 /// The sphere tests' groundless scene (a sphere and a box floating at 7 and 9 m) with its sky matched as
@@ -218,6 +232,14 @@ TEST(RoadProfile, TheSkysSpecksBelowFloatingObjectsGiveNoProfile) {
     // 15 frames).
     EXPECT_EQ(groundlessFramesWithAProfile(matchSkyAsSpecks), 0);
     EXPECT_TRUE(groundUnderTheSameSkyIsFound(matchSkyAsSpecks));
+}
+
+TEST(RoadProfile, ASkyLeftMostlyUnmatchedBelowFloatingObjectsGivesNoProfile) {
+    // With the noisy sky's matches rejected, the rows below the floating objects hold a few specks: nothing beyond a
+    // line through the objects' lowest rows refutes it there, but nothing shows its ground either (without that rule:
+    // a profile in 11 of the 15 frames).
+    EXPECT_EQ(groundlessFramesWithAProfile(matchSkySparsely), 0);
+    EXPECT_TRUE(groundUnderTheSameSkyIsFound(matchSkySparsely));
 }
 
 TEST(RoadProfile, TheGroundIsKeptAboveAHoodAndWhereItComesNearerThanTheSearch) {
