@@ -407,54 +407,42 @@ int lowestMatchedRow(const cv::Mat& valid) {
     return -1;
 }
 
-/// Whether the camera sees past a line's ground in the rows from `fromRow` down to `toRow`: most of what matched
-/// there lies farther than the line by more than 1.5 px. A forward camera sees the ground there, or something
-/// standing nearer (an obstacle, a hood or landing gear without a self mask), never beyond it.
-bool seesPastTheGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, int fromRow, int toRow) {
-    long farther = 0, matched = 0;
-    for (int y = std::max(0, fromRow); y <= std::min(toRow, disparity.rows - 1); ++y) {
-        const float ground = static_cast<float>(line.s1 * y + line.s0 - 1.5);
-        const float* d = disparity.ptr<float>(y);
-        const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
-        for (int x = 0; x < disparity.cols; ++x)
-            if (m[x]) {
-                ++matched;
-                farther += d[x] < ground;
-            }
-    }
-    return matched > 0 && 2 * farther > matched;
-}
-
-/// A forward camera that sees a ground sees it in its nearest rows. Of those rows that matched kRowMatchedShare of
-/// their pixels or more, at least kGroundSeenRows must each hold kGroundSeenRowShare of their pixels on the line
-/// (within 1.5 px). Rows matched less say nothing either way (a plain ground the matcher leaves unmatched), nor do rows
-/// that something standing nearer fills (kNearerRowShare of their pixels matched, most of them nearer than the line:
-/// an obstacle, a hood or landing gear); a few specks nearer than the line do not fill a row. Over every accepted line
-/// of the shared sequences and the rendered clips (census and sgm), at least 0.75 of the nearest rows showed the
-/// ground (the rendered street, sgm; KITTI 000005 with census 0.94), counted over all of them. With the noisy sky's
-/// matches rejected (refine.flat_cost_share), lines through the groundless scene's floating objects reached the
-/// nearest rows with nothing beyond them there for seesPastTheGround to refuse them with (docs/quality.md).
+/// A forward camera that sees a ground sees it in its nearest rows, or something standing nearer (an obstacle, a hood
+/// or landing gear without a self mask), never beyond it. In the rows from `fromRow` down to `toRow` a line is refuted
+/// when the camera sees past it there, most of what matched lying farther than the line by more than 1.5 px, or when
+/// those rows do not show it: of the rows that matched kRowMatchedShare of their pixels or more, fewer than
+/// kGroundSeenRows hold kGroundSeenRowShare of their pixels on the line (within 1.5 px). Rows matched less say nothing
+/// either way (a plain ground the matcher leaves unmatched), nor do rows that something standing nearer fills
+/// (kNearerRowShare of their pixels matched, most of them nearer than the line); a few specks nearer than the line do
+/// not fill a row. Over every accepted line of the shared sequences and the rendered clips (census and sgm), at least
+/// 0.75 of the nearest rows showed the ground (the rendered street, sgm; KITTI 000005 with census 0.94), counted over
+/// all of them. With the noisy sky's matches rejected (refine.flat_cost_share), lines through the groundless scene's
+/// floating objects reached the nearest rows with nothing beyond them there to refute them (docs/quality.md).
 constexpr double kRowMatchedShare = 0.01, kNearerRowShare = 0.25, kGroundSeenRows = 0.5, kGroundSeenRowShare = 0.05;
 
-/// Whether the rows from `fromRow` down to `toRow` show a line's ground (kGroundSeenRows), or say nothing.
-bool showsTheGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, int fromRow, int toRow) {
+bool nearestRowsRefute(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, int fromRow, int toRow) {
+    long farther = 0, matchedInAll = 0;
     int judged = 0, shown = 0;
     for (int y = std::max(0, fromRow); y <= std::min(toRow, disparity.rows - 1); ++y) {
         const float ground = static_cast<float>(line.s1 * y + line.s0);
+        const float beyond = static_cast<float>(line.s1 * y + line.s0 - 1.5);
         const float* d = disparity.ptr<float>(y);
         const std::uint8_t* m = valid.ptr<std::uint8_t>(y);
         int matched = 0, on = 0, nearer = 0;
         for (int x = 0; x < disparity.cols; ++x) {
             if (!m[x]) continue;
             ++matched;
+            farther += d[x] < beyond;
             on += std::abs(d[x] - ground) <= 1.5f;
             nearer += d[x] > ground + 1.5f;
         }
+        matchedInAll += matched;
         if (matched < kRowMatchedShare * disparity.cols || (2 * nearer > matched && matched >= kNearerRowShare * disparity.cols)) continue;
         ++judged;
         shown += on >= kGroundSeenRowShare * disparity.cols;
     }
-    return shown >= kGroundSeenRows * judged;
+    const bool seenPast = matchedInAll > 0 && 2 * farther > matchedInAll;
+    return seenPast || shown < kGroundSeenRows * judged;
 }
 
 /// The densest-disparity fit. Candidates: first the nearest ground's line (nearestGroundLine), then the heaviest
@@ -464,7 +452,7 @@ bool showsTheGround(const RoadProfile& line, const cv::Mat& disparity, const cv:
 /// farthest surface of each row) and accepted when it is steeper than the highest camera allows, ground.min_rows rows
 /// have a peak on it, its disparity grows by 4 px or more over them, and most of what matched in the nearest rows
 /// (the lowest quarter the camera matched and every row below the support) is not beyond the line's ground, and those
-/// rows show it (showsTheGround); else the next.
+/// rows show it (nearestRowsRefute); else the next.
 std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const cv::Mat& disparity, const cv::Mat& valid, const GroundParams& p,
                                                    double flattest) {
     const int rows = vdisp.rows, maxD = vdisp.cols - 1;
@@ -543,13 +531,11 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
         //   000005, the near road's mismatches); one frame of the rendered room (census) at 67 % was a line off the
         //   floor, and the candidate after it classes 67 % of the floor road (0.2 % before).
         // Something nearer there (an obstacle, a hood or landing gear without a self mask) does not refuse a line.
-        // Nor does a line pass where those rows hold almost nothing on it (showsTheGround).
+        // Nor does a line pass where those rows hold almost nothing on it (nearestRowsRefute).
         // s1 > flattest >= 0 here.
         const int nearestRow = static_cast<int>(std::clamp((maxD - fit.s0) / fit.s1, -1.0, static_cast<double>(lowestMatched)));
         const int nearestRowsFrom = std::min(support.lastRow + 1, nearestRow - static_cast<int>(kNearestRowsShare * rows));
-        if (seesPastTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow) ||
-            !showsTheGround(fit, disparity, valid, nearestRowsFrom, nearestRow))
-            continue;
+        if (nearestRowsRefute(fit, disparity, valid, nearestRowsFrom, nearestRow)) continue;
         return fit;
     }
     return std::nullopt;

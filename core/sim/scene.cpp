@@ -267,14 +267,13 @@ cv::Vec3d shade(const Scene& scene, const Hit& h, const cv::Vec3d& orig, const c
     const double t = texture(p, 3.0, 100u + static_cast<std::uint32_t>(o.id) * 7u);
     const double v = (o.textureBase + o.textureAmplitude * t) * o.albedo * lambert;
     if (o.role != SurfaceRole::Object) return {v * 0.92, v * 0.95, v * 1.0};  // concrete, plaster, paving
+    const cv::Vec3d bark(v * 0.45, v * 0.6, v * 0.75);  // the forest's trunks and branches
     switch (o.kind) {
         case ObstacleKind::Sphere: return {v * 0.6, v * 0.7, v * 1.1};
         case ObstacleKind::Box: return {v * 0.7, v * 0.9, v * 1.0};
-        case ObstacleKind::Pole:
-            if (scene.spec.scene == SceneKind::Forest) return {v * 0.45, v * 0.6, v * 0.75};  // a trunk: bark
-            return {v * 0.9, v * 0.9, v * 0.9};
+        case ObstacleKind::Pole: return scene.spec.scene == SceneKind::Forest ? bark : cv::Vec3d(v * 0.9, v * 0.9, v * 0.9);  // a trunk
         case ObstacleKind::Wire: return {v * 0.35, v * 0.35, v * 0.4};
-        case ObstacleKind::Branch: return {v * 0.45, v * 0.6, v * 0.75};  // bark
+        case ObstacleKind::Branch: return bark;
     }
     return {v, v, v};
 }

@@ -356,8 +356,7 @@ private:
             b.cm = k > 0 ? cost[k - 1] : m;
             b.cp = k + 1 < limit ? cost[k + 1] : m;
             b.unique = true;
-            b.distinct = true;
-            if (j.flatCostShare > 0) b.distinct = hasDistinctMinimum(m, costSum(cost, limit), limit, j.flatCostShare);
+            b.distinct = j.flatCostShare <= 0 || hasDistinctMinimum(m, costSum(cost, limit), limit, j.flatCostShare);
             if (j.uniqueness > 0 && (k >= 2 || k + 2 < limit)) {
                 SumT second = kMax;
                 for (int kk = 0; kk < limit; ++kk)
