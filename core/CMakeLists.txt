@@ -47,9 +47,9 @@ parallax_core_library(obstacle
   PRIVATE opencv_imgproc opencv_calib3d)
 
 parallax_core_library(ground
-  SOURCES ground/ground.cpp ground/regions.cpp
+  SOURCES ground/ground.cpp ground/ground_rematch.cpp ground/regions.cpp
   PUBLIC parallax::base opencv_core
-  PRIVATE opencv_imgproc)
+  PRIVATE parallax::stereo opencv_imgproc)
 
 parallax_core_library(mavlink
   SOURCES mavlink/mavlink.cpp mavlink/link.cpp mavlink/tlog.cpp

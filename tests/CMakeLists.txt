@@ -29,7 +29,7 @@ parallax_test(test_stereo SOURCES core/stereo/test_local_matchers.cpp core/stere
               LIBS parallax::stereo opencv_imgproc opencv_imgcodecs)
 parallax_test(test_filter SOURCES core/filter/test_filters.cpp LIBS parallax::filter parallax::capture parallax::stereo)
 parallax_test(test_obstacle SOURCES core/obstacle/test_obstacles.cpp LIBS parallax::obstacle parallax::sim parallax::calib opencv_calib3d opencv_imgproc)
-parallax_test(test_ground SOURCES core/ground/test_ground.cpp LIBS parallax::ground parallax::sim)
+parallax_test(test_ground SOURCES core/ground/test_ground.cpp core/ground/test_ground_rematch.cpp LIBS parallax::ground parallax::sim)
 parallax_test(test_eval SOURCES core/eval/test_eval.cpp core/eval/test_derived_truth.cpp LIBS parallax::eval nlohmann_json::nlohmann_json opencv_imgcodecs)
 parallax_test(test_mavlink SOURCES core/mavlink/test_mavlink.cpp LIBS parallax::mavlink)
 parallax_test(test_flight SOURCES core/flight/test_flight.cpp core/flight/test_flight_runtime.cpp LIBS parallax::flight parallax::capture parallax::sim)

@@ -732,4 +732,12 @@ double heightAboveGround(const RoadProfile& profile, double row, double column, 
     return ((disparity - profile.at(0, column)) / profile.s1 - row) * baselineM / disparity;
 }
 
+bool withinRoadBand(const RoadProfile& profile, double row, double column, double disparity, double baselineM,
+                    const GroundParams& p) {
+    const double h = heightAboveGround(profile, row, column, disparity, baselineM);
+    if (!std::isfinite(h)) return false;
+    const double noise = baselineM / profile.s1 * p.disparityNoisePx / disparity;
+    return h <= p.roadHeightM + noise && -h <= p.roadBelowM + noise;
+}
+
 }  // namespace parallax::ground

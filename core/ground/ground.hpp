@@ -79,5 +79,9 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
 /// Height in metres of the point seen at (row, column, disparity) above the ground the profile describes (negative:
 /// below); NaN for a disparity that is not positive or a profile that does not rise.
 double heightAboveGround(const RoadProfile& profile, double row, double column, double disparity, double baselineM);
+/// Whether that point lies within classifyByHeight's road band (the same rule, per point); false where its height
+/// cannot be computed.
+bool withinRoadBand(const RoadProfile& profile, double row, double column, double disparity, double baselineM,
+                    const GroundParams& p);
 
 }  // namespace parallax::ground

@@ -34,6 +34,8 @@ struct GroundParams {
     double roadHeightM = 0.25;
     double roadBelowM = 0.5;
     double disparityNoisePx = 0.5;
+    bool rematch = true;
+    int rematchDistinctPct = 90;
 
     template <class V>
     static void describe(V&& v) {
@@ -102,6 +104,25 @@ struct GroundParams {
               .help("Matching noise allowed on top of the road height: it widens the band by noise x camera height / disparity "
                     "metres, so far ground, whose height is uncertain, is not called obstacle (height judgement).")
               .range(0.0, 8.0).step(0.05));
+        v(&GroundParams::rematch,
+          Spec<bool>("ground.rematch")
+              .appliesWhen("ground.enabled", {"true"})
+              .label("Rematch the ground")
+              .help("Match the pixels the matcher left unmatched below the horizon once more, with the window sheared along "
+                    "the fitted ground (each row at its own ground disparity): a window facing the camera spans several "
+                    "pixels of disparity on a receding road and misses it (and cannot reach the bottom rows). A pixel takes "
+                    "the ground's disparity (within 2 px and the road band) only where that match is distinctly better "
+                    "than any 3 px or more off it and any the road band leaves out; plain surfaces stay unmatched. The "
+                    "pixels it matches are ground for the classes and the sectors; the sphere path leaves them out."));
+        v(&GroundParams::rematchDistinctPct,
+          Spec<int>("ground.rematch_distinct")
+              .appliesWhen("ground.enabled", {"true"})
+              .appliesWhen("ground.rematch", {"true"})
+              .label("Rematch distinctness")
+              .unit("%")
+              .help("A rematched pixel's cost on the ground must be below this share of its best rival's: any offset 3 px "
+                    "or more off it, or off the road band (lower is stricter).")
+              .range(1, 100));
     }
 };
 

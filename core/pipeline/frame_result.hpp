@@ -13,6 +13,7 @@
 
 #include "filter/filters.hpp"
 #include "ground/ground.hpp"
+#include "ground/ground_rematch.hpp"
 #include "ground/regions.hpp"
 #include "obstacle/obstacles.hpp"
 #include "stereo/disparity.hpp"
@@ -93,6 +94,7 @@ struct FrameResult {
     std::vector<obstacle::Obstacle> obstacles;
     cv::Mat vDisparity;                          ///< CV_32S, rows x (max disparity + 1); empty when the ground path is off
     std::optional<ground::RoadProfile> roadProfile;  ///< disparity = s1 * row + s0 + s2 * (column - x0); nullopt when none was found
+    ground::Rematch groundRematch;                   ///< unmatched ground matched once more (ground.rematch)
     cv::Mat classes;                             ///< CV_8U: 0 free, 1 road, 2 obstacle (ground path only)
     std::optional<ground::Regions> regions;      ///< obstacle-aware regions, waypoint, 72 sectors (ground path only)
     double speedMps = 0;                ///< used for the threshold (telemetry or manual)

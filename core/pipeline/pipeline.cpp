@@ -276,17 +276,29 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
     timer.lap(Stage::Filter);
 
+    const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
+    const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
+    if (cfg.ground.enabled) {
+        r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
+        timer.lap(Stage::VDisparity);
+        r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground, r.baselineM);
+        // The ground the matcher left unmatched, matched once more along the fitted ground (before the depth: what
+        // it matches is measured like any other pixel).
+        if (cfg.ground.rematch && r.roadProfile) {
+            r.groundRematch = ground::rematchGround(r.leftGray, r.rightGray, *r.roadProfile, tOf, maxDisparity, r.baselineM,
+                                                    cfg.ground, disparity, valid);
+            if (r.groundRematch.accepted > 0)
+                r.disparity =
+                    stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
+        }
+        timer.lap(Stage::RoadProfile);
+    }
     obstacle::reproject(disparity, valid, snap.rectifier.Q(), r.points, r.depth);
     timer.lap(Stage::Reproject);
     r.lookaheadM = cfg.threshold.lookahead(r.speedMps);
     r.obstacleMask = obstacle::thresholdDepth(r.depth, r.lookaheadM);
+    if (!r.groundRematch.matched.empty()) r.obstacleMask.setTo(0, r.groundRematch.matched);
     if (cfg.ground.enabled) {
-        const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
-        r.vDisparity = ground::vDisparity(disparity, valid, maxDisparity);
-        timer.lap(Stage::VDisparity);
-        r.roadProfile = ground::fitRoadProfile(r.vDisparity, disparity, valid, cfg.ground, r.baselineM);
-        timer.lap(Stage::RoadProfile);
-        const double tOf = r.focalPx * r.baselineM / cfg.ground.farthestM;
         if (cfg.ground.judge == ground::GroundJudge::Height) {
             r.classes = ground::classifyByHeight(disparity, valid, r.roadProfile, r.baselineM, tOf, cfg.ground);
         } else {

@@ -82,6 +82,10 @@ void censusTransform(const std::uint16_t* image, std::size_t stride, int width, 
                      std::size_t planeSize, int rowBegin = 0, int rowEnd = -1);
 /// Number of 16-bit planes of a census window of side 2r+1.
 int censusWordCount(int radius);
+/// Hamming distances of `count` census strings pixel by pixel: out[i] = the bits in which left[i] and right[i] differ,
+/// over `words` 16-bit planes planeSize apart (censusTransform's layout; pass each row at the columns to compare).
+void censusHamming(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeSize, int words, int count,
+                   std::uint16_t* out);
 
 /// Name of the SIMD target dispatch picks on this CPU (e.g. "AVX2").
 const char* activeTarget();

@@ -15,6 +15,7 @@
 #include <hwy/targets.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstdlib>
 #include <limits>
 #include <vector>
@@ -470,6 +471,27 @@ void CensusTransformImpl(const std::uint16_t* image, std::size_t stride, int wid
 
 std::int64_t TargetImpl() { return HWY_TARGET; }
 
+/// out[i] = Hamming distance of the census strings left[i] and right[i] (words 16-bit planes planeSize apart).
+void CensusHammingImpl(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeSize, int words, int count,
+                       std::uint16_t* out) {
+    const hn::ScalableTag<std::uint16_t> d16;
+    const int lanes = static_cast<int>(hn::Lanes(d16));
+    int i = 0;
+    for (; i + lanes <= count; i += lanes) {
+        auto acc = hn::Zero(d16);
+        for (int p = 0; p < words; ++p)
+            acc = hn::Add(acc, hn::PopulationCount(
+                                   hn::Xor(hn::LoadU(d16, left + p * planeSize + i), hn::LoadU(d16, right + p * planeSize + i))));
+        hn::StoreU(acc, d16, out + i);
+    }
+    for (; i < count; ++i) {
+        int bits = 0;
+        for (int p = 0; p < words; ++p)
+            bits += std::popcount(static_cast<std::uint16_t>(left[p * planeSize + i] ^ right[p * planeSize + i]));
+        out[i] = static_cast<std::uint16_t>(bits);
+    }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace parallax::stereo::local
 HWY_AFTER_NAMESPACE();
@@ -479,6 +501,7 @@ namespace parallax::stereo::local {
 
 HWY_EXPORT(MatchRowsImpl);
 HWY_EXPORT(CensusTransformImpl);
+HWY_EXPORT(CensusHammingImpl);
 HWY_EXPORT(TargetImpl);
 
 bool needsWideSums(const MatchJob& job) { return job.kind == CostKind::Sad16; }
@@ -518,6 +541,11 @@ int censusWordCount(int radius) {
 void censusTransform(const std::uint16_t* image, std::size_t stride, int width, int height, int radius, std::uint16_t* planes,
                      std::size_t planeSize, int rowBegin, int rowEnd) {
     HWY_DYNAMIC_DISPATCH(CensusTransformImpl)(image, stride, width, height, radius, planes, planeSize, rowBegin, rowEnd < 0 ? height : rowEnd);
+}
+
+void censusHamming(const std::uint16_t* left, const std::uint16_t* right, std::size_t planeSize, int words, int count,
+                   std::uint16_t* out) {
+    HWY_DYNAMIC_DISPATCH(CensusHammingImpl)(left, right, planeSize, words, count, out);
 }
 
 const char* activeTarget() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(TargetImpl)()); }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -220,6 +221,34 @@ TEST(LocalMatchers, EverySimdTargetMatchesReference) {
             EXPECT_EQ(differences(runFast(l16, r16, s), test::referenceDisparity(l16, r16, s), target + " 16-bit"), 0);
         }
         RecordProperty("target_" + target, "bit-exact");
+    }
+    ASSERT_TRUE(stereo::local::restrictTarget(""));
+}
+
+TEST(LocalMatchers, CensusHammingDistancesAreExactOnEverySimdTarget) {
+    // The ground rematch's kernel: per pixel, the bits in which two census strings differ, for every word count the
+    // census windows allow and lengths that end inside a vector and on its edge.
+    cv::RNG rng(17);
+    for (const int words : {1, 2, 3, 5, 8}) {
+        const std::size_t planeSize = 300;
+        std::vector<std::uint16_t> left(planeSize * words), right(planeSize * words);
+        for (auto& w : left) w = static_cast<std::uint16_t>(rng.uniform(0, 65536));
+        for (auto& w : right) w = static_cast<std::uint16_t>(rng.uniform(0, 65536));
+        for (const int count : {1, 31, 64, 97, 290}) {
+            std::vector<std::uint16_t> expected(static_cast<std::size_t>(count));
+            for (int i = 0; i < count; ++i) {
+                int bits = 0;
+                for (int p = 0; p < words; ++p)
+                    for (unsigned v = left[p * planeSize + i + 3] ^ right[p * planeSize + i]; v; v &= v - 1) ++bits;
+                expected[static_cast<std::size_t>(i)] = static_cast<std::uint16_t>(bits);
+            }
+            for (const auto& target : stereo::local::availableTargets()) {
+                ASSERT_TRUE(stereo::local::restrictTarget(target)) << target;
+                std::vector<std::uint16_t> out(static_cast<std::size_t>(count), 0xFFFF);
+                stereo::local::censusHamming(left.data() + 3, right.data(), planeSize, words, count, out.data());
+                EXPECT_EQ(out, expected) << target << ", " << words << " words, " << count << " pixels";
+            }
+        }
     }
     ASSERT_TRUE(stereo::local::restrictTarget(""));
 }
