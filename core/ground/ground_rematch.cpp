@@ -19,9 +19,9 @@ constexpr int kCensusRadius = 4, kSumRadius = 5;
 constexpr int kSearchPx = 6, kGroundOffsetPx = 2, kDistinctPx = 3;
 constexpr int kOffsets = 2 * kSearchPx + 1;
 
-/// The integer nearest v (halves up), without a library call per pixel.
+/// The integer nearest v (halves up), without a library call per pixel; far beyond any image (never tested) clamped.
 int nearestInt(double v) {
-    const double up = v + 0.5;
+    const double up = std::clamp(v, -1e6, 1e6) + 0.5;
     const int i = static_cast<int>(up);
     return i - (up < i);
 }
@@ -60,7 +60,9 @@ Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const R
                       double baselineM, const GroundParams& params, cv::Mat& disparity, cv::Mat& valid) {
     Rematch count;
     const int width = leftGray.cols, height = leftGray.rows;
-    if (width <= 2 * kSumRadius || height <= 2 * kSumRadius || !(profile.s1 > 0)) return count;
+    if (width <= 2 * kSumRadius || height <= 2 * kSumRadius || !(profile.s1 > 0) || !std::isfinite(profile.s1) ||
+        !std::isfinite(profile.s0) || !std::isfinite(profile.s2) || !std::isfinite(profile.x0))
+        return count;
     const double nearest = std::max(tOf, 1.0);
     // The first row whose ground, at either end of the row, is near enough to be judged; the sums reach kSumRadius above it.
     int firstRow = height;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "ground/ground.hpp"
@@ -144,5 +145,12 @@ TEST(GroundRematch, KeepsWhatTheMatcherMatchedAndNeedsARisingProfile) {
     const auto count = ground::rematchGround(flat.leftGray, flat.rightGray, level, flat.tOf, 47, flat.scene.spec.baselineM, p,
                                              flat.disparity, flat.valid);
     EXPECT_EQ(count.accepted, 0);
+    EXPECT_EQ(cv::countNonZero(flat.valid), 0);
+    // Nor does one that is not a number (a broken fit must not reach the rounding).
+    ground::RoadProfile broken = flat.profile;
+    broken.s0 = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(ground::rematchGround(flat.leftGray, flat.rightGray, broken, flat.tOf, 47, flat.scene.spec.baselineM, p, flat.disparity, flat.valid)
+                  .accepted,
+              0);
     EXPECT_EQ(cv::countNonZero(flat.valid), 0);
 }
