@@ -152,7 +152,7 @@ Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const R
             const double found = ground + (best - kSearchPx) + step;
             if (!withinRoadBand(profile, y, x, found, baselineM, params)) continue;
             d[x] = static_cast<float>(found);
-            m[x] = 1;
+            m[x] = 255;  // the validity masks hold 255 (DisparityMap::valid)
             count.matched.at<std::uint8_t>(y, x) = 255;
             ++count.accepted;
         }
