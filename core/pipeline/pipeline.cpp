@@ -287,6 +287,16 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
         if (cfg.ground.rematch && r.roadProfile) {
             r.groundRematch = ground::rematchGround(r.leftGray, r.rightGray, *r.roadProfile, tOf, maxDisparity, r.baselineM,
                                                     cfg.ground, disparity, valid);
+            // The range sensors judge what it matched as they judged the matcher's pixels, which they culled before it
+            // ran: else it would match again the ground a reading says is not that near.
+            if (cfg.cull.enabled && r.groundRematch.accepted > 0) {
+                cv::Mat kept = r.groundRematch.matched.clone();
+                const auto again = filter::cullWithRangeSensors(disparity, kept, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
+                for (std::size_t i = 0; i < again.size() && i < r.culling.size(); ++i) r.culling[i].culled += again[i].culled;
+                valid.setTo(0, r.groundRematch.matched & (kept == 0));
+                r.groundRematch.matched = kept;
+                r.groundRematch.accepted = cv::countNonZero(kept);
+            }
             if (r.groundRematch.accepted > 0)
                 r.disparity =
                     stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);

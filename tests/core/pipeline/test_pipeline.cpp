@@ -541,6 +541,42 @@ TEST(Pipeline, AbsurdSensorInputsAreRejectedCountedAndNeverUsed) {
     EXPECT_TRUE(used.inputRejections.empty());
 }
 
+TEST(Pipeline, NothingInARangeSensorsConeReadsNearerThanItsReadingAfterTheGroundRematch) {
+    // A time-of-flight reading of 11 m straight ahead: its 25 deg cone meets the sample's ground from about 7 m on, so
+    // the culling removes the ground the matcher found nearer than 10.7 m there. The ground rematch runs after the
+    // culling and would match that ground again; the sensors judge what it matched as well.
+    const sim::Scene scene = sim::makeScene(sim::SceneSpec{});
+    const sim::RenderedPair r = sim::renderFrame(scene, 20);
+    for (const bool rematch : {false, true}) {
+        SCOPED_TRACE(rematch ? "rematch on" : "rematch off");
+        config::PipelineConfig cfg;
+        cfg.ground.rematch = rematch;
+        pipeline::Pipeline p;
+        ASSERT_TRUE(p.configure(cfg, sampleCalibration()).isOk());
+        pipeline::SensorInputs in;
+        in.ranges = {{"tof", 11.0, 0.0}};
+        const auto result = p.process({r.left, r.right, 2.0, 20}, in);
+        ASSERT_TRUE(result.isOk());
+        ASSERT_EQ(result->culling.size(), 1u);
+        EXPECT_GT(result->culling[0].culled, 100);
+        const cv::Mat d = result->disparity.toFloat();
+        const double f = result->focalPx, b = result->baselineM, halfAngle = 12.5 * CV_PI / 180;
+        // The output's disparity is rounded to 1/16 px: at 3 px that moves a distance by up to 2 %.
+        const double limit = 0.98 * (11.0 - cfg.cull.toleranceM);
+        int inCone = 0, nearer = 0;
+        for (int y = 0; y < d.rows; ++y)
+            for (int x = 0; x < d.cols; ++x) {
+                if (!result->disparity.valid.at<std::uint8_t>(y, x) || !(d.at<float>(y, x) > 0)) continue;
+                const cv::Vec3d ray((x - result->principalPx.x) / f, (y - result->principalPx.y) / f, 1.0);
+                if (ray[2] < std::cos(halfAngle) * cv::norm(ray)) continue;
+                ++inCone;
+                nearer += cv::norm(ray) * f * b / d.at<float>(y, x) < limit;
+            }
+        EXPECT_GT(inCone, 1000);
+        EXPECT_EQ(nearer, 0) << "of " << inCone << " pixels in the cone";
+    }
+}
+
 TEST(DisparityRange, FollowsTheCameraToTheNearestRange) {
     stereo::StereoParams p;  // 64 disparities, min range 1 m
     EXPECT_EQ(p.disparitiesFor(280 * 0.12), 64);    // the sample: 34 px at 1 m, 64 is enough
