@@ -291,7 +291,8 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
             // ran: else it would match again the ground a reading says is not that near.
             if (cfg.cull.enabled && r.groundRematch.accepted > 0) {
                 cv::Mat kept = r.groundRematch.matched.clone();
-                const auto again = filter::cullWithRangeSensors(disparity, kept, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
+                const auto again =
+                    filter::cullWithRangeSensors(disparity, kept, m.ranges, cfg.cull, r.focalPx, r.baselineM, r.principalPx);
                 for (std::size_t i = 0; i < again.size() && i < r.culling.size(); ++i) r.culling[i].culled += again[i].culled;
                 valid.setTo(0, r.groundRematch.matched & (kept == 0));
                 r.groundRematch.matched = kept;
