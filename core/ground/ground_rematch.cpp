@@ -58,11 +58,11 @@ CensusPlanes censusPlanes(const cv::Mat& gray, int rowBegin) {
 
 Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const RoadProfile& profile, double tOf, int maxDisparity,
                       double baselineM, const GroundParams& params, cv::Mat& disparity, cv::Mat& valid) {
-    Rematch count;
+    Rematch result;
     const int width = leftGray.cols, height = leftGray.rows;
     if (width <= 2 * kSumRadius || height <= 2 * kSumRadius || !(profile.s1 > 0) || !std::isfinite(profile.s1) ||
         !std::isfinite(profile.s0) || !std::isfinite(profile.s2) || !std::isfinite(profile.x0))
-        return count;
+        return result;
     const double nearest = std::max(tOf, 1.0);
     // The first row whose ground, at either end of the row, is near enough to be judged; the sums reach kSumRadius above it.
     int firstRow = height;
@@ -71,13 +71,13 @@ Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const R
             firstRow = y;
             break;
         }
-    if (firstRow >= height) return count;
+    if (firstRow >= height) return result;
     const int top = std::max(0, firstRow - kSumRadius);  // first row of the cost planes
     const int rows = height - top;
 
     const CensusPlanes left = censusPlanes(leftGray, top), right = censusPlanes(rightGray, top);
 
-    count.matched = cv::Mat(height, width, CV_8U, cv::Scalar(0));
+    result.matched = cv::Mat(height, width, CV_8U, cv::Scalar(0));
     // cost: per pixel, the Hamming distance at one ground offset; a right pixel outside the view costs every bit, so
     // a window that needs it never wins. The windows are cut at the image's border (a constant 0 beyond it): each
     // pixel's windows cover the same pixels at every offset, so their sums compare as they are, and the bottom rows,
@@ -131,7 +131,7 @@ Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const R
             // right camera does not see the ground the left one does, and a window cut there would favour the offsets
             // that lose fewer of its pixels).
             if (!(ground >= nearest) || ground + kSearchPx > maxDisparity || x - kSumRadius - ground - kSearchPx < 0) continue;
-            ++count.tested;
+            ++result.tested;
             std::array<float, kOffsets> s;
             int best = 0;
             for (int k = 0; k < kOffsets; ++k) {
@@ -153,11 +153,11 @@ Rematch rematchGround(const cv::Mat& leftGray, const cv::Mat& rightGray, const R
             if (!withinRoadBand(profile, y, x, found, baselineM, params)) continue;
             d[x] = static_cast<float>(found);
             m[x] = 255;  // the validity masks hold 255 (DisparityMap::valid)
-            count.matched.at<std::uint8_t>(y, x) = 255;
-            ++count.accepted;
+            result.matched.at<std::uint8_t>(y, x) = 255;
+            ++result.accepted;
         }
     }
-    return count;
+    return result;
 }
 
 }  // namespace parallax::ground

@@ -273,7 +273,6 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
             reject(r, {reason, c.sensor}, c.sensor + " " + text::formatDouble(c.distanceM) + " m", c.sensor + " " + name(c.status));
         }
     }
-    r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
     timer.lap(Stage::Filter);
 
     const int maxDisparity = std::max(1, r.rawDisparity.minDisparity + r.rawDisparity.numDisparities - 1);
@@ -298,12 +297,11 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
                 r.groundRematch.matched = kept;
                 r.groundRematch.accepted = cv::countNonZero(kept);
             }
-            if (r.groundRematch.accepted > 0)
-                r.disparity =
-                    stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
         }
         timer.lap(Stage::RoadProfile);
     }
+    // Back to the engine's fixed-point form once, with what the rematch added.
+    r.disparity = stereo::DisparityMap::fromFloat(disparity, valid, r.rawDisparity.minDisparity, r.rawDisparity.numDisparities);
     obstacle::reproject(disparity, valid, snap.rectifier.Q(), r.points, r.depth);
     timer.lap(Stage::Reproject);
     r.lookaheadM = cfg.threshold.lookahead(r.speedMps);
