@@ -165,7 +165,8 @@ RoadProfile refineOnDisparities(RoadProfile fit, const cv::Mat& disparity, const
 /// A wrong roll would class the foot of a wall road, and road leaves the obstacle mask and the sectors; so the
 /// plane replaces the line only when it is a ground a camera can see: rolled at most ground.max_roll_deg
 /// (|s2| <= s1 tan), its ground spread across the image (a weighted standard deviation of the column of at least
-/// a sixth of the width, a fifth of the weight on each side of x0), about where the line was in the middle column,
+/// an eighth of the width, a fifth of the weight on each side of x0; a sixth refused KITTI 000005's road between
+/// its parked cars, 0.16 of the width), about where the line was in the middle column,
 /// and bringing more of the ground within 1 px of it than the line did in each half of the image (neither side lost
 /// to pay for the other) and 2 % more in all.
 RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, const cv::Mat& valid, double maxRollDeg) {
@@ -240,13 +241,14 @@ RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, 
         fit.s2 = std::clamp(s2, -maxRoll, maxRoll);
     }
     fit.s0 = line.s0 + offset;
-    const double sw = sums.sw, meanU = sums.sy / sw, spread2 = sums.syy / sw - meanU * meanU, sixth = disparity.cols / 6.0;
-    if (std::abs(fit.s2) >= maxRoll || spread2 < sixth * sixth || left < 0.2 * sw || left > 0.8 * sw) return line;
+    const double sw = sums.sw, meanU = sums.sy / sw, spread2 = sums.syy / sw - meanU * meanU, eighth = disparity.cols / 8.0;
+    if (std::abs(fit.s2) >= maxRoll || spread2 < eighth * eighth || left < 0.2 * sw || left > 0.8 * sw) return line;
     // The plane tilts the line's ground about the middle column; it does not move it. The line may lie below the middle
-    // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0, not above it:
-    // a spurious line's plane moved 0.7-2.3 px down onto whatever was there (a groundless scene's obstacles), a real
-    // roll's 0-0.44 px up.
-    if (offset < -0.5 || offset > std::abs(fit.s2) * fit.x0 + 0.5) return line;
+    // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0; above it by a
+    // quarter of that, where one side of the rows is matched much denser than the other (KITTI 000005 with census: the
+    // line 0.66 px above its plane, |s2| x0 6.8 px). A spurious line's plane moved 0.7-2.3 px down onto whatever was
+    // there (a groundless scene's obstacles), a real roll's 0-0.44 px up on the rendered clips.
+    if (offset < -0.5 - 0.25 * std::abs(fit.s2) * fit.x0 || offset > std::abs(fit.s2) * fit.x0 + 0.5) return line;
     std::size_t onLine[2] = {0, 0}, onPlane[2] = {0, 0};  // within 1 px, left and right of x0
     for (const Sample& q : samples) {
         const int side = q.u < 0 ? 0 : 1;

@@ -383,6 +383,49 @@ TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
     RecordProperty("ground_as_road_line_only", std::to_string(shareRoad(line)));
 }
 
+TEST(RoadProfile, ARoadFallingToOneSideBetweenParkedCarsGetsItsRollTerm) {
+    // KITTI 000005's road, as its LiDAR plane has it (d = 0.326 y - 57.8 + 0.0097 (x - x0) at 1242 x 375): it falls to
+    // the left by 12 px across the image, between cars parked on both sides (the road spans 0.16 of the width in
+    // standard deviation). Its right half is matched densely, its left half at half the density, so each row's
+    // densest disparities lean to the right and the line lies above the road's middle. Before, a ground spread over
+    // less than a sixth of the width, or a line above its plane's middle by more than 0.5 px, kept the line.
+    const int w = 1242, h = 375;
+    const double b = 0.54, s1 = 0.326, s0 = -57.8, s2 = 0.0097, x0 = 0.5 * (w - 1);
+    cv::Mat d(h, w, CV_32F, cv::Scalar(0)), valid(h, w, CV_8U, cv::Scalar(0)), isRoad(h, w, CV_8U, cv::Scalar(0));
+    cv::RNG rng(7);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double road = s1 * y + s0 + s2 * (x - x0);
+            const double side = std::min(x, w - 1 - x);                        // columns from the nearer image border
+            const bool car = side < 280 && y > 150 && y < 150 + (280 - side);  // a car's face at a constant disparity
+            double value = car ? s1 * (150 + (280 - side)) + s0 : road;
+            if (!car && road < 1) continue;                               // the sky
+            if (!car && x < x0 && rng.uniform(0.0, 1.0) > 0.5) continue;  // the left half matched at half the density
+            value += rng.gaussian(0.25);
+            d.at<float>(y, x) = static_cast<float>(value);
+            valid.at<std::uint8_t>(y, x) = 255;
+            if (!car) isRoad.at<std::uint8_t>(y, x) = 255;
+        }
+    const auto worstOffTheRoad = [&](const ground::RoadProfile& p) {
+        double worst = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (isRoad.at<std::uint8_t>(y, x)) worst = std::max(worst, std::abs(p.at(y, x) - (s1 * y + s0 + s2 * (x - x0))));
+        return worst;
+    };
+    const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 255), d, valid, ground::GroundParams{}, b);
+    ASSERT_TRUE(profile.has_value());
+    EXPECT_NEAR(profile->s2, s2, 0.1 * s2);
+    ground::GroundParams level;
+    level.fitRoll = false;
+    const auto line = ground::fitRoadProfile(ground::vDisparity(d, valid, 255), d, valid, level, b);
+    ASSERT_TRUE(line.has_value());
+    // The line's slope stays (0.348 px/row here), so the far rows stay off (2.7 px); the line alone is 8.7 px off.
+    RecordProperty("worst_px_with_roll", std::to_string(worstOffTheRoad(*profile)));
+    RecordProperty("worst_px_line_only", std::to_string(worstOffTheRoad(*line)));
+    EXPECT_LT(worstOffTheRoad(*profile), 0.5 * worstOffTheRoad(*line));
+}
+
 TEST(RoadProfile, AWallBesideALevelGroundTiltsNothing) {
     // A level camera, the ground below the horizon at row 120 and, right of the middle, a wall along the flight
     // path 2 m to the side: its disparity B (x - cx) / X grows across the columns and stays constant up each one

@@ -70,6 +70,28 @@ TEST(Quality, TheKittiRoadIsFoundThroughTheWholePath) {
     }
 }
 
+// KITTI 000005 at the defaults (census, 256 disparities for the 1 m nearest range): the road falls to its left,
+// 12 px of disparity across the image. The least-squares plane through the derived truth's road points (LiDAR,
+// docs/quality.md) is d = 0.3258 y - 57.80 + 0.00966 (x - 620.5). The profile was the line alone (0.300 px/row, no
+// roll: the road lies between parked cars, spread over less than a sixth of the width, and the line 0.66 px above
+// the plane's middle), 6.2 px off that plane at the far left of the road; with the roll term 2.8 px (the line's
+// slope stays).
+TEST(Quality, TheKittiRoadProfileGetsItsRollTerm) {
+    PARALLAX_REQUIRE_SHARED(calib, "kitti2015/000005_10/Calib.txt");
+    const std::string dir = test::sharedFile("kitti2015/000005_10");
+    auto r = pipeline::processClipFrame({"pair:" + dir + "/stereo_left.png," + dir + "/stereo_right.png", 1.0, calib}, 0,
+                                        config::PipelineConfig{});
+    ASSERT_TRUE(r.isOk()) << r.error();
+    ASSERT_TRUE(r->roadProfile.has_value());
+    EXPECT_NEAR(r->roadProfile->s2, 0.00966, 0.2 * 0.00966);
+    double worst = 0;
+    for (int y = 240; y < 375; y += 5)        // the road from 20 m (z_f) to the bottom row
+        for (int x = 300; x <= 950; x += 10)  // between the parked cars
+            worst = std::max(worst, std::abs(r->roadProfile->at(y, x) - (0.3258 * y - 57.80 + 0.00966 * (x - 620.5))));
+    RecordProperty("worst_px", std::to_string(worst));
+    EXPECT_LT(worst, 3.5);
+}
+
 // Karlsruhe drive 0023 (issue 14: the road profile's slope within 10 % of B / h, about 0.357 px/row for its camera
 // 1.6 m above the road). Frame 5 with sgm: the nearest ground's line refined onto a car's underside (0.237 px/row),
 // and the waypoint said "rotate" on an open lane; a refined nearest-ground line no longer supported in the rows it
