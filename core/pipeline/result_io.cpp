@@ -55,6 +55,8 @@ std::string obstaclesJson(const pipeline::FrameResult& r) {
                           {"input_rejections", r.inputRejections},
                           {"road_profile", r.roadProfile ? nlohmann::json{{"s1", r.roadProfile->s1}, {"s0", r.roadProfile->s0}, {"s2", r.roadProfile->s2}, {"x0", r.roadProfile->x0}}
                                                          : nlohmann::json(nullptr)},
+                          {"ground_rematch", r.roadProfile ? nlohmann::json{{"tested", r.groundRematch.tested}, {"accepted", r.groundRematch.accepted}}
+                                                           : nlohmann::json(nullptr)},
                           {"regions", regions},
                           {"flight_level", flightLevel},
                           {"sectors_cm", sectors},
