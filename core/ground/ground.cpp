@@ -244,11 +244,12 @@ RoadProfile fitRollingGround(const RoadProfile& line, const cv::Mat& disparity, 
     const double sw = sums.sw, meanU = sums.sy / sw, spread2 = sums.syy / sw - meanU * meanU, eighth = disparity.cols / 8.0;
     if (std::abs(fit.s2) >= maxRoll || spread2 < eighth * eighth || left < 0.2 * sw || left > 0.8 * sw) return line;
     // The plane tilts the line's ground about the middle column; it does not move it. The line may lie below the middle
-    // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0; above it by a
-    // quarter of that, where one side of the rows is matched much denser than the other (KITTI 000005 with census: the
-    // line 0.66 px above its plane, |s2| x0 6.8 px). A spurious line's plane moved 0.7-2.3 px down onto whatever was
-    // there (a groundless scene's obstacles), a real roll's 0-0.44 px up on the rendered clips.
-    if (offset < -0.5 - 0.25 * std::abs(fit.s2) * fit.x0 || offset > std::abs(fit.s2) * fit.x0 + 0.5) return line;
+    // of a rolled row's spread (the farthest-surface estimate takes the row's far end) by up to |s2| x0. Above it only by
+    // 0.5 px, plus a quarter of |s2| x0 up to 1 px in all where the rows' one side is matched denser and the line
+    // follows it (KITTI 000005 with census: 0.66 px above, |s2| x0 6.8 px): a spurious line's plane moved 0.7-2.3 px
+    // down onto whatever was there (a groundless scene's obstacles), a real roll's 0-0.44 px up on the rendered clips.
+    const double above = 0.5 + std::min(0.5, 0.25 * std::abs(fit.s2) * fit.x0);
+    if (offset < -above || offset > std::abs(fit.s2) * fit.x0 + 0.5) return line;
     std::size_t onLine[2] = {0, 0}, onPlane[2] = {0, 0};  // within 1 px, left and right of x0
     for (const Sample& q : samples) {
         const int side = q.u < 0 ? 0 : 1;

@@ -229,7 +229,7 @@ case "$case_name" in
     # The clip ends about 2 m before its first obstacle: the last frames must report it.
     tail -1 out/obstacles.jsonl | grep -q '"center_m"' || { tail -1 out/obstacles.jsonl; fail "no obstacle in the last frame"; }
     grep -q '"road_profile":{"s0"' out/obstacles.jsonl || fail "no road profile found on the sample's ground"
-    # The bottom rows, which the matcher's window cannot reach, are matched again on the ground (ground.rematch).
+    # Some of the ground the matcher left unmatched is matched again on the ground (ground.rematch).
     grep -q '"ground_rematch":{"accepted":[1-9][0-9]*,"tested":[1-9]' out/obstacles.jsonl || fail "no ground rematched on the sample"
     for f in 000039_threshold.png 000039_labels.png 000039_filtered_disparity.png 000039_depth_mm.png 000039_classes.png; do
       [ -s "out/$f" ] || fail "missing out/$f"

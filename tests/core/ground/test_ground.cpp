@@ -385,10 +385,11 @@ TEST(RoadProfile, ARolledCameraGetsItsRollTermAndAllOfItsGroundIsRoad) {
 
 TEST(RoadProfile, ARoadFallingToOneSideBetweenParkedCarsGetsItsRollTerm) {
     // KITTI 000005's road, as its LiDAR plane has it (d = 0.326 y - 57.8 + 0.0097 (x - x0) at 1242 x 375): it falls to
-    // the left by 12 px across the image, between cars parked on both sides (the road spans 0.16 of the width in
-    // standard deviation). Its right half is matched densely, its left half at half the density, so each row's
-    // densest disparities lean to the right and the line lies above the road's middle. Before, a ground spread over
-    // less than a sixth of the width, or a line above its plane's middle by more than 0.5 px, kept the line.
+    // the left by 12 px across the image, between cars parked on both sides. Its right half is matched densely, its
+    // left half at 70 % of that, so each row's densest disparities lean to the right. Two of the roll term's checks
+    // refused this ground before, as they did KITTI's: its columns spread over 0.15 of the width in standard deviation
+    // (a sixth was required, an eighth is now), and the line lies 0.69 px above the plane's middle (0.5 px was
+    // allowed; 0.5 plus a quarter of |s2| x0, at most 1 px, is now).
     const int w = 1242, h = 375;
     const double b = 0.54, s1 = 0.326, s0 = -57.8, s2 = 0.0097, x0 = 0.5 * (w - 1);
     cv::Mat d(h, w, CV_32F, cv::Scalar(0)), valid(h, w, CV_8U, cv::Scalar(0)), isRoad(h, w, CV_8U, cv::Scalar(0));
@@ -397,10 +398,10 @@ TEST(RoadProfile, ARoadFallingToOneSideBetweenParkedCarsGetsItsRollTerm) {
         for (int x = 0; x < w; ++x) {
             const double road = s1 * y + s0 + s2 * (x - x0);
             const double side = std::min(x, w - 1 - x);                        // columns from the nearer image border
-            const bool car = side < 280 && y > 150 && y < 150 + (280 - side);  // a car's face at a constant disparity
-            double value = car ? s1 * (150 + (280 - side)) + s0 : road;
+            const bool car = side < 450 && y > 150 && y < 150 + (450 - side);  // a car's face at a constant disparity
+            double value = car ? s1 * (150 + (450 - side)) + s0 : road;
             if (!car && road < 1) continue;                               // the sky
-            if (!car && x < x0 && rng.uniform(0.0, 1.0) > 0.5) continue;  // the left half matched at half the density
+            if (!car && x < x0 && rng.uniform(0.0, 1.0) > 0.7) continue;  // the left half matched sparser
             value += rng.gaussian(0.25);
             d.at<float>(y, x) = static_cast<float>(value);
             valid.at<std::uint8_t>(y, x) = 255;
@@ -415,12 +416,12 @@ TEST(RoadProfile, ARoadFallingToOneSideBetweenParkedCarsGetsItsRollTerm) {
     };
     const auto profile = ground::fitRoadProfile(ground::vDisparity(d, valid, 255), d, valid, ground::GroundParams{}, b);
     ASSERT_TRUE(profile.has_value());
-    EXPECT_NEAR(profile->s2, s2, 0.1 * s2);
+    EXPECT_NEAR(profile->s2, s2, 0.2 * s2);  // 0.0112: the line's slope is kept, and the roll makes up for some of it
     ground::GroundParams level;
     level.fitRoll = false;
     const auto line = ground::fitRoadProfile(ground::vDisparity(d, valid, 255), d, valid, level, b);
     ASSERT_TRUE(line.has_value());
-    // The line's slope stays (0.348 px/row here), so the far rows stay off (2.7 px); the line alone is 8.7 px off.
+    // The line's slope stays, so the far rows stay off (2.3 px); the line alone is 6.1 px off.
     RecordProperty("worst_px_with_roll", std::to_string(worstOffTheRoad(*profile)));
     RecordProperty("worst_px_line_only", std::to_string(worstOffTheRoad(*line)));
     EXPECT_LT(worstOffTheRoad(*profile), 0.5 * worstOffTheRoad(*line));
