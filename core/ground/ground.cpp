@@ -1,5 +1,7 @@
 #include "ground/ground.hpp"
 
+#include "base/grey_scale.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -544,6 +546,51 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
     return std::nullopt;
 }
 
+/// The left image in grey levels of 255 (a 16-bit one in 255ths of 12 bits below 4096, as contrastOf counts them),
+/// as float; empty without a usable image of `size`.
+cv::Mat greyLevelsOf(const cv::Mat& gray, cv::Size size) {
+    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U) || gray.size() != size)
+        return {};
+    cv::Mat levels;
+    gray.convertTo(levels, CV_32F, gray.depth() == CV_16U ? eightBitScaleOf(gray, 12) : 1.0);
+    return levels;
+}
+
+/// Where an upright surface meets the ground the left image shows an edge, and below it the window carried the
+/// surface's disparity a few rows onto the ground (census's 9 rows: 4), which the foot's extension then followed.
+/// In each column's run of extended pixels, the strongest step between two rows of the left image (averaged over 5
+/// columns against texture; at least kContactStep) among the run's last kContactRows rows is taken for the contact,
+/// and the extended pixels from it down are road again. The rendered street and room: ground classed road 93.0 ->
+/// 95.3 %, 92.9 -> 95.0 % (ideal camera), obstacle pixels classed obstacle 0.1 points fewer (docs/quality.md).
+constexpr int kContactRows = 6;       // the window's half (4 rows) and the 2 rows the foot's tolerance adds below it
+constexpr float kContactStep = 4.0f;  // grey levels: 3 times a 2-level sensor noise averaged over 5 columns
+void giveTheGroundBelowTheContactBack(cv::Mat& classes, const cv::Mat& extended, const cv::Mat& valid, const cv::Mat& levels) {
+    cv::Mat smooth;
+    cv::blur(levels, smooth, {5, 1});
+    for (int x = 0; x < classes.cols; ++x)
+        for (int y = 0; y < classes.rows;) {
+            if (!extended.at<std::uint8_t>(y, x)) {
+                ++y;
+                continue;
+            }
+            // The run [y, end): extended pixels, and the unmatched ones between them.
+            int end = y + 1;
+            while (end < classes.rows &&
+                   (extended.at<std::uint8_t>(end, x) ||
+                    (!valid.at<std::uint8_t>(end, x) && end + 1 < classes.rows && extended.at<std::uint8_t>(end + 1, x))))
+                ++end;
+            // The contact lies between rows r - 1 and r.
+            int contact = -1;
+            float strongest = kContactStep;
+            for (int r = std::max({y, 1, end - kContactRows}); r <= std::min(end, classes.rows - 1); ++r)
+                if (const float step = std::abs(smooth.at<float>(r, x) - smooth.at<float>(r - 1, x)); step > strongest)
+                    strongest = step, contact = r;
+            if (contact >= 0)
+                for (int r = contact; r < end; ++r)
+                    if (extended.at<std::uint8_t>(r, x)) classes.at<std::uint8_t>(r, x) = kRoad;
+            y = end;
+        }
+}
 
 /// The height band calls the lowest part of an obstacle standing on the ground road (its foot is as high as the
 /// ground). An upright surface keeps its disparity down a column while the ground's grows by s1 per row, so a
@@ -551,9 +598,14 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
 /// less than half the ground's growth over the rows between them plus half the matching noise, is the same
 /// surface and becomes obstacle: spheres and regions keep their extent down to the ground. The disparity compared
 /// with stays that of the last pixel the height band called obstacle, so the growth cannot creep down the ground
-/// row by row: below the foot it ends within 1/2 + noise / (2 s1) rows (on the safe side).
-void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx) {
+/// row by row: below the foot it ends within 1/2 + noise / (2 s1) rows (on the safe side). With the left image the
+/// rows below the surface's contact with the ground are given back to it (giveTheGroundBelowTheContactBack).
+void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx,
+                                      const cv::Mat& leftGray) {
     constexpr int kMaxGapRows = 8;
+    const cv::Mat levels = greyLevelsOf(leftGray, classes.size());
+    cv::Mat extended;  // the pixels this step turned obstacle, where an image can tell where their surface ends
+    if (!levels.empty()) extended = cv::Mat::zeros(classes.size(), CV_8U);
     const int cols = classes.cols;
     std::vector<int> lastRow(static_cast<std::size_t>(cols), -kMaxGapRows - 1);
     std::vector<float> lastDisparity(static_cast<std::size_t>(cols), 0.0f);
@@ -572,11 +624,13 @@ void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity
                 const int gap = y - lastRow[i];
                 if (gap <= kMaxGapRows && std::abs(d[x] - lastDisparity[i]) < halfGrowth * static_cast<float>(gap) + noise) {
                     c[x] = kObstacle;
+                    if (!extended.empty()) extended.at<std::uint8_t>(y, x) = 255;
                     lastRow[i] = y;  // the surface goes on down; its disparity stays the band's obstacle pixel's
                 }
             }
         }
     }
+    if (!extended.empty()) giveTheGroundBelowTheContactBack(classes, extended, valid, levels);
 }
 
 }  // namespace
@@ -691,8 +745,8 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
     return classes;
 }
 
-cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
-                         double tOf, const GroundParams& p) {
+cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile,
+                         double baselineM, double tOf, const GroundParams& p, const cv::Mat& leftGray) {
     cv::Mat classes(disparity.size(), CV_8U, cv::Scalar(kFree));
     const float tOfF = static_cast<float>(tOf);
     // Height above the ground of pixel (y, x, d): at depth Z = f B / d the ground is in row
@@ -726,7 +780,7 @@ cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const s
             c[x] = kObstacle;
         }
     }
-    if (haveProfile) extendUprightSurfacesToTheirFoot(classes, disparity, valid, profile->s1, p.disparityNoisePx);
+    if (haveProfile) extendUprightSurfacesToTheirFoot(classes, disparity, valid, profile->s1, p.disparityNoisePx, leftGray);
     return classes;
 }
 

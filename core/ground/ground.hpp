@@ -72,9 +72,11 @@ cv::Mat classify(const cv::Mat& disparity, const cv::Mat& valid, const std::opti
 /// Class per pixel by height above the fitted ground (ground.judge = height): free when the disparity is below
 /// T_of = f B / z_f (or invalid), road when its height is within ground.road_height_m above and ground.road_below_m
 /// below the ground, each widened by the height a disparity error of ground.disparity_noise_px makes at that depth,
-/// else obstacle; with no profile every seen pixel is obstacle.
-cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile, double baselineM,
-                         double tOf, const GroundParams& p);
+/// else obstacle; with no profile every seen pixel is obstacle. An obstacle's lowest part, which the band calls road,
+/// is obstacle again down to its foot; `leftGray` (the matcher's left input, optional) shows where the foot meets
+/// the ground, so that the ground the matching window carried the obstacle's disparity onto stays road.
+cv::Mat classifyByHeight(const cv::Mat& disparity, const cv::Mat& valid, const std::optional<RoadProfile>& profile,
+                         double baselineM, double tOf, const GroundParams& p, const cv::Mat& leftGray = {});
 
 /// Height in metres of the point seen at (row, column, disparity) above the ground the profile describes (negative:
 /// below); NaN for a disparity that is not positive or a profile that does not rise.

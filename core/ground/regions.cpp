@@ -186,10 +186,14 @@ bool largeEnough(int areaPx, int sidePx, double meanDisparity, double baselineM,
     return !(sidePx * baselineM / meanDisparity < params.minSizeM);
 }
 
-/// One obstacle pixel and its disparity.
+/// One obstacle pixel and its disparity; a thin object's centre also holds the columns [from, to] the image shows the
+/// object in, between the outermost edges of its row run (the run's middle is not where the object is: the window
+/// spreads it most into the side the right camera cannot see, 7 px left of the rendered field's 3 px pole at 15.5 m
+/// against 1 px right, which put its centres in the grid left of it). Every grid those columns reach is blocked.
 struct ObstaclePixel {
     int x;
     float disparity;
+    int from = x, to = x;
 };
 
 /// Grey levels (of 255) of the step an object narrower than the matching window must show at its side: over its row
@@ -274,13 +278,22 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
             while (end < labels.cols && l[end] == l[x]) ++end;
             if (const int c = l[x] > 0 ? candidate[static_cast<std::size_t>(l[x])] : -1; c >= 0) {
                 const int middle = (x + end - 1) / 2;
-                centres[static_cast<std::size_t>(c)].push_back({middle, d[middle]});
+                ObstaclePixel centre{middle, d[middle]};
                 if (judged) {
                     double step = 0;
-                    for (int k = std::max(0, x - beyond); k < std::min(labels.cols - 1, end + beyond - 1); ++k)
-                        step = std::max(step, std::abs(level(y, k + 1) - level(y, k)));
+                    int firstEdge = -1, lastEdge = -1;  // the outermost steps of a thin object's size: it lies between them
+                    for (int k = std::max(0, x - beyond); k < std::min(labels.cols - 1, end + beyond - 1); ++k) {
+                        const double here = std::abs(level(y, k + 1) - level(y, k));
+                        step = std::max(step, here);
+                        if (here >= kThinObjectStep) lastEdge = k, firstEdge = firstEdge < 0 ? k : firstEdge;
+                    }
                     steps[static_cast<std::size_t>(c)].push_back(step);
+                    if (firstEdge >= 0) {
+                        centre.from = firstEdge < lastEdge ? firstEdge + 1 : std::min(middle, firstEdge + 1);
+                        centre.to = firstEdge < lastEdge ? lastEdge : std::max(middle, lastEdge);
+                    }
                 }
+                centres[static_cast<std::size_t>(c)].push_back(centre);
             }
             x = end;
         }
@@ -401,7 +414,9 @@ Regions buildRegions(const cv::Mat& classes, const cv::Mat& disparity, const Vie
             }
         }
     for (std::size_t i = 0; i < erased.size(); ++i)
-        for (const ObstaclePixel& p : erased[i]) bucket(p.x, firstCentreBucket + static_cast<int>(i)).push_back(p.disparity);
+        for (const ObstaclePixel& p : erased[i])
+            for (int g = p.from / step; g <= std::min(p.to / step, static_cast<int>(columns.size()) - 1); ++g)
+                bucket(g * step, firstCentreBucket + static_cast<int>(i)).push_back(p.disparity);
 
     const double zFar = view.farthestM, fB = view.focalPx * view.baselineM, tOf = fB / zFar;
     LazyContrast contrast(gray, classes.size());

@@ -309,7 +309,7 @@ Result<FrameResult> Pipeline::finish(MatchedFrame&& m) {
     if (!r.groundRematch.matched.empty()) r.obstacleMask.setTo(0, r.groundRematch.matched);
     if (cfg.ground.enabled) {
         if (cfg.ground.judge == ground::GroundJudge::Height) {
-            r.classes = ground::classifyByHeight(disparity, valid, r.roadProfile, r.baselineM, tOf, cfg.ground);
+            r.classes = ground::classifyByHeight(disparity, valid, r.roadProfile, r.baselineM, tOf, cfg.ground, r.leftGray);
         } else {
             m_fuzzy.build(cfg.fuzzy, maxDisparity + 1, disparity.rows);
             r.classes = ground::classify(disparity, valid, r.roadProfile, m_fuzzy, cfg.fuzzy, tOf);

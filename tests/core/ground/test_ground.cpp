@@ -547,6 +547,32 @@ TEST(Classify, AnObstacleKeepsItsFootWhereItStandsOnTheGround) {
     for (int y = foot + 3; y < d.rows; ++y) EXPECT_EQ(classes.at<std::uint8_t>(y, 25), ground::kRoad) << "ground row " << y;
 }
 
+TEST(Classify, TheGroundTheWindowCarriedAWallsDisparityOntoStaysRoadWhereTheImageShowsTheWallsFoot) {
+    // The wall above, matched as a window matcher does: its disparity carried 4 rows below its foot onto the ground.
+    // The foot's extension follows it there; the left image shows where the wall meets the ground (a step of 40 grey
+    // levels), and from that row down the ground is road again. The wall itself stays obstacle down to its foot.
+    const double f = 500, b = 0.5, camera = 1.6, z = 8, v0 = 120;
+    const ground::RoadProfile profile{b / camera, -b * v0 / camera};
+    cv::Mat d(300, 50, CV_32F), valid(300, 50, CV_8U, cv::Scalar(255)), left(300, 50, CV_8U);
+    const int top = static_cast<int>(v0 + f * (camera - 1.0) / z), foot = static_cast<int>(v0 + f * camera / z);
+    constexpr int kCarried = 4;
+    for (int y = 0; y < d.rows; ++y)
+        for (int x = 0; x < d.cols; ++x) {
+            d.at<float>(y, x) = y >= top && y <= foot + kCarried ? static_cast<float>(f * b / z)
+                                : y > foot                       ? static_cast<float>(b * (y - v0) / camera)
+                                                                 : 0.f;
+            left.at<std::uint8_t>(y, x) =
+                static_cast<std::uint8_t>(y <= foot ? 150 + (x * 7 + y * 3) % 3 : 110 + (x * 5 + y) % 3);
+        }
+    const cv::Mat seen = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{}, left);
+    const cv::Mat blind = ground::classifyByHeight(d, valid, profile, b, f * b / 20.0, ground::GroundParams{});
+    for (int y = top; y <= foot; ++y) EXPECT_EQ(seen.at<std::uint8_t>(y, 25), ground::kObstacle) << "wall row " << y;
+    for (int y = foot + 1; y < d.rows; ++y) EXPECT_EQ(seen.at<std::uint8_t>(y, 25), ground::kRoad) << "ground row " << y;
+    // Without the image the carried rows stay obstacle (the step cannot tell where the wall ends).
+    for (int y = foot + 1; y <= foot + kCarried; ++y)
+        EXPECT_EQ(blind.at<std::uint8_t>(y, 25), ground::kObstacle) << "carried row " << y;
+}
+
 // ---- Obstacle-aware regions, waypoint, sectors ----
 
 namespace {
@@ -891,6 +917,12 @@ TEST(Regions, AnObjectNarrowerThanTheMatchingWindowBlocksWhereTheImageShowsIt) {
     cv::Mat fartherBeyond = sky.clone();
     fartherBeyond(cv::Rect(100, 80, 30, 60)).setTo(120);  // the edge between columns 129 and 130
     EXPECT_TRUE(blockedColumns(ground::buildRegions(classes, disparity, v, p, spreadPx, {}, {}, fartherBeyond)).empty());
+    // Matched 10 px wide, spread mostly to its left (columns 113..122, the side the right camera cannot see): the
+    // runs' middles (117) lie in the grid left of the pole, the image shows it in columns 122..124: its grid blocks.
+    cv::Mat spreadLeft, spreadLeftDisparity;
+    obstacles({{cv::Rect(113, 80, 10, 60), poleM}}, spreadLeft, spreadLeftDisparity);
+    EXPECT_EQ(blockedColumns(ground::buildRegions(spreadLeft, spreadLeftDisparity, v, p, spreadPx, {}, {}, withPole)),
+              std::vector<int>{120});
     // Matched 11 px wide on one row, the erosion leaves a pixel of it there, too small to keep: the pole stays.
     cv::Mat wider = classes.clone();
     wider(cv::Rect(118, 100, 11, 1)).setTo(ground::kObstacle);

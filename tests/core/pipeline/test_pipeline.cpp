@@ -752,20 +752,22 @@ class GroundPathOnHarderScenes : public testing::TestWithParam<std::tuple<sim::S
 namespace {
 
 /// What each case must reach: the measured baseline less about 3 points (docs/quality.md, "Harder synthetic
-/// scenes"). The issue's target, 95 % of the ground classed road, is reached on the forest (97.0 / 96.2 %), not yet
-/// on the street and the room (92-94 %), recorded there as open. In the real-camera room the low-texture far wall matches as specks smaller than
-/// regions.min_size_m; regions.hidden_ground_blocks blocks its three grids in 52 where the floor was last seen (they
-/// were free), the worst of all grids still 14 % beyond its truth.
-/// The forest's trunks are thin: only 4 grids of its frames are well covered by one at flight level (its branch across
-/// the trail has a test of its own, ABranchAcrossTheTrail).
+/// scenes"). The issue's target, 95 % of the ground classed road, is reached on every scene (street 95.3 / 95.3 %,
+/// room 95.0 / 96.0 %, forest 98.1 / 97.2 %) since the ground below an upright surface's contact with it is road
+/// again (giveTheGroundBelowTheContactBack); before, the street and the room were at 92.9-94.8 %. In the real-camera room the
+/// low-texture far wall matches as specks smaller than regions.min_size_m; regions.hidden_ground_blocks blocks its three grids in
+/// 52 where the floor was last seen (they were free), the worst of all grids still 14 % beyond its truth. The forest's trunks are
+/// thin: only 4 grids of its frames are well covered by one at flight level (its branch across the trail has a test of its own,
+/// ABranchAcrossTheTrail).
 struct HarderSceneFloor {
     double groundAsRoad, obstacleAsObstacle, blockedShare, farther;
     int grids = 40;
 };
 HarderSceneFloor floorOf(sim::SceneKind kind, bool realistic) {
-    if (kind == sim::SceneKind::Street) return realistic ? HarderSceneFloor{0.87, 0.92, 1.0, 0.09} : HarderSceneFloor{0.89, 0.96, 1.0, 0.09};
+    if (kind == sim::SceneKind::Street)
+        return realistic ? HarderSceneFloor{0.92, 0.92, 1.0, 0.09} : HarderSceneFloor{0.92, 0.96, 1.0, 0.09};
     if (kind == sim::SceneKind::Forest) return realistic ? HarderSceneFloor{0.93, 0.91, 1.0, 0.05, 4} : HarderSceneFloor{0.94, 0.88, 1.0, 0.05, 4};
-    return realistic ? HarderSceneFloor{0.90, 0.64, 1.0, 0.16} : HarderSceneFloor{0.85, 0.93, 1.0, 0.06};
+    return realistic ? HarderSceneFloor{0.93, 0.64, 1.0, 0.16} : HarderSceneFloor{0.92, 0.93, 1.0, 0.06};
 }
 
 }  // namespace
