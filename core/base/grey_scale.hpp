@@ -15,4 +15,10 @@ inline double eightBitScaleOf(const cv::Mat& grey16, int fewestBits = 10) {
     return 255.0 / ((1 << bits) - 1);
 }
 
+/// Whether `grey` is a one-channel 8- or 16-bit image of `size`: what the image-judged rules (an edge, a contrast)
+/// can read; without one they leave their judgement out.
+inline bool usableGreyImage(const cv::Mat& grey, cv::Size size) {
+    return !grey.empty() && grey.channels() == 1 && (grey.depth() == CV_8U || grey.depth() == CV_16U) && grey.size() == size;
+}
+
 }  // namespace parallax

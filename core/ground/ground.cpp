@@ -549,8 +549,7 @@ std::optional<RoadProfile> fitByDensestDisparities(const cv::Mat& vdisp, const c
 /// The left image in grey levels of 255 (a 16-bit one in 255ths of 12 bits below 4096, as contrastOf counts them),
 /// as float; empty without a usable image of `size`.
 cv::Mat greyLevelsOf(const cv::Mat& gray, cv::Size size) {
-    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U) || gray.size() != size)
-        return {};
+    if (!usableGreyImage(gray, size)) return {};
     cv::Mat levels;
     gray.convertTo(levels, CV_32F, gray.depth() == CV_16U ? eightBitScaleOf(gray, 12) : 1.0);
     return levels;
@@ -564,11 +563,12 @@ cv::Mat greyLevelsOf(const cv::Mat& gray, cv::Size size) {
 /// 95.3 %, 92.9 -> 95.0 % (ideal camera), obstacle pixels classed obstacle 0.1 points fewer (docs/quality.md).
 constexpr int kContactRows = 6;       // the window's half (4 rows) and the 2 rows the foot's tolerance adds below it
 constexpr float kContactStep = 4.0f;  // grey levels: 3 times a 2-level sensor noise averaged over 5 columns
-void giveTheGroundBelowTheContactBack(cv::Mat& classes, const cv::Mat& extended, const cv::Mat& valid, const cv::Mat& levels) {
+void giveTheGroundBelowTheContactBack(cv::Mat& classes, const cv::Mat& extended, const std::vector<char>& columnExtended,
+                                      const cv::Mat& valid, const cv::Mat& levels) {
     cv::Mat smooth;
     cv::blur(levels, smooth, {5, 1});
     for (int x = 0; x < classes.cols; ++x)
-        for (int y = 0; y < classes.rows;) {
+        for (int y = 0; columnExtended[static_cast<std::size_t>(x)] && y < classes.rows;) {
             if (!extended.at<std::uint8_t>(y, x)) {
                 ++y;
                 continue;
@@ -603,10 +603,11 @@ void giveTheGroundBelowTheContactBack(cv::Mat& classes, const cv::Mat& extended,
 void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity, const cv::Mat& valid, double s1, double noisePx,
                                       const cv::Mat& leftGray) {
     constexpr int kMaxGapRows = 8;
-    const cv::Mat levels = greyLevelsOf(leftGray, classes.size());
+    const bool seen = usableGreyImage(leftGray, classes.size());
     cv::Mat extended;  // the pixels this step turned obstacle, where an image can tell where their surface ends
-    if (!levels.empty()) extended = cv::Mat::zeros(classes.size(), CV_8U);
+    if (seen) extended = cv::Mat::zeros(classes.size(), CV_8U);
     const int cols = classes.cols;
+    std::vector<char> columnExtended(static_cast<std::size_t>(cols), 0);
     std::vector<int> lastRow(static_cast<std::size_t>(cols), -kMaxGapRows - 1);
     std::vector<float> lastDisparity(static_cast<std::size_t>(cols), 0.0f);
     const float halfGrowth = static_cast<float>(0.5 * s1), noise = static_cast<float>(0.5 * noisePx);
@@ -624,13 +625,15 @@ void extendUprightSurfacesToTheirFoot(cv::Mat& classes, const cv::Mat& disparity
                 const int gap = y - lastRow[i];
                 if (gap <= kMaxGapRows && std::abs(d[x] - lastDisparity[i]) < halfGrowth * static_cast<float>(gap) + noise) {
                     c[x] = kObstacle;
-                    if (!extended.empty()) extended.at<std::uint8_t>(y, x) = 255;
+                    if (seen) extended.at<std::uint8_t>(y, x) = 255, columnExtended[i] = 1;
                     lastRow[i] = y;  // the surface goes on down; its disparity stays the band's obstacle pixel's
                 }
             }
         }
     }
-    if (!extended.empty()) giveTheGroundBelowTheContactBack(classes, extended, valid, levels);
+    // The image's levels only where something was extended (most frames of open ground have nothing to give back).
+    if (seen && std::find(columnExtended.begin(), columnExtended.end(), 1) != columnExtended.end())
+        giveTheGroundBelowTheContactBack(classes, extended, columnExtended, valid, greyLevelsOf(leftGray, classes.size()));
 }
 
 }  // namespace

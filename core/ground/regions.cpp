@@ -62,8 +62,7 @@ constexpr double kSeenPastColumns = 0.8;
 /// 16-bit image counts in 255ths of 12 bits below 4096 and of 16 bits above: never of 10 bits, whose 4 times larger
 /// levels would let a dark 12-bit frame's noise on a plain wall pass for contrast (the safe side of the guess).
 cv::Mat contrastOf(const cv::Mat& gray, cv::Size size) {
-    if (gray.empty() || gray.channels() != 1 || (gray.depth() != CV_8U && gray.depth() != CV_16U) || gray.size() != size)
-        return {};
+    if (!usableGreyImage(gray, size)) return {};
     cv::Mat levels = gray;
     if (gray.depth() == CV_16U) gray.convertTo(levels, CV_8U, eightBitScaleOf(gray, 12));
     cv::Mat brightest, darkest;
@@ -261,8 +260,7 @@ std::vector<std::vector<ObstaclePixel>> centresOfErasedComponents(const cv::Mat&
     if (candidates == 0) return {};
     std::vector<std::vector<ObstaclePixel>> centres(static_cast<std::size_t>(candidates));
     std::vector<std::vector<double>> steps(static_cast<std::size_t>(candidates));  // per candidate, each row run's step
-    const bool judged = !gray.empty() && gray.channels() == 1 && (gray.depth() == CV_8U || gray.depth() == CV_16U) &&
-                        gray.size() == labels.size();
+    const bool judged = usableGreyImage(gray, labels.size());
     // A deeper image's steps count in 255ths of its range, as the reference matchers' 8-bit conversion scales it.
     const double toLevels = judged && gray.depth() == CV_16U ? eightBitScaleOf(gray) : 1.0;
     const int beyond = std::max(1, std::min(spreadPx, kMatchedShortPx));  // pixels beyond the run that the edge may lie at

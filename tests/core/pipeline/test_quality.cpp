@@ -73,9 +73,9 @@ TEST(Quality, TheKittiRoadIsFoundThroughTheWholePath) {
 // KITTI 000005 at the defaults (census, 256 disparities for the 1 m nearest range): the road falls to its left,
 // 12 px of disparity across the image. The least-squares plane through the derived truth's road points (LiDAR,
 // docs/quality.md) is d = 0.3258 y - 57.80 + 0.00966 (x - 620.5). The profile was the line alone (0.300 px/row, no
-// roll: the road lies between parked cars, spread over less than a sixth of the width, and the line 0.66 px above
-// the plane's middle), 6.2 px off that plane at the far left of the road; with the roll term 2.8 px (the line's
-// slope stays).
+// roll: the line lay 0.66 px above the plane's middle; at the manifest's 128 disparities the road between the parked
+// cars also spread over less than a sixth of the width), 6.2 px off that plane at the far left of the road; with the
+// roll term 2.8 px (the line's slope stays).
 TEST(Quality, TheKittiRoadProfileGetsItsRollTerm) {
     PARALLAX_REQUIRE_SHARED(calib, "kitti2015/000005_10/Calib.txt");
     const std::string dir = test::sharedFile("kitti2015/000005_10");
